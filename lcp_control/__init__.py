@@ -1,0 +1,68 @@
+"""lcp-control: robust task-space voltage control of electrically driven manipulators."""
+
+from __future__ import annotations
+
+from .bases import ChebyshevBasis, FourierBasis, LegendreBasis, make_basis
+from .controllers import (
+    ConventionalRobustController,
+    Controller,
+    Inputs,
+    LegendreRobustController,
+    NominalModel,
+    TaskSpaceController,
+)
+from .exceptions import (
+    FeedbackError,
+    FrameNotFoundError,
+    LcpError,
+    ParameterError,
+    RobotDescriptionError,
+    RobotNotFoundError,
+    SimulationDivergedError,
+    TrajectoryError,
+    UnsupportedRobotError,
+)
+from .loading import load_robot
+from .motors import PAPER_MOTOR, PAPER_PRISMATIC_MOTOR, MotorParameters, MotorSet
+from .plant import ElectricPlant
+from .result import SimulationResult
+from .robot import Robot
+from .simulator import Simulator, simulate
+from .trajectories import Circle, FigureEight, Trajectory
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "PAPER_MOTOR",
+    "PAPER_PRISMATIC_MOTOR",
+    "ChebyshevBasis",
+    "Circle",
+    "Controller",
+    "ConventionalRobustController",
+    "ElectricPlant",
+    "FeedbackError",
+    "FigureEight",
+    "FourierBasis",
+    "FrameNotFoundError",
+    "Inputs",
+    "LcpError",
+    "LegendreBasis",
+    "LegendreRobustController",
+    "MotorParameters",
+    "MotorSet",
+    "NominalModel",
+    "ParameterError",
+    "Robot",
+    "RobotDescriptionError",
+    "RobotNotFoundError",
+    "SimulationDivergedError",
+    "SimulationResult",
+    "Simulator",
+    "TaskSpaceController",
+    "Trajectory",
+    "TrajectoryError",
+    "UnsupportedRobotError",
+    "load_robot",
+    "make_basis",
+    "simulate",
+]

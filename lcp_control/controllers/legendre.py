@@ -1,0 +1,116 @@
+"""The proposed law: eq. (19) with the uncertainty bound estimated online, eq. (11).
+
+    η̂(t) = P̂ᵀ ξ(t)                     ξ: m orthogonal functions (Legendre by default)  (eq. 11)
+    dP̂/dt = γ ‖μ‖ ξ(t)                 μ = X̃ᵀ Ĵ K̂_r⁻¹                                  (eq. 18)
+    v = K̂_r Ĵ⁻¹ (Ẋ_d + K_p X̃) + u_r    u_r = ŷ η̂ / (‖ŷ‖ + λ e^{−βt}),  ŷ = η̂ μᵀ      (eq. 19)
+
+Feedback: X and q only. The state is P̂ ∈ R^m.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..bases import Basis
+from ..exceptions import ParameterError
+from .controller import Inputs
+from .nominal import NominalModel
+from .task_space import RobustTerm, TaskSpaceController, check_positive
+
+
+class LegendreRobustController(TaskSpaceController):
+    """Robust task-space voltage control with an orthogonal-series bound estimate.
+
+    Args:
+        nominal: The controller's model (K̂_b r̂⁻¹, Ĵ).
+        basis: ξ(t), e.g. ``LegendreBasis(11, (0, T))``; any :class:`~lcp_control.bases.Basis`.
+        kp: K_p [1/s].
+        gamma: Adaptation gain γ > 0 (the paper uses 1000).
+        lam, beta: λ > 0 and β ≥ 0 of the robust term.
+        initial_coefficients: P̂(0) (size m). Default: uniform on [0, ``initial_scale``) from
+            ``seed``, the paper's "random initial value", reproducible.
+        posture_gain, posture: Null-space posture term for redundant arms (see base class).
+    """
+
+    feedback = ("x", "q")
+    label = "legendre"
+
+    def __init__(
+        self,
+        nominal: NominalModel,
+        basis: Basis,
+        kp=20.0,
+        *,
+        gamma: float = 1000.0,
+        lam: float = 1e-4,
+        beta: float = 0.0,
+        initial_coefficients: np.ndarray | None = None,
+        initial_scale: float = 0.01,
+        seed: int = 0,
+        posture_gain: float = 0.0,
+        posture: np.ndarray | None = None,
+    ) -> None:
+        super().__init__(nominal, kp, posture_gain=posture_gain, posture=posture)
+        if not isinstance(basis, Basis):
+            raise ParameterError(f"basis: expected a Basis, got {type(basis).__name__}")
+        self.basis = basis
+        self.label = basis.name
+        self.gamma = check_positive("gamma", gamma)
+        self.robust = RobustTerm(lam, beta)
+        if initial_coefficients is None:
+            check_positive("initial_scale", initial_scale, allow_zero=True)
+            rng = np.random.default_rng(seed)
+            initial_coefficients = initial_scale * rng.random(basis.terms)
+        p0 = np.asarray(initial_coefficients, dtype=float)
+        if p0.shape != (basis.terms,) or not np.all(np.isfinite(p0)):
+            raise ParameterError(
+                f"initial_coefficients: expected {basis.terms} finite numbers, got shape {p0.shape}"
+            )
+        self.p0 = p0
+        self.seed = seed
+        self._table: np.ndarray | None = None
+
+    @property
+    def state_size(self) -> int:
+        return self.basis.terms
+
+    def initial_state(self) -> np.ndarray:
+        return self.p0.copy()
+
+    def prepare(self, times: np.ndarray) -> None:
+        self._table = self.basis.table(times)  # ξ at every evaluation time, by recurrence
+
+    def _xi(self, inputs: Inputs) -> np.ndarray:
+        if self._table is not None and inputs.tick < len(self._table):
+            return self._table[inputs.tick]
+        return self.basis.values(inputs.t)
+
+    def voltage(self, inputs: Inputs, state: np.ndarray, state_rate: np.ndarray) -> np.ndarray:
+        v, error, jac = self._nominal_voltage(inputs)
+        mu = (error @ jac) * self.nominal.k_r_inv  # μ = X̃ᵀ Ĵ K̂_r⁻¹
+        mu_norm = math.sqrt(mu @ mu)
+        xi = self._xi(inputs)
+        eta = float(state @ xi)  # η̂ = P̂ᵀ ξ                                   (eq. 11)
+        np.multiply(xi, self.gamma * mu_norm, out=state_rate)  # dP̂/dt = γ‖μ‖ξ
+        self.bound = eta
+        v += self.robust(eta, mu, mu_norm, inputs.t)
+        return v
+
+    def bound_estimate(self, times: np.ndarray, coefficients: np.ndarray) -> np.ndarray:
+        """η̂(t) = P̂(t)ᵀ ξ(t) for recorded coefficients (shape (len(times), m))."""
+        return np.einsum("ij,ij->i", coefficients, self.basis.table(times))
+
+    def describe(self) -> dict:
+        return {
+            **super().describe(),
+            "basis": self.basis.name,
+            "terms": self.basis.terms,
+            "basis_window": list(self.basis.window),
+            "gamma": self.gamma,
+            "lambda": self.robust.lam,
+            "beta": self.robust.beta,
+            "seed": self.seed,
+            "initial_coefficients": self.p0.tolist(),
+        }

@@ -1,0 +1,98 @@
+"""The controller's model of the robot: K̂_b, r̂ and Ĵ(q), kept apart from the true plant.
+
+Uncertainty scenarios are nominal models that differ from the truth, e.g. the paper's
+Ĵ(q) = 0.5 J(q) and K̂_r = 0.25 K_r.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+from scipy.linalg import lapack
+
+from ..exceptions import ParameterError
+from ..motors import MotorSet
+from ..robot import Robot
+
+
+class NominalModel:
+    """Nominal kinematics and motor constants used by a controller.
+
+    Args:
+        robot: Kinematic model used to compute Ĵ(q) (its own Pinocchio data is used).
+        motors: Nominal motors; K̂_r = K̂_b r̂⁻¹ comes from them.
+        jacobian_scale: Ĵ(q) = jacobian_scale · J(q).
+        k_r_scale: K̂_r = k_r_scale · K_b r⁻¹ of ``motors``.
+        damping: Damping δ [m] of the inverse near singularities and for non-square Ĵ:
+            Ĵ⁺ = Ĵᵀ (Ĵ Ĵᵀ + δ² I)⁻¹. A square Ĵ whose smallest singular value stays above
+            ``singular_threshold`` is inverted exactly (δ = 0), as in eq. (9).
+        singular_threshold: Smallest singular value [m] below which Ĵ counts as near-singular.
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        motors: MotorSet,
+        *,
+        jacobian_scale: float = 1.0,
+        k_r_scale: float = 1.0,
+        damping: float = 1e-3,
+        singular_threshold: float = 1e-2,
+    ) -> None:
+        for name, value in (("jacobian_scale", jacobian_scale), ("k_r_scale", k_r_scale)):
+            if not (np.isfinite(value) and value > 0.0):
+                raise ParameterError(f"{name}={value!r}: expected a finite value > 0")
+        if not (np.isfinite(damping) and damping >= 0.0):
+            raise ParameterError(f"damping={damping!r}: expected a finite value ≥ 0 [m]")
+        if len(motors) != robot.nv:
+            raise ParameterError(
+                f"nominal model: {len(motors)} motors for {robot.nv} degrees of freedom"
+            )
+        self.robot = robot
+        self.motors = motors
+        self.jacobian_scale = float(jacobian_scale)
+        self.k_r_scale = float(k_r_scale)
+        self.k_r = motors.k_r * k_r_scale  # K̂_r = K̂_b r̂⁻¹ (diagonal)
+        self.k_r_inv = 1.0 / self.k_r
+        self.damping = float(damping)
+        self.singular_threshold = float(singular_threshold)
+        self._model, self._data = robot.model, robot.model.createData()
+        self._tip, self._rows = robot.tip_id, robot.task_axes
+        self.square = robot.task_dim == robot.nv
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        """Ĵ(q) ∈ R^{task_dim × nv} [m/rad or m/m], world-aligned task rows."""
+        jac = pin.computeFrameJacobian(
+            self._model, self._data, q, self._tip, pin.LOCAL_WORLD_ALIGNED
+        )
+        return self.jacobian_scale * jac[self._rows]
+
+    def solve(self, jac: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, bool]:
+        """(Ĵ⁻¹ w, near_singular): exact inverse when square and well conditioned, else damped.
+
+        The damped inverse Ĵᵀ (Ĵ Ĵᵀ + δ² I)⁻¹ w is also the minimum-norm least-squares
+        solution for a redundant arm (nv > task_dim) or the least-squares fit of the
+        reachable axes (nv < task_dim).
+        """
+        if self.square:
+            lu, _, x, info = lapack.dgesv(jac, w)
+            if info == 0:
+                # σ_min ≥ |det Ĵ| / σ_max^{n-1} ≥ |det Ĵ| / ‖Ĵ‖_F^{n-1}: a cheap certificate
+                # that Ĵ is well conditioned; the eigenvalue check below runs only without it.
+                det = abs(lu.diagonal().prod())
+                frobenius_sq = float(np.einsum("ij,ij->", jac, jac))
+                if det >= self.singular_threshold * frobenius_sq ** (0.5 * (len(w) - 1)):
+                    return x, False
+        gram = jac @ jac.T
+        gram[np.diag_indices_from(gram)] += max(self.damping, 1e-12) ** 2
+        y = np.linalg.solve(gram, w)
+        smin = np.sqrt(max(np.linalg.eigvalsh(gram).min() - self.damping**2, 0.0))
+        return jac.T @ y, bool(smin < self.singular_threshold)
+
+    def describe(self) -> dict:
+        return {
+            "jacobian_scale": self.jacobian_scale,
+            "k_r_scale": self.k_r_scale,
+            "k_r_hat": self.k_r.tolist(),
+            "inverse_damping": self.damping,
+        }

@@ -1,0 +1,89 @@
+"""The electrically driven robot: rigid-body dynamics plus one DC motor per joint.
+
+State Z = (q, q̇, I_a) (eq. 1), input the motor voltages v. With the motor matrices of
+:mod:`lcp_control.motors` (all diagonal), eq. (2) divided by r reads
+
+    (D(q) + J_m r⁻²) q̈ + C(q, q̇) q̇ + G(q) = K_b r⁻¹ I_a − B_m r⁻² q̇            (eq. 2)
+    L İ_a = v − R I_a − K_b r⁻¹ q̇ − φ(t)                                      (eq. 4)
+
+The mechanics are solved by Pinocchio's ABA on a copy of the robot model whose ``armature`` is
+J_m/r² (Pinocchio adds it to the diagonal of D). q lives on the configuration manifold (size nq);
+q̇, q̈ and I_a have size nv.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pinocchio as pin
+
+from .exceptions import ParameterError
+from .motors import MotorSet
+from .robot import Robot
+
+Disturbance = Callable[[float], np.ndarray]
+
+
+class ElectricPlant:
+    """Robot + motors: computes (q̇, q̈, İ_a) for a state and motor voltages.
+
+    Args:
+        robot: The true robot (kinematics and rigid-body dynamics).
+        motors: The true motors, one per degree of freedom.
+        disturbance: Optional external voltage disturbance φ(t) [V], a function of time [s]
+            returning an array of size nv.
+    """
+
+    def __init__(
+        self, robot: Robot, motors: MotorSet, disturbance: Disturbance | None = None
+    ) -> None:
+        if len(motors) != robot.nv:
+            raise ParameterError(
+                f"{len(motors)} motors given for {robot.name!r}, which has {robot.nv} degrees "
+                f"of freedom {robot.dof_names}: expected one motor per degree of freedom"
+            )
+        self.robot = robot
+        self.motors = motors
+        self.disturbance = disturbance
+        self.model = pin.Model(robot.model)
+        self.model.armature = motors.armature.copy()
+        self.data = self.model.createData()
+        self.nq, self.nv = self.model.nq, self.model.nv
+        self.v_max = motors.v_max
+
+    def applied_voltage(self, voltage: np.ndarray) -> np.ndarray:
+        """The voltage the drive delivers: the command clipped to ±v_max."""
+        return np.clip(voltage, -self.v_max, self.v_max)
+
+    def derivative(
+        self,
+        q: np.ndarray,
+        qdot: np.ndarray,
+        current: np.ndarray,
+        voltage: np.ndarray,
+        t: float = 0.0,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Time derivative of the state Z = (q, q̇, I_a) under motor voltages ``voltage`` [V].
+
+        Returns (q̇ [size nv, a tangent vector], q̈, İ_a [A/s]). The voltage is saturated at
+        ±v_max; φ(t) is subtracted when a disturbance is set.
+        """
+        m = self.motors
+        u = self.applied_voltage(voltage)
+        if self.disturbance is not None:
+            u = u - self.disturbance(t)
+        tau = m.k_r * current - m.joint_damping * qdot  # joint effort of eq. (2) / r
+        qddot = pin.aba(self.model, self.data, q, qdot, tau)
+        di = (u - m.resistance * current - m.k_r * qdot) / m.inductance  # eq. (4)
+        return qdot.copy(), qddot.copy(), di
+
+    def energy(self, q: np.ndarray, qdot: np.ndarray, current: np.ndarray) -> float:
+        """Stored energy [J]: kinetic (links + rotors) + gravity potential + ½ L I²."""
+        pin.crba(self.model, self.data, q)
+        # crba fills only the upper triangle; symmetrise before using it as a quadratic form.
+        mass = np.triu(self.data.M) + np.triu(self.data.M, 1).T
+        kinetic = 0.5 * qdot @ mass @ qdot
+        potential = pin.computePotentialEnergy(self.model, self.data, q)
+        magnetic = 0.5 * np.sum(self.motors.inductance * current**2)
+        return float(kinetic + potential + magnetic)
