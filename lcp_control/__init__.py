@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from .bases import ChebyshevBasis, FourierBasis, LegendreBasis, make_basis
 from .controllers import (
-    ConventionalRobustController,
     Controller,
+    ConventionalRobustController,
     Inputs,
     LegendreRobustController,
     NominalModel,

@@ -1,0 +1,112 @@
+"""Figures of a run (the paper's Fig. 1–6), drawn with matplotlib on a non-interactive backend.
+
+Each function draws on the given axes (or a new figure) and returns the figure, so scripts can
+compose them or save them directly with :func:`save`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .result import SimulationResult  # noqa: E402
+
+_AXIS = "xyz"
+
+
+def _axes(ax):
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(6.4, 4.0), layout="constrained")
+        return fig, ax
+    return ax.figure, ax
+
+
+def plot_plane(result: SimulationResult, plane: str = "xy", ax=None, title: str | None = None):
+    """Desired and actual tip paths in a plane of the world frame [m] (Fig. 1)."""
+    fig, ax = _axes(ax)
+    i, j = _AXIS.index(plane[0]), _AXIS.index(plane[1])
+    ax.plot(result.xd[:, i], result.xd[:, j], "k--", lw=1.2, label="desired $X_d$")
+    ax.plot(result.x[:, i], result.x[:, j], color="tab:orange", lw=1.0, label="actual $X$")
+    ax.plot(result.x[0, i], result.x[0, j], "o", color="tab:orange", ms=4)
+    ax.set_xlabel(f"{plane[0]} [m]")
+    ax.set_ylabel(f"{plane[1]} [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend(loc="best")
+    ax.set_title(title or f"Tracking in the {plane} plane")
+    return fig
+
+
+def plot_error(result: SimulationResult, ax=None, title: str | None = None):
+    """Task-space error components X̃ = X_d − X [mm] and its norm vs time (Fig. 2, 5)."""
+    fig, ax = _axes(ax)
+    err = 1e3 * (result.xd - result.x)
+    for k in result.task_axes:
+        ax.plot(result.t, err[:, k], lw=0.9, label=f"$\\tilde X_{_AXIS[k]}$")
+    ax.plot(result.t, 1e3 * result.error, "k", lw=1.2, label="$\\|\\tilde X\\|$")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("tracking error [mm]")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", ncol=2)
+    ax.set_title(title or "Task-space tracking error")
+    return fig
+
+
+def plot_voltage(result: SimulationResult, ax=None, names: list[str] | None = None,
+                 title: str | None = None):
+    """Applied motor voltages [V] vs time, with ±v_max (Fig. 3, 6)."""
+    fig, ax = _axes(ax)
+    for j in range(result.voltage.shape[1]):
+        label = names[j] if names else f"motor {j + 1}"
+        ax.plot(result.t, result.voltage[:, j], lw=0.9, label=label)
+    vmax = float(np.max(result.v_max))
+    ax.axhline(vmax, color="r", ls=":", lw=1.0, label=f"±{vmax:g} V limit")
+    ax.axhline(-vmax, color="r", ls=":", lw=1.0)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("voltage [V]")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", ncol=2)
+    ax.set_title(title or "Motor voltages")
+    return fig
+
+
+def plot_coefficients(result: SimulationResult, ax=None, title: str | None = None):
+    """Estimated series coefficients P̂(t) (Fig. 4)."""
+    fig, ax = _axes(ax)
+    coeffs = result.coefficients
+    for k in range(coeffs.shape[1]):
+        ax.plot(result.t, coeffs[:, k], lw=0.9, label=f"$\\hat a_{{{k}}}$" if k < 8 else None)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("coefficient [V]")
+    ax.grid(alpha=0.3)
+    if coeffs.shape[1]:
+        ax.legend(loc="best", ncol=4, fontsize="small")
+    ax.set_title(title or "Legendre coefficients $\\hat P$")
+    return fig
+
+
+def plot_bounds(results: dict[str, SimulationResult], ax=None, title: str | None = None):
+    """The bound each robust run used: η̂ = P̂ᵀξ of the Legendre law, η of eq. (8) [V]."""
+    fig, ax = _axes(ax)
+    for label, result in results.items():
+        if np.all(np.isnan(result.bound)):
+            continue
+        ax.plot(result.t, result.bound, lw=1.0, label=label)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("bound [V]")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best")
+    ax.set_title(title or "Uncertainty bound: estimate $\\hat\\eta$ vs known $\\eta$")
+    return fig
+
+
+def save(fig, path: str | Path, dpi: int = 130) -> Path:
+    """Write ``fig`` as PNG and close it."""
+    path = Path(path)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path

@@ -1,0 +1,233 @@
+"""The paper's study as data: every choice the paper leaves open, and the four scenarios.
+
+The paper fixes the law, γ's role, the motors and the uncertainty cases; it does not give the
+SCARA's links, the path, K_p, λ, β, the time normalisation of ξ, the run length or C_f. Each
+such choice is a field of :class:`Setup` with its reason, and the README repeats the table.
+
+Scenarios (names shared by the example, ``summary.json`` and ``lcp-bench``):
+
+* ``nominal``      Legendre law, exact nominal model (Ĵ = J, K̂_r = K_r);
+* ``uncertain``    Legendre law with Ĵ = 0.5 J and K̂_r = 0.25 K_r;
+* ``no-robust``    the same law with u_r = 0, exact nominal model;
+* ``conventional`` eq. (9) with the known bound η(t) of eq. (8), exact nominal model.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .bases import make_basis
+from .controllers import (
+    Controller,
+    ConventionalRobustController,
+    LegendreRobustController,
+    NominalModel,
+    TaskSpaceController,
+)
+from .exceptions import ParameterError, ScenarioNotFoundError, TrajectoryError
+from .loading import load_robot
+from .motors import MotorSet
+from .plant import ElectricPlant
+from .result import SimulationResult
+from .robot import Robot
+from .simulator import Simulator
+from .trajectories import Circle
+
+SCENARIOS = ("nominal", "uncertain", "no-robust", "conventional")
+#: The paper's basis-size study.
+PAPER_TERMS = (11, 13, 15, 17, 19)
+
+
+@dataclass(frozen=True)
+class Setup:
+    """Parameters of the study. Defaults reproduce the paper on the shipped SCARA.
+
+    Path (SCARA): a horizontal circle of radius 0.10 m about (0.45, 0.15, 0.37) m, one turn
+    in 5 s (0.126 m/s), well inside the 0.1–0.7 m annulus the arm reaches, away from the
+    stretched-out singularity; its speed ramps up over 0.5 s so Ẋ_d has no step. The arm
+    starts at rest on the path (elbow branch picked by ``q_guess``), so every error is caused
+    by the dynamics and the uncertainty, not by an initial offset.
+    Other robots: a circle of ``radius`` about the tip's initial position in ``plane``, whose
+    radius grows from zero (no jump in X_d).
+    """
+
+    robot: str = "scara"
+    tip: str | None = None
+    axes: str = "xyz"
+    #: Length of the run [s]: two turns of the circle.
+    duration: float = 10.0
+    #: RK4 step [s]: C_f changes by < 1 % at dt/4 (benchmarks/convergence.py).
+    dt: float = 1e-3
+    center: tuple[float, float, float] | None = (0.45, 0.15, 0.37)
+    radius: float = 0.10
+    period: float = 5.0
+    ramp: float = 0.5
+    plane: str = "xy"
+    #: Initial-IK guess on the SCARA (elbow-left branch); other robots start at ``q0``.
+    q_guess: tuple[float, ...] | None = (0.3, 1.2, 0.1)
+    q0: tuple[float, ...] | None = None
+    #: K_p [1/s] on each task axis.
+    kp: float = 20.0
+    #: γ. The paper's γ = 1000 is in its own units; in SI with this arm ‖μ‖ ≈ 1e-6, and
+    #: γ = 1000 leaves η̂ near 0.01 V, which changes nothing (see README, "Choices").
+    gamma: float = 2e4
+    #: λ of the robust term (units of η‖μ‖) and β [1/s]; β = 0 keeps the boundary layer, so the
+    #: voltage stays smooth.
+    lam: float = 3e-5
+    beta: float = 0.0
+    #: P̂(0) ~ U[0, initial_scale) per coefficient, from ``seed`` (the paper's random start).
+    initial_scale: float = 0.01
+    seed: int = 0
+    basis: str = "legendre"
+    terms: int = 11
+    #: ξ is evaluated on τ = 2t/T − 1 over the run [0, duration].
+    uncertain_jacobian_scale: float = 0.5
+    uncertain_k_r_scale: float = 0.25
+    motors: dict = field(default_factory=dict)
+
+    def replace(self, **changes) -> Setup:
+        unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
+        if unknown:
+            raise ParameterError(
+                f"unknown setup fields {unknown}; fields: {[f.name for f in dataclasses.fields(self)]}"
+            )
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+@dataclass
+class Run:
+    """Everything one simulation needs, built from a :class:`Setup` and a scenario."""
+
+    name: str
+    scenario: str
+    setup: Setup
+    robot: Robot
+    plant: ElectricPlant
+    controller: Controller
+    trajectory: Circle
+    q0: np.ndarray
+    basis: str = "legendre"
+    terms: int = 11
+
+    def simulate(self) -> SimulationResult:
+        return Simulator(self.plant, self.controller, self.trajectory).run(
+            self.setup.duration, self.setup.dt, self.q0
+        )
+
+
+def check_scenario(name: str) -> str:
+    if name not in SCENARIOS:
+        raise ScenarioNotFoundError(name, SCENARIOS)
+    return name
+
+
+def _initial_configuration(robot: Robot, setup: Setup, target: np.ndarray | None) -> np.ndarray:
+    if setup.q0 is not None:
+        q0 = np.asarray(setup.q0, dtype=float)
+        if q0.shape != (robot.nq,):
+            raise ParameterError(f"q0 has {q0.size} entries: expected nq = {robot.nq}")
+        return q0
+    guess = None if setup.q_guess is None else np.asarray(setup.q_guess, dtype=float)
+    if target is None:
+        return robot.neutral() if guess is None else guess
+    q0, residual = robot.inverse_kinematics(target, guess)
+    if residual > 1e-6:
+        raise TrajectoryError(
+            f"the path's start point {np.round(target, 4).tolist()} m is not reachable by "
+            f"{robot.name!r}: closest reachable point is {residual * 1e3:.1f} mm away"
+        )
+    return q0
+
+
+def build_run(
+    setup: Setup,
+    scenario: str,
+    *,
+    terms: int | None = None,
+    basis: str | None = None,
+    robot: Robot | None = None,
+) -> Run:
+    """Assemble robot, plant, controller, path and initial state for one scenario."""
+    check_scenario(scenario)
+    terms = setup.terms if terms is None else terms
+    basis_name = setup.basis if basis is None else basis
+    robot = robot or load_robot(setup.robot, setup.tip, axes=setup.axes)
+    motors = MotorSet.for_robot(robot, overrides=setup.motors)
+    plant = ElectricPlant(robot, motors)
+    if setup.center is not None:
+        trajectory = Circle(setup.center, setup.radius, setup.period, setup.plane, setup.ramp)
+        start = trajectory.sample(np.array([0.0]))[0][0]
+        q0 = _initial_configuration(robot, setup, start)
+    else:
+        q0 = _initial_configuration(robot, setup, None)
+        trajectory = Circle(
+            robot.tip_position(q0), setup.radius, setup.period, setup.plane, setup.ramp, grow=True
+        )
+    uncertain = scenario == "uncertain"
+    nominal = NominalModel(
+        robot,
+        motors,
+        jacobian_scale=setup.uncertain_jacobian_scale if uncertain else 1.0,
+        k_r_scale=setup.uncertain_k_r_scale if uncertain else 1.0,
+    )
+    if scenario == "no-robust":
+        controller: Controller = TaskSpaceController(nominal, setup.kp)
+        name = "no-robust"
+    elif scenario == "conventional":
+        controller = ConventionalRobustController(
+            nominal, motors, setup.kp, lam=setup.lam, beta=setup.beta
+        )
+        name = "conventional"
+    else:
+        window = (0.0, setup.duration)
+        controller = LegendreRobustController(
+            nominal,
+            make_basis(basis_name, terms, window),
+            setup.kp,
+            gamma=setup.gamma,
+            lam=setup.lam,
+            beta=setup.beta,
+            initial_scale=setup.initial_scale,
+            seed=setup.seed,
+        )
+        name = f"{scenario}-{basis_name}-{terms}"
+    return Run(name, scenario, setup, robot, plant, controller, trajectory, q0, basis_name, terms)
+
+
+def paper_study() -> list[tuple[str, int]]:
+    """(scenario, terms) of the paper's runs: nominal 11–19, then the three comparisons."""
+    return [("nominal", m) for m in PAPER_TERMS] + [
+        ("uncertain", 11),
+        ("no-robust", 11),
+        ("conventional", 11),
+    ]
+
+
+def record(run: Run, result: SimulationResult) -> dict:
+    """One row of ``summary.json`` / ``results.json`` for a finished run."""
+    controller = run.controller
+    params = controller.describe()
+    return {
+        "name": run.name,
+        "scenario": run.scenario,
+        "controller": params["controller"],
+        # no-robust and conventional rows use no basis; they carry the study's basis and size
+        # so that tables line up, and say so in "uses_basis".
+        "basis": run.basis,
+        "terms": run.terms,
+        "uses_basis": "terms" in params,
+        **result.summary(),
+        "robot": run.robot.name,
+        "controller_parameters": params,
+    }
+
+
+def robot_label(source: str | Path) -> str:
+    return Path(str(source)).stem if str(source) != "scara" else "scara"
