@@ -28,7 +28,7 @@ class RobotDescriptionError(LcpError, ValueError):
 
 
 class UnsupportedRobotError(RobotDescriptionError):
-    """A valid robot description that this toolkit does not model (floating base, mimic joints, ...)."""
+    """A valid robot description that this toolkit does not model (floating base, mimic, ...)."""
 
 
 class RobotNotFoundError(LcpError, LookupError):

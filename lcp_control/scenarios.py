@@ -92,9 +92,8 @@ class Setup:
     def replace(self, **changes) -> Setup:
         unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
         if unknown:
-            raise ParameterError(
-                f"unknown setup fields {unknown}; fields: {[f.name for f in dataclasses.fields(self)]}"
-            )
+            names = [f.name for f in dataclasses.fields(self)]
+            raise ParameterError(f"unknown setup fields {unknown}; fields: {names}")
         return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict:

@@ -29,7 +29,9 @@ def gain_matrix(value, size: int, name: str = "K_p") -> np.ndarray:
         arr = np.eye(size) * float(arr)
     elif arr.ndim == 1:
         if arr.size != size:
-            raise ParameterError(f"{name} has {arr.size} entries: expected {size} (one per task axis)")
+            raise ParameterError(
+                f"{name} has {arr.size} entries: expected {size} (one per task axis)"
+            )
         arr = np.diag(arr)
     if arr.shape != (size, size):
         raise ParameterError(f"{name} has shape {arr.shape}: expected ({size}, {size})")
