@@ -74,10 +74,10 @@ class Setup:
     kp: float = 20.0
     #: γ. The paper's γ = 1000 is in its own units; in SI with this arm ‖μ‖ ≈ 1e-6, and
     #: γ = 1000 leaves η̂ near 0.01 V, which changes nothing (see README, "Choices").
-    gamma: float = 2e4
+    gamma: float = 3e4
     #: λ of the robust term (units of η‖μ‖) and β [1/s]; β = 0 keeps the boundary layer, so the
     #: voltage stays smooth.
-    lam: float = 3e-5
+    lam: float = 1e-4
     beta: float = 0.0
     #: P̂(0) ~ U[0, initial_scale) per coefficient, from ``seed`` (the paper's random start).
     initial_scale: float = 0.01

@@ -1,0 +1,143 @@
+"""Closed-loop behaviour of the paper's setup (short runs) and the integrator's convergence."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import lcp_control as lc
+from lcp_control import scenarios
+from lcp_control.metrics import cost
+
+SHORT = scenarios.Setup(duration=2.0)
+
+
+@pytest.fixture(scope="module")
+def short_runs():
+    out = {}
+    for scenario in scenarios.SCENARIOS:
+        run = scenarios.build_run(SHORT, scenario)
+        out[scenario] = run.simulate()
+    return out
+
+
+def test_nominal_law_tracks_the_circle(short_runs):
+    res = short_runs["nominal"]
+    assert res.metrics()["final_error"] < 1e-3
+    assert np.max(np.abs(res.voltage)) < 40.0
+    assert np.all(np.isfinite(res.coefficients))
+    assert res.feedback == ("x", "q")
+
+
+def test_uncertainty_raises_cost_but_stays_bounded(short_runs):
+    nominal, uncertain = short_runs["nominal"].metrics(), short_runs["uncertain"].metrics()
+    assert uncertain["C_f"] > nominal["C_f"]
+    assert uncertain["final_error"] < 5e-3
+
+
+def test_robust_term_lowers_cost(short_runs):
+    assert short_runs["no-robust"].metrics()["C_f"] > short_runs["nominal"].metrics()["C_f"]
+
+
+def test_conventional_law_uses_current_feedback(short_runs):
+    assert short_runs["conventional"].feedback == ("x", "q", "x_dot", "i", "di")
+    assert np.all(np.isfinite(short_runs["conventional"].bound))
+
+
+def test_rk4_step_is_converged():
+    """C_f at the default dt agrees with dt/4 within 1 % (the issue's convergence criterion)."""
+    coarse = scenarios.build_run(SHORT, "nominal").simulate()
+    fine = scenarios.build_run(SHORT.replace(dt=SHORT.dt / 4), "nominal").simulate()
+    assert coarse.metrics()["C_f"] == pytest.approx(fine.metrics()["C_f"], rel=1e-2)
+
+
+def test_rk4_is_fourth_order_on_the_plant():
+    """Halving dt divides the final-state error by ≈ 16 (open loop, constant voltage)."""
+    robot = lc.load_robot("scara")
+    plant = lc.ElectricPlant(robot, lc.MotorSet.for_robot(robot))
+
+    class Constant(lc.Controller):
+        def voltage(self, inputs, state, rate):
+            return np.array([5.0, -3.0, 1.0])
+
+    traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
+    q0 = np.array([0.1, 1.0, 0.1])
+    finals = [lc.Simulator(plant, Constant(), traj).run(0.2, dt, q0).q[-1]
+              for dt in (1e-3, 5e-4, 2.5e-4)]
+    ratio = np.linalg.norm(finals[0] - finals[1]) / np.linalg.norm(finals[1] - finals[2])
+    assert 12.0 < ratio < 20.0
+
+
+def test_same_seed_is_bit_identical_and_seed_matters():
+    a = scenarios.build_run(SHORT.replace(duration=0.5), "nominal").simulate()
+    b = scenarios.build_run(SHORT.replace(duration=0.5), "nominal").simulate()
+    c = scenarios.build_run(SHORT.replace(duration=0.5, seed=7), "nominal").simulate()
+    np.testing.assert_array_equal(a.voltage, b.voltage)
+    np.testing.assert_array_equal(a.coefficients, b.coefficients)
+    assert not np.array_equal(a.coefficients[0], c.coefficients[0])
+
+
+def test_cost_definition_on_a_known_signal():
+    t = np.linspace(0.0, 2.0, 2001)
+    error = np.full_like(t, 2e-3)  # constant 2 mm
+    assert cost(t, error) == pytest.approx(2.0)
+
+
+def test_divergence_stops_with_time_and_partial_result(scara_plant):
+    class Runaway(lc.Controller):
+        def voltage(self, inputs, state, rate):
+            return np.array([1e9, 0.0, np.nan]) if inputs.t > 0.05 else np.zeros(3)
+
+    traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
+    with pytest.raises(lc.SimulationDivergedError, match=r"diverged at t = 0\.0\d+ s") as info:
+        lc.Simulator(scara_plant, Runaway(), traj).run(1.0, 1e-3, np.array([0.1, 1.0, 0.1]))
+    partial = info.value.result
+    assert 40 < len(partial.t) < 200 and "dt too large" in str(info.value)
+
+
+@pytest.mark.parametrize(
+    ("dt", "duration", "message"),
+    [
+        (0.0, 1.0, "dt=0.0: expected a finite time step > 0"),
+        (-1e-3, 1.0, "dt=-0.001: expected a finite time step > 0"),
+        (1e-3, 0.0, "duration=0.0: expected a finite duration > 0"),
+        (0.05, 1.0, "too large for the motors: the electrical time constant L/R is 3 ms"),
+    ],
+)
+def test_bad_step_and_duration(scara_plant, dt, duration, message):
+    traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
+    ctrl = lc.TaskSpaceController(
+        lc.NominalModel(scara_plant.robot, scara_plant.motors), 20.0
+    )
+    with pytest.raises(lc.ParameterError, match=message):
+        lc.Simulator(scara_plant, ctrl, traj).run(duration, dt, np.array([0.1, 1.0, 0.1]))
+
+
+def test_unreachable_path_is_reported_before_simulating():
+    bad = scenarios.Setup(center=(1.2, 0.0, 0.37))
+    with pytest.raises(lc.TrajectoryError, match=r"not reachable by 'scara'.*mm away"):
+        scenarios.build_run(bad, "nominal")
+
+
+def test_unknown_scenario_lists_names():
+    with pytest.raises(lc.LcpError, match=r"Scenario 'robust' does not exist.*'no-robust'"):
+        scenarios.build_run(SHORT, "robust")
+
+
+def test_paper_relations_on_the_full_study():
+    """The relations the paper reports, on the default 10 s study (≈ 10 s of CPU)."""
+    setup = scenarios.Setup()
+    rows = {}
+    for scenario, terms in scenarios.paper_study():
+        run = scenarios.build_run(setup, scenario, terms=terms)
+        rows[run.name] = scenarios.record(run, run.simulate())
+    sizes = [rows[f"nominal-legendre-{m}"]["C_f"] for m in scenarios.PAPER_TERMS]
+    nominal = rows["nominal-legendre-11"]
+    assert (max(sizes) - min(sizes)) / min(sizes) <= 0.01  # flat over 11–19 terms
+    assert rows["uncertain-legendre-11"]["C_f"] > nominal["C_f"]
+    assert rows["no-robust"]["C_f"] > 1.1 * nominal["C_f"]  # u_r = 0 is clearly worse
+    for name in ("nominal-legendre-11", "uncertain-legendre-11"):
+        assert rows[name]["final_error"] < 1e-3
+    for row in rows.values():
+        assert row["max_abs_voltage"] <= 40.0
+        assert row["max_abs_coefficient"] < 100.0

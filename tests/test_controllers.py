@@ -1,0 +1,154 @@
+"""The control laws against hand computations of eq. (8), (9), (11), (15)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import lcp_control as lc
+from lcp_control.controllers import Inputs
+
+
+def _inputs(feedback, **signals):
+    inputs = Inputs(tuple(feedback))
+    for name, value in signals.items():
+        setattr(inputs, name, value)
+    return inputs
+
+
+@pytest.fixture()
+def state(scara):
+    q = np.array([0.2, 1.1, 0.08])
+    x = scara.tip_position(q)
+    return {
+        "q": q, "x": x, "xd": x + np.array([1e-3, -2e-3, 5e-4]),
+        "xd_dot": np.array([0.05, 0.02, -0.01]), "t": 1.5, "tick": 0,
+    }
+
+
+def test_legendre_law_matches_hand_computation(scara, scara_motors, state):
+    nominal = lc.NominalModel(scara, scara_motors, jacobian_scale=0.5, k_r_scale=0.25)
+    basis = lc.LegendreBasis(11, (0.0, 10.0))
+    kp = np.diag([20.0, 25.0, 30.0])
+    ctrl = lc.LegendreRobustController(nominal, basis, kp, gamma=1000.0, lam=1e-4, beta=0.3)
+    p_hat = np.linspace(0.1, 0.6, 11)
+    rate = np.empty(11)
+    v = ctrl.voltage(_inputs(ctrl.feedback, **state), p_hat, rate)
+
+    # by hand, with explicit inverses
+    jhat = 0.5 * scara.task_jacobian(state["q"])
+    krhat = 0.25 * scara_motors.k_b / scara_motors.gear
+    err = state["xd"] - state["x"]
+    v_nominal = np.diag(krhat) @ np.linalg.inv(jhat) @ (state["xd_dot"] + kp @ err)  # eq. (9)
+    mu = err @ jhat @ np.linalg.inv(np.diag(krhat))  # μ = X̃ᵀ Ĵ K̂_r⁻¹
+    tau = 2 * 1.5 / 10 - 1
+    xi = np.polynomial.legendre.legvander([tau], 10)[0]
+    eta = p_hat @ xi  # eq. (11)
+    y = eta * mu  # ŷ = η̂ μᵀ
+    u_r = y * eta / (np.linalg.norm(y) + 1e-4 * math.exp(-0.3 * 1.5))
+    np.testing.assert_allclose(v, v_nominal + u_r, rtol=1e-10)
+    np.testing.assert_allclose(rate, 1000.0 * np.linalg.norm(mu) * xi, rtol=1e-10)
+    assert ctrl.bound == pytest.approx(eta)
+
+
+def test_conventional_bound_matches_eq8(scara, scara_motors, state):
+    nominal = lc.NominalModel(scara, scara_motors, jacobian_scale=0.5, k_r_scale=0.25)
+    ctrl = lc.ConventionalRobustController(nominal, scara_motors, 20.0, disturbance_bound=0.2)
+    i, di = np.array([0.1, -0.2, 0.05]), np.array([3.0, 1.0, -2.0])
+    jac = scara.task_jacobian(state["q"])
+    x_dot = jac @ np.array([0.1, -0.2, 0.01])
+    inputs = _inputs(ctrl.feedback, **state, i=i, di=di, x_dot=x_dot)
+    ctrl.voltage(inputs, np.empty(0), np.empty(0))
+    kr, krhat = scara_motors.k_r, 0.25 * scara_motors.k_r
+    mismatch = np.diag(kr) @ np.linalg.inv(jac) - np.diag(krhat) @ np.linalg.inv(0.5 * jac)
+    expected = (1.6 * np.linalg.norm(i) + 4.8e-3 * np.linalg.norm(di)
+                + np.linalg.norm(mismatch, "fro") * np.linalg.norm(x_dot) + 0.2)
+    assert ctrl.bound == pytest.approx(expected, rel=1e-10)
+    assert ctrl.feedback == ("x", "q", "x_dot", "i", "di")
+
+
+def test_no_robust_law_is_eq9_without_ur(scara, scara_motors, state):
+    nominal = lc.NominalModel(scara, scara_motors)
+    ctrl = lc.TaskSpaceController(nominal, 20.0)
+    v = ctrl.voltage(_inputs(ctrl.feedback, **state), np.empty(0), np.empty(0))
+    jac = scara.task_jacobian(state["q"])
+    expected = scara_motors.k_r * np.linalg.solve(
+        jac, state["xd_dot"] + 20.0 * (state["xd"] - state["x"])
+    )
+    np.testing.assert_allclose(v, expected, rtol=1e-10)
+
+
+def test_undeclared_feedback_is_refused(scara, scara_motors, state):
+    inputs = _inputs(("x", "q"), **state)
+    with pytest.raises(lc.FeedbackError, match="reads feedback 'i' but declares only"):
+        inputs.i  # noqa: B018
+
+
+def test_simulator_gives_only_declared_feedback(scara_plant, scara, scara_motors):
+    seen = {}
+
+    class Probe(lc.Controller):
+        feedback = ("q",)
+
+        def voltage(self, inputs, state, rate):
+            seen["q"] = inputs.q.copy()
+            try:
+                inputs.x  # noqa: B018
+            except lc.FeedbackError:
+                seen["x refused"] = True
+            return np.zeros(3)
+
+    traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
+    lc.Simulator(scara_plant, Probe(), traj).run(0.01, 1e-3, np.array([0.1, 1.0, 0.1]))
+    assert seen["x refused"]
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    q=st.tuples(st.floats(-2.5, 2.5), st.floats(-2.6, 2.6), st.floats(0.0, 0.2)),
+    err=st.tuples(*[st.floats(-1.0, 1.0)] * 3),
+    p=st.floats(-1e3, 1e3),
+    t=st.floats(0.0, 100.0),
+)
+def test_legendre_output_is_finite_for_finite_inputs(scara, scara_motors, q, err, p, t):
+    nominal = lc.NominalModel(scara, scara_motors)
+    ctrl = lc.LegendreRobustController(nominal, lc.LegendreBasis(11, (0, 10)), 20.0, beta=1.0)
+    q = np.array(q)
+    x = scara.tip_position(q)
+    inputs = _inputs(ctrl.feedback, q=q, x=x, xd=x + np.array(err), xd_dot=np.zeros(3), t=t,
+                     tick=10**9)
+    rate = np.empty(11)
+    v = ctrl.voltage(inputs, np.full(11, p), rate)
+    assert np.all(np.isfinite(v)) and np.all(np.isfinite(rate))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"gamma": 0.0}, "gamma=0.0: expected a finite value > 0"),
+        ({"lam": -1.0}, "lambda=-1.0: expected a finite value > 0"),
+        ({"beta": -0.1}, r"beta=-0.1: expected a finite value ≥ 0"),
+        ({"kp": np.diag([1.0, -1.0, 1.0])}, "K_p is not positive definite"),
+        ({"kp": [[1.0, 2.0, 0], [0, 1.0, 0], [0, 0, 1.0]]}, "K_p is not symmetric"),
+        ({"kp": [1.0, 2.0]}, "K_p has 2 entries: expected 3"),
+        ({"initial_coefficients": np.ones(3)}, "initial_coefficients: expected 11 finite"),
+    ],
+)
+def test_bad_controller_parameters(scara, scara_motors, kwargs, message):
+    nominal = lc.NominalModel(scara, scara_motors)
+    with pytest.raises(lc.ParameterError, match=message):
+        lc.LegendreRobustController(nominal, lc.LegendreBasis(11, (0, 10)), **kwargs)
+
+
+def test_near_singular_jacobian_is_damped_and_flagged(scara, scara_motors):
+    nominal = lc.NominalModel(scara, scara_motors)
+    q = np.array([0.0, 1e-4, 0.1])  # arm stretched out: J loses rank
+    jac = nominal.jacobian(q)
+    qdot, singular = nominal.solve(jac, np.array([0.0, 0.01, 0.0]))
+    assert singular and np.all(np.isfinite(qdot)) and np.linalg.norm(qdot) < 1e3
+    _, singular = nominal.solve(nominal.jacobian(np.array([0.0, 1.2, 0.1])), np.ones(3))
+    assert not singular
