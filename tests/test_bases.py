@@ -19,7 +19,8 @@ WINDOW = (0.0, 10.0)
 def test_legendre_matches_numpy(terms, t):
     basis = lc.LegendreBasis(terms, WINDOW)
     tau = 2 * t / 10.0 - 1
-    np.testing.assert_allclose(basis.values(t), legendre.legvander([tau], terms - 1)[0], atol=1e-11)
+    expected = legendre.legvander([tau], terms - 1)[0]
+    np.testing.assert_allclose(basis.values(t), expected, atol=1e-11)
 
 
 @settings(max_examples=40, deadline=None)
@@ -27,7 +28,8 @@ def test_legendre_matches_numpy(terms, t):
 def test_chebyshev_matches_numpy(terms, t):
     basis = lc.ChebyshevBasis(terms, WINDOW)
     tau = 2 * t / 10.0 - 1
-    np.testing.assert_allclose(basis.values(t), chebyshev.chebvander([tau], terms - 1)[0], atol=1e-10)
+    expected = chebyshev.chebvander([tau], terms - 1)[0]
+    np.testing.assert_allclose(basis.values(t), expected, atol=1e-10)
 
 
 def test_fourier_closed_form():

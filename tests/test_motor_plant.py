@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
-from scipy.integrate import simpson
 from conftest import random_configuration
+from scipy.integrate import simpson
 
 import lcp_control as lc
 from lcp_control.controllers import Controller
