@@ -1,0 +1,207 @@
+"""``lcp-bench``: the paper's basis-size study from the command line.
+
+Defaults reproduce the study on the shipped SCARA: sizes 11 13 15 17 19 × the scenarios
+nominal, uncertain, no-robust and conventional, 10 s each. The two scenarios whose controller
+uses no basis (no-robust, conventional) are simulated once and their row repeated on every size,
+marked ``=`` in the table and ``"shared": true`` in the files (:mod:`lcp_control.study`).
+
+Examples::
+
+    lcp-bench                                 # the paper's table, into ./lcp-bench-results
+    lcp-bench --sizes 11:31:2 --scenarios nominal uncertain --jobs 2
+    lcp-bench --robot ur5 --basis chebyshev --duration 5 --out ur5 --format csv
+
+Writes into ``--out``: ``runs/<run>.json`` (each run as it finishes), ``results.csv``,
+``results.json`` (every parameter and the library versions) and ``results.png``. Re-running with
+the same ``--out`` skips the runs already finished there (``--force`` redoes them).
+Exit status: 0 done, 2 bad arguments or unusable output folder, 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from collections.abc import Sequence
+from typing import TextIO
+
+from .exceptions import LcpError, ParameterError
+from .scenarios import SCENARIOS, Setup
+from .study import StudyResult, parse_sizes, plan_study, run_study
+
+PROG = "lcp-bench"
+_DEFAULT = Setup()
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The command line of ``lcp-bench``."""
+    parser = argparse.ArgumentParser(
+        prog=PROG,
+        description="Basis-size study of the Legendre robust voltage controller "
+        "(C_f, IAE, RMS, voltage, feedback and speed per size and scenario).",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    parser.add_argument("--sizes", nargs="+", default=["11:19:2"], metavar="M",
+                        help="basis sizes (numbers of terms): whole numbers or inclusive "
+                        "ranges start:stop[:step]")
+    parser.add_argument("--scenarios", nargs="+", default=list(SCENARIOS), metavar="NAME",
+                        help=f"scenarios among {', '.join(SCENARIOS)}")
+    parser.add_argument("--robot", default=_DEFAULT.robot,
+                        help="'scara' (the paper's path), a URDF file or an example-robot-data "
+                        "name (a circle about the tip's start)")
+    parser.add_argument("--basis", default=_DEFAULT.basis,
+                        help="basis of the bound estimate: legendre, chebyshev or fourier")
+    parser.add_argument("--duration", type=float, default=_DEFAULT.duration,
+                        help="length of each run [s]")
+    parser.add_argument("--dt", type=float, default=_DEFAULT.dt, help="RK4 step [s]")
+    parser.add_argument("--seed", type=int, default=_DEFAULT.seed,
+                        help="seed of the random initial coefficients P̂(0)")
+    parser.add_argument("--jobs", type=int, default=1, metavar="N",
+                        help="simulate in N local processes")
+    parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                        help="send the runs to this Dask distributed scheduler instead "
+                        "(needs lcp-control[distributed])")
+    parser.add_argument("--out", default="lcp-bench-results", metavar="DIR",
+                        help="output folder (runs/, results.csv/json/png)")
+    parser.add_argument("--format", choices=("table", "csv", "json"), default="table",
+                        help="what to print on stdout")
+    parser.add_argument("--force", action="store_true",
+                        help="redo finished runs; replace an output folder of other parameters")
+    return parser
+
+
+def setup_from_args(args: argparse.Namespace) -> Setup:
+    """The study's base :class:`Setup` from parsed arguments.
+
+    The SCARA keeps the paper's path; any other robot tracks a circle about its tip's start
+    from its neutral configuration (``center=None``, ``q_guess=None``).
+    """
+    if args.jobs < 1:
+        raise ParameterError(f"--jobs {args.jobs}: expected at least 1 process")
+    changes: dict = {"basis": args.basis, "duration": args.duration, "dt": args.dt,
+                     "seed": args.seed}
+    if args.robot != "scara":
+        changes.update(robot=args.robot, center=None, q_guess=None)
+    return _DEFAULT.replace(**changes)
+
+
+def _scenarios(words: Sequence[str]) -> list[str]:
+    return [w for word in words for w in word.replace(",", " ").split()]
+
+
+# --- output ---------------------------------------------------------------------------------------
+_COLUMNS = (
+    # header, width, cell
+    ("terms", 5, lambda r: f"{r['terms']}"),
+    ("scenario", 12, lambda r: r["scenario"]),
+    ("basis", 9, lambda r: r["basis"] if r["uses_basis"] else "-"),
+    ("C_f [mm]", 9, lambda r: _num(r["C_f"], ".4f")),
+    ("IAE [mm·s]", 10, lambda r: _num(1e3 * r["iae"], ".4f")),
+    ("RMS [m]", 9, lambda r: _num(r["rms"], ".3e")),
+    ("max|v| [V]", 10, lambda r: _num(r["max_abs_voltage"], ".3f")),
+    ("final [mm]", 10, lambda r: _num(1e3 * r["final_error"], ".4f")),
+    ("feedback", 15, lambda r: ",".join(r["feedback"])),
+    ("wall [s]", 8, lambda r: _num(r["wall_s"], ".3f")),
+    ("sim s/s", 7, lambda r: _num(r["sim_s_per_wall_s"], ".2f")),
+)
+
+
+def _num(value: float | None, spec: str) -> str:
+    if value is None or not math.isfinite(value):
+        return "-"
+    return format(value, spec)
+
+
+def format_table(result: StudyResult) -> str:
+    """The study as an aligned text table, best size of each scenario marked ``*``."""
+    header = "  ".join(f"{h:>{w}}" if i not in (1, 2, 8) else f"{h:<{w}}"
+                       for i, (h, w, _) in enumerate(_COLUMNS))
+    lines = [header, "-" * len(header)]
+    previous = None
+    for row in result.rows:
+        if previous is not None and row["terms"] != previous:
+            lines.append("")
+        previous = row["terms"]
+        cells = [cell(row) for _, _, cell in _COLUMNS]
+        text = "  ".join(f"{c:>{w}}" if i not in (1, 2, 8) else f"{c:<{w}}"
+                         for i, (c, (_, w, _)) in enumerate(zip(cells, _COLUMNS, strict=True)))
+        mark = " *" if row["best"] else (" =" if row["shared"] else "")
+        if row.get("diverged"):
+            mark += " diverged"
+        lines.append(text + mark)
+    lines.append("")
+    lines.append("*  best size of its scenario (lowest C_f = RMS task error in mm)")
+    if any(r["shared"] for r in result.rows):
+        lines.append("=  scenario uses no basis: one run, repeated on every size")
+    best = result.best
+    if best is not None:
+        lines.append(f"best: {best['terms']} terms ({best['scenario']}, {best['basis']}), "
+                     f"C_f = {best['C_f']:.4f} mm")
+    lines.append(f"{result.simulated} runs simulated, {result.reused} reused, "
+                 f"{result.wall_s:.1f} s")
+    return "\n".join(lines) + "\n"
+
+
+class ProgressBar:
+    """A one-line progress bar on a terminal; silent when ``stream`` is not a TTY."""
+
+    def __init__(self, stream: TextIO = sys.stderr, width: int = 24) -> None:
+        self.stream = stream
+        self.width = width
+        self.active = stream.isatty()
+        self.start = time.perf_counter()
+        self._drawn = False
+
+    def __call__(self, done: int, total: int, row: dict | None) -> None:
+        if not self.active:
+            return
+        filled = self.width * done // max(total, 1)
+        last = f"  {row['key']}  C_f {row['C_f']:.4f} mm" if row is not None else ""
+        if row is None and done:
+            last = f"  {done} finished runs reused"
+        elapsed = time.perf_counter() - self.start
+        self.stream.write(f"\r\x1b[K[{'#' * filled}{'.' * (self.width - filled)}] "
+                          f"{done}/{total}{last}  {elapsed:.1f} s")
+        self.stream.flush()
+        self._drawn = True
+
+    def close(self) -> None:
+        if self._drawn:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run ``lcp-bench``; return the exit status (2 on bad arguments, as argparse does)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    progress = ProgressBar(sys.stderr)
+    try:
+        setup = setup_from_args(args)
+        plan = plan_study(setup, parse_sizes(args.sizes), _scenarios(args.scenarios))
+        command = [PROG, *(sys.argv[1:] if argv is None else argv)]
+        result = run_study(plan, args.out, jobs=args.jobs, scheduler=args.scheduler,
+                           force=args.force, progress=progress, command=command)
+    except LcpError as exc:
+        progress.close()
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        progress.close()
+        print(f"{PROG}: interrupted; finished runs are kept in {args.out}/runs and are "
+              f"skipped when the same command runs again", file=sys.stderr)
+        return 130
+    progress.close()
+    if args.format == "table":
+        sys.stdout.write(format_table(result))
+    elif args.format == "csv":
+        sys.stdout.write(result.to_csv())
+    else:
+        sys.stdout.write(json.dumps(result.to_json(command), indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,558 @@
+"""The basis-size study as a resumable batch of runs, written to an output folder.
+
+A study is a base :class:`~lcp_control.scenarios.Setup`, a list of basis sizes (numbers of terms)
+and a list of scenarios. Every (size, scenario) pair is one row of the result table. The scenarios
+that use no basis (``no-robust``, ``conventional``: their controllers have no ``terms``) give the
+same run for every size, so each is simulated **once** and its row repeated on every size with
+``"shared": true`` (the table marks it ``=``).
+
+Output folder::
+
+    out/
+      .lock          held with fcntl.flock while a study writes here (a second study refuses)
+      study.json     the parameters of the runs in runs/ (Setup without ``terms``)
+      runs/<key>.json  one finished run each, written as soon as it completes
+      results.csv, results.json, results.png   the study's table, written at the end
+
+Every file is written atomically (a temporary file in the same folder, then ``os.replace``), so a
+killed study leaves only whole files; a re-run with the same folder and parameters skips the runs
+found in ``runs/``. A folder holding runs of *different* parameters is refused unless ``force``.
+
+Results are deterministic for a given setup (``seed`` included): every field of a row but the
+timings (:data:`TIMING_KEYS`) is bit-identical between runs, processes and machines with the same
+library versions.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import fcntl
+import functools
+import io
+import json
+import math
+import multiprocessing
+import os
+import platform
+import re
+import time
+import uuid
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from . import __version__, metrics
+from .bases import make_basis
+from .exceptions import LcpError, ParameterError, SimulationDivergedError
+from .loading import load_robot
+from .robot import Robot
+from .scenarios import SCENARIOS, Setup, build_run, check_scenario, record
+from .simulator import check_step
+
+#: Row fields that measure the machine, not the run; everything else is bit-identical.
+TIMING_KEYS = ("wall_s", "sim_s_per_wall_s")
+#: Column order of ``results.csv`` (lists are joined with spaces; the controller's parameters
+#: are only in ``results.json``).
+CSV_COLUMNS = (
+    "name", "scenario", "controller", "basis", "terms", "uses_basis", "shared", "best",
+    "C_f", "ise", "iae", "rms", "max_abs_voltage", "final_error", "feedback", "wall_s",
+    "sim_s_per_wall_s", "saturation_fraction", "near_singular_fraction", "max_abs_coefficient",
+    "diverged", "robot",
+)
+_LOCK, _STUDY, _RUNS = ".lock", "study.json", "runs"
+
+
+class StudyFolderError(LcpError, RuntimeError):
+    """The output folder is in use by another study, or holds runs of other parameters."""
+
+
+# --- what to run ----------------------------------------------------------------------------------
+def parse_sizes(tokens: Iterable[str]) -> tuple[int, ...]:
+    """Basis sizes from CLI tokens: whole numbers ``11 13`` or inclusive ranges ``11:19:2``.
+
+    Tokens may also be separated by commas or spaces inside one string. The result is sorted
+    and without repeats.
+
+    Raises:
+        ParameterError: For a token that is not a size ≥ 1 or a non-empty range of them.
+    """
+    sizes: set[int] = set()
+    words = [w for token in tokens for w in re.split(r"[,\s]+", str(token)) if w]
+    if not words:
+        raise ParameterError("no basis sizes given: expected e.g. '11 13' or '11:19:2'")
+    for word in words:
+        parts = word.split(":")
+        if len(parts) > 3 or not all(re.fullmatch(r"[+-]?\d+", p) for p in parts):
+            raise ParameterError(
+                f"size {word!r}: expected a whole number of terms (e.g. 11) or a range "
+                f"start:stop[:step] (e.g. 11:19:2)"
+            )
+        numbers = [int(p) for p in parts]
+        if len(numbers) == 1:
+            values = numbers
+        else:
+            start, stop = numbers[0], numbers[1]
+            step = numbers[2] if len(numbers) == 3 else 1
+            if step < 1:
+                raise ParameterError(f"size range {word!r}: the step must be ≥ 1, got {step}")
+            if stop < start:
+                raise ParameterError(
+                    f"size range {word!r} is empty: start {start} is after stop {stop} "
+                    f"(ranges include stop and count up, e.g. 11:19:2)"
+                )
+            values = list(range(start, stop + 1, step))
+        for value in values:
+            if value < 1:
+                raise ParameterError(f"size {value} (from {word!r}): a basis needs ≥ 1 terms")
+        sizes.update(values)
+    return tuple(sorted(sizes))
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One simulation of the study: a setup, a scenario and a basis size.
+
+    ``terms`` is None for a scenario whose controller uses no basis; that run is shared by
+    every size of the study.
+    """
+
+    setup: Setup
+    scenario: str
+    terms: int | None
+
+    @property
+    def key(self) -> str:
+        """File name stem in ``runs/``: ``nominal-legendre-11``, or ``conventional``."""
+        if self.terms is None:
+            return self.scenario
+        return f"{self.scenario}-{self.setup.basis}-{self.terms}"
+
+
+@dataclass(frozen=True)
+class StudyPlan:
+    """The runs of a study and how they fill its table (size × scenario)."""
+
+    setup: Setup
+    sizes: tuple[int, ...]
+    scenarios: tuple[str, ...]
+    #: scenario → whether its controller uses the basis.
+    uses_basis: dict[str, bool]
+
+    def spec(self, scenario: str, size: int) -> RunSpec:
+        return RunSpec(self.setup, scenario, size if self.uses_basis[scenario] else None)
+
+    @property
+    def runs(self) -> list[RunSpec]:
+        """Distinct runs: shared (basis-free) ones first, as they tend to be the longest."""
+        specs = {self.spec(s, m).key: self.spec(s, m) for m in self.sizes for s in self.scenarios}
+        return sorted(specs.values(), key=lambda r: r.terms is not None)
+
+
+@functools.lru_cache(maxsize=4)
+def _robot(source: str, tip: str | None, axes: str) -> Robot:
+    """The robot of a setup, loaded once per process (loading dominates a short run)."""
+    return load_robot(source, tip, axes=axes)
+
+
+def setup_robot(setup: Setup) -> Robot:
+    """The :class:`Robot` that ``setup`` names (cached per process)."""
+    return _robot(str(setup.robot), setup.tip, setup.axes)
+
+
+def plan_study(setup: Setup, sizes: Sequence[int], scenarios: Sequence[str]) -> StudyPlan:
+    """Check every choice of the study before anything runs; return its plan.
+
+    Builds each scenario once (robot, initial IK, controller), checks each size against the
+    basis and ``dt``/``duration`` against the motors, so a bad argument fails in a second with
+    an :class:`~lcp_control.exceptions.LcpError`, not after minutes of runs.
+    """
+    if not scenarios:
+        raise ParameterError(f"no scenarios given; available scenarios: {list(SCENARIOS)}")
+    scenarios = tuple(dict.fromkeys(check_scenario(s) for s in scenarios))
+    sizes = tuple(sorted(set(sizes)))
+    if not sizes:
+        raise ParameterError("no basis sizes given")
+    robot = setup_robot(setup)
+    uses_basis: dict[str, bool] = {}
+    for scenario in scenarios:
+        run = build_run(setup, scenario, terms=sizes[0], robot=robot)
+        uses_basis[scenario] = "terms" in run.controller.describe()
+        check_step(run.plant, setup.dt, setup.duration)
+    for size in sizes:
+        make_basis(setup.basis, size, (0.0, setup.duration))
+    return StudyPlan(setup, sizes, scenarios, uses_basis)
+
+
+# --- one run, in any process ----------------------------------------------------------------------
+def simulate_spec(spec: RunSpec) -> dict:
+    """Simulate one run and return its result row (see :func:`lcp_control.scenarios.record`).
+
+    A run that diverges is a finished run too: its row holds the metrics of the samples before
+    the failure and the message in ``diverged``.
+    """
+    run = build_run(spec.setup, spec.scenario, terms=spec.terms, robot=setup_robot(spec.setup))
+    try:
+        result = run.simulate()
+    except SimulationDivergedError as exc:
+        result = exc.result
+    row = record(run, result)
+    row["key"] = spec.key
+    return row
+
+
+def execute(
+    specs: Sequence[RunSpec], *, jobs: int = 1, scheduler: str | None = None
+) -> Iterator[dict]:
+    """Simulate ``specs``, yielding each row as soon as its run finishes (in finishing order).
+
+    Args:
+        jobs: Local processes. 1 runs in this process; more use a ``spawn`` process pool (a
+            fresh interpreter per worker, safe with Pinocchio's threads and state).
+        scheduler: Address of a Dask distributed scheduler (``tcp://host:8786``); the runs are
+            sent to its workers instead (needs ``lcp-control[distributed]``).
+    """
+    if not specs:
+        return
+    if scheduler is not None:
+        yield from _execute_dask(specs, scheduler)
+    elif jobs <= 1:
+        for spec in specs:
+            yield simulate_spec(spec)
+    else:
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=min(jobs, len(specs)), mp_context=context) as pool:
+            futures = [pool.submit(simulate_spec, spec) for spec in specs]
+            try:
+                for future in as_completed(futures):
+                    yield future.result()
+            finally:
+                for future in futures:
+                    future.cancel()
+
+
+def _execute_dask(specs: Sequence[RunSpec], scheduler: str) -> Iterator[dict]:
+    try:
+        from distributed import Client
+        from distributed import as_completed as dask_completed
+    except ImportError:
+        raise ParameterError(
+            "--scheduler needs Dask distributed: pip install 'lcp-control[distributed]'"
+        ) from None
+    try:
+        client = Client(scheduler, timeout=10, set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ParameterError(f"cannot reach the Dask scheduler {scheduler!r}: {exc}") from None
+    with client:
+        futures = [client.submit(simulate_spec, spec, pure=False) for spec in specs]
+        try:
+            for future in dask_completed(futures):
+                yield future.result()
+        finally:
+            client.cancel(futures)
+
+
+# --- the output folder ----------------------------------------------------------------------------
+def write_atomic(path: Path, data: str | bytes) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder and ``os.replace``.
+
+    A reader (or a kill) sees either the old file or the whole new one, never a part.
+    """
+    path = Path(path)
+    raw = data.encode() if isinstance(data, str) else data
+    # A hidden name that no glob of results matches; created by open() so the umask applies.
+    tmp = path.parent / f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp"
+    try:
+        with open(tmp, "xb") as handle:
+            handle.write(raw)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def _json(value) -> str:
+    return json.dumps(value, indent=2, allow_nan=True) + "\n"
+
+
+def study_parameters(setup: Setup) -> dict:
+    """What must match for runs to be reused: the setup without ``terms`` (sizes vary per run),
+    as it reads back from JSON."""
+    params = setup.to_dict()
+    params.pop("terms")
+    return json.loads(json.dumps(params))
+
+
+def versions() -> dict[str, str]:
+    """Versions that a run's numbers depend on, stored with the results."""
+    return {
+        "lcp_control": __version__,
+        "pinocchio": pin.__version__,
+        "numpy": np.__version__,
+        "python": platform.python_version(),
+    }
+
+
+@dataclass
+class StudyFolder:
+    """An output folder of a study: lock, parameters, finished runs, results files."""
+
+    path: Path
+    _lock: io.IOBase | None = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        self.path = Path(self.path)
+
+    @property
+    def runs_dir(self) -> Path:
+        return self.path / _RUNS
+
+    @contextlib.contextmanager
+    def locked(self) -> Iterator[StudyFolder]:
+        """Hold the folder's lock (``.lock``, ``fcntl.flock``) for the ``with`` block.
+
+        The kernel releases it when the process dies, so a killed study leaves no stale lock.
+
+        Raises:
+            StudyFolderError: When another study holds it.
+        """
+        if self.path.exists() and not self.path.is_dir():
+            raise StudyFolderError(f"output folder {str(self.path)!r} exists and is not a folder")
+        self.runs_dir.mkdir(parents=True, exist_ok=True)
+        handle = open(self.path / _LOCK, "a+")  # noqa: SIM115 (held until the block ends)
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            handle.close()
+            raise StudyFolderError(
+                f"another lcp-bench is writing to {str(self.path)!r} (its lock file .lock is "
+                f"held); wait for it to finish or choose another --out"
+            ) from None
+        self._lock = handle
+        try:
+            for stale in self.runs_dir.glob(".*.tmp"):  # left by a killed study
+                stale.unlink()
+            yield self
+        finally:
+            self._lock = None
+            fcntl.flock(handle, fcntl.LOCK_UN)
+            handle.close()
+
+    def claim(self, setup: Setup, *, force: bool = False) -> None:
+        """Make the folder hold runs of ``setup``'s parameters.
+
+        A folder with runs of other parameters is refused (the differences are listed) unless
+        ``force``; ``force`` also drops every finished run, so all are simulated again.
+        """
+        params = study_parameters(setup)
+        previous = self._read(self.path / _STUDY)
+        if previous is not None and not force and previous.get("parameters") != params:
+            old = previous.get("parameters") or {}
+            changed = [
+                f"{k}: {old.get(k)!r} -> {params.get(k)!r}"
+                for k in sorted(set(old) | set(params)) if old.get(k) != params.get(k)
+            ]
+            raise StudyFolderError(
+                f"output folder {str(self.path)!r} holds results of different parameters "
+                f"({'; '.join(changed) or 'unreadable study.json'}); use --force to replace "
+                f"them or choose another --out"
+            )
+        if force:
+            for old_run in self.runs_dir.glob("*.json"):
+                old_run.unlink()
+        elif previous is None and any(self.runs_dir.glob("*.json")):
+            raise StudyFolderError(
+                f"output folder {str(self.path)!r} has runs but no study.json saying which "
+                f"parameters made them; use --force to replace them or choose another --out"
+            )
+        write_atomic(self.path / _STUDY, _json({"parameters": params, "versions": versions()}))
+
+    def finished(self) -> dict[str, dict]:
+        """Rows of the runs already in ``runs/``, by key."""
+        rows = {}
+        for path in sorted(self.runs_dir.glob("*.json")):
+            row = self._read(path)
+            if row is not None and row.get("key") == path.stem:
+                rows[path.stem] = row
+        return rows
+
+    def save_run(self, row: dict) -> None:
+        write_atomic(self.runs_dir / f"{row['key']}.json", _json(row))
+
+    @staticmethod
+    def _read(path: Path) -> dict | None:
+        try:
+            return json.loads(path.read_text())
+        except (OSError, ValueError):
+            return None
+
+
+# --- the study ------------------------------------------------------------------------------------
+@dataclass
+class StudyResult:
+    """The filled table of a study: one row per (size, scenario), sizes ascending."""
+
+    plan: StudyPlan
+    rows: list[dict]
+    #: Runs simulated now / found finished in the folder.
+    simulated: int = 0
+    reused: int = 0
+    wall_s: float = 0.0
+
+    @property
+    def best(self) -> dict | None:
+        """Row of lowest C_f among the rows marked best (or among all rows)."""
+        candidates = [r for r in self.rows if r.get("best")] or self.rows
+        finite = [r for r in candidates if math.isfinite(r["C_f"])]
+        return min(finite, key=lambda r: r["C_f"]) if finite else None
+
+    def to_json(self, command: Sequence[str] | None = None) -> dict:
+        """Everything needed to reproduce the study: parameters, versions and the rows."""
+        return {
+            "tool": "lcp-bench",
+            "command": list(command) if command is not None else None,
+            "versions": versions(),
+            "setup": self.plan.setup.to_dict(),
+            "sizes": list(self.plan.sizes),
+            "scenarios": list(self.plan.scenarios),
+            "basis": self.plan.setup.basis,
+            "cost_definition": metrics.COST_DEFINITION,
+            "notes": (
+                "One row per (terms, scenario); 'setup' is the base Setup, each row replaces "
+                "its 'terms'. Rows with shared=true come from one run of a scenario that uses "
+                "no basis, repeated on every size. best=true marks the size of lowest C_f of "
+                "each scenario that uses the basis. Only wall_s and sim_s_per_wall_s vary "
+                "between repeated studies."
+            ),
+            "best": self.best,
+            "runs_simulated": self.simulated,
+            "runs_reused": self.reused,
+            "study_wall_s": self.wall_s,
+            "rows": self.rows,
+        }
+
+    def to_csv(self) -> str:
+        buffer = io.StringIO()
+        writer = csv.DictWriter(buffer, fieldnames=CSV_COLUMNS, extrasaction="ignore",
+                                lineterminator="\n")
+        writer.writeheader()
+        for row in self.rows:
+            writer.writerow({k: " ".join(map(str, v)) if isinstance(v, list) else v
+                             for k, v in row.items()})
+        return buffer.getvalue()
+
+
+def table_rows(plan: StudyPlan, runs: dict[str, dict]) -> list[dict]:
+    """Spread the finished runs over the study's table and mark each scenario's best size."""
+    rows = []
+    for size in plan.sizes:
+        for scenario in plan.scenarios:
+            spec = plan.spec(scenario, size)
+            row = dict(runs[spec.key])
+            row["terms"] = size
+            row["shared"] = spec.terms is None
+            row["best"] = False
+            rows.append(row)
+    for scenario in plan.scenarios:
+        if not plan.uses_basis[scenario]:
+            continue
+        mine = [r for r in rows if r["scenario"] == scenario and not r.get("diverged")]
+        mine = [r for r in mine if math.isfinite(r["C_f"])]
+        if mine:
+            min(mine, key=lambda r: r["C_f"])["best"] = True
+    return rows
+
+
+def run_study(
+    plan: StudyPlan,
+    out: str | Path,
+    *,
+    jobs: int = 1,
+    scheduler: str | None = None,
+    force: bool = False,
+    progress: Callable[[int, int, dict | None], None] | None = None,
+    command: Sequence[str] | None = None,
+) -> StudyResult:
+    """Run the plan's missing runs into ``out`` and write its results files.
+
+    Args:
+        plan: From :func:`plan_study`.
+        out: Output folder (created).
+        jobs, scheduler: Where the runs go (see :func:`execute`).
+        force: Redo every run, and replace runs of other parameters.
+        progress: Called as ``progress(done, total, row)`` after each run (``row`` None for the
+            first call, which reports the runs found finished).
+        command: The command line, stored in ``results.json``.
+    """
+    if jobs < 1:
+        raise ParameterError(f"jobs={jobs}: expected at least 1 process")
+    folder = StudyFolder(Path(out))
+    start = time.perf_counter()
+    with folder.locked():
+        folder.claim(plan.setup, force=force)
+        finished = folder.finished()
+        wanted = plan.runs
+        missing = [spec for spec in wanted if spec.key not in finished]
+        runs = {spec.key: finished[spec.key] for spec in wanted if spec.key in finished}
+        done = len(runs)
+        if progress:
+            progress(done, len(wanted), None)
+        for row in execute(missing, jobs=jobs, scheduler=scheduler):
+            folder.save_run(row)
+            runs[row["key"]] = row
+            done += 1
+            if progress:
+                progress(done, len(wanted), row)
+        result = StudyResult(plan, table_rows(plan, runs), simulated=len(missing),
+                             reused=len(wanted) - len(missing))
+        result.wall_s = time.perf_counter() - start
+        write_results(result, folder.path, command=command)
+    return result
+
+
+def write_results(result: StudyResult, out: Path, command: Sequence[str] | None = None) -> None:
+    """``results.csv``, ``results.json`` and ``results.png`` (C_f and wall time vs terms)."""
+    write_atomic(out / "results.csv", result.to_csv())
+    write_atomic(out / "results.json", _json(result.to_json(command)))
+    from .plotting import plt
+
+    figure = plot_study(result)
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=120)
+    plt.close(figure)
+    write_atomic(out / "results.png", buffer.getvalue())
+
+
+def plot_study(result: StudyResult):
+    """C_f [mm] and wall time [s] against the number of terms, one line per scenario."""
+    # Imported here, not at the top: workers that only simulate need no matplotlib. The
+    # plotting module selects the non-interactive backend.
+    from .plotting import plt
+
+    fig, (ax_cost, ax_wall) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
+    for scenario in result.plan.scenarios:
+        rows = [r for r in result.rows if r["scenario"] == scenario]
+        terms = [r["terms"] for r in rows]
+        style = "--" if not result.plan.uses_basis[scenario] else "-o"
+        label = scenario + ("" if result.plan.uses_basis[scenario] else " (no basis)")
+        ax_cost.plot(terms, [r["C_f"] for r in rows], style, label=label)
+        ax_wall.plot(terms, [r["wall_s"] for r in rows], style, label=label)
+        best = [r for r in rows if r["best"]]
+        if best:
+            ax_cost.plot(best[0]["terms"], best[0]["C_f"], "k*", ms=12)
+    basis = result.plan.setup.basis
+    ax_cost.set(xlabel=f"terms m ({basis})", ylabel="$C_f$ [mm]", title="Tracking cost (★ best)")
+    ax_wall.set(xlabel=f"terms m ({basis})", ylabel="wall time [s]",
+                title=f"Wall time of a {result.plan.setup.duration:g} s run")
+    for ax in (ax_cost, ax_wall):
+        ax.grid(alpha=0.3)
+        ax.set_xticks(list(result.plan.sizes))
+        ax.legend(loc="best")
+    return fig
