@@ -28,7 +28,6 @@ from __future__ import annotations
 import contextlib
 import csv
 import fcntl
-import functools
 import io
 import json
 import math
@@ -142,6 +141,8 @@ class StudyPlan:
     scenarios: tuple[str, ...]
     #: scenario → whether its controller uses the basis.
     uses_basis: dict[str, bool]
+    #: The loaded robot, shipped with every run (loading a URDF costs more than a short run).
+    robot: Robot = field(repr=False, compare=False)
 
     def spec(self, scenario: str, size: int) -> RunSpec:
         return RunSpec(self.setup, scenario, size if self.uses_basis[scenario] else None)
@@ -151,17 +152,6 @@ class StudyPlan:
         """Distinct runs: shared (basis-free) ones first, as they tend to be the longest."""
         specs = {self.spec(s, m).key: self.spec(s, m) for m in self.sizes for s in self.scenarios}
         return sorted(specs.values(), key=lambda r: r.terms is not None)
-
-
-@functools.lru_cache(maxsize=4)
-def _robot(source: str, tip: str | None, axes: str) -> Robot:
-    """The robot of a setup, loaded once per process (loading dominates a short run)."""
-    return load_robot(source, tip, axes=axes)
-
-
-def setup_robot(setup: Setup) -> Robot:
-    """The :class:`Robot` that ``setup`` names (cached per process)."""
-    return _robot(str(setup.robot), setup.tip, setup.axes)
 
 
 def plan_study(setup: Setup, sizes: Sequence[int], scenarios: Sequence[str]) -> StudyPlan:
@@ -177,7 +167,7 @@ def plan_study(setup: Setup, sizes: Sequence[int], scenarios: Sequence[str]) -> 
     sizes = tuple(sorted(set(sizes)))
     if not sizes:
         raise ParameterError("no basis sizes given")
-    robot = setup_robot(setup)
+    robot = load_robot(setup.robot, setup.tip, axes=setup.axes)
     uses_basis: dict[str, bool] = {}
     for scenario in scenarios:
         run = build_run(setup, scenario, terms=sizes[0], robot=robot)
@@ -185,17 +175,18 @@ def plan_study(setup: Setup, sizes: Sequence[int], scenarios: Sequence[str]) -> 
         check_step(run.plant, setup.dt, setup.duration)
     for size in sizes:
         make_basis(setup.basis, size, (0.0, setup.duration))
-    return StudyPlan(setup, sizes, scenarios, uses_basis)
+    return StudyPlan(setup, sizes, scenarios, uses_basis, robot)
 
 
 # --- one run, in any process ----------------------------------------------------------------------
-def simulate_spec(spec: RunSpec) -> dict:
-    """Simulate one run and return its result row (see :func:`lcp_control.scenarios.record`).
+def simulate_spec(spec: RunSpec, robot: Robot) -> dict:
+    """Simulate one run on ``robot`` (the one ``spec.setup`` names) and return its result row
+    (see :func:`lcp_control.scenarios.record`).
 
     A run that diverges is a finished run too: its row holds the metrics of the samples before
     the failure and the message in ``diverged``.
     """
-    run = build_run(spec.setup, spec.scenario, terms=spec.terms, robot=setup_robot(spec.setup))
+    run = build_run(spec.setup, spec.scenario, terms=spec.terms, robot=robot)
     try:
         result = run.simulate()
     except SimulationDivergedError as exc:
@@ -206,11 +197,14 @@ def simulate_spec(spec: RunSpec) -> dict:
 
 
 def execute(
-    specs: Sequence[RunSpec], *, jobs: int = 1, scheduler: str | None = None
+    specs: Sequence[RunSpec], robot: Robot, *, jobs: int = 1, scheduler: str | None = None
 ) -> Iterator[dict]:
-    """Simulate ``specs``, yielding each row as soon as its run finishes (in finishing order).
+    """Simulate ``specs`` on ``robot``, yielding each row as soon as its run finishes (in
+    finishing order).
 
     Args:
+        robot: Sent to the workers pickled (0.1 MB for the SCARA, exact: Pinocchio serialises
+            the model), so no worker parses the URDF again.
         jobs: Local processes. 1 runs in this process; more use a ``spawn`` process pool (a
             fresh interpreter per worker, safe with Pinocchio's threads and state).
         scheduler: Address of a Dask distributed scheduler (``tcp://host:8786``); the runs are
@@ -219,14 +213,14 @@ def execute(
     if not specs:
         return
     if scheduler is not None:
-        yield from _execute_dask(specs, scheduler)
+        yield from _execute_dask(specs, robot, scheduler)
     elif jobs <= 1:
         for spec in specs:
-            yield simulate_spec(spec)
+            yield simulate_spec(spec, robot)
     else:
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=min(jobs, len(specs)), mp_context=context) as pool:
-            futures = [pool.submit(simulate_spec, spec) for spec in specs]
+            futures = [pool.submit(simulate_spec, spec, robot) for spec in specs]
             try:
                 for future in as_completed(futures):
                     yield future.result()
@@ -235,7 +229,7 @@ def execute(
                     future.cancel()
 
 
-def _execute_dask(specs: Sequence[RunSpec], scheduler: str) -> Iterator[dict]:
+def _execute_dask(specs: Sequence[RunSpec], robot: Robot, scheduler: str) -> Iterator[dict]:
     try:
         from distributed import Client
         from distributed import as_completed as dask_completed
@@ -248,7 +242,8 @@ def _execute_dask(specs: Sequence[RunSpec], scheduler: str) -> Iterator[dict]:
     except (OSError, TimeoutError, ValueError) as exc:
         raise ParameterError(f"cannot reach the Dask scheduler {scheduler!r}: {exc}") from None
     with client:
-        futures = [client.submit(simulate_spec, spec, pure=False) for spec in specs]
+        [shared] = client.scatter([robot], broadcast=True)
+        futures = [client.submit(simulate_spec, spec, shared, pure=False) for spec in specs]
         try:
             for future in dask_completed(futures):
                 yield future.result()
@@ -504,7 +499,7 @@ def run_study(
         done = len(runs)
         if progress:
             progress(done, len(wanted), None)
-        for row in execute(missing, jobs=jobs, scheduler=scheduler):
+        for row in execute(missing, plan.robot, jobs=jobs, scheduler=scheduler):
             folder.save_run(row)
             runs[row["key"]] = row
             done += 1
