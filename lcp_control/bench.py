@@ -25,11 +25,12 @@ import math
 import sys
 import time
 from collections.abc import Sequence
+from pathlib import Path
 from typing import TextIO
 
 from .exceptions import LcpError, ParameterError
 from .scenarios import SCENARIOS, Setup
-from .study import StudyResult, parse_sizes, plan_study, run_study
+from .study import StudyResult, parse_sizes, plan_study, run_study, write_best_html
 
 PROG = "lcp-bench"
 _DEFAULT = Setup()
@@ -69,6 +70,8 @@ def build_parser() -> argparse.ArgumentParser:
                         help="what to print on stdout")
     parser.add_argument("--force", action="store_true",
                         help="redo finished runs; replace an output folder of other parameters")
+    parser.add_argument("--html", action="store_true",
+                        help="also write best.html, a meshcat page of the best run")
     return parser
 
 
@@ -184,6 +187,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         command = [PROG, *(sys.argv[1:] if argv is None else argv)]
         result = run_study(plan, args.out, jobs=args.jobs, scheduler=args.scheduler,
                            force=args.force, progress=progress, command=command)
+        progress.close()
+        if args.html:
+            page = write_best_html(result, Path(args.out) / "best.html")
+            print(f"{PROG}: wrote {page}" if page else f"{PROG}: no finite run, no best.html",
+                  file=sys.stderr)
     except LcpError as exc:
         progress.close()
         print(f"{PROG}: error: {exc}", file=sys.stderr)
@@ -193,7 +201,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{PROG}: interrupted; finished runs are kept in {args.out}/runs and are "
               f"skipped when the same command runs again", file=sys.stderr)
         return 130
-    progress.close()
     if args.format == "table":
         sys.stdout.write(format_table(result))
     elif args.format == "csv":

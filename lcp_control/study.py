@@ -49,6 +49,7 @@ from . import __version__, metrics
 from .bases import make_basis
 from .exceptions import LcpError, ParameterError, SimulationDivergedError
 from .loading import load_robot
+from .result import SimulationResult
 from .robot import Robot
 from .scenarios import SCENARIOS, Setup, build_run, check_scenario, record
 from .simulator import check_step
@@ -523,6 +524,31 @@ def write_results(result: StudyResult, out: Path, command: Sequence[str] | None 
     figure.savefig(buffer, format="png", dpi=120)
     plt.close(figure)
     write_atomic(out / "results.png", buffer.getvalue())
+
+
+def simulate_row(plan: StudyPlan, row: dict) -> SimulationResult:
+    """Simulate again the run behind a table row, for its arrays (files keep only metrics).
+
+    Runs are deterministic, so this is the same run as the row's, sample for sample.
+    """
+    spec = plan.spec(row["scenario"], row["terms"])
+    run = build_run(spec.setup, spec.scenario, terms=spec.terms, robot=plan.robot)
+    try:
+        return run.simulate()
+    except SimulationDivergedError as exc:
+        return exc.result
+
+
+def write_best_html(result: StudyResult, path: str | Path) -> Path | None:
+    """A meshcat page (:func:`lcp_control.viewer.write_html`) of the study's best run; None
+    when no run has a finite C_f."""
+    best = result.best
+    if best is None:
+        return None
+    from .viewer import write_html  # meshcat and trimesh load only when a page is asked for
+
+    return write_html(result.plan.robot, simulate_row(result.plan, best), path,
+                      title=f"{best['name']}: C_f = {best['C_f']:.4f} mm")
 
 
 def plot_study(result: StudyResult):
