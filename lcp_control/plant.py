@@ -51,10 +51,38 @@ class ElectricPlant:
         self.data = self.model.createData()
         self.nq, self.nv = self.model.nq, self.model.nv
         self.v_max = motors.v_max
+        nv = self.nv
+        # z = (q̇, I_a): the joint effort and the armature circuit are linear in z.
+        #   τ = (K_b/r) I_a − (B_m/r²) q̇                       eq. (2) divided by r
+        #   L İ_a = v − φ − R I_a − (K_b/r) q̇                  eq. (4)
+        self._effort = np.hstack([-np.diag(motors.joint_damping), np.diag(motors.k_r)])
+        inv_l = 1.0 / motors.inductance
+        r_over_l = motors.resistance * inv_l
+        self._electric = np.hstack([np.diag(motors.k_r * inv_l), np.diag(r_over_l)])
+        self._inv_l = inv_l
+        self._u = np.empty(nv)
 
     def applied_voltage(self, voltage: np.ndarray) -> np.ndarray:
         """The voltage the drive delivers: the command clipped to ±v_max."""
         return np.clip(voltage, -self.v_max, self.v_max)
+
+    def rates(self, q: np.ndarray, z: np.ndarray, voltage: np.ndarray, t: float,
+              out: np.ndarray) -> None:
+        """Write (q̈, İ_a) into ``out`` (size 2 nv) for z = (q̇, I_a) and commanded ``voltage``.
+
+        The allocation-light form of :meth:`derivative` that the simulator calls at every
+        stage; the command is saturated at ±v_max and φ(t) subtracted.
+        """
+        nv = self.nv
+        u = self._u
+        np.minimum(voltage, self.v_max, out=u)
+        np.maximum(u, -self.v_max, out=u)
+        if self.disturbance is not None:
+            u -= self.disturbance(t)
+        out[:nv] = pin.aba(self.model, self.data, q, z[:nv], self._effort @ z)
+        di = out[nv:]
+        np.multiply(u, self._inv_l, out=di)
+        di -= self._electric @ z
 
     def derivative(
         self,
@@ -69,14 +97,9 @@ class ElectricPlant:
         Returns (q̇ [size nv, a tangent vector], q̈, İ_a [A/s]). The voltage is saturated at
         ±v_max; φ(t) is subtracted when a disturbance is set.
         """
-        m = self.motors
-        u = self.applied_voltage(voltage)
-        if self.disturbance is not None:
-            u = u - self.disturbance(t)
-        tau = m.k_r * current - m.joint_damping * qdot  # joint effort of eq. (2) / r
-        qddot = pin.aba(self.model, self.data, q, qdot, tau)
-        di = (u - m.resistance * current - m.k_r * qdot) / m.inductance  # eq. (4)
-        return qdot.copy(), qddot.copy(), di
+        out = np.empty(2 * self.nv)
+        self.rates(q, np.concatenate([qdot, current]), np.asarray(voltage, dtype=float), t, out)
+        return np.array(qdot, dtype=float), out[: self.nv], out[self.nv :]
 
     def energy(self, q: np.ndarray, qdot: np.ndarray, current: np.ndarray) -> float:
         """Stored energy [J]: kinetic (links + rotors) + gravity potential + ½ L I²."""

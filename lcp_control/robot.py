@@ -64,6 +64,14 @@ class Robot:
         return self.model.nv
 
     @property
+    def task_index(self) -> slice | np.ndarray:
+        """Rows of the task axes in a 3-vector: a slice when contiguous ("xyz", "xy", "yz")."""
+        axes = self.task_axes
+        if np.all(np.diff(axes) == 1):
+            return slice(int(axes[0]), int(axes[-1]) + 1)
+        return axes
+
+    @property
     def task_dim(self) -> int:
         """Number of controlled task coordinates (3 for a full position task)."""
         return len(self.task_axes)

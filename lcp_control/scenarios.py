@@ -60,8 +60,9 @@ class Setup:
     axes: str = "xyz"
     #: Length of the run [s]: two turns of the circle.
     duration: float = 10.0
-    #: RK4 step [s]: C_f changes by < 1 % at dt/4 (benchmarks/convergence.py).
-    dt: float = 1e-3
+    #: RK4 step [s]. C_f agrees to 6 digits with dt/4 (benchmarks/convergence.py); RK4 stays
+    #: well inside its stability limit on the 3 ms electrical time constant (dt·R/L = 0.67).
+    dt: float = 2e-3
     center: tuple[float, float, float] | None = (0.45, 0.15, 0.37)
     radius: float = 0.10
     period: float = 5.0

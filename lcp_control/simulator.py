@@ -10,7 +10,8 @@ declares it, is the plant's İ_a at the previous stage (an ideal differentiator 
 voltage it is about to produce: the algebraic loop is broken by one stage).
 
 The step must resolve the electrical time constant L/R (3 ms for the paper's motors);
-:func:`check_step` refuses steps that make RK4 unstable on it and warns above L/(4R).
+:func:`check_step` refuses steps that make RK4 unstable on it (dt > 2.785 L/R) and warns
+above L/R, where RK4 still is stable but its damping of the current loses accuracy.
 """
 
 from __future__ import annotations
@@ -46,9 +47,9 @@ def check_step(plant: ElectricPlant, dt: float, duration: float) -> None:
         raise ParameterError(
             f"dt={dt} s is too large for the motors: the electrical time constant L/R is "
             f"{tau_e * 1e3:.3g} ms and RK4 is unstable above {_RK4_STABILITY * tau_e:.3g} s; "
-            f"use dt ≤ {tau_e / 4:.3g} s"
+            f"use dt ≤ {tau_e:.3g} s"
         )
-    if dt > tau_e / 2:
+    if dt > tau_e:
         warnings.warn(
             f"dt={dt} s is coarse against the electrical time constant L/R = {tau_e:.3g} s; "
             f"results may not be converged (check with dt/4)",
@@ -72,7 +73,7 @@ class Simulator:
         self.controller = controller
         self.trajectory = trajectory
         robot = plant.robot
-        self._axes = robot.task_axes
+        self._axes = robot.task_index
         self._tip = robot.tip_id
         feedback = tuple(controller.feedback)
         self._feedback = feedback
@@ -92,43 +93,33 @@ class Simulator:
         Pinocchio and the controller return.
         """
         nv = self._nv
-        qdot, current, cstate = y[:nv], y[nv : 2 * nv], y[2 * nv :]
         inputs = self._inputs
-        model, data = self.plant.model, self.plant.data
         inputs.t, inputs.tick = t, tick
         inputs.xd = self._xd[tick]
         inputs.xd_dot = self._xd_dot[tick]
-        if self._need_x or self._need_jac:
-            pin.forwardKinematics(model, data, q)
-            if self._need_x:
-                inputs.x = pin.updateFramePlacement(model, data, self._tip).translation[
-                    self._axes
-                ]
+        if self._need_x or self._need_jac:  # sensors: the true tip position and velocity
+            model, data = self.plant.model, self.plant.data
             if self._need_jac:
+                pin.computeJointJacobians(model, data, q)
                 jac = pin.getFrameJacobian(model, data, self._tip, pin.LOCAL_WORLD_ALIGNED)
-                inputs.x_dot = jac[self._axes] @ qdot
+                inputs.x_dot = jac[self._axes] @ y[:nv]
+            else:
+                pin.forwardKinematics(model, data, q)
+            if self._need_x:
+                placement = pin.updateFramePlacement(model, data, self._tip)
+                inputs.x = placement.translation[self._axes]
         if self._need_q:
             inputs.q = q
         if self._need_q_dot:
-            inputs.q_dot = qdot
+            inputs.q_dot = y[:nv]
         if self._need_i:
-            inputs.i = current
+            inputs.i = y[nv : 2 * nv]
         if self._need_di:
             inputs.di = self._di
-        volts = self.controller.voltage(inputs, cstate, dy[2 * nv :])
-        applied = np.clip(volts, self._neg_vmax, self._vmax)
-        u = applied - self._phi(t) if self._phi is not None else applied
-        m = self.plant.motors
-        # eq. (2) / r: joint effort (K_b/r) I_a − (B_m/r²) q̇ ; ABA adds the armature J_m/r²
-        tau = m.k_r * current - m.joint_damping * qdot
-        dy[:nv] = pin.aba(model, data, q, qdot, tau)
-        di = dy[nv : 2 * nv]
-        np.multiply(m.resistance, current, out=di)  # eq. (4): L İ_a = v − R I_a − K_b r⁻¹ q̇ − φ
-        di += m.k_r * qdot
-        np.subtract(u, di, out=di)
-        di *= self._inv_l
+        volts = self.controller.voltage(inputs, y[2 * nv :], dy[2 * nv :])
+        self.plant.rates(q, y[: 2 * nv], volts, t, dy[: 2 * nv])
         if self._need_di:
-            self._di = di.copy()
+            self._di = dy[nv : 2 * nv].copy()
         return volts
 
     # --- the run --------------------------------------------------------------------------------
@@ -172,9 +163,6 @@ class Simulator:
         controller.prepare(stage_times)
         self._inputs = Inputs(self._feedback)
         self._nv = nv
-        m = plant.motors
-        self._vmax, self._neg_vmax, self._inv_l = m.v_max, -m.v_max, 1.0 / m.inductance
-        self._phi = plant.disturbance
         self._di = np.zeros(nv)
 
         c0 = np.asarray(controller.initial_state(), dtype=float)

@@ -6,6 +6,8 @@ Uncertainty scenarios are nominal models that differ from the truth, e.g. the pa
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pinocchio as pin
 from scipy.linalg import lapack
@@ -57,7 +59,7 @@ class NominalModel:
         self.damping = float(damping)
         self.singular_threshold = float(singular_threshold)
         self._model, self._data = robot.model, robot.model.createData()
-        self._tip, self._rows = robot.tip_id, robot.task_axes
+        self._tip, self._rows = robot.tip_id, robot.task_index
         self.square = robot.task_dim == robot.nv
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
@@ -65,6 +67,8 @@ class NominalModel:
         jac = pin.computeFrameJacobian(
             self._model, self._data, q, self._tip, pin.LOCAL_WORLD_ALIGNED
         )
+        if self.jacobian_scale == 1.0:
+            return jac[self._rows]
         return self.jacobian_scale * jac[self._rows]
 
     def solve(self, jac: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, bool]:
@@ -79,8 +83,8 @@ class NominalModel:
             if info == 0:
                 # σ_min ≥ |det Ĵ| / σ_max^{n-1} ≥ |det Ĵ| / ‖Ĵ‖_F^{n-1}: a cheap certificate
                 # that Ĵ is well conditioned; the eigenvalue check below runs only without it.
-                det = abs(lu.diagonal().prod())
-                frobenius_sq = float(np.einsum("ij,ij->", jac, jac))
+                det = abs(math.prod(lu.diagonal().tolist()))
+                frobenius_sq = float(np.vdot(jac, jac))
                 if det >= self.singular_threshold * frobenius_sq ** (0.5 * (len(w) - 1)):
                     return x, False
         gram = jac @ jac.T
