@@ -152,3 +152,23 @@ def test_near_singular_jacobian_is_damped_and_flagged(scara, scara_motors):
     assert singular and np.all(np.isfinite(qdot)) and np.linalg.norm(qdot) < 1e3
     _, singular = nominal.solve(nominal.jacobian(np.array([0.0, 1.2, 0.1])), np.ones(3))
     assert not singular
+
+
+def test_simulator_sensors_match_independent_kinematics(scara_plant, scara):
+    checks = []
+
+    class Probe(lc.Controller):
+        feedback = ("x", "q", "x_dot", "q_dot", "i", "di")
+
+        def voltage(self, inputs, state, rate):
+            q, qd = inputs.q.copy(), inputs.q_dot.copy()
+            checks.append((q, qd, inputs.x.copy(), inputs.x_dot.copy()))
+            return np.array([3.0, -2.0, 1.0])
+
+    traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
+    lc.Simulator(scara_plant, Probe(), traj).run(0.05, 1e-3, np.array([0.1, 1.0, 0.1]))
+    assert len(checks) > 100
+    for q, qd, x, x_dot in checks[::17]:
+        np.testing.assert_allclose(x, scara.tip_position(q), atol=1e-12)
+        np.testing.assert_allclose(x_dot, scara.task_jacobian(q) @ qd, atol=1e-12)
+    assert np.linalg.norm(checks[-1][3]) > 1e-4  # the arm moves, so Ẋ is really checked
