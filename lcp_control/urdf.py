@@ -594,6 +594,9 @@ class _Checker:
             mim = joint.find("mimic")
             if mim is None:
                 continue
+            if joint.get("type") == "fixed":
+                joint.remove(mim)  # a fixed joint cannot move; its <mimic> has no effect
+                continue
             why = (
                 "mimic joints are not supported: Pinocchio treats a mimic joint as an independent "
                 "joint unless built with mimic=True"
@@ -606,8 +609,8 @@ class _Checker:
                     mim, f"mimics joint {_quote(leader)}, which does not exist. Available joint "
                     f"names: {_listing(joints)}"
                 )
-            if joints[leader].find("mimic") is not None or joint.get("type") == "fixed":
-                raise self.unsupported(mim, why + " (chained or fixed mimic joints)")
+            if joints[leader].find("mimic") is not None:
+                raise self.unsupported(mim, why + " (a mimic joint that mimics a mimic joint)")
             followers.setdefault(leader, []).append(joint)
         frozen: list[str] = []
         for leader, group in followers.items():
