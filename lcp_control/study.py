@@ -49,6 +49,8 @@ from . import __version__, metrics
 from .bases import make_basis
 from .exceptions import LcpError, ParameterError, SimulationDivergedError
 from .loading import load_robot
+from .motors import MotorSet
+from .plant import ElectricPlant
 from .result import SimulationResult
 from .robot import Robot
 from .scenarios import SCENARIOS, Setup, build_run, check_scenario, record
@@ -169,11 +171,12 @@ def plan_study(setup: Setup, sizes: Sequence[int], scenarios: Sequence[str]) -> 
     if not sizes:
         raise ParameterError("no basis sizes given")
     robot = load_robot(setup.robot, setup.tip, axes=setup.axes)
+    check_step(ElectricPlant(robot, MotorSet.for_robot(robot, overrides=setup.motors)),
+               setup.dt, setup.duration)
     uses_basis: dict[str, bool] = {}
     for scenario in scenarios:
         run = build_run(setup, scenario, terms=sizes[0], robot=robot)
         uses_basis[scenario] = "terms" in run.controller.describe()
-        check_step(run.plant, setup.dt, setup.duration)
     for size in sizes:
         make_basis(setup.basis, size, (0.0, setup.duration))
     return StudyPlan(setup, sizes, scenarios, uses_basis, robot)
@@ -246,7 +249,7 @@ def _execute_dask(specs: Sequence[RunSpec], robot: Robot, scheduler: str) -> Ite
         [shared] = client.scatter([robot], broadcast=True)
         futures = [client.submit(simulate_spec, spec, shared, pure=False) for spec in specs]
         try:
-            for future in dask_completed(futures):
+            for future in dask_completed(futures, loop=client.loop):
                 yield future.result()
         finally:
             client.cancel(futures)
