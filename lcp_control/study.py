@@ -46,7 +46,6 @@ import numpy as np
 import pinocchio as pin
 
 from . import __version__, metrics
-from .bases import make_basis
 from .exceptions import LcpError, ParameterError, SimulationDivergedError
 from .loading import load_robot
 from .motors import MotorSet
@@ -160,8 +159,8 @@ class StudyPlan:
 def plan_study(setup: Setup, sizes: Sequence[int], scenarios: Sequence[str]) -> StudyPlan:
     """Check every choice of the study before anything runs; return its plan.
 
-    Builds each scenario once (robot, initial IK, controller), checks each size against the
-    basis and ``dt``/``duration`` against the motors, so a bad argument fails in a second with
+    Checks ``dt``/``duration`` against the motors and builds every run once (robot, initial
+    IK, basis, controller) without simulating it, so a bad argument fails in a second with
     an :class:`~lcp_control.exceptions.LcpError`, not after minutes of runs.
     """
     if not scenarios:
@@ -177,9 +176,10 @@ def plan_study(setup: Setup, sizes: Sequence[int], scenarios: Sequence[str]) -> 
     for scenario in scenarios:
         run = build_run(setup, scenario, terms=sizes[0], robot=robot)
         uses_basis[scenario] = "terms" in run.controller.describe()
-    for size in sizes:
-        make_basis(setup.basis, size, (0.0, setup.duration))
-    return StudyPlan(setup, sizes, scenarios, uses_basis, robot)
+    plan = StudyPlan(setup, sizes, scenarios, uses_basis, robot)
+    for spec in plan.runs:  # ~1 ms each; checks every size against the basis
+        build_run(setup, spec.scenario, terms=spec.terms, robot=robot)
+    return plan
 
 
 # --- one run, in any process ----------------------------------------------------------------------
