@@ -30,7 +30,7 @@ from .controllers import (
 )
 from .exceptions import ParameterError, ScenarioNotFoundError, TrajectoryError
 from .loading import load_robot
-from .motors import MotorSet
+from .motors import MotorParameters, MotorSet
 from .plant import ElectricPlant
 from .result import SimulationResult
 from .robot import Robot
@@ -85,7 +85,9 @@ class Setup:
     seed: int = 0
     basis: str = "legendre"
     terms: int = 11
-    #: ξ is evaluated on τ = 2t/T − 1 over the run [0, duration].
+    #: ξ is evaluated on τ = 2t/H − 1 over the window [0, H], H = basis_horizon (default: the
+    #: run's duration, as in the paper's finite-time estimate).
+    basis_horizon: float | None = None
     uncertain_jacobian_scale: float = 0.5
     uncertain_k_r_scale: float = 0.25
     motors: dict = field(default_factory=dict)
@@ -120,6 +122,40 @@ class Run:
         return Simulator(self.plant, self.controller, self.trajectory).run(
             self.setup.duration, self.setup.dt, self.q0
         )
+
+
+#: Start poses of example-robot-data arms: away from singularities and joint limits.
+READY_POSES: dict[str, tuple[float, ...]] = {
+    "ur3": (0.0, -1.0, 1.5, -0.5, 1.57, 0.0),
+    "ur5": (0.0, -1.0, 1.5, -0.5, 1.57, 0.0),
+    "ur10": (0.0, -1.0, 1.5, -0.5, 1.57, 0.0),
+    "panda": (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785),
+}
+#: Gear of the arms' motors: the paper's motor behind a 1:100 reduction (harmonic drives of
+#: 6- and 7-axis arms are 1:100–1:160). The paper's r = 0.02 leaves too little torque to hold a
+#: UR5 against gravity without a large steady current.
+ARM_GEAR = 0.01
+
+
+def arm_setup(robot: Robot, q0: np.ndarray | None = None, **changes) -> Setup:
+    """A :class:`Setup` for any arm: a 5 cm circle about the tip's start, grown from zero.
+
+    The start pose is ``q0``, else :data:`READY_POSES` for the arm's name, else the middle of
+    the joint limits (neutral where a joint has none). Motors: the paper's, with gear
+    :data:`ARM_GEAR` on revolute joints.
+    """
+    if q0 is None:
+        q0 = READY_POSES.get(robot.name)
+    if q0 is None:
+        lo, hi = robot.lower_limits, robot.upper_limits
+        finite = np.isfinite(lo) & np.isfinite(hi)
+        q0 = np.where(finite, 0.5 * (lo + hi), robot.neutral())
+    gear = MotorParameters(gear=ARM_GEAR)
+    revolute = [n for n, p in zip(robot.dof_names, robot.prismatic, strict=True) if not p]
+    motors = dict.fromkeys(revolute, gear)
+    base = Setup(robot=robot.name, tip=robot.tip, center=None, radius=0.05, period=5.0,
+                 ramp=1.0, q_guess=None, q0=tuple(float(v) for v in q0), motors=motors)
+    return base.replace(**changes)
 
 
 def check_scenario(name: str) -> str:
@@ -186,7 +222,7 @@ def build_run(
         )
         name = "conventional"
     else:
-        window = (0.0, setup.duration)
+        window = (0.0, setup.basis_horizon or setup.duration)
         controller = LegendreRobustController(
             nominal,
             make_basis(basis_name, terms, window),

@@ -1,0 +1,52 @@
+"""The same Legendre law on an arm of example-robot-data (or any URDF): a 5 cm circle.
+
+    python examples/arm_tracking.py --robot ur5      # writes to ./out/ur5
+    python examples/arm_tracking.py --robot panda --out DIR
+    python examples/arm_tracking.py --robot path/to/arm.urdf --tip tool0
+
+Runs the nominal law, the uncertain case (Ĵ = 0.5 J, K̂_r = 0.25 K_r) and u_r = 0, writes the
+figures, ``summary.json`` and an HTML snapshot, and prints the table.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from lcp_control import load_robot, report, scenarios, viewer
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--robot", default="ur5", help="example-robot-data name or URDF path")
+    parser.add_argument("--tip", default=None, help="task frame (default: the end effector)")
+    parser.add_argument("--out", type=Path, default=None, help="output folder (./out/<robot>)")
+    args = parser.parse_args()
+
+    robot = load_robot(args.robot, args.tip)
+    out = args.out or Path("out") / Path(str(args.robot)).stem
+    out.mkdir(parents=True, exist_ok=True)
+    setup = scenarios.arm_setup(robot)
+    start = time.perf_counter()
+    runs, results, rows = {}, {}, []
+    for scenario in ("nominal", "uncertain", "no-robust"):
+        run = scenarios.build_run(setup, scenario, robot=robot)
+        runs[run.name], results[run.name] = run, run.simulate()
+        rows.append(scenarios.record(run, results[run.name]))
+    wall = time.perf_counter() - start
+
+    nominal = "nominal-legendre-11"
+    report.write_figures(results, out, dof_names=robot.dof_names, nominal=nominal,
+                         uncertain="uncertain-legendre-11")
+    report.write_json(out / "summary.json", report.summary(setup, rows, wall_s_total=wall))
+    page = viewer.write_html(robot, results[nominal], out / f"{robot.name}_nominal.html")
+
+    print(f"{robot}: tip frame {robot.tip!r}")
+    print(report.table(rows))
+    print(f"simulated {len(rows)} runs in {wall:.1f} s; wrote figures, summary.json and "
+          f"{page.name} to {out}/")
+
+
+if __name__ == "__main__":
+    main()
