@@ -1,0 +1,59 @@
+"""Speed and step-size convergence of the SCARA nominal scenario at the default dt.
+
+    python benchmarks/convergence.py [--repeat 5]
+
+Prints the wall time of the default run (10 s simulated, Legendre law, 11 terms) as the median
+of ``--repeat`` runs, both for the integration loop alone (``SimulationResult.wall_time``) and
+for ``Run.simulate()`` as a whole (it also derives X for every sample); target ≤ 0.5 s.
+Then C_f at dt, dt/2 and dt/4, and the relative change of each against the dt/4 run: the
+default dt is converged when it is within 1 %. Timings only: nothing here is asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+from lcp_control import load_robot
+from lcp_control.scenarios import Setup, build_run, record
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=5, help="timed runs (median)")
+    args = parser.parse_args()
+    setup = Setup()
+    robot = load_robot(setup.robot, setup.tip, axes=setup.axes)
+
+    loop, whole, row = [], [], None
+    for _ in range(args.repeat):
+        run = build_run(setup, "nominal", robot=robot)
+        start = time.perf_counter()
+        result = run.simulate()
+        whole.append(time.perf_counter() - start)
+        loop.append(result.wall_time)
+        row = record(run, result)
+    print(f"SCARA nominal, {setup.terms} terms, {setup.duration:g} s simulated at "
+          f"dt = {setup.dt:g} s (median of {args.repeat})")
+    print(f"  integration loop   {statistics.median(loop):7.3f} s   "
+          f"({setup.duration / statistics.median(loop):6.1f} simulated s per wall s)")
+    print(f"  Run.simulate()     {statistics.median(whole):7.3f} s   (target ≤ 0.5 s)")
+    print(f"  C_f                {row['C_f']:.6f} mm\n")
+
+    costs = {}
+    for divisor in (1, 2, 4):
+        dt = setup.dt / divisor
+        run = build_run(setup.replace(dt=dt), "nominal", robot=robot)
+        costs[divisor] = (dt, record(run, run.simulate())["C_f"])
+    reference = costs[4][1]
+    print(f"  {'dt [s]':>9}  {'C_f [mm]':>10}  {'vs dt/4':>9}")
+    for dt, cost in costs.values():
+        print(f"  {dt:9.3g}  {cost:10.6f}  {(cost - reference) / reference:+9.2e}")
+    change = abs(costs[1][1] - reference) / reference
+    verdict = "converged" if change < 0.01 else "NOT converged"
+    print(f"  default dt: {change * 100:.2g} % from dt/4 -> {verdict} (criterion: < 1 %)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,67 @@
+"""Wall time of the whole default study (``lcp-bench``), as a user runs it.
+
+    python benchmarks/study.py [--jobs 1 2] [--repeat 3]
+
+Runs ``python -m lcp_control.bench --jobs N --force`` into a temporary folder ``--repeat``
+times per N and prints the median wall time of the command (interpreter start, robot loading,
+worker start-up and results files included) and of the study itself (``study_wall_s`` of
+``results.json``); target ≤ 10 s with ``--jobs 2``. Then the C_f table of the last run.
+Timings only: nothing here is asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+
+def timed_study(jobs: int, out: Path) -> tuple[float, dict]:
+    """Wall time [s] of one default study with ``jobs`` processes, and its results.json."""
+    command = [sys.executable, "-m", "lcp_control.bench", "--jobs", str(jobs), "--force",
+               "--out", str(out)]
+    start = time.perf_counter()
+    subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
+    wall = time.perf_counter() - start
+    return wall, json.loads((out / "results.json").read_text())
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--jobs", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--repeat", type=int, default=3, help="studies per --jobs (median)")
+    args = parser.parse_args()
+    doc = None
+    print(f"default study, median of {args.repeat}")
+    print(f"  {'jobs':>4}  {'command [s]':>11}  {'study [s]':>9}   runs")
+    with tempfile.TemporaryDirectory() as tmp:
+        for jobs in args.jobs:
+            walls, inner = [], []
+            for _ in range(args.repeat):
+                wall, doc = timed_study(jobs, Path(tmp) / f"jobs{jobs}")
+                walls.append(wall)
+                inner.append(doc["study_wall_s"])
+            print(f"  {jobs:4d}  {statistics.median(walls):11.2f}  "
+                  f"{statistics.median(inner):9.2f}   {doc['runs_simulated']} simulated for "
+                  f"{len(doc['rows'])} rows (min {min(walls):.2f} s, max {max(walls):.2f} s)")
+    print("  target: ≤ 10 s with --jobs 2\n")
+
+    scenarios = doc["scenarios"]
+    print("C_f [mm] (= shared run of a scenario without basis, * best size)")
+    print("  terms  " + "  ".join(f"{s:>13}" for s in scenarios))
+    for terms in doc["sizes"]:
+        cells = []
+        for scenario in scenarios:
+            [row] = [r for r in doc["rows"] if r["terms"] == terms and r["scenario"] == scenario]
+            mark = "*" if row["best"] else ("=" if row["shared"] else " ")
+            cells.append(f"{row['C_f']:12.4f}{mark}")
+        print(f"  {terms:5d}  " + "  ".join(cells))
+
+
+if __name__ == "__main__":
+    main()
