@@ -1,0 +1,116 @@
+"""Can the motors follow a path at all? The voltage that perfect tracking would need.
+
+Along the desired path the joint motion is found by closed-loop inverse kinematics
+(q̇ = J⁺ (Ẋ_d + k (X_d − X)), integrated on the configuration manifold). Inverse dynamics of the
+electrically driven arm then gives, per joint,
+
+    τ = (D(q) + J_m r⁻²) q̈ + C(q, q̇) q̇ + G(q) + B_m r⁻² q̇,    I_a = τ / (K_b r⁻¹)     (eq. 2)
+    v = R I_a + L İ_a + K_b r⁻¹ q̇                                                  (eq. 4)
+
+with q̈ and İ_a by central differences. A path is feasible when |v| ≤ v_max throughout and every
+point is reachable.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from .exceptions import TrajectoryError
+from .plant import ElectricPlant
+from .trajectories import Trajectory
+
+
+@dataclass(frozen=True)
+class Feasibility:
+    """Voltages perfect tracking needs.
+
+    Attributes:
+        t: Times [s] (N,).
+        q: Joint path (N, nq).
+        voltage: Needed voltage per joint [V] (N, nv).
+        margin: v_max − max |v| per joint [V]; negative where a joint would saturate.
+        path_error: Largest distance [m] between X_d and the inverse-kinematics tip (reachability).
+    """
+
+    t: np.ndarray
+    q: np.ndarray
+    voltage: np.ndarray
+    margin: np.ndarray
+    path_error: float
+
+    @property
+    def feasible(self) -> bool:
+        return bool(np.all(self.margin >= 0.0))
+
+
+def required_voltage(
+    plant: ElectricPlant,
+    trajectory: Trajectory,
+    q0: np.ndarray,
+    duration: float,
+    dt: float = 1e-3,
+    ik_gain: float = 200.0,
+) -> Feasibility:
+    """Voltages that tracking ``trajectory`` exactly from ``q0`` would need (module docstring)."""
+    robot, model = plant.robot, plant.model
+    data = model.createData()
+    rows = robot.task_axes
+    times = np.arange(int(round(duration / dt)) + 1) * dt
+    xd, xd_dot = trajectory.sample(times)
+    q = np.asarray(q0, dtype=float).copy()
+    qs, qdots = np.empty((times.size, model.nq)), np.empty((times.size, model.nv))
+    worst = 0.0
+    for k in range(times.size):
+        x, jac = robot.kinematics(q)
+        err = xd[k, rows] - x[rows]
+        worst = max(worst, float(np.linalg.norm(err)))
+        j = jac[rows]
+        qdot = j.T @ np.linalg.solve(j @ j.T + 1e-8 * np.eye(len(rows)),
+                                     xd_dot[k, rows] + ik_gain * err)
+        qs[k], qdots[k] = q, qdot
+        q = pin.integrate(model, q, qdot * dt)
+    qddots = np.gradient(qdots, dt, axis=0)
+    m = plant.motors
+    current = np.empty_like(qdots)
+    for k in range(times.size):
+        mass = pin.crba(model, data, qs[k])  # includes the armature J_m/r²
+        mass = np.triu(mass) + np.triu(mass, 1).T
+        tau = mass @ qddots[k] + pin.nonLinearEffects(model, data, qs[k], qdots[k])
+        current[k] = (tau + m.joint_damping * qdots[k]) / m.k_r
+    di = np.gradient(current, dt, axis=0)
+    volts = m.resistance * current + m.inductance * di + m.k_r * qdots
+    margin = m.v_max - np.max(np.abs(volts), axis=0)
+    return Feasibility(times, qs, volts, margin, worst)
+
+
+def check_feasible(
+    plant: ElectricPlant,
+    trajectory: Trajectory,
+    q0: np.ndarray,
+    duration: float,
+    dt: float = 1e-3,
+    tolerance: float = 1e-3,
+) -> Feasibility:
+    """:func:`required_voltage`, raising :class:`TrajectoryError` when the path cannot be run.
+
+    The message names the first joint that would need more than its voltage limit, when, and
+    how much; or the largest distance from the path to what the arm can reach.
+    """
+    report = required_voltage(plant, trajectory, q0, duration, dt)
+    if report.path_error > tolerance:
+        raise TrajectoryError(
+            f"the desired path leaves the workspace of {plant.robot.name!r}: the closest "
+            f"reachable tip position is {report.path_error * 1e3:.1f} mm from it"
+        )
+    over = np.abs(report.voltage) > plant.v_max
+    if over.any():
+        k, j = np.argwhere(over)[np.argmin(np.argwhere(over)[:, 0])]
+        raise TrajectoryError(
+            f"joint {plant.robot.dof_names[j]!r} would need {report.voltage[k, j]:.1f} V at "
+            f"t = {report.t[k]:.3f} s to follow the path; its limit is ±{plant.v_max[j]:g} V "
+            f"(slow the path down or pick a stronger motor or gear)"
+        )
+    return report
