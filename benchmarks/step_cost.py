@@ -14,7 +14,7 @@ Prints, in one process:
    The three ``pin.integrate`` calls of a step are not counted. Target: ratio ≤ 3.
 2. Cost per step against the number of basis terms (11 … 99), SCARA nominal.
 3. Cost per step and floor against the number of joints: SCARA (3), UR5 (6), Panda (7) from
-   example-robot-data (by name when ``load_robot`` knows names, else by URDF path).
+   example-robot-data, loaded by name, on :func:`~lcp_control.scenarios.arm_setup`.
 
 Every figure is the median of ``--repeat`` runs. Timings only: nothing here is asserted.
 """
@@ -22,37 +22,19 @@ Every figure is the median of ``--repeat`` runs. Timings only: nothing here is a
 from __future__ import annotations
 
 import argparse
-import importlib.metadata
 import statistics
 import time
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
 from lcp_control import LcpError, load_robot
 from lcp_control.robot import Robot
-from lcp_control.scenarios import Setup, build_run
+from lcp_control.scenarios import Setup, arm_setup, build_run
 
-#: example-robot-data robots of the joint-count sweep: name, URDF inside the package's share.
-OTHER_ROBOTS = (
-    ("ur5", "ur_description/urdf/ur5_robot.urdf"),
-    ("panda", "panda_description/urdf/panda.urdf"),
-)
-
-
-def example_robot(name: str, relative: str) -> Robot:
-    """A robot of example-robot-data: by name if the toolkit resolves names, else by path."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # Panda's mimic fingers are frozen, and says so
-        try:
-            return load_robot(name)
-        except LcpError:
-            share = Path(str(importlib.metadata.distribution("example-robot-data").locate_file(
-                "cmeel.prefix/share")))
-            return load_robot(share / "example-robot-data/robots" / relative,
-                              package_dirs=(share,))
+#: example-robot-data arms of the joint-count sweep.
+OTHER_ROBOTS = ("ur5", "panda")
 
 
 def step_cost(setup: Setup, robot: Robot, terms: int, repeat: int) -> tuple[float, np.ndarray]:
@@ -120,14 +102,15 @@ def main() -> None:
     print("\n3. nominal, 11 terms: cost per step vs number of joints")
     print(f"   {'robot':<6} {'nv':>3}  {'µs/step':>8}  {'floor µs':>8}  {'ratio':>5}")
     robots = [("scara", scara, scara_setup)]
-    for name, relative in OTHER_ROBOTS:
+    for name in OTHER_ROBOTS:
         try:
-            robot = example_robot(name, relative)
-        except (LcpError, OSError) as exc:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # Panda's mimic fingers are frozen, and says so
+                robot = load_robot(name)
+        except LcpError as exc:
             print(f"   {name:<6} not loaded: {exc}")
             continue
-        # other robots: a circle about the tip's start from the neutral configuration
-        robots.append((name, robot, scara_setup.replace(robot=name, center=None, q_guess=None)))
+        robots.append((name, robot, arm_setup(robot, duration=args.duration)))
     for name, robot, setup in robots:
         step_r, q_r = step_cost(setup, robot, 11, args.repeat)
         floor_r = floor_cost(robot, q_r, args.repeat)

@@ -29,7 +29,9 @@ from pathlib import Path
 from typing import TextIO
 
 from .exceptions import LcpError, ParameterError
-from .scenarios import SCENARIOS, Setup
+from .loading import load_robot
+from .robot import Robot
+from .scenarios import SCENARIOS, Setup, arm_setup
 from .study import StudyResult, parse_sizes, plan_study, run_study, write_best_html
 
 PROG = "lcp-bench"
@@ -75,19 +77,20 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def setup_from_args(args: argparse.Namespace) -> Setup:
-    """The study's base :class:`Setup` from parsed arguments.
+def setup_from_args(args: argparse.Namespace, robot: Robot) -> Setup:
+    """The study's base :class:`Setup` from parsed arguments and the robot they name.
 
-    The SCARA keeps the paper's path; any other robot tracks a circle about its tip's start
-    from its neutral configuration (``center=None``, ``q_guess=None``).
+    The SCARA keeps the paper's setup; any other arm gets
+    :func:`~lcp_control.scenarios.arm_setup` (a circle about the tip's start from a ready
+    pose, geared motors), with ``robot`` kept as given (a name or a URDF path).
     """
     if args.jobs < 1:
         raise ParameterError(f"--jobs {args.jobs}: expected at least 1 process")
     changes: dict = {"basis": args.basis, "duration": args.duration, "dt": args.dt,
                      "seed": args.seed}
-    if args.robot != "scara":
-        changes.update(robot=args.robot, center=None, q_guess=None)
-    return _DEFAULT.replace(**changes)
+    if args.robot == "scara":
+        return _DEFAULT.replace(**changes)
+    return arm_setup(robot, **changes).replace(robot=args.robot)
 
 
 def _scenarios(words: Sequence[str]) -> list[str]:
@@ -182,8 +185,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     progress = ProgressBar(sys.stderr)
     try:
-        setup = setup_from_args(args)
-        plan = plan_study(setup, parse_sizes(args.sizes), _scenarios(args.scenarios))
+        robot = load_robot(args.robot)
+        setup = setup_from_args(args, robot)
+        plan = plan_study(setup, parse_sizes(args.sizes), _scenarios(args.scenarios),
+                          robot=robot)
         command = [PROG, *(sys.argv[1:] if argv is None else argv)]
         result = run_study(plan, args.out, jobs=args.jobs, scheduler=args.scheduler,
                            force=args.force, progress=progress, command=command)

@@ -156,8 +156,12 @@ class StudyPlan:
         return sorted(specs.values(), key=lambda r: r.terms is not None)
 
 
-def plan_study(setup: Setup, sizes: Sequence[int], scenarios: Sequence[str]) -> StudyPlan:
+def plan_study(
+    setup: Setup, sizes: Sequence[int], scenarios: Sequence[str], *, robot: Robot | None = None
+) -> StudyPlan:
     """Check every choice of the study before anything runs; return its plan.
+
+    ``robot`` is the robot ``setup`` names, if already loaded (else it is loaded here).
 
     Checks ``dt``/``duration`` against the motors and builds every run once (robot, initial
     IK, basis, controller) without simulating it, so a bad argument fails in a second with
@@ -169,7 +173,7 @@ def plan_study(setup: Setup, sizes: Sequence[int], scenarios: Sequence[str]) -> 
     sizes = tuple(sorted(set(sizes)))
     if not sizes:
         raise ParameterError("no basis sizes given")
-    robot = load_robot(setup.robot, setup.tip, axes=setup.axes)
+    robot = robot or load_robot(setup.robot, setup.tip, axes=setup.axes)
     check_step(ElectricPlant(robot, MotorSet.for_robot(robot, overrides=setup.motors)),
                setup.dt, setup.duration)
     uses_basis: dict[str, bool] = {}

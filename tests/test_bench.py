@@ -24,7 +24,7 @@ import pinocchio as pin
 import pytest
 
 import lcp_control
-from lcp_control import bench
+from lcp_control import bench, load_robot
 from lcp_control.scenarios import PAPER_TERMS, SCENARIOS, Setup
 from lcp_control.study import TIMING_KEYS, parse_sizes, plan_study
 
@@ -71,7 +71,7 @@ def test_sizes_lists_and_inclusive_ranges(tokens, sizes):
 
 def test_defaults_are_the_papers_study():
     args = bench.build_parser().parse_args([])
-    setup = bench.setup_from_args(args)
+    setup = bench.setup_from_args(args, load_robot("scara"))
     assert setup == Setup()
     plan = plan_study(setup, parse_sizes(args.sizes), args.scenarios)
     assert plan.sizes == PAPER_TERMS
@@ -188,6 +188,15 @@ def test_duration_dt_and_seed(tmp_path, capsys, serial):
     seeded = results(tmp_path / "seed")
     assert seeded["setup"]["seed"] == 7
     assert seeded["rows"][0]["C_f"] != nominal_11["C_f"]
+
+
+def test_robot_by_example_robot_data_name(tmp_path, capsys):
+    code, _, err = run_cli(capsys, "--robot", "ur5", "--duration", "0.2", "--sizes", "11",
+                           "--scenarios", "nominal", "--out", tmp_path)
+    assert code == 0, err
+    doc = results(tmp_path)
+    assert doc["setup"]["robot"] == "ur5" and doc["setup"]["center"] is None
+    assert doc["rows"][0]["robot"] == "ur5" and not doc["rows"][0]["diverged"]
 
 
 def test_robot_from_a_urdf_path(tmp_path, capsys):
