@@ -99,18 +99,18 @@ def _scenarios(words: Sequence[str]) -> list[str]:
 
 # --- output ---------------------------------------------------------------------------------------
 _COLUMNS = (
-    # header, width, cell
-    ("terms", 5, lambda r: f"{r['terms']}"),
-    ("scenario", 12, lambda r: r["scenario"]),
-    ("basis", 9, lambda r: r["basis"] if r["uses_basis"] else "-"),
-    ("C_f [mm]", 9, lambda r: _num(r["C_f"], ".4f")),
-    ("IAE [mm·s]", 10, lambda r: _num(1e3 * r["iae"], ".4f")),
-    ("RMS [m]", 9, lambda r: _num(r["rms"], ".3e")),
-    ("max|v| [V]", 10, lambda r: _num(r["max_abs_voltage"], ".3f")),
-    ("final [mm]", 10, lambda r: _num(1e3 * r["final_error"], ".4f")),
-    ("feedback", 15, lambda r: ",".join(r["feedback"])),
-    ("wall [s]", 8, lambda r: _num(r["wall_s"], ".3f")),
-    ("sim s/s", 7, lambda r: _num(r["sim_s_per_wall_s"], ".2f")),
+    # header, width and alignment, cell
+    ("terms", ">5", lambda r: f"{r['terms']}"),
+    ("scenario", "<12", lambda r: r["scenario"]),
+    ("basis", "<9", lambda r: r["basis"] if r["uses_basis"] else "-"),
+    ("C_f [mm]", ">9", lambda r: _num(r["C_f"], ".4f")),
+    ("IAE [mm·s]", ">10", lambda r: _num(1e3 * r["iae"], ".4f")),
+    ("RMS [m]", ">9", lambda r: _num(r["rms"], ".3e")),
+    ("max|v| [V]", ">10", lambda r: _num(r["max_abs_voltage"], ".3f")),
+    ("final [mm]", ">10", lambda r: _num(1e3 * r["final_error"], ".4f")),
+    ("feedback", "<15", lambda r: ",".join(r["feedback"])),
+    ("wall [s]", ">8", lambda r: _num(r["wall_s"], ".3f")),
+    ("sim s/s", ">7", lambda r: _num(r["sim_s_per_wall_s"], ".2f")),
 )
 
 
@@ -122,17 +122,14 @@ def _num(value: float | None, spec: str) -> str:
 
 def format_table(result: StudyResult) -> str:
     """The study as an aligned text table, best size of each scenario marked ``*``."""
-    header = "  ".join(f"{h:>{w}}" if i not in (1, 2, 8) else f"{h:<{w}}"
-                       for i, (h, w, _) in enumerate(_COLUMNS))
+    header = "  ".join(f"{h:{fmt}}" for h, fmt, _ in _COLUMNS)
     lines = [header, "-" * len(header)]
     previous = None
     for row in result.rows:
         if previous is not None and row["terms"] != previous:
             lines.append("")
         previous = row["terms"]
-        cells = [cell(row) for _, _, cell in _COLUMNS]
-        text = "  ".join(f"{c:>{w}}" if i not in (1, 2, 8) else f"{c:<{w}}"
-                         for i, (c, (_, w, _)) in enumerate(zip(cells, _COLUMNS, strict=True)))
+        text = "  ".join(f"{cell(row):{fmt}}" for _, fmt, cell in _COLUMNS)
         mark = " *" if row["best"] else (" =" if row["shared"] else "")
         if row.get("diverged"):
             mark += " diverged"
