@@ -79,7 +79,7 @@ def plot_coefficients(result: SimulationResult, ax=None, title: str | None = Non
     fig, ax = _axes(ax)
     coeffs = result.coefficients
     for k in range(coeffs.shape[1]):
-        ax.plot(result.t, coeffs[:, k], lw=0.9, label=f"$\\hat a_{{{k}}}$" if k < 8 else None)
+        ax.plot(result.t, coeffs[:, k], lw=0.9, label=f"$\\hat a_{{{k}}}$" if k < 12 else None)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("coefficient [V]")
     ax.grid(alpha=0.3)

@@ -154,6 +154,7 @@ class Simulator:
         q0 = _vector("q0", q0, nq)
         qdot0 = np.zeros(nv) if qdot0 is None else _vector("qdot0", qdot0, nv)
         current0 = np.zeros(nv) if current0 is None else _vector("current0", current0, nv)
+        _check_within_limits(plant.robot, q0)
         steps = int(round(duration / dt))
         times = t0 + dt * np.arange(steps + 1)
         stage_times = t0 + 0.5 * dt * np.arange(2 * steps + 1)  # tick = 2k, 2k+1, 2k+2
@@ -235,6 +236,17 @@ def _vector(name: str, value, size: int) -> np.ndarray:
     if arr.shape != (size,) or not np.all(np.isfinite(arr)):
         raise ParameterError(f"{name}: expected {size} finite numbers, got {np.asarray(value)!r}")
     return arr.copy()
+
+
+def _check_within_limits(robot, q0: np.ndarray, tolerance: float = 1e-9) -> None:
+    lo, hi = robot.lower_limits, robot.upper_limits
+    outside = np.flatnonzero((q0 < lo - tolerance) | (q0 > hi + tolerance))
+    if outside.size:
+        i = int(outside[0])
+        raise ParameterError(
+            f"initial configuration q0[{i}] = {q0[i]:.6g} is outside the joint limits "
+            f"[{lo[i]:.6g}, {hi[i]:.6g}] of {robot.name!r}"
+        )
 
 
 def _divergence_box(robot, margin: float) -> tuple[np.ndarray, np.ndarray]:

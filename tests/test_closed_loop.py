@@ -141,3 +141,10 @@ def test_paper_relations_on_the_full_study():
     for row in rows.values():
         assert row["max_abs_voltage"] <= 40.0
         assert row["max_abs_coefficient"] < 100.0
+
+
+def test_initial_configuration_outside_limits_is_refused(scara_plant):
+    traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
+    ctrl = lc.TaskSpaceController(lc.NominalModel(scara_plant.robot, scara_plant.motors), 20.0)
+    with pytest.raises(lc.ParameterError, match=r"q0\[2\] = 0.3 is outside the joint limits"):
+        lc.Simulator(scara_plant, ctrl, traj).run(1.0, 1e-3, np.array([0.1, 1.0, 0.3]))
