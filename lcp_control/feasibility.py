@@ -86,6 +86,30 @@ def required_voltage(
     return Feasibility(times, qs, volts, margin, worst)
 
 
+def check_reachable(
+    robot, trajectory: Trajectory, q0: np.ndarray, duration: float, samples: int = 200,
+    tolerance: float = 1e-4,
+) -> float:
+    """Largest distance [m] from the path to the arm's reach; raises when above ``tolerance``.
+
+    Inverse kinematics from each sample to the next (starting at ``q0``), so a path that leaves
+    the workspace is reported before any simulation, with the closest reachable distance.
+    """
+    times = np.linspace(0.0, duration, samples)
+    xd, _ = trajectory.sample(times)
+    q, worst, when = np.asarray(q0, dtype=float), 0.0, 0.0
+    for t, target in zip(times, xd, strict=True):
+        q, residual = robot.inverse_kinematics(target, q, iterations=50)
+        if residual > worst:
+            worst, when = residual, float(t)
+    if worst > tolerance:
+        raise TrajectoryError(
+            f"the desired path leaves the workspace of {robot.name!r}: at t = {when:.2f} s the "
+            f"closest reachable tip position is {worst * 1e3:.1f} mm from it"
+        )
+    return worst
+
+
 def check_feasible(
     plant: ElectricPlant,
     trajectory: Trajectory,

@@ -137,24 +137,38 @@ class Robot:
     ) -> tuple[np.ndarray, float]:
         """Configuration placing the tip's task axes at ``target``, by damped Gauss–Newton.
 
-        Joint limits are respected by clamping each iterate. Returns (q, residual) with
-        residual the remaining distance [m] on the task axes: a reachable point gives ≈ 0, an
-        unreachable one the distance from the closest point found.
+        Joint limits are respected by clamping each iterate, and a step is halved until it
+        reduces the distance (so the iteration never walks away from the closest point).
+        Returns (q, residual) with residual the remaining distance [m] on the task axes: a
+        reachable point gives ≈ 0, an unreachable one the distance from the closest point
+        found.
         """
         target = np.asarray(target, dtype=float)
         q = self.neutral() if q_guess is None else np.asarray(q_guess, dtype=float).copy()
         lo, hi = self.lower_limits, self.upper_limits
         rows = self.task_axes
         residual = np.inf
-        for _ in range(iterations):
+        goal = target[rows] if target.size == 3 else target
+
+        def distance(q: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
             x, jac = self.kinematics(q)
-            err = target[rows] - x[rows] if target.size == 3 else target - x[rows]
-            residual = float(np.linalg.norm(err))
+            err = goal - x[rows]
+            return float(np.linalg.norm(err)), err, jac[rows]
+
+        residual, err, j = distance(q)
+        for _ in range(iterations):
             if residual < tolerance:
                 break
-            j = jac[rows]
             step = j.T @ np.linalg.solve(j @ j.T + damping * np.eye(len(rows)), err)
-            q = np.clip(pin.integrate(self.model, q, step), lo, hi)
+            for _ in range(30):  # backtracking: accept the first step that gets closer
+                trial = np.clip(pin.integrate(self.model, q, step), lo, hi)
+                trial_residual, trial_err, trial_j = distance(trial)
+                if trial_residual < residual:
+                    break
+                step *= 0.5
+            else:
+                break  # no step gets closer: q is the closest point found
+            q, residual, err, j = trial, trial_residual, trial_err, trial_j
         return q, residual
 
     # --- dynamics --------------------------------------------------------------------------

@@ -29,6 +29,7 @@ from .controllers import (
     TaskSpaceController,
 )
 from .exceptions import ParameterError, ScenarioNotFoundError, TrajectoryError
+from .feasibility import check_reachable
 from .loading import load_robot
 from .motors import MotorParameters, MotorSet
 from .plant import ElectricPlant
@@ -206,6 +207,7 @@ def build_run(
         trajectory = Circle(
             robot.tip_position(q0), setup.radius, setup.period, setup.plane, setup.ramp, grow=True
         )
+    check_reachable(robot, trajectory, q0, setup.duration)
     uncertain = scenario == "uncertain"
     nominal = NominalModel(
         robot,

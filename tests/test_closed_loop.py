@@ -148,3 +148,10 @@ def test_initial_configuration_outside_limits_is_refused(scara_plant):
     ctrl = lc.TaskSpaceController(lc.NominalModel(scara_plant.robot, scara_plant.motors), 20.0)
     with pytest.raises(lc.ParameterError, match=r"q0\[2\] = 0.3 is outside the joint limits"):
         lc.Simulator(scara_plant, ctrl, traj).run(1.0, 1e-3, np.array([0.1, 1.0, 0.3]))
+
+
+def test_path_leaving_the_workspace_is_reported_before_simulating():
+    # starts 0.67 m from the axis (reachable), swings out to 0.78 m > 0.7 m reach
+    bad = scenarios.Setup(center=(0.2, 0.45, 0.37), radius=0.3, q_guess=(0.5, 0.5, 0.1))
+    with pytest.raises(lc.TrajectoryError, match=r"leaves the workspace of 'scara': at t = .* mm"):
+        scenarios.build_run(bad, "nominal")
