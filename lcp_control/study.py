@@ -308,7 +308,6 @@ class StudyFolder:
     """An output folder of a study: lock, parameters, finished runs, results files."""
 
     path: Path
-    _lock: io.IOBase | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         self.path = Path(self.path)
@@ -329,7 +328,7 @@ class StudyFolder:
         if self.path.exists() and not self.path.is_dir():
             raise StudyFolderError(f"output folder {str(self.path)!r} exists and is not a folder")
         self.runs_dir.mkdir(parents=True, exist_ok=True)
-        handle = open(self.path / _LOCK, "a+")  # noqa: SIM115 (held until the block ends)
+        handle = open(self.path / _LOCK, "a+")  # held until the block ends
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -338,13 +337,12 @@ class StudyFolder:
                 f"another lcp-bench is writing to {str(self.path)!r} (its lock file .lock is "
                 f"held); wait for it to finish or choose another --out"
             ) from None
-        self._lock = handle
         try:
-            for stale in self.runs_dir.glob(".*.tmp"):  # left by a killed study
-                stale.unlink()
+            for folder in (self.path, self.runs_dir):
+                for stale in folder.glob(".*.tmp"):  # left by a killed study
+                    stale.unlink()
             yield self
         finally:
-            self._lock = None
             fcntl.flock(handle, fcntl.LOCK_UN)
             handle.close()
 
