@@ -429,8 +429,8 @@ class StudyResult:
                 "One row per (terms, scenario); 'setup' is the base Setup, each row replaces "
                 "its 'terms'. Rows with shared=true come from one run of a scenario that uses "
                 "no basis, repeated on every size. best=true marks the size of lowest C_f of "
-                "each scenario that uses the basis. Only wall_s and sim_s_per_wall_s vary "
-                "between repeated studies."
+                "each scenario that uses the basis. In rows, only wall_s and sim_s_per_wall_s "
+                "vary between repeated studies."
             ),
             "best": self.best,
             "runs_simulated": self.simulated,
@@ -440,6 +440,7 @@ class StudyResult:
         }
 
     def to_csv(self) -> str:
+        """The rows as CSV text, columns :data:`CSV_COLUMNS` (lists joined with spaces)."""
         buffer = io.StringIO()
         writer = csv.DictWriter(buffer, fieldnames=CSV_COLUMNS, extrasaction="ignore",
                                 lineterminator="\n")
@@ -464,8 +465,8 @@ def table_rows(plan: StudyPlan, runs: dict[str, dict]) -> list[dict]:
     for scenario in plan.scenarios:
         if not plan.uses_basis[scenario]:
             continue
-        mine = [r for r in rows if r["scenario"] == scenario and not r.get("diverged")]
-        mine = [r for r in mine if math.isfinite(r["C_f"])]
+        mine = [r for r in rows if r["scenario"] == scenario and not r.get("diverged")
+                and math.isfinite(r["C_f"])]
         if mine:
             min(mine, key=lambda r: r["C_f"])["best"] = True
     return rows
