@@ -31,42 +31,45 @@ class UnsupportedRobotError(RobotDescriptionError):
     """A valid robot description that this toolkit does not model (floating base, mimic, ...)."""
 
 
-class RobotNotFoundError(LcpError, LookupError):
+class _UnknownName(LcpError, LookupError):
+    """A name that is not among the available ones; the message lists those."""
+
+    #: How the message starts, with ``{name!r}`` for the name asked for.
+    template = "{name!r} does not exist."
+    #: What the list of available names is called.
+    kind = "names"
+
+    def __init__(self, name: str, available: Iterable[str]) -> None:
+        self.name = name
+        self.available = sorted(available)
+        super().__init__(
+            f"{self.template.format(name=name)} Available {self.kind}: {_listing(self.available)}"
+        )
+
+
+class RobotNotFoundError(_UnknownName):
     """A robot name that is neither a file nor a robot of example-robot-data."""
 
-    def __init__(self, name: str, available: Iterable[str]) -> None:
-        self.name = name
-        self.available = sorted(available)
-        super().__init__(
-            f"Robot {name!r} is neither a URDF file nor a robot of example-robot-data. "
-            f"Available robot names: {_listing(self.available)}"
-        )
+    template = "Robot {name!r} is neither a URDF file nor a robot of example-robot-data."
+    kind = "robot names"
 
 
-class FrameNotFoundError(LcpError, LookupError):
+class FrameNotFoundError(_UnknownName):
     """A frame name that the robot model does not contain."""
 
-    def __init__(self, name: str, available: Iterable[str]) -> None:
-        self.name = name
-        self.available = sorted(available)
-        super().__init__(
-            f"Frame {name!r} does not exist. Available frame names: {_listing(self.available)}"
-        )
+    template = "Frame {name!r} does not exist."
+    kind = "frame names"
 
 
 class ParameterError(LcpError, ValueError):
     """A numeric parameter is out of its valid range or has the wrong shape."""
 
 
-class ScenarioNotFoundError(LcpError, LookupError):
+class ScenarioNotFoundError(_UnknownName):
     """A scenario name that is not defined."""
 
-    def __init__(self, name: str, available: Iterable[str]) -> None:
-        self.name = name
-        self.available = sorted(available)
-        super().__init__(
-            f"Scenario {name!r} does not exist. Available scenarios: {_listing(self.available)}"
-        )
+    template = "Scenario {name!r} does not exist."
+    kind = "scenarios"
 
 
 class TrajectoryError(LcpError, ValueError):

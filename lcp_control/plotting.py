@@ -26,6 +26,15 @@ def _axes(ax):
     return ax.figure, ax
 
 
+def _finish(ax, ylabel: str, title: str, ncol: int = 2) -> None:
+    """Axis labels, grid and legend of a time plot."""
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", ncol=ncol, fontsize="small" if ncol > 2 else None)
+    ax.set_title(title)
+
+
 def plot_plane(result: SimulationResult, plane: str = "xy", ax=None, title: str | None = None):
     """Desired and actual tip paths in a plane of the world frame [m] (Fig. 1)."""
     fig, ax = _axes(ax)
@@ -48,11 +57,7 @@ def plot_error(result: SimulationResult, ax=None, title: str | None = None):
     for k in result.task_axes:
         ax.plot(result.t, err[:, k], lw=0.9, label=f"$\\tilde X_{_AXIS[k]}$")
     ax.plot(result.t, 1e3 * result.error, "k", lw=1.2, label="$\\|\\tilde X\\|$")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("tracking error [mm]")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="best", ncol=2)
-    ax.set_title(title or "Task-space tracking error")
+    _finish(ax, "tracking error [mm]", title or "Task-space tracking error")
     return fig
 
 
@@ -66,11 +71,7 @@ def plot_voltage(result: SimulationResult, ax=None, names: list[str] | None = No
     vmax = float(np.max(result.v_max))
     ax.axhline(vmax, color="r", ls=":", lw=1.0, label=f"±{vmax:g} V limit")
     ax.axhline(-vmax, color="r", ls=":", lw=1.0)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("voltage [V]")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="best", ncol=2)
-    ax.set_title(title or "Motor voltages")
+    _finish(ax, "voltage [V]", title or "Motor voltages")
     return fig
 
 
@@ -80,12 +81,7 @@ def plot_coefficients(result: SimulationResult, ax=None, title: str | None = Non
     coeffs = result.coefficients
     for k in range(coeffs.shape[1]):
         ax.plot(result.t, coeffs[:, k], lw=0.9, label=f"$\\hat a_{{{k}}}$" if k < 12 else None)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("coefficient [V]")
-    ax.grid(alpha=0.3)
-    if coeffs.shape[1]:
-        ax.legend(loc="best", ncol=4, fontsize="small")
-    ax.set_title(title or "Legendre coefficients $\\hat P$")
+    _finish(ax, "coefficient [V]", title or "Legendre coefficients $\\hat P$", ncol=4)
     return fig
 
 
@@ -96,11 +92,8 @@ def plot_bounds(results: dict[str, SimulationResult], ax=None, title: str | None
         if np.all(np.isnan(result.bound)):
             continue
         ax.plot(result.t, result.bound, lw=1.0, label=label)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("bound [V]")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="best")
-    ax.set_title(title or "Uncertainty bound: estimate $\\hat\\eta$ vs known $\\eta$")
+    _finish(ax, "bound [V]", title or "Uncertainty bound: estimate $\\hat\\eta$ vs known $\\eta$",
+            ncol=1)
     return fig
 
 

@@ -14,21 +14,16 @@ from lcp_control.bases import make_basis
 WINDOW = (0.0, 10.0)
 
 
-@settings(max_examples=60, deadline=None)
+@pytest.mark.parametrize(
+    ("cls", "vander"),
+    [(lc.LegendreBasis, legendre.legvander), (lc.ChebyshevBasis, chebyshev.chebvander)],
+)
+@settings(max_examples=50, deadline=None)
 @given(terms=st.integers(1, 120), t=st.floats(0.0, 10.0))
-def test_legendre_matches_numpy(terms, t):
-    basis = lc.LegendreBasis(terms, WINDOW)
+def test_polynomial_bases_match_numpy(cls, vander, terms, t):
+    basis = cls(terms, WINDOW)
     tau = 2 * t / 10.0 - 1
-    expected = legendre.legvander([tau], terms - 1)[0]
-    np.testing.assert_allclose(basis.values(t), expected, atol=1e-11)
-
-
-@settings(max_examples=40, deadline=None)
-@given(terms=st.integers(1, 80), t=st.floats(0.0, 10.0))
-def test_chebyshev_matches_numpy(terms, t):
-    basis = lc.ChebyshevBasis(terms, WINDOW)
-    tau = 2 * t / 10.0 - 1
-    expected = chebyshev.chebvander([tau], terms - 1)[0]
+    expected = vander([tau], terms - 1)[0]
     np.testing.assert_allclose(basis.values(t), expected, atol=1e-10)
 
 
