@@ -19,6 +19,7 @@ from .exceptions import FrameNotFoundError, ParameterError
 from .urdf import UrdfDescription
 
 AXES = "xyz"
+_PRISMATIC_JOINTS = ("JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned")
 
 
 class Robot:
@@ -97,7 +98,7 @@ class Robot:
         mask = np.zeros(self.nv, dtype=bool)
         for j in range(1, self.model.njoints):
             joint = self.model.joints[j]
-            if "Prismatic" in joint.shortname() or joint.shortname().startswith("JointModelP"):
+            if joint.shortname() in _PRISMATIC_JOINTS:
                 mask[joint.idx_v : joint.idx_v + joint.nv] = True
         return mask
 

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
@@ -265,7 +264,3 @@ def record(run: Run, result: SimulationResult) -> dict:
         "robot": run.robot.name,
         "controller_parameters": params,
     }
-
-
-def robot_label(source: str | Path) -> str:
-    return Path(str(source)).stem if str(source) != "scara" else "scara"
