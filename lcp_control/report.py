@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -12,6 +10,7 @@ from . import plotting
 from .metrics import COST_DEFINITION  # noqa: F401  (re-exported for scripts)
 from .result import SimulationResult
 from .scenarios import Setup
+from .study import versions, write_atomic
 
 
 def write_figures(
@@ -54,22 +53,14 @@ def write_figures(
 
 def write_json(path: Path, payload: dict) -> Path:
     """Write JSON atomically (temporary file in the same folder, then rename)."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(payload, f, indent=2)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    write_atomic(Path(path), json.dumps(payload, indent=2) + "\n")
+    return Path(path)
 
 
 def summary(setup: Setup, rows: Sequence[dict], **extra) -> dict:
     """The ``summary.json`` document: cost definition, every parameter, one row per run."""
-    return {"cost_definition": COST_DEFINITION, "parameters": setup.to_dict(), "runs": list(rows),
-            **extra}
+    return {"cost_definition": COST_DEFINITION, "parameters": setup.to_dict(),
+            "versions": versions(), "runs": list(rows), **extra}
 
 
 def table(rows: Sequence[dict]) -> str:

@@ -155,3 +155,22 @@ def test_path_leaving_the_workspace_is_reported_before_simulating():
     bad = scenarios.Setup(center=(0.2, 0.45, 0.37), radius=0.3, q_guess=(0.5, 0.5, 0.1))
     with pytest.raises(lc.TrajectoryError, match=r"leaves the workspace of 'scara': at t = .* mm"):
         scenarios.build_run(bad, "nominal")
+
+
+def test_coarse_step_warns_with_the_reason(scara_plant):
+    traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
+    ctrl = lc.TaskSpaceController(lc.NominalModel(scara_plant.robot, scara_plant.motors), 20.0)
+    with pytest.warns(UserWarning, match=r"dt=0.004 s is coarse against the electrical time"):
+        lc.Simulator(scara_plant, ctrl, traj).run(0.1, 4e-3, np.array([0.1, 1.0, 0.1]))
+
+
+def test_voltage_saturation_is_counted_per_joint(scara_plant):
+    class Push(lc.Controller):
+        def voltage(self, inputs, state, rate):
+            return np.array([60.0, 10.0, 0.0]) if inputs.t < 0.05 else np.zeros(3)
+
+    traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
+    res = lc.Simulator(scara_plant, Push(), traj).run(0.1, 1e-3, np.array([0.1, 1.0, 0.1]))
+    sat = res.summary()["saturation_fraction"]
+    assert sat[0] == pytest.approx(0.5, abs=0.02) and sat[1] == 0.0
+    assert np.max(np.abs(res.voltage)) == 40.0  # applied voltage is clipped

@@ -1,0 +1,56 @@
+"""The examples run as a user runs them and write every promised file."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).parent.parent / "examples"
+FIGURES = [
+    "fig1_xy_tracking.png", "fig2_error.png", "fig3_voltage.png", "fig4_coefficients.png",
+    "fig5_error_uncertain.png", "fig6_voltage_uncertain.png", "fig7_bounds.png",
+]
+RUN_KEYS = {"name", "scenario", "controller", "basis", "terms", "C_f", "ise", "iae", "rms",
+            "max_abs_voltage", "final_error", "wall_s", "feedback"}
+
+
+def _run(script: str, *args: str) -> str:
+    done = subprocess.run([sys.executable, str(EXAMPLES / script), *args], capture_output=True,
+                          text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+def test_scara_example_writes_figures_summary_and_page(tmp_path):
+    out = tmp_path / "scara"
+    stdout = _run("scara_tracking.py", "--out", str(out))
+    for name in FIGURES:
+        assert (out / name).stat().st_size > 10_000, name
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["cost_definition"].startswith("C_f = sqrt")
+    assert summary["parameters"]["gamma"] == 3e4 and "versions" in summary
+    runs = {r["name"]: r for r in summary["runs"]}
+    assert len(runs) == 8
+    for row in runs.values():
+        assert RUN_KEYS <= set(row)
+        assert row["scenario"] in ("nominal", "uncertain", "no-robust", "conventional")
+    assert runs["conventional"]["feedback"] == ["x", "q", "x_dot", "i", "di"]
+    assert runs["nominal-legendre-11"]["feedback"] == ["x", "q"]
+    page = (out / "scara_nominal.html").read_text()
+    assert "<script" in page and len(page) < 20e6
+    assert "nominal-legendre-19" in stdout and "conventional" in stdout
+
+
+@pytest.mark.parametrize("robot", ["ur5"])
+def test_arm_example_runs_on_an_example_robot_data_arm(tmp_path, robot):
+    stdout = _run("arm_tracking.py", "--robot", robot, "--out", str(tmp_path))
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    nominal = next(r for r in summary["runs"] if r["scenario"] == "nominal")
+    assert nominal["final_error"] < 1e-3 and nominal["max_abs_voltage"] <= 40.0
+    assert (tmp_path / "fig3_voltage.png").exists()
+    assert (tmp_path / f"{robot}_nominal.html").exists()
+    assert "tool0" in stdout
