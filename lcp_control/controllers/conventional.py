@@ -15,11 +15,21 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.linalg import lapack
 
 from ..motors import MotorSet
 from .controller import Inputs
 from .nominal import NominalModel
 from .task_space import RobustTerm, TaskSpaceController, check_positive
+
+
+def _inverse(jac: np.ndarray) -> np.ndarray:
+    """J⁻¹ for a square, invertible J (LU); the pseudo-inverse otherwise."""
+    if jac.shape[0] == jac.shape[1]:
+        _, _, inv, info = lapack.dgesv(jac, np.eye(jac.shape[0]))
+        if info == 0 and np.all(np.isfinite(inv)):
+            return inv
+    return np.linalg.pinv(jac)
 
 
 class ConventionalRobustController(TaskSpaceController):
@@ -62,14 +72,14 @@ class ConventionalRobustController(TaskSpaceController):
 
     def uncertainty_bound(self, inputs: Inputs, jac_hat: np.ndarray) -> float:
         """η(t) of eq. (8) [V]."""
-        jac_true = jac_hat * (self.true_jacobian_scale / self.nominal.jacobian_scale)
-        inv_true = np.linalg.pinv(jac_true)
-        inv_hat = np.linalg.pinv(jac_hat)
-        mismatch = self.true_motors.k_r[:, None] * inv_true - self.nominal.k_r[:, None] * inv_hat
+        # Ĵ = s_hat J and J = s_true J_model, so J⁻¹ = (s_hat / s_true) Ĵ⁻¹: one inverse suffices.
+        inv_hat = _inverse(jac_hat)
+        ratio = self.nominal.jacobian_scale / self.true_jacobian_scale
+        mismatch = (self.true_motors.k_r * ratio - self.nominal.k_r)[:, None] * inv_hat
         return (
             self._r_norm * math.sqrt(inputs.i @ inputs.i)
             + self._l_norm * math.sqrt(inputs.di @ inputs.di)
-            + float(np.linalg.norm(mismatch)) * math.sqrt(inputs.x_dot @ inputs.x_dot)
+            + math.sqrt(np.vdot(mismatch, mismatch)) * math.sqrt(inputs.x_dot @ inputs.x_dot)
             + self.disturbance_bound
         )
 
