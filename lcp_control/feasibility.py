@@ -103,9 +103,15 @@ def check_reachable(
         if residual > worst:
             worst, when = residual, float(t)
     if worst > tolerance:
+        hint = ""
+        if robot.nv < robot.task_dim:
+            hint = (
+                f"; the arm has {robot.nv} degrees of freedom for {robot.task_dim} task axes: "
+                f"control only the axes it moves in (axes=...) and put the path in that plane"
+            )
         raise TrajectoryError(
             f"the desired path leaves the workspace of {robot.name!r}: at t = {when:.2f} s the "
-            f"closest reachable tip position is {worst * 1e3:.1f} mm from it"
+            f"closest reachable tip position is {worst * 1e3:.1f} mm from it{hint}"
         )
     return worst
 

@@ -28,7 +28,7 @@ import pinocchio as pin
 
 from .exceptions import FrameNotFoundError, ParameterError, RobotNotFoundError
 from .exceptions import RobotDescriptionError as _DescriptionError
-from .robot import Robot, default_tip, find_frame, scara_urdf
+from .robot import Robot, default_tip, find_frame, middle_configuration, scara_urdf
 from .urdf import read_urdf
 
 
@@ -78,8 +78,7 @@ def _reference_configuration(model: pin.Model, locked: Mapping[str, float]) -> n
     q = pin.neutral(model)
     lo, hi = model.lowerPositionLimit, model.upperPositionLimit
     outside = (q < lo) | (q > hi)
-    middle = 0.5 * (lo + hi)
-    q = np.where(outside & np.isfinite(middle), middle, q)
+    q = np.where(outside, middle_configuration(model), q)
     names = list(model.names)
     for name, value in locked.items():
         if name not in names:

@@ -106,6 +106,10 @@ class Robot:
         """Neutral configuration (zeros for revolute/prismatic joints, cos=1 for continuous)."""
         return pin.neutral(self.model)
 
+    def middle(self) -> np.ndarray:
+        """Middle of the joint limits (see :func:`middle_configuration`)."""
+        return middle_configuration(self.model)
+
     # --- kinematics ------------------------------------------------------------------------
     def tip_position(self, q: np.ndarray) -> np.ndarray:
         """Task position X(q) ∈ R³ of the tip frame in the world frame [m]."""
@@ -206,6 +210,25 @@ class Robot:
             f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, tip={self.tip!r}, "
             f"axes={''.join(AXES[i] for i in self.task_axes)!r})"
         )
+
+
+def middle_configuration(model: pin.Model) -> np.ndarray:
+    """The middle of each joint's limits where that is a configuration, neutral elsewhere.
+
+    Joints with nq = nv and finite limits (revolute, prismatic) take the midpoint. A continuous
+    joint stores (cos θ, sin θ) with limits ±1.01 whose midpoint (0, 0) is no configuration: it
+    keeps its neutral value (θ = 0), as do joints without finite limits.
+    """
+    q = pin.neutral(model)
+    lo, hi = model.lowerPositionLimit, model.upperPositionLimit
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        if joint.nq != joint.nv:
+            continue
+        rows = slice(joint.idx_q, joint.idx_q + joint.nq)
+        finite = np.isfinite(lo[rows]) & np.isfinite(hi[rows])
+        q[rows] = np.where(finite, 0.5 * (lo[rows] + hi[rows]), q[rows])
+    return q
 
 
 def parse_axes(axes: str | Sequence[int]) -> np.ndarray:

@@ -141,15 +141,13 @@ def arm_setup(robot: Robot, q0: np.ndarray | None = None, **changes) -> Setup:
     """A :class:`Setup` for any arm: a 5 cm circle about the tip's start, grown from zero.
 
     The start pose is ``q0``, else :data:`READY_POSES` for the arm's name, else the middle of
-    the joint limits (neutral where a joint has none). Motors: the paper's, with gear
-    :data:`ARM_GEAR` on revolute joints.
+    the joint limits (neutral for continuous joints and joints without limits). Motors: the
+    paper's, with gear :data:`ARM_GEAR` on revolute joints.
     """
     if q0 is None:
         q0 = READY_POSES.get(robot.name)
     if q0 is None:
-        lo, hi = robot.lower_limits, robot.upper_limits
-        finite = np.isfinite(lo) & np.isfinite(hi)
-        q0 = np.where(finite, 0.5 * (lo + hi), robot.neutral())
+        q0 = robot.middle()
     gear = MotorParameters(gear=ARM_GEAR)
     revolute = [n for n, p in zip(robot.dof_names, robot.prismatic, strict=True) if not p]
     motors = dict.fromkeys(revolute, gear)

@@ -239,6 +239,12 @@ def _vector(name: str, value, size: int) -> np.ndarray:
 
 
 def _check_within_limits(robot, q0: np.ndarray, tolerance: float = 1e-9) -> None:
+    if not pin.isNormalized(robot.model, q0, 1e-9):
+        raise ParameterError(
+            f"initial configuration q0 = {np.round(q0, 6).tolist()} is not a configuration of "
+            f"{robot.name!r}: a continuous joint's (cos θ, sin θ) must have unit norm (build it "
+            f"with pinocchio.integrate(model, pinocchio.neutral(model), v))"
+        )
     lo, hi = robot.lower_limits, robot.upper_limits
     outside = np.flatnonzero((q0 < lo - tolerance) | (q0 > hi + tolerance))
     if outside.size:

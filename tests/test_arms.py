@@ -119,3 +119,21 @@ def test_infeasible_path_names_joint_and_time():
     far = lc.Circle((0.6, 0.15, 0.37), 0.3, 5.0)
     with pytest.raises(lc.TrajectoryError, match="leaves the workspace"):
         check_feasible(run.plant, far, run.q0, 5.0)
+
+
+def test_default_configuration_of_continuous_joints_is_a_configuration():
+    robot = lc.load_robot(ROBOTS / "continuous3.urdf")
+    middle = robot.middle()
+    assert pin.isNormalized(robot.model, middle)  # (cos, sin) = (1, 0), not the limits' (0, 0)
+    np.testing.assert_allclose(middle, [1.0, 0.0, 0.0, 0.0])
+    setup = scenarios.arm_setup(robot)
+    assert pin.isNormalized(robot.model, np.asarray(setup.q0))
+
+
+def test_unnormalised_initial_configuration_is_refused():
+    robot = lc.load_robot(ROBOTS / "continuous3.urdf")
+    plant = lc.ElectricPlant(robot, lc.MotorSet.for_robot(robot))
+    ctrl = lc.TaskSpaceController(lc.NominalModel(robot, plant.motors), 20.0)
+    traj = lc.Circle((0.5, 0.0, 0.3), 0.05, 5.0)
+    with pytest.raises(lc.ParameterError, match="continuous joint's .* must have unit norm"):
+        lc.Simulator(plant, ctrl, traj).run(0.1, 1e-3, np.array([0.0, 0.0, 0.3, 1.0]))

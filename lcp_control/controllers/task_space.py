@@ -64,7 +64,8 @@ class TaskSpaceController(Controller):
         kp: Task-space gain K_p [1/s], scalar, diagonal or symmetric positive-definite matrix.
         posture_gain: For a redundant arm (nv > task_dim), gain k₀ [1/s] of the null-space term
             (I − Ĵ⁺Ĵ) k₀ (q_rest − q) added to the joint-rate command; 0 disables it.
-        posture: q_rest (size nq); defaults to the middle of the joint limits.
+        posture: q_rest (size nq); defaults to the middle of the joint limits
+            (:meth:`~lcp_control.robot.Robot.middle`).
     """
 
     feedback = ("x", "q")
@@ -84,9 +85,7 @@ class TaskSpaceController(Controller):
         self.posture_gain = check_positive("posture_gain", posture_gain, allow_zero=True)
         model = nominal.robot.model
         if posture is None:
-            lo, hi = np.asarray(model.lowerPositionLimit), np.asarray(model.upperPositionLimit)
-            posture = np.where(np.isfinite(lo) & np.isfinite(hi), 0.5 * (lo + hi), 0.0)
-            posture = np.where(np.isfinite(posture), posture, pin.neutral(model))
+            posture = nominal.robot.middle()
         posture = np.asarray(posture, dtype=float)
         if posture.shape != (model.nq,):
             raise ParameterError(f"posture has shape {posture.shape}: expected ({model.nq},)")
