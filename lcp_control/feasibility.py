@@ -4,7 +4,7 @@ Along the desired path the joint motion is found by closed-loop inverse kinemati
 (q̇ = J⁺ (Ẋ_d + k (X_d − X)), integrated on the configuration manifold). Inverse dynamics of the
 electrically driven arm then gives, per joint,
 
-    τ = (D(q) + J_m r⁻²) q̈ + C(q, q̇) q̇ + G(q) + B_m r⁻² q̇,    I_a = τ / (K_b r⁻¹)     (eq. 2)
+    τ = (D(q) + J_m r⁻²) q̈ + C(q, q̇) q̇ + G(q) + (B_m r⁻² + d) q̇,  I_a = τ / (K_b r⁻¹)   (eq. 2)
     v = R I_a + L İ_a + K_b r⁻¹ q̇                                                  (eq. 4)
 
 with q̈ and İ_a by central differences. A path is feasible when |v| ≤ v_max throughout and every
@@ -79,7 +79,7 @@ def required_voltage(
         mass = pin.crba(model, data, qs[k])  # includes the armature J_m/r²
         mass = np.triu(mass) + np.triu(mass, 1).T
         tau = mass @ qddots[k] + pin.nonLinearEffects(model, data, qs[k], qdots[k])
-        current[k] = (tau + m.joint_damping * qdots[k]) / m.k_r
+        current[k] = (tau + plant.damping * qdots[k]) / m.k_r
     di = np.gradient(current, dt, axis=0)
     volts = m.resistance * current + m.inductance * di + m.k_r * qdots
     margin = m.v_max - np.max(np.abs(volts), axis=0)

@@ -3,12 +3,13 @@
 State Z = (q, q̇, I_a) (eq. 1), input the motor voltages v. With the motor matrices of
 :mod:`lcp_control.motors` (all diagonal), eq. (2) divided by r reads
 
-    (D(q) + J_m r⁻²) q̈ + C(q, q̇) q̇ + G(q) = K_b r⁻¹ I_a − B_m r⁻² q̇            (eq. 2)
+    (D(q) + J_m r⁻²) q̈ + C(q, q̇) q̇ + G(q) = K_b r⁻¹ I_a − (B_m r⁻² + d) q̇      (eq. 2)
     L İ_a = v − R I_a − K_b r⁻¹ q̇ − φ(t)                                      (eq. 4)
 
 The mechanics are solved by Pinocchio's ABA on a copy of the robot model whose ``armature`` is
-J_m/r² (Pinocchio adds it to the diagonal of D). q lives on the configuration manifold (size nq);
-q̇, q̈ and I_a have size nv.
+J_m/r² (Pinocchio adds it to the diagonal of D); d is the joint damping a URDF may declare in
+``<dynamics damping>`` (zero for the paper's SCARA). q lives on the configuration manifold
+(size nq); q̇, q̈ and I_a have size nv.
 """
 
 from __future__ import annotations
@@ -47,15 +48,19 @@ class ElectricPlant:
         self.motors = motors
         self.disturbance = disturbance
         self.model = pin.Model(robot.model)
-        self.model.armature = motors.armature.copy()
+        # The rotor inertia adds to whatever armature the model carries (zero from a URDF).
+        self.model.armature = np.asarray(robot.model.armature) + motors.armature
         self.data = self.model.createData()
         self.nq, self.nv = self.model.nq, self.model.nv
         self.v_max = motors.v_max
         nv = self.nv
         # z = (q̇, I_a): the joint effort and the armature circuit are linear in z.
-        #   τ = (K_b/r) I_a − (B_m/r²) q̇                       eq. (2) divided by r
+        #   τ = (K_b/r) I_a − (B_m/r² + d) q̇                   eq. (2) divided by r
+        # d is the URDF's <dynamics damping> (Pinocchio parses it but ABA ignores it); the
+        # URDF's Coulomb <friction> is not modelled.
+        self.damping = motors.joint_damping + np.asarray(robot.model.damping)
         #   L İ_a = v − φ − R I_a − (K_b/r) q̇                  eq. (4)
-        self._effort = np.hstack([-np.diag(motors.joint_damping), np.diag(motors.k_r)])
+        self._effort = np.hstack([-np.diag(self.damping), np.diag(motors.k_r)])
         inv_l = 1.0 / motors.inductance
         r_over_l = motors.resistance * inv_l
         self._electric = np.hstack([np.diag(motors.k_r * inv_l), np.diag(r_over_l)])

@@ -42,6 +42,12 @@ def check_step(plant: ElectricPlant, dt: float, duration: float) -> None:
         raise ParameterError(f"duration={duration!r}: expected a finite duration > 0 [s]")
     if dt > duration:
         raise ParameterError(f"dt={dt} s is longer than the run (duration={duration} s)")
+    steps = duration / dt
+    if abs(steps - round(steps)) > 1e-6 * max(steps, 1.0):
+        raise ParameterError(
+            f"duration={duration} s is not a whole number of steps dt={dt} s ({steps:.2f}); "
+            f"use dt = {duration / max(round(steps), 1):.6g} s"
+        )
     tau_e = float(np.min(plant.motors.inductance / plant.motors.resistance))
     if dt > _RK4_STABILITY * tau_e:
         raise ParameterError(
@@ -218,7 +224,7 @@ class Simulator:
                 failure = _divergence(q, y, lo, hi, nv, times[k + 1])
                 if failure:
                     break
-        rec.finish(k + 1 if failure is None else k + 1, time.perf_counter() - start)
+        rec.finish(k + 1, time.perf_counter() - start)
         if failure is not None:
             rec.diverged = failure
             raise SimulationDivergedError(failure + _HINT, rec)

@@ -102,6 +102,7 @@ def test_divergence_stops_with_time_and_partial_result(scara_plant):
         (-1e-3, 1.0, "dt=-0.001: expected a finite time step > 0"),
         (1e-3, 0.0, "duration=0.0: expected a finite duration > 0"),
         (0.05, 1.0, "too large for the motors: the electrical time constant L/R is 3 ms"),
+        (7e-4, 1.0, r"duration=1.0 s is not a whole number of steps dt=0.0007 s \(1428.57\)"),
     ],
 )
 def test_bad_step_and_duration(scara_plant, dt, duration, message):

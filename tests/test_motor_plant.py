@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
-import pinocchio as pin
 import pytest
 from conftest import random_configuration
 from scipy.integrate import simpson
@@ -59,7 +60,7 @@ def test_open_loop_power_balance(scara, scara_plant, scara_motors):
     res = lc.Simulator(plant, ConstantVoltage(volts), hold).run(0.3, 1e-4, q0)
     t, i, qd = res.t, res.current, res.q_dot
     supplied = simpson(np.sum(res.voltage * i, axis=1), x=t)
-    dissipated = simpson(np.sum(m.resistance * i**2 + m.joint_damping * qd**2, axis=1), x=t)
+    dissipated = simpson(np.sum(m.resistance * i**2 + plant.damping * qd**2, axis=1), x=t)
     stored = plant.energy(res.q[-1], qd[-1], i[-1]) - plant.energy(res.q[0], qd[0], i[0])
     assert supplied > 0.3  # the run does real work [J]
     assert supplied == pytest.approx(dissipated + stored, rel=1e-7)
@@ -72,7 +73,6 @@ def test_energy_includes_gravity_potential(scara_plant):
     drop = scara_plant.energy(q, zero, zero) - scara_plant.energy(lowered, zero, zero)
     quill_mass = scara_plant.model.inertias[3].mass
     assert drop == pytest.approx(quill_mass * 9.81 * 0.05, rel=1e-3)
-    assert pin.computePotentialEnergy(scara_plant.model, scara_plant.data, q) is not None
 
 
 @pytest.mark.parametrize(
@@ -100,3 +100,20 @@ def test_motor_count_must_match_joints(scara):
 def test_motor_override_for_unknown_joint_lists_joints(scara):
     with pytest.raises(lc.ParameterError, match=r"unknown joints \['wrist'\].*'shoulder'"):
         lc.MotorSet.for_robot(scara, overrides={"wrist": lc.PAPER_MOTOR})
+
+
+def test_urdf_joint_damping_adds_to_the_motor_damping(tmp_path):
+    text = (Path(__file__).parent / "robots" / "planar2.urdf").read_text()
+    text = text.replace('<axis xyz="0 0 1"/>', '<axis xyz="0 0 1"/><dynamics damping="0.7"/>', 1)
+    path = tmp_path / "damped.urdf"
+    path.write_text(text)
+    robot = lc.load_robot(path)
+    motors = lc.MotorSet.for_robot(robot)
+    plant = lc.ElectricPlant(robot, motors)
+    np.testing.assert_allclose(plant.damping, motors.joint_damping + np.array([0.7, 0.0]))
+    q, qdot, current = np.array([0.3, 0.5]), np.array([0.4, -0.2]), np.array([0.1, 0.2])
+    _, qddot, _ = plant.derivative(q, qdot, current, np.zeros(2))
+    tau = motors.k_r * current - plant.damping * qdot
+    expected = np.linalg.solve(robot.mass_matrix(q) + np.diag(motors.armature),
+                               tau - robot.bias_forces(q, qdot))
+    np.testing.assert_allclose(qddot, expected, rtol=1e-10)

@@ -80,7 +80,7 @@ def test_motor_power_balance_on_random_arms(xml, volts):
                                                       limit_margin=100.0)
     i, qd = res.current, res.q_dot
     supplied = simpson(np.sum(res.voltage * i, axis=1), x=res.t)
-    lost = simpson(np.sum(motors.resistance * i**2 + motors.joint_damping * qd**2, axis=1),
+    lost = simpson(np.sum(motors.resistance * i**2 + plant.damping * qd**2, axis=1),
                    x=res.t)
     stored = plant.energy(res.q[-1], qd[-1], i[-1]) - plant.energy(res.q[0], qd[0], i[0])
     scale = simpson(np.sum(np.abs(res.voltage * i), axis=1), x=res.t) + abs(lost) + abs(stored)

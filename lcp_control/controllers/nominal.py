@@ -72,26 +72,28 @@ class NominalModel:
         return self.jacobian_scale * jac[self._rows]
 
     def solve(self, jac: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, bool]:
-        """(Ĵ⁻¹ w, near_singular): exact inverse when square and well conditioned, else damped.
+        """(Ĵ⁻¹ w, near_singular).
 
-        The damped inverse Ĵᵀ (Ĵ Ĵᵀ + δ² I)⁻¹ w is also the minimum-norm least-squares
-        solution for a redundant arm (nv > task_dim) or the least-squares fit of the
-        reachable axes (nv < task_dim).
+        A square Ĵ whose smallest singular value is at least ``singular_threshold`` is inverted
+        exactly (LU), as in eq. (9). A cheap certificate, σ_min ≥ |det Ĵ| / ‖Ĵ‖_F^{n−1}, settles
+        this in most calls; without it σ_min is computed. A near-singular or non-square Ĵ gets
+        the damped inverse Ĵᵀ (Ĵ Ĵᵀ + δ² I)⁻¹ w: the minimum-norm least-squares solution for a
+        redundant arm (nv > task_dim), the least-squares fit of the reachable axes for
+        nv < task_dim. ``near_singular`` is True when σ_min < ``singular_threshold``.
         """
         if self.square:
             lu, _, x, info = lapack.dgesv(jac, w)
             if info == 0:
-                # σ_min ≥ |det Ĵ| / σ_max^{n-1} ≥ |det Ĵ| / ‖Ĵ‖_F^{n-1}: a cheap certificate
-                # that Ĵ is well conditioned; the eigenvalue check below runs only without it.
                 det = abs(math.prod(lu.diagonal().tolist()))
                 frobenius_sq = float(np.vdot(jac, jac))
                 if det >= self.singular_threshold * frobenius_sq ** (0.5 * (len(w) - 1)):
                     return x, False
+                if _smallest_singular_value(jac) >= self.singular_threshold:
+                    return x, False
         gram = jac @ jac.T
+        smin = _smallest_singular_value(jac)
         gram[np.diag_indices_from(gram)] += max(self.damping, 1e-12) ** 2
-        y = np.linalg.solve(gram, w)
-        smin = np.sqrt(max(np.linalg.eigvalsh(gram).min() - self.damping**2, 0.0))
-        return jac.T @ y, bool(smin < self.singular_threshold)
+        return jac.T @ np.linalg.solve(gram, w), bool(smin < self.singular_threshold)
 
     def describe(self) -> dict:
         return {
@@ -100,3 +102,9 @@ class NominalModel:
             "k_r_hat": self.k_r.tolist(),
             "inverse_damping": self.damping,
         }
+
+
+def _smallest_singular_value(jac: np.ndarray) -> float:
+    """Smallest of the min(rows, columns) singular values of J, from the smaller Gram matrix."""
+    gram = jac @ jac.T if jac.shape[0] <= jac.shape[1] else jac.T @ jac
+    return math.sqrt(max(float(np.linalg.eigvalsh(gram)[0]), 0.0))
