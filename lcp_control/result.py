@@ -20,7 +20,8 @@ class SimulationResult:
         after saturation; x, xd, xd_dot [m, m/s] (N, 3) tip position, desired position and
         velocity in the world frame (all three axes; ``task_axes`` says which are controlled);
         coefficients P̂ (N, m) (empty for controllers without state); bound [V] (N,) the η̂ or η
-        the robust term used (NaN without one); near_singular (N,) bool.
+        the robust term used (NaN without one); robust_voltage [V] (N,) ‖u_r‖, at most |η|: it
+        reaches |η| only outside the boundary layer, |η|‖μ‖ ≫ λe^{−βt}; near_singular (N,) bool.
     Other attributes: ``dt``, ``wall_time`` [s] of the integration loop, ``feedback`` the
     signals the controller used, ``controller`` (its parameters), ``diverged`` (message or
     None), ``saturation`` per-joint fraction of samples whose command exceeded ±v_max.
@@ -33,6 +34,7 @@ class SimulationResult:
     voltage_command: np.ndarray
     coefficients: np.ndarray
     bound: np.ndarray
+    robust_voltage: np.ndarray
     near_singular: np.ndarray
     xd: np.ndarray
     xd_dot: np.ndarray
@@ -56,6 +58,7 @@ class SimulationResult:
             t=times.copy(), q=np.empty((n, nq)), q_dot=np.empty((n, nv)),
             current=np.empty((n, nv)), voltage_command=np.empty((n, nv)),
             coefficients=np.empty((n, n_state)), bound=np.full(n, np.nan),
+            robust_voltage=np.full(n, np.nan),
             near_singular=np.zeros(n, dtype=bool), xd=xd.copy(), xd_dot=xd_dot.copy(),
             dt=float(dt), v_max=plant.v_max.copy(), feedback=tuple(controller.feedback),
             controller=controller.describe(), task_axes=plant.robot.task_axes.copy(),
@@ -70,12 +73,13 @@ class SimulationResult:
         self.coefficients[k] = y[2 * nv :]
         self.voltage_command[k] = volts
         self.bound[k] = controller.bound
+        self.robust_voltage[k] = controller.robust_voltage
         self.near_singular[k] = getattr(controller, "near_singular", False)
 
     def finish(self, n: int, wall_time: float) -> None:
         """Trim to the ``n`` samples computed and derive X and the applied voltage."""
         for name in ("t", "q", "q_dot", "current", "voltage_command", "coefficients", "bound",
-                     "near_singular", "xd", "xd_dot"):
+                     "robust_voltage", "near_singular", "xd", "xd_dot"):
             setattr(self, name, getattr(self, name)[:n])
         self.wall_time = float(wall_time)
         self.voltage = np.clip(self.voltage_command, -self.v_max, self.v_max)
@@ -121,5 +125,21 @@ class SimulationResult:
             "near_singular_fraction": float(np.mean(self.near_singular)) if len(self.t) else 0.0,
             "max_abs_coefficient": float(np.max(np.abs(self.coefficients)))
             if self.coefficients.size else 0.0,
+            # How hard the robust term works: ‖u_r‖ against the bound it may use. A ratio near 0
+            # means u_r acts inside its boundary layer, as an extra gain (η²/λ) K̂_r⁻¹ĴᵀX̃.
+            "max_bound": _max(np.abs(self.bound)),
+            "max_robust_voltage": _max(self.robust_voltage),
+            "max_robust_to_bound": _max(_ratio(self.robust_voltage, np.abs(self.bound))),
             "diverged": self.diverged,
         }
+
+
+def _max(values: np.ndarray) -> float | None:
+    """Largest finite value, or None when there is none (controllers without a robust term)."""
+    finite = values[np.isfinite(values)]
+    return float(np.max(finite)) if finite.size else None
+
+
+def _ratio(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return a / b

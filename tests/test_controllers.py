@@ -172,3 +172,25 @@ def test_simulator_sensors_match_independent_kinematics(scara_plant, scara):
         np.testing.assert_allclose(x, scara.tip_position(q), atol=1e-12)
         np.testing.assert_allclose(x_dot, scara.task_jacobian(q) @ qd, atol=1e-12)
     assert np.linalg.norm(checks[-1][3]) > 1e-4  # the arm moves, so Ẋ is really checked
+
+
+@pytest.mark.parametrize(("jacobian_scale", "k_r_scale"), [(1.0, 1.0), (0.8, 0.7)])
+def test_conventional_bound_bounds_the_lumped_uncertainty(jacobian_scale, k_r_scale):
+    """η of eq. (8), as the simulated controller used it, is ≥ ‖F‖ of eq. (6)–(7) at every sample.
+
+    F = v − K̂_b r̂⁻¹ Ĵ⁻¹ Ẋ is recomputed from the recorded voltage and joint state alone.
+    """
+    from lcp_control import scenarios
+
+    run = scenarios.build_run(scenarios.Setup(duration=2.0), "nominal")
+    robot, motors = run.robot, run.plant.motors
+    nominal = lc.NominalModel(robot, motors, jacobian_scale=jacobian_scale, k_r_scale=k_r_scale)
+    ctrl = lc.ConventionalRobustController(nominal, motors, 20.0)
+    res = lc.Simulator(run.plant, ctrl, run.trajectory).run(2.0, 2e-3, run.q0)
+    lumped = np.array([
+        np.linalg.norm(res.voltage[k] - nominal.k_r * np.linalg.solve(
+            nominal.jacobian(res.q[k]), robot.task_jacobian(res.q[k]) @ res.q_dot[k]))
+        for k in range(len(res.t))
+    ])
+    assert lumped.max() > 0.05  # a real uncertainty [V]
+    assert np.all(res.bound >= lumped - 1e-8)

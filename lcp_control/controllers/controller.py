@@ -75,6 +75,8 @@ class Controller(ABC):
     label: str = "controller"
     #: Last uncertainty bound used by the robust term (η̂ or η) [V]; NaN when there is none.
     bound: float = float("nan")
+    #: Last robust-term magnitude ‖u_r‖ [V]; NaN when there is none.
+    robust_voltage: float = float("nan")
 
     def __init_subclass__(cls, **kwargs) -> None:
         super().__init_subclass__(**kwargs)

@@ -89,6 +89,7 @@ class ConventionalRobustController(TaskSpaceController):
         eta = self.uncertainty_bound(inputs, jac)
         self.bound = eta
         v += self.robust(eta, mu, math.sqrt(mu @ mu), inputs.t)
+        self.robust_voltage = self.robust.magnitude
         return v
 
     def describe(self) -> dict:

@@ -96,6 +96,7 @@ class LegendreRobustController(TaskSpaceController):
         np.multiply(xi, self.gamma * mu_norm, out=state_rate)  # dP̂/dt = γ‖μ‖ξ
         self.bound = eta
         v += self.robust(eta, mu, mu_norm, inputs.t)
+        self.robust_voltage = self.robust.magnitude
         return v
 
     def bound_estimate(self, times: np.ndarray, coefficients: np.ndarray) -> np.ndarray:

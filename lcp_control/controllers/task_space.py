@@ -139,4 +139,6 @@ class RobustTerm:
 
     def __call__(self, eta: float, mu: np.ndarray, mu_norm: float, t: float) -> np.ndarray:
         layer = self.lam * math.exp(-self.beta * t)
-        return mu * (eta * eta / (abs(eta) * mu_norm + layer))
+        gain = eta * eta / (abs(eta) * mu_norm + layer)
+        self.magnitude = gain * mu_norm  # ‖u_r‖ = |η| · |η|‖μ‖ / (|η|‖μ‖ + λe^{−βt}) ≤ |η|
+        return mu * gain
