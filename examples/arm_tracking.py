@@ -3,6 +3,7 @@
     python examples/arm_tracking.py --robot ur5      # writes to ./out/ur5
     python examples/arm_tracking.py --robot panda --out DIR
     python examples/arm_tracking.py --robot path/to/arm.urdf --tip tool0
+    python examples/arm_tracking.py --robot tests/robots/planar2.urdf --axes xy
 
 Runs the nominal law, the uncertain case (Ĵ = 0.5 J, K̂_r = 0.25 K_r) and u_r = 0, writes the
 figures, ``summary.json`` and an HTML snapshot, and prints the table.
@@ -11,23 +12,31 @@ figures, ``summary.json`` and an HTML snapshot, and prints the table.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from pathlib import Path
 
-from lcp_control import load_robot, report, scenarios, viewer
+from lcp_control import LcpError, load_robot, report, scenarios, viewer
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robot", default="ur5", help="example-robot-data name or URDF path")
     parser.add_argument("--tip", default=None, help="task frame (default: the end effector)")
+    parser.add_argument("--axes", default="xyz", help="controlled task axes (e.g. xz)")
+    parser.add_argument("--plane", default="xy", help="plane of the circle (e.g. xz)")
     parser.add_argument("--out", type=Path, default=None, help="output folder (./out/<robot>)")
     args = parser.parse_args()
+    try:
+        run_arm(args)
+    except LcpError as exc:  # bad robot, frame, axes, path: a message, not a traceback
+        sys.exit(f"{parser.prog}: error: {exc}")
 
-    robot = load_robot(args.robot, args.tip)
+
+def run_arm(args: argparse.Namespace) -> None:
+    robot = load_robot(args.robot, args.tip, axes=args.axes)
+    setup = scenarios.arm_setup(robot, plane=args.plane)
     out = args.out or Path("out") / Path(str(args.robot)).stem
-    out.mkdir(parents=True, exist_ok=True)
-    setup = scenarios.arm_setup(robot)
     start = time.perf_counter()
     runs, results, rows = {}, {}, []
     for scenario in ("nominal", "uncertain", "no-robust"):
@@ -36,9 +45,10 @@ def main() -> None:
         rows.append(scenarios.record(run, results[run.name]))
     wall = time.perf_counter() - start
 
+    out.mkdir(parents=True, exist_ok=True)
     nominal = "nominal-legendre-11"
     report.write_figures(results, out, dof_names=robot.dof_names, nominal=nominal,
-                         uncertain="uncertain-legendre-11")
+                         uncertain="uncertain-legendre-11", plane=args.plane)
     report.write_json(out / "summary.json", report.summary(setup, rows, wall_s_total=wall))
     page = viewer.write_html(robot, results[nominal], out / f"{robot.name}_nominal.html")
 

@@ -8,6 +8,7 @@ names that are available.
 
 from __future__ import annotations
 
+import difflib
 from collections.abc import Iterable
 
 
@@ -42,8 +43,11 @@ class _UnknownName(LcpError, LookupError):
     def __init__(self, name: str, available: Iterable[str]) -> None:
         self.name = name
         self.available = sorted(available)
+        close = difflib.get_close_matches(str(name), self.available, n=3)
+        hint = f" Did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
         super().__init__(
-            f"{self.template.format(name=name)} Available {self.kind}: {_listing(self.available)}"
+            f"{self.template.format(name=name)}{hint} "
+            f"Available {self.kind}: {_listing(self.available)}"
         )
 
 

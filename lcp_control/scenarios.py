@@ -18,6 +18,7 @@ import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
+import pinocchio as pin
 
 from .bases import make_basis
 from .controllers import (
@@ -137,17 +138,36 @@ READY_POSES: dict[str, tuple[float, ...]] = {
 ARM_GEAR = 0.01
 
 
+def _well_conditioned_start(robot: Robot) -> np.ndarray:
+    """A start pose away from singularities: the middle of the joint limits, or that pose with
+    every joint turned by 0.3, 0.6, 0.9 or 1.2 rad (or m) within its limits, whichever gives the
+    tip Jacobian the largest smallest singular value (the middle of the limits is often the
+    stretched-out, singular pose)."""
+    lo, hi = robot.lower_limits, robot.upper_limits
+    middle = robot.middle()
+    best, best_sigma = middle, -1.0
+    for offset in (0.0, 0.3, 0.6, 0.9, 1.2):
+        step = np.full(robot.nv, offset) * np.where(robot.prismatic, 0.1, 1.0)
+        q = np.clip(pin.integrate(robot.model, middle, step), lo, hi)
+        jac = robot.task_jacobian(q)[robot.task_axes]
+        sigma = float(np.linalg.svd(jac, compute_uv=False).min())
+        if sigma > best_sigma + 1e-3:
+            best, best_sigma = q, sigma
+    return best
+
+
 def arm_setup(robot: Robot, q0: np.ndarray | None = None, **changes) -> Setup:
     """A :class:`Setup` for any arm: a 5 cm circle about the tip's start, grown from zero.
 
-    The start pose is ``q0``, else :data:`READY_POSES` for the arm's name, else the middle of
-    the joint limits (neutral for continuous joints and joints without limits). Motors: the
-    paper's, with gear :data:`ARM_GEAR` on revolute joints.
+    The start pose is ``q0``, else :data:`READY_POSES` for the arm's name, else the
+    best-conditioned of a few poses near the middle of the joint limits (see
+    :func:`_well_conditioned_start`). Motors: the paper's, with gear :data:`ARM_GEAR` on
+    revolute joints.
     """
     if q0 is None:
         q0 = READY_POSES.get(robot.name)
     if q0 is None:
-        q0 = robot.middle()
+        q0 = _well_conditioned_start(robot)
     gear = MotorParameters(gear=ARM_GEAR)
     revolute = [n for n, p in zip(robot.dof_names, robot.prismatic, strict=True) if not p]
     motors = dict.fromkeys(revolute, gear)
