@@ -54,6 +54,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--robot", default=_DEFAULT.robot,
                         help="'scara' (the paper's path), a URDF file or an example-robot-data "
                         "name (a circle about the tip's start)")
+    parser.add_argument("--tip", default=None, metavar="FRAME",
+                        help="task frame of --robot (default: its end effector)")
     parser.add_argument("--basis", default=_DEFAULT.basis,
                         help="basis of the bound estimate: legendre, chebyshev or fourier")
     parser.add_argument("--duration", type=float, default=_DEFAULT.duration,
@@ -105,7 +107,7 @@ _COLUMNS = (
     ("basis", "<9", lambda r: r["basis"] if r["uses_basis"] else "-"),
     ("C_f [mm]", ">9", lambda r: _num(r["C_f"], ".4f")),
     ("IAE [mm·s]", ">10", lambda r: _num(1e3 * r["iae"], ".4f")),
-    ("RMS [m]", ">9", lambda r: _num(r["rms"], ".3e")),
+    ("RMS [mm]", ">9", lambda r: _num(1e3 * r["rms"], ".4f")),
     ("max|v| [V]", ">10", lambda r: _num(r["max_abs_voltage"], ".3f")),
     ("final [mm]", ">10", lambda r: _num(1e3 * r["final_error"], ".4f")),
     ("feedback", "<15", lambda r: ",".join(r["feedback"])),
@@ -182,7 +184,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     progress = ProgressBar(sys.stderr)
     try:
-        robot = load_robot(args.robot)
+        robot = load_robot(args.robot, args.tip)
         setup = setup_from_args(args, robot)
         plan = plan_study(setup, parse_sizes(args.sizes), _scenarios(args.scenarios),
                           robot=robot)

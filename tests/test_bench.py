@@ -199,6 +199,13 @@ def test_robot_by_example_robot_data_name(tmp_path, capsys):
     assert doc["rows"][0]["robot"] == "ur5" and not doc["rows"][0]["diverged"]
 
 
+def test_robot_tip_frame_option(tmp_path, capsys):
+    code, _, err = run_cli(capsys, "--robot", "ur5", "--tip", "wrist_3_link", "--duration", "0.2",
+                           "--sizes", "11", "--scenarios", "nominal", "--out", tmp_path)
+    assert code == 0, err
+    assert results(tmp_path)["setup"]["tip"] == "wrist_3_link"
+
+
 def test_robot_from_a_urdf_path(tmp_path, capsys):
     share = importlib.metadata.distribution("example-robot-data").locate_file("cmeel.prefix/share")
     urdf = Path(share) / "example-robot-data/robots/ur_description/urdf/ur5_robot.urdf"
@@ -344,6 +351,7 @@ def test_killed_study_keeps_finished_runs_and_resumes(tmp_path, capsys):
         (["--duration", "-2"], "duration=-2.0"),
         (["--robot", "no-such-robot"], "no-such-robot"),
         (["--jobs", "0"], "--jobs 0"),
+        (["--robot", "ur5", "--tip", "tool00"], "Did you mean 'tool0'?"),
     ],
 )
 def test_bad_arguments_exit_2_with_a_message(tmp_path, capsys, args, message):
