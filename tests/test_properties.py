@@ -46,17 +46,19 @@ def _robot(xml: str) -> lc.Robot:
 
 @settings(max_examples=40, deadline=None)
 @given(xml=arms(), seed=st.integers(0, 2**32 - 1))
-def test_aba_and_crba_agree_on_random_arms(xml, seed):
+def test_plant_accelerations_solve_eq2_on_random_arms(xml, seed):
+    """The plant's q̈ (ABA with armature) solves eq. (2) built from the rigid model's CRBA."""
     robot = _robot(xml)
-    plant = lc.ElectricPlant(robot, lc.MotorSet.for_robot(robot))
+    motors = lc.MotorSet.for_robot(robot)
+    plant = lc.ElectricPlant(robot, motors)
     rng = np.random.default_rng(seed)
     q = rng.uniform(-1, 1, robot.nq)
-    v, tau = rng.normal(size=robot.nv), rng.normal(size=robot.nv) * 5
-    mass = pin.crba(plant.model, plant.data, q)
-    mass = np.triu(mass) + np.triu(mass, 1).T
-    bias = pin.rnea(plant.model, plant.data, q, v, np.zeros(robot.nv))
-    qdd = pin.aba(plant.model, plant.data, q, v, tau)
-    np.testing.assert_allclose(mass @ qdd + bias, tau, rtol=1e-8, atol=1e-8)
+    qdot, current = rng.normal(size=robot.nv), rng.normal(size=robot.nv)
+    _, qddot, _ = plant.derivative(q, qdot, current, np.zeros(robot.nv))
+    mass = robot.mass_matrix(q) + np.diag(motors.rotor_inertia / motors.gear**2)  # CRBA, rigid
+    effort = motors.k_b / motors.gear * current - motors.damping / motors.gear**2 * qdot
+    expected = np.linalg.solve(mass, effort - robot.bias_forces(q, qdot))
+    np.testing.assert_allclose(qddot, expected, rtol=1e-8, atol=1e-8)
 
 
 class _Constant(lc.Controller):
