@@ -84,6 +84,10 @@ class FeedbackError(LcpError, LookupError):
     """A controller asked for a measurement that it did not declare, or that no sensor provides."""
 
 
+class StudyFolderError(LcpError, RuntimeError):
+    """A study's output folder is in use by another study, or holds runs of other parameters."""
+
+
 class SimulationDivergedError(LcpError, RuntimeError):
     """A closed-loop run blew up (NaN/inf or runaway states).
 

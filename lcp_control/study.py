@@ -46,7 +46,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import __version__, metrics
-from .exceptions import LcpError, ParameterError, SimulationDivergedError
+from .exceptions import ParameterError, SimulationDivergedError, StudyFolderError
 from .loading import load_robot
 from .motors import MotorSet
 from .plant import ElectricPlant
@@ -66,10 +66,6 @@ CSV_COLUMNS = (
     "diverged", "robot",
 )
 _LOCK, _STUDY, _RUNS = ".lock", "study.json", "runs"
-
-
-class StudyFolderError(LcpError, RuntimeError):
-    """The output folder is in use by another study, or holds runs of other parameters."""
 
 
 # --- what to run ----------------------------------------------------------------------------------

@@ -105,7 +105,7 @@ def write_html(
     if not 0 < fps <= MAX_FPS or not math.isfinite(fps):
         raise ParameterError(f"fps={fps!r}: expected a frame rate in (0, {MAX_FPS:g}] per second")
     if title is None:
-        law = result.controller.get("name") or result.controller.get("type") or ""
+        law = result.controller.get("controller", "")
         title = f"{robot.name} – {law}".rstrip(" –") if law else robot.name
     scene = _Scene(robot)
     scene.add_path("desired", xd, DESIRED_COLOR)
