@@ -20,6 +20,7 @@ import pinocchio as pin
 
 from .exceptions import TrajectoryError
 from .plant import ElectricPlant
+from .robot import Robot
 from .trajectories import Trajectory
 
 
@@ -87,7 +88,7 @@ def required_voltage(
 
 
 def check_reachable(
-    robot, trajectory: Trajectory, q0: np.ndarray, duration: float, samples: int = 200,
+    robot: Robot, trajectory: Trajectory, q0: np.ndarray, duration: float, samples: int = 200,
     tolerance: float = 1e-4,
 ) -> float:
     """Largest distance [m] from the path to the arm's reach; raises when above ``tolerance``.

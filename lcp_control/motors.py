@@ -20,10 +20,14 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .exceptions import ParameterError
+
+if TYPE_CHECKING:
+    from .robot import Robot
 
 #: Ball-screw lead of the default prismatic drive: 10 mm per motor turn → r = 0.01/2π m/rad.
 PRISMATIC_GEAR = 0.01 / (2.0 * math.pi)
@@ -111,7 +115,7 @@ class MotorSet:
     @classmethod
     def for_robot(
         cls,
-        robot,
+        robot: Robot,
         default: MotorParameters = PAPER_MOTOR,
         prismatic: MotorParameters = PAPER_PRISMATIC_MOTOR,
         overrides: Mapping[str, MotorParameters] | None = None,

@@ -13,6 +13,7 @@ from abc import ABC, abstractmethod
 from typing import Protocol, runtime_checkable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .exceptions import ParameterError
 
@@ -50,7 +51,7 @@ class _PlanarCurve(ABC):
 
     def __init__(
         self,
-        center: np.ndarray,
+        center: ArrayLike,
         radius: float,
         period: float,
         plane: str,
@@ -111,7 +112,7 @@ class Circle(_PlanarCurve):
 
     def __init__(
         self,
-        center,
+        center: ArrayLike,
         radius: float,
         period: float,
         plane: str = "xy",
@@ -139,7 +140,8 @@ class FigureEight(_PlanarCurve):
     """
 
     def __init__(
-        self, center, radius: float, period: float, plane: str = "xy", ramp: float = 0.5
+        self, center: ArrayLike, radius: float, period: float, plane: str = "xy",
+        ramp: float = 0.5,
     ) -> None:
         super().__init__(center, radius, period, plane, ramp, 0.0, False)
 
