@@ -35,7 +35,7 @@ from .motors import MotorParameters, MotorSet
 from .plant import ElectricPlant
 from .result import SimulationResult
 from .robot import Robot
-from .simulator import Simulator
+from .simulator import Simulator, check_step
 from .trajectories import Circle
 
 SCENARIOS = ("nominal", "uncertain", "no-robust", "conventional")
@@ -215,6 +215,7 @@ def build_run(
     robot = robot or load_robot(setup.robot, setup.tip, axes=setup.axes)
     motors = MotorSet.for_robot(robot, overrides=setup.motors)
     plant = ElectricPlant(robot, motors)
+    check_step(plant, setup.dt, setup.duration)
     if setup.center is not None:
         trajectory = Circle(setup.center, setup.radius, setup.period, setup.plane, setup.ramp)
         start = trajectory.sample(np.array([0.0]))[0][0]
