@@ -390,15 +390,7 @@ class _Checker:
             )
         links: dict[str, etree._Element] = {}
         for link in elements:
-            name = link.get("name")
-            if not name:
-                raise self.error(link, "<link> without a 'name' attribute")
-            if name in links:
-                raise self.error(
-                    link, f"duplicate link name {_quote(name)} (first at line "
-                    f"{links[name].sourceline}); link names must be unique"
-                )
-            links[name] = link
+            self.register(link, links)
             inertial = self.one(link, "inertial", required=False)
             if inertial is not None:
                 self.origin(inertial)
@@ -412,6 +404,19 @@ class _Checker:
                     self.origin(part)
                     self.check_geometry(part)
         return links
+
+    def register(self, element: etree._Element, seen: dict[str, etree._Element]) -> str:
+        """Add ``element`` to ``seen`` under its name; its name must exist and be unique."""
+        kind, name = element.tag, element.get("name")
+        if not name:
+            raise self.error(element, f"<{kind}> without a 'name' attribute")
+        if name in seen:
+            raise self.error(
+                element, f"duplicate {kind} name {_quote(name)} (first at line "
+                f"{seen[name].sourceline}); {kind} names must be unique"
+            )
+        seen[name] = element
+        return name
 
     def check_geometry(self, part: etree._Element) -> None:
         geometry = self.one(part, "geometry")
@@ -446,15 +451,7 @@ class _Checker:
     def check_joints(self, links: dict[str, etree._Element]) -> dict[str, etree._Element]:
         joints: dict[str, etree._Element] = {}
         for joint in self.root.findall("joint"):
-            name = joint.get("name")
-            if not name:
-                raise self.error(joint, "<joint> without a 'name' attribute")
-            if name in joints:
-                raise self.error(
-                    joint, f"duplicate joint name {_quote(name)} (first at line "
-                    f"{joints[name].sourceline}); joint names must be unique"
-                )
-            joints[name] = joint
+            self.register(joint, joints)
             kind = joint.get("type")
             if kind in UNSUPPORTED_JOINT_TYPES:
                 raise self.unsupported(
