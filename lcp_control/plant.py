@@ -60,10 +60,10 @@ class ElectricPlant:
         # URDF's Coulomb <friction> is not modelled.
         self.damping = motors.joint_damping + np.asarray(robot.model.damping)
         #   L İ_a = v − φ − R I_a − (K_b/r) q̇                  eq. (4)
-        self._effort = np.hstack([-np.diag(self.damping), np.diag(motors.k_r)])
         inv_l = 1.0 / motors.inductance
-        r_over_l = motors.resistance * inv_l
-        self._electric = np.hstack([np.diag(motors.k_r * inv_l), np.diag(r_over_l)])
+        effort = np.hstack([-np.diag(self.damping), np.diag(motors.k_r)])
+        electric = np.hstack([np.diag(motors.k_r * inv_l), np.diag(motors.resistance * inv_l)])
+        self._linear = np.vstack([effort, electric])  # (τ, (R I_a + K_b r⁻¹ q̇)/L) = A z
         self._inv_l = inv_l
         self._u = np.empty(nv)
 
@@ -84,10 +84,11 @@ class ElectricPlant:
         np.maximum(u, -self.v_max, out=u)
         if self.disturbance is not None:
             u -= self.disturbance(t)
-        out[:nv] = pin.aba(self.model, self.data, q, z[:nv], self._effort @ z)
+        linear = self._linear @ z
+        out[:nv] = pin.aba(self.model, self.data, q, z[:nv], linear[:nv])
         di = out[nv:]
         np.multiply(u, self._inv_l, out=di)
-        di -= self._electric @ z
+        di -= linear[nv:]
 
     def derivative(
         self,
