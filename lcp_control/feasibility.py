@@ -20,7 +20,7 @@ import pinocchio as pin
 
 from .exceptions import TrajectoryError
 from .plant import ElectricPlant
-from .robot import Robot
+from .robot import Robot, joint_mass_matrix
 from .trajectories import Trajectory
 
 
@@ -77,8 +77,7 @@ def required_voltage(
     m = plant.motors
     current = np.empty_like(qdots)
     for k in range(times.size):
-        mass = pin.crba(model, data, qs[k])  # includes the armature J_m/r²
-        mass = np.triu(mass) + np.triu(mass, 1).T
+        mass = joint_mass_matrix(model, data, qs[k])  # includes the armature J_m/r²
         tau = mass @ qddots[k] + pin.nonLinearEffects(model, data, qs[k], qdots[k])
         current[k] = (tau + plant.damping * qdots[k]) / m.k_r
     di = np.gradient(current, dt, axis=0)

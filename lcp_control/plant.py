@@ -21,7 +21,7 @@ import pinocchio as pin
 
 from .exceptions import ParameterError
 from .motors import MotorSet
-from .robot import Robot
+from .robot import Robot, joint_mass_matrix
 
 Disturbance = Callable[[float], np.ndarray]
 
@@ -67,9 +67,10 @@ class ElectricPlant:
         self._inv_l = inv_l
         self._u = np.empty(nv)
 
-    def applied_voltage(self, voltage: np.ndarray) -> np.ndarray:
-        """The voltage the drive delivers: the command clipped to ±v_max."""
-        return np.clip(voltage, -self.v_max, self.v_max)
+    def applied_voltage(self, voltage: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """The voltage the drive delivers [V]: the command clipped to ±v_max (into ``out``)."""
+        out = np.minimum(voltage, self.v_max, out=out)
+        return np.maximum(out, -self.v_max, out=out)
 
     def rates(self, q: np.ndarray, z: np.ndarray, voltage: np.ndarray, t: float,
               out: np.ndarray) -> None:
@@ -79,9 +80,7 @@ class ElectricPlant:
         stage; the command is saturated at ±v_max and φ(t) subtracted.
         """
         nv = self.nv
-        u = self._u
-        np.minimum(voltage, self.v_max, out=u)
-        np.maximum(u, -self.v_max, out=u)
+        u = self.applied_voltage(voltage, out=self._u)
         if self.disturbance is not None:
             u -= self.disturbance(t)
         linear = self._linear @ z
@@ -109,9 +108,7 @@ class ElectricPlant:
 
     def energy(self, q: np.ndarray, qdot: np.ndarray, current: np.ndarray) -> float:
         """Stored energy [J]: kinetic (links + rotors) + gravity potential + ½ L I²."""
-        pin.crba(self.model, self.data, q)
-        # crba fills only the upper triangle; symmetrise before using it as a quadratic form.
-        mass = np.triu(self.data.M) + np.triu(self.data.M, 1).T
+        mass = joint_mass_matrix(self.model, self.data, q)
         kinetic = 0.5 * qdot @ mass @ qdot
         potential = pin.computePotentialEnergy(self.model, self.data, q)
         magnetic = 0.5 * np.sum(self.motors.inductance * current**2)

@@ -82,8 +82,8 @@ class SimulationResult:
                      "robust_voltage", "near_singular", "xd", "xd_dot"):
             setattr(self, name, getattr(self, name)[:n])
         self.wall_time = float(wall_time)
-        self.voltage = np.clip(self.voltage_command, -self.v_max, self.v_max)
         plant = self._plant
+        self.voltage = plant.applied_voltage(self.voltage_command)
         model, data, tip = plant.model, plant.model.createData(), plant.robot.tip_id
         x = np.empty((n, 3))
         for k in range(n):

@@ -179,8 +179,7 @@ class Robot:
     # --- dynamics --------------------------------------------------------------------------
     def mass_matrix(self, q: np.ndarray) -> np.ndarray:
         """Joint-space inertia D(q) [kg·m², kg] by CRBA (full symmetric matrix)."""
-        mass = pin.crba(self.model, self.data, q)
-        return np.triu(mass) + np.triu(mass, 1).T
+        return joint_mass_matrix(self.model, self.data, q)
 
     def bias_forces(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """C(q, q̇) q̇ + G(q) [N·m, N] by RNEA with zero acceleration."""
@@ -210,6 +209,15 @@ class Robot:
             f"Robot({self.name!r}, nq={self.nq}, nv={self.nv}, tip={self.tip!r}, "
             f"axes={''.join(AXES[i] for i in self.task_axes)!r})"
         )
+
+
+def joint_mass_matrix(model: pin.Model, data: pin.Data, q: np.ndarray) -> np.ndarray:
+    """D(q) (+ the model's armature) by CRBA, as a full symmetric matrix.
+
+    ``pin.crba`` fills only the upper triangle.
+    """
+    mass = pin.crba(model, data, q)
+    return np.triu(mass) + np.triu(mass, 1).T
 
 
 def middle_configuration(model: pin.Model) -> np.ndarray:

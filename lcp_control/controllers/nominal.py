@@ -91,7 +91,10 @@ class NominalModel:
                 if _smallest_singular_value(jac) >= self.singular_threshold:
                     return x, False
         gram = jac @ jac.T
-        smin = _smallest_singular_value(jac)
+        if jac.shape[0] <= jac.shape[1]:  # J Jᵀ is the smaller Gram matrix: reuse it
+            smin = math.sqrt(max(float(np.linalg.eigvalsh(gram)[0]), 0.0))
+        else:
+            smin = _smallest_singular_value(jac)
         gram[np.diag_indices_from(gram)] += max(self.damping, 1e-12) ** 2
         return jac.T @ np.linalg.solve(gram, w), bool(smin < self.singular_threshold)
 
