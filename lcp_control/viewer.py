@@ -57,6 +57,7 @@ from pinocchio.visualize import MeshcatVisualizer
 from .exceptions import ParameterError, RobotDescriptionError
 from .result import SimulationResult
 from .robot import Robot
+from .urdf import xml_parser
 
 #: Root of the robot's geometry in the meshcat tree (``/meshcat/<ROOT>/visuals/<geometry>``).
 ROOT = "robot"
@@ -482,8 +483,7 @@ def _checked_file(path: Path, roots: list[Path], what: str) -> Path:
 
 def _collada_images(dae: Path) -> list[Path]:
     """Files named by a Collada file's ``<library_images>`` (relative to the file's folder)."""
-    parser = etree.XMLParser(resolve_entities=False, no_network=True, load_dtd=False,
-                             huge_tree=True, recover=False)
+    parser = xml_parser()
     try:
         root = etree.parse(str(dae), parser).getroot()
     except etree.XMLSyntaxError as exc:
