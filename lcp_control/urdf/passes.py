@@ -53,7 +53,9 @@ def freeze_mimic_groups(
 
     A mimic group is a joint and the joints that mimic it. It is frozen (each joint made fixed,
     losing :data:`MOVING_JOINT_CHILDREN`) when each of its joints is carried by a moving joint,
-    has no moving joint below it other than the group's own, and admits q = 0 within its limits;
+    has no moving joint below it other than the group's own, and admits q = 0 within its limits,
+    and each follower's ``offset`` is 0 (so q = 0 for all is what the mimic relation
+    ``q = multiplier · q_leader + offset`` gives at q_leader = 0);
     groups are decided in document order, earlier frozen groups counting as fixed. A ``<mimic>``
     on a fixed joint is dropped (it cannot move).
 
@@ -114,6 +116,12 @@ def freeze_mimic_groups(
                 raise source.unsupported(
                     joint, _WHY_MIMIC + "; lcp-control freezes a mimic group only when no moving "
                     "joint hangs below it (a gripper), and this one carries moving joints"
+                )
+            mim = joint.find("mimic")
+            if mim is not None and numbers(mim, "offset", "0")[0] != 0.0:
+                raise source.unsupported(
+                    mim, _WHY_MIMIC + f"; lcp-control freezes a mimic group at q = 0, and offset="
+                    f"{quote(mim.get('offset'))} puts this joint elsewhere when its leader is at 0"
                 )
             limit = joint.find("limit")
             if joint.get("type") in LIMITED_TYPES and limit is not None:
