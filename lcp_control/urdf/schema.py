@@ -105,6 +105,8 @@ class Element:
         children: Child elements, checked in this order after the attributes.
         shapes: The element holds exactly one child, among these.
         ordered: Two attributes with ``first <= second`` for the joint types ``ordered_for``.
+        kind: Attribute whose value is the joint type the ``*_for`` rules of this element and
+            its descendants are matched against.
     """
 
     tag: str
@@ -118,6 +120,7 @@ class Element:
     shapes: tuple[Element, ...] = ()
     ordered: tuple[str, str] | None = None
     ordered_for: tuple[str, ...] = ()
+    kind: str | None = None
 
 
 ORIGIN = Element("origin", attributes={
@@ -154,7 +157,7 @@ _BOUND = Numbers(
     missing="missing attribute {attr!r}: a {type} joint needs lower and upper (URDF defaults "
     "both to 0, which locks the joint); use type='continuous' for an unlimited revolute joint",
 )
-JOINT = Element("joint", count="*", attributes={
+JOINT = Element("joint", count="*", kind="type", attributes={
     "name": Text(),
     "type": Choice(JOINT_TYPES, UNSUPPORTED_JOINT_TYPES,
                    "lcp-control models fixed-base arms, floating bases are out of scope"),
@@ -217,8 +220,8 @@ def _check_element(el: etree._Element, rule: Element, source: Source, kind: str 
     """``el`` against ``rule``; ``kind`` is the type of the joint ``el`` belongs to."""
     for attr, spec in rule.attributes.items():
         _check_attribute(el, attr, spec, source, kind)
-        if rule.tag == "joint" and attr == "type":
-            kind = el.get("type")
+        if attr == rule.kind:
+            kind = el.get(attr)
     if rule.any_attribute is not None:
         for attr in el.attrib:
             _check_attribute(el, attr, rule.any_attribute, source, kind)
