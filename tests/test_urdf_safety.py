@@ -13,9 +13,10 @@ from pathlib import Path
 
 import pinocchio as pin
 import pytest
+from lxml import etree
 
 from lcp_control import RobotDescriptionError, UnsupportedRobotError, load_robot
-from lcp_control.urdf import MAX_CHAIN_DEPTH, MAX_LINKS, MAX_URDF_BYTES, read_urdf
+from lcp_control.urdf import MAX_CHAIN_DEPTH, MAX_LINKS, MAX_URDF_BYTES, read_urdf, xml_parser
 
 CORPUS = Path(__file__).parent / "urdf_corpus"
 
@@ -312,3 +313,16 @@ def test_example_robot_data_resolves_without_package_dir() -> None:
     share = example_robot_data()
     path = share / "example-robot-data" / "robots" / "ur_description" / "urdf" / "ur5_robot.urdf"
     assert load_robot(path).nq == 6
+
+
+def test_hardened_parser_refuses_entities_and_keeps_libxml2_limits() -> None:
+    # The one parser configuration, also used for the viewer's Collada files (read_urdf refuses
+    # a DOCTYPE before parsing; the parser alone refuses these too).
+    for name in ("billion_laughs.urdf", "xxe_passwd.urdf"):
+        with pytest.raises(etree.XMLSyntaxError, match="entit"):
+            etree.fromstring((CORPUS / name).read_bytes(), xml_parser())
+    # huge_tree stays off: a text node over 10 MB and nesting over 256 are refused.
+    with pytest.raises(etree.XMLSyntaxError, match="Text node too long"):
+        etree.fromstring(b"<a>" + b"1 " * 6_000_000 + b"</a>", xml_parser())
+    with pytest.raises(etree.XMLSyntaxError, match="[Dd]epth|nest"):
+        etree.fromstring(b"<a>" + b"<b>" * 300 + b"</b>" * 300 + b"</a>", xml_parser())
