@@ -19,6 +19,8 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 
+from . import _engine
+from .engine import model_spec
 from .exceptions import ParameterError
 from .motors import MotorSet
 from .robot import Robot, joint_mass_matrix
@@ -53,41 +55,20 @@ class ElectricPlant:
         self.data = self.model.createData()
         self.nq, self.nv = self.model.nq, self.model.nv
         self.v_max = motors.v_max
-        nv = self.nv
-        # z = (q̇, I_a): the joint effort and the armature circuit are linear in z.
-        #   τ = (K_b/r) I_a − (B_m/r² + d) q̇                   eq. (2) divided by r
-        # d is the URDF's <dynamics damping> (Pinocchio parses it but ABA ignores it); the
-        # URDF's Coulomb <friction> is not modelled.
+        # τ = (K_b/r) I_a − (B_m/r² + d) q̇ (eq. 2 divided by r); d is the URDF's <dynamics
+        # damping> (Pinocchio parses it but ABA ignores it); the URDF's Coulomb <friction> is
+        # not modelled.
         self.damping = motors.joint_damping + np.asarray(robot.model.damping)
-        #   L İ_a = v − φ − R I_a − (K_b/r) q̇                  eq. (4)
-        inv_l = 1.0 / motors.inductance
-        effort = np.hstack([-np.diag(self.damping), np.diag(motors.k_r)])
-        electric = np.hstack([np.diag(motors.k_r * inv_l), np.diag(motors.resistance * inv_l)])
-        self._linear = np.vstack([effort, electric])  # (τ, (R I_a + K_b r⁻¹ q̇)/L) = A z
-        self._inv_l = inv_l
-        self._u = np.empty(nv)
+        self.compiled = _engine.Plant({
+            "body": model_spec(self.model, robot.tip_id),
+            "k_r": motors.k_r, "damping": self.damping, "resistance": motors.resistance,
+            "inductance": motors.inductance, "v_max": motors.v_max,
+        })
 
     def applied_voltage(self, voltage: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
         """The voltage the drive delivers [V]: the command clipped to ±v_max (into ``out``)."""
         out = np.minimum(voltage, self.v_max, out=out)
         return np.maximum(out, -self.v_max, out=out)
-
-    def rates(self, q: np.ndarray, z: np.ndarray, voltage: np.ndarray, t: float,
-              out: np.ndarray) -> None:
-        """Write (q̈, İ_a) into ``out`` (size 2 nv) for z = (q̇, I_a) and commanded ``voltage``.
-
-        The allocation-light form of :meth:`derivative` that the simulator calls at every
-        stage; the command is saturated at ±v_max and φ(t) subtracted.
-        """
-        nv = self.nv
-        u = self.applied_voltage(voltage, out=self._u)
-        if self.disturbance is not None:
-            u -= self.disturbance(t)
-        linear = self._linear @ z
-        out[:nv] = pin.aba(self.model, self.data, q, z[:nv], linear[:nv])
-        di = out[nv:]
-        np.multiply(u, self._inv_l, out=di)
-        di -= linear[nv:]
 
     def derivative(
         self,
@@ -100,11 +81,12 @@ class ElectricPlant:
         """Time derivative of the state Z = (q, q̇, I_a) under motor voltages ``voltage`` [V].
 
         Returns (q̇ [size nv, a tangent vector], q̈, İ_a [A/s]). The voltage is saturated at
-        ±v_max; φ(t) is subtracted when a disturbance is set.
+        ±v_max; φ(t) is subtracted when a disturbance is set. This is the vector field the
+        simulator integrates (the same compiled code).
         """
-        out = np.empty(2 * self.nv)
-        self.rates(q, np.concatenate([qdot, current]), np.asarray(voltage, dtype=float), t, out)
-        return np.array(qdot, dtype=float), out[: self.nv], out[self.nv :]
+        phi = None if self.disturbance is None else np.asarray(self.disturbance(t), dtype=float)
+        qddot, di = self.compiled.rates(q, qdot, current, voltage, phi)
+        return np.array(qdot, dtype=float), np.asarray(qddot), np.asarray(di)
 
     def energy(self, q: np.ndarray, qdot: np.ndarray, current: np.ndarray) -> float:
         """Stored energy [J]: kinetic (links + rotors) + gravity potential + ½ L I²."""

@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-import pinocchio as pin
 
 from . import metrics
 
@@ -22,9 +21,11 @@ class SimulationResult:
         coefficients P̂ (N, m) (empty for controllers without state); bound [V] (N,) the η̂ or η
         the robust term used (NaN without one); robust_voltage [V] (N,) ‖u_r‖, at most |η|: it
         reaches |η| only outside the boundary layer, |η|‖μ‖ ≫ λe^{−βt}; near_singular (N,) bool.
-    Other attributes: ``dt``, ``wall_time`` [s] of the integration loop, ``feedback`` the
-    signals the controller used, ``controller`` (its parameters), ``diverged`` (message or
-    None), ``saturation`` per-joint fraction of samples whose command exceeded ±v_max.
+    Other attributes: ``dt``, ``wall_time`` [s] of the integration loop (a batch's share per
+    run), ``feedback`` the signals the controller used, ``controller`` (its parameters),
+    ``diverged`` (message or None), ``saturation`` per-joint fraction of samples whose command
+    exceeded ±v_max. Every array is recorded in the integration loop (X included); a result
+    holds arrays only, no plant or controller.
     """
 
     t: np.ndarray
@@ -36,6 +37,7 @@ class SimulationResult:
     bound: np.ndarray
     robust_voltage: np.ndarray
     near_singular: np.ndarray
+    x: np.ndarray
     xd: np.ndarray
     xd_dot: np.ndarray
     dt: float
@@ -43,54 +45,13 @@ class SimulationResult:
     feedback: tuple[str, ...]
     controller: dict
     task_axes: np.ndarray
-    x: np.ndarray = field(default_factory=lambda: np.empty((0, 3)))
-    voltage: np.ndarray = field(default_factory=lambda: np.empty((0, 0)))
     wall_time: float = 0.0
     diverged: str | None = None
-    _plant: object = field(default=None, repr=False)
+    voltage: np.ndarray = field(init=False)
 
-    # --- filled by the simulator ----------------------------------------------------------------
-    @classmethod
-    def allocate(cls, times, nq, nv, task_dim, n_state, controller, plant, trajectory, *, dt,
-                 xd, xd_dot) -> SimulationResult:
-        n = times.size
-        return cls(
-            t=times.copy(), q=np.empty((n, nq)), q_dot=np.empty((n, nv)),
-            current=np.empty((n, nv)), voltage_command=np.empty((n, nv)),
-            coefficients=np.empty((n, n_state)), bound=np.full(n, np.nan),
-            robust_voltage=np.full(n, np.nan),
-            near_singular=np.zeros(n, dtype=bool), xd=xd.copy(), xd_dot=xd_dot.copy(),
-            dt=float(dt), v_max=plant.v_max.copy(), feedback=tuple(controller.feedback),
-            controller=controller.describe(), task_axes=plant.robot.task_axes.copy(),
-            _plant=plant,
-        )
-
-    def record(self, k: int, q, y, volts, controller) -> None:
-        nv = self.q_dot.shape[1]
-        self.q[k] = q
-        self.q_dot[k] = y[:nv]
-        self.current[k] = y[nv : 2 * nv]
-        self.coefficients[k] = y[2 * nv :]
-        self.voltage_command[k] = volts
-        self.bound[k] = controller.bound
-        self.robust_voltage[k] = controller.robust_voltage
-        self.near_singular[k] = getattr(controller, "near_singular", False)
-
-    def finish(self, n: int, wall_time: float) -> None:
-        """Trim to the ``n`` samples computed and derive X and the applied voltage."""
-        for name in ("t", "q", "q_dot", "current", "voltage_command", "coefficients", "bound",
-                     "robust_voltage", "near_singular", "xd", "xd_dot"):
-            setattr(self, name, getattr(self, name)[:n])
-        self.wall_time = float(wall_time)
-        plant = self._plant
-        self.voltage = plant.applied_voltage(self.voltage_command)
-        model, data, tip = plant.model, plant.model.createData(), plant.robot.tip_id
-        x = np.empty((n, 3))
-        for k in range(n):
-            pin.forwardKinematics(model, data, self.q[k])
-            x[k] = pin.updateFramePlacement(model, data, tip).translation
-        self.x = x
-        self._plant = None
+    def __post_init__(self) -> None:
+        # the voltage the drives delivered: the command clipped to ±v_max
+        self.voltage = np.clip(self.voltage_command, -self.v_max, self.v_max)
 
     # --- summaries ------------------------------------------------------------------------------
     @property

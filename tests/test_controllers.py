@@ -37,7 +37,8 @@ def test_legendre_law_matches_hand_computation(scara, scara_motors, state):
     ctrl = lc.LegendreRobustController(nominal, basis, kp, gamma=1000.0, lam=1e-4, beta=0.3)
     p_hat = np.linspace(0.1, 0.6, 11)
     rate = np.empty(11)
-    v = ctrl.voltage(_inputs(ctrl.feedback, **state), p_hat, rate)
+    out = ctrl.voltage(_inputs(ctrl.feedback, **state), p_hat, rate)
+    v = out.voltage
 
     # by hand, with explicit inverses
     jhat = 0.5 * scara.task_jacobian(state["q"])
@@ -52,7 +53,8 @@ def test_legendre_law_matches_hand_computation(scara, scara_motors, state):
     u_r = y * eta / (np.linalg.norm(y) + 1e-4 * math.exp(-0.3 * 1.5))
     np.testing.assert_allclose(v, v_nominal + u_r, rtol=1e-10)
     np.testing.assert_allclose(rate, 1000.0 * np.linalg.norm(mu) * xi, rtol=1e-10)
-    assert ctrl.bound == pytest.approx(eta)
+    assert out.bound == pytest.approx(eta, rel=1e-12)
+    assert out.robust_voltage == pytest.approx(np.linalg.norm(u_r), rel=1e-10)
 
 
 def test_conventional_bound_matches_eq8(scara, scara_motors, state):
@@ -62,19 +64,21 @@ def test_conventional_bound_matches_eq8(scara, scara_motors, state):
     jac = scara.task_jacobian(state["q"])
     x_dot = jac @ np.array([0.1, -0.2, 0.01])
     inputs = _inputs(ctrl.feedback, **state, i=i, di=di, x_dot=x_dot)
-    ctrl.voltage(inputs, np.empty(0), np.empty(0))
+    out = ctrl.voltage(inputs, np.empty(0), np.empty(0))
     kr, krhat = scara_motors.k_r, 0.25 * scara_motors.k_r
     mismatch = np.diag(kr) @ np.linalg.inv(jac) - np.diag(krhat) @ np.linalg.inv(0.5 * jac)
     expected = (1.6 * np.linalg.norm(i) + 4.8e-3 * np.linalg.norm(di)
                 + np.linalg.norm(mismatch, "fro") * np.linalg.norm(x_dot) + 0.2)
-    assert ctrl.bound == pytest.approx(expected, rel=1e-10)
+    assert out.bound == pytest.approx(expected, rel=1e-10)
     assert ctrl.feedback == ("x", "q", "x_dot", "i", "di")
 
 
 def test_no_robust_law_is_eq9_without_ur(scara, scara_motors, state):
     nominal = lc.NominalModel(scara, scara_motors)
     ctrl = lc.TaskSpaceController(nominal, 20.0)
-    v = ctrl.voltage(_inputs(ctrl.feedback, **state), np.empty(0), np.empty(0))
+    out = ctrl.voltage(_inputs(ctrl.feedback, **state), np.empty(0), np.empty(0))
+    v = out.voltage
+    assert math.isnan(out.bound) and math.isnan(out.robust_voltage)
     jac = scara.task_jacobian(state["q"])
     expected = scara_motors.k_r * np.linalg.solve(
         jac, state["xd_dot"] + 20.0 * (state["xd"] - state["x"])
@@ -122,7 +126,7 @@ def test_legendre_output_is_finite_for_finite_inputs(scara, scara_motors, q, err
     inputs = _inputs(ctrl.feedback, q=q, x=x, xd=x + np.array(err), xd_dot=np.zeros(3), t=t,
                      tick=10**9)
     rate = np.empty(11)
-    v = ctrl.voltage(inputs, np.full(11, p), rate)
+    v = ctrl.voltage(inputs, np.full(11, p), rate).voltage
     assert np.all(np.isfinite(v)) and np.all(np.isfinite(rate))
 
 

@@ -2,19 +2,19 @@
 
 from __future__ import annotations
 
-from .controller import FEEDBACK_SIGNALS, Controller, Inputs
+from .controller import FEEDBACK_SIGNALS, Controller, Inputs, LawOutput
 from .conventional import ConventionalRobustController
 from .legendre import LegendreRobustController
 from .nominal import NominalModel
-from .task_space import RobustTerm, TaskSpaceController
+from .task_space import TaskSpaceController
 
 __all__ = [
     "FEEDBACK_SIGNALS",
     "ConventionalRobustController",
     "Controller",
     "Inputs",
+    "LawOutput",
     "LegendreRobustController",
     "NominalModel",
-    "RobustTerm",
     "TaskSpaceController",
 ]

@@ -12,24 +12,12 @@ difference the Frobenius norm is used, an upper bound of the spectral norm, so �
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
-from scipy.linalg import lapack
 
 from ..motors import MotorSet
-from .controller import Inputs
+from .controller import LAW_CONVENTIONAL
 from .nominal import NominalModel
-from .task_space import RobustTerm, TaskSpaceController, check_positive
-
-
-def _inverse(jac: np.ndarray) -> np.ndarray:
-    """J⁻¹ for a square, invertible J (LU); the pseudo-inverse otherwise."""
-    if jac.shape[0] == jac.shape[1]:
-        _, _, inv, info = lapack.dgesv(jac, np.eye(jac.shape[0]))
-        if info == 0 and np.all(np.isfinite(inv)):
-            return inv
-    return np.linalg.pinv(jac)
+from .task_space import TaskSpaceController, check_positive, robust_parameters
 
 
 class ConventionalRobustController(TaskSpaceController):
@@ -46,6 +34,7 @@ class ConventionalRobustController(TaskSpaceController):
 
     feedback = ("x", "q", "x_dot", "i", "di")
     label = "conventional"
+    _kind = LAW_CONVENTIONAL
 
     def __init__(
         self,
@@ -66,37 +55,25 @@ class ConventionalRobustController(TaskSpaceController):
         self.disturbance_bound = check_positive(
             "disturbance_bound", disturbance_bound, allow_zero=True
         )
-        self.robust = RobustTerm(lam, beta)
+        self.lam, self.beta = robust_parameters(lam, beta)
         self._r_norm = float(np.max(true_motors.resistance))
         self._l_norm = float(np.max(true_motors.inductance))
 
-    def uncertainty_bound(self, inputs: Inputs, jac_hat: np.ndarray) -> float:
-        """η(t) of eq. (8) [V]."""
-        # Ĵ = s_hat J and J = s_true J_model, so J⁻¹ = (s_hat / s_true) Ĵ⁻¹: one inverse suffices.
-        inv_hat = _inverse(jac_hat)
-        ratio = self.nominal.jacobian_scale / self.true_jacobian_scale
-        mismatch = (self.true_motors.k_r * ratio - self.nominal.k_r)[:, None] * inv_hat
-        return (
-            self._r_norm * math.sqrt(inputs.i @ inputs.i)
-            + self._l_norm * math.sqrt(inputs.di @ inputs.di)
-            + math.sqrt(np.vdot(mismatch, mismatch)) * math.sqrt(inputs.x_dot @ inputs.x_dot)
-            + self.disturbance_bound
-        )
-
-    def voltage(self, inputs: Inputs, state: np.ndarray, state_rate: np.ndarray) -> np.ndarray:
-        v, error, jac = self._nominal_voltage(inputs)
-        mu = (error @ jac) * self.nominal.k_r_inv  # μ = X̃ᵀ Ĵ K̂_r⁻¹
-        eta = self.uncertainty_bound(inputs, jac)
-        self.bound = eta
-        v += self.robust(eta, mu, math.sqrt(mu @ mu), inputs.t)
-        self.robust_voltage = self.robust.magnitude
-        return v
+    def _law_fields(self, at: float | None) -> dict:
+        # η of eq. (8). Ĵ = s_hat J and J = s_true J_model, so J⁻¹ = (s_hat / s_true) Ĵ⁻¹: the
+        # compiled law needs one inverse, of Ĵ.
+        return {
+            "lam": self.lam, "beta": self.beta, "r_norm": self._r_norm, "l_norm": self._l_norm,
+            "disturbance_bound": self.disturbance_bound,
+            "jacobian_ratio": self.nominal.jacobian_scale / self.true_jacobian_scale,
+            "k_r_true": self.true_motors.k_r,
+        }
 
     def describe(self) -> dict:
         return {
             **super().describe(),
-            "lambda": self.robust.lam,
-            "beta": self.robust.beta,
+            "lambda": self.lam,
+            "beta": self.beta,
             "true_jacobian_scale": self.true_jacobian_scale,
             "disturbance_bound": self.disturbance_bound,
         }

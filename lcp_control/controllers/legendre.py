@@ -9,15 +9,13 @@ Feedback: X and q only. The state is P̂ ∈ R^m.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from ..bases import Basis
 from ..exceptions import ParameterError
-from .controller import Inputs
+from .controller import LAW_SERIES
 from .nominal import NominalModel
-from .task_space import RobustTerm, TaskSpaceController, check_positive
+from .task_space import TaskSpaceController, check_positive, robust_parameters
 
 
 class LegendreRobustController(TaskSpaceController):
@@ -36,6 +34,7 @@ class LegendreRobustController(TaskSpaceController):
 
     feedback = ("x", "q")
     label = "legendre"
+    _kind = LAW_SERIES
 
     def __init__(
         self,
@@ -58,7 +57,7 @@ class LegendreRobustController(TaskSpaceController):
         self.basis = basis
         self.label = basis.name
         self.gamma = check_positive("gamma", gamma)
-        self.robust = RobustTerm(lam, beta)
+        self.lam, self.beta = robust_parameters(lam, beta)
         if initial_coefficients is None:
             check_positive("initial_scale", initial_scale, allow_zero=True)
             rng = np.random.default_rng(seed)
@@ -80,24 +79,18 @@ class LegendreRobustController(TaskSpaceController):
         return self.p0.copy()
 
     def prepare(self, times: np.ndarray) -> None:
+        super().prepare(times)
         self._table = self.basis.table(times)  # ξ at every evaluation time, by recurrence
 
-    def _xi(self, inputs: Inputs) -> np.ndarray:
-        if self._table is not None and inputs.tick < len(self._table):
-            return self._table[inputs.tick]
-        return self.basis.values(inputs.t)
-
-    def voltage(self, inputs: Inputs, state: np.ndarray, state_rate: np.ndarray) -> np.ndarray:
-        v, error, jac = self._nominal_voltage(inputs)
-        mu = (error @ jac) * self.nominal.k_r_inv  # μ = X̃ᵀ Ĵ K̂_r⁻¹
-        mu_norm = math.sqrt(mu @ mu)
-        xi = self._xi(inputs)
-        eta = float(state @ xi)  # η̂ = P̂ᵀ ξ                                   (eq. 11)
-        np.multiply(xi, self.gamma * mu_norm, out=state_rate)  # dP̂/dt = γ‖μ‖ξ
-        self.bound = eta
-        v += self.robust(eta, mu, mu_norm, inputs.t)
-        self.robust_voltage = self.robust.magnitude
-        return v
+    def _law_fields(self, at: float | None) -> dict:
+        if at is not None:
+            table = self.basis.values(at)[None, :]
+        elif self._table is not None:
+            table = self._table
+        else:
+            raise ParameterError("the Legendre law needs its evaluation times: call prepare()")
+        #   η̂ = P̂ᵀ ξ (eq. 11),  dP̂/dt = γ ‖μ‖ ξ (eq. 18),  u_r of eq. (15)
+        return {"gamma": self.gamma, "lam": self.lam, "beta": self.beta, "xi": table}
 
     def bound_estimate(self, times: np.ndarray, coefficients: np.ndarray) -> np.ndarray:
         """η̂(t) = P̂(t)ᵀ ξ(t) for recorded coefficients (shape (len(times), m))."""
@@ -110,8 +103,8 @@ class LegendreRobustController(TaskSpaceController):
             "terms": self.basis.terms,
             "basis_window": list(self.basis.window),
             "gamma": self.gamma,
-            "lambda": self.robust.lam,
-            "beta": self.robust.beta,
+            "lambda": self.lam,
+            "beta": self.beta,
             "seed": self.seed,
             "initial_coefficients": self.p0.tolist(),
         }

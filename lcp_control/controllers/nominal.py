@@ -6,12 +6,10 @@ Uncertainty scenarios are nominal models that differ from the truth, e.g. the pa
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pinocchio as pin
-from scipy.linalg import lapack
 
+from ..engine import damped_solve, model_spec
 from ..exceptions import ParameterError
 from ..motors import MotorSet
 from ..robot import Robot
@@ -61,6 +59,7 @@ class NominalModel:
         self._model, self._data = robot.model, robot.model.createData()
         self._tip, self._rows = robot.tip_id, robot.task_index
         self.square = robot.task_dim == robot.nv
+        self._spec: dict | None = None
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """Ĵ(q) ∈ R^{task_dim × nv} [m/rad or m/m], world-aligned task rows."""
@@ -71,32 +70,23 @@ class NominalModel:
             return jac[self._rows]
         return self.jacobian_scale * jac[self._rows]
 
+    @property
+    def spec(self) -> dict:
+        """The nominal kinematics as arrays for the compiled law (:func:`engine.model_spec`)."""
+        if self._spec is None:
+            self._spec = model_spec(self._model, self._tip)
+        return self._spec
+
     def solve(self, jac: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, bool]:
-        """(Ĵ⁻¹ w, near_singular).
+        """(Ĵ⁻¹ w, near_singular), by the compiled law's own solver (:func:`engine.damped_solve`).
 
         A square Ĵ whose smallest singular value is at least ``singular_threshold`` is inverted
-        exactly (LU), as in eq. (9). A cheap certificate, σ_min ≥ |det Ĵ| / ‖Ĵ‖_F^{n−1}, settles
-        this in most calls; without it σ_min is computed. A near-singular or non-square Ĵ gets
-        the damped inverse Ĵᵀ (Ĵ Ĵᵀ + δ² I)⁻¹ w: the minimum-norm least-squares solution for a
-        redundant arm (nv > task_dim), the least-squares fit of the reachable axes for
-        nv < task_dim. ``near_singular`` is True when σ_min < ``singular_threshold``.
+        exactly (LU), as in eq. (9); a near-singular or non-square Ĵ gets the damped inverse
+        Ĵᵀ (Ĵ Ĵᵀ + δ² I)⁻¹ w: the minimum-norm least-squares solution for a redundant arm
+        (nv > task_dim), the least-squares fit of the reachable axes for nv < task_dim.
+        ``near_singular`` is True when σ_min < ``singular_threshold``.
         """
-        if self.square:
-            lu, _, x, info = lapack.dgesv(jac, w)
-            if info == 0:
-                det = abs(math.prod(lu.diagonal().tolist()))
-                frobenius_sq = float(np.vdot(jac, jac))
-                if det >= self.singular_threshold * frobenius_sq ** (0.5 * (len(w) - 1)):
-                    return x, False
-                if _smallest_singular_value(jac) >= self.singular_threshold:
-                    return x, False
-        gram = jac @ jac.T
-        if jac.shape[0] <= jac.shape[1]:  # J Jᵀ is the smaller Gram matrix: reuse it
-            smin = math.sqrt(max(float(np.linalg.eigvalsh(gram)[0]), 0.0))
-        else:
-            smin = _smallest_singular_value(jac)
-        gram[np.diag_indices_from(gram)] += max(self.damping, 1e-12) ** 2
-        return jac.T @ np.linalg.solve(gram, w), bool(smin < self.singular_threshold)
+        return damped_solve(jac, w, self.damping, self.singular_threshold)
 
     def describe(self) -> dict:
         return {
@@ -105,9 +95,3 @@ class NominalModel:
             "k_r_hat": self.k_r.tolist(),
             "inverse_damping": self.damping,
         }
-
-
-def _smallest_singular_value(jac: np.ndarray) -> float:
-    """Smallest of the min(rows, columns) singular values of J, from the smaller Gram matrix."""
-    gram = jac @ jac.T if jac.shape[0] <= jac.shape[1] else jac.T @ jac
-    return math.sqrt(max(float(np.linalg.eigvalsh(gram)[0]), 0.0))

@@ -7,18 +7,31 @@ With u_r = 0 this is :class:`TaskSpaceController`. The robust variants add
     u_r = ŷ η / (‖ŷ‖ + λ e^{−βt}),   ŷ = η μᵀ,   μ = X̃ᵀ Ĵ K̂_r⁻¹                 (eq. 15)
 
 with η the known bound of eq. (8) (:mod:`.conventional`) or its Legendre estimate η̂ = P̂ᵀξ
-of eq. (11) (:mod:`.legendre`).
+of eq. (11) (:mod:`.legendre`). Since ŷ = η μᵀ, u_r = η² μᵀ / (|η| ‖μ‖ + λ e^{−βt}): a vector
+along μᵀ of amplitude |η| once |η| ‖μ‖ ≫ λ e^{−βt}, smoothed inside that boundary layer.
+
+The laws are compiled (``lcp_control/_engine.cpp``): Ĵ, X̃, Ĵ⁻¹(Ẋ_d + K_p X̃) and μ are computed
+once per evaluation in one place for all three, and the engine shares the plant's tip
+kinematics of the stage with them when the nominal kinematics are the plant's. The classes
+here hold the parameters, validate them and build the compiled law; :meth:`voltage` evaluates
+the same compiled code for one set of inputs.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
-import pinocchio as pin
 
+from .. import _engine
 from ..exceptions import ParameterError
-from .controller import Controller, Inputs
+from ..plant import ElectricPlant
+from .controller import (
+    FEEDBACK_SIGNALS,
+    LAW_NO_ROBUST,
+    Controller,
+    Inputs,
+    LawOutput,
+    feedback_mask,
+)
 from .nominal import NominalModel
 
 
@@ -70,6 +83,7 @@ class TaskSpaceController(Controller):
 
     feedback = ("x", "q")
     label = "task-space (u_r = 0)"
+    _kind = LAW_NO_ROBUST
 
     def __init__(
         self,
@@ -90,28 +104,62 @@ class TaskSpaceController(Controller):
         if posture.shape != (model.nq,):
             raise ParameterError(f"posture has shape {posture.shape}: expected ({model.nq},)")
         self.posture = posture
-        self.redundant = nominal.robot.nv > self.task_dim and self.posture_gain > 0.0
-        self.near_singular = False
+        self._times: np.ndarray | None = None
+        self._standalone: _engine.Law | None = None
 
-    # eq. (9) without u_r; returns (v, X̃, Ĵ) for the robust variants
-    def _nominal_voltage(self, inputs: Inputs) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        nominal = self.nominal
-        jac = nominal.jacobian(inputs.q)
-        error = inputs.xd - inputs.x  # X̃ = X_d − X
-        qdot_cmd, self.near_singular = nominal.solve(jac, inputs.xd_dot + self.kp @ error)
-        if self.redundant:
-            qdot_cmd += self._null_space(jac, inputs.q)
-        return nominal.k_r * qdot_cmd, error, jac
+    # --- the compiled law ---------------------------------------------------------------------
+    def _law_fields(self, at: float | None) -> dict:
+        """Parameters of the compiled law beyond eq. (9) (robust term, adaptation, eq. 8);
+        ``at``: a single evaluation time instead of the prepared grid."""
+        return {}
 
-    def _null_space(self, jac: np.ndarray, q: np.ndarray) -> np.ndarray:
-        model = self.nominal.robot.model
-        pull = self.posture_gain * pin.difference(model, q, self.posture)
-        jpinv = np.linalg.pinv(jac)
-        return pull - jpinv @ (jac @ pull)
+    def _spec(self, plant: ElectricPlant | None, at: float | None = None) -> dict:
+        nominal, robot = self.nominal, self.nominal.robot
+        shares = plant is not None and plant.robot is robot
+        return {
+            "kind": self._kind, "feedback": feedback_mask(self.feedback), "nq": robot.nq,
+            "nv": robot.nv, "state_size": self.state_size,
+            "rows": [int(a) for a in robot.task_axes],
+            "nominal": nominal.spec, "shares_plant_kinematics": shares,
+            "jacobian_scale": nominal.jacobian_scale, "damping": nominal.damping,
+            "singular_threshold": nominal.singular_threshold, "kp": self.kp,
+            "k_r_hat": nominal.k_r, "posture_gain": self.posture_gain, "posture": self.posture,
+            **self._law_fields(at),
+        }
 
-    def voltage(self, inputs: Inputs, state: np.ndarray, state_rate: np.ndarray) -> np.ndarray:
-        v, _, _ = self._nominal_voltage(inputs)
-        return v
+    def prepare(self, times: np.ndarray) -> None:
+        self._times = np.asarray(times, dtype=float)
+        self._standalone = None
+
+    def law(self, plant: ElectricPlant) -> _engine.Law:
+        if plant.nv != self.nominal.robot.nv or plant.nq != self.nominal.robot.nq:
+            raise ParameterError(
+                f"{self.label}: the nominal model has nq = {self.nominal.robot.nq}, nv = "
+                f"{self.nominal.robot.nv}, the plant nq = {plant.nq}, nv = {plant.nv}"
+            )
+        return _engine.Law(self._spec(plant))
+
+    def voltage(self, inputs: Inputs, state: np.ndarray, state_rate: np.ndarray) -> LawOutput:
+        """The compiled law at one evaluation (the engine calls the same code at every stage).
+
+        ``inputs.tick`` indexes the times given to :meth:`prepare`; without them (or past
+        their end) the law is evaluated at ``inputs.t`` alone.
+        """
+        tick = int(inputs.tick)
+        if self._times is None or not 0 <= tick < self._times.size:
+            law, tick = _engine.Law(self._spec(None, at=float(inputs.t))), 0
+        else:
+            if self._standalone is None:
+                self._standalone = _engine.Law(self._spec(None))
+            law = self._standalone
+        signals = [_signal(inputs, name) for name in FEEDBACK_SIGNALS]
+        volts, rate, bound, robust, near = law.evaluate(
+            tick, float(inputs.t), inputs.xd, inputs.xd_dot, *signals,
+            np.asarray(state, dtype=float),
+        )
+        if state_rate.size:
+            state_rate[:] = rate
+        return LawOutput(np.asarray(volts), bound, robust, near)
 
     def describe(self) -> dict:
         return {
@@ -122,23 +170,13 @@ class TaskSpaceController(Controller):
         }
 
 
-class RobustTerm:
-    """u_r = ŷ η / (‖ŷ‖ + λ e^{−βt}) with ŷ = η μᵀ (eq. 15 and [10]).
+def _signal(inputs: Inputs, name: str) -> np.ndarray | None:
+    """A declared signal of ``inputs`` as an array, or None when it was not declared."""
+    if name not in inputs._declared:
+        return None
+    return np.asarray(getattr(inputs, name), dtype=float)
 
-    Since ŷ = η μᵀ, this is u_r = η² μᵀ / (|η| ‖μ‖ + λ e^{−βt}): a unit vector along μᵀ of
-    amplitude |η| once |η| ‖μ‖ ≫ λ e^{−βt}, smoothed inside that boundary layer.
 
-    Args:
-        lam: λ > 0, width of the boundary layer, in the units of η‖μ‖.
-        beta: β ≥ 0 [1/s], how fast the layer shrinks (β = 0 keeps it constant).
-    """
-
-    def __init__(self, lam: float, beta: float) -> None:
-        self.lam = check_positive("lambda", lam)
-        self.beta = check_positive("beta", beta, allow_zero=True)
-
-    def __call__(self, eta: float, mu: np.ndarray, mu_norm: float, t: float) -> np.ndarray:
-        layer = self.lam * math.exp(-self.beta * t)
-        gain = eta * eta / (abs(eta) * mu_norm + layer)
-        self.magnitude = gain * mu_norm  # ‖u_r‖ = |η| · |η|‖μ‖ / (|η|‖μ‖ + λe^{−βt}) ≤ |η|
-        return mu * gain
+def robust_parameters(lam: float, beta: float) -> tuple[float, float]:
+    """λ > 0 (boundary-layer width, units of η‖μ‖) and β ≥ 0 [1/s] of u_r (eq. 15), checked."""
+    return check_positive("lambda", lam), check_positive("beta", beta, allow_zero=True)

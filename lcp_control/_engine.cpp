@@ -1,0 +1,754 @@
+// The compiled closed loop of lcp-control: B runs of (electric plant + voltage law) by RK4.
+//
+// Python builds every object from Pinocchio's own model (lcp_control/engine.py packs a
+// pin.Model into arrays; this file rebuilds the same pinocchio::Model from them, header-only,
+// so no binary interface to the pin wheel is involved). The physics and the laws live here
+// once; ElectricPlant.rates, Controller.voltage and Simulator.run all call into this file.
+//
+//   plant   (D + J_m r⁻²) q̈ + C q̇ + G = K_b r⁻¹ I_a − (B_m r⁻² + d) q̇          eq. (2) / r
+//           L İ_a = sat(v) − φ − R I_a − K_b r⁻¹ q̇                                 eq. (4)
+//   law     v = K̂_r Ĵ⁻¹ (Ẋ_d + K_p X̃) + u_r,  X̃ = X_d − X                         eq. (9)
+//           u_r = ŷ η / (‖ŷ‖ + λe^{−βt}),  ŷ = η μᵀ,  μ = X̃ᵀ Ĵ K̂_r⁻¹             eq. (15)
+//           η = P̂ᵀ ξ(t), dP̂/dt = γ ‖μ‖ ξ(t)                              eq. (11), (18)
+//           or η of eq. (8) from R, L, K_b r⁻¹, J, I_a, İ_a, Ẋ.
+//
+// Units SI; positions and Jacobians in the world frame of the URDF root.
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/SVD>
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/joint-configuration.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/multibody.hpp>
+
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace py = pybind11;
+namespace pin = pinocchio;
+
+using Vec = Eigen::VectorXd;
+using Mat = Eigen::MatrixXd;
+using Mat6x = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+using RowArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Feedback signals, as bits of a controller's declared feedback (controller.py's table).
+enum Signal : unsigned { kX = 1, kQ = 2, kXDot = 4, kQDot = 8, kI = 16, kDI = 32 };
+
+// Joint kinds a serial arm's URDF gives Pinocchio (engine.py: _JOINT_CODES).
+enum JointCode {
+  kRX, kRY, kRZ, kPX, kPY, kPZ, kRevoluteUnaligned, kPrismaticUnaligned,
+  kRUBX, kRUBY, kRUBZ, kRevoluteUnboundedUnaligned
+};
+
+const double *data_of(const RowArray &a) { return a.data(); }
+
+RowArray as_array(const py::handle &obj) { return RowArray::ensure(obj); }
+
+RowArray field(const py::dict &spec, const char *name, py::ssize_t size) {
+  RowArray a = as_array(spec[name]);
+  if (!a || a.size() != size)
+    throw std::invalid_argument(std::string("engine: field '") + name + "' has the wrong size");
+  return a;
+}
+
+pin::SE3 placement(const double *h) {  // 4×4 homogeneous matrix, row-major
+  Eigen::Matrix3d rotation;
+  Eigen::Vector3d translation;
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) rotation(r, c) = h[4 * r + c];
+    translation[r] = h[4 * r + 3];
+  }
+  return pin::SE3(rotation, translation);
+}
+
+// ---------------------------------------------------------------------------------------------
+// A rigid-body model rebuilt from Pinocchio's own (engine.py: model_spec), with its tip frame.
+struct RigidBody {
+  pin::Model model;
+  std::unique_ptr<pin::Data> data;
+  pin::FrameIndex tip = 0;
+
+  explicit RigidBody(const py::dict &spec) {
+    auto types = spec["joint_types"].cast<std::vector<int>>();
+    auto parents = spec["parents"].cast<std::vector<int>>();
+    const py::ssize_t n = static_cast<py::ssize_t>(types.size());
+    RowArray axes = field(spec, "axes", 3 * n);
+    RowArray placements = field(spec, "placements", 16 * n);
+    RowArray inertias = field(spec, "inertias", 13 * n);
+    RowArray gravity = field(spec, "gravity", 3);
+    for (py::ssize_t j = 0; j < n; ++j) {
+      const Eigen::Vector3d axis(data_of(axes) + 3 * j);
+      const pin::SE3 joint_placement = placement(data_of(placements) + 16 * j);
+      const auto parent = static_cast<pin::JointIndex>(parents[j]);
+      const std::string name = "j" + std::to_string(j + 1);
+      pin::JointIndex id = 0;
+      switch (types[j]) {
+        case kRX: id = model.addJoint(parent, pin::JointModelRX(), joint_placement, name); break;
+        case kRY: id = model.addJoint(parent, pin::JointModelRY(), joint_placement, name); break;
+        case kRZ: id = model.addJoint(parent, pin::JointModelRZ(), joint_placement, name); break;
+        case kPX: id = model.addJoint(parent, pin::JointModelPX(), joint_placement, name); break;
+        case kPY: id = model.addJoint(parent, pin::JointModelPY(), joint_placement, name); break;
+        case kPZ: id = model.addJoint(parent, pin::JointModelPZ(), joint_placement, name); break;
+        case kRevoluteUnaligned:
+          id = model.addJoint(parent, pin::JointModelRevoluteUnaligned(axis), joint_placement, name);
+          break;
+        case kPrismaticUnaligned:
+          id = model.addJoint(parent, pin::JointModelPrismaticUnaligned(axis), joint_placement,
+                              name);
+          break;
+        case kRUBX: id = model.addJoint(parent, pin::JointModelRUBX(), joint_placement, name); break;
+        case kRUBY: id = model.addJoint(parent, pin::JointModelRUBY(), joint_placement, name); break;
+        case kRUBZ: id = model.addJoint(parent, pin::JointModelRUBZ(), joint_placement, name); break;
+        case kRevoluteUnboundedUnaligned:
+          id = model.addJoint(parent, pin::JointModelRevoluteUnboundedUnaligned(axis),
+                              joint_placement, name);
+          break;
+        default: throw std::invalid_argument("engine: unknown joint code");
+      }
+      const double *in = data_of(inertias) + 13 * j;  // mass, lever (3), inertia (3×3)
+      Eigen::Matrix3d rotational;
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) rotational(r, c) = in[4 + 3 * r + c];
+      model.appendBodyToJoint(
+          id, pin::Inertia(in[0], Eigen::Vector3d(in[1], in[2], in[3]), rotational),
+          pin::SE3::Identity());
+    }
+    RowArray armature = field(spec, "armature", model.nv);
+    model.armature = Eigen::Map<const Vec>(data_of(armature), model.nv);
+    model.gravity.linear(Eigen::Map<const Eigen::Vector3d>(data_of(gravity)));
+    RowArray tip_placement = field(spec, "tip_placement", 16);
+    const auto tip_parent = spec["tip_parent"].cast<pin::JointIndex>();
+    if (tip_parent >= static_cast<pin::JointIndex>(model.njoints))
+      throw std::invalid_argument("engine: tip frame on a joint the model does not have");
+    tip = model.addFrame(
+        pin::Frame("tip", tip_parent, placement(data_of(tip_placement)), pin::OP_FRAME));
+    data = std::make_unique<pin::Data>(model);
+  }
+
+  // J (6 × nv, LOCAL_WORLD_ALIGNED) and the tip position from one kinematics pass.
+  void jacobian_and_tip(const Vec &q, Mat6x &jac, Eigen::Vector3d &x) {
+    jac.setZero();
+    pin::computeFrameJacobian(model, *data, q, tip, pin::LOCAL_WORLD_ALIGNED, jac);
+    x = pin::updateFramePlacement(model, *data, tip).translation();
+  }
+
+  Eigen::Vector3d tip_position(const Vec &q) {
+    pin::forwardKinematics(model, *data, q);
+    return pin::updateFramePlacement(model, *data, tip).translation();
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// The one damped least-squares solver of the toolkit, and the singularity test of eq. (9).
+
+double smallest_singular_value(const Mat &jac) {
+  const Mat gram = jac.rows() <= jac.cols() ? Mat(jac * jac.transpose())
+                                            : Mat(jac.transpose() * jac);
+  Eigen::SelfAdjointEigenSolver<Mat> eig(gram, Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(eig.eigenvalues()[0], 0.0));
+}
+
+// x with J x ≈ w. A square J whose smallest singular value is ≥ threshold is inverted exactly
+// (LU, as eq. (9) writes Ĵ⁻¹); a certificate σ_min ≥ |det J| / ‖J‖_F^{n−1} settles most calls.
+// Otherwise the damped inverse Jᵀ (J Jᵀ + δ² I)⁻¹ w: minimum-norm for a redundant arm, the
+// least-squares fit of the reachable axes for one with fewer joints than task axes.
+Vec damped_solve(const Mat &jac, const Vec &w, double damping, double threshold,
+                 bool &near_singular) {
+  const Eigen::Index n = jac.rows();
+  if (n == jac.cols()) {
+    Eigen::PartialPivLU<Mat> lu(jac);
+    double det = 1.0;
+    for (Eigen::Index k = 0; k < n; ++k) det *= lu.matrixLU()(k, k);
+    det = std::abs(det);
+    if (det > 0.0) {
+      Vec x = lu.solve(w);
+      const double frobenius_sq = jac.squaredNorm();
+      if (det >= threshold * std::pow(frobenius_sq, 0.5 * static_cast<double>(n - 1)) ||
+          smallest_singular_value(jac) >= threshold) {
+        near_singular = false;
+        return x;
+      }
+    }
+  }
+  Mat gram = jac * jac.transpose();
+  double smin;
+  if (jac.rows() <= jac.cols()) {
+    Eigen::SelfAdjointEigenSolver<Mat> eig(gram, Eigen::EigenvaluesOnly);
+    smin = std::sqrt(std::max(eig.eigenvalues()[0], 0.0));
+  } else {
+    smin = smallest_singular_value(jac);
+  }
+  const double delta = std::max(damping, 1e-12);
+  gram.diagonal().array() += delta * delta;
+  near_singular = smin < threshold;
+  return jac.transpose() * gram.partialPivLu().solve(w);
+}
+
+// Moore–Penrose pseudo-inverse by SVD, singular values below 1e-15 σ_max dropped (NumPy's rule).
+Mat pseudo_inverse(const Mat &jac) {
+  Eigen::JacobiSVD<Mat> svd(jac, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Vec &s = svd.singularValues();
+  const double cutoff = 1e-15 * (s.size() ? s.maxCoeff() : 0.0);
+  Vec inv = s;
+  for (Eigen::Index k = 0; k < s.size(); ++k) inv[k] = s[k] > cutoff ? 1.0 / s[k] : 0.0;
+  return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
+}
+
+// ---------------------------------------------------------------------------------------------
+// The electric plant of one run: true rigid body with rotor armature J_m/r², motors.
+struct Plant {
+  RigidBody body;
+  Vec k_r, damping, resistance, inv_l, v_max, kr_over_l, r_over_l;
+  int nq, nv;
+
+  Plant(const py::dict &spec)
+      : body(spec["body"].cast<py::dict>()), nq(body.model.nq), nv(body.model.nv) {
+    auto vec = [&](const char *name) {
+      RowArray a = field(spec, name, nv);
+      return Vec(Eigen::Map<const Vec>(data_of(a), nv));
+    };
+    k_r = vec("k_r");
+    damping = vec("damping");
+    resistance = vec("resistance");
+    inv_l = vec("inductance").cwiseInverse();
+    v_max = vec("v_max");
+    kr_over_l = k_r.cwiseProduct(inv_l);
+    r_over_l = resistance.cwiseProduct(inv_l);
+  }
+
+  // (q̈, İ_a) for z = (q̇, I_a) and a commanded voltage (saturated at ±v_max), φ subtracted.
+  void rates(const Vec &q, const double *qdot, const double *current, const double *volts,
+             const double *phi, double *qddot, double *di) {
+    Eigen::Map<const Vec> v(qdot, nv), i(current, nv), cmd(volts, nv);
+    const Vec tau = k_r.cwiseProduct(i) - damping.cwiseProduct(v);  // eq. (2) divided by r
+    Eigen::Map<Vec>(qddot, nv) = pin::aba(body.model, *body.data, q, v, tau);
+    for (int k = 0; k < nv; ++k) {  // eq. (4)
+      double u = std::min(std::max(cmd[k], -v_max[k]), v_max[k]);
+      if (phi) u -= phi[k];
+      di[k] = u * inv_l[k] - (kr_over_l[k] * v[k] + r_over_l[k] * i[k]);
+    }
+  }
+};
+
+// ---------------------------------------------------------------------------------------------
+// What a law sees at one evaluation: only its declared signals; the others are NaN, so a law
+// reading a signal it did not declare poisons its own output.
+struct Signals {
+  Vec x, q, x_dot, q_dot, i, di;
+};
+
+struct LawOutput {
+  double bound = kNaN;         // η̂ or η used by u_r [V]
+  double robust_voltage = kNaN;  // ‖u_r‖ [V]
+  bool near_singular = false;
+};
+
+enum LawKind { kNoRobust = 0, kSeries = 1, kConventional = 2, kPython = 3 };
+
+struct Law {
+  int kind;
+  unsigned feedback;
+  int nv, nq, state_size;
+  std::vector<int> rows;  // task axes among (x, y, z)
+  // the controller's model (eq. 9): Ĵ = jacobian_scale J_nominal, K̂_r. In a run whose nominal
+  // kinematics are the plant's, the engine hands the law the plant's Jacobian of the stage
+  // instead, so the tip kinematics are computed once per stage.
+  std::unique_ptr<RigidBody> nominal;
+  bool shares_plant_kinematics = false;
+  double jacobian_scale = 1.0, damping = 1e-3, threshold = 1e-2;
+  Mat kp;
+  Vec k_r_hat, k_r_hat_inv;
+  double posture_gain = 0.0;
+  Vec posture;
+  bool redundant = false;
+  // robust term (eq. 15) and adaptation (eq. 18)
+  double gamma = 0.0, lam = 1e-4, beta = 0.0;
+  Mat xi;  // ξ at every stage time, ticks × m
+  // eq. (8)
+  double r_norm = 0.0, l_norm = 0.0, disturbance_bound = 0.0, jacobian_ratio = 1.0;
+  Vec k_r_true;
+  py::object callback;  // kPython: a Controller written for one run, through its adapter
+
+  explicit Law(const py::dict &spec) {
+    kind = spec["kind"].cast<int>();
+    feedback = spec["feedback"].cast<unsigned>();
+    nq = spec["nq"].cast<int>();
+    nv = spec["nv"].cast<int>();
+    state_size = spec["state_size"].cast<int>();
+    rows = spec["rows"].cast<std::vector<int>>();
+    if (kind == kPython) {
+      callback = spec["callback"];
+      return;
+    }
+    nominal = std::make_unique<RigidBody>(spec["nominal"].cast<py::dict>());
+    shares_plant_kinematics = spec["shares_plant_kinematics"].cast<bool>();
+    jacobian_scale = spec["jacobian_scale"].cast<double>();
+    damping = spec["damping"].cast<double>();
+    threshold = spec["singular_threshold"].cast<double>();
+    const int td = static_cast<int>(rows.size());
+    RowArray kp_arr = field(spec, "kp", td * td);
+    kp = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+        data_of(kp_arr), td, td);
+    RowArray kr = field(spec, "k_r_hat", nv);
+    k_r_hat = Eigen::Map<const Vec>(data_of(kr), nv);
+    k_r_hat_inv = k_r_hat.cwiseInverse();
+    posture_gain = spec["posture_gain"].cast<double>();
+    RowArray posture_arr = field(spec, "posture", nq);
+    posture = Eigen::Map<const Vec>(data_of(posture_arr), nq);
+    redundant = nv > td && posture_gain > 0.0;
+    if (kind == kSeries) {
+      gamma = spec["gamma"].cast<double>();
+      lam = spec["lam"].cast<double>();
+      beta = spec["beta"].cast<double>();
+      RowArray table = as_array(spec["xi"]);
+      if (table.ndim() != 2 || table.shape(1) != state_size)
+        throw std::invalid_argument("engine: xi table must be ticks × terms");
+      xi = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
+                                          Eigen::RowMajor>>(data_of(table), table.shape(0),
+                                                            table.shape(1));
+    } else if (kind == kConventional) {
+      lam = spec["lam"].cast<double>();
+      beta = spec["beta"].cast<double>();
+      r_norm = spec["r_norm"].cast<double>();
+      l_norm = spec["l_norm"].cast<double>();
+      disturbance_bound = spec["disturbance_bound"].cast<double>();
+      jacobian_ratio = spec["jacobian_ratio"].cast<double>();
+      RowArray kt = field(spec, "k_r_true", nv);
+      k_r_true = Eigen::Map<const Vec>(data_of(kt), nv);
+    }
+  }
+
+  // Whether the engine computes the plant's tip Jacobian at a stage for this law.
+  bool needs_plant_jacobian() const {
+    return (kind != kPython && shares_plant_kinematics) || (feedback & kXDot);
+  }
+};
+
+// Eq. (9)–(19) at one evaluation. `jac_plant` is the plant's tip Jacobian of this stage when it
+// was computed (the kinematics pass is shared when the nominal kinematics are the plant's).
+// Writes v (nv) and the state rate; returns the diagnostics.
+LawOutput evaluate_law(Law &law, const pin::Model &topology, int tick, double t, const double *xd,
+                       const double *xd_dot, const Signals &s, const Mat6x *jac_plant,
+                       const double *state, double *state_rate, double *volts) {
+  LawOutput out;
+  const int td = static_cast<int>(law.rows.size());
+  if (law.kind == kPython) {
+    py::gil_scoped_acquire gil;
+    const unsigned f = law.feedback;
+    auto wrap = [f](const Vec &v, unsigned bit) -> py::object {
+      if (!(f & bit)) return py::none();
+      return py::array_t<double>(v.size(), v.data());
+    };
+    py::array_t<double> st(law.state_size, state);
+    py::tuple r = law.callback(tick, t, py::array_t<double>(td, xd),
+                               py::array_t<double>(td, xd_dot), wrap(s.x, kX), wrap(s.q, kQ),
+                               wrap(s.x_dot, kXDot), wrap(s.q_dot, kQDot), wrap(s.i, kI),
+                               wrap(s.di, kDI), st);
+    RowArray v = RowArray::ensure(r[0]);
+    if (!v || v.size() != law.nv)
+      throw std::invalid_argument("controller.voltage must return nv voltages");
+    std::copy(v.data(), v.data() + law.nv, volts);
+    if (law.state_size) {
+      RowArray rate = RowArray::ensure(r[1]);
+      std::copy(rate.data(), rate.data() + law.state_size, state_rate);
+    }
+    out.bound = r[2].cast<double>();
+    out.robust_voltage = r[3].cast<double>();
+    out.near_singular = r[4].cast<bool>();
+    return out;
+  }
+  // --- the task-space terms, once for every law: Ĵ, X̃, Ĵ⁻¹(Ẋ_d + K_p X̃), μ ---------------------
+  Mat6x jac6;
+  const Mat6x *source = jac_plant;
+  if (source == nullptr) {
+    jac6.resize(6, law.nv);
+    jac6.setZero();
+    pin::computeFrameJacobian(law.nominal->model, *law.nominal->data, s.q, law.nominal->tip,
+                              pin::LOCAL_WORLD_ALIGNED, jac6);
+    source = &jac6;
+  }
+  Mat jac(td, law.nv);
+  for (int r = 0; r < td; ++r) jac.row(r) = source->row(law.rows[r]);
+  if (law.jacobian_scale != 1.0) jac *= law.jacobian_scale;
+  Vec error(td), w(td);
+  for (int r = 0; r < td; ++r) error[r] = xd[r] - s.x[r];  // X̃ = X_d − X
+  w = Eigen::Map<const Vec>(xd_dot, td) + law.kp * error;
+  Vec qdot_cmd = damped_solve(jac, w, law.damping, law.threshold, out.near_singular);
+  if (law.redundant) {  // null-space posture term (I − Ĵ⁺Ĵ) k₀ (q_rest ⊖ q)
+    Vec pull(law.nv);
+    pin::difference(topology, s.q, law.posture, pull);
+    pull *= law.posture_gain;
+    qdot_cmd += pull - pseudo_inverse(jac) * (jac * pull);
+  }
+  Eigen::Map<Vec> v(volts, law.nv);
+  v = law.k_r_hat.cwiseProduct(qdot_cmd);
+  if (law.kind == kNoRobust) return out;
+  const Vec mu = (error.transpose() * jac).transpose().cwiseProduct(law.k_r_hat_inv);
+  const double mu_norm = std::sqrt(mu.squaredNorm());  // μ = X̃ᵀ Ĵ K̂_r⁻¹
+  double eta;
+  if (law.kind == kSeries) {
+    const auto xi = law.xi.row(tick);
+    eta = Eigen::Map<const Vec>(state, law.state_size).dot(xi.transpose());  // η̂ = P̂ᵀξ (11)
+    Eigen::Map<Vec>(state_rate, law.state_size) = (law.gamma * mu_norm) * xi.transpose();  // (18)
+  } else {  // eq. (8); J⁻¹ = (s_hat / s_true) Ĵ⁻¹, so one inverse suffices
+    Mat inv_hat;
+    bool inverted = false;
+    if (jac.rows() == jac.cols()) {
+      Eigen::PartialPivLU<Mat> lu(jac);
+      inv_hat = lu.inverse();
+      inverted = lu.determinant() != 0.0 && inv_hat.allFinite();
+    }
+    if (!inverted) inv_hat = pseudo_inverse(jac);
+    const Vec gap = law.k_r_true * law.jacobian_ratio - law.k_r_hat;
+    const Mat mismatch = gap.asDiagonal() * inv_hat;
+    eta = law.r_norm * s.i.norm() + law.l_norm * s.di.norm() +
+          mismatch.norm() * s.x_dot.norm() + law.disturbance_bound;
+  }
+  const double layer = law.lam * std::exp(-law.beta * t);
+  const double gain = eta * eta / (std::abs(eta) * mu_norm + layer);  // ŷη/(‖ŷ‖+λe^{−βt})
+  v += gain * mu;
+  out.bound = eta;
+  out.robust_voltage = gain * mu_norm;
+  return out;
+}
+
+}  // namespace
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// One run of a batch: its plant and law, its inputs on the stage-time grid, where it records.
+template <typename T>
+T *buffer(const py::dict &run, const char *name, py::ssize_t size) {
+  auto a = py::array_t<T, py::array::c_style>::ensure(run[name]);
+  if (!a || a.size() != size)
+    throw std::invalid_argument(std::string("engine: run buffer '") + name + "' has the wrong size");
+  return a.mutable_data();
+}
+
+struct Run {
+  std::shared_ptr<Plant> plant;
+  std::shared_ptr<Law> law;
+  py::dict owner;  // keeps the arrays below alive
+  const double *xd, *xd_dot, *phi, *lo, *hi;
+  Vec q0, y0;
+  double *rec_q, *rec_qdot, *rec_current, *rec_state, *rec_voltage, *rec_x, *rec_bound, *rec_robust;
+  bool *rec_near_singular;
+  // outcome
+  int samples = 0;
+  int fail_kind = 0;  // 0 none; 1 non-finite (fail_index: bits q, q̇, I_a, state); 2 outside box
+  int fail_index = -1;
+  double fail_time = 0.0, fail_value = 0.0;
+};
+
+class Stage {
+ public:
+  explicit Stage(Run &run)
+      : run_(run), plant_(*run.plant), law_(*run.law), nv_(plant_.nv), nq_(plant_.nq),
+        td_(static_cast<int>(law_.rows.size())), jac_(6, nv_), di_(Vec::Zero(nv_)) {
+    const unsigned f = law_.feedback;
+    signals_.x = Vec::Constant(td_, kNaN);
+    signals_.q = Vec::Constant(nq_, kNaN);
+    signals_.x_dot = Vec::Constant(td_, kNaN);
+    signals_.q_dot = Vec::Constant(nv_, kNaN);
+    signals_.i = Vec::Constant(nv_, kNaN);
+    signals_.di = Vec::Constant(nv_, kNaN);
+    need_x_ = f & kX;
+    need_jacobian_ = law_.needs_plant_jacobian();
+  }
+
+  // d/dt of y = (q̇, I_a, controller state) into dy; the commanded voltage into volts. The
+  // sensors read the stage's state (continuous-time law, evaluated at every RK4 stage).
+  LawOutput operator()(int tick, double t, const Vec &q, const double *y, double *dy,
+                       double *volts, Eigen::Vector3d *x_record) {
+    const unsigned f = law_.feedback;
+    Eigen::Vector3d x;
+    const bool want_x = need_x_ || x_record != nullptr;
+    if (need_jacobian_) {
+      plant_.body.jacobian_and_tip(q, jac_, x);
+    } else if (want_x) {
+      x = plant_.body.tip_position(q);
+    }
+    const double *qdot = y, *current = y + nv_;
+    if (f & kX)
+      for (int r = 0; r < td_; ++r) signals_.x[r] = x[law_.rows[r]];
+    if (f & kQ) signals_.q = q;
+    if (f & kXDot) {
+      const Eigen::Map<const Vec> v(qdot, nv_);
+      for (int r = 0; r < td_; ++r) signals_.x_dot[r] = jac_.row(law_.rows[r]).dot(v);
+    }
+    if (f & kQDot) signals_.q_dot = Eigen::Map<const Vec>(qdot, nv_);
+    if (f & kI) signals_.i = Eigen::Map<const Vec>(current, nv_);
+    if (f & kDI) signals_.di = di_;
+    const LawOutput out = evaluate_law(
+        law_, plant_.body.model, tick, t, run_.xd + tick * td_, run_.xd_dot + tick * td_,
+        signals_, law_.shares_plant_kinematics ? &jac_ : nullptr, y + 2 * nv_, dy + 2 * nv_,
+        volts);
+    plant_.rates(q, qdot, current, volts, run_.phi ? run_.phi + tick * nv_ : nullptr, dy,
+                 dy + nv_);
+    if (f & kDI) di_ = Eigen::Map<const Vec>(dy + nv_, nv_);  // İ_a of this stage, for the next
+    if (x_record) *x_record = x;
+    return out;
+  }
+
+ private:
+  Run &run_;
+  Plant &plant_;
+  Law &law_;
+  int nv_, nq_, td_;
+  Mat6x jac_;
+  Vec di_;
+  Signals signals_;
+  bool need_x_ = false, need_jacobian_ = false;
+};
+
+// RK4 with a fixed step on (q, q̇, I_a, P̂); q advances on the joint manifold with
+// pinocchio::integrate, so joints with nq ≠ nv are exact.
+void integrate_run(Run &run, double t0, double dt, int steps, int check_every) {
+  Plant &plant = *run.plant;
+  const pin::Model &model = plant.body.model;
+  const int nq = plant.nq, nv = plant.nv, m = run.law->state_size, ny = 2 * nv + m;
+  Stage stage(run);
+  Vec q = run.q0, qs(nq), q_next(nq);
+  Vec y = run.y0, ys(ny), k1(ny), k2(ny), k3(ny), k4(ny), qdot2(nv), qdot3(nv), step(nv);
+  Vec volts(nv), scratch(nv);
+  const double half = 0.5 * dt, sixth = dt / 6.0;
+  Eigen::Vector3d x;
+  int k = 0;
+  for (k = 0; k <= steps; ++k) {
+    const double t = t0 + dt * k;
+    const int tick = 2 * k;
+    const LawOutput out = stage(tick, t, q, y.data(), k1.data(), volts.data(), &x);
+    Eigen::Map<Vec>(run.rec_q + k * nq, nq) = q;
+    Eigen::Map<Vec>(run.rec_qdot + k * nv, nv) = y.head(nv);
+    Eigen::Map<Vec>(run.rec_current + k * nv, nv) = y.segment(nv, nv);
+    if (m) Eigen::Map<Vec>(run.rec_state + k * m, m) = y.tail(m);
+    Eigen::Map<Vec>(run.rec_voltage + k * nv, nv) = volts;
+    Eigen::Map<Eigen::Vector3d>(run.rec_x + 3 * k) = x;
+    run.rec_bound[k] = out.bound;
+    run.rec_robust[k] = out.robust_voltage;
+    run.rec_near_singular[k] = out.near_singular;
+    if (k == steps) break;
+    ys = k1 * half + y;
+    pin::integrate(model, q, y.head(nv) * half, qs);
+    stage(tick + 1, t + half, qs, ys.data(), k2.data(), scratch.data(), nullptr);
+    qdot2 = ys.head(nv);
+    ys = k2 * half + y;
+    pin::integrate(model, q, qdot2 * half, qs);
+    stage(tick + 1, t + half, qs, ys.data(), k3.data(), scratch.data(), nullptr);
+    qdot3 = ys.head(nv);
+    ys = k3 * dt + y;
+    pin::integrate(model, q, qdot3 * dt, qs);
+    stage(tick + 2, t + dt, qs, ys.data(), k4.data(), scratch.data(), nullptr);
+    step = (y.head(nv) + 2.0 * (qdot2 + qdot3) + ys.head(nv)) * sixth;
+    pin::integrate(model, q, step, q_next);
+    q = q_next;
+    k2 += k3;
+    k2 *= 2.0;
+    k2 += k1;
+    k2 += k4;
+    k2 *= sixth;
+    y += k2;
+    if (k % check_every == 0 || k == steps - 1) {
+      const double t_next = t0 + dt * (k + 1);
+      int bad = 0;
+      if (!q.allFinite()) bad |= 1;
+      if (!y.head(nv).allFinite()) bad |= 2;
+      if (!y.segment(nv, nv).allFinite()) bad |= 4;
+      if (m && !y.tail(m).allFinite()) bad |= 8;
+      if (bad) {
+        run.fail_kind = 1;
+        run.fail_index = bad;
+        run.fail_time = t_next;
+        break;
+      }
+      for (int j = 0; j < nq; ++j) {
+        if (q[j] < run.lo[j] || q[j] > run.hi[j]) {
+          run.fail_kind = 2;
+          run.fail_index = j;
+          run.fail_value = q[j];
+          run.fail_time = t_next;
+          break;
+        }
+      }
+      if (run.fail_kind) break;
+    }
+  }
+  run.samples = k + 1;
+}
+
+Run make_run(const std::shared_ptr<Plant> &plant, const std::shared_ptr<Law> &law,
+             const py::dict &spec, int steps) {
+  Run run;
+  run.plant = plant;
+  run.law = law;
+  run.owner = spec;
+  const int nq = plant->nq, nv = plant->nv, m = law->state_size;
+  const int td = static_cast<int>(law->rows.size());
+  const py::ssize_t ticks = 2 * static_cast<py::ssize_t>(steps) + 1, n = steps + 1;
+  if (law->nv != nv || law->nq != nq)
+    throw std::invalid_argument("engine: the law and the plant have different sizes");
+  if (law->kind == kSeries && law->xi.rows() < ticks)
+    throw std::invalid_argument("engine: the xi table is shorter than the run");
+  run.xd = buffer<double>(spec, "xd", ticks * td);
+  run.xd_dot = buffer<double>(spec, "xd_dot", ticks * td);
+  run.phi = spec["phi"].is_none() ? nullptr : buffer<double>(spec, "phi", ticks * nv);
+  run.lo = buffer<double>(spec, "lo", nq);
+  run.hi = buffer<double>(spec, "hi", nq);
+  run.q0 = Eigen::Map<const Vec>(buffer<double>(spec, "q0", nq), nq);
+  run.y0 = Eigen::Map<const Vec>(buffer<double>(spec, "y0", 2 * nv + m), 2 * nv + m);
+  run.rec_q = buffer<double>(spec, "q", n * nq);
+  run.rec_qdot = buffer<double>(spec, "q_dot", n * nv);
+  run.rec_current = buffer<double>(spec, "current", n * nv);
+  run.rec_state = m ? buffer<double>(spec, "coefficients", n * m) : nullptr;
+  run.rec_voltage = buffer<double>(spec, "voltage_command", n * nv);
+  run.rec_x = buffer<double>(spec, "x", n * 3);
+  run.rec_bound = buffer<double>(spec, "bound", n);
+  run.rec_robust = buffer<double>(spec, "robust_voltage", n);
+  run.rec_near_singular = buffer<bool>(spec, "near_singular", n);
+  return run;
+}
+
+// Advance every run of the batch from t0 for `steps` steps of dt; runs are independent, so
+// `threads` workers take them in turn. Returns per run (samples, fail_kind, fail_index,
+// fail_time, fail_value).
+py::list run_batch(const std::vector<std::shared_ptr<Plant>> &plants,
+                   const std::vector<std::shared_ptr<Law>> &laws, const py::list &specs,
+                   double t0, double dt, int steps, int threads, int check_every) {
+  const size_t count = plants.size();
+  if (laws.size() != count || specs.size() != count)
+    throw std::invalid_argument("engine: as many plants, laws and runs are needed");
+  std::vector<Run> runs;
+  runs.reserve(count);
+  bool python_law = false;
+  for (size_t b = 0; b < count; ++b) {
+    runs.push_back(make_run(plants[b], laws[b], specs[b].cast<py::dict>(), steps));
+    python_law = python_law || laws[b]->kind == kPython;
+  }
+  std::exception_ptr failure;
+  {
+    py::gil_scoped_release release;
+    const int workers = python_law ? 1 : std::max(1, std::min<int>(threads, count));
+    auto work = [&](int first) {
+      try {
+        for (size_t b = first; b < count; b += workers) integrate_run(runs[b], t0, dt, steps,
+                                                                        check_every);
+      } catch (...) {
+        failure = std::current_exception();
+      }
+    };
+    if (workers == 1) {
+      work(0);
+    } else {
+      std::vector<std::thread> pool;
+      for (int w = 0; w < workers; ++w) pool.emplace_back(work, w);
+      for (auto &thread : pool) thread.join();
+    }
+  }
+  if (failure) std::rethrow_exception(failure);
+  py::list outcome;
+  for (const Run &run : runs)
+    outcome.append(py::make_tuple(run.samples, run.fail_kind, run.fail_index, run.fail_time,
+                                  run.fail_value));
+  return outcome;
+}
+
+Vec to_vec(const RowArray &a) { return Eigen::Map<const Vec>(a.data(), a.size()); }
+
+}  // namespace
+
+PYBIND11_MODULE(_engine, m) {
+  m.doc() = "Compiled closed loop of lcp-control (plant, laws, RK4); see lcp_control/engine.py.";
+
+  py::class_<Plant, std::shared_ptr<Plant>>(m, "Plant")
+      .def(py::init<const py::dict &>())
+      .def(
+          "rates",
+          [](Plant &p, const RowArray &q, const RowArray &qdot, const RowArray &current,
+             const RowArray &volts, py::object phi) {
+            if (q.size() != p.nq || qdot.size() != p.nv || current.size() != p.nv ||
+                volts.size() != p.nv)
+              throw std::invalid_argument("Plant.rates: wrong sizes");
+            Vec qddot(p.nv), di(p.nv);
+            RowArray phi_arr;
+            if (!phi.is_none()) phi_arr = RowArray::ensure(phi);
+            p.rates(to_vec(q), qdot.data(), current.data(), volts.data(),
+                    phi.is_none() ? nullptr : phi_arr.data(), qddot.data(), di.data());
+            return py::make_tuple(qddot, di);
+          },
+          py::arg("q"), py::arg("qdot"), py::arg("current"), py::arg("voltage"),
+          py::arg("phi") = py::none())
+      .def("tip_position", [](Plant &p, const RowArray &q) {
+        return Vec(p.body.tip_position(to_vec(q)));
+      })
+      .def_property_readonly("nq", [](const Plant &p) { return p.nq; })
+      .def_property_readonly("nv", [](const Plant &p) { return p.nv; });
+
+  py::class_<Law, std::shared_ptr<Law>>(m, "Law")
+      .def(py::init<const py::dict &>())
+      .def(
+          "evaluate",
+          [](Law &law, int tick, double t, const RowArray &xd, const RowArray &xd_dot,
+             py::object x, py::object q, py::object x_dot, py::object q_dot, py::object i,
+             py::object di, const RowArray &state) {
+            const int td = static_cast<int>(law.rows.size());
+            if (xd.size() != td || xd_dot.size() != td || state.size() != law.state_size)
+              throw std::invalid_argument("Law.evaluate: wrong sizes");
+            Signals s;
+            auto get = [](const py::object &o, int size) {
+              if (o.is_none()) return Vec(Vec::Constant(size, kNaN));
+              RowArray a = RowArray::ensure(o);
+              if (!a || a.size() != size) throw std::invalid_argument("Law.evaluate: signal size");
+              return to_vec(a);
+            };
+            s.x = get(x, td);
+            s.q = get(q, law.nq);
+            s.x_dot = get(x_dot, td);
+            s.q_dot = get(q_dot, law.nv);
+            s.i = get(i, law.nv);
+            s.di = get(di, law.nv);
+            if (law.kind != kPython && law.kind == kSeries && tick >= law.xi.rows())
+              throw std::invalid_argument("Law.evaluate: tick beyond the xi table");
+            Vec volts(law.nv), rate = Vec::Zero(law.state_size);
+            const LawOutput out = evaluate_law(law, law.nominal->model, tick, t, xd.data(),
+                                               xd_dot.data(), s, nullptr, state.data(),
+                                               rate.data(), volts.data());
+            return py::make_tuple(volts, rate, out.bound, out.robust_voltage, out.near_singular);
+          },
+          py::arg("tick"), py::arg("t"), py::arg("xd"), py::arg("xd_dot"), py::arg("x"),
+          py::arg("q"), py::arg("x_dot"), py::arg("q_dot"), py::arg("i"), py::arg("di"),
+          py::arg("state"));
+
+  m.def("run_batch", &run_batch, py::arg("plants"), py::arg("laws"), py::arg("runs"),
+        py::arg("t0"), py::arg("dt"), py::arg("steps"), py::arg("threads") = 1,
+        py::arg("check_every") = 64);
+
+  m.def(
+      "damped_solve",
+      [](const Mat &jac, const Vec &w, double damping, double threshold) {
+        if (w.size() != jac.rows()) throw std::invalid_argument("damped_solve: sizes differ");
+        bool near_singular = false;
+        Vec x = damped_solve(jac, w, damping, threshold, near_singular);
+        return py::make_tuple(x, near_singular);
+      },
+      py::arg("jacobian"), py::arg("w"), py::arg("damping"), py::arg("singular_threshold"),
+      "x with J x ≈ w: exact for a well-conditioned square J, else Jᵀ(JJᵀ + δ²I)⁻¹w; and "
+      "whether σ_min(J) < singular_threshold.");
+}

@@ -1,0 +1,283 @@
+"""The closed-loop engine: B runs of plant + controller advanced by one compiled RK4 loop.
+
+Every run of a batch is a :class:`ClosedLoop` (its own true plant, controller, path and initial
+state), so runs may differ in every per-run quantity: link masses and inertias, motors, the
+nominal model, gains, basis kind and size, seeds and initial states. A single run is a batch of
+one; :class:`~lcp_control.simulator.Simulator` is that case.
+
+Integrator: classical 4th-order Runge–Kutta with a fixed step ``dt`` on the joint state
+(q, q̇, I_a) together with the controller's own state (P̂ for the Legendre law). The controller is
+a continuous-time law, evaluated at every RK4 stage, at t, t + dt/2 (twice) and t + dt, on the
+measurements of the stage's state; configurations advance with ``pinocchio::integrate`` (exact on
+the joint manifold, so joints with nq ≠ nv are handled). İ_a, for a controller that declares
+``di``, is the plant's İ_a at the previous stage (an ideal differentiator cannot see the voltage
+it is about to produce: the algebraic loop is broken by one stage).
+
+The loop itself is C++ (``lcp_control/_engine.cpp``): Pinocchio's ABA and frame Jacobian on a
+model rebuilt from the Python one by :func:`model_spec`, the built-in laws of
+:mod:`lcp_control.controllers`, and the recording of every sample (X included). A controller of
+one's own, written for one run in Python, is called back at every stage through
+:meth:`~lcp_control.controllers.Controller.law`'s adapter: slower, same integrator. Runs are
+independent, so ``threads`` workers may share a batch; results do not depend on it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from . import _engine
+from .exceptions import ParameterError, SimulationDivergedError, UnsupportedRobotError
+from .result import SimulationResult
+
+#: Pinocchio joint models the engine rebuilds, and their codes in ``_engine.cpp``.
+_JOINT_CODES = {
+    "JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2,
+    "JointModelPX": 3, "JointModelPY": 4, "JointModelPZ": 5,
+    "JointModelRevoluteUnaligned": 6, "JointModelPrismaticUnaligned": 7,
+    "JointModelRUBX": 8, "JointModelRUBY": 9, "JointModelRUBZ": 10,
+    "JointModelRevoluteUnboundedUnaligned": 11,
+}
+#: How often (in steps) runs are checked for divergence.
+DIVERGENCE_CHECK_EVERY = 64
+_HINT = (
+    ". Likely causes: dt too large for the motors' L/R, gains (K_p, γ) too high, or a voltage "
+    "limit too low for the trajectory. The samples before the failure are in .result."
+)
+
+
+def model_spec(model: pin.Model, tip_id: int) -> dict:
+    """Pinocchio ``model`` and its frame ``tip_id`` as arrays, for ``_engine`` to rebuild.
+
+    Joint placements (4×4), joint-frame inertias (mass, lever, 3×3 rotational inertia), axes of
+    unaligned joints, armature, gravity and the tip frame's parent joint and placement: the
+    compiled model computes the same ABA, kinematics and Jacobians (tested to 1e-12).
+    """
+    joints = range(1, model.njoints)
+    types, axes = [], np.zeros((len(joints), 3))
+    for k, j in enumerate(joints):
+        joint = model.joints[j]
+        kind = joint.shortname()
+        if kind not in _JOINT_CODES:
+            raise UnsupportedRobotError(
+                f"joint {model.names[j]!r} of {model.name!r} is a {kind}; the engine simulates "
+                f"{sorted(_JOINT_CODES)}"
+            )
+        types.append(_JOINT_CODES[kind])
+        if "Unaligned" in kind:
+            axes[k] = joint.extract().axis
+    inertias = np.array([
+        [model.inertias[j].mass, *model.inertias[j].lever, *model.inertias[j].inertia.ravel()]
+        for j in joints
+    ]).reshape(len(joints), 13)
+    frame = model.frames[tip_id]
+    return {
+        "joint_types": types,
+        "parents": [int(model.parents[j]) for j in joints],
+        "axes": axes,
+        "placements": np.array([model.jointPlacements[j].homogeneous for j in joints]),
+        "inertias": inertias,
+        "armature": np.asarray(model.armature, dtype=float),
+        "gravity": np.asarray(model.gravity.linear, dtype=float),
+        "tip_parent": int(frame.parentJoint),
+        "tip_placement": frame.placement.homogeneous,
+    }
+
+
+@dataclass
+class ClosedLoop:
+    """One run of a batch: a true plant, a controller, a desired path and the initial state.
+
+    Attributes:
+        plant: :class:`~lcp_control.plant.ElectricPlant` (the truth).
+        controller: Any :class:`~lcp_control.controllers.Controller`.
+        trajectory: Desired task path, sampled once on the stage-time grid.
+        q0: Initial configuration (size nq); ``qdot0``, ``current0`` default to zeros (nv).
+        name: Label of the run (for messages).
+    """
+
+    plant: object
+    controller: object
+    trajectory: object
+    q0: np.ndarray
+    qdot0: np.ndarray | None = None
+    current0: np.ndarray | None = None
+    name: str = ""
+
+
+def simulate_batch(
+    loops: Sequence[ClosedLoop],
+    duration: float,
+    dt: float,
+    *,
+    t0: float = 0.0,
+    limit_margin: float = 1.0,
+    threads: int = 1,
+) -> list[SimulationResult]:
+    """Simulate every closed loop of ``loops`` for ``duration`` seconds with RK4 step ``dt``.
+
+    Args:
+        loops: The runs; each may have its own plant, controller, path and initial state.
+        duration: Length of every run [s] (a whole number of steps).
+        dt: RK4 step [s].
+        t0: Initial time [s].
+        limit_margin: A run counts as diverged when a joint leaves its limits by more than this
+            many times its range (or 10 rad / 10 m without limits).
+        threads: Worker threads for the compiled runs (runs are independent; results do not
+            depend on it).
+
+    Returns:
+        One :class:`SimulationResult` per loop, in order. A run that diverged keeps the samples
+        before its failure and the message in ``diverged``; the other runs go on.
+    """
+    from .simulator import check_step  # the step checks live with the single-run API
+
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
+        raise ParameterError(f"threads={threads!r}: expected a whole number ≥ 1")
+    if not loops:
+        return []
+    for loop in loops:
+        check_step(loop.plant, dt, duration)
+    steps = int(round(duration / dt))
+    times = t0 + dt * np.arange(steps + 1)
+    ticks = t0 + 0.5 * dt * np.arange(2 * steps + 1)  # tick = 2k, 2k+1, 2k+2 of step k
+    # the times the stages of step k see: t_k, t_k + dt/2 (twice), t_k + dt
+    stage_t = np.empty(2 * steps + 1)
+    stage_t[0::2] = times
+    stage_t[1::2] = times[:-1] + 0.5 * dt
+    plants, laws, runs, meta = [], [], [], []
+    for loop in loops:
+        plant, controller = loop.plant, loop.controller
+        robot = plant.robot
+        nq, nv = plant.nq, plant.nv
+        q0 = _vector("q0", loop.q0, nq)
+        qdot0 = np.zeros(nv) if loop.qdot0 is None else _vector("qdot0", loop.qdot0, nv)
+        current0 = np.zeros(nv) if loop.current0 is None else _vector("current0", loop.current0, nv)
+        _check_within_limits(robot, q0)
+        xd, xd_dot = loop.trajectory.sample(ticks)
+        axes = robot.task_index
+        controller.prepare(ticks)
+        c0 = np.asarray(controller.initial_state(), dtype=float).reshape(-1)
+        m = c0.size
+        lo, hi = _divergence_box(robot, limit_margin)
+        n = steps + 1
+        run = {
+            "xd": np.ascontiguousarray(xd[:, axes]),
+            "xd_dot": np.ascontiguousarray(xd_dot[:, axes]),
+            "phi": _disturbance_table(plant, stage_t),
+            "lo": lo, "hi": hi, "q0": q0, "y0": np.concatenate([qdot0, current0, c0]),
+            "q": np.empty((n, nq)), "q_dot": np.empty((n, nv)), "current": np.empty((n, nv)),
+            "coefficients": np.empty((n, m)), "voltage_command": np.empty((n, nv)),
+            "x": np.empty((n, 3)), "bound": np.empty(n), "robust_voltage": np.empty(n),
+            "near_singular": np.zeros(n, dtype=bool),
+        }
+        plants.append(plant.compiled)
+        laws.append(controller.law(plant))
+        runs.append(run)
+        meta.append((xd[::2], xd_dot[::2]))
+    start = time.perf_counter()
+    outcome = _engine.run_batch(plants, laws, runs, float(t0), float(dt), steps, threads,
+                                DIVERGENCE_CHECK_EVERY)
+    wall = (time.perf_counter() - start) / len(loops)
+    results = []
+    for loop, run, (xd, xd_dot), (samples, kind, index, t_fail, value) in zip(
+        loops, runs, meta, outcome, strict=True
+    ):
+        cut = slice(0, samples)
+        results.append(SimulationResult(
+            t=times[cut].copy(), q=run["q"][cut], q_dot=run["q_dot"][cut],
+            current=run["current"][cut], voltage_command=run["voltage_command"][cut],
+            coefficients=run["coefficients"][cut], bound=run["bound"][cut],
+            robust_voltage=run["robust_voltage"][cut], near_singular=run["near_singular"][cut],
+            x=run["x"][cut], xd=xd[cut].copy(), xd_dot=xd_dot[cut].copy(), dt=float(dt),
+            v_max=loop.plant.v_max.copy(), feedback=tuple(loop.controller.feedback),
+            controller=loop.controller.describe(), task_axes=loop.plant.robot.task_axes.copy(),
+            wall_time=wall, diverged=_failure(kind, index, t_fail, value),
+        ))
+    return results
+
+
+def simulate_one(loop: ClosedLoop, duration: float, dt: float, **options) -> SimulationResult:
+    """One run; raises :class:`SimulationDivergedError` (with ``.result``) when it diverges."""
+    [result] = simulate_batch([loop], duration, dt, **options)
+    if result.diverged is not None:
+        raise SimulationDivergedError(result.diverged + _HINT, result)
+    return result
+
+
+def _disturbance_table(plant, stage_t: np.ndarray) -> np.ndarray | None:
+    """φ(t) [V] at every stage time (ticks × nv), or None without a disturbance."""
+    if plant.disturbance is None:
+        return None
+    table = np.array([np.asarray(plant.disturbance(float(t)), dtype=float) for t in stage_t])
+    if table.shape != (stage_t.size, plant.nv) or not np.all(np.isfinite(table)):
+        raise ParameterError(
+            f"disturbance φ(t) must return {plant.nv} finite voltages [V] at every time; got "
+            f"shape {table.shape[1:]}" + ("" if table.shape[1:] != (plant.nv,) else " with NaN/inf")
+        )
+    return table
+
+
+def _failure(kind: int, index: int, t: float, value: float) -> str | None:
+    if kind == 0:
+        return None
+    if kind == 1:
+        parts = [name for bit, name in ((1, "q"), (2, "q_dot"), (4, "current"),
+                                        (8, "controller state")) if index & bit]
+        return f"simulation diverged at t = {t:.6g} s: non-finite {', '.join(parts)}"
+    return (f"simulation diverged at t = {t:.6g} s: configuration q[{index}] = {value:.6g} is "
+            f"far outside its limits")
+
+
+def _vector(name: str, value, size: int) -> np.ndarray:
+    arr = np.asarray(value, dtype=float).reshape(-1)
+    if arr.shape != (size,) or not np.all(np.isfinite(arr)):
+        raise ParameterError(f"{name}: expected {size} finite numbers, got {np.asarray(value)!r}")
+    return arr.copy()
+
+
+def _check_within_limits(robot, q0: np.ndarray, tolerance: float = 1e-9) -> None:
+    if not pin.isNormalized(robot.model, q0, 1e-9):
+        raise ParameterError(
+            f"initial configuration q0 = {np.round(q0, 6).tolist()} is not a configuration of "
+            f"{robot.name!r}: a continuous joint's (cos θ, sin θ) must have unit norm (build it "
+            f"with pinocchio.integrate(model, pinocchio.neutral(model), v))"
+        )
+    lo, hi = robot.lower_limits, robot.upper_limits
+    outside = np.flatnonzero((q0 < lo - tolerance) | (q0 > hi + tolerance))
+    if outside.size:
+        i = int(outside[0])
+        raise ParameterError(
+            f"initial configuration q0[{i}] = {q0[i]:.6g} is outside the joint limits "
+            f"[{lo[i]:.6g}, {hi[i]:.6g}] of {robot.name!r}"
+        )
+
+
+def _divergence_box(robot, margin: float) -> tuple[np.ndarray, np.ndarray]:
+    lo, hi = robot.lower_limits, robot.upper_limits
+    span = np.where(np.isfinite(hi - lo), hi - lo, 10.0)
+    lo = np.where(np.isfinite(lo), lo - margin * span, -np.inf)
+    hi = np.where(np.isfinite(hi), hi + margin * span, np.inf)
+    return np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(hi, dtype=float)
+
+
+def damped_solve(
+    jacobian: np.ndarray, w: np.ndarray, damping: float, singular_threshold: float = math.inf
+) -> tuple[np.ndarray, bool]:
+    """x with J x ≈ w, the toolkit's one damped least-squares solver (compiled).
+
+    A square J whose smallest singular value is ≥ ``singular_threshold`` is solved exactly (LU);
+    otherwise x = Jᵀ (J Jᵀ + δ² I)⁻¹ w with δ = ``damping``. Returns (x, σ_min(J) <
+    ``singular_threshold``). With the default threshold (∞) the damped form is always used.
+    """
+    jac = np.asarray(jacobian, dtype=float)
+    if jac.ndim != 2:
+        raise ParameterError(f"jacobian has shape {jac.shape}: expected a matrix")
+    x, near = _engine.damped_solve(jac, np.asarray(w, dtype=float).reshape(-1), float(damping),
+                                   float(singular_threshold))
+    return np.asarray(x), bool(near)
