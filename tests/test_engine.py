@@ -1,0 +1,249 @@
+"""The compiled engine against Pinocchio and against itself: rebuilt models, batches = solo runs,
+threads, divergence inside a batch, the Python-controller adapter, perturbed plants."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import lcp_control as lc
+from lcp_control import scenarios
+from lcp_control.engine import ClosedLoop, damped_solve, simulate_batch
+from lcp_control.variations import VariationSpec, perturbed_motors, perturbed_robot
+
+ARRAYS = ("q", "q_dot", "current", "voltage_command", "coefficients", "x", "bound",
+          "robust_voltage", "near_singular")
+
+
+def _random_state(robot, rng):
+    q = pin.randomConfiguration(robot.model, np.maximum(robot.lower_limits, -3.0),
+                                np.minimum(robot.upper_limits, 3.0))
+    return q, rng.normal(size=robot.nv), rng.normal(size=robot.nv), rng.normal(size=robot.nv) * 10
+
+
+@pytest.mark.parametrize("name", ["scara", "ur5", "panda", "kinova"])
+def test_compiled_plant_is_pinocchio(name):
+    """ABA with the rotor armature, the motor circuit and the tip position of the rebuilt model
+    equal Pinocchio's on the Python model (kinova has continuous joints, nq ≠ nv)."""
+    robot = lc.load_robot(name)
+    motors = lc.MotorSet.for_robot(robot)
+    plant = lc.ElectricPlant(robot, motors)
+    rng = np.random.default_rng(1)
+    model = pin.Model(robot.model)
+    model.armature = motors.armature
+    data = model.createData()
+    for _ in range(5):
+        q, qdot, current, volts = _random_state(robot, rng)
+        _, qddot, di = plant.derivative(q, qdot, current, volts)
+        tau = motors.k_r * current - (motors.joint_damping + robot.model.damping) * qdot
+        np.testing.assert_allclose(qddot, pin.aba(model, data, q, qdot, tau), rtol=1e-10,
+                                   atol=1e-10)
+        applied = np.clip(volts, -motors.v_max, motors.v_max)
+        back_emf = motors.k_r * qdot
+        expected_di = (applied - motors.resistance * current - back_emf) / motors.inductance
+        np.testing.assert_allclose(di, expected_di, rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(plant.compiled.tip_position(q), robot.tip_position(q),
+                                   atol=1e-14)
+
+
+def _loops(setup, robot, cases):
+    loops = []
+    for scenario, changes in cases:
+        run = scenarios.build_run(setup.replace(**changes), scenario, robot=robot)
+        loops.append(ClosedLoop(run.plant, run.controller, run.trajectory, run.q0))
+    return loops
+
+
+CASES = [
+    ("nominal", {"seed": 3}),
+    ("uncertain", {"terms": 5, "basis": "chebyshev"}),
+    ("conventional", {"kp": 15.0}),
+    ("no-robust", {}),
+    ("nominal", {"basis": "fourier", "gamma": 1e4}),
+]
+
+
+@pytest.fixture(scope="module")
+def scara_robot():
+    return lc.load_robot("scara")
+
+
+def test_each_run_of_a_batch_equals_the_same_run_alone(scara_robot):
+    """Runs differing in scenario, basis kind and size, gains and seeds share one batch (and
+    two threads) without touching each other's state."""
+    setup = scenarios.Setup(duration=0.4)
+    batch = simulate_batch(_loops(setup, scara_robot, CASES), 0.4, setup.dt, threads=2)
+    for loop, together in zip(_loops(setup, scara_robot, CASES), batch, strict=True):
+        [alone] = simulate_batch([loop], 0.4, setup.dt)
+        for name in ARRAYS:
+            np.testing.assert_allclose(getattr(together, name), getattr(alone, name),
+                                       rtol=1e-12, atol=0, err_msg=name)
+    # the cases really differ: the batch is not five copies of one run
+    costs = [r.metrics()["C_f"] for r in batch]
+    assert len({round(c, 9) for c in costs}) == len(costs)
+
+
+def test_recorded_x_is_the_forward_kinematics_of_recorded_q(scara_robot):
+    run = scenarios.build_run(scenarios.Setup(duration=0.2), "nominal", robot=scara_robot)
+    result = run.simulate()
+    for k in (0, 37, len(result.t) - 1):
+        np.testing.assert_allclose(result.x[k], scara_robot.tip_position(result.q[k]), atol=1e-15)
+
+
+class _NaNAfter(lc.Controller):
+    """Holds the arm, then commands NaN volts from ``t_bad`` on (a controller gone wrong)."""
+
+    feedback = ("q",)
+
+    def __init__(self, t_bad: float) -> None:
+        self.t_bad = t_bad
+
+    def voltage(self, inputs, state, state_rate):
+        return np.full(3, np.nan) if inputs.t >= self.t_bad else np.zeros(3)
+
+
+def test_a_diverged_run_keeps_its_samples_and_the_batch_goes_on(scara_robot):
+    setup = scenarios.Setup(duration=0.5)
+    good = _loops(setup, scara_robot, [("nominal", {})])[0]
+    bad = ClosedLoop(good.plant, _NaNAfter(0.1005), good.trajectory, good.q0)
+    [r_good, r_bad] = simulate_batch([good, bad], 0.5, setup.dt)
+    assert r_good.diverged is None and len(r_good.t) == 251
+    assert "non-finite q, q_dot, current" in r_bad.diverged
+    # the first NaN voltage acts at the stage t = 0.101 s of the step from 0.100 s; the check
+    # runs every 64 steps (0.128 s): the samples up to 0.100 s are finite, the later ones are
+    # kept as they were
+    assert r_bad.t[-1] == pytest.approx(0.128)
+    before = r_bad.t < 0.101
+    assert np.all(np.isfinite(r_bad.q[before])) and np.all(np.isnan(r_bad.q[~before]))
+    [alone] = simulate_batch([good], 0.5, setup.dt)
+    np.testing.assert_array_equal(r_good.q, alone.q)
+    with pytest.raises(lc.SimulationDivergedError, match="t = 0.13 s: non-finite") as info:
+        lc.Simulator(bad.plant, bad.controller, bad.trajectory).run(0.5, setup.dt, good.q0)
+    assert len(info.value.result.t) == len(r_bad.t)
+
+
+class _Wrapped(lc.Controller):
+    """A controller written in Python for one run: it delegates to a built-in law's voltage."""
+
+    def __init__(self, inner):
+        self.inner = inner
+        self.feedback = inner.feedback
+        self.calls = 0
+
+    @property
+    def state_size(self):
+        return self.inner.state_size
+
+    def initial_state(self):
+        return self.inner.initial_state()
+
+    def prepare(self, times):
+        self.inner.prepare(times)
+
+    def voltage(self, inputs, state, state_rate):
+        self.calls += 1
+        return self.inner.voltage(inputs, state, state_rate)
+
+
+@pytest.mark.parametrize("scenario", ["uncertain", "conventional"])
+def test_python_controller_through_the_adapter_equals_the_compiled_law(scara_robot, scenario):
+    """The adapter hands a Python controller the declared feedback at every stage, the tick of
+    each stage time and its own state; the integrator is the same, so the runs agree."""
+    setup = scenarios.Setup(duration=0.2)
+    run = scenarios.build_run(setup, scenario, robot=scara_robot)
+    compiled = run.simulate()
+    wrapped = _Wrapped(run.controller)
+    python = lc.Simulator(run.plant, wrapped, run.trajectory).run(0.2, setup.dt, run.q0)
+    assert wrapped.calls == 4 * 100 + 1  # every RK4 stage of 100 steps, and the last sample
+    for name in ARRAYS:
+        np.testing.assert_allclose(getattr(python, name), getattr(compiled, name), rtol=1e-12,
+                                   atol=1e-15, err_msg=name)
+
+
+def test_perturbed_masses_reach_the_compiled_plant(scara_robot):
+    """The plant of a drawn run simulates a Pinocchio model with exactly the drawn masses and
+    payload: its ABA equals that of a fresh model built from the URDF and changed by hand."""
+    spec = VariationSpec.parse(["mass=30%", "payload=0.5:1", "R=10%", "k_b=5%"])
+    draws = spec.draw(scara_robot, seed=7, index=2)
+    true_robot = perturbed_robot(scara_robot, draws["mass"], draws["payload"])
+    motors = lc.MotorSet.for_robot(scara_robot)
+    true_motors = perturbed_motors(motors, draws)
+    plant = lc.ElectricPlant(true_robot, true_motors)
+
+    fresh = lc.load_robot("scara").model
+    for j in range(1, fresh.njoints):
+        body = fresh.inertias[j]
+        f = draws["mass"][j - 1]
+        fresh.inertias[j] = pin.Inertia(body.mass * f, body.lever, body.inertia * f)
+    tip = fresh.frames[scara_robot.tip_id]
+    fresh.inertias[tip.parentJoint] += pin.Inertia(draws["payload"], tip.placement.translation,
+                                                   np.zeros((3, 3)))
+    fresh.armature = true_motors.armature
+    data = fresh.createData()
+    assert pin.computeTotalMass(fresh) == pytest.approx(
+        sum(scara_robot.model.inertias[j].mass * draws["mass"][j - 1]
+            for j in range(1, fresh.njoints)) + draws["payload"], rel=1e-14)
+    np.testing.assert_allclose(true_motors.resistance, motors.resistance * draws["R"])
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        q, qdot, current, volts = _random_state(scara_robot, rng)
+        _, qddot, di = plant.derivative(q, qdot, current, volts)
+        tau = true_motors.k_r * current - true_motors.joint_damping * qdot
+        np.testing.assert_allclose(qddot, pin.aba(fresh, data, q, qdot, tau), rtol=1e-10)
+        # and it is not the nominal plant's
+        _, nominal_qddot, _ = lc.ElectricPlant(scara_robot, motors).derivative(q, qdot, current,
+                                                                             volts)
+        assert not np.allclose(qddot, nominal_qddot, rtol=1e-3)
+
+
+def test_damped_solve_exact_damped_and_flagged():
+    rng = np.random.default_rng(3)
+    square = rng.normal(size=(3, 3))
+    w = rng.normal(size=3)
+    x, near = damped_solve(square, w, 1e-3, 1e-6)
+    np.testing.assert_allclose(square @ x, w, rtol=1e-12)
+    assert not near
+    singular = np.array([[1.0, 0, 0], [0, 1e-5, 0], [0, 0, 1.0]])
+    x, near = damped_solve(singular, w, 1e-3, 1e-2)
+    np.testing.assert_allclose(x, singular.T @ np.linalg.solve(singular @ singular.T
+                                                               + 1e-6 * np.eye(3), w), rtol=1e-12)
+    assert near
+    wide = rng.normal(size=(3, 7))  # redundant: minimum-norm damped solution
+    x, near = damped_solve(wide, w, 1e-3, 1e-2)
+    np.testing.assert_allclose(x, wide.T @ np.linalg.solve(wide @ wide.T + 1e-6 * np.eye(3), w),
+                               rtol=1e-12)
+    assert not near
+
+
+@pytest.mark.parametrize(
+    ("words", "message"),
+    [
+        (["stiffness=10%"], "unknown parameter 'stiffness'"),
+        (["mass=-5%"], "negative spread"),
+        (["mass=100%"], "would make a mass or inertia ≤ 0"),
+        (["R=normal:40%"], "would make the motors' R ≤ 0"),
+        (["payload=2:1"], "expected 0 ≤ LO ≤ HI"),
+        (["payload=normal:0.1:0.1"], "negative payload"),
+        (["mass"], "expected NAME=SPREAD"),
+    ],
+)
+def test_bad_variation_specs_name_the_parameter(words, message):
+    with pytest.raises(lc.ParameterError, match=message):
+        VariationSpec.parse(words)
+
+
+def test_draws_are_per_run_streams(scara_robot):
+    """Run i's draw depends on (seed, i) only, and the spreads hold their ranges."""
+    spec = VariationSpec.parse(["mass=20%", "L=normal:5%", "payload=0:1"])
+    a = spec.draw(scara_robot, 4, 10)
+    b = spec.draw(scara_robot, 4, 10)
+    c = spec.draw(scara_robot, 4, 11)
+    np.testing.assert_array_equal(a["mass"], b["mass"])
+    assert not np.allclose(a["mass"], c["mass"])
+    many = np.array([spec.draw(scara_robot, 0, i)["mass"] for i in range(400)])
+    assert many.min() >= 0.8 and many.max() <= 1.2
+    assert abs(many.mean() - 1.0) < 0.01  # uniform on [0.8, 1.2]: σ of the mean ≈ 0.0033
+    normal = np.array([spec.draw(scara_robot, 0, i)["L"] for i in range(400)]).ravel()
+    assert np.all(np.abs(normal - 1.0) <= 0.15 + 1e-12)
+    assert np.std(normal) == pytest.approx(0.05 * 0.986, rel=0.1)  # truncated at 3σ
