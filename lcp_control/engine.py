@@ -89,6 +89,16 @@ def model_spec(model: pin.Model, tip_id: int) -> dict:
     }
 
 
+_KINEMATIC_FIELDS = ("joint_types", "parents", "axes", "placements", "tip_parent",
+                     "tip_placement")
+
+
+def same_kinematics(a: dict, b: dict) -> bool:
+    """Whether two :func:`model_spec` dicts describe the same joints, placements and tip frame
+    (their masses and inertias may differ): then they have the same X(q) and J(q)."""
+    return all(np.array_equal(np.asarray(a[k]), np.asarray(b[k])) for k in _KINEMATIC_FIELDS)
+
+
 @dataclass
 class ClosedLoop:
     """One run of a batch: a true plant, a controller, a desired path and the initial state.

@@ -59,8 +59,10 @@ class ElectricPlant:
         # damping> (Pinocchio parses it but ABA ignores it); the URDF's Coulomb <friction> is
         # not modelled.
         self.damping = motors.joint_damping + np.asarray(robot.model.damping)
+        #: The true model as arrays (:func:`~lcp_control.engine.model_spec`).
+        self.spec = model_spec(self.model, robot.tip_id)
         self.compiled = _engine.Plant({
-            "body": model_spec(self.model, robot.tip_id),
+            "body": self.spec,
             "k_r": motors.k_r, "damping": self.damping, "resistance": motors.resistance,
             "inductance": motors.inductance, "v_max": motors.v_max,
         })

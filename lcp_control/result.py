@@ -82,6 +82,9 @@ class SimulationResult:
             "feedback": list(self.feedback),
             "wall_s": self.wall_time,
             "sim_s_per_wall_s": self.simulated_time / self.wall_time if self.wall_time else None,
+            # the controller's command before the drive clips it (max_abs_voltage is applied)
+            "max_abs_voltage_command": float(np.max(np.abs(self.voltage_command)))
+            if self.voltage_command.size else 0.0,
             "saturation_fraction": self.saturation.tolist(),
             "near_singular_fraction": float(np.mean(self.near_singular)) if len(self.t) else 0.0,
             "max_abs_coefficient": float(np.max(np.abs(self.coefficients)))

@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _engine
+from ..engine import same_kinematics
 from ..exceptions import ParameterError
 from ..plant import ElectricPlant
 from .controller import (
@@ -115,7 +116,9 @@ class TaskSpaceController(Controller):
 
     def _spec(self, plant: ElectricPlant | None, at: float | None = None) -> dict:
         nominal, robot = self.nominal, self.nominal.robot
-        shares = plant is not None and plant.robot is robot
+        # the engine hands the law the plant's tip Jacobian of the stage when the kinematics
+        # agree (masses may differ): the tip kinematics are then computed once per stage
+        shares = plant is not None and same_kinematics(plant.spec, nominal.spec)
         return {
             "kind": self._kind, "feedback": feedback_mask(self.feedback), "nq": robot.nq,
             "nv": robot.nv, "state_size": self.state_size,
@@ -152,7 +155,9 @@ class TaskSpaceController(Controller):
             if self._standalone is None:
                 self._standalone = _engine.Law(self._spec(None))
             law = self._standalone
-        signals = [_signal(inputs, name) for name in FEEDBACK_SIGNALS]
+        # the signals this law declares; the compiled law sees NaN for the others
+        signals = [np.asarray(getattr(inputs, name), dtype=float) if name in self.feedback
+                   else None for name in FEEDBACK_SIGNALS]
         volts, rate, bound, robust, near = law.evaluate(
             tick, float(inputs.t), inputs.xd, inputs.xd_dot, *signals,
             np.asarray(state, dtype=float),
@@ -168,13 +173,6 @@ class TaskSpaceController(Controller):
             "posture_gain": self.posture_gain,
             **self.nominal.describe(),
         }
-
-
-def _signal(inputs: Inputs, name: str) -> np.ndarray | None:
-    """A declared signal of ``inputs`` as an array, or None when it was not declared."""
-    if name not in inputs._declared:
-        return None
-    return np.asarray(getattr(inputs, name), dtype=float)
 
 
 def robust_parameters(lam: float, beta: float) -> tuple[float, float]:

@@ -1,0 +1,101 @@
+"""Monte-Carlo robustness: the same controllers on many true plants drawn around the nominal one.
+
+Each run ``i`` of a scenario keeps the scenario's controller, built from the *nominal* robot and
+motors exactly as in :func:`lcp_control.scenarios.build_run`, and simulates it on a true plant
+whose masses, motor constants and payload are drawn by a
+:class:`~lcp_control.variations.VariationSpec` from the stream (seed, i). Every scenario sees the
+same N plants (common random numbers), so their statistics compare controllers, not draws.
+The conventional law's bound of eq. (8) uses the motor constants it is told, the nominal ones:
+it does not know the drawn truth either.
+
+Rows are those of the size study (:func:`lcp_control.scenarios.record`) plus ``index`` and the
+``draws``; :func:`statistics` summarises them per scenario, :func:`plot` draws the ECDF and the
+box plot of C_f.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+
+from .engine import ClosedLoop
+from .plant import ElectricPlant
+from .robot import Robot
+from .scenarios import Run
+from .variations import VariationSpec, perturbed_motors, perturbed_robot
+
+#: Statistics of :func:`statistics`, per scenario, in table order.
+STATISTICS = ("runs", "C_f_median", "C_f_p5", "C_f_p95", "C_f_worst", "max_v_command_median",
+              "max_v_command_worst", "saturation_mean", "diverged_fraction")
+
+
+def varied_loop(run: Run, variation: VariationSpec, seed: int, index: int
+                ) -> tuple[ClosedLoop, dict]:
+    """The closed loop of ``run`` on the true plant of draw ``index``, and the draws (lists)."""
+    robot: Robot = run.robot
+    draws = variation.draw(robot, seed, index)
+    true_robot = perturbed_robot(robot, draws.get("mass"), float(draws.get("payload", 0.0)))
+    true_motors = perturbed_motors(run.plant.motors, draws)
+    plant = ElectricPlant(true_robot, true_motors, disturbance=run.plant.disturbance)
+    loop = ClosedLoop(plant, run.controller, run.trajectory, run.q0, name=run.name)
+    return loop, {k: np.asarray(v).tolist() for k, v in draws.items()}
+
+
+def statistics(rows: Sequence[dict], scenarios: Sequence[str]) -> list[dict]:
+    """Per scenario: number of runs, median / 5th / 95th percentile / worst C_f [mm], median and
+    worst commanded max |v| [V], mean saturation fraction (over joints and runs) and the
+    fraction of runs that diverged. Diverged runs count in every statistic with the C_f of
+    their samples before the failure (so a divergence cannot hide a bad tail)."""
+    out = []
+    for scenario in scenarios:
+        mine = [r for r in rows if r["scenario"] == scenario]
+        if not mine:
+            continue
+        cost = np.array([r["C_f"] for r in mine], dtype=float)
+        volts = np.array([r["max_abs_voltage_command"] for r in mine], dtype=float)
+        saturation = np.array([np.mean(r["saturation_fraction"]) for r in mine], dtype=float)
+        finite = cost[np.isfinite(cost)]
+        worst = float(np.max(cost)) if np.all(np.isfinite(cost)) else math.inf
+        out.append({
+            "scenario": scenario,
+            "runs": len(mine),
+            "C_f_median": float(np.median(finite)) if finite.size else math.nan,
+            "C_f_p5": float(np.percentile(finite, 5)) if finite.size else math.nan,
+            "C_f_p95": float(np.percentile(finite, 95)) if finite.size else math.nan,
+            "C_f_worst": worst,
+            "max_v_command_median": float(np.median(volts)),
+            "max_v_command_worst": float(np.max(volts)),
+            "saturation_mean": float(np.mean(saturation)),
+            "diverged_fraction": float(np.mean([bool(r.get("diverged")) for r in mine])),
+        })
+    return out
+
+
+def plot(rows: Sequence[dict], scenarios: Sequence[str], title: str = ""):
+    """ECDF (left) and box plot (right) of C_f [mm] per scenario; returns the figure."""
+    from .plotting import plt
+
+    fig, (ax_ecdf, ax_box) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
+    data, labels = [], []
+    for scenario in scenarios:
+        cost = np.sort([r["C_f"] for r in rows if r["scenario"] == scenario
+                        and math.isfinite(r["C_f"])])
+        if not cost.size:
+            continue
+        ax_ecdf.step(cost, np.arange(1, cost.size + 1) / cost.size, where="post", label=scenario)
+        data.append(cost)
+        labels.append(scenario)
+    ax_ecdf.set(xlabel="$C_f$ [mm]", ylabel="fraction of runs ≤ $C_f$",
+                title="ECDF of the tracking cost")
+    ax_ecdf.grid(alpha=0.3)
+    ax_ecdf.legend(loc="lower right")
+    if data:
+        ax_box.boxplot(data, whis=(5, 95), showfliers=True)
+        ax_box.set_xticks(range(1, len(labels) + 1), labels)
+    ax_box.set(ylabel="$C_f$ [mm]", title="C_f per scenario (whiskers: 5–95 %)")
+    ax_box.grid(alpha=0.3, axis="y")
+    if title:
+        fig.suptitle(title)
+    return fig
