@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from feedback_probe import Reading  # tests/feedback_probe.py
 
 import lcp_control as lc
 from lcp_control import scenarios
@@ -13,20 +14,47 @@ SHORT = scenarios.Setup(duration=2.0)
 
 
 @pytest.fixture(scope="module")
-def short_runs():
+def recorded_runs():
+    """Each scenario's 2 s run, and the feedback signals its law read while running."""
     out = {}
     for scenario in scenarios.SCENARIOS:
         run = scenarios.build_run(SHORT, scenario)
-        out[scenario] = run.simulate()
+        law = Reading(run.controller)
+        result = lc.Simulator(run.plant, law, run.trajectory).run(SHORT.duration, SHORT.dt,
+                                                                   run.q0)
+        out[scenario] = (result, law.read)
     return out
+
+
+@pytest.fixture(scope="module")
+def short_runs(recorded_runs):
+    return {scenario: result for scenario, (result, _) in recorded_runs.items()}
 
 
 def test_nominal_law_tracks_the_circle(short_runs):
     res = short_runs["nominal"]
     assert res.metrics()["final_error"] < 1e-3
-    assert np.max(np.abs(res.voltage)) < 40.0
+    # the command, before the drive clips it to ±40 V, stays inside the limit
+    assert np.max(np.abs(res.voltage_command)) < 40.0 and not np.any(res.saturation)
     assert np.all(np.isfinite(res.coefficients))
-    assert res.feedback == ("x", "q")
+
+
+# The paper's claim: the Legendre law (eq. 9–19) and u_r = 0 need X and q only; the conventional
+# bound of eq. (8) needs Ẋ, I_a and İ_a as well.
+PAPER_FEEDBACK = {
+    "nominal": {"x", "q"},
+    "uncertain": {"x", "q"},
+    "no-robust": {"x", "q"},
+    "conventional": {"x", "q", "x_dot", "i", "di"},
+}
+
+
+@pytest.mark.parametrize("scenario", sorted(PAPER_FEEDBACK))
+def test_each_law_reads_the_feedback_the_paper_gives_it(recorded_runs, scenario):
+    """What the law read in closed loop is the paper's set, and it declares no more than that."""
+    result, read = recorded_runs[scenario]
+    assert read == PAPER_FEEDBACK[scenario]
+    assert set(result.feedback) == PAPER_FEEDBACK[scenario]
 
 
 def test_uncertainty_raises_cost_but_stays_bounded(short_runs):
@@ -39,9 +67,10 @@ def test_robust_term_lowers_cost(short_runs):
     assert short_runs["no-robust"].metrics()["C_f"] > short_runs["nominal"].metrics()["C_f"]
 
 
-def test_conventional_law_uses_current_feedback(short_runs):
-    assert short_runs["conventional"].feedback == ("x", "q", "x_dot", "i", "di")
-    assert np.all(np.isfinite(short_runs["conventional"].bound))
+def test_conventional_bound_is_recorded_at_every_sample(short_runs):
+    """η of eq. (8) is 0 at rest (I_a = İ_a = Ẋ = 0, φ̄ = 0) and positive once the arm moves."""
+    bound = short_runs["conventional"].bound
+    assert bound[0] == 0.0 and np.all(np.isfinite(bound)) and np.all(bound[1:] > 0)
 
 
 def test_rk4_step_is_converged():
@@ -140,7 +169,7 @@ def test_paper_relations_on_the_full_study():
     for name in ("nominal-legendre-11", "uncertain-legendre-11"):
         assert rows[name]["final_error"] < 1e-3
     for row in rows.values():
-        assert row["max_abs_voltage"] <= 40.0
+        assert row["saturation_fraction"] == [0.0, 0.0, 0.0]  # no command beyond ±40 V
         assert row["max_abs_coefficient"] < 100.0
 
 

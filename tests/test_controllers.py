@@ -6,11 +6,12 @@ import math
 
 import numpy as np
 import pytest
+from feedback_probe import signals_read  # tests/feedback_probe.py
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import lcp_control as lc
-from lcp_control.controllers import Inputs
+from lcp_control.controllers import FEEDBACK_SIGNALS, Inputs
 
 
 def _inputs(feedback, **signals):
@@ -53,6 +54,10 @@ def test_legendre_law_matches_hand_computation(scara, scara_motors, state):
     np.testing.assert_allclose(v, v_nominal + u_r, rtol=1e-10)
     np.testing.assert_allclose(rate, 1000.0 * np.linalg.norm(mu) * xi, rtol=1e-10)
     assert ctrl.bound == pytest.approx(eta)
+    # Offered every signal, the law reads X and q only (the paper's reduced feedback).
+    everything = _inputs(FEEDBACK_SIGNALS, **state, x_dot=np.zeros(3), q_dot=np.zeros(3),
+                         i=np.zeros(3), di=np.zeros(3))
+    assert signals_read(ctrl, everything, p_hat, np.empty(11)) == {"x", "q"}
 
 
 def test_conventional_bound_matches_eq8(scara, scara_motors, state):
@@ -68,7 +73,9 @@ def test_conventional_bound_matches_eq8(scara, scara_motors, state):
     expected = (1.6 * np.linalg.norm(i) + 4.8e-3 * np.linalg.norm(di)
                 + np.linalg.norm(mismatch, "fro") * np.linalg.norm(x_dot) + 0.2)
     assert ctrl.bound == pytest.approx(expected, rel=1e-10)
-    assert ctrl.feedback == ("x", "q", "x_dot", "i", "di")
+    # Offered every signal, the law reads what eq. (8) and (9) use: X, q, Ẋ, I_a, İ_a, not q̇.
+    everything = _inputs(FEEDBACK_SIGNALS, **state, i=i, di=di, x_dot=x_dot, q_dot=np.zeros(3))
+    assert signals_read(ctrl, everything) == {"x", "q", "x_dot", "i", "di"}
 
 
 def test_no_robust_law_is_eq9_without_ur(scara, scara_motors, state):
