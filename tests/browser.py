@@ -20,6 +20,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import pytest
+
 FLAGS = (
     "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
     "--disable-background-networking", "--disable-component-update", "--disable-sync",
@@ -35,6 +37,22 @@ def chromium_binary() -> str | None:
         if found:
             return found
     return None
+
+
+def require_chromium() -> str:
+    """The Chromium binary for a browser test; skip the test without one, fail under CI.
+
+    CI sets ``CI=true`` and installs Chromium, so a missing browser there is a broken CI
+    setup, not a reason to go green without the browser tests.
+    """
+    binary = chromium_binary()
+    if binary is not None:
+        return binary
+    message = ("no Chromium binary found (looked for chromium, chromium-browser, google-chrome, "
+               "google-chrome-stable on PATH); install the Debian package 'chromium'")
+    if os.environ.get("CI", "").lower() == "true":
+        pytest.fail(f"CI=true: {message}; the browser tests must run in CI", pytrace=False)
+    pytest.skip(message)
 
 
 class BrowserError(RuntimeError):

@@ -14,12 +14,17 @@ import importlib.metadata
 import json
 import os
 import re
+import socket
+import subprocess
+import sys
+import threading
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
-from browser import Browser, chromium_binary  # tests/browser.py
+from browser import Browser, require_chromium  # tests/browser.py
+from lxml import etree
 
 from lcp_control import load_robot
 from lcp_control.exceptions import ParameterError, RobotDescriptionError
@@ -27,23 +32,17 @@ from lcp_control.robot import Robot
 from lcp_control.scenarios import Setup, build_run
 from lcp_control.viewer import (
     _Scene,
-    _write_page,
     check_assets,
     frame_indices,
     write_html,
     write_snapshot,
 )
 
-CHROMIUM = chromium_binary()
-needs_browser = pytest.mark.skipif(
-    CHROMIUM is None, reason="no Chromium binary found (install the 'chromium' package)"
-)
-
 # For every visual geometry node: its meshes, and what is wrong with each. Then, with
 # frustum culling off and everything else hidden, the triangles three.js draws for that node
 # alone, against the triangles its meshes hold. A mesh whose material slot is not a material
-# (meshcat 0.3.2's merged Collada files) is skipped by three.js without an error: both checks
-# see it.
+# (as meshcat 0.3.2's own Collada loader produces) is skipped by three.js without an error:
+# both checks see it.
 INSPECT = r"""
 (() => {
   const info = window.lcpViewer;
@@ -107,6 +106,16 @@ POSES_AT = r"""
 })(%r)
 """
 
+# Pause the animation at a time [s] and resolve once the page has drawn that frame.
+SHOW_AT = r"""
+((time) => {
+  viewer.animator.pause();
+  viewer.animator.seek(time);
+  viewer.set_dirty();
+  return new Promise(done => requestAnimationFrame(() => requestAnimationFrame(() => done(true))));
+})(%r)
+"""
+
 
 def _ur5() -> Robot:
     share = Path(str(importlib.metadata.distribution("example-robot-data").locate_file(
@@ -128,9 +137,7 @@ def ur5() -> Robot:
 
 @pytest.fixture(scope="module")
 def browser():
-    if CHROMIUM is None:
-        pytest.skip("no Chromium binary found (install the 'chromium' package)")
-    with Browser(CHROMIUM) as b:
+    with Browser(require_chromium()) as b:
         yield b
 
 
@@ -154,14 +161,14 @@ def _info(page: str) -> dict:
 
 
 def _listening_sockets() -> set[str]:
-    """Socket inodes this process holds that listen on TCP (Linux /proc), else empty."""
+    """Inodes of the TCP sockets this process holds in the listening state (Linux /proc)."""
     listening = set()
-    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):  # tcp6 is absent without IPv6
         if os.path.exists(table):
             with open(table) as f:
                 listening |= {line.split()[9] for line in list(f)[1:] if line.split()[3] == "0A"}
     ours = set()
-    for fd in os.listdir("/proc/self/fd") if os.path.isdir("/proc/self/fd") else ():
+    for fd in os.listdir("/proc/self/fd"):
         try:
             target = os.readlink(f"/proc/self/fd/{fd}")
         except OSError:
@@ -172,9 +179,10 @@ def _listening_sockets() -> set[str]:
 
 
 def _children() -> set[int]:
+    """Process ids of this process's children, over all its threads (Linux /proc)."""
     pids = set()
     task_dir = "/proc/self/task"
-    for task in os.listdir(task_dir) if os.path.isdir(task_dir) else ():
+    for task in os.listdir(task_dir):
         try:
             with open(f"{task_dir}/{task}/children") as f:
                 pids |= {int(p) for p in f.read().split()}
@@ -193,11 +201,40 @@ def test_frame_indices_regular_grid_and_last_sample() -> None:
     assert list(frame_indices(np.array([0.0]), 30)) == [0]
 
 
-def test_page_is_offline_and_atomic(tmp_path: Path, scara_run) -> None:
+def _proc_is_readable() -> bool:
+    """Whether Linux /proc shows this process's sockets, TCP listeners and child processes."""
+    task = f"/proc/self/task/{threading.get_native_id()}/children"
+    return all(os.path.exists(p) for p in ("/proc/self/fd", "/proc/net/tcp", task))
+
+
+def test_writing_a_page_starts_no_server(tmp_path: Path, scara_run) -> None:
+    """No meshcat server: writing a page starts no process and opens no listening port."""
+    if not _proc_is_readable():
+        pytest.skip("NOT CHECKED: no Linux /proc (self/fd, net/tcp, task/*/children) to list "
+                    "this process's children and listening sockets")
+    # The probes see a listening socket and a child process when there are some.
+    with socket.socket() as server:
+        server.bind(("127.0.0.1", 0))
+        server.listen()
+        assert str(os.fstat(server.fileno()).st_ino) in _listening_sockets()
+    child = subprocess.Popen([sys.executable, "-c", "import sys; sys.stdin.read()"],
+                             stdin=subprocess.PIPE)
+    try:
+        assert child.pid in _children()
+    finally:
+        child.stdin.close()
+        child.wait()
+
     robot, result = scara_run
     before_children, before_ports = _children(), _listening_sockets()
-    page = write_html(robot, result, tmp_path / "run.html")
+    write_html(robot, result, tmp_path / "run.html")
+    write_snapshot(robot, robot.neutral(), tmp_path / "snap.html")
     assert _children() == before_children and _listening_sockets() == before_ports
+
+
+def test_page_is_offline_and_atomic(tmp_path: Path, scara_run) -> None:
+    robot, result = scara_run
+    page = write_html(robot, result, tmp_path / "run.html")
     text = page.read_text(encoding="utf-8")
     urls = set(re.findall(r"https?://[^\s\"'<>)\\]+", text))
     assert urls <= {"http://www.w3.org/1999/xhtml"}, urls  # a namespace name, never fetched
@@ -312,7 +349,6 @@ def test_robot_without_description_is_refused(tmp_path: Path, scara_run) -> None
 
 
 # --- in the browser --------------------------------------------------------------------------
-@needs_browser
 def test_scara_page_draws_and_animates(tmp_path: Path, scara_run, browser: Browser) -> None:
     robot, result = scara_run
     page = write_html(robot, result, tmp_path / "scara.html", fps=30)
@@ -322,16 +358,17 @@ def test_scara_page_draws_and_animates(tmp_path: Path, scara_run, browser: Brows
     report = browser.evaluate(INSPECT)
     assert len(report) == 4 and all(not r["problems"] for r in report), report
 
-    first = browser.screenshot()
-    first.save(tmp_path / "scara_0.png")
-    assert _orange_pixels(first) > 500
+    # The page starts playing the whole run; then, paused at two times, the arm is drawn in
+    # two places (seeking, not waiting: nothing here depends on how fast the page runs).
     assert browser.evaluate("viewer.animator.playing")
-    t0 = browser.evaluate("viewer.animator.time")
-    browser.pump(0.8)
-    assert browser.evaluate("viewer.animator.time") > t0
-    later = browser.screenshot()
-    later.save(tmp_path / "scara_1.png")
-    changed = np.abs(np.asarray(first, int) - np.asarray(later, int)).sum(axis=2) > 30
+    assert browser.evaluate("viewer.animator.duration") == pytest.approx(2.0, abs=1 / 30)
+    shots = []
+    for time in (0.0, 1.0):
+        browser.evaluate(SHOW_AT % time)
+        shots.append(browser.screenshot())
+        shots[-1].save(tmp_path / f"scara_{time:g}.png")
+        assert _orange_pixels(shots[-1]) > 500
+    changed = np.abs(np.asarray(shots[0], int) - np.asarray(shots[1], int)).sum(axis=2) > 30
     assert changed.sum() > 50  # the arm moved on screen
 
     # The page's pose at simulated time 1.5 s is Pinocchio's pose of the nearest frame.
@@ -345,31 +382,81 @@ def test_scara_page_draws_and_animates(tmp_path: Path, scara_run, browser: Brows
     assert all(u.startswith(("file:", "data:")) for u in browser.requests()), browser.requests()
 
 
-@needs_browser
+def _collada_triangles(path: Path) -> int:
+    """Triangles a Collada file's visual scene instantiates, counted from its XML alone.
+
+    Per ``<instance_geometry>`` of the scene: the ``count`` of each ``<triangles>`` of the
+    geometry it names, plus n − 2 per polygon of a ``<polylist>``.
+    """
+    ns = {"c": "http://www.collada.org/2005/11/COLLADASchema"}
+    root = etree.parse(str(path)).getroot()
+    per_geometry = {}
+    for geometry in root.iterfind(".//c:library_geometries/c:geometry", ns):
+        count = sum(int(t.get("count")) for t in geometry.iterfind(".//c:triangles", ns))
+        for polylist in geometry.iterfind(".//c:polylist", ns):
+            count += sum(int(n) - 2 for n in polylist.findtext("c:vcount", namespaces=ns).split())
+        per_geometry[geometry.get("id")] = count
+    scene_id = root.find("c:scene/c:instance_visual_scene", ns).get("url").lstrip("#")
+    scene = root.find(f".//c:visual_scene[@id='{scene_id}']", ns)
+    return sum(per_geometry[i.get("url").lstrip("#")]
+               for i in scene.iterfind(".//c:instance_geometry", ns))
+
+
 def test_ur5_meshes_are_all_drawn(tmp_path: Path, ur5: Robot, browser: Browser) -> None:
+    """Every triangle of UR5's Collada files reaches three.js, and three.js draws it."""
     q = np.array([0.0, -1.2, 1.6, -1.0, -1.57, 0.0])
     page = write_snapshot(ur5, q, tmp_path / "ur5.html")
     assert page.stat().st_size < 20_000_000
     _open(browser, page)
-    report = browser.evaluate(INSPECT)
-    assert len(report) == 7, report
-    assert all(not r["problems"] and r["triangles"] > 100 for r in report), report
+    report = {r["path"].rsplit("/", 1)[-1]: r for r in browser.evaluate(INSPECT)}
+    geometry = pin.buildGeomFromUrdfString(
+        ur5.model, ur5.description.xml, pin.GeometryType.VISUAL,
+        package_dirs=[str(d) for d in ur5.description.package_dirs])
+    in_files = {g.name: _collada_triangles(Path(g.meshPath)) for g in geometry.geometryObjects}
+    assert len(in_files) == 7 and set(report) == set(in_files), report
+    for name, r in report.items():
+        assert not r["problems"], r
+        assert r["triangles"] == in_files[name] and r["drawn"] >= in_files[name], (name, r)
     browser.screenshot().save(tmp_path / "ur5.png")
     assert browser.errors() == []
     assert all(u.startswith(("file:", "data:")) for u in browser.requests())
 
 
-@needs_browser
-def test_inspection_catches_meshcat_collada_gaps(tmp_path: Path, ur5: Robot,
-                                                 browser: Browser) -> None:
-    """meshcat's own Collada loader leaves parts of UR5 undrawn; the inspection must say so."""
-    scene = _Scene(ur5, convert_meshes=False)
-    scene.place(ur5.neutral())
-    page = _write_page(tmp_path / "native.html",
-                       scene.page("native", {"fps": None, "frames": 1, "duration_s": 0.0}))
+# Break one mesh in each of three geometry nodes the way a bad conversion would: a material
+# array without geometry groups (three.js silently draws none of its triangles), a material
+# slot holding an array (what meshcat 0.3.2's own Collada loader produces), and a geometry
+# without vertices.
+BREAK = r"""
+(() => {
+  const first = path => {
+    let found = null;
+    viewer.scene_tree.find(path.split("/").filter(s => s)).object.traverse(
+        o => { if (o.isMesh && !found) found = o; });
+    return found;
+  };
+  const paths = window.lcpViewer.geometries;
+  const a = first(paths[1]), b = first(paths[2]), c = first(paths[3]);
+  a.geometry.clearGroups();
+  a.material = [a.material];
+  b.geometry.clearGroups();
+  b.material = [[b.material]];
+  c.geometry = new c.geometry.constructor();
+  return paths.slice(1, 4).map(p => p.split("/").pop());
+})()
+"""
+
+
+def test_inspection_reports_meshes_three_js_skips(tmp_path: Path, ur5: Robot,
+                                                  browser: Browser) -> None:
+    """The page inspection above is itself a test: it must flag each kind of broken mesh."""
+    page = write_snapshot(ur5, ur5.neutral(), tmp_path / "ur5.html")
     _open(browser, page)
+    undrawn, no_material, empty = browser.evaluate(BREAK)
     report = {r["path"].rsplit("/", 1)[-1]: r["problems"] for r in browser.evaluate(INSPECT)}
-    broken = {name for name, problems in report.items() if problems}
-    assert {"shoulder_link_0", "wrist_1_link_0", "wrist_2_link_0"} <= broken, report
-    assert any("drew" in p for p in report["shoulder_link_0"]), report
-    assert pin.__version__  # the page was built by Pinocchio's own MeshcatVisualizer path
+    counts = [re.fullmatch(r"drew (\d+) of (\d+) triangles", p) for p in report[undrawn]]
+    [(drawn, held)] = [(int(m[1]), int(m[2])) for m in counts if m]
+    assert drawn < held, report
+    assert "group 0 has no material (an array)" in report[no_material], report
+    assert "mesh without vertices" in report[empty], report
+    broken = {undrawn, no_material, empty}
+    assert all(not problems for name, problems in report.items() if name not in broken), report
