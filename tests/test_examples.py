@@ -50,7 +50,8 @@ def test_arm_example_runs_on_an_example_robot_data_arm(tmp_path, robot):
     stdout = _run("arm_tracking.py", "--robot", robot, "--out", str(tmp_path))
     summary = json.loads((tmp_path / "summary.json").read_text())
     nominal = next(r for r in summary["runs"] if r["scenario"] == "nominal")
-    assert nominal["final_error"] < 1e-3 and nominal["max_abs_voltage"] <= 40.0
+    # no command beyond ±40 V (max_abs_voltage is taken after clipping and cannot exceed it)
+    assert nominal["final_error"] < 1e-3 and max(nominal["saturation_fraction"]) == 0.0
     assert (tmp_path / "fig3_voltage.png").exists()
     assert (tmp_path / f"{robot}_nominal.html").exists()
     assert "tool0" in stdout
