@@ -10,7 +10,27 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import lcp_control as lc
-from lcp_control.controllers import Inputs
+from lcp_control.controllers import FEEDBACK_SIGNALS, Inputs
+
+
+def reads(ctrl, state, p_hat=None) -> set[str]:
+    """The signals the compiled law of ``ctrl`` uses: each signal in turn is replaced by NaN
+    (all others given their value) and the law's voltage and state rate checked for NaN."""
+    p_hat = np.empty(0) if p_hat is None else p_hat
+    ctrl.prepare(np.array([state["t"]]))
+    law = ctrl.law(lc.ElectricPlant(ctrl.nominal.robot, ctrl.nominal.motors))
+    nv = ctrl.nominal.robot.nv
+    values = {"x": state["x"], "q": state["q"], "x_dot": state.get("x_dot", np.zeros(3)),
+              "q_dot": np.zeros(nv), "i": state.get("i", np.zeros(nv)),
+              "di": state.get("di", np.zeros(nv))}
+    used = set()
+    for name in FEEDBACK_SIGNALS:
+        signals = {k: (np.full_like(v, np.nan) if k == name else v) for k, v in values.items()}
+        v, rate, *_ = law.evaluate(0, state["t"], state["xd"], state["xd_dot"],
+                                   *(signals[k] for k in FEEDBACK_SIGNALS), p_hat)
+        if not (np.all(np.isfinite(v)) and np.all(np.isfinite(rate))):
+            used.add(name)
+    return used
 
 
 def _inputs(feedback, **signals):
@@ -55,6 +75,9 @@ def test_legendre_law_matches_hand_computation(scara, scara_motors, state):
     np.testing.assert_allclose(rate, 1000.0 * np.linalg.norm(mu) * xi, rtol=1e-10)
     assert out.bound == pytest.approx(eta, rel=1e-12)
     assert out.robust_voltage == pytest.approx(np.linalg.norm(u_r), rel=1e-10)
+    # The compiled law, offered NaN for every signal but X and q, stays finite: it reads X and
+    # q only (the paper's reduced feedback); NaN in X poisons it.
+    assert reads(ctrl, state, p_hat) == {"x", "q"}
 
 
 def test_conventional_bound_matches_eq8(scara, scara_motors, state):
@@ -70,7 +93,9 @@ def test_conventional_bound_matches_eq8(scara, scara_motors, state):
     expected = (1.6 * np.linalg.norm(i) + 4.8e-3 * np.linalg.norm(di)
                 + np.linalg.norm(mismatch, "fro") * np.linalg.norm(x_dot) + 0.2)
     assert out.bound == pytest.approx(expected, rel=1e-10)
-    assert ctrl.feedback == ("x", "q", "x_dot", "i", "di")
+    # The compiled law reads what eq. (8) and (9) use: X, q, Ẋ, I_a, İ_a, not q̇.
+    assert reads(ctrl, {**state, "i": i, "di": di, "x_dot": x_dot}) == {
+        "x", "q", "x_dot", "i", "di"}
 
 
 def test_no_robust_law_is_eq9_without_ur(scara, scara_motors, state):
