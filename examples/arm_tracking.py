@@ -1,12 +1,16 @@
-"""The same Legendre law on an arm of example-robot-data (or any URDF): a 5 cm circle.
+"""The same Legendre law on an arm of example-robot-data (or any URDF): a circle it can follow.
 
     python examples/arm_tracking.py --robot ur5      # writes to ./out/ur5
     python examples/arm_tracking.py --robot panda --out DIR
     python examples/arm_tracking.py --robot path/to/arm.urdf --tip tool0
-    python examples/arm_tracking.py --robot tests/robots/planar2.urdf --axes xy
+    python examples/arm_tracking.py --robot tests/robots/planar2.urdf   # axes xy inferred
+    python examples/arm_tracking.py --robot ur5 --q0 0 -1 1.5 -0.5 1.57 0 --radius 0.03 --plane xz
 
-Runs the nominal law, the uncertain case (Ĵ = 0.5 J, K̂_r = 0.25 K_r) and u_r = 0, writes the
-figures, ``summary.json`` and an HTML snapshot, and prints the table.
+Start pose, controlled axes, plane and radius are the ones given, else the first candidate that
+the arm reaches and its motors can drive (``scenarios.arm_placement``); the choice is printed
+and recorded in ``summary.json`` under "placement". Runs the nominal law, the uncertain case
+(Ĵ = 0.5 J, K̂_r = 0.25 K_r) and u_r = 0, writes the figures, ``summary.json`` and an HTML
+snapshot, and prints the table.
 """
 
 from __future__ import annotations
@@ -23,8 +27,14 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robot", default="ur5", help="example-robot-data name or URDF path")
     parser.add_argument("--tip", default=None, help="task frame (default: the end effector)")
-    parser.add_argument("--axes", default="xyz", help="controlled task axes (e.g. xz)")
-    parser.add_argument("--plane", default="xy", help="plane of the circle (e.g. xz)")
+    parser.add_argument("--axes", default=None,
+                        help="controlled task axes, e.g. xz (default: all the arm moves in)")
+    parser.add_argument("--plane", default=None,
+                        help="plane of the circle, e.g. xz (default: the first that fits)")
+    parser.add_argument("--q0", type=float, nargs="+", default=None, metavar="Q",
+                        help="start configuration, nq values [rad, m] (default: searched)")
+    parser.add_argument("--radius", type=float, default=None,
+                        help="radius of the circle [m] (default: 0.05, else 0.02)")
     parser.add_argument("--out", type=Path, default=None, help="output folder (./out/<robot>)")
     args = parser.parse_args()
     try:
@@ -34,8 +44,11 @@ def main() -> None:
 
 
 def run_arm(args: argparse.Namespace) -> None:
-    robot = load_robot(args.robot, args.tip, axes=args.axes)
-    setup = scenarios.arm_setup(robot, plane=args.plane)
+    explicit = {k: v for k in ("axes", "plane", "radius") if (v := getattr(args, k)) is not None}
+    setup, placement = scenarios.arm_placement(load_robot(args.robot, args.tip), args.q0,
+                                               **explicit)
+    robot = placement.robot
+    print(f"{robot}: {placement}")
     out = args.out or Path("out") / Path(str(args.robot)).stem
     start = time.perf_counter()
     runs, results, rows = {}, {}, []
@@ -48,11 +61,11 @@ def run_arm(args: argparse.Namespace) -> None:
     out.mkdir(parents=True, exist_ok=True)
     nominal = "nominal-legendre-11"
     report.write_figures(results, out, dof_names=robot.dof_names, nominal=nominal,
-                         uncertain="uncertain-legendre-11", plane=args.plane)
-    report.write_json(out / "summary.json", report.summary(setup, rows, wall_s_total=wall))
+                         uncertain="uncertain-legendre-11", plane=setup.plane)
+    report.write_json(out / "summary.json", report.summary(
+        setup, rows, wall_s_total=wall, placement=placement.describe()))
     page = viewer.write_html(robot, results[nominal], out / f"{robot.name}_nominal.html")
 
-    print(f"{robot}: tip frame {robot.tip!r}")
     print(report.table(rows))
     print(f"simulated {len(rows)} runs in {wall:.1f} s; wrote figures, summary.json and "
           f"{page.name} to {out}/")

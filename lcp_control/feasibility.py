@@ -34,6 +34,7 @@ class Feasibility:
         voltage: Needed voltage per joint [V] (N, nv).
         margin: v_max − max |v| per joint [V]; negative where a joint would saturate.
         path_error: Largest distance [m] between X_d and the inverse-kinematics tip (reachability).
+        v_max: Voltage limit per joint [V] (nv,).
     """
 
     t: np.ndarray
@@ -41,10 +42,19 @@ class Feasibility:
     voltage: np.ndarray
     margin: np.ndarray
     path_error: float
+    v_max: np.ndarray
 
     @property
     def feasible(self) -> bool:
         return bool(np.all(self.margin >= 0.0))
+
+    def first_excess(self) -> tuple[int, int] | None:
+        """(sample, joint) of the earliest needed voltage beyond its limit; None when none is."""
+        over = np.argwhere(np.abs(self.voltage) > self.v_max)
+        if not over.size:
+            return None
+        k, j = over[np.argmin(over[:, 0])]
+        return int(k), int(j)
 
 
 def required_voltage(
@@ -83,17 +93,16 @@ def required_voltage(
     di = np.gradient(current, dt, axis=0)
     volts = m.resistance * current + m.inductance * di + m.k_r * qdots
     margin = m.v_max - np.max(np.abs(volts), axis=0)
-    return Feasibility(times, qs, volts, margin, worst)
+    return Feasibility(times, qs, volts, margin, worst, m.v_max.copy())
 
 
-def check_reachable(
+def reach(
     robot: Robot, trajectory: Trajectory, q0: np.ndarray, duration: float, samples: int = 200,
-    tolerance: float = 1e-4,
-) -> float:
-    """Largest distance [m] from the path to the arm's reach; raises when above ``tolerance``.
+) -> tuple[float, float]:
+    """(largest distance [m] from the path to the arm's reach, time [s] where it occurs).
 
-    Inverse kinematics from each sample to the next (starting at ``q0``), so a path that leaves
-    the workspace is reported before any simulation, with the closest reachable distance.
+    Inverse kinematics within the joint limits from each of ``samples`` path points to the next,
+    starting at ``q0``; the distance is on the robot's task axes.
     """
     times = np.linspace(0.0, duration, samples)
     xd, _ = trajectory.sample(times)
@@ -102,6 +111,19 @@ def check_reachable(
         q, residual = robot.inverse_kinematics(target, q, iterations=50)
         if residual > worst:
             worst, when = residual, float(t)
+    return worst, when
+
+
+def check_reachable(
+    robot: Robot, trajectory: Trajectory, q0: np.ndarray, duration: float, samples: int = 200,
+    tolerance: float = 1e-4,
+) -> float:
+    """Largest distance [m] from the path to the arm's reach; raises when above ``tolerance``.
+
+    See :func:`reach`: a path that leaves the workspace is reported before any simulation,
+    with the closest reachable distance.
+    """
+    worst, when = reach(robot, trajectory, q0, duration, samples)
     if worst > tolerance:
         hint = ""
         if robot.nv < robot.task_dim:
@@ -135,9 +157,9 @@ def check_feasible(
             f"the desired path leaves the workspace of {plant.robot.name!r}: the closest "
             f"reachable tip position is {report.path_error * 1e3:.1f} mm from it"
         )
-    over = np.abs(report.voltage) > plant.v_max
-    if over.any():
-        k, j = np.argwhere(over)[np.argmin(np.argwhere(over)[:, 0])]
+    excess = report.first_excess()
+    if excess is not None:
+        k, j = excess
         raise TrajectoryError(
             f"joint {plant.robot.dof_names[j]!r} would need {report.voltage[k, j]:.1f} V at "
             f"t = {report.t[k]:.3f} s to follow the path; its limit is ±{plant.v_max[j]:g} V "

@@ -15,12 +15,12 @@ Scenarios (names shared by the example, ``summary.json`` and ``lcp-bench``):
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
-import pinocchio as pin
 
-from .bases import make_basis
+from .bases import BASES, make_basis
 from .controllers import (
     Controller,
     ConventionalRobustController,
@@ -32,11 +32,21 @@ from .exceptions import ParameterError, ScenarioNotFoundError, TrajectoryError
 from .feasibility import check_reachable
 from .loading import load_robot
 from .motors import MotorParameters, MotorSet
+from .placement import Placement, fit_circle
 from .plant import ElectricPlant
 from .result import SimulationResult
-from .robot import Robot
+from .robot import AXES, Robot
 from .simulator import Simulator, check_step
 from .trajectories import Circle
+from .validation import (
+    check_axes,
+    check_configuration,
+    check_joint_vector,
+    check_number,
+    check_plane,
+    check_vector,
+    check_whole,
+)
 
 SCENARIOS = ("nominal", "uncertain", "no-robust", "conventional")
 #: The paper's basis-size study.
@@ -125,55 +135,51 @@ class Run:
         )
 
 
-#: Start poses of example-robot-data arms: away from singularities and joint limits.
-READY_POSES: dict[str, tuple[float, ...]] = {
-    "ur3": (0.0, -1.0, 1.5, -0.5, 1.57, 0.0),
-    "ur5": (0.0, -1.0, 1.5, -0.5, 1.57, 0.0),
-    "ur10": (0.0, -1.0, 1.5, -0.5, 1.57, 0.0),
-    "panda": (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785),
-}
 #: Gear of the arms' motors: the paper's motor behind a 1:100 reduction (harmonic drives of
 #: 6- and 7-axis arms are 1:100–1:160). The paper's r = 0.02 leaves too little torque to hold a
 #: UR5 against gravity without a large steady current.
 ARM_GEAR = 0.01
+#: Fields of a Setup that :func:`arm_placement` chooses when they are not given.
+_PLACED = ("axes", "plane", "radius")
 
 
-def _well_conditioned_start(robot: Robot) -> np.ndarray:
-    """A start pose away from singularities: the middle of the joint limits, or that pose with
-    every joint turned by 0.3, 0.6, 0.9 or 1.2 rad (or m) within its limits, whichever gives the
-    tip Jacobian the largest smallest singular value (the middle of the limits is often the
-    stretched-out, singular pose)."""
-    lo, hi = robot.lower_limits, robot.upper_limits
-    middle = robot.middle()
-    best, best_sigma = middle, -1.0
-    for offset in (0.0, 0.3, 0.6, 0.9, 1.2):
-        step = np.full(robot.nv, offset) * np.where(robot.prismatic, 0.1, 1.0)
-        q = np.clip(pin.integrate(robot.model, middle, step), lo, hi)
-        jac = robot.task_jacobian(q)[robot.task_axes]
-        sigma = float(np.linalg.svd(jac, compute_uv=False).min())
-        if sigma > best_sigma + 1e-3:
-            best, best_sigma = q, sigma
-    return best
+def arm_placement(
+    robot: Robot, q0: np.ndarray | None = None, **changes
+) -> tuple[Setup, Placement]:
+    """A :class:`Setup` for any arm, and how its circle was placed.
+
+    The circle grows from zero radius about the tip's start position (no jump in X_d). Start
+    pose, controlled axes, plane and radius are ``q0`` and ``changes["axes"|"plane"|"radius"]``
+    where given (honoured and checked), else the first candidate of
+    :func:`lcp_control.placement.fit_circle` whose path the arm reaches and its motors can
+    drive (5 cm in the xy plane from the arm's ready or best-conditioned pose comes first).
+    Motors: the paper's, with gear :data:`ARM_GEAR` on revolute joints. Every other field of
+    ``changes`` replaces the default of the setup.
+
+    Raises:
+        ParameterError: a given value is malformed or does not suit the robot.
+        TrajectoryError: no candidate fits (the message lists each and why it failed).
+    """
+    gear = MotorParameters(gear=ARM_GEAR)
+    revolute = [n for n, p in zip(robot.dof_names, robot.prismatic, strict=True) if not p]
+    base = Setup(robot=robot.name, tip=robot.tip, center=None, radius=0.05, period=5.0,
+                 ramp=1.0, q_guess=None, motors=dict.fromkeys(revolute, gear))
+    explicit = {name: changes.pop(name) for name in _PLACED if name in changes}
+    base = base.replace(**changes)
+    motors = MotorSet.for_robot(robot, overrides=base.motors)
+    check_step(ElectricPlant(robot, motors), base.dt, base.duration)
+    placement = fit_circle(
+        robot, motors, period=base.period, ramp=base.ramp, duration=base.duration, dt=base.dt,
+        q0=q0, **explicit,
+    )
+    setup = base.replace(axes=placement.axes, plane=placement.plane, radius=placement.radius,
+                         q0=tuple(float(v) for v in placement.q0))
+    return setup, placement
 
 
 def arm_setup(robot: Robot, q0: np.ndarray | None = None, **changes) -> Setup:
-    """A :class:`Setup` for any arm: a 5 cm circle about the tip's start, grown from zero.
-
-    The start pose is ``q0``, else :data:`READY_POSES` for the arm's name, else the
-    best-conditioned of a few poses near the middle of the joint limits (see
-    :func:`_well_conditioned_start`). Motors: the paper's, with gear :data:`ARM_GEAR` on
-    revolute joints.
-    """
-    if q0 is None:
-        q0 = READY_POSES.get(robot.name)
-    if q0 is None:
-        q0 = _well_conditioned_start(robot)
-    gear = MotorParameters(gear=ARM_GEAR)
-    revolute = [n for n, p in zip(robot.dof_names, robot.prismatic, strict=True) if not p]
-    motors = dict.fromkeys(revolute, gear)
-    base = Setup(robot=robot.name, tip=robot.tip, center=None, radius=0.05, period=5.0,
-                 ramp=1.0, q_guess=None, q0=tuple(float(v) for v in q0), motors=motors)
-    return base.replace(**changes)
+    """The :class:`Setup` of :func:`arm_placement` (a circle that fits the arm)."""
+    return arm_placement(robot, q0, **changes)[0]
 
 
 def check_scenario(name: str) -> str:
@@ -182,12 +188,59 @@ def check_scenario(name: str) -> str:
     return name
 
 
+#: Setup fields that are plain numbers: (field, lower bound, strictly above it).
+_NUMBERS = (
+    ("radius", 0.0, True), ("period", 0.0, True), ("ramp", 0.0, False), ("kp", 0.0, True),
+    ("gamma", 0.0, True), ("lam", 0.0, True), ("beta", 0.0, False),
+    ("initial_scale", 0.0, False), ("uncertain_jacobian_scale", 0.0, True),
+    ("uncertain_k_r_scale", 0.0, True),
+)
+
+
+def validate_setup(setup: Setup, robot: Robot) -> None:
+    """Check every field of ``setup`` against ``robot`` before anything is built from it.
+
+    ``robot`` is the arm ``setup.robot`` names, with any task axes (``setup.axes`` are checked
+    against its degrees of freedom). Raises :class:`ParameterError` naming the field, the value
+    and what was expected; ``dt`` and ``duration`` are checked against the motors by
+    :func:`lcp_control.simulator.check_step`.
+    """
+    if setup.tip is not None and setup.tip != robot.tip:
+        raise ParameterError(
+            f"Setup.tip={setup.tip!r}, but the robot given tracks frame {robot.tip!r}: load the "
+            f"robot with tip={setup.tip!r} or set tip=None"
+        )
+    axes = check_axes("Setup.axes", setup.axes, robot)
+    check_plane("Setup.plane", setup.plane, axes)
+    for name, low, strict in _NUMBERS:
+        check_number(f"Setup.{name}", getattr(setup, name), low=low, strict=strict)
+    if setup.basis_horizon is not None:
+        check_number("Setup.basis_horizon", setup.basis_horizon)
+    check_whole("Setup.terms", setup.terms, low=1)
+    check_whole("Setup.seed", setup.seed)
+    if setup.basis not in BASES:
+        raise ParameterError(f"Setup.basis={setup.basis!r}: expected one of {sorted(BASES)}")
+    if setup.center is not None:
+        check_vector("Setup.center", setup.center, 3, "a point [m] in the world frame")
+    if setup.q_guess is not None:
+        check_joint_vector("Setup.q_guess", setup.q_guess, robot, "an inverse-kinematics guess")
+    if setup.q0 is not None:
+        check_configuration("Setup.q0", setup.q0, robot)
+    if not isinstance(setup.motors, Mapping):
+        raise ParameterError(
+            f"Setup.motors={setup.motors!r}: expected a mapping joint name → MotorParameters"
+        )
+    for name, motor in setup.motors.items():
+        if not isinstance(motor, MotorParameters):
+            raise ParameterError(
+                f"Setup.motors[{name!r}] is a {type(motor).__name__}: expected MotorParameters"
+            )
+    MotorSet.for_robot(robot, overrides=setup.motors)  # names every unknown joint
+
+
 def _initial_configuration(robot: Robot, setup: Setup, target: np.ndarray | None) -> np.ndarray:
     if setup.q0 is not None:
-        q0 = np.asarray(setup.q0, dtype=float)
-        if q0.shape != (robot.nq,):
-            raise ParameterError(f"q0 has {q0.size} entries: expected nq = {robot.nq}")
-        return q0
+        return np.asarray(setup.q0, dtype=float)
     guess = None if setup.q_guess is None else np.asarray(setup.q_guess, dtype=float)
     if target is None:
         return robot.neutral() if guess is None else guess
@@ -200,6 +253,15 @@ def _initial_configuration(robot: Robot, setup: Setup, target: np.ndarray | None
     return q0
 
 
+def _setup_robot(setup: Setup, robot: Robot | None) -> Robot:
+    """The checked robot of ``setup`` (loaded by name unless given), with the setup's axes."""
+    robot = robot or load_robot(setup.robot, setup.tip)
+    validate_setup(setup, robot)
+    if "".join(AXES[i] for i in robot.task_axes) == setup.axes:
+        return robot
+    return Robot(robot.model, robot.tip, axes=setup.axes, description=robot.description)
+
+
 def build_run(
     setup: Setup,
     scenario: str,
@@ -208,11 +270,16 @@ def build_run(
     basis: str | None = None,
     robot: Robot | None = None,
 ) -> Run:
-    """Assemble robot, plant, controller, path and initial state for one scenario."""
+    """Assemble robot, plant, controller, path and initial state for one scenario.
+
+    ``robot``, when given, is the arm ``setup.robot`` names (loaded once by the caller); the
+    setup's ``axes`` are the controlled ones. The setup is checked against the robot first
+    (:func:`validate_setup`).
+    """
     check_scenario(scenario)
     terms = setup.terms if terms is None else terms
     basis_name = setup.basis if basis is None else basis
-    robot = robot or load_robot(setup.robot, setup.tip, axes=setup.axes)
+    robot = _setup_robot(setup, robot)
     motors = MotorSet.for_robot(robot, overrides=setup.motors)
     plant = ElectricPlant(robot, motors)
     check_step(plant, setup.dt, setup.duration)
@@ -280,6 +347,9 @@ def record(run: Run, result: SimulationResult) -> dict:
         "terms": run.terms,
         "uses_basis": "terms" in params,
         **result.summary(),
+        # max_abs_voltage is of the applied (clipped) voltage; this is what the law asked for.
+        "max_abs_voltage_command": float(np.max(np.abs(result.voltage_command)))
+        if result.voltage_command.size else 0.0,
         "robot": run.robot.name,
         "controller_parameters": params,
     }
