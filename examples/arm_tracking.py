@@ -34,7 +34,7 @@ def main() -> None:
     parser.add_argument("--q0", type=float, nargs="+", default=None, metavar="Q",
                         help="start configuration, nq values [rad, m] (default: searched)")
     parser.add_argument("--radius", type=float, default=None,
-                        help="radius of the circle [m] (default: 0.05, else 0.02)")
+                        help="radius of the circle [m] (default: 0.05, else 0.02 or 0.01)")
     parser.add_argument("--out", type=Path, default=None, help="output folder (./out/<robot>)")
     args = parser.parse_args()
     try:

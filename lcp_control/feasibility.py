@@ -98,11 +98,14 @@ def required_voltage(
 
 def reach(
     robot: Robot, trajectory: Trajectory, q0: np.ndarray, duration: float, samples: int = 200,
+    stop_above: float | None = None,
 ) -> tuple[float, float]:
     """(largest distance [m] from the path to the arm's reach, time [s] where it occurs).
 
     Inverse kinematics within the joint limits from each of ``samples`` path points to the next,
-    starting at ``q0``; the distance is on the robot's task axes.
+    starting at ``q0``; the distance is on the robot's task axes. With ``stop_above``, the scan
+    ends at the first point farther than that from the reach, and returns that point's distance
+    and time (a search needs only to know that a path fails, and where it starts to).
     """
     times = np.linspace(0.0, duration, samples)
     xd, _ = trajectory.sample(times)
@@ -111,6 +114,8 @@ def reach(
         q, residual = robot.inverse_kinematics(target, q, iterations=50)
         if residual > worst:
             worst, when = residual, float(t)
+        if stop_above is not None and worst > stop_above:
+            break
     return worst, when
 
 

@@ -7,7 +7,8 @@ point reachable within the joint limits (:func:`lcp_control.feasibility.reach`, 
 (:func:`lcp_control.feasibility.required_voltage`, the core of ``check_feasible``). Candidates
 are tried in this order and the first that passes wins:
 
-* radius: the one given, else 5 cm, then 2 cm (a circle keeps its size as long as possible);
+* radius: the one given, else 5 cm, then 2 cm and 1 cm (a circle keeps its size as long as
+  possible);
 * start pose: the one given, else the arm's ready pose (:data:`READY_POSES`), else the
   best-conditioned of a few poses about the middle of the joint limits (the pose
   ``arm_setup`` has always used), then up to five more poses, inside the limits by 5 % of each
@@ -43,7 +44,7 @@ READY_POSES: dict[str, tuple[float, ...]] = {
     "panda": (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785),
 }
 #: Radii [m] tried when none is given, largest first.
-RADII = (0.05, 0.02)
+RADII = (0.05, 0.02, 0.01)
 #: Planes tried for a three-axis task when none is given.
 TASK_PLANES = ("xy", "xz", "yz")
 #: Offsets [rad; ×0.1 m on prismatic joints] from the middle of the limits, and how many poses
@@ -61,6 +62,7 @@ class Attempt:
     """One candidate circle and why it failed (``failure`` is None for the one chosen)."""
 
     pose: str
+    q0: tuple[float, ...]
     axes: str
     plane: str
     radius: float
@@ -169,8 +171,11 @@ def fit_circle(
                 robots[chosen_axes] = _with_axes(robot, chosen_axes)
             task_robot = robots[chosen_axes]
             for p in _planes(chosen_axes, plane):
-                failure = _failure(task_robot, motors, q, p, r, period, ramp, duration, dt)
-                attempts.append(Attempt(label, chosen_axes, p, r, failure))
+                if set(p) <= set(chosen_axes):
+                    failure = _failure(task_robot, motors, q, p, r, period, ramp, duration, dt)
+                else:
+                    failure = f"the arm moves its tip only along {chosen_axes} from here"
+                attempts.append(Attempt(label, tuple(q.tolist()), chosen_axes, p, r, failure))
                 if failure is None:
                     return Placement(task_robot, q, label, chosen_axes, p, r, tuple(attempts))
     lines = "\n  ".join(a.describe() for a in attempts)
@@ -197,9 +202,9 @@ def _failure(robot: Robot, motors: MotorSet, q0: np.ndarray, plane: str, radius:
              period: float, ramp: float, duration: float, dt: float) -> str | None:
     """Why the circle cannot be followed from ``q0`` (briefly), or None when it can."""
     circle = Circle(robot.tip_position(q0), radius, period, plane, ramp, grow=True)
-    worst, when = reach(robot, circle, q0, duration)
+    worst, when = reach(robot, circle, q0, duration, stop_above=REACH_TOLERANCE)
     if worst > REACH_TOLERANCE:
-        return f"{worst * 1e3:.1f} mm out of reach at t = {when:.2f} s"
+        return f"out of reach from t = {when:.2f} s ({worst * 1e3:.1f} mm there)"
     needed = required_voltage(ElectricPlant(robot, motors), circle, q0, duration, dt)
     if needed.path_error > 10 * REACH_TOLERANCE:
         return (f"the joints cannot keep up: {needed.path_error * 1e3:.1f} mm behind the path "
@@ -207,8 +212,9 @@ def _failure(robot: Robot, motors: MotorSet, q0: np.ndarray, plane: str, radius:
     excess = needed.first_excess()
     if excess is not None:
         k, j = excess
-        return (f"joint {robot.dof_names[j]!r} would need {needed.voltage[k, j]:.1f} V at "
-                f"t = {needed.t[k]:.2f} s (limit ±{needed.v_max[j]:g} V)")
+        peak = float(np.max(np.abs(needed.voltage[:, j])))
+        return (f"joint {robot.dof_names[j]!r} would need up to {peak:.1f} V (limit "
+                f"±{needed.v_max[j]:g} V), first beyond it at t = {needed.t[k]:.2f} s")
     return None
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +12,7 @@ import pytest
 import lcp_control as lc
 from lcp_control import scenarios
 from lcp_control.feasibility import check_feasible, required_voltage
+from lcp_control.placement import READY_POSES
 
 ROBOTS = Path(__file__).parent / "robots"
 
@@ -59,12 +61,19 @@ def _track(robot, q0, duration=4.0, **changes):
     return run, run.simulate()
 
 
+def _commanded_within_limits(res) -> None:
+    """What the law asked for, before the drive clips it to ±v_max, stays inside the limits."""
+    assert np.all(np.abs(res.voltage_command) <= res.v_max), np.abs(res.voltage_command).max()
+    assert not np.any(res.saturation)
+
+
 def test_planar_two_link_arm_tracks_its_reachable_axes():
     robot = lc.load_robot(ROBOTS / "planar2.urdf", axes="xy")
     run, res = _track(robot, np.array([0.4, 1.2]))
     m = res.metrics()
     assert res.x.shape[1] == 3 and robot.task_dim == 2
-    assert m["final_error"] < 1e-3 and m["max_abs_voltage"] <= 40.0
+    assert m["final_error"] < 1e-3
+    _commanded_within_limits(res)
 
 
 def test_continuous_joint_arm_keeps_nq_and_nv_apart():
@@ -85,7 +94,7 @@ def test_six_and_seven_dof_arms_track_a_5cm_circle(name):
     run, res = _track(robot, None, duration=6.0)
     m = res.metrics()
     assert m["final_error"] < 1e-3
-    assert m["max_abs_voltage"] <= 40.0
+    _commanded_within_limits(res)
     assert np.max(np.abs(res.coefficients)) < 100.0
 
 
@@ -137,3 +146,128 @@ def test_unnormalised_initial_configuration_is_refused():
     traj = lc.Circle((0.5, 0.0, 0.3), 0.05, 5.0)
     with pytest.raises(lc.ParameterError, match="continuous joint's .* must have unit norm"):
         lc.Simulator(plant, ctrl, traj).run(0.1, 1e-3, np.array([0.0, 0.0, 0.3, 1.0]))
+
+
+# --- where the circle goes: start pose, axes, plane, radius (lcp_control.placement) -------------
+def _planar_urdf(path: Path, axis: str, lengths=(0.3, 0.25)) -> Path:
+    """A planar arm of boxes whose revolute joints all turn about ``axis`` ("1 0 0", ...)."""
+    links, joints, parent = ['<link name="base"/>'], [], "base"
+    offset = "0 0 0"
+    for i, length in enumerate(lengths, start=1):
+        mass = 1.0 / i
+        inertia = mass * length**2 / 12.0
+        joints.append(
+            f'<joint name="j{i}" type="revolute"><parent link="{parent}"/><child link="l{i}"/>'
+            f'<origin xyz="{offset}"/><axis xyz="{axis}"/>'
+            f'<limit lower="-3" upper="3" effort="50" velocity="3"/></joint>'
+        )
+        # links lie along the one axis orthogonal to both the joint axis and, for x, z
+        along = {"0 0 1": "x", "0 1 0": "x", "1 0 0": "y"}[axis]
+        vec = {"x": f"{length} 0 0", "y": f"0 {length} 0"}[along]
+        half = {"x": f"{length / 2} 0 0", "y": f"0 {length / 2} 0"}[along]
+        links.append(
+            f'<link name="l{i}"><inertial><origin xyz="{half}"/><mass value="{mass}"/>'
+            f'<inertia ixx="{inertia}" ixy="0" ixz="0" iyy="{inertia}" iyz="0" izz="{inertia}"/>'
+            f'</inertial></link>'
+        )
+        parent, offset = f"l{i}", vec
+    joints.append(f'<joint name="tip_joint" type="fixed"><parent link="{parent}"/>'
+                  f'<child link="tip"/><origin xyz="{offset}"/></joint>')
+    links.append('<link name="tip"/>')
+    path.write_text(f'<?xml version="1.0"?><robot name="planar">{"".join(links + joints)}</robot>')
+    return path
+
+
+@pytest.mark.parametrize(("axis", "plane"), [("0 0 1", "xy"), ("0 1 0", "xz"), ("1 0 0", "yz")])
+def test_arm_with_fewer_dof_than_task_axes_gets_axes_and_plane_from_its_jacobian(
+    tmp_path, axis, plane
+):
+    # joints turning about one axis a move the tip orthogonally to a: the controlled axes must
+    # be the other two, and the circle lies in their plane
+    robot = lc.load_robot(_planar_urdf(tmp_path / "planar.urdf", axis))  # default axes 'xyz'
+    setup, placement = scenarios.arm_placement(robot, duration=3.0)
+    assert (placement.axes, placement.plane, setup.axes, setup.plane) == (plane,) * 4
+    assert placement.robot.task_dim == 2 and placement.robot.model is robot.model
+    run = scenarios.build_run(setup, "nominal", robot=robot)
+    res = run.simulate()
+    assert res.metrics()["final_error"] < 1e-3
+    _commanded_within_limits(res)
+    free = "xyz".index(next(a for a in "xyz" if a not in plane))
+    np.testing.assert_allclose(res.x[:, free], res.x[0, free], atol=1e-9)  # never leaves the plane
+
+
+def test_planar_arm_with_three_joints_controls_the_two_axes_it_moves_in(tmp_path):
+    # nv = 3 = task axes, but J has rank 2 everywhere: its z row is zero
+    robot = lc.load_robot(_planar_urdf(tmp_path / "planar3.urdf", "0 0 1", (0.3, 0.25, 0.1)))
+    assert robot.nv == 3
+    setup, placement = scenarios.arm_placement(robot, duration=1.0)
+    assert placement.axes == "xy" and placement.plane == "xy"
+    np.testing.assert_allclose(robot.task_jacobian(placement.q0)[2], 0.0, atol=1e-12)
+
+
+def test_search_moves_on_when_the_default_circle_leaves_the_workspace():
+    """finger_edu: the default pose cannot hold a 5 cm xy circle; another candidate can."""
+    robot = lc.load_robot("finger_edu")
+    setup, placement = scenarios.arm_placement(robot)
+    first, chosen = placement.attempts[0], placement.attempts[-1]
+    assert placement.searched and "out of reach" in first.failure
+    assert chosen.failure is None and placement.describe()["rejected"][0].startswith(first.pose)
+    # the rejected candidate, asked for explicitly, is refused for the same reason
+    with pytest.raises(lc.TrajectoryError, match=r"1 candidates tried") as info:
+        scenarios.arm_placement(robot, np.array(first.q0), radius=first.radius, plane=first.plane)
+    assert first.failure in str(info.value)
+    # the chosen one is tracked: the closed loop follows it within the voltage limits
+    res = scenarios.build_run(setup, "nominal", robot=placement.robot).simulate()
+    assert res.metrics()["final_error"] < 1e-3
+    _commanded_within_limits(res)
+
+
+def test_explicit_start_pose_radius_and_plane_are_honoured():
+    robot = lc.load_robot("ur5")
+    q0 = np.array(READY_POSES["ur5"]) + 0.1
+    setup, placement = scenarios.arm_placement(robot, q0, radius=0.03, plane="xz")
+    assert (placement.pose, placement.radius, placement.plane) == ("given", 0.03, "xz")
+    assert not placement.searched
+    np.testing.assert_array_equal(setup.q0, q0)
+    assert (setup.radius, setup.plane, setup.axes) == (0.03, "xz", "xyz")
+
+
+@pytest.mark.parametrize(("changes", "message"), [
+    ({"q0": np.array([0.1])}, r"q0=.*expected 2 numbers \(1 given\)"),
+    ({"q0": np.array([0.1, 2.9])}, r"q0\[1\] = 2\.9 is outside the limits \[-2\.8, 2\.8\] of "
+                                   r"joint 'j2'"),
+    ({"radius": -0.01}, r"radius=-0\.01: expected a finite number > 0"),
+    ({"axes": "xyz"}, r"axes='xyz' asks for 3 task coordinates.*2 degrees of freedom"),
+    ({"axes": "xy", "plane": "yz"}, r"plane='yz' moves the tip along \['z'\]"),
+])
+def test_explicit_values_that_do_not_suit_the_arm_are_refused(changes, message):
+    robot = lc.load_robot(ROBOTS / "planar2.urdf")
+    with pytest.raises(lc.ParameterError, match=message):
+        scenarios.arm_placement(robot, duration=1.0, **changes)
+
+
+def test_when_nothing_fits_the_message_lists_each_candidate_and_its_failure():
+    robot = lc.load_robot(ROBOTS / "planar2.urdf")  # reach 0.55 m: a 1 m circle cannot fit
+    with pytest.raises(lc.TrajectoryError) as info:
+        scenarios.arm_placement(robot, radius=1.0, duration=2.0)
+    lines = str(info.value).splitlines()
+    assert lines[0].startswith("no circle fits 'planar2': ")
+    tried = [line for line in lines if line.startswith("  ")]
+    assert len(tried) == int(lines[0].split(": ")[1].split()[0]) >= 2
+    assert all(re.search(r"axes xy, xy plane, r = 1000 mm: out of reach from t = \d\.\d\d s "
+                         r"\(\d+\.\d mm there\)", t)
+               for t in tried)
+    # too fast for the motors: every candidate names the joint and the voltage it would need
+    with pytest.raises(lc.TrajectoryError) as info:
+        scenarios.arm_placement(robot, period=0.3, radius=0.05, duration=2.0)
+    tried = [line for line in str(info.value).splitlines() if line.startswith("  ")]
+    peaks = [float(re.search(r"would need up to (\d+\.\d) V \(limit ±40 V\)", t).group(1))
+             for t in tried]
+    assert min(peaks) > 40.0
+
+
+def test_joints_locked_by_equal_limits_are_named():
+    robot = lc.load_robot("double_pendulum")  # both joints: lower = upper = 0 in its URDF
+    with pytest.raises(lc.TrajectoryError, match=r"joints \['joint1', 'joint2'\].*equal lower "
+                                                 r"and upper limits"):
+        scenarios.arm_placement(robot)
