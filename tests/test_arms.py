@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import json
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -271,3 +274,27 @@ def test_joints_locked_by_equal_limits_are_named():
     with pytest.raises(lc.TrajectoryError, match=r"joints \['joint1', 'joint2'\].*equal lower "
                                                  r"and upper limits"):
         scenarios.arm_placement(robot)
+
+
+def _example(*args: str) -> subprocess.CompletedProcess:
+    script = Path(__file__).parent.parent / "examples" / "arm_tracking.py"
+    return subprocess.run([sys.executable, str(script), *args], capture_output=True, text=True,
+                          timeout=300)
+
+
+def test_arm_example_runs_a_planar_arm_with_no_option_and_records_its_placement(tmp_path):
+    done = _example("--robot", str(ROBOTS / "planar2.urdf"), "--out", str(tmp_path))
+    assert done.returncode == 0, done.stderr
+    assert "controlled axes xy; circle of 50 mm in the xy plane" in done.stdout
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    placement = summary["placement"]
+    assert (placement["axes"], placement["plane"], placement["radius"]) == ("xy", "xy", 0.05)
+    assert summary["parameters"]["q0"] == placement["q0"] and not placement["searched"]
+    nominal = next(r for r in summary["runs"] if r["scenario"] == "nominal")
+    assert nominal["max_abs_voltage_command"] <= 40.0 and nominal["final_error"] < 1e-3
+
+
+def test_arm_example_refuses_a_start_pose_of_the_wrong_size():
+    done = _example("--robot", "ur5", "--q0", "0.1", "0.2")
+    assert done.returncode != 0 and "Traceback" not in done.stderr
+    assert "error: q0=[0.1, 0.2]: expected 6 numbers (2 given)" in done.stderr
