@@ -20,7 +20,7 @@ import sys
 import time
 from pathlib import Path
 
-from lcp_control import LcpError, load_robot, report, scenarios, viewer
+from lcp_control import LcpError, RobotDescriptionError, load_robot, report, scenarios, viewer
 
 
 def main() -> None:
@@ -64,11 +64,14 @@ def run_arm(args: argparse.Namespace) -> None:
                          uncertain="uncertain-legendre-11", plane=setup.plane)
     report.write_json(out / "summary.json", report.summary(
         setup, rows, wall_s_total=wall, placement=placement.describe()))
-    page = viewer.write_html(robot, results[nominal], out / f"{robot.name}_nominal.html")
+    try:
+        page = viewer.write_html(robot, results[nominal], out / f"{robot.name}_nominal.html")
+        wrote = f"figures, summary.json and {page.name}"
+    except RobotDescriptionError as exc:  # a mesh the viewer cannot show: the runs still count
+        wrote = f"figures and summary.json (no 3-D page: {exc})"
 
     print(report.table(rows))
-    print(f"simulated {len(rows)} runs in {wall:.1f} s; wrote figures, summary.json and "
-          f"{page.name} to {out}/")
+    print(f"simulated {len(rows)} runs in {wall:.1f} s; wrote {wrote} to {out}/")
 
 
 if __name__ == "__main__":

@@ -148,8 +148,8 @@ def fit_circle(
         raise TrajectoryError(
             f"{robot.name!r} has {robot.nv} degree of freedom: a circle needs at least 2"
         )
-    frozen = _frozen_joints(robot)
-    if robot.nv - sum(robot.model.joints[robot.model.getJointId(n)].nv for n in frozen) < 2:
+    frozen, frozen_dofs = _frozen_joints(robot)
+    if robot.nv - frozen_dofs < 2:
         raise TrajectoryError(
             f"joints {frozen} of {robot.name!r} have equal lower and upper limits: fewer than "
             f"2 degrees of freedom can move, and a circle needs 2"
@@ -162,6 +162,12 @@ def fit_circle(
              else _candidate_poses(_with_axes(robot, axes) if axes else robot))
     if plane is not None:
         check_plane("plane", plane, axes or "xyz")
+    if axes is None and all(len(_usable_axes(robot, q)) < 2 for _, q in poses):
+        raise TrajectoryError(
+            f"the tip frame {robot.tip!r} of {robot.name!r} moves in fewer than 2 directions "
+            f"at every candidate start pose (rank J(q) ≤ 1): a circle needs 2; choose a tip "
+            f"frame farther out (tip=...)"
+        )
     robots: dict[str, Robot] = {}
     attempts: list[Attempt] = []
     for r in (RADII if radius is None else (radius,)):
@@ -179,23 +185,26 @@ def fit_circle(
                 if failure is None:
                     return Placement(task_robot, q, label, chosen_axes, p, r, tuple(attempts))
     lines = "\n  ".join(a.describe() for a in attempts)
+    count = f"{len(attempts)} candidate" + ("s" if len(attempts) != 1 else "")
     raise TrajectoryError(
-        f"no circle fits {robot.name!r}: {len(attempts)} candidates tried (start pose, axes, "
+        f"no circle fits {robot.name!r}: {count} tried (start pose, axes, "
         f"plane, radius: what failed):\n  {lines}\n"
         f"give a start pose (q0), a smaller radius or another plane"
     )
 
 
-def _frozen_joints(robot: Robot) -> list[str]:
-    """Joints whose lower and upper limits are equal (they cannot move within them)."""
+def _frozen_joints(robot: Robot) -> tuple[list[str], int]:
+    """Joints whose lower and upper limits are equal (they cannot move within them), and how
+    many degrees of freedom they hold."""
     lo, hi = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
-    frozen = []
+    names, dofs = [], 0
     for j in range(1, robot.model.njoints):
         joint = robot.model.joints[j]
         rows = slice(joint.idx_q, joint.idx_q + joint.nq)
         if joint.nq == joint.nv and np.all(lo[rows] == hi[rows]):
-            frozen.append(robot.model.names[j])
-    return frozen
+            names.append(robot.model.names[j])
+            dofs += joint.nv
+    return names, dofs
 
 
 def _failure(robot: Robot, motors: MotorSet, q0: np.ndarray, plane: str, radius: float,
@@ -279,6 +288,16 @@ def _default_pose(robot: Robot) -> tuple[str, np.ndarray]:
     return label, best
 
 
+def _scalar_coordinates(robot: Robot) -> np.ndarray:
+    """Mask over q: True for coordinates of joints with nq = nv (an angle or a length)."""
+    mask = np.zeros(robot.nq, dtype=bool)
+    for j in range(1, robot.model.njoints):
+        joint = robot.model.joints[j]
+        if joint.nq == joint.nv:
+            mask[joint.idx_q : joint.idx_q + joint.nq] = True
+    return mask
+
+
 def _candidate_poses(robot: Robot) -> list[tuple[str, np.ndarray]]:
     """The default start pose, then up to :data:`_EXTRA_POSES` others inside the limits."""
     ready = READY_POSES.get(robot.name)
@@ -287,8 +306,10 @@ def _candidate_poses(robot: Robot) -> list[tuple[str, np.ndarray]]:
     else:
         first = _default_pose(robot)
     lo, hi = robot.lower_limits, robot.upper_limits
-    span = np.where(np.isfinite(hi - lo), hi - lo, 0.0)
-    inner_lo, inner_hi = lo + 0.05 * span, hi - 0.05 * span
+    # 5 % inside each finite range; a continuous joint's (cos θ, sin θ) is left unclipped
+    span = np.where(np.isfinite(hi - lo) & _scalar_coordinates(robot), hi - lo, 0.0)
+    inner_lo = np.where(span > 0, lo + 0.05 * span, lo)
+    inner_hi = np.where(span > 0, hi - 0.05 * span, hi)
     middle = robot.middle()
     alternating = np.where(np.arange(robot.nv) % 2 == 0, 1.0, -1.0)
     others = []

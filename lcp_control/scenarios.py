@@ -62,8 +62,10 @@ class Setup:
     stretched-out singularity; its speed ramps up over 0.5 s so Ẋ_d has no step. The arm
     starts at rest on the path (elbow branch picked by ``q_guess``), so every error is caused
     by the dynamics and the uncertainty, not by an initial offset.
-    Other robots: a circle of ``radius`` about the tip's initial position in ``plane``, whose
-    radius grows from zero (no jump in X_d).
+    Other robots (``center=None``): a circle of ``radius`` about the tip's position at ``q0`` in
+    ``plane``, whose radius grows from zero (no jump in X_d); :func:`arm_placement` picks a
+    start pose, axes, plane and radius that the arm can follow. :func:`validate_setup` checks
+    every field against the robot.
     """
 
     robot: str = "scara"

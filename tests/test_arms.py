@@ -216,7 +216,7 @@ def test_search_moves_on_when_the_default_circle_leaves_the_workspace():
     assert placement.searched and "out of reach" in first.failure
     assert chosen.failure is None and placement.describe()["rejected"][0].startswith(first.pose)
     # the rejected candidate, asked for explicitly, is refused for the same reason
-    with pytest.raises(lc.TrajectoryError, match=r"1 candidates tried") as info:
+    with pytest.raises(lc.TrajectoryError, match=r"1 candidate tried") as info:
         scenarios.arm_placement(robot, np.array(first.q0), radius=first.radius, plane=first.plane)
     assert first.failure in str(info.value)
     # the chosen one is tracked: the closed loop follows it within the voltage limits
@@ -298,3 +298,20 @@ def test_arm_example_refuses_a_start_pose_of_the_wrong_size():
     done = _example("--robot", "ur5", "--q0", "0.1", "0.2")
     assert done.returncode != 0 and "Traceback" not in done.stderr
     assert "error: q0=[0.1, 0.2]: expected 6 numbers (2 given)" in done.stderr
+
+
+def test_candidate_start_poses_are_configurations_inside_the_limits():
+    from lcp_control.placement import _candidate_poses
+
+    robot = lc.load_robot(ROBOTS / "continuous3.urdf")  # (cos θ, sin θ) of a continuous joint
+    poses = _candidate_poses(robot)
+    assert len(poses) > 1
+    for _, q in poses:  # clipping (cos θ, sin θ) coordinate-wise would leave the unit circle
+        assert pin.isNormalized(robot.model, q, 1e-12)
+        assert np.all(q >= robot.lower_limits) and np.all(q <= robot.upper_limits)
+
+
+def test_a_tip_that_moves_in_one_direction_only_is_named():
+    robot = lc.load_robot("double_pendulum_continuous")  # its tip frame sits on joint 2's axis
+    with pytest.raises(lc.TrajectoryError, match=r"tip frame 'link2' .* fewer than 2 directions"):
+        scenarios.arm_placement(robot)
