@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .bases import BASES, make_basis
+from .bases import make_basis
 from .controllers import (
     Controller,
     ConventionalRobustController,
@@ -205,7 +205,8 @@ def validate_setup(setup: Setup, robot: Robot) -> None:
     ``robot`` is the arm ``setup.robot`` names, with any task axes (``setup.axes`` are checked
     against its degrees of freedom). Raises :class:`ParameterError` naming the field, the value
     and what was expected; ``dt`` and ``duration`` are checked against the motors by
-    :func:`lcp_control.simulator.check_step`.
+    :func:`lcp_control.simulator.check_step`, the basis name by
+    :func:`lcp_control.bases.make_basis`.
     """
     if setup.tip is not None and setup.tip != robot.tip:
         raise ParameterError(
@@ -220,8 +221,6 @@ def validate_setup(setup: Setup, robot: Robot) -> None:
         check_number("Setup.basis_horizon", setup.basis_horizon)
     check_whole("Setup.terms", setup.terms, low=1)
     check_whole("Setup.seed", setup.seed)
-    if setup.basis not in BASES:
-        raise ParameterError(f"Setup.basis={setup.basis!r}: expected one of {sorted(BASES)}")
     if setup.center is not None:
         check_vector("Setup.center", setup.center, 3, "a point [m] in the world frame")
     if setup.q_guess is not None:

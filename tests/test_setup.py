@@ -61,7 +61,6 @@ REFUSED = [
     ({"terms": 0}, r"Setup\.terms=0: expected a whole number ≥ 1"),
     ({"terms": 11.5}, r"Setup\.terms=11\.5: expected a whole number"),
     ({"seed": -1}, r"Setup\.seed=-1: expected a whole number ≥ 0"),
-    ({"basis": "hermite"}, r"Setup\.basis='hermite': expected one of \['chebyshev', 'fourier'"),
     ({"q_guess": (0.3, 1.2)}, r"Setup\.q_guess=.*expected 3 numbers \(2 given\).*'shoulder'"),
     ({"q_guess": (0.3, math.inf, 0.1)}, r"Setup\.q_guess=.*expected finite numbers"),
     ({"q0": (0.0, 0.5)}, r"Setup\.q0=.*expected 3 numbers \(2 given\), the start configuration"),
@@ -82,6 +81,12 @@ def test_each_bad_field_is_refused_by_name(scara, changes, message):
         validate_setup(setup, scara)
     with pytest.raises(lc.ParameterError, match=message):  # build_run checks before building
         build_run(setup, "nominal", robot=scara)
+
+
+def test_unknown_basis_is_refused_with_the_available_ones(scara):
+    with pytest.raises(lc.ParameterError, match=r"basis 'hermite' is not known; available bases: "
+                                                r"\['chebyshev', 'fourier', 'legendre'\]"):
+        build_run(Setup(basis="hermite"), "nominal", robot=scara)
 
 
 def test_more_task_axes_than_degrees_of_freedom_is_refused():
