@@ -347,10 +347,7 @@ def record(run: Run, result: SimulationResult) -> dict:
         "basis": run.basis,
         "terms": run.terms,
         "uses_basis": "terms" in params,
-        **result.summary(),
-        # max_abs_voltage is of the applied (clipped) voltage; this is what the law asked for.
-        "max_abs_voltage_command": float(np.max(np.abs(result.voltage_command)))
-        if result.voltage_command.size else 0.0,
+        **result.summary(),  # max_abs_voltage applied, max_abs_voltage_command asked for
         "robot": run.robot.name,
         "controller_parameters": params,
     }
