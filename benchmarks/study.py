@@ -5,7 +5,8 @@
 Runs ``python -m lcp_control.bench --jobs N --force`` into a temporary folder ``--repeat``
 times per N and prints the median wall time of the command (interpreter start, robot loading,
 worker start-up and results files included) and of the study itself (``study_wall_s`` of
-``results.json``); target ≤ 10 s with ``--jobs 2``. Then the C_f table of the last run.
+``results.json``); target ≤ 10 s with ``--jobs 2``. Then the last study's table, as
+``lcp-bench`` prints it.
 Timings only: nothing here is asserted.
 """
 
@@ -19,6 +20,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from lcp_control import report
 
 
 def timed_study(jobs: int, out: Path) -> tuple[float, dict]:
@@ -51,16 +54,7 @@ def main() -> None:
                   f"{len(doc['rows'])} rows (min {min(walls):.2f} s, max {max(walls):.2f} s)")
     print("  target: ≤ 10 s with --jobs 2\n")
 
-    scenarios = doc["scenarios"]
-    print("C_f [mm] (= shared run of a scenario without basis, * best size)")
-    print("  terms  " + "  ".join(f"{s:>13}" for s in scenarios))
-    for terms in doc["sizes"]:
-        cells = []
-        for scenario in scenarios:
-            [row] = [r for r in doc["rows"] if r["terms"] == terms and r["scenario"] == scenario]
-            mark = "*" if row["best"] else ("=" if row["shared"] else " ")
-            cells.append(f"{row['C_f']:12.4f}{mark}")
-        print(f"  {terms:5d}  " + "  ".join(cells))
+    print(report.table(doc["rows"]))
 
 
 if __name__ == "__main__":

@@ -1,49 +1,58 @@
 """Reproduce the paper's SCARA study: Legendre robust task-space voltage control.
 
-Runs the nominal law with 11, 13, 15, 17 and 19 Legendre terms, the uncertain case
-(Ĵ = 0.5 J, K̂_r = 0.25 K_r), the law without its robust term (u_r = 0) and the conventional
-robust law with the known bound of eq. (8); writes the paper's figures, ``summary.json`` and an
-HTML snapshot of the nominal run, and prints the table.
+Runs, through the study runner of ``lcp-bench``, the nominal law with 11, 13, 15, 17 and 19
+Legendre terms, the uncertain case (Ĵ = 0.5 J, K̂_r = 0.25 K_r), the law without its robust term
+(u_r = 0) and the conventional robust law with the known bound of eq. (8); writes the paper's
+figures, ``summary.json``, an HTML snapshot of the nominal run and the study's own files
+(``runs/``, ``results.csv/json/png``), and prints the table.
 
     python examples/scara_tracking.py            # writes to ./out/scara
-    python examples/scara_tracking.py --out DIR
+    python examples/scara_tracking.py --out DIR  # a second run reuses the finished runs
+    python examples/scara_tracking.py --force    # simulate every run again
 """
 
 from __future__ import annotations
 
 import argparse
-import time
+import sys
 from pathlib import Path
 
-from lcp_control import report, scenarios, viewer
+from lcp_control import LcpError, report, scenarios, study, viewer
+
+NOMINAL, UNCERTAIN, CONVENTIONAL = "nominal-legendre-11", "uncertain-legendre-11", "conventional"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("out/scara"), help="output folder")
+    parser.add_argument("--force", action="store_true", help="redo the runs finished in --out")
     args = parser.parse_args()
-    args.out.mkdir(parents=True, exist_ok=True)
+    try:
+        run_paper_study(args)
+    except LcpError as exc:  # e.g. --out locked by a running study: a message, no traceback
+        sys.exit(f"{parser.prog}: error: {exc}")
 
+
+def run_paper_study(args: argparse.Namespace) -> None:
     setup = scenarios.Setup()
-    start = time.perf_counter()
-    runs, results, rows = {}, {}, []
-    for scenario, terms in scenarios.paper_study():
-        run = scenarios.build_run(setup, scenario, terms=terms)
-        runs[run.name], results[run.name] = run, run.simulate()
-        rows.append(scenarios.record(run, results[run.name]))
-    wall = time.perf_counter() - start
+    plan = study.plan_runs(setup, scenarios.paper_study())
+    result = study.run_study(plan, args.out, force=args.force,
+                             command=[Path(__file__).name, *sys.argv[1:]])
 
-    nominal = "nominal-legendre-11"
-    robot = runs[nominal].robot
-    report.write_figures(results, args.out, dof_names=robot.dof_names, nominal=nominal,
-                         uncertain="uncertain-legendre-11", conventional="conventional")
-    report.write_json(args.out / "summary.json", report.summary(setup, rows, wall_s_total=wall))
-    page = viewer.write_html(robot, results[nominal], args.out / "scara_nominal.html")
+    # The figures need the runs' arrays, which the study's files do not keep: simulate those
+    # three again (deterministic: the same runs, sample for sample).
+    rows = {row["name"]: row for row in result.rows}
+    results = {name: study.simulate_row(plan, rows[name])
+               for name in (NOMINAL, UNCERTAIN, CONVENTIONAL)}
+    report.write_figures(results, args.out, dof_names=plan.robot.dof_names, nominal=NOMINAL,
+                         uncertain=UNCERTAIN, conventional=CONVENTIONAL)
+    report.write_json(args.out / "summary.json",
+                      report.summary(setup, result.rows, wall_s_total=result.wall_s))
+    page = viewer.write_html(plan.robot, results[NOMINAL], args.out / "scara_nominal.html")
 
-    print(report.table(rows))
+    print(report.study_table(result))
     print(f"\n{report.COST_DEFINITION}")
-    print(f"simulated {len(rows)} runs in {wall:.1f} s; wrote figures, summary.json and "
-          f"{page.name} to {args.out}/")
+    print(f"wrote figures, summary.json, {page.name} and results.csv/json/png to {args.out}/")
 
 
 if __name__ == "__main__":

@@ -20,19 +20,20 @@ Exit status: 0 done, 2 bad arguments or unusable output folder, 130 interrupted.
 from __future__ import annotations
 
 import argparse
-import json
-import math
 import sys
-import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TextIO
 
+from tqdm import tqdm
+
+from . import report
 from .exceptions import LcpError, ParameterError
+from .files import json_text
 from .loading import load_robot
 from .robot import Robot
 from .scenarios import SCENARIOS, Setup, arm_setup
-from .study import StudyResult, parse_sizes, plan_study, run_study, write_best_html
+from .study import parse_sizes, plan_study, run_study, write_best_html
 
 PROG = "lcp-bench"
 _DEFAULT = Setup()
@@ -100,89 +101,35 @@ def _scenarios(words: Sequence[str]) -> list[str]:
 
 
 # --- output ---------------------------------------------------------------------------------------
-_COLUMNS = (
-    # header, width and alignment, cell
-    ("terms", ">5", lambda r: f"{r['terms']}"),
-    ("scenario", "<12", lambda r: r["scenario"]),
-    ("basis", "<9", lambda r: r["basis"] if r["uses_basis"] else "-"),
-    ("C_f [mm]", ">9", lambda r: _num(r["C_f"], ".4f")),
-    ("IAE [mm·s]", ">10", lambda r: _num(1e3 * r["iae"], ".4f")),
-    ("RMS [mm]", ">9", lambda r: _num(1e3 * r["rms"], ".4f")),
-    ("max|v| [V]", ">10", lambda r: _num(r["max_abs_voltage"], ".3f")),
-    ("final [mm]", ">10", lambda r: _num(1e3 * r["final_error"], ".4f")),
-    ("feedback", "<15", lambda r: ",".join(r["feedback"])),
-    ("wall [s]", ">8", lambda r: _num(r["wall_s"], ".3f")),
-    ("sim s/s", ">7", lambda r: _num(r["sim_s_per_wall_s"], ".2f")),
-)
+class Progress:
+    """A :mod:`tqdm` bar of the study's runs on ``stream``; silent when ``stream`` is not a
+    terminal. Called as :func:`~lcp_control.study.run_study`'s ``progress``."""
 
-
-def _num(value: float | None, spec: str) -> str:
-    if value is None or not math.isfinite(value):
-        return "-"
-    return format(value, spec)
-
-
-def format_table(result: StudyResult) -> str:
-    """The study as an aligned text table, best size of each scenario marked ``*``."""
-    header = "  ".join(f"{h:{fmt}}" for h, fmt, _ in _COLUMNS)
-    lines = [header, "-" * len(header)]
-    previous = None
-    for row in result.rows:
-        if previous is not None and row["terms"] != previous:
-            lines.append("")
-        previous = row["terms"]
-        text = "  ".join(f"{cell(row):{fmt}}" for _, fmt, cell in _COLUMNS)
-        mark = " *" if row["best"] else (" =" if row["shared"] else "")
-        if row.get("diverged"):
-            mark += " diverged"
-        lines.append(text + mark)
-    lines.append("")
-    lines.append("*  best size of its scenario (lowest C_f = RMS task error in mm)")
-    if any(r["shared"] for r in result.rows):
-        lines.append("=  scenario uses no basis: one run, repeated on every size")
-    best = result.best
-    if best is not None:
-        lines.append(f"best: {best['terms']} terms ({best['scenario']}, {best['basis']}), "
-                     f"C_f = {best['C_f']:.4f} mm")
-    lines.append(f"{result.simulated} runs simulated, {result.reused} reused, "
-                 f"{result.wall_s:.1f} s")
-    return "\n".join(lines) + "\n"
-
-
-class ProgressBar:
-    """A one-line progress bar on a terminal; silent when ``stream`` is not a TTY."""
-
-    def __init__(self, stream: TextIO = sys.stderr, width: int = 24) -> None:
-        self.stream = stream
-        self.width = width
-        self.active = stream.isatty()
-        self.start = time.perf_counter()
-        self._drawn = False
+    def __init__(self, stream: TextIO | None = None) -> None:
+        self.stream = sys.stderr if stream is None else stream
+        self.bar: tqdm | None = None
 
     def __call__(self, done: int, total: int, row: dict | None) -> None:
-        if not self.active:
-            return
-        filled = self.width * done // max(total, 1)
-        last = f"  {row['key']}  C_f {row['C_f']:.4f} mm" if row is not None else ""
-        if row is None and done:
-            last = f"  {done} finished runs reused"
-        elapsed = time.perf_counter() - self.start
-        self.stream.write(f"\r\x1b[K[{'#' * filled}{'.' * (self.width - filled)}] "
-                          f"{done}/{total}{last}  {elapsed:.1f} s")
-        self.stream.flush()
-        self._drawn = True
+        if self.bar is None:
+            # disable=None: off when the stream is not a TTY (a pipe, a file, CI)
+            self.bar = tqdm(total=total, initial=done, desc=PROG, unit="run", file=self.stream,
+                            disable=None, dynamic_ncols=True)
+            if done:
+                self.bar.set_postfix_str(f"{done} finished runs reused")
+        if row is not None:
+            self.bar.update(done - self.bar.n)
+            self.bar.set_postfix_str(f"{row['key']}  C_f {row['C_f']:.4f} mm")
 
     def close(self) -> None:
-        if self._drawn:
-            self.stream.write("\n")
-            self.stream.flush()
+        if self.bar is not None:
+            self.bar.close()
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``lcp-bench``; return the exit status (2 on bad arguments, as argparse does)."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    progress = ProgressBar(sys.stderr)
+    progress = Progress(sys.stderr)
     try:
         robot = load_robot(args.robot, args.tip)
         setup = setup_from_args(args, robot)
@@ -206,11 +153,11 @@ def main(argv: Sequence[str] | None = None) -> int:
               f"skipped when the same command runs again", file=sys.stderr)
         return 130
     if args.format == "table":
-        sys.stdout.write(format_table(result))
+        print(report.study_table(result))
     elif args.format == "csv":
         sys.stdout.write(result.to_csv())
     else:
-        sys.stdout.write(json.dumps(result.to_json(command), indent=2) + "\n")
+        sys.stdout.write(json_text(result.to_json(command)))
     return 0
 
 

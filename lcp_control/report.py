@@ -1,16 +1,23 @@
-"""Study outputs shared by the examples: the paper's figures, ``summary.json`` and the table."""
+"""What a study shows a person: the results table, the paper's figures and ``summary.json``.
+
+One row format serves everything: a row is what :func:`lcp_control.scenarios.record` returns
+for a run, and a study's rows (:class:`lcp_control.study.StudyResult`) add ``key``, ``shared``
+and ``best``. :func:`table` prints either; ``lcp-bench``, the examples and the benchmarks print
+with it. Every file is written atomically (:mod:`lcp_control.files`).
+"""
 
 from __future__ import annotations
 
-import json
-from collections.abc import Mapping, Sequence
+import math
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 from . import plotting
-from .metrics import COST_DEFINITION  # noqa: F401  (re-exported for scripts)
+from .files import write_figure, write_json  # noqa: F401  (write_json is re-exported for scripts)
+from .metrics import COST_DEFINITION
 from .result import SimulationResult
 from .scenarios import Setup
-from .study import versions, write_atomic
+from .study import StudyResult, versions
 
 
 def write_figures(
@@ -23,7 +30,11 @@ def write_figures(
     conventional: str | None = None,
     plane: str = "xy",
 ) -> list[Path]:
-    """The paper's Fig. 1–6 (plus the bound comparison) as PNG files in ``out``."""
+    """The paper's Fig. 1–6 (plus the bound comparison) as PNG files in ``out``.
+
+    ``results`` maps run names (``nominal-legendre-11``, ...) to simulated runs; ``nominal``,
+    ``uncertain`` and ``conventional`` name the runs of each figure.
+    """
     nom = results[nominal]
     figures = [
         (plotting.plot_plane(nom, plane, title=f"Fig. 1 – tracking in the {plane} plane"),
@@ -48,13 +59,7 @@ def write_figures(
     if conventional is not None:
         bounds["η of eq. (8), conventional"] = results[conventional]
     figures.append((plotting.plot_bounds(bounds), "fig7_bounds.png"))
-    return [plotting.save(fig, out / name) for fig, name in figures]
-
-
-def write_json(path: Path, payload: dict) -> Path:
-    """Write JSON atomically (temporary file in the same folder, then rename)."""
-    write_atomic(Path(path), json.dumps(payload, indent=2) + "\n")
-    return Path(path)
+    return [write_figure(out / name, fig) for fig, name in figures]
 
 
 def summary(setup: Setup, rows: Sequence[dict], **extra) -> dict:
@@ -63,15 +68,61 @@ def summary(setup: Setup, rows: Sequence[dict], **extra) -> dict:
             "versions": versions(), "runs": list(rows), **extra}
 
 
+# --- the table ------------------------------------------------------------------------------------
+def _num(value: float | None, spec: str, scale: float = 1.0) -> str:
+    if value is None or not math.isfinite(value):
+        return "-"
+    return format(scale * value, spec)
+
+
+#: header, width and alignment, cell. Errors in mm (rows hold metres), voltages in V.
+_COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
+    ("terms", ">5", lambda r: f"{r['terms']}"),
+    ("scenario", "<12", lambda r: r["scenario"]),
+    ("basis", "<9", lambda r: r["basis"] if r["uses_basis"] else "-"),
+    ("C_f [mm]", ">9", lambda r: _num(r["C_f"], ".4f")),
+    ("IAE [mm·s]", ">10", lambda r: _num(r["iae"], ".4f", 1e3)),
+    ("RMS [mm]", ">9", lambda r: _num(r["rms"], ".4f", 1e3)),
+    ("max|v| [V]", ">10", lambda r: _num(r["max_abs_voltage"], ".3f")),
+    ("final [mm]", ">10", lambda r: _num(r["final_error"], ".4f", 1e3)),
+    ("feedback", "<15", lambda r: ",".join(r["feedback"])),
+    ("wall [s]", ">8", lambda r: _num(r["wall_s"], ".3f")),
+    ("sim s/s", ">7", lambda r: _num(r["sim_s_per_wall_s"], ".2f")),
+)
+
+
 def table(rows: Sequence[dict]) -> str:
-    """A fixed-width text table of the runs (C_f in mm; errors in mm; volts; seconds)."""
-    header = (f"{'run':24s} {'feedback':16s} {'C_f [mm]':>9s} {'IAE [mm·s]':>11s} "
-              f"{'RMS [mm]':>9s} {'max|v| [V]':>10s} {'final [mm]':>10s} {'wall [s]':>8s}")
+    """The rows as an aligned text table (no final newline), a blank line between sizes.
+
+    A row marked ``best`` ends in ``*``, a ``shared`` one in ``=`` (their legend follows the
+    table), a diverged one in ``diverged``. C_f is in mm (:data:`COST_DEFINITION`).
+    """
+    header = "  ".join(f"{h:{fmt}}" for h, fmt, _ in _COLUMNS)
     lines = [header, "-" * len(header)]
+    previous = None
     for row in rows:
-        lines.append(
-            f"{row['name']:24s} {','.join(row['feedback']):16s} {row['C_f']:9.4f} "
-            f"{row['iae'] * 1e3:11.4f} {row['rms'] * 1e3:9.4f} {row['max_abs_voltage']:10.2f} "
-            f"{row['final_error'] * 1e3:10.4f} {row['wall_s']:8.2f}"
-        )
+        if previous is not None and row["terms"] != previous:
+            lines.append("")
+        previous = row["terms"]
+        text = "  ".join(f"{cell(row):{fmt}}" for _, fmt, cell in _COLUMNS)
+        mark = " *" if row.get("best") else (" =" if row.get("shared") else "")
+        if row.get("diverged"):
+            mark += " diverged"
+        lines.append(text + mark)
+    if any(r.get("best") for r in rows):
+        lines += ["", "*  best size of its scenario (lowest C_f = RMS task error in mm)"]
+    if any(r.get("shared") for r in rows):
+        lines.append("=  scenario uses no basis: one run serves every size")
+    return "\n".join(lines)
+
+
+def study_table(result: StudyResult) -> str:
+    """:func:`table` of a study's rows, then its best row and how many runs were simulated."""
+    lines = [table(result.rows)]
+    best = result.best
+    if best is not None:
+        lines.append(f"best: {best['terms']} terms ({best['scenario']}, {best['basis']}), "
+                     f"C_f = {best['C_f']:.4f} mm")
+    lines.append(f"{result.simulated} runs simulated, {result.reused} reused, "
+                 f"{result.wall_s:.1f} s")
     return "\n".join(lines)

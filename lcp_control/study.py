@@ -1,7 +1,9 @@
 """The basis-size study as a resumable batch of runs, written to an output folder.
 
-A study is a base :class:`~lcp_control.scenarios.Setup`, a list of basis sizes (numbers of terms)
-and a list of scenarios. Every (size, scenario) pair is one row of the result table. The scenarios
+A study is a base :class:`~lcp_control.scenarios.Setup` and the (size, scenario) cells of its
+result table, one row each: every basis size (number of terms) × every scenario
+(:func:`plan_study`, what ``lcp-bench`` runs), or any list of cells (:func:`plan_runs`, e.g. the
+paper's eight runs that ``examples/scara_tracking.py`` reproduces). The scenarios
 that use no basis (``no-robust``, ``conventional``: their controllers have no ``terms``) give the
 same run for every size, so each is simulated **once** and its row repeated on every size with
 ``"shared": true`` (the table marks it ``=``).
@@ -9,13 +11,14 @@ same run for every size, so each is simulated **once** and its row repeated on e
 Output folder::
 
     out/
-      .lock          held with fcntl.flock while a study writes here (a second study refuses)
+      .lock          locked (filelock: flock / msvcrt) while a study writes here; a second
+                     study refuses, and the system frees it when the process dies
       study.json     the parameters of the runs in runs/ (Setup without ``terms``)
       runs/<key>.json  one finished run each, written as soon as it completes
       results.csv, results.json, results.png   the study's table, written at the end
 
-Every file is written atomically (a temporary file in the same folder, then ``os.replace``), so a
-killed study leaves only whole files; a re-run with the same folder and parameters skips the runs
+Every file is written by :func:`lcp_control.files.write_atomic`, so a killed study leaves only
+whole files; a re-run with the same folder and parameters skips the runs
 found in ``runs/``. A folder holding runs of *different* parameters is refused unless ``force``.
 
 Results are deterministic for a given setup (``seed`` included): every field of a row but the
@@ -27,16 +30,13 @@ from __future__ import annotations
 
 import contextlib
 import csv
-import fcntl
 import io
 import json
 import math
 import multiprocessing
-import os
 import platform
 import re
 import time
-import uuid
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -44,9 +44,11 @@ from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
+from filelock import FileLock, Timeout
 
 from . import __version__, metrics
 from .exceptions import ParameterError, SimulationDivergedError, StudyFolderError
+from .files import TEMPORARY_GLOB, write_atomic, write_figure, write_json
 from .loading import load_robot
 from .motors import MotorSet
 from .plant import ElectricPlant
@@ -132,15 +134,25 @@ class RunSpec:
 
 @dataclass(frozen=True)
 class StudyPlan:
-    """The runs of a study and how they fill its table (size × scenario)."""
+    """The runs of a study and how they fill its table: one row per (size, scenario) cell."""
 
     setup: Setup
-    sizes: tuple[int, ...]
-    scenarios: tuple[str, ...]
+    #: (terms, scenario) of every table row, sizes ascending, scenarios in the order given.
+    cells: tuple[tuple[int, str], ...]
     #: scenario → whether its controller uses the basis.
     uses_basis: dict[str, bool]
     #: The loaded robot, shipped with every run (loading a URDF costs more than a short run).
     robot: Robot = field(repr=False, compare=False)
+
+    @property
+    def sizes(self) -> tuple[int, ...]:
+        """The basis sizes of the table, ascending."""
+        return tuple(sorted({size for size, _ in self.cells}))
+
+    @property
+    def scenarios(self) -> tuple[str, ...]:
+        """The scenarios of the table, in the order given."""
+        return tuple(dict.fromkeys(scenario for _, scenario in self.cells))
 
     def spec(self, scenario: str, size: int) -> RunSpec:
         return RunSpec(self.setup, scenario, size if self.uses_basis[scenario] else None)
@@ -148,35 +160,49 @@ class StudyPlan:
     @property
     def runs(self) -> list[RunSpec]:
         """Distinct runs: shared (basis-free) ones first, as they tend to be the longest."""
-        specs = {self.spec(s, m).key: self.spec(s, m) for m in self.sizes for s in self.scenarios}
+        specs = {self.spec(s, m).key: self.spec(s, m) for m, s in self.cells}
         return sorted(specs.values(), key=lambda r: r.terms is not None)
 
 
 def plan_study(
     setup: Setup, sizes: Sequence[int], scenarios: Sequence[str], *, robot: Robot | None = None
 ) -> StudyPlan:
-    """Check every choice of the study before anything runs; return its plan.
+    """The full table of a study, every size × every scenario (see :func:`plan_runs`)."""
+    if not scenarios:
+        raise ParameterError(f"no scenarios given; available scenarios: {list(SCENARIOS)}")
+    if not sizes:
+        raise ParameterError("no basis sizes given")
+    return plan_runs(setup, [(s, m) for m in sizes for s in scenarios], robot=robot)
+
+
+def plan_runs(
+    setup: Setup, cells: Iterable[tuple[str, int]], *, robot: Robot | None = None
+) -> StudyPlan:
+    """Check every choice of a study of the given (scenario, terms) rows before anything runs;
+    return its plan (e.g. ``plan_runs(Setup(), scenarios.paper_study())``, the paper's runs).
 
     ``robot`` is the robot ``setup`` names, if already loaded (else it is loaded here).
+    Repeated cells count once; rows are ordered by size, then by the scenarios' first
+    appearance.
 
     Checks ``dt``/``duration`` against the motors and builds every run once (robot, initial
     IK, basis, controller) without simulating it, so a bad argument fails in a second with
     an :class:`~lcp_control.exceptions.LcpError`, not after minutes of runs.
     """
-    if not scenarios:
-        raise ParameterError(f"no scenarios given; available scenarios: {list(SCENARIOS)}")
-    scenarios = tuple(dict.fromkeys(check_scenario(s) for s in scenarios))
-    sizes = tuple(sorted(set(sizes)))
-    if not sizes:
-        raise ParameterError("no basis sizes given")
+    pairs = list(dict.fromkeys((check_scenario(s), int(m)) for s, m in cells))
+    if not pairs:
+        raise ParameterError(f"no runs given; available scenarios: {list(SCENARIOS)}")
+    order = {scenario: i for i, scenario in enumerate(dict.fromkeys(s for s, _ in pairs))}
     robot = robot or load_robot(setup.robot, setup.tip, axes=setup.axes)
     check_step(ElectricPlant(robot, MotorSet.for_robot(robot, overrides=setup.motors)),
                setup.dt, setup.duration)
     uses_basis: dict[str, bool] = {}
-    for scenario in scenarios:
-        run = build_run(setup, scenario, terms=sizes[0], robot=robot)
-        uses_basis[scenario] = "terms" in run.controller.describe()
-    plan = StudyPlan(setup, sizes, scenarios, uses_basis, robot)
+    for scenario, size in pairs:
+        if scenario not in uses_basis:
+            run = build_run(setup, scenario, terms=size, robot=robot)
+            uses_basis[scenario] = "terms" in run.controller.describe()
+    cells = tuple(sorted(((m, s) for s, m in pairs), key=lambda c: (c[0], order[c[1]])))
+    plan = StudyPlan(setup, cells, uses_basis, robot)
     for spec in plan.runs:  # ~1 ms each; checks every size against the basis
         build_run(setup, spec.scenario, terms=spec.terms, robot=robot)
     return plan
@@ -256,31 +282,6 @@ def _execute_dask(specs: Sequence[RunSpec], robot: Robot, scheduler: str) -> Ite
 
 
 # --- the output folder ----------------------------------------------------------------------------
-def write_atomic(path: Path, data: str | bytes) -> None:
-    """Write ``data`` to ``path`` through a temporary file in the same folder and ``os.replace``.
-
-    A reader (or a kill) sees either the old file or the whole new one, never a part.
-    """
-    path = Path(path)
-    raw = data.encode() if isinstance(data, str) else data
-    # A hidden name that no glob of results matches; created by open() so the umask applies.
-    tmp = path.parent / f".{path.name}.{os.getpid()}.{uuid.uuid4().hex[:8]}.tmp"
-    try:
-        with open(tmp, "xb") as handle:
-            handle.write(raw)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-
-
-def _json(value) -> str:
-    return json.dumps(value, indent=2, allow_nan=True) + "\n"
-
-
 def study_parameters(setup: Setup) -> dict:
     """What must match for runs to be reused: the setup without ``terms`` (sizes vary per run),
     as it reads back from JSON."""
@@ -314,33 +315,33 @@ class StudyFolder:
 
     @contextlib.contextmanager
     def locked(self) -> Iterator[StudyFolder]:
-        """Hold the folder's lock (``.lock``, ``fcntl.flock``) for the ``with`` block.
+        """Hold the folder's lock (``.lock``, taken with :class:`filelock.FileLock`: ``flock``
+        on POSIX, ``msvcrt.locking`` on Windows) for the ``with`` block.
 
-        The kernel releases it when the process dies, so a killed study leaves no stale lock.
+        The operating system releases it when the process dies, so a killed study leaves no
+        stale lock. On entry, temporary files left by a study killed mid-write are removed.
 
         Raises:
-            StudyFolderError: When another study holds it.
+            StudyFolderError: When another study holds it, or ``path`` is not a folder.
         """
         if self.path.exists() and not self.path.is_dir():
             raise StudyFolderError(f"output folder {str(self.path)!r} exists and is not a folder")
         self.runs_dir.mkdir(parents=True, exist_ok=True)
-        handle = open(self.path / _LOCK, "a+")  # held until the block ends
+        lock = FileLock(self.path / _LOCK)
         try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            handle.close()
+            lock.acquire(timeout=0)
+        except Timeout:
             raise StudyFolderError(
                 f"another lcp-bench is writing to {str(self.path)!r} (its lock file .lock is "
                 f"held); wait for it to finish or choose another --out"
             ) from None
         try:
             for folder in (self.path, self.runs_dir):
-                for stale in folder.glob(".*.tmp"):  # left by a killed study
+                for stale in folder.glob(TEMPORARY_GLOB):  # left by a killed study
                     stale.unlink()
             yield self
         finally:
-            fcntl.flock(handle, fcntl.LOCK_UN)
-            handle.close()
+            lock.release()
 
     def claim(self, setup: Setup, *, force: bool = False) -> None:
         """Make the folder hold runs of ``setup``'s parameters.
@@ -369,7 +370,7 @@ class StudyFolder:
                 f"output folder {str(self.path)!r} has runs but no study.json saying which "
                 f"parameters made them; use --force to replace them or choose another --out"
             )
-        write_atomic(self.path / _STUDY, _json({"parameters": params, "versions": versions()}))
+        write_json(self.path / _STUDY, {"parameters": params, "versions": versions()})
 
     def finished(self) -> dict[str, dict]:
         """Rows of the runs already in ``runs/``, by key."""
@@ -380,8 +381,9 @@ class StudyFolder:
                 rows[path.stem] = row
         return rows
 
-    def save_run(self, row: dict) -> None:
-        write_atomic(self.runs_dir / f"{row['key']}.json", _json(row))
+    def save_run(self, row: dict) -> Path:
+        """Write a finished run's row to ``runs/<key>.json`` (atomically); return the path."""
+        return write_json(self.runs_dir / f"{row['key']}.json", row)
 
     @staticmethod
     def _read(path: Path) -> dict | None:
@@ -450,14 +452,13 @@ class StudyResult:
 def table_rows(plan: StudyPlan, runs: dict[str, dict]) -> list[dict]:
     """Spread the finished runs over the study's table and mark each scenario's best size."""
     rows = []
-    for size in plan.sizes:
-        for scenario in plan.scenarios:
-            spec = plan.spec(scenario, size)
-            row = dict(runs[spec.key])
-            row["terms"] = size
-            row["shared"] = spec.terms is None
-            row["best"] = False
-            rows.append(row)
+    for size, scenario in plan.cells:
+        spec = plan.spec(scenario, size)
+        row = dict(runs[spec.key])
+        row["terms"] = size
+        row["shared"] = spec.terms is None
+        row["best"] = False
+        rows.append(row)
     for scenario in plan.scenarios:
         if not plan.uses_basis[scenario]:
             continue
@@ -485,8 +486,9 @@ def run_study(
         out: Output folder (created).
         jobs, scheduler: Where the runs go (see :func:`execute`).
         force: Redo every run, and replace runs of other parameters.
-        progress: Called as ``progress(done, total, row)`` after each run (``row`` None for the
-            first call, which reports the runs found finished).
+        progress: Called as ``progress(done, total, row)`` once before the first run (``row``
+            None, ``done`` the runs found finished) and then after each run, once its file is
+            in ``runs/`` (so a callback sees ``done`` whole run files there, the lock held).
         command: The command line, stored in ``results.json``.
     """
     if jobs < 1:
@@ -518,14 +520,8 @@ def run_study(
 def write_results(result: StudyResult, out: Path, command: Sequence[str] | None = None) -> None:
     """``results.csv``, ``results.json`` and ``results.png`` (C_f and wall time vs terms)."""
     write_atomic(out / "results.csv", result.to_csv())
-    write_atomic(out / "results.json", _json(result.to_json(command)))
-    from .plotting import plt
-
-    figure = plot_study(result)
-    buffer = io.BytesIO()
-    figure.savefig(buffer, format="png", dpi=120)
-    plt.close(figure)
-    write_atomic(out / "results.png", buffer.getvalue())
+    write_json(out / "results.json", result.to_json(command))
+    write_figure(out / "results.png", plot_study(result), dpi=120)
 
 
 def simulate_row(plan: StudyPlan, row: dict) -> SimulationResult:
@@ -563,7 +559,7 @@ def plot_study(result: StudyResult):
     for scenario in result.plan.scenarios:
         rows = [r for r in result.rows if r["scenario"] == scenario]
         terms = [r["terms"] for r in rows]
-        style = "--" if not result.plan.uses_basis[scenario] else "-o"
+        style = "-o" if result.plan.uses_basis[scenario] else "--x"
         label = scenario + ("" if result.plan.uses_basis[scenario] else " (no basis)")
         ax_cost.plot(terms, [r["C_f"] for r in rows], style, label=label)
         ax_wall.plot(terms, [r["wall_s"] for r in rows], style, label=label)

@@ -2,13 +2,13 @@
 determinism, and the process-pool and Dask paths against the serial results.
 
 Runs are short (0.3 s of simulated time) so the file stays fast; the numbers of the full study
-are printed by ``lcp-bench`` itself and ``benchmarks/``.
+are printed by ``lcp-bench`` itself and ``benchmarks/``. Nothing here waits on a clock: a study
+killed on purpose is stopped at a point it reports itself (see :data:`PAUSING_STUDY`).
 """
 
 from __future__ import annotations
 
 import csv
-import fcntl
 import importlib.metadata
 import io
 import json
@@ -16,7 +16,7 @@ import os
 import signal
 import subprocess
 import sys
-import time
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -24,11 +24,12 @@ import pinocchio as pin
 import pytest
 
 import lcp_control
-from lcp_control import bench, load_robot
-from lcp_control.scenarios import PAPER_TERMS, SCENARIOS, Setup
-from lcp_control.study import TIMING_KEYS, parse_sizes, plan_study
+from lcp_control import bench, files, load_robot, report
+from lcp_control.scenarios import PAPER_TERMS, SCENARIOS, Setup, paper_study
+from lcp_control.study import TIMING_KEYS, StudyFolder, parse_sizes, plan_runs, plan_study
 
 SHORT = ["--duration", "0.3", "--sizes", "11", "13"]
+EXAMPLES = Path(__file__).parent.parent / "examples"
 
 
 def run_cli(capsys, *args: str) -> tuple[int, str, str]:
@@ -158,12 +159,25 @@ def test_progress_bar_only_on_a_terminal():
     row = {"key": "nominal-legendre-11", "C_f": 0.15}
     tty, pipe = Terminal(), io.StringIO()
     for stream in (tty, pipe):
-        bar = bench.ProgressBar(stream)
-        bar(0, 2, None)
-        bar(1, 2, row)
-        bar.close()
+        progress = bench.Progress(stream)
+        progress(0, 2, None)
+        progress(1, 2, row)
+        progress.close()
     assert "1/2" in tty.getvalue() and "nominal-legendre-11" in tty.getvalue()
     assert pipe.getvalue() == ""
+
+
+def test_one_table_for_study_rows_and_plain_runs(serial):
+    """The table lcp-bench prints is report.table of the study's rows; a row of a plain run
+    (scenarios.record, as the arm example prints) fits the same columns, with no mark."""
+    rows = results(serial)["rows"]
+    printed = report.table(rows).splitlines()
+    # header, rule, rows, a blank line between the two sizes, a blank and two legend lines
+    assert len(printed) == 2 + len(rows) + 1 + 3
+    plain = {k: v for k, v in rows[0].items() if k not in ("key", "best", "shared")}
+    line = report.table([plain]).splitlines()[2]
+    assert line == printed[2].removesuffix(" *")
+    assert f"{rows[0]['C_f']:.4f}" in line and f"{1e3 * rows[0]['iae']:.4f}" in line
 
 
 # --- options --------------------------------------------------------------------------------------
@@ -242,7 +256,9 @@ def test_process_pool_equals_serial(serial, tmp_path, capsys):
 
 def test_dask_cluster_equals_serial(serial, tmp_path, capsys):
     distributed = pytest.importorskip("distributed")
+    # Ports chosen by the system on the loopback address (port 0): no fixed port to collide.
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", scheduler_port=0,
                                   dashboard_address=None) as cluster:
         code, _, err = run_cli(capsys, *SHORT, "--scheduler", cluster.scheduler_address,
                                "--out", tmp_path)
@@ -283,55 +299,204 @@ def test_folder_of_other_parameters_is_refused_unless_forced(serial, tmp_path, c
 
 def test_concurrent_study_is_refused(tmp_path, capsys):
     out = tmp_path / "study"
-    out.mkdir()
-    with open(out / ".lock", "a+") as held:  # what a running study holds
-        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    with StudyFolder(out).locked():  # what a running study holds
         code, _, err = run_cli(capsys, *SHORT, "--out", out)
     assert code == 2
     assert "another lcp-bench is writing to" in err
     assert not list(out.rglob("*.json"))
 
 
+#: ``lcp-bench`` in a child process that stops itself at a known point and reports it on stdout,
+#: then blocks reading stdin, which the test never writes: it waits there until it is killed.
+#: argv: mode, count, lcp-bench arguments. Modes:
+#:   saved    after ``count`` runs are saved (the study runner's progress callback);
+#:   writing  inside the write of run ``count + 1``: its temporary file complete, not yet renamed.
+PAUSING_STUDY = """
+import os, sys
+from lcp_control import bench
+
+mode, count, argv = sys.argv[1], int(sys.argv[2]), sys.argv[3:]
+
+def pause(where):
+    print(where, flush=True)
+    sys.stdin.read()  # returns only if the test closed the pipe (it died): then stop
+    sys.exit("stdin closed before the study was killed")
+
+if mode == "saved":
+    class PausingProgress(bench.Progress):
+        def __call__(self, done, total, row):
+            super().__call__(done, total, row)
+            if row is not None and done == count:
+                pause(f"saved {done} of {total}")
+    bench.Progress = PausingProgress
+else:
+    replace, renamed = os.replace, []
+    def pausing_replace(src, dst):
+        if os.path.basename(os.path.dirname(dst)) == "runs":
+            if len(renamed) == count:
+                pause(f"writing {os.path.basename(dst)}")
+            renamed.append(dst)
+        replace(src, dst)
+    os.replace = pausing_replace
+bench.main(argv)
+sys.exit("the study finished without pausing")
+"""
+#: Safety net only, against a child that hangs before it pauses: it is then killed and the test
+#: fails. The test never waits for this clock; it waits for the child's own report.
+HANG_S = 900
+
+
+class PausedStudy:
+    """A child ``lcp-bench`` paused at a known point (:data:`PAUSING_STUDY`), killed on exit."""
+
+    def __init__(self, tmp_path: Path, mode: str, count: int, args: list[str]) -> None:
+        self.stderr = open(tmp_path / f"child-{mode}.err", "w+")  # a file: a pipe could fill
+        self.proc = subprocess.Popen([sys.executable, "-c", PAUSING_STUDY, mode, str(count), *args],
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     stderr=self.stderr, text=True)
+        self.watchdog = threading.Timer(HANG_S, self.proc.kill)
+        self.watchdog.start()
+
+    def wait_paused(self) -> str:
+        """Block until the child reports its pause (or ends: then fail with its stderr)."""
+        line = self.proc.stdout.readline().strip()
+        if not line:
+            self.proc.wait()
+            self.stderr.seek(0)
+            pytest.fail(f"the study ended (status {self.proc.returncode}) before pausing:\n"
+                        f"{self.stderr.read()}")
+        return line
+
+    def kill(self) -> int:
+        """SIGKILL the real process; return its exit status."""
+        assert self.proc.poll() is None, "the paused study ended before it was killed"
+        os.kill(self.proc.pid, signal.SIGKILL)
+        return self.proc.wait()
+
+    def __enter__(self) -> PausedStudy:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.watchdog.cancel()
+        if self.proc.poll() is None:
+            self.proc.kill()
+            self.proc.wait()
+        self.proc.stdin.close()
+        self.proc.stdout.close()
+        self.stderr.close()
+
+
+def run_files(out: Path) -> dict[str, tuple[dict, int]]:
+    """Every run file of ``out``: its row (it must be whole JSON of its key) and mtime."""
+    found = {}
+    for path in (out / "runs").glob("*.json"):
+        row = json.loads(path.read_text())
+        assert row["key"] == path.stem
+        found[path.stem] = (row, path.stat().st_mtime_ns)
+    return found
+
+
+@pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="needs POSIX signals")
 def test_killed_study_keeps_finished_runs_and_resumes(tmp_path, capsys):
     out = tmp_path / "study"
-    args = ["--duration", "0.5", "--sizes", "11:41:2", "--scenarios", "nominal", "--out", str(out)]
-    proc = subprocess.Popen([sys.executable, "-m", "lcp_control.bench", *args],
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                            start_new_session=True)
-    try:
-        deadline = time.monotonic() + 60
-        while len(list((out / "runs").glob("*.json"))) < 3:
-            assert proc.poll() is None, proc.stderr.read().decode()
-            assert time.monotonic() < deadline, "no run finished within 60 s"
-            time.sleep(0.01)
-        # a second study on the same folder, while the first runs, refuses
+    args = ["--duration", "0.5", "--sizes", "11:25:2", "--scenarios", "nominal", "--out", str(out)]
+    keys = [f"nominal-legendre-{m}" for m in range(11, 26, 2)]  # the serial order of the runs
+    with PausedStudy(tmp_path, "saved", 3, args) as child:
+        assert child.wait_paused() == "saved 3 of 8"
+        # while it holds the folder, a second study on it is refused and writes nothing
         code, _, err = run_cli(capsys, *args)
         assert code == 2 and "another lcp-bench is writing to" in err
-        assert proc.poll() is None, "the study ended before it could be killed"
-        os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait(timeout=10)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-        proc.stderr.close()
-    assert proc.returncode == -signal.SIGKILL
+        assert child.kill() == -signal.SIGKILL
     assert not (out / "results.json").exists()
-    finished = {}
-    for path in (out / "runs").glob("*.json"):  # every visible run file is whole
-        finished[path.name] = (json.loads(path.read_text()), path.stat().st_mtime_ns)
-        assert finished[path.name][0]["key"] == path.stem
-    assert 3 <= len(finished) < 16
+    finished = run_files(out)
+    assert sorted(finished) == sorted(keys[:3])
 
+    # the lock died with the process; exactly the saved runs are reused, unchanged
     code, _, err = run_cli(capsys, *args)
     assert code == 0, err
     doc = results(out)
-    assert (doc["runs_reused"], doc["runs_simulated"]) == (len(finished), 16 - len(finished))
-    assert len(doc["rows"]) == 16
-    for name, (row, stamp) in finished.items():  # finished runs were not redone
-        assert (out / "runs" / name).stat().st_mtime_ns == stamp
-        assert json.loads((out / "runs" / name).read_text()) == row
+    assert (doc["runs_reused"], doc["runs_simulated"]) == (3, 5)
+    after = run_files(out)
+    assert sorted(after) == sorted(keys)
+    assert {k: after[k] for k in finished} == finished
     assert not list(out.rglob("*.tmp"))
+    # and the table is the one of a study never interrupted
+    args[-1] = str(tmp_path / "serial")
+    assert run_cli(capsys, *args)[0] == 0
+    assert stable(doc["rows"]) == stable(results(tmp_path / "serial")["rows"])
+
+
+@pytest.mark.skipif(not hasattr(signal, "SIGKILL"), reason="needs POSIX signals")
+def test_study_killed_while_writing_a_run_leaves_no_partial_file(tmp_path, capsys):
+    out = tmp_path / "study"
+    args = ["--duration", "0.3", "--sizes", "11", "13", "--scenarios", "nominal", "--out", str(out)]
+    with PausedStudy(tmp_path, "writing", 1, args) as child:
+        assert child.wait_paused() == "writing nominal-legendre-13.json"
+        assert child.kill() == -signal.SIGKILL
+    # the run being written exists only as a complete hidden temporary file
+    assert sorted(run_files(out)) == ["nominal-legendre-11"]
+    [tmp] = (out / "runs").glob(files.TEMPORARY_GLOB)
+    assert tmp.name.startswith(".nominal-legendre-13.json.")
+    assert json.loads(tmp.read_text())["key"] == "nominal-legendre-13"
+    code, _, err = run_cli(capsys, *args)
+    assert code == 0, err
+    assert (results(out)["runs_reused"], results(out)["runs_simulated"]) == (1, 1)
+    assert not list(out.rglob("*.tmp"))
+
+
+def test_failed_write_keeps_the_old_file(tmp_path, monkeypatch):
+    target = files.write_json(tmp_path / "a.json", {"x": 1})
+
+    def failing_replace(src, dst):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(files.os, "replace", failing_replace)
+    with pytest.raises(OSError, match="No space left"):
+        files.write_json(target, {"x": 2})
+    monkeypatch.undo()
+    assert json.loads(target.read_text()) == {"x": 1}
+    assert [p.name for p in tmp_path.iterdir()] == ["a.json"]  # no temporary file is left
+
+
+def test_modules_import_and_lock_without_fcntl(tmp_path):
+    """On Windows there is no fcntl: the study runner, lcp-bench, the report and the SCARA
+    example still import, and the folder lock still refuses a second holder."""
+    script = """
+import importlib.util, sys, warnings
+sys.modules["fcntl"] = None  # `import fcntl` now raises ImportError, as on Windows
+warnings.simplefilter("ignore")  # filelock says it uses its portable lock on this POSIX
+import lcp_control.bench, lcp_control.files, lcp_control.report
+from lcp_control.exceptions import StudyFolderError
+from lcp_control.study import StudyFolder
+spec = importlib.util.spec_from_file_location("scara_tracking", sys.argv[2])
+spec.loader.exec_module(importlib.util.module_from_spec(spec))
+folder = sys.argv[1]
+with StudyFolder(folder).locked():
+    try:
+        with StudyFolder(folder).locked():
+            sys.exit("a second holder took the lock")
+    except StudyFolderError as exc:
+        print("refused:", exc)
+with StudyFolder(folder).locked():
+    print("taken again after release")
+"""
+    done = subprocess.run([sys.executable, "-c", script, str(tmp_path / "out"),
+                           str(EXAMPLES / "scara_tracking.py")], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert "refused: another lcp-bench is writing to" in done.stdout
+    assert "taken again after release" in done.stdout
+
+
+def test_paper_runs_as_a_study():
+    """The example's study: the paper's eight runs, rows by size, one run per row."""
+    plan = plan_runs(Setup(duration=0.3), paper_study())
+    assert plan.cells == ((11, "nominal"), (11, "uncertain"), (11, "no-robust"),
+                          (11, "conventional"), (13, "nominal"), (15, "nominal"),
+                          (17, "nominal"), (19, "nominal"))
+    assert sorted(r.key for r in plan.runs) == sorted(
+        ["no-robust", "conventional", "uncertain-legendre-11"]
+        + [f"nominal-legendre-{m}" for m in PAPER_TERMS])
+    assert plan.sizes == PAPER_TERMS and plan.scenarios == SCENARIOS
 
 
 # --- bad arguments: exit 2 with a message, never a traceback --------------------------------------
@@ -373,6 +538,6 @@ def test_malformed_arguments_exit_2_from_argparse(capsys, args):
 
 def test_console_entry_point_exit_code(tmp_path):
     done = subprocess.run([sys.executable, "-m", "lcp_control.bench", "--sizes", "19:11",
-                           "--out", str(tmp_path)], capture_output=True, text=True, timeout=60)
+                           "--out", str(tmp_path)], capture_output=True, text=True)
     assert done.returncode == 2
     assert "lcp-bench: error:" in done.stderr and "Traceback" not in done.stderr
