@@ -1,4 +1,5 @@
-"""Atomic files: every result the toolkit writes goes through :func:`write_atomic`.
+"""Atomic files: the study's run and results files, the figures and ``summary.json`` are all
+written with :func:`write_atomic`.
 
 A file is written to a hidden temporary file in its own folder, flushed to disk, then renamed
 over the target with ``os.replace`` (atomic on POSIX and Windows within one file system). A

@@ -43,6 +43,13 @@ def stable(rows: list[dict]) -> list[dict]:
     return [{k: v for k, v in row.items() if k not in TIMING_KEYS} for row in rows]
 
 
+def identity(path: Path) -> tuple[int, int]:
+    """Inode and mtime of a file. A rewrite (a new file renamed over it) changes the inode even
+    within one tick of a coarse file-system clock."""
+    info = path.stat()
+    return info.st_ino, info.st_mtime_ns
+
+
 def results(out: Path) -> dict:
     return json.loads((out / "results.json").read_text())
 
@@ -270,12 +277,12 @@ def test_dask_cluster_equals_serial(serial, tmp_path, capsys):
 def test_rerun_skips_finished_runs_and_force_redoes_them(serial, tmp_path, capsys):
     out = tmp_path / "study"
     assert run_cli(capsys, *SHORT, "--out", out)[0] == 0
-    stamps = {p.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*.json")}
+    stamps = {p.name: identity(p) for p in (out / "runs").glob("*.json")}
     # more sizes: the finished runs are reused, only the new size runs
     assert run_cli(capsys, "--duration", "0.3", "--sizes", "11:15:2", "--out", out)[0] == 0
     doc = results(out)
     assert (doc["runs_reused"], doc["runs_simulated"]) == (6, 2)
-    assert {p.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*.json")
+    assert {p.name: identity(p) for p in (out / "runs").glob("*.json")
             if p.name in stamps} == stamps
     assert run_cli(capsys, *SHORT, "--out", out, "--force")[0] == 0
     doc = results(out)
@@ -387,12 +394,12 @@ class PausedStudy:
 
 
 def run_files(out: Path) -> dict[str, tuple[dict, int]]:
-    """Every run file of ``out``: its row (it must be whole JSON of its key) and mtime."""
+    """Every run file of ``out``: its row (it must be whole JSON of its key) and identity."""
     found = {}
     for path in (out / "runs").glob("*.json"):
         row = json.loads(path.read_text())
         assert row["key"] == path.stem
-        found[path.stem] = (row, path.stat().st_mtime_ns)
+        found[path.stem] = (row, identity(path))
     return found
 
 

@@ -1,13 +1,19 @@
-"""The examples run as a user runs them and write every promised file."""
+"""The examples run as a user runs them and write every promised file.
+
+They run to completion in a child process; nothing here waits on a clock."""
 
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
+
+from lcp_control import scenarios
+from lcp_control.study import TIMING_KEYS
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
 FIGURES = [
@@ -20,7 +26,7 @@ RUN_KEYS = {"name", "scenario", "controller", "basis", "terms", "C_f", "ise", "i
 
 def _run(script: str, *args: str) -> str:
     done = subprocess.run([sys.executable, str(EXAMPLES / script), *args], capture_output=True,
-                          text=True, timeout=300)
+                          text=True)
     assert done.returncode == 0, done.stderr
     return done.stdout
 
@@ -34,7 +40,9 @@ def test_scara_example_writes_figures_summary_and_page(tmp_path):
     assert summary["cost_definition"].startswith("C_f = sqrt")
     assert summary["parameters"]["gamma"] == 3e4 and "versions" in summary
     runs = {r["name"]: r for r in summary["runs"]}
-    assert len(runs) == 8
+    assert sorted(runs) == sorted(
+        [f"nominal-legendre-{m}" for m in scenarios.PAPER_TERMS]
+        + ["uncertain-legendre-11", "no-robust", "conventional"])
     for row in runs.values():
         assert RUN_KEYS <= set(row)
         assert row["scenario"] in ("nominal", "uncertain", "no-robust", "conventional")
@@ -42,7 +50,26 @@ def test_scara_example_writes_figures_summary_and_page(tmp_path):
     assert runs["nominal-legendre-11"]["feedback"] == ["x", "q"]
     page = (out / "scara_nominal.html").read_text()
     assert "<script" in page and len(page) < 20e6
-    assert "nominal-legendre-19" in stdout and "conventional" in stdout
+
+    # One pipeline: the rows are the study runner's (the same as its results.json), and a run
+    # simulated here, outside the example, gives the same numbers to the last bit.
+    study_rows = json.loads((out / "results.json").read_text())["rows"]
+    assert [{k: v for k, v in r.items() if k not in TIMING_KEYS} for r in summary["runs"]] == [
+        {k: v for k, v in r.items() if k not in TIMING_KEYS} for r in study_rows]
+    run = scenarios.build_run(scenarios.Setup(), "nominal", terms=11)
+    direct = json.loads(json.dumps(scenarios.record(run, run.simulate())))
+    assert {k: runs["nominal-legendre-11"][k] for k in ("C_f", "iae", "rms", "final_error")} == {
+        k: direct[k] for k in ("C_f", "iae", "rms", "final_error")}
+
+    # the printed table: one line per run, ending in its mark (* best size, = basis-free)
+    for name, row in runs.items():
+        mark = " *" if row["best"] else " =" if row["shared"] else ""
+        line = rf"^\s*{row['terms']}\s+{row['scenario']}\s.*\s{row['C_f']:.4f}\s.*\d"
+        assert re.search(line + re.escape(mark) + "$", stdout, re.MULTILINE), name
+    assert [r["name"] for r in summary["runs"] if r["best"]] == [
+        "uncertain-legendre-11", min((r for r in runs.values() if r["scenario"] == "nominal"),
+                                     key=lambda r: r["C_f"])["name"]]
+    assert "8 runs simulated, 0 reused" in stdout
 
 
 @pytest.mark.parametrize("robot", ["ur5"])
