@@ -1,6 +1,6 @@
 """The basis-size study as a resumable batch of runs, written to an output folder.
 
-A study is a base :class:`~lcp_control.scenarios.Setup` and the (size, scenario) cells of its
+A study is a base :class:`~lcp_control.scenarios.Setup` and the (scenario, size) cells of its
 result table, one row each: every basis size (number of terms) × every scenario
 (:func:`plan_study`, what ``lcp-bench`` runs), or any list of cells (:func:`plan_runs`, e.g. the
 paper's eight runs that ``examples/scara_tracking.py`` reproduces). The scenarios
@@ -34,6 +34,7 @@ import io
 import json
 import math
 import multiprocessing
+import numbers
 import platform
 import re
 import time
@@ -137,8 +138,8 @@ class StudyPlan:
     """The runs of a study and how they fill its table: one row per (size, scenario) cell."""
 
     setup: Setup
-    #: (terms, scenario) of every table row, sizes ascending, scenarios in the order given.
-    cells: tuple[tuple[int, str], ...]
+    #: (scenario, terms) of every table row, sizes ascending, scenarios in the order given.
+    cells: tuple[tuple[str, int], ...]
     #: scenario → whether its controller uses the basis.
     uses_basis: dict[str, bool]
     #: The loaded robot, shipped with every run (loading a URDF costs more than a short run).
@@ -147,12 +148,12 @@ class StudyPlan:
     @property
     def sizes(self) -> tuple[int, ...]:
         """The basis sizes of the table, ascending."""
-        return tuple(sorted({size for size, _ in self.cells}))
+        return tuple(sorted({size for _, size in self.cells}))
 
     @property
     def scenarios(self) -> tuple[str, ...]:
         """The scenarios of the table, in the order given."""
-        return tuple(dict.fromkeys(scenario for _, scenario in self.cells))
+        return tuple(dict.fromkeys(scenario for scenario, _ in self.cells))
 
     def spec(self, scenario: str, size: int) -> RunSpec:
         return RunSpec(self.setup, scenario, size if self.uses_basis[scenario] else None)
@@ -160,7 +161,7 @@ class StudyPlan:
     @property
     def runs(self) -> list[RunSpec]:
         """Distinct runs: shared (basis-free) ones first, as they tend to be the longest."""
-        specs = {self.spec(s, m).key: self.spec(s, m) for m, s in self.cells}
+        specs = {self.spec(s, m).key: self.spec(s, m) for s, m in self.cells}
         return sorted(specs.values(), key=lambda r: r.terms is not None)
 
 
@@ -189,7 +190,13 @@ def plan_runs(
     IK, basis, controller) without simulating it, so a bad argument fails in a second with
     an :class:`~lcp_control.exceptions.LcpError`, not after minutes of runs.
     """
-    pairs = list(dict.fromkeys((check_scenario(s), int(m)) for s, m in cells))
+    pairs = []
+    for scenario, size in cells:
+        if not isinstance(size, numbers.Integral) or size < 1:
+            raise ParameterError(f"run ({scenario!r}, {size!r}): expected a whole number of "
+                                 f"basis terms ≥ 1")
+        pairs.append((check_scenario(scenario), int(size)))
+    pairs = list(dict.fromkeys(pairs))
     if not pairs:
         raise ParameterError(f"no runs given; available scenarios: {list(SCENARIOS)}")
     order = {scenario: i for i, scenario in enumerate(dict.fromkeys(s for s, _ in pairs))}
@@ -201,7 +208,7 @@ def plan_runs(
         if scenario not in uses_basis:
             run = build_run(setup, scenario, terms=size, robot=robot)
             uses_basis[scenario] = "terms" in run.controller.describe()
-    cells = tuple(sorted(((m, s) for s, m in pairs), key=lambda c: (c[0], order[c[1]])))
+    cells = tuple(sorted(pairs, key=lambda cell: (cell[1], order[cell[0]])))
     plan = StudyPlan(setup, cells, uses_basis, robot)
     for spec in plan.runs:  # ~1 ms each; checks every size against the basis
         build_run(setup, spec.scenario, terms=spec.terms, robot=robot)
@@ -452,7 +459,7 @@ class StudyResult:
 def table_rows(plan: StudyPlan, runs: dict[str, dict]) -> list[dict]:
     """Spread the finished runs over the study's table and mark each scenario's best size."""
     rows = []
-    for size, scenario in plan.cells:
+    for scenario, size in plan.cells:
         spec = plan.spec(scenario, size)
         row = dict(runs[spec.key])
         row["terms"] = size

@@ -13,6 +13,7 @@ import importlib.metadata
 import io
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -497,13 +498,23 @@ with StudyFolder(folder).locked():
 def test_paper_runs_as_a_study():
     """The example's study: the paper's eight runs, rows by size, one run per row."""
     plan = plan_runs(Setup(duration=0.3), paper_study())
-    assert plan.cells == ((11, "nominal"), (11, "uncertain"), (11, "no-robust"),
-                          (11, "conventional"), (13, "nominal"), (15, "nominal"),
-                          (17, "nominal"), (19, "nominal"))
+    assert plan.cells == (("nominal", 11), ("uncertain", 11), ("no-robust", 11),
+                          ("conventional", 11), ("nominal", 13), ("nominal", 15),
+                          ("nominal", 17), ("nominal", 19))
     assert sorted(r.key for r in plan.runs) == sorted(
         ["no-robust", "conventional", "uncertain-legendre-11"]
         + [f"nominal-legendre-{m}" for m in PAPER_TERMS])
     assert plan.sizes == PAPER_TERMS and plan.scenarios == SCENARIOS
+
+
+@pytest.mark.parametrize(
+    ("cells", "message"),
+    [([], "no runs given"), ([("nominal", 0)], "('nominal', 0)"),
+     ([("nominal", "11")], "('nominal', '11')"), ([("robust", 11)], "'robust' does not exist")],
+)
+def test_bad_runs_are_refused_before_any_simulation(cells, message):
+    with pytest.raises(lcp_control.LcpError, match=re.escape(message)):
+        plan_runs(Setup(duration=0.3), cells)
 
 
 # --- bad arguments: exit 2 with a message, never a traceback --------------------------------------
