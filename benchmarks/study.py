@@ -5,7 +5,7 @@
 Runs ``python -m lcp_control.bench --jobs N --force`` into a temporary folder ``--repeat``
 times per N and prints the median wall time of the command (interpreter start, robot loading,
 worker start-up and results files included) and of the study itself (``study_wall_s`` of
-``results.json``); target ≤ 10 s with ``--jobs 2``. Then the last study's table, as
+``results.json``); target ≤ 3 s for the command. Then the last study's table, as
 ``lcp-bench`` prints it.
 Timings only: nothing here is asserted.
 """
@@ -52,7 +52,7 @@ def main() -> None:
             print(f"  {jobs:4d}  {statistics.median(walls):11.2f}  "
                   f"{statistics.median(inner):9.2f}   {doc['runs_simulated']} simulated for "
                   f"{len(doc['rows'])} rows (min {min(walls):.2f} s, max {max(walls):.2f} s)")
-    print("  target: ≤ 10 s with --jobs 2\n")
+    print("  target: ≤ 3 s for the command\n")
 
     print(report.table(doc["rows"]))
 

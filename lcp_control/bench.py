@@ -33,7 +33,16 @@ from .files import json_text
 from .loading import load_robot
 from .robot import Robot
 from .scenarios import SCENARIOS, Setup, arm_setup
-from .study import parse_sizes, plan_study, run_study, write_best_html
+from .study import (
+    DEFAULT_BATCH,
+    StudyPlan,
+    parse_sizes,
+    plan_monte_carlo,
+    plan_study,
+    run_study,
+    write_best_html,
+)
+from .variations import VariationSpec
 
 PROG = "lcp-bench"
 _DEFAULT = Setup()
@@ -77,6 +86,23 @@ def build_parser() -> argparse.ArgumentParser:
                         help="redo finished runs; replace an output folder of other parameters")
     parser.add_argument("--html", action="store_true",
                         help="also write best.html, a meshcat page of the best run")
+    parser.add_argument("--batch", type=int, default=DEFAULT_BATCH, metavar="B",
+                        help="runs per call of the compiled engine (results do not depend on "
+                        "it)")
+    mc = parser.add_argument_group(
+        "Monte-Carlo robustness",
+        "Run each scenario (basis size: the first of --sizes) on N true plants drawn around "
+        "the nominal one; the controllers keep the nominal model. Spreads: mass, R, L, k_b, "
+        "J_m, B_m, r, v_max as 20%% (uniform factor in [0.8, 1.2]) or normal:20%% (σ = 0.2, "
+        "truncated at 3σ); payload [kg at the tip] as LO:HI or normal:MEAN:SD.")
+    mc.add_argument("--monte-carlo", type=int, default=None, metavar="N",
+                    help="number of drawn plants")
+    mc.add_argument("--vary", nargs="+", default=None, metavar="NAME=SPREAD",
+                    help="spreads, e.g. mass=20%% R=10%% k_b=5%% payload=0:1")
+    mc.add_argument("--vary-file", default=None, metavar="TOML",
+                    help="the spreads from the [vary] table of a TOML file instead")
+    mc.add_argument("--draw-seed", type=int, default=0, metavar="S",
+                    help="seed of the drawn plants (run i draws from the stream (S, i))")
     return parser
 
 
@@ -98,6 +124,23 @@ def setup_from_args(args: argparse.Namespace, robot: Robot) -> Setup:
 
 def _scenarios(words: Sequence[str]) -> list[str]:
     return [w for word in words for w in word.replace(",", " ").split()]
+
+
+def _plan(args: argparse.Namespace, setup: Setup, robot: Robot) -> StudyPlan:
+    """The size study, or with ``--monte-carlo`` the Monte-Carlo study, of the arguments."""
+    sizes = parse_sizes(args.sizes)
+    scenarios = _scenarios(args.scenarios)
+    if args.monte_carlo is None:
+        if args.vary is not None or args.vary_file is not None:
+            raise ParameterError("--vary and --vary-file need --monte-carlo N")
+        return plan_study(setup, sizes, scenarios, robot=robot)
+    if (args.vary is None) == (args.vary_file is None):
+        raise ParameterError("--monte-carlo needs the spreads: --vary NAME=SPREAD ... or "
+                             "--vary-file FILE (one of them)")
+    variation = (VariationSpec.parse(args.vary) if args.vary is not None
+                 else VariationSpec.from_toml(args.vary_file))
+    return plan_monte_carlo(setup.replace(terms=sizes[0]), scenarios, args.monte_carlo,
+                            variation, seed=args.draw_seed, robot=robot)
 
 
 # --- output ---------------------------------------------------------------------------------------
@@ -133,11 +176,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         robot = load_robot(args.robot, args.tip)
         setup = setup_from_args(args, robot)
-        plan = plan_study(setup, parse_sizes(args.sizes), _scenarios(args.scenarios),
-                          robot=robot)
+        plan = _plan(args, setup, robot)
         command = [PROG, *(sys.argv[1:] if argv is None else argv)]
         result = run_study(plan, args.out, jobs=args.jobs, scheduler=args.scheduler,
-                           force=args.force, progress=progress, command=command)
+                           force=args.force, progress=progress, command=command,
+                           batch=args.batch)
         progress.close()
         if args.html:
             page = write_best_html(result, Path(args.out) / "best.html")
@@ -152,7 +195,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{PROG}: interrupted; finished runs are kept in {args.out}/runs and are "
               f"skipped when the same command runs again", file=sys.stderr)
         return 130
-    if args.format == "table":
+    if args.format == "table" and result.monte_carlo is not None:
+        print(report.statistics_table(result.monte_carlo["statistics"]))
+        print(f"{result.simulated} runs simulated, {result.reused} reused, "
+              f"{result.wall_s:.1f} s; one row per run in {args.out}/results.csv")
+    elif args.format == "table":
         print(report.study_table(result))
     elif args.format == "csv":
         sys.stdout.write(result.to_csv())

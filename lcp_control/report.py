@@ -91,20 +91,45 @@ _COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
 )
 
 
-def table(rows: Sequence[dict]) -> str:
-    """The rows as an aligned text table (no final newline), a blank line between sizes.
+#: The statistics table of a Monte-Carlo study (:func:`lcp_control.montecarlo.statistics`).
+STATISTICS_COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
+    ("scenario", "<12", lambda r: r["scenario"]),
+    ("runs", ">5", lambda r: f"{r['runs']}"),
+    ("C_f median", ">10", lambda r: _num(r["C_f_median"], ".4f")),
+    ("p5", ">8", lambda r: _num(r["C_f_p5"], ".4f")),
+    ("p95", ">8", lambda r: _num(r["C_f_p95"], ".4f")),
+    ("worst", ">8", lambda r: _num(r["C_f_worst"], ".4f")),
+    ("max|v| med [V]", ">14", lambda r: _num(r["max_v_command_median"], ".2f")),
+    ("worst [V]", ">9", lambda r: _num(r["max_v_command_worst"], ".2f")),
+    ("saturated", ">9", lambda r: _num(r["saturation_mean"], ".4f")),
+    ("diverged", ">8", lambda r: _num(r["diverged_fraction"], ".3f")),
+)
+
+
+def statistics_table(stats: Sequence[dict]) -> str:
+    """A Monte-Carlo study's statistics per scenario (C_f in mm, commanded |v| in V, fractions
+    of samples saturated and of runs diverged), with :func:`table`'s layout."""
+    return table(stats, columns=STATISTICS_COLUMNS) + (
+        "\nC_f in mm over the drawn plants; max|v|: commanded, before the drives clip it")
+
+
+def table(rows: Sequence[dict],
+          columns: Sequence[tuple[str, str, Callable[[dict], str]]] | None = None) -> str:
+    """The rows as an aligned text table (no final newline), a blank line between sizes;
+    ``columns`` (header, format, cell) default to the run-row columns.
 
     A row marked ``best`` ends in ``*``, a ``shared`` one in ``=`` (their legend follows the
     table), a diverged one in ``diverged``. C_f is in mm (:data:`COST_DEFINITION`).
     """
-    header = "  ".join(f"{h:{fmt}}" for h, fmt, _ in _COLUMNS)
+    columns = _COLUMNS if columns is None else columns
+    header = "  ".join(f"{h:{fmt}}" for h, fmt, _ in columns)
     lines = [header, "-" * len(header)]
     previous = None
     for row in rows:
-        if previous is not None and row["terms"] != previous:
+        if previous is not None and row.get("terms") != previous:
             lines.append("")
-        previous = row["terms"]
-        text = "  ".join(f"{cell(row):{fmt}}" for _, fmt, cell in _COLUMNS)
+        previous = row.get("terms")
+        text = "  ".join(f"{cell(row):{fmt}}" for _, fmt, cell in columns)
         mark = " *" if row.get("best") else (" =" if row.get("shared") else "")
         if row.get("diverged"):
             mark += " diverged"

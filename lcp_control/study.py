@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import contextlib
 import csv
+import dataclasses
 import io
 import json
 import math
@@ -47,16 +48,18 @@ import numpy as np
 import pinocchio as pin
 from filelock import FileLock, Timeout
 
-from . import __version__, metrics
-from .exceptions import ParameterError, SimulationDivergedError, StudyFolderError
+from . import __version__, metrics, montecarlo
+from .engine import ClosedLoop, simulate_batch
+from .exceptions import ParameterError, StudyFolderError
 from .files import TEMPORARY_GLOB, write_atomic, write_figure, write_json
 from .loading import load_robot
 from .motors import MotorSet
 from .plant import ElectricPlant
 from .result import SimulationResult
 from .robot import Robot
-from .scenarios import SCENARIOS, Setup, build_run, check_scenario, record
+from .scenarios import SCENARIOS, Run, Setup, build_run, check_scenario, record
 from .simulator import check_step
+from .variations import VariationSpec
 
 #: Row fields that measure the machine, not the run; everything else is bit-identical.
 TIMING_KEYS = ("wall_s", "sim_s_per_wall_s")
@@ -69,6 +72,8 @@ CSV_COLUMNS = (
     "diverged", "robot",
 )
 _LOCK, _STUDY, _RUNS = ".lock", "study.json", "runs"
+#: Runs per engine call by default.
+DEFAULT_BATCH = 64
 
 
 # --- what to run ----------------------------------------------------------------------------------
@@ -124,13 +129,16 @@ class RunSpec:
     setup: Setup
     scenario: str
     terms: int | None
+    #: Index of the true plant drawn for a Monte-Carlo run (None: the nominal plant).
+    draw: int | None = None
 
     @property
     def key(self) -> str:
-        """File name stem in ``runs/``: ``nominal-legendre-11``, or ``conventional``."""
-        if self.terms is None:
-            return self.scenario
-        return f"{self.scenario}-{self.setup.basis}-{self.terms}"
+        """File name stem in ``runs/``: ``nominal-legendre-11``, ``conventional``, or with
+        ``-draw00042`` for the 43rd plant of a Monte-Carlo study."""
+        stem = self.scenario if self.terms is None else (
+            f"{self.scenario}-{self.setup.basis}-{self.terms}")
+        return stem if self.draw is None else f"{stem}-draw{self.draw:05d}"
 
 
 @dataclass(frozen=True)
@@ -144,6 +152,11 @@ class StudyPlan:
     uses_basis: dict[str, bool]
     #: The loaded robot, shipped with every run (loading a URDF costs more than a short run).
     robot: Robot = field(repr=False, compare=False)
+    #: Monte-Carlo: the spreads of the true plant, how many plants, and the seed of the draws
+    #: (:mod:`lcp_control.variations`); None for a study on the nominal plant.
+    variation: VariationSpec | None = None
+    draws: int = 0
+    draw_seed: int = 0
 
     @property
     def sizes(self) -> tuple[int, ...]:
@@ -155,12 +168,15 @@ class StudyPlan:
         """The scenarios of the table, in the order given."""
         return tuple(dict.fromkeys(scenario for scenario, _ in self.cells))
 
-    def spec(self, scenario: str, size: int) -> RunSpec:
-        return RunSpec(self.setup, scenario, size if self.uses_basis[scenario] else None)
+    def spec(self, scenario: str, size: int, draw: int | None = None) -> RunSpec:
+        return RunSpec(self.setup, scenario, size if self.uses_basis[scenario] else None, draw)
 
     @property
     def runs(self) -> list[RunSpec]:
-        """Distinct runs: shared (basis-free) ones first, as they tend to be the longest."""
+        """Distinct runs: shared (basis-free) ones first, as they tend to be the longest; in a
+        Monte-Carlo study every cell on every drawn plant, plant by plant."""
+        if self.variation is not None:
+            return [self.spec(s, m, i) for i in range(self.draws) for s, m in self.cells]
         specs = {self.spec(s, m).key: self.spec(s, m) for s, m in self.cells}
         return sorted(specs.values(), key=lambda r: r.terms is not None)
 
@@ -215,58 +231,131 @@ def plan_runs(
     return plan
 
 
-# --- one run, in any process ----------------------------------------------------------------------
-def simulate_spec(spec: RunSpec, robot: Robot) -> dict:
-    """Simulate one run on ``robot`` (the one ``spec.setup`` names) and return its result row
-    (see :func:`lcp_control.scenarios.record`).
+def plan_monte_carlo(
+    setup: Setup,
+    scenarios: Sequence[str],
+    runs: int,
+    variation: VariationSpec,
+    *,
+    seed: int = 0,
+    robot: Robot | None = None,
+) -> StudyPlan:
+    """A Monte-Carlo study: every scenario (basis size ``setup.terms``) on ``runs`` true plants
+    drawn by ``variation`` from ``seed`` (:mod:`lcp_control.montecarlo`), one row per run.
 
-    A run that diverges is a finished run too: its row holds the metrics of the samples before
-    the failure and the message in ``diverged``.
+    Raises:
+        ParameterError: for ``runs`` < 1, naming it, or a bad scenario (see :func:`plan_runs`).
     """
-    run = build_run(spec.setup, spec.scenario, terms=spec.terms, robot=robot)
-    try:
-        result = run.simulate()
-    except SimulationDivergedError as exc:
-        result = exc.result
-    row = record(run, result)
-    row["key"] = spec.key
-    return row
+    if isinstance(runs, bool) or not isinstance(runs, numbers.Integral) or runs < 1:
+        raise ParameterError(f"--monte-carlo {runs!r}: expected a whole number of runs N ≥ 1")
+    if not scenarios:
+        raise ParameterError(f"no scenarios given; available scenarios: {list(SCENARIOS)}")
+    plan = plan_runs(setup, [(s, setup.terms) for s in scenarios], robot=robot)
+    return dataclasses.replace(plan, variation=variation, draws=int(runs), draw_seed=int(seed))
+
+
+# --- runs, in any process -------------------------------------------------------------------------
+def simulate_specs(specs: Sequence[RunSpec], robot: Robot, plan: StudyPlan | None = None,
+                   *, threads: int = 1) -> list[dict]:
+    """Simulate ``specs`` on ``robot`` (the one their setup names) as one batch of the engine
+    and return their result rows (see :func:`lcp_control.scenarios.record`), in order.
+
+    Each distinct (scenario, terms) is built once; a Monte-Carlo spec (``draw`` set) runs that
+    controller on the true plant drawn by ``plan.variation`` (:func:`montecarlo.varied_loop`),
+    and its row adds ``index`` and ``draws``. A run that diverges is a finished run too: its
+    row holds the metrics of the samples before the failure and the message in ``diverged``.
+    """
+    if not specs:
+        return []
+    built: dict[tuple, Run] = {}
+    loops = [_loop(spec, robot, plan, built) for spec in specs]
+    setup = specs[0].setup
+    results = simulate_batch([loop for loop, _, _ in loops], setup.duration, setup.dt,
+                             threads=threads)
+    rows = []
+    for spec, (_, run, extra), result in zip(specs, loops, results, strict=True):
+        row = record(run, result)
+        row["key"] = spec.key
+        row.update(extra)
+        rows.append(row)
+    return rows
+
+
+def _loop(spec: RunSpec, robot: Robot, plan: StudyPlan | None, built: dict
+          ) -> tuple[ClosedLoop, Run, dict]:
+    """The closed loop of ``spec``, the run it was built from, and the row fields it adds."""
+    cell = (id(spec.setup), spec.scenario, spec.terms)
+    if cell not in built:
+        built[cell] = build_run(spec.setup, spec.scenario, terms=spec.terms, robot=robot)
+    run = built[cell]
+    if spec.draw is None:
+        return ClosedLoop(run.plant, run.controller, run.trajectory, run.q0), run, {}
+    if plan is None or plan.variation is None:
+        raise ParameterError(f"run {spec.key!r} needs the Monte-Carlo plan it belongs to")
+    loop, draws = montecarlo.varied_loop(run, plan.variation, plan.draw_seed, spec.draw)
+    return loop, run, {"index": spec.draw, "draws": draws}
+
+
+def simulate_spec(spec: RunSpec, robot: Robot) -> dict:
+    """One run of :func:`simulate_specs`."""
+    return simulate_specs([spec], robot)[0]
+
+
+def chunks(specs: Sequence[RunSpec], batch: int, jobs: int) -> list[list[RunSpec]]:
+    """``specs`` in batches of at most ``batch`` runs, small enough that ``jobs`` workers all
+    get work. Runs are independent, so the split changes no result."""
+    if not specs:
+        return []
+    size = max(1, min(batch, math.ceil(len(specs) / max(jobs, 1))))
+    return [list(specs[k:k + size]) for k in range(0, len(specs), size)]
 
 
 def execute(
-    specs: Sequence[RunSpec], robot: Robot, *, jobs: int = 1, scheduler: str | None = None
+    specs: Sequence[RunSpec],
+    robot: Robot,
+    *,
+    jobs: int = 1,
+    scheduler: str | None = None,
+    batch: int = DEFAULT_BATCH,
+    plan: StudyPlan | None = None,
 ) -> Iterator[dict]:
-    """Simulate ``specs`` on ``robot``, yielding each row as soon as its run finishes (in
-    finishing order).
+    """Simulate ``specs`` on ``robot`` in batches of the engine, yielding each row once its
+    batch finishes (batches in finishing order, rows in batch order).
 
     Args:
         robot: Sent to the workers pickled (0.1 MB for the SCARA, exact: Pinocchio serialises
             the model), so no worker parses the URDF again.
         jobs: Local processes. 1 runs in this process; more use a ``spawn`` process pool (a
             fresh interpreter per worker, safe with Pinocchio's threads and state).
-        scheduler: Address of a Dask distributed scheduler (``tcp://host:8786``); the runs are
-            sent to its workers instead (needs ``lcp-control[distributed]``).
+        scheduler: Address of a Dask distributed scheduler (``tcp://host:8786``); the batches
+            are sent to its workers instead (needs ``lcp-control[distributed]``).
+        batch: Most runs per engine call (memory: about 0.16 MB per simulated second and run).
+        plan: The study the specs belong to (needed for Monte-Carlo specs).
     """
-    if not specs:
+    if isinstance(batch, bool) or not isinstance(batch, numbers.Integral) or batch < 1:
+        raise ParameterError(f"--batch {batch!r}: expected a whole number of runs ≥ 1")
+    groups = chunks(specs, int(batch), 1 if scheduler is None and jobs <= 1 else jobs)
+    if not groups:
         return
     if scheduler is not None:
-        yield from _execute_dask(specs, robot, scheduler)
+        yield from _execute_dask(groups, robot, plan, scheduler)
     elif jobs <= 1:
-        for spec in specs:
-            yield simulate_spec(spec, robot)
+        for group in groups:
+            yield from simulate_specs(group, robot, plan)
     else:
         context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(jobs, len(specs)), mp_context=context) as pool:
-            futures = [pool.submit(simulate_spec, spec, robot) for spec in specs]
+        with ProcessPoolExecutor(max_workers=min(jobs, len(groups)), mp_context=context) as pool:
+            futures = [pool.submit(simulate_specs, group, robot, plan) for group in groups]
             try:
                 for future in as_completed(futures):
-                    yield future.result()
+                    yield from future.result()
             finally:
                 for future in futures:
                     future.cancel()
 
 
-def _execute_dask(specs: Sequence[RunSpec], robot: Robot, scheduler: str) -> Iterator[dict]:
+def _execute_dask(groups: Sequence[list[RunSpec]], robot: Robot, plan: StudyPlan | None,
+                  scheduler: str) -> Iterator[dict]:
     try:
         from distributed import Client
         from distributed import as_completed as dask_completed
@@ -280,20 +369,24 @@ def _execute_dask(specs: Sequence[RunSpec], robot: Robot, scheduler: str) -> Ite
         raise ParameterError(f"cannot reach the Dask scheduler {scheduler!r}: {exc}") from None
     with client:
         [shared] = client.scatter([robot], broadcast=True)
-        futures = [client.submit(simulate_spec, spec, shared, pure=False) for spec in specs]
+        futures = [client.submit(simulate_specs, group, shared, plan, pure=False)
+                   for group in groups]
         try:
             for future in dask_completed(futures, loop=client.loop):
-                yield future.result()
+                yield from future.result()
         finally:
             client.cancel(futures)
 
 
 # --- the output folder ----------------------------------------------------------------------------
-def study_parameters(setup: Setup) -> dict:
+def study_parameters(setup: Setup, plan: StudyPlan | None = None) -> dict:
     """What must match for runs to be reused: the setup without ``terms`` (sizes vary per run),
-    as it reads back from JSON."""
+    and for a Monte-Carlo study the spreads and the seed of the draws (not their number: a
+    larger N reuses the plants already run), as it reads back from JSON."""
     params = setup.to_dict()
     params.pop("terms")
+    if plan is not None and plan.variation is not None:
+        params["monte_carlo"] = {"vary": plan.variation.to_dict(), "seed": plan.draw_seed}
     return json.loads(json.dumps(params))
 
 
@@ -350,13 +443,13 @@ class StudyFolder:
         finally:
             lock.release()
 
-    def claim(self, setup: Setup, *, force: bool = False) -> None:
-        """Make the folder hold runs of ``setup``'s parameters.
+    def claim(self, setup: Setup, *, force: bool = False, plan: StudyPlan | None = None) -> None:
+        """Make the folder hold runs of ``setup``'s parameters (and ``plan``'s draws).
 
         A folder with runs of other parameters is refused (the differences are listed) unless
         ``force``; ``force`` also drops every finished run, so all are simulated again.
         """
-        params = study_parameters(setup)
+        params = study_parameters(setup, plan)
         previous = self._read(self.path / _STUDY)
         if previous is not None and not force and previous.get("parameters") != params:
             old = previous.get("parameters") or {}
@@ -438,26 +531,55 @@ class StudyResult:
                 "vary between repeated studies."
             ),
             "best": self.best,
+            **({"monte_carlo": self.monte_carlo} if self.plan.variation is not None else {}),
             "runs_simulated": self.simulated,
             "runs_reused": self.reused,
             "study_wall_s": self.wall_s,
             "rows": self.rows,
         }
 
+    @property
+    def monte_carlo(self) -> dict | None:
+        """A Monte-Carlo study's spreads, seed, number of plants and statistics per scenario
+        (:func:`lcp_control.montecarlo.statistics`); None for other studies."""
+        plan = self.plan
+        if plan.variation is None:
+            return None
+        return {"runs": plan.draws, "seed": plan.draw_seed, "vary": plan.variation.to_dict(),
+                "statistics": montecarlo.statistics(self.rows, plan.scenarios)}
+
     def to_csv(self) -> str:
-        """The rows as CSV text, columns :data:`CSV_COLUMNS` (lists joined with spaces)."""
-        buffer = io.StringIO()
-        writer = csv.DictWriter(buffer, fieldnames=CSV_COLUMNS, extrasaction="ignore",
-                                lineterminator="\n")
-        writer.writeheader()
-        for row in self.rows:
-            writer.writerow({k: " ".join(map(str, v)) if isinstance(v, list) else v
-                             for k, v in row.items()})
-        return buffer.getvalue()
+        """The rows as CSV text, columns :data:`CSV_COLUMNS` (lists joined with spaces); a
+        Monte-Carlo study adds ``index`` and one column per drawn parameter."""
+        columns = list(CSV_COLUMNS)
+        if self.plan.variation is not None:
+            columns += ["index", *(s.name for s in self.plan.variation.spreads)]
+        return _csv([{**row, **row.get("draws", {})} for row in self.rows], columns)
+
+    def statistics_csv(self) -> str:
+        """A Monte-Carlo study's statistics per scenario as CSV text."""
+        stats = (self.monte_carlo or {}).get("statistics", [])
+        return _csv(stats, ["scenario", *montecarlo.STATISTICS])
+
+
+def _csv(rows: Sequence[dict], columns: Sequence[str]) -> str:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(columns), extrasaction="ignore",
+                            lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: " ".join(map(str, v)) if isinstance(v, list) else v
+                         for k, v in row.items()})
+    return buffer.getvalue()
 
 
 def table_rows(plan: StudyPlan, runs: dict[str, dict]) -> list[dict]:
-    """Spread the finished runs over the study's table and mark each scenario's best size."""
+    """Spread the finished runs over the study's table and mark each scenario's best size; a
+    Monte-Carlo study has one row per run, scenario by scenario, plants in order."""
+    if plan.variation is not None:
+        order = {scenario: k for k, scenario in enumerate(plan.scenarios)}
+        specs = sorted(plan.runs, key=lambda r: (order[r.scenario], r.draw))
+        return [{**runs[spec.key], "shared": False, "best": False} for spec in specs]
     rows = []
     for scenario, size in plan.cells:
         spec = plan.spec(scenario, size)
@@ -485,13 +607,15 @@ def run_study(
     force: bool = False,
     progress: Callable[[int, int, dict | None], None] | None = None,
     command: Sequence[str] | None = None,
+    batch: int = DEFAULT_BATCH,
 ) -> StudyResult:
     """Run the plan's missing runs into ``out`` and write its results files.
 
     Args:
-        plan: From :func:`plan_study`.
+        plan: From :func:`plan_study`, :func:`plan_runs` or :func:`plan_monte_carlo`.
         out: Output folder (created).
-        jobs, scheduler: Where the runs go (see :func:`execute`).
+        jobs, scheduler, batch: Where the runs go and how many per engine call (see
+            :func:`execute`); results do not depend on them.
         force: Redo every run, and replace runs of other parameters.
         progress: Called as ``progress(done, total, row)`` once before the first run (``row``
             None, ``done`` the runs found finished) and then after each run, once its file is
@@ -503,7 +627,7 @@ def run_study(
     folder = StudyFolder(Path(out))
     start = time.perf_counter()
     with folder.locked():
-        folder.claim(plan.setup, force=force)
+        folder.claim(plan.setup, force=force, plan=plan)
         finished = folder.finished()
         wanted = plan.runs
         missing = [spec for spec in wanted if spec.key not in finished]
@@ -511,7 +635,8 @@ def run_study(
         done = len(runs)
         if progress:
             progress(done, len(wanted), None)
-        for row in execute(missing, plan.robot, jobs=jobs, scheduler=scheduler):
+        for row in execute(missing, plan.robot, jobs=jobs, scheduler=scheduler, batch=batch,
+                           plan=plan):
             folder.save_run(row)
             runs[row["key"]] = row
             done += 1
@@ -525,10 +650,19 @@ def run_study(
 
 
 def write_results(result: StudyResult, out: Path, command: Sequence[str] | None = None) -> None:
-    """``results.csv``, ``results.json`` and ``results.png`` (C_f and wall time vs terms)."""
+    """``results.csv``, ``results.json`` and ``results.png`` (C_f and wall time vs terms; for a
+    Monte-Carlo study the ECDF and box plot of C_f, and ``statistics.csv``)."""
     write_atomic(out / "results.csv", result.to_csv())
     write_json(out / "results.json", result.to_json(command))
-    write_figure(out / "results.png", plot_study(result), dpi=120)
+    if result.plan.variation is not None:
+        write_atomic(out / "statistics.csv", result.statistics_csv())
+        figure = montecarlo.plot(result.rows, result.plan.scenarios,
+                                 title=f"{result.plan.draws} drawn plants: "
+                                 + " ".join(f"{k}={v}" for k, v in
+                                            result.plan.variation.to_dict().items()))
+    else:
+        figure = plot_study(result)
+    write_figure(out / "results.png", figure, dpi=120)
 
 
 def simulate_row(plan: StudyPlan, row: dict) -> SimulationResult:
@@ -536,12 +670,10 @@ def simulate_row(plan: StudyPlan, row: dict) -> SimulationResult:
 
     Runs are deterministic, so this is the same run as the row's, sample for sample.
     """
-    spec = plan.spec(row["scenario"], row["terms"])
-    run = build_run(spec.setup, spec.scenario, terms=spec.terms, robot=plan.robot)
-    try:
-        return run.simulate()
-    except SimulationDivergedError as exc:
-        return exc.result
+    spec = plan.spec(row["scenario"], row["terms"], row.get("index"))
+    loop, _, _ = _loop(spec, plan.robot, plan, {})
+    [result] = simulate_batch([loop], spec.setup.duration, spec.setup.dt)
+    return result
 
 
 def write_best_html(result: StudyResult, path: str | Path) -> Path | None:
