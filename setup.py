@@ -40,7 +40,7 @@ engine = Pybind11Extension(
         ("BOOST_FUSION_INVOKE_MAX_ARITY", "12"),
         ("EIGEN_MPL2_ONLY", None),
     ],
-    extra_compile_args=["-O2", "-Wno-deprecated-declarations"],
+    extra_compile_args=["-O3", "-Wno-deprecated-declarations"],
     cxx_std=17,
 )
 

@@ -29,6 +29,7 @@
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/multibody.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -169,21 +170,22 @@ double smallest_singular_value(const Mat &jac) {
 // (LU, as eq. (9) writes Ĵ⁻¹); a certificate σ_min ≥ |det J| / ‖J‖_F^{n−1} settles most calls.
 // Otherwise the damped inverse Jᵀ (J Jᵀ + δ² I)⁻¹ w: minimum-norm for a redundant arm, the
 // least-squares fit of the reachable axes for one with fewer joints than task axes.
-Vec damped_solve(const Mat &jac, const Vec &w, double damping, double threshold,
-                 bool &near_singular) {
+// `lu` is the caller's workspace (reused between calls without allocating); x receives the solution.
+void damped_solve(const Mat &jac, const Vec &w, double damping, double threshold,
+                  Eigen::PartialPivLU<Mat> &lu, Vec &x, bool &near_singular) {
   const Eigen::Index n = jac.rows();
   if (n == jac.cols()) {
-    Eigen::PartialPivLU<Mat> lu(jac);
+    lu.compute(jac);
     double det = 1.0;
     for (Eigen::Index k = 0; k < n; ++k) det *= lu.matrixLU()(k, k);
     det = std::abs(det);
     if (det > 0.0) {
-      Vec x = lu.solve(w);
+      x = lu.solve(w);
       const double frobenius_sq = jac.squaredNorm();
-      if (det >= threshold * std::pow(frobenius_sq, 0.5 * static_cast<double>(n - 1)) ||
-          smallest_singular_value(jac) >= threshold) {
+      const double scale = n == 3 ? frobenius_sq : std::pow(frobenius_sq, 0.5 * (n - 1));
+      if (det >= threshold * scale || smallest_singular_value(jac) >= threshold) {
         near_singular = false;
-        return x;
+        return;
       }
     }
   }
@@ -198,7 +200,7 @@ Vec damped_solve(const Mat &jac, const Vec &w, double damping, double threshold,
   const double delta = std::max(damping, 1e-12);
   gram.diagonal().array() += delta * delta;
   near_singular = smin < threshold;
-  return jac.transpose() * gram.partialPivLu().solve(w);
+  x = jac.transpose() * gram.partialPivLu().solve(w);
 }
 
 // Moore–Penrose pseudo-inverse by SVD, singular values below 1e-15 σ_max dropped (NumPy's rule).
@@ -216,6 +218,7 @@ Mat pseudo_inverse(const Mat &jac) {
 struct Plant {
   RigidBody body;
   Vec k_r, damping, resistance, inv_l, v_max, kr_over_l, r_over_l;
+  Vec tau;  // workspace (a plant belongs to one run, so to one thread at a time)
   int nq, nv;
 
   Plant(const py::dict &spec)
@@ -231,13 +234,14 @@ struct Plant {
     v_max = vec("v_max");
     kr_over_l = k_r.cwiseProduct(inv_l);
     r_over_l = resistance.cwiseProduct(inv_l);
+    tau.resize(nv);
   }
 
   // (q̈, İ_a) for z = (q̇, I_a) and a commanded voltage (saturated at ±v_max), φ subtracted.
   void rates(const Vec &q, const double *qdot, const double *current, const double *volts,
              const double *phi, double *qddot, double *di) {
     Eigen::Map<const Vec> v(qdot, nv), i(current, nv), cmd(volts, nv);
-    const Vec tau = k_r.cwiseProduct(i) - damping.cwiseProduct(v);  // eq. (2) divided by r
+    tau = k_r.cwiseProduct(i) - damping.cwiseProduct(v);  // eq. (2) divided by r
     Eigen::Map<Vec>(qddot, nv) = pin::aba(body.model, *body.data, q, v, tau);
     for (int k = 0; k < nv; ++k) {  // eq. (4)
       double u = std::min(std::max(cmd[k], -v_max[k]), v_max[k]);
@@ -285,6 +289,11 @@ struct Law {
   double r_norm = 0.0, l_norm = 0.0, disturbance_bound = 0.0, jacobian_ratio = 1.0;
   Vec k_r_true;
   py::object callback;  // kPython: a Controller written for one run, through its adapter
+  // workspace of one evaluation (a law belongs to one run, so to one thread at a time)
+  Mat jac, inv_hat;
+  Mat6x jac6;
+  Vec error, w, qdot_cmd, mu, pull;
+  Eigen::PartialPivLU<Mat> lu;
 
   explicit Law(const py::dict &spec) {
     kind = spec["kind"].cast<int>();
@@ -313,6 +322,13 @@ struct Law {
     RowArray posture_arr = field(spec, "posture", nq);
     posture = Eigen::Map<const Vec>(data_of(posture_arr), nq);
     redundant = nv > td && posture_gain > 0.0;
+    jac.resize(td, nv);
+    jac6.resize(6, nv);
+    error.resize(td);
+    w.resize(td);
+    qdot_cmd.resize(nv);
+    mu.resize(nv);
+    pull.resize(nv);
     if (kind == kSeries) {
       gamma = spec["gamma"].cast<double>();
       lam = spec["lam"].cast<double>();
@@ -375,24 +391,24 @@ LawOutput evaluate_law(Law &law, const pin::Model &topology, int tick, double t,
     return out;
   }
   // --- the task-space terms, once for every law: Ĵ, X̃, Ĵ⁻¹(Ẋ_d + K_p X̃), μ ---------------------
-  Mat6x jac6;
   const Mat6x *source = jac_plant;
   if (source == nullptr) {
-    jac6.resize(6, law.nv);
-    jac6.setZero();
+    law.jac6.setZero();
     pin::computeFrameJacobian(law.nominal->model, *law.nominal->data, s.q, law.nominal->tip,
-                              pin::LOCAL_WORLD_ALIGNED, jac6);
-    source = &jac6;
+                              pin::LOCAL_WORLD_ALIGNED, law.jac6);
+    source = &law.jac6;
   }
-  Mat jac(td, law.nv);
+  Mat &jac = law.jac;
   for (int r = 0; r < td; ++r) jac.row(r) = source->row(law.rows[r]);
   if (law.jacobian_scale != 1.0) jac *= law.jacobian_scale;
-  Vec error(td), w(td);
+  Vec &error = law.error;
   for (int r = 0; r < td; ++r) error[r] = xd[r] - s.x[r];  // X̃ = X_d − X
-  w = Eigen::Map<const Vec>(xd_dot, td) + law.kp * error;
-  Vec qdot_cmd = damped_solve(jac, w, law.damping, law.threshold, out.near_singular);
+  law.w.noalias() = law.kp * error;
+  law.w += Eigen::Map<const Vec>(xd_dot, td);
+  Vec &qdot_cmd = law.qdot_cmd;
+  damped_solve(jac, law.w, law.damping, law.threshold, law.lu, qdot_cmd, out.near_singular);
   if (law.redundant) {  // null-space posture term (I − Ĵ⁺Ĵ) k₀ (q_rest ⊖ q)
-    Vec pull(law.nv);
+    Vec &pull = law.pull;
     pin::difference(topology, s.q, law.posture, pull);
     pull *= law.posture_gain;
     qdot_cmd += pull - pseudo_inverse(jac) * (jac * pull);
@@ -400,7 +416,9 @@ LawOutput evaluate_law(Law &law, const pin::Model &topology, int tick, double t,
   Eigen::Map<Vec> v(volts, law.nv);
   v = law.k_r_hat.cwiseProduct(qdot_cmd);
   if (law.kind == kNoRobust) return out;
-  const Vec mu = (error.transpose() * jac).transpose().cwiseProduct(law.k_r_hat_inv);
+  Vec &mu = law.mu;
+  mu.noalias() = jac.transpose() * error;
+  mu.array() *= law.k_r_hat_inv.array();
   const double mu_norm = std::sqrt(mu.squaredNorm());  // μ = X̃ᵀ Ĵ K̂_r⁻¹
   double eta;
   if (law.kind == kSeries) {
@@ -642,10 +660,18 @@ py::list run_batch(const std::vector<std::shared_ptr<Plant>> &plants,
     runs.push_back(make_run(plants[b], laws[b], specs[b].cast<py::dict>(), steps));
     python_law = python_law || laws[b]->kind == kPython;
   }
+  // A plant or law given to two runs holds one workspace: those runs share a thread.
+  std::vector<const void *> owners;
+  for (size_t b = 0; b < count; ++b) {
+    owners.push_back(plants[b].get());
+    owners.push_back(laws[b].get());
+  }
+  std::sort(owners.begin(), owners.end());
+  const bool shared = std::adjacent_find(owners.begin(), owners.end()) != owners.end();
   std::exception_ptr failure;
   {
     py::gil_scoped_release release;
-    const int workers = python_law ? 1 : std::max(1, std::min<int>(threads, count));
+    const int workers = python_law || shared ? 1 : std::max(1, std::min<int>(threads, count));
     auto work = [&](int first) {
       try {
         for (size_t b = first; b < count; b += workers) integrate_run(runs[b], t0, dt, steps,
@@ -745,7 +771,9 @@ PYBIND11_MODULE(_engine, m) {
       [](const Mat &jac, const Vec &w, double damping, double threshold) {
         if (w.size() != jac.rows()) throw std::invalid_argument("damped_solve: sizes differ");
         bool near_singular = false;
-        Vec x = damped_solve(jac, w, damping, threshold, near_singular);
+        Eigen::PartialPivLU<Mat> lu;
+        Vec x(jac.cols());
+        damped_solve(jac, w, damping, threshold, lu, x, near_singular);
         return py::make_tuple(x, near_singular);
       },
       py::arg("jacobian"), py::arg("w"), py::arg("damping"), py::arg("singular_threshold"),

@@ -6,8 +6,6 @@ compose them or save them directly with :func:`save`.
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import matplotlib
 
 matplotlib.use("Agg")
@@ -95,11 +93,3 @@ def plot_bounds(results: dict[str, SimulationResult], ax=None, title: str | None
     _finish(ax, "bound [V]", title or "Uncertainty bound: estimate $\\hat\\eta$ vs known $\\eta$",
             ncol=1)
     return fig
-
-
-def save(fig, path: str | Path, dpi: int = 130) -> Path:
-    """Write ``fig`` as PNG and close it."""
-    path = Path(path)
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return path

@@ -37,7 +37,6 @@ import io
 import json
 import math
 import os
-import tempfile
 import uuid
 import warnings
 from collections.abc import Iterable
@@ -55,6 +54,7 @@ from meshcat.animation import Animation
 from pinocchio.visualize import MeshcatVisualizer
 
 from .exceptions import ParameterError, RobotDescriptionError
+from .files import write_atomic
 from .result import SimulationResult
 from .robot import Robot
 from .urdf import xml_parser
@@ -571,16 +571,7 @@ def _html(commands: list[bytes], title: str, info: dict) -> str:
 
 
 def _write_page(path: str | os.PathLike[str], text: str) -> Path:
-    """Write ``text`` to a temporary file beside ``path``, then rename it into place."""
+    """Write the page atomically (:func:`lcp_control.files.write_atomic`), folders created."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return write_atomic(path, text)

@@ -26,7 +26,7 @@ import pytest
 
 import lcp_control
 from lcp_control import bench, files, load_robot, report
-from lcp_control.scenarios import PAPER_TERMS, SCENARIOS, Setup, paper_study
+from lcp_control.scenarios import PAPER_TERMS, SCENARIOS, Setup, build_run, paper_study
 from lcp_control.study import TIMING_KEYS, StudyFolder, parse_sizes, plan_runs, plan_study
 
 SHORT = ["--duration", "0.3", "--sizes", "11", "13"]
@@ -204,12 +204,16 @@ def test_duration_dt_and_seed(tmp_path, capsys, serial):
     assert run_cli(capsys, *base, "--dt", "5e-4", "--out", tmp_path / "dt")[0] == 0
     doc = results(tmp_path / "dt")
     assert doc["setup"]["dt"] == 5e-4 and doc["setup"]["duration"] == 0.3
-    nominal_11 = results(serial)["rows"][0]
-    assert doc["rows"][0]["C_f"] != nominal_11["C_f"]
+    # each option reaches the run: the CLI's row is the direct run of that setup
+    direct = build_run(Setup(duration=0.3, dt=5e-4), "nominal").simulate().metrics()
+    assert doc["rows"][0]["C_f"] == pytest.approx(direct["C_f"], rel=1e-12)
     assert run_cli(capsys, *base, "--seed", "7", "--out", tmp_path / "seed")[0] == 0
     seeded = results(tmp_path / "seed")
     assert seeded["setup"]["seed"] == 7
-    assert seeded["rows"][0]["C_f"] != nominal_11["C_f"]
+    direct = build_run(Setup(duration=0.3, seed=7), "nominal").simulate().metrics()
+    assert seeded["rows"][0]["C_f"] == pytest.approx(direct["C_f"], rel=1e-12)
+    # and the defaults would have given another number
+    assert results(serial)["rows"][0]["C_f"] != pytest.approx(direct["C_f"], rel=1e-6)
 
 
 def test_robot_by_example_robot_data_name(tmp_path, capsys):
@@ -242,7 +246,6 @@ def test_robot_from_a_urdf_path(tmp_path, capsys):
 
 
 def test_html_page_of_the_best_run(tmp_path, capsys):
-    pytest.importorskip("lcp_control.viewer")
     code, _, err = run_cli(capsys, "--duration", "0.2", "--sizes", "11", "--scenarios", "nominal",
                            "no-robust", "--out", tmp_path, "--html")
     assert code == 0, err
