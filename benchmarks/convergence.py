@@ -38,7 +38,7 @@ def main() -> None:
           f"dt = {setup.dt:g} s (median of {args.repeat})")
     print(f"  integration loop   {statistics.median(loop):7.3f} s   "
           f"({setup.duration / statistics.median(loop):6.1f} simulated s per wall s)")
-    print(f"  Run.simulate()     {statistics.median(whole):7.3f} s   (target ≤ 0.5 s)")
+    print(f"  Run.simulate()     {statistics.median(whole):7.3f} s   (target ≤ 0.25 s)")
     print(f"  C_f                {row['C_f']:.6f} mm\n")
 
     costs = {}

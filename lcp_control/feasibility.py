@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from .engine import damped_solve
 from .exceptions import TrajectoryError
 from .plant import ElectricPlant
 from .robot import Robot, joint_mass_matrix
@@ -79,8 +80,7 @@ def required_voltage(
         err = xd[k, rows] - x[rows]
         worst = max(worst, float(np.linalg.norm(err)))
         j = jac[rows]
-        qdot = j.T @ np.linalg.solve(j @ j.T + 1e-8 * np.eye(len(rows)),
-                                     xd_dot[k, rows] + ik_gain * err)
+        qdot, _ = damped_solve(j, xd_dot[k, rows] + ik_gain * err, 1e-4)  # δ² = 1e-8
         qs[k], qdots[k] = q, qdot
         q = pin.integrate(model, q, qdot * dt)
     qddots = np.gradient(qdots, dt, axis=0)

@@ -9,12 +9,14 @@ Frames: positions and Jacobians are expressed in the world frame of the URDF roo
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
+from .engine import damped_solve
 from .exceptions import FrameNotFoundError, ParameterError
 from .urdf import UrdfDescription
 
@@ -144,6 +146,7 @@ class Robot:
 
         Joint limits are respected by clamping each iterate, and a step is halved until it
         reduces the distance (so the iteration never walks away from the closest point).
+        ``damping`` is δ² of the damped step Jᵀ(JJᵀ + δ²I)⁻¹ e [m²].
         Returns (q, residual) with residual the remaining distance [m] on the task axes: a
         reachable point gives ≈ 0, an unreachable one the distance from the closest point
         found.
@@ -164,7 +167,7 @@ class Robot:
         for _ in range(iterations):
             if residual < tolerance:
                 break
-            step = j.T @ np.linalg.solve(j @ j.T + damping * np.eye(len(rows)), err)
+            step, _ = damped_solve(j, err, math.sqrt(damping))  # Jᵀ(JJᵀ + δ²I)⁻¹ err
             for _ in range(30):  # backtracking: accept the first step that gets closer
                 trial = np.clip(pin.integrate(self.model, q, step), lo, hi)
                 trial_residual, trial_err, trial_j = distance(trial)

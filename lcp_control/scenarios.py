@@ -270,12 +270,16 @@ def build_run(
     terms: int | None = None,
     basis: str | None = None,
     robot: Robot | None = None,
+    check_path: bool = True,
 ) -> Run:
     """Assemble robot, plant, controller, path and initial state for one scenario.
 
     ``robot``, when given, is the arm ``setup.robot`` names (loaded once by the caller); the
     setup's ``axes`` are the controlled ones. The setup is checked against the robot first
-    (:func:`validate_setup`).
+    (:func:`validate_setup`), then the path against the workspace
+    (:func:`~lcp_control.feasibility.check_reachable`, one inverse kinematics per 50 ms of
+    path); ``check_path=False`` skips the latter for a setup already checked, as a study does
+    for its runs after the first (the path and q0 depend on the setup and robot only).
     """
     check_scenario(scenario)
     terms = setup.terms if terms is None else terms
@@ -293,7 +297,8 @@ def build_run(
         trajectory = Circle(
             robot.tip_position(q0), setup.radius, setup.period, setup.plane, setup.ramp, grow=True
         )
-    check_reachable(robot, trajectory, q0, setup.duration)
+    if check_path:
+        check_reachable(robot, trajectory, q0, setup.duration)
     uncertain = scenario == "uncertain"
     nominal = NominalModel(
         robot,

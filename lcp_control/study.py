@@ -220,14 +220,14 @@ def plan_runs(
     check_step(ElectricPlant(robot, MotorSet.for_robot(robot, overrides=setup.motors)),
                setup.dt, setup.duration)
     uses_basis: dict[str, bool] = {}
-    for scenario, size in pairs:
+    for scenario, size in pairs:  # the first build checks the path, shared by every run
         if scenario not in uses_basis:
-            run = build_run(setup, scenario, terms=size, robot=robot)
+            run = build_run(setup, scenario, terms=size, robot=robot, check_path=not uses_basis)
             uses_basis[scenario] = "terms" in run.controller.describe()
     cells = tuple(sorted(pairs, key=lambda cell: (cell[1], order[cell[0]])))
     plan = StudyPlan(setup, cells, uses_basis, robot)
-    for spec in plan.runs:  # ~1 ms each; checks every size against the basis
-        build_run(setup, spec.scenario, terms=spec.terms, robot=robot)
+    for spec in {r.key: r for r in plan.runs}.values():  # checks every size against the basis
+        build_run(setup, spec.scenario, terms=spec.terms, robot=robot, check_path=False)
     return plan
 
 
@@ -286,7 +286,9 @@ def _loop(spec: RunSpec, robot: Robot, plan: StudyPlan | None, built: dict
     """The closed loop of ``spec``, the run it was built from, and the row fields it adds."""
     cell = (id(spec.setup), spec.scenario, spec.terms)
     if cell not in built:
-        built[cell] = build_run(spec.setup, spec.scenario, terms=spec.terms, robot=robot)
+        # the plan checked the path (plan_runs); the run's own checks stay
+        built[cell] = build_run(spec.setup, spec.scenario, terms=spec.terms, robot=robot,
+                                check_path=False)
     run = built[cell]
     if spec.draw is None:
         return ClosedLoop(run.plant, run.controller, run.trajectory, run.q0), run, {}

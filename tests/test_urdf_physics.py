@@ -166,3 +166,13 @@ def test_inertia_is_checked_on_the_lumped_body(tmp_path: Path) -> None:
     np.testing.assert_allclose(body.lever, com, rtol=0, atol=1e-12)
     np.testing.assert_allclose(body.inertia, expected, rtol=0, atol=1e-12)
     assert np.linalg.eigvalsh(expected)[0] > 1e-4
+
+
+@pytest.mark.parametrize("name", ["valid_mesh_relative.urdf", "mimic_gripper.urdf"])
+def test_yourdfpy_reads_the_cleaned_text_on_request(name):
+    """The second opinion (yourdfpy on the cleaned XML) accepts the toolkit's output and leaves
+    it as the first reading made it."""
+    path = CORPUS / name
+    plain = read_urdf(path)
+    checked = read_urdf(path, second_opinion=True)
+    assert checked.xml == plain.xml and checked.frozen_joints == plain.frozen_joints

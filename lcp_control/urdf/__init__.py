@@ -11,7 +11,7 @@ stages, each in its own module:
 4. :mod:`.passes` — rewrites, each returning a new tree: unit joint axes, frozen mimic groups,
    absolute mesh paths.
 5. :mod:`.physics` — masses and inertias of Pinocchio's own model of the rewritten text.
-6. A second opinion: yourdfpy parses the final text.
+6. On request, a second opinion: yourdfpy parses the final text.
 
 It returns a :class:`UrdfDescription` whose ``xml`` is what Pinocchio, yourdfpy and the viewer
 are given, or raises :class:`~lcp_control.exceptions.RobotDescriptionError` (or its subclass
@@ -105,6 +105,7 @@ def read_urdf(
     package_dirs: tuple[Path, ...] = (),
     *,
     mimic: str = "freeze",
+    second_opinion: bool = False,
 ) -> UrdfDescription:
     """Read and check the URDF file at ``path``.
 
@@ -130,13 +131,16 @@ def read_urdf(
     * files: every ``<mesh filename>`` and ``<texture filename>`` resolves to an existing file
       under the URDF's folder, under a package dir, or under the URDF's ancestor folder named
       after the ``package://`` package; no ``..`` or symlink escapes;
-    * a second opinion: yourdfpy parses the cleaned XML.
+    * with ``second_opinion``: yourdfpy parses the cleaned XML too (for tools that read the
+      cleaned description with yourdfpy; the toolkit itself does not, and importing yourdfpy
+      and trimesh costs about a second).
 
     Args:
         path: URDF file.
         package_dirs: Folders that resolve ``package://pkg/rest`` as ``D/pkg/rest``.
         mimic: ``"freeze"`` (default) freezes gripper-like mimic groups at q = 0 (see the
             module docstring); ``"refuse"`` raises :class:`UnsupportedRobotError` on any mimic.
+        second_opinion: Also have yourdfpy read the cleaned text.
 
     Raises:
         RobotDescriptionError: The file is missing, malformed, unsafe or describes an invalid
@@ -157,7 +161,8 @@ def read_urdf(
     model = physics.build_model(etree.tostring(root, encoding="unicode"), source)
     physics.check(model, links_and_joints, source)
     root, meshes = passes.resolve_mesh_paths(root, source, dirs)
-    _second_opinion(root, source)
+    if second_opinion:
+        _second_opinion(root, source)
     if frozen:
         warnings.warn(
             f"{source.path}: mimic joints {sorted(frozen)} frozen at q = 0 (fixed joints)",
