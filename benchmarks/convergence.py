@@ -4,7 +4,7 @@
 
 Prints the wall time of the default run (10 s simulated, Legendre law, 11 terms) as the median
 of ``--repeat`` runs, both for the integration loop alone (``SimulationResult.wall_time``) and
-for ``Run.simulate()`` as a whole (it also derives X for every sample); target ≤ 0.5 s.
+for ``Run.simulate()`` as a whole (X is recorded in the loop); target ≤ 0.25 s.
 Then C_f at dt, dt/2 and dt/4, and the relative change of each against the dt/4 run: the
 default dt is converged when it is within 1 %. Timings only: nothing here is asserted.
 """
