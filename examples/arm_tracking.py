@@ -10,17 +10,25 @@ Start pose, controlled axes, plane and radius are the ones given, else the first
 the arm reaches and its motors can drive (``scenarios.arm_placement``); the choice is printed
 and recorded in ``summary.json`` under "placement". Runs the nominal law, the uncertain case
 (Ĵ = 0.5 J, K̂_r = 0.25 K_r) and u_r = 0, writes the figures, ``summary.json`` and an HTML
-snapshot, and prints the table.
+snapshot, and prints the table, through the study runner of ``lcp-bench`` (the folder also
+holds ``runs/`` and ``results.*``; a second run reuses the finished runs, ``--force`` redoes them).
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-import time
 from pathlib import Path
 
-from lcp_control import LcpError, RobotDescriptionError, load_robot, report, scenarios, viewer
+from lcp_control import (
+    LcpError,
+    RobotDescriptionError,
+    load_robot,
+    report,
+    scenarios,
+    study,
+    viewer,
+)
 
 
 def main() -> None:
@@ -36,6 +44,7 @@ def main() -> None:
     parser.add_argument("--radius", type=float, default=None,
                         help="radius of the circle [m] (default: 0.05, else 0.02 or 0.01)")
     parser.add_argument("--out", type=Path, default=None, help="output folder (./out/<robot>)")
+    parser.add_argument("--force", action="store_true", help="redo the runs finished in --out")
     args = parser.parse_args()
     try:
         run_arm(args)
@@ -50,28 +59,27 @@ def run_arm(args: argparse.Namespace) -> None:
     robot = placement.robot
     print(f"{robot}: {placement}")
     out = args.out or Path("out") / Path(str(args.robot)).stem
-    start = time.perf_counter()
-    runs, results, rows = {}, {}, []
-    for scenario in ("nominal", "uncertain", "no-robust"):
-        run = scenarios.build_run(setup, scenario, robot=robot)
-        runs[run.name], results[run.name] = run, run.simulate()
-        rows.append(scenarios.record(run, results[run.name]))
-    wall = time.perf_counter() - start
-
-    out.mkdir(parents=True, exist_ok=True)
-    nominal = "nominal-legendre-11"
+    # the study runner of lcp-bench: resumable runs, the same rows and table
+    cells = [(scenario, setup.terms) for scenario in ("nominal", "uncertain", "no-robust")]
+    plan = study.plan_runs(setup, cells, robot=robot)
+    result = study.run_study(plan, out, force=args.force,
+                             command=[Path(__file__).name, *sys.argv[1:]])
+    # the figures need arrays, which the study's files do not keep: simulate those two again
+    by_name = {row["name"]: row for row in result.rows}
+    nominal, uncertain = "nominal-legendre-11", "uncertain-legendre-11"
+    results = {name: study.simulate_row(plan, by_name[name]) for name in (nominal, uncertain)}
     report.write_figures(results, out, dof_names=robot.dof_names, nominal=nominal,
-                         uncertain="uncertain-legendre-11", plane=setup.plane)
+                         uncertain=uncertain, plane=setup.plane)
     report.write_json(out / "summary.json", report.summary(
-        setup, rows, wall_s_total=wall, placement=placement.describe()))
+        setup, result.rows, wall_s_total=result.wall_s, placement=placement.describe()))
     try:
         page = viewer.write_html(robot, results[nominal], out / f"{robot.name}_nominal.html")
         wrote = f"figures, summary.json and {page.name}"
     except RobotDescriptionError as exc:  # a mesh the viewer cannot show: the runs still count
         wrote = f"figures and summary.json (no 3-D page: {exc})"
 
-    print(report.table(rows))
-    print(f"simulated {len(rows)} runs in {wall:.1f} s; wrote {wrote} to {out}/")
+    print(report.study_table(result))
+    print(f"wrote {wrote} and results.csv/json/png to {out}/")
 
 
 if __name__ == "__main__":
