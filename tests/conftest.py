@@ -1,4 +1,4 @@
-"""Shared fixtures: the shipped SCARA and its plant."""
+"""Shared fixtures: the shipped SCARA and its plant, a local Dask cluster."""
 
 from __future__ import annotations
 
@@ -34,3 +34,14 @@ def random_configuration(robot: lc.Robot, rng: np.random.Generator) -> np.ndarra
     lo = np.where(np.isfinite(lo), lo, -np.pi)
     hi = np.where(np.isfinite(hi), hi, np.pi)
     return rng.uniform(lo, hi)
+
+
+@pytest.fixture()
+def dask_scheduler() -> str:
+    """Address of a two-worker Dask cluster on the loopback address, ports chosen by the
+    system (port 0), so no fixed port can collide; skips without the ``distributed`` extra."""
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", scheduler_port=0,
+                                  dashboard_address=None) as cluster:
+        yield cluster.scheduler_address

@@ -265,14 +265,8 @@ def test_process_pool_equals_serial(serial, tmp_path, capsys):
     assert stable(results(tmp_path)["rows"]) == stable(results(serial)["rows"])
 
 
-def test_dask_cluster_equals_serial(serial, tmp_path, capsys):
-    distributed = pytest.importorskip("distributed")
-    # Ports chosen by the system on the loopback address (port 0): no fixed port to collide.
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", scheduler_port=0,
-                                  dashboard_address=None) as cluster:
-        code, _, err = run_cli(capsys, *SHORT, "--scheduler", cluster.scheduler_address,
-                               "--out", tmp_path)
+def test_dask_cluster_equals_serial(serial, tmp_path, capsys, dask_scheduler):
+    code, _, err = run_cli(capsys, *SHORT, "--scheduler", dask_scheduler, "--out", tmp_path)
     assert code == 0, err
     assert stable(results(tmp_path)["rows"]) == stable(results(serial)["rows"])
 

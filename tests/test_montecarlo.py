@@ -84,13 +84,9 @@ def test_rows_do_not_depend_on_jobs_or_batch(serial, tmp_path, capsys, extra):
     assert stable(doc(tmp_path)["rows"]) == stable(doc(serial)["rows"])
 
 
-def test_rows_on_a_dask_cluster_equal_serial(serial, tmp_path, capsys):
-    distributed = pytest.importorskip("distributed")
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                  host="127.0.0.1", scheduler_port=0,
-                                  dashboard_address=None) as cluster:
-        code, _, err = run_cli(capsys, *MC, "--batch", "3", "--scheduler",
-                               cluster.scheduler_address, "--out", tmp_path)
+def test_rows_on_a_dask_cluster_equal_serial(serial, tmp_path, capsys, dask_scheduler):
+    code, _, err = run_cli(capsys, *MC, "--batch", "3", "--scheduler", dask_scheduler,
+                           "--out", tmp_path)
     assert code == 0, err
     assert stable(doc(tmp_path)["rows"]) == stable(doc(serial)["rows"])
 
