@@ -225,11 +225,12 @@ def _disturbance_table(plant, stage_t: np.ndarray) -> np.ndarray | None:
     if plant.disturbance is None:
         return None
     table = np.array([np.asarray(plant.disturbance(float(t)), dtype=float) for t in stage_t])
-    if table.shape != (stage_t.size, plant.nv) or not np.all(np.isfinite(table)):
-        raise ParameterError(
-            f"disturbance φ(t) must return {plant.nv} finite voltages [V] at every time; got "
-            f"shape {table.shape[1:]}" + ("" if table.shape[1:] != (plant.nv,) else " with NaN/inf")
-        )
+    if table.shape != (stage_t.size, plant.nv):
+        raise ParameterError(f"disturbance φ(t) returned shape {table.shape[1:]}: expected "
+                             f"({plant.nv},), one voltage [V] per motor")
+    if not np.all(np.isfinite(table)):
+        t = stage_t[np.flatnonzero(~np.all(np.isfinite(table), axis=1))[0]]
+        raise ParameterError(f"disturbance φ(t) is not finite at t = {t:.6g} s")
     return table
 
 

@@ -247,3 +247,17 @@ def test_draws_are_per_run_streams(scara_robot):
     normal = np.array([spec.draw(scara_robot, 0, i)["L"] for i in range(400)]).ravel()
     assert np.all(np.abs(normal - 1.0) <= 0.15 + 1e-12)
     assert np.std(normal) == pytest.approx(0.05 * 0.986, rel=0.1)  # truncated at 3σ
+
+
+@pytest.mark.parametrize(
+    ("phi", "message"),
+    [
+        (lambda t: np.zeros(2), r"returned shape \(2,\): expected \(3,\)"),
+        (lambda t: np.full(3, np.nan if t > 0.05 else 0.0), "not finite at t = 0.051 s"),
+    ],
+)
+def test_a_bad_disturbance_is_named_before_the_run(scara_robot, phi, message):
+    run = scenarios.build_run(scenarios.Setup(duration=0.1), "nominal", robot=scara_robot)
+    plant = lc.ElectricPlant(scara_robot, run.plant.motors, disturbance=phi)
+    with pytest.raises(lc.ParameterError, match=message):
+        lc.Simulator(plant, run.controller, run.trajectory).run(0.1, 2e-3, run.q0)
