@@ -10,10 +10,13 @@ Examples::
     lcp-bench                                 # the paper's table, into ./lcp-bench-results
     lcp-bench --sizes 11:31:2 --scenarios nominal uncertain --jobs 2
     lcp-bench --robot ur5 --basis chebyshev --duration 5 --out ur5 --format csv
+    lcp-bench --monte-carlo 1000 --vary mass=20% R=10% payload=0:1 --scenarios nominal --jobs 2
 
-Writes into ``--out``: ``runs/<run>.json`` (each run as it finishes), ``results.csv``,
-``results.json`` (every parameter and the library versions) and ``results.png``. Re-running with
-the same ``--out`` skips the runs already finished there (``--force`` redoes them).
+Writes into ``--out``: ``runs/<run>.json`` (each run as its batch finishes), ``results.csv``,
+``results.json`` (every parameter and the library versions) and ``results.png``; a Monte-Carlo
+study (:mod:`lcp_control.montecarlo`) one row per drawn plant and ``statistics.csv``.
+Re-running with the same ``--out`` skips the runs already finished there (``--force`` redoes
+them).
 Exit status: 0 done, 2 bad arguments or unusable output folder, 130 interrupted.
 """
 
@@ -53,7 +56,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog=PROG,
         description="Basis-size study of the Legendre robust voltage controller "
-        "(C_f, IAE, RMS, voltage, feedback and speed per size and scenario).",
+        "(C_f, IAE, RMS, voltage, feedback and speed per size and scenario), or with "
+        "--monte-carlo its robustness over drawn true plants.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     parser.add_argument("--sizes", nargs="+", default=["11:19:2"], metavar="M",
@@ -93,7 +97,7 @@ def build_parser() -> argparse.ArgumentParser:
         "Monte-Carlo robustness",
         "Run each scenario (basis size: the first of --sizes) on N true plants drawn around "
         "the nominal one; the controllers keep the nominal model. Spreads: mass, R, L, k_b, "
-        "J_m, B_m, r, v_max as 20%% (uniform factor in [0.8, 1.2]) or normal:20%% (σ = 0.2, "
+        "J_m, B_m, r, v_max as 20% (uniform factor in [0.8, 1.2]) or normal:20% (σ = 0.2, "
         "truncated at 3σ); payload [kg at the tip] as LO:HI or normal:MEAN:SD.")
     mc.add_argument("--monte-carlo", type=int, default=None, metavar="N",
                     help="number of drawn plants")
