@@ -33,6 +33,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -455,8 +456,14 @@ namespace {
 // One run of a batch: its plant and law, its inputs on the stage-time grid, where it records.
 template <typename T>
 T *buffer(const py::dict &run, const char *name, py::ssize_t size) {
-  auto a = py::array_t<T, py::array::c_style>::ensure(run[name]);
-  if (!a || a.size() != size)
+  // The engine keeps the pointer: the array must be the caller's own, C-contiguous and of the
+  // exact type, never a converted temporary.
+  py::object obj = run[name];
+  if (!py::isinstance<py::array_t<T, py::array::c_style>>(obj))
+    throw std::invalid_argument(std::string("engine: run buffer '") + name +
+                                "' must be a C-contiguous array of the engine's type");
+  auto a = obj.cast<py::array_t<T, py::array::c_style>>();
+  if (a.size() != size || !(a.flags() & py::array::c_style))
     throw std::invalid_argument(std::string("engine: run buffer '") + name + "' has the wrong size");
   return a.mutable_data();
 }
@@ -669,6 +676,7 @@ py::list run_batch(const std::vector<std::shared_ptr<Plant>> &plants,
   std::sort(owners.begin(), owners.end());
   const bool shared = std::adjacent_find(owners.begin(), owners.end()) != owners.end();
   std::exception_ptr failure;
+  std::mutex failure_lock;
   {
     py::gil_scoped_release release;
     const int workers = python_law || shared ? 1 : std::max(1, std::min<int>(threads, count));
@@ -677,6 +685,7 @@ py::list run_batch(const std::vector<std::shared_ptr<Plant>> &plants,
         for (size_t b = first; b < count; b += workers) integrate_run(runs[b], t0, dt, steps,
                                                                         check_every);
       } catch (...) {
+        std::lock_guard<std::mutex> guard(failure_lock);
         failure = std::current_exception();
       }
     };
@@ -714,7 +723,11 @@ PYBIND11_MODULE(_engine, m) {
               throw std::invalid_argument("Plant.rates: wrong sizes");
             Vec qddot(p.nv), di(p.nv);
             RowArray phi_arr;
-            if (!phi.is_none()) phi_arr = RowArray::ensure(phi);
+            if (!phi.is_none()) {
+              phi_arr = RowArray::ensure(phi);
+              if (!phi_arr || phi_arr.size() != p.nv)
+                throw std::invalid_argument("Plant.rates: phi must hold one voltage per motor");
+            }
             p.rates(to_vec(q), qdot.data(), current.data(), volts.data(),
                     phi.is_none() ? nullptr : phi_arr.data(), qddot.data(), di.data());
             return py::make_tuple(qddot, di);

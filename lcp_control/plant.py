@@ -86,7 +86,12 @@ class ElectricPlant:
         ±v_max; φ(t) is subtracted when a disturbance is set. This is the vector field the
         simulator integrates (the same compiled code).
         """
-        phi = None if self.disturbance is None else np.asarray(self.disturbance(t), dtype=float)
+        phi = None
+        if self.disturbance is not None:
+            phi = np.asarray(self.disturbance(t), dtype=float)
+            if phi.shape != (self.nv,):
+                raise ParameterError(f"disturbance φ(t) returned shape {phi.shape}: expected "
+                                     f"({self.nv},), one voltage [V] per motor")
         qddot, di = self.compiled.rates(q, qdot, current, voltage, phi)
         return np.array(qdot, dtype=float), np.asarray(qddot), np.asarray(di)
 

@@ -261,3 +261,13 @@ def test_a_bad_disturbance_is_named_before_the_run(scara_robot, phi, message):
     plant = lc.ElectricPlant(scara_robot, run.plant.motors, disturbance=phi)
     with pytest.raises(lc.ParameterError, match=message):
         lc.Simulator(plant, run.controller, run.trajectory).run(0.1, 2e-3, run.q0)
+
+
+def test_derivative_refuses_a_disturbance_of_the_wrong_size(scara_robot):
+    plant = lc.ElectricPlant(scara_robot, lc.MotorSet.for_robot(scara_robot),
+                             disturbance=lambda t: 0.5)
+    q = scara_robot.middle()
+    with pytest.raises(lc.ParameterError, match=r"shape \(\): expected \(3,\)"):
+        plant.derivative(q, np.zeros(3), np.zeros(3), np.ones(3))
+    with pytest.raises(ValueError, match="one voltage per motor"):  # the compiled check too
+        plant.compiled.rates(q, np.zeros(3), np.zeros(3), np.ones(3), np.array([0.5]))

@@ -321,8 +321,9 @@ def test_hardened_parser_refuses_entities_and_keeps_libxml2_limits() -> None:
     for name in ("billion_laughs.urdf", "xxe_passwd.urdf"):
         with pytest.raises(etree.XMLSyntaxError, match="entit"):
             etree.fromstring((CORPUS / name).read_bytes(), xml_parser())
-    # huge_tree stays off: a text node over 10 MB and nesting over 256 are refused.
-    with pytest.raises(etree.XMLSyntaxError, match="Text node too long"):
+    # huge_tree stays off: a text node over 10 MB and nesting over 256 are refused (libxml2
+    # ≥ 2.12, lxml ≥ 5, says "huge text node" or "Text node too long"; 2.9 and 2.10 accept it).
+    with pytest.raises(etree.XMLSyntaxError, match="[Hh]uge text node|Text node too long"):
         etree.fromstring(b"<a>" + b"1 " * 6_000_000 + b"</a>", xml_parser())
     with pytest.raises(etree.XMLSyntaxError, match="[Dd]epth|nest"):
         etree.fromstring(b"<a>" + b"<b>" * 300 + b"</b>" * 300 + b"</a>", xml_parser())
