@@ -77,6 +77,10 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--dt", type=float, default=_DEFAULT.dt, help="RK4 step [s]")
     parser.add_argument("--seed", type=int, default=_DEFAULT.seed,
                         help="seed of the random initial coefficients P̂(0)")
+    parser.add_argument("--gamma", type=float, default=_DEFAULT.gamma,
+                        help="adaptation gain γ of the Legendre law (eq. 18)")
+    parser.add_argument("--lam", type=float, default=_DEFAULT.lam,
+                        help="boundary-layer width λ of the robust term (eq. 15)")
     parser.add_argument("--jobs", type=int, default=1, metavar="N",
                         help="simulate in N local processes")
     parser.add_argument("--scheduler", metavar="ADDRESS", default=None,
@@ -120,7 +124,7 @@ def setup_from_args(args: argparse.Namespace, robot: Robot) -> Setup:
     if args.jobs < 1:
         raise ParameterError(f"--jobs {args.jobs}: expected at least 1 process")
     changes: dict = {"basis": args.basis, "duration": args.duration, "dt": args.dt,
-                     "seed": args.seed}
+                     "seed": args.seed, "gamma": args.gamma, "lam": args.lam}
     if args.robot == "scara":
         return _DEFAULT.replace(**changes)
     return arm_setup(robot, **changes).replace(robot=args.robot)
