@@ -556,3 +556,15 @@ def test_console_entry_point_exit_code(tmp_path):
                            "--out", str(tmp_path)], capture_output=True, text=True)
     assert done.returncode == 2
     assert "lcp-bench: error:" in done.stderr and "Traceback" not in done.stderr
+
+
+def test_gamma_and_lambda_reach_the_law(tmp_path, capsys):
+    base = ["--sizes", "11", "--scenarios", "nominal", "--duration", "0.3"]
+    assert run_cli(capsys, *base, "--gamma", "1e4", "--lam", "1e-3", "--out", tmp_path)[0] == 0
+    doc = results(tmp_path)
+    assert (doc["setup"]["gamma"], doc["setup"]["lam"]) == (1e4, 1e-3)
+    row = doc["rows"][0]
+    assert (row["controller_parameters"]["gamma"], row["controller_parameters"]["lambda"]) == (
+        1e4, 1e-3)
+    direct = build_run(Setup(duration=0.3, gamma=1e4, lam=1e-3), "nominal").simulate().metrics()
+    assert row["C_f"] == pytest.approx(direct["C_f"], rel=1e-12)
