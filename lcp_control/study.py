@@ -67,7 +67,8 @@ TIMING_KEYS = ("wall_s", "sim_s_per_wall_s")
 #: are only in ``results.json``).
 CSV_COLUMNS = (
     "name", "scenario", "controller", "basis", "terms", "uses_basis", "shared", "best",
-    "C_f", "ise", "iae", "rms", "max_abs_voltage", "final_error", "feedback", "wall_s",
+    "C_f", "ise", "iae", "rms", "max_abs_voltage", "max_abs_voltage_command", "final_error",
+    "feedback", "wall_s",
     "sim_s_per_wall_s", "saturation_fraction", "near_singular_fraction", "max_abs_coefficient",
     "diverged", "robot",
 )
@@ -296,11 +297,6 @@ def _loop(spec: RunSpec, robot: Robot, plan: StudyPlan | None, built: dict
         raise ParameterError(f"run {spec.key!r} needs the Monte-Carlo plan it belongs to")
     loop, draws = montecarlo.varied_loop(run, plan.variation, plan.draw_seed, spec.draw)
     return loop, run, {"index": spec.draw, "draws": draws}
-
-
-def simulate_spec(spec: RunSpec, robot: Robot) -> dict:
-    """One run of :func:`simulate_specs`."""
-    return simulate_specs([spec], robot)[0]
 
 
 def chunks(specs: Sequence[RunSpec], batch: int, jobs: int) -> list[list[RunSpec]]:

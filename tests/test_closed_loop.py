@@ -51,7 +51,9 @@ PAPER_FEEDBACK = {
 
 @pytest.mark.parametrize("scenario", sorted(PAPER_FEEDBACK))
 def test_each_law_reads_the_feedback_the_paper_gives_it(recorded_runs, scenario):
-    """What the law read in closed loop is the paper's set, and it declares no more than that."""
+    """What the law read in closed loop (run through the Python adapter) is the paper's set, and
+    it declares no more than that. The compiled laws read their declared signals; which of them
+    each law's arithmetic uses is shown in test_controllers by poisoning each with NaN."""
     result, read = recorded_runs[scenario]
     assert read == PAPER_FEEDBACK[scenario]
     assert set(result.feedback) == PAPER_FEEDBACK[scenario]
