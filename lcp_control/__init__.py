@@ -11,6 +11,7 @@ from .controllers import (
     NominalModel,
     TaskSpaceController,
 )
+from .disturbances import BandLimitedNoise, Sinusoid, Step, parse_disturbance
 from .exceptions import (
     FeedbackError,
     FrameNotFoundError,
@@ -24,15 +25,24 @@ from .exceptions import (
 )
 from .loading import load_robot
 from .motors import PAPER_MOTOR, PAPER_PRISMATIC_MOTOR, MotorParameters, MotorSet
-from .plant import ElectricPlant
+from .plant import ElectricPlant, Payload
 from .result import SimulationResult
 from .robot import Robot
+from .sensing import Sampling, Sensing, SensorModel
 from .simulator import Simulator, simulate
 from .trajectories import Circle, FigureEight, Trajectory
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "BandLimitedNoise",
+    "Payload",
+    "Sampling",
+    "SensorModel",
+    "Sensing",
+    "Sinusoid",
+    "Step",
+    "parse_disturbance",
     "PAPER_MOTOR",
     "PAPER_PRISMATIC_MOTOR",
     "ChebyshevBasis",

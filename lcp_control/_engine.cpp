@@ -215,9 +215,12 @@ Mat pseudo_inverse(const Mat &jac) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// The electric plant of one run: true rigid body with rotor armature J_m/r², motors.
+// The electric plant of one run: true rigid body with rotor armature J_m/r², motors; from
+// `switch_time` on, optionally a second rigid body (the same arm carrying a payload).
 struct Plant {
   RigidBody body;
+  std::unique_ptr<RigidBody> after;  // the model from switch_time on (same kinematics)
+  double switch_time = std::numeric_limits<double>::infinity();
   Vec k_r, damping, resistance, inv_l, v_max, kr_over_l, r_over_l;
   Vec tau;  // workspace (a plant belongs to one run, so to one thread at a time)
   int nq, nv;
@@ -236,14 +239,22 @@ struct Plant {
     kr_over_l = k_r.cwiseProduct(inv_l);
     r_over_l = resistance.cwiseProduct(inv_l);
     tau.resize(nv);
+    if (spec.contains("after") && !spec["after"].is_none()) {
+      after = std::make_unique<RigidBody>(spec["after"].cast<py::dict>());
+      if (after->model.nq != nq || after->model.nv != nv)
+        throw std::invalid_argument("engine: the plant's second model has other sizes");
+      switch_time = spec["switch_time"].cast<double>();
+    }
   }
 
-  // (q̈, İ_a) for z = (q̇, I_a) and a commanded voltage (saturated at ±v_max), φ subtracted.
-  void rates(const Vec &q, const double *qdot, const double *current, const double *volts,
-             const double *phi, double *qddot, double *di) {
+  // (q̈, İ_a) at time t for z = (q̇, I_a) and a commanded voltage (saturated at ±v_max), φ
+  // subtracted.
+  void rates(double t, const Vec &q, const double *qdot, const double *current,
+             const double *volts, const double *phi, double *qddot, double *di) {
     Eigen::Map<const Vec> v(qdot, nv), i(current, nv), cmd(volts, nv);
+    RigidBody &rigid = (after && t >= switch_time) ? *after : body;
     tau = k_r.cwiseProduct(i) - damping.cwiseProduct(v);  // eq. (2) divided by r
-    Eigen::Map<Vec>(qddot, nv) = pin::aba(body.model, *body.data, q, v, tau);
+    Eigen::Map<Vec>(qddot, nv) = pin::aba(rigid.model, *rigid.data, q, v, tau);
     for (int k = 0; k < nv; ++k) {  // eq. (4)
       double u = std::min(std::max(cmd[k], -v_max[k]), v_max[k]);
       if (phi) u -= phi[k];
@@ -351,11 +362,6 @@ struct Law {
       k_r_true = Eigen::Map<const Vec>(data_of(kt), nv);
     }
   }
-
-  // Whether the engine computes the plant's tip Jacobian at a stage for this law.
-  bool needs_plant_jacobian() const {
-    return (kind != kPython && shares_plant_kinematics) || (feedback & kXDot);
-  }
 };
 
 // Eq. (9)–(19) at one evaluation. `jac_plant` is the plant's tip Jacobian of this stage when it
@@ -453,6 +459,76 @@ LawOutput evaluate_law(Law &law, const pin::Model &topology, int tick, double t,
 namespace {
 
 // ---------------------------------------------------------------------------------------------
+// What the controller receives (sensing.py describes the model; the defaults are ideal sensors
+// and the continuous-time law). Every measured signal — X [m], q, I_a [A] — passes a chain
+//     y_m = Q(clip(s + b + n_k)),   ṡ = ω_c (y − s)  (or s = y without sensor dynamics),
+// Q rounding to the resolution. Ẋ, q̇ and İ_a come from an estimator on the measured signals:
+// the plant's own values (`ideal`), a dirty derivative s/(τs + 1), or a finite difference at
+// the controller's rate. A digital controller samples every `sample_every` steps, holds its
+// voltage (zero-order hold), optionally `delay` samples late.
+enum Estimator { kIdeal = 0, kDirty = 1, kDifference = 2 };
+
+struct Chain {
+  int size = 0;
+  Vec bias, resolution, range;
+  double bandwidth = 0.0;         // ω_c [rad/s]; 0: the sensor follows its signal exactly
+  const double *noise = nullptr;  // white noise already scaled by σ, rows × size
+  py::ssize_t rows = 0;
+  int filter = -1;                // offset of s in the integrated state when bandwidth > 0
+  bool exact = true;              // no bias, noise, clipping or rounding
+
+  void read(const double *value, py::ssize_t row, double *out) const {
+    for (int c = 0; c < size; ++c) {
+      double u = value[c];
+      if (!exact) {
+        u += bias[c];
+        if (noise) u += noise[row * size + c];
+        u = std::min(std::max(u, -range[c]), range[c]);
+        if (resolution[c] > 0.0) u = resolution[c] * std::nearbyint(u / resolution[c]);
+      }
+      out[c] = u;
+    }
+  }
+};
+
+// Ẋ, q̇ or İ_a at the controller's samples from the measured signal u: the dirty derivative
+// s/(τs + 1) by Tustin, d_k = a d_{k−1} + b (u_k − u_{k−1}) with a = (2τ − T)/(2τ + T),
+// b = 2/(2τ + T), or the finite difference (u_k − u_{k−1})/T. Both start at d_0 = 0.
+struct Differentiator {
+  int kind = kDirty;
+  double a = 0.0, b = 0.0, period = 0.0;
+  bool started = false;
+  Vec previous, rate;
+
+  Differentiator(int kind_, double tau, double period_, int size)
+      : kind(kind_), period(period_), previous(Vec::Zero(size)), rate(Vec::Zero(size)) {
+    a = (2.0 * tau - period) / (2.0 * tau + period);
+    b = 2.0 / (2.0 * tau + period);
+  }
+
+  const Vec &update(const Vec &u) {
+    if (!started) {
+      previous = u;
+      started = true;
+    }
+    if (kind == kDirty)
+      rate = a * rate + b * (u - previous);
+    else
+      rate = (u - previous) / period;
+    previous = u;
+    return rate;
+  }
+};
+
+struct Sensing {
+  Chain chain[3];  // X (task rows), q, I_a
+  int estimator = kIdeal;
+  double tau = 0.0;      // dirty derivative [s]
+  int sample_every = 0;  // steps per controller sample; 0: the law at every RK4 stage
+  int delay = 0;         // samples between a measurement and its voltage
+  double *record[6] = {nullptr, nullptr, nullptr, nullptr, nullptr, nullptr};  // as Signal bits
+};
+
 // One run of a batch: its plant and law, its inputs on the stage-time grid, where it records.
 template <typename T>
 T *buffer(const py::dict &run, const char *name, py::ssize_t size) {
@@ -474,20 +550,22 @@ struct Run {
   py::dict owner;  // keeps the arrays below alive
   const double *xd, *xd_dot, *phi, *lo, *hi;
   Vec q0, y0;
+  Sensing sensing;
   double *rec_q, *rec_qdot, *rec_current, *rec_state, *rec_voltage, *rec_x, *rec_bound, *rec_robust;
   bool *rec_near_singular;
   // outcome
   int samples = 0;
-  int fail_kind = 0;  // 0 none; 1 non-finite (fail_index: bits q, q̇, I_a, state); 2 outside box
+  int fail_kind = 0;  // 0 none; 1 non-finite (fail_index: bits q, q̇, I_a, state, sensors); 2 box
   int fail_index = -1;
   double fail_time = 0.0, fail_value = 0.0;
 };
 
-class Stage {
+class Loop {
  public:
-  explicit Stage(Run &run)
-      : run_(run), plant_(*run.plant), law_(*run.law), nv_(plant_.nv), nq_(plant_.nq),
-        td_(static_cast<int>(law_.rows.size())), jac_(6, nv_), di_(Vec::Zero(nv_)) {
+  Loop(Run &run, double dt)
+      : run_(run), plant_(*run.plant), law_(*run.law), sensing_(run.sensing), nv_(plant_.nv),
+        nq_(plant_.nq), td_(static_cast<int>(law_.rows.size())), jac_(6, nv_),
+        di_(Vec::Zero(nv_)), qddot_(nv_), di_scratch_(nv_) {
     const unsigned f = law_.feedback;
     signals_.x = Vec::Constant(td_, kNaN);
     signals_.q = Vec::Constant(nq_, kNaN);
@@ -495,93 +573,300 @@ class Stage {
     signals_.q_dot = Vec::Constant(nv_, kNaN);
     signals_.i = Vec::Constant(nv_, kNaN);
     signals_.di = Vec::Constant(nv_, kNaN);
-    need_x_ = f & kX;
-    need_jacobian_ = law_.needs_plant_jacobian();
+    const bool ideal = sensing_.estimator == kIdeal;
+    for (int k = 0; k < 3; ++k) {
+      derived_[k] = (f & kDerivedBit[k]) != 0;
+      need_[k] = (f & kBaseBit[k]) || (derived_[k] && !ideal);
+      true_[k].resize(sensing_.chain[k].size);
+      meas_[k].resize(sensing_.chain[k].size);
+      rate_[k] = Vec::Zero(sensing_.chain[k].size);
+    }
+    need_tip_ = need_[0] || sensing_.chain[0].filter >= 0;
+    // the law may reuse the plant's Jacobian only where it measures q exactly
+    share_ = law_.shares_plant_kinematics && law_.kind != kPython &&
+             sensing_.chain[1].exact && sensing_.chain[1].bandwidth == 0.0;
+    need_jacobian_ = share_ || ((f & kXDot) && ideal);
+    continuous_ = sensing_.sample_every == 0;
+    period_ = dt * std::max(sensing_.sample_every, 1);
+    for (int k = 0; k < 3; ++k)
+      differentiators_.emplace_back(sensing_.estimator, sensing_.tau, period_,
+                                    sensing_.chain[k].size);
   }
 
-  // d/dt of y = (q̇, I_a, controller state) into dy; the commanded voltage into volts. The
-  // sensors read the stage's state (continuous-time law, evaluated at every RK4 stage).
-  LawOutput operator()(int tick, double t, const Vec &q, const double *y, double *dy,
-                       double *volts, Eigen::Vector3d *x_record) {
-    const unsigned f = law_.feedback;
-    Eigen::Vector3d x;
-    const bool want_x = need_x_ || x_record != nullptr;
-    if (need_jacobian_) {
-      plant_.body.jacobian_and_tip(q, jac_, x);
-    } else if (want_x) {
-      x = plant_.body.tip_position(q);
+  // The integrated state y = (q̇, I_a, controller state, sensor states, estimator states) at t0:
+  // sensors at rest on the initial signals, a dirty derivative starting from 0.
+  Vec initial_state(double t0, const Vec &q) {
+    const int base = static_cast<int>(run_.y0.size());
+    int extra = 0;
+    for (int k = 0; k < 3; ++k) {
+      Chain &chain = sensing_.chain[k];
+      chain.filter = chain.bandwidth > 0.0 ? base + extra : -1;
+      if (chain.filter >= 0) extra += chain.size;
     }
+    need_tip_ = need_[0] || sensing_.chain[0].filter >= 0;
+    for (int k = 0; k < 3; ++k) {
+      state_[k] = -1;
+      if (continuous_ && derived_[k] && sensing_.estimator == kDirty) {
+        state_[k] = base + extra;
+        extra += sensing_.chain[k].size;
+      }
+    }
+    Vec y(base + extra);
+    y.head(base) = run_.y0;
+    kinematics(q, false, need_tip_);
+    true_signals(q, y.data());
+    for (int k = 0; k < 3; ++k) {
+      const Chain &chain = sensing_.chain[k];
+      if (chain.filter >= 0) y.segment(chain.filter, chain.size) = true_[k];
+    }
+    measure(0, y.data());
+    for (int k = 0; k < 3; ++k)
+      if (state_[k] >= 0) y.segment(state_[k], meas_[k].size()) = meas_[k];
+    (void)t0;
+    return y;
+  }
+
+  // Continuous-time law: d/dt of y into dy and the commanded voltage into volts, at a stage.
+  LawOutput stage(int tick, py::ssize_t row, double t, const Vec &q, const double *y, double *dy,
+                  double *volts, Eigen::Vector3d *x_record) {
+    const unsigned f = law_.feedback;
+    kinematics(q, need_jacobian_, need_tip_ || x_record != nullptr);
+    true_signals(q, y);
+    sensor_rates(y, dy);
+    measure(row, y);
+    base_signals();
     const double *qdot = y, *current = y + nv_;
-    if (f & kX)
-      for (int r = 0; r < td_; ++r) signals_.x[r] = x[law_.rows[r]];
-    if (f & kQ) signals_.q = q;
+    if (sensing_.estimator == kIdeal) {
+      ideal_rates(qdot);
+      if (f & kDI) signals_.di = di_;  // İ_a of the previous stage
+    } else {  // dirty derivative s/(τs + 1) as a state z: d = (u − z)/τ = ż
+      for (int k = 0; k < 3; ++k) {
+        if (state_[k] < 0) continue;
+        const int n = static_cast<int>(meas_[k].size());
+        Eigen::Map<const Vec> z(y + state_[k], n);
+        rate_[k] = (meas_[k] - z) / sensing_.tau;
+        Eigen::Map<Vec>(dy + state_[k], n) = rate_[k];
+      }
+      derived_signals();
+    }
+    const LawOutput out = evaluate(tick, t, y, dy + 2 * nv_, volts);
+    plant_.rates(t, q, qdot, current, volts, phi(tick), dy, dy + nv_);
+    if ((f & kDI) && sensing_.estimator == kIdeal) di_ = Eigen::Map<const Vec>(dy + nv_, nv_);
+    if (x_record) {
+      *x_record = x_;
+      record(row);
+    }
+    return out;
+  }
+
+  // Digital control between samples: the plant and the sensors under the held voltage.
+  void hold(int tick, double t, const Vec &q, const double *y, double *dy, const double *volts,
+            Eigen::Vector3d *x_record) {
+    const bool filters = has_filters();
+    kinematics(q, false, (filters && sensing_.chain[0].filter >= 0) || x_record != nullptr);
+    if (filters) {
+      true_signals(q, y);
+      sensor_rates(y, dy);
+    }
+    const int m = law_.state_size;
+    if (m) Eigen::Map<Vec>(dy + 2 * nv_, m).setZero();  // P̂ changes at the samples only
+    plant_.rates(t, q, y, y + nv_, volts, phi(tick), dy, dy + nv_);
+    if (x_record) *x_record = x_;
+  }
+
+  // Digital control at sample `row`: measure, estimate, evaluate the law once. `held` is the
+  // voltage applied up to now; the law's voltage goes to volts, its state rate to state_rate.
+  LawOutput sample(int tick, py::ssize_t row, double t, const Vec &q, const double *y,
+                   const double *held, double *volts, double *state_rate) {
+    const unsigned f = law_.feedback;
+    kinematics(q, need_jacobian_, need_tip_);
+    true_signals(q, y);
+    measure(row, y);
+    base_signals();
+    if (sensing_.estimator == kIdeal) {
+      ideal_rates(y);
+      if (f & kDI) {  // İ_a(t⁻): the plant's rate under the voltage held until now
+        plant_.rates(t, q, y, y + nv_, held, phi(tick), qddot_.data(), di_scratch_.data());
+        signals_.di = di_scratch_;
+      }
+    } else {
+      for (int k = 0; k < 3; ++k)
+        if (derived_[k]) rate_[k] = differentiators_[k].update(meas_[k]);
+      derived_signals();
+    }
+    const LawOutput out = evaluate(tick, t, y, state_rate, volts);
+    record(row);
+    return out;
+  }
+
+  bool continuous() const { return continuous_; }
+  double period() const { return period_; }
+
+ private:
+  static constexpr unsigned kBaseBit[3] = {kX, kQ, kI};
+  static constexpr unsigned kDerivedBit[3] = {kXDot, kQDot, kDI};
+
+  bool has_filters() const {
+    return sensing_.chain[0].filter >= 0 || sensing_.chain[1].filter >= 0 ||
+           sensing_.chain[2].filter >= 0;
+  }
+
+  const double *phi(int tick) const { return run_.phi ? run_.phi + tick * nv_ : nullptr; }
+
+  void kinematics(const Vec &q, bool jacobian, bool tip) {
+    if (jacobian) {
+      plant_.body.jacobian_and_tip(q, jac_, x_);
+    } else if (tip) {
+      x_ = plant_.body.tip_position(q);
+    }
+  }
+
+  void true_signals(const Vec &q, const double *y) {
+    for (int r = 0; r < td_; ++r) true_[0][r] = x_[law_.rows[r]];
+    true_[1] = q;
+    true_[2] = Eigen::Map<const Vec>(y + nv_, nv_);
+  }
+
+  void sensor_rates(const double *y, double *dy) const {
+    for (int k = 0; k < 3; ++k) {
+      const Chain &chain = sensing_.chain[k];
+      if (chain.filter < 0) continue;
+      for (int c = 0; c < chain.size; ++c)
+        dy[chain.filter + c] = chain.bandwidth * (true_[k][c] - y[chain.filter + c]);
+    }
+  }
+
+  void measure(py::ssize_t row, const double *y) {
+    for (int k = 0; k < 3; ++k) {
+      const Chain &chain = sensing_.chain[k];
+      if (!need_[k] && !sensing_.record[kSlot[k]]) continue;
+      const double *source = chain.filter >= 0 ? y + chain.filter : true_[k].data();
+      chain.read(source, row, meas_[k].data());
+    }
+  }
+
+  void base_signals() {
+    const unsigned f = law_.feedback;
+    if (f & kX) signals_.x = meas_[0];
+    if (f & kQ) signals_.q = meas_[1];
+    if (f & kI) signals_.i = meas_[2];
+  }
+
+  void ideal_rates(const double *qdot) {
+    const unsigned f = law_.feedback;
     if (f & kXDot) {
       const Eigen::Map<const Vec> v(qdot, nv_);
       for (int r = 0; r < td_; ++r) signals_.x_dot[r] = jac_.row(law_.rows[r]).dot(v);
     }
     if (f & kQDot) signals_.q_dot = Eigen::Map<const Vec>(qdot, nv_);
-    if (f & kI) signals_.i = Eigen::Map<const Vec>(current, nv_);
-    if (f & kDI) signals_.di = di_;
-    const LawOutput out = evaluate_law(
-        law_, plant_.body.model, tick, t, run_.xd + tick * td_, run_.xd_dot + tick * td_,
-        signals_, law_.shares_plant_kinematics ? &jac_ : nullptr, y + 2 * nv_, dy + 2 * nv_,
-        volts);
-    plant_.rates(q, qdot, current, volts, run_.phi ? run_.phi + tick * nv_ : nullptr, dy,
-                 dy + nv_);
-    if (f & kDI) di_ = Eigen::Map<const Vec>(dy + nv_, nv_);  // İ_a of this stage, for the next
-    if (x_record) *x_record = x;
-    return out;
   }
 
- private:
+  void derived_signals() {
+    if (derived_[0]) signals_.x_dot = rate_[0];
+    if (derived_[1]) signals_.q_dot = rate_[1];
+    if (derived_[2]) signals_.di = rate_[2];
+  }
+
+  LawOutput evaluate(int tick, double t, const double *y, double *state_rate, double *volts) {
+    return evaluate_law(law_, plant_.body.model, tick, t, run_.xd + tick * td_,
+                        run_.xd_dot + tick * td_, signals_,
+                        share_ ? &jac_ : nullptr, y + 2 * nv_, state_rate,
+                        volts);
+  }
+
+  // what the law saw at sample `row` (NaN for what it did not declare)
+  void record(py::ssize_t row) const {
+    const Vec *seen[6] = {&signals_.x, &signals_.q, &signals_.x_dot, &signals_.q_dot,
+                          &signals_.i, &signals_.di};
+    for (int s = 0; s < 6; ++s) {
+      if (!sensing_.record[s]) continue;
+      const auto n = seen[s]->size();
+      std::copy(seen[s]->data(), seen[s]->data() + n, sensing_.record[s] + row * n);
+    }
+  }
+
+  static constexpr int kSlot[3] = {0, 1, 4};  // record slots of X, q, I_a
+
   Run &run_;
   Plant &plant_;
   Law &law_;
+  Sensing &sensing_;
   int nv_, nq_, td_;
   Mat6x jac_;
-  Vec di_;
+  Eigen::Vector3d x_ = Eigen::Vector3d::Zero();
+  Vec di_, qddot_, di_scratch_;
   Signals signals_;
-  bool need_x_ = false, need_jacobian_ = false;
+  Vec true_[3], meas_[3], rate_[3];
+  std::vector<Differentiator> differentiators_;
+  int state_[3] = {-1, -1, -1};
+  bool derived_[3] = {false, false, false}, need_[3] = {false, false, false};
+  bool need_tip_ = false, need_jacobian_ = false, continuous_ = true, share_ = false;
+  double period_ = 0.0;
 };
 
-// RK4 with a fixed step on (q, q̇, I_a, P̂); q advances on the joint manifold with
-// pinocchio::integrate, so joints with nq ≠ nv are exact.
+// RK4 with a fixed step on y = (q̇, I_a, controller state, sensor and estimator states) and q;
+// q advances on the joint manifold with pinocchio::integrate, so joints with nq ≠ nv are exact.
+// Continuous-time law: evaluated at every stage. Digital control: evaluated once per sample,
+// its voltage held (zero-order hold) while RK4 integrates the plant, its state advanced at the
+// samples by P̂ ← P̂ + T_s dP̂/dt (explicit Euler at the sample rate, the same for every law).
 void integrate_run(Run &run, double t0, double dt, int steps, int check_every) {
   Plant &plant = *run.plant;
   const pin::Model &model = plant.body.model;
-  const int nq = plant.nq, nv = plant.nv, m = run.law->state_size, ny = 2 * nv + m;
-  Stage stage(run);
+  const int nq = plant.nq, nv = plant.nv, m = run.law->state_size;
+  Loop loop(run, dt);
   Vec q = run.q0, qs(nq), q_next(nq);
-  Vec y = run.y0, ys(ny), k1(ny), k2(ny), k3(ny), k4(ny), qdot2(nv), qdot3(nv), step(nv);
-  Vec volts(nv), scratch(nv);
+  Vec y = loop.initial_state(t0, q);
+  const int ny = static_cast<int>(y.size()), base = 2 * nv + m;
+  Vec ys(ny), k1(ny), k2(ny), k3(ny), k4(ny), qdot2(nv), qdot3(nv), step(nv);
+  Vec volts = Vec::Zero(nv), scratch(nv), pending = Vec::Zero(m), fresh(nv);
+  const int every = run.sensing.sample_every, delay = run.sensing.delay;
+  std::vector<Vec> queue(delay + 1, Vec::Zero(nv));  // voltages of the last delay + 1 samples
   const double half = 0.5 * dt, sixth = dt / 6.0;
   Eigen::Vector3d x;
+  LawOutput out;
   int k = 0;
   for (k = 0; k <= steps; ++k) {
     const double t = t0 + dt * k;
     const int tick = 2 * k;
-    const LawOutput out = stage(tick, t, q, y.data(), k1.data(), volts.data(), &x);
+    if (loop.continuous()) {
+      out = loop.stage(tick, k, t, q, y.data(), k1.data(), volts.data(), &x);
+    } else {
+      if (k % every == 0) {
+        const int s = k / every;
+        if (m) y.segment(2 * nv, m) += loop.period() * pending;  // P̂ of this sample (Euler)
+        out = loop.sample(tick, s, t, q, y.data(), volts.data(), fresh.data(), pending.data());
+        queue[s % (delay + 1)] = fresh;
+        if (s >= delay) volts = queue[(s - delay) % (delay + 1)];  // zero until then
+      }
+      loop.hold(tick, t, q, y.data(), k1.data(), volts.data(), &x);
+    }
     Eigen::Map<Vec>(run.rec_q + k * nq, nq) = q;
     Eigen::Map<Vec>(run.rec_qdot + k * nv, nv) = y.head(nv);
     Eigen::Map<Vec>(run.rec_current + k * nv, nv) = y.segment(nv, nv);
-    if (m) Eigen::Map<Vec>(run.rec_state + k * m, m) = y.tail(m);
+    if (m) Eigen::Map<Vec>(run.rec_state + k * m, m) = y.segment(2 * nv, m);
     Eigen::Map<Vec>(run.rec_voltage + k * nv, nv) = volts;
     Eigen::Map<Eigen::Vector3d>(run.rec_x + 3 * k) = x;
     run.rec_bound[k] = out.bound;
     run.rec_robust[k] = out.robust_voltage;
     run.rec_near_singular[k] = out.near_singular;
     if (k == steps) break;
+    auto rates = [&](int stage_tick, double stage_t, const Vec &qq, const Vec &yy, Vec &dy) {
+      if (loop.continuous())
+        loop.stage(stage_tick, k, stage_t, qq, yy.data(), dy.data(), scratch.data(), nullptr);
+      else
+        loop.hold(stage_tick, stage_t, qq, yy.data(), dy.data(), volts.data(), nullptr);
+    };
     ys = k1 * half + y;
     pin::integrate(model, q, y.head(nv) * half, qs);
-    stage(tick + 1, t + half, qs, ys.data(), k2.data(), scratch.data(), nullptr);
+    rates(tick + 1, t + half, qs, ys, k2);
     qdot2 = ys.head(nv);
     ys = k2 * half + y;
     pin::integrate(model, q, qdot2 * half, qs);
-    stage(tick + 1, t + half, qs, ys.data(), k3.data(), scratch.data(), nullptr);
+    rates(tick + 1, t + half, qs, ys, k3);
     qdot3 = ys.head(nv);
     ys = k3 * dt + y;
     pin::integrate(model, q, qdot3 * dt, qs);
-    stage(tick + 2, t + dt, qs, ys.data(), k4.data(), scratch.data(), nullptr);
+    rates(tick + 2, t + dt, qs, ys, k4);
     step = (y.head(nv) + 2.0 * (qdot2 + qdot3) + ys.head(nv)) * sixth;
     pin::integrate(model, q, step, q_next);
     q = q_next;
@@ -597,7 +882,8 @@ void integrate_run(Run &run, double t0, double dt, int steps, int check_every) {
       if (!q.allFinite()) bad |= 1;
       if (!y.head(nv).allFinite()) bad |= 2;
       if (!y.segment(nv, nv).allFinite()) bad |= 4;
-      if (m && !y.tail(m).allFinite()) bad |= 8;
+      if (m && !y.segment(2 * nv, m).allFinite()) bad |= 8;
+      if (ny > base && !y.tail(ny - base).allFinite()) bad |= 16;
       if (bad) {
         run.fail_kind = 1;
         run.fail_index = bad;
@@ -617,6 +903,56 @@ void integrate_run(Run &run, double t0, double dt, int steps, int check_every) {
     }
   }
   run.samples = k + 1;
+}
+
+// The sensing of a run from its optional "sensing" entry (sensing.py: Sensing.engine_spec);
+// `rows` samples are recorded and need noise.
+void read_sensing(Run &run, const py::dict &spec, int td, int nq, int nv, int steps) {
+  Sensing &sensing = run.sensing;
+  const int sizes[3] = {td, nq, nv};
+  for (int k = 0; k < 3; ++k) {
+    Chain &chain = sensing.chain[k];
+    chain.size = sizes[k];
+    chain.bias = Vec::Zero(sizes[k]);
+    chain.resolution = Vec::Zero(sizes[k]);
+    chain.range = Vec::Constant(sizes[k], std::numeric_limits<double>::infinity());
+  }
+  if (!spec.contains("sensing") || spec["sensing"].is_none()) return;
+  const py::dict s = spec["sensing"].cast<py::dict>();
+  sensing.estimator = s["estimator"].cast<int>();
+  sensing.tau = s["tau"].cast<double>();
+  sensing.sample_every = s["sample_every"].cast<int>();
+  sensing.delay = s["delay"].cast<int>();
+  if (sensing.estimator < kIdeal || sensing.estimator > kDifference)
+    throw std::invalid_argument("engine: unknown estimator");
+  if (sensing.sample_every < 0 || sensing.delay < 0)
+    throw std::invalid_argument("engine: sample_every and delay must be ≥ 0");
+  if (sensing.estimator == kDifference && sensing.sample_every == 0)
+    throw std::invalid_argument("engine: a finite difference needs a controller rate");
+  if (sensing.estimator == kDirty && !(sensing.tau > 0.0))
+    throw std::invalid_argument("engine: a dirty derivative needs tau > 0");
+  const py::ssize_t rows =
+      sensing.sample_every ? steps / sensing.sample_every + 1 : static_cast<py::ssize_t>(steps) + 1;
+  const py::list chains = s["chains"].cast<py::list>();
+  if (chains.size() != 3) throw std::invalid_argument("engine: three sensor chains expected");
+  for (int k = 0; k < 3; ++k) {
+    Chain &chain = sensing.chain[k];
+    const py::dict c = chains[k].cast<py::dict>();
+    const int n = chain.size;
+    chain.bias = Eigen::Map<const Vec>(data_of(field(c, "bias", n)), n);
+    chain.resolution = Eigen::Map<const Vec>(data_of(field(c, "resolution", n)), n);
+    chain.range = Eigen::Map<const Vec>(data_of(field(c, "range", n)), n);
+    chain.bandwidth = c["bandwidth"].cast<double>();
+    chain.noise = c["noise"].is_none() ? nullptr : buffer<double>(c, "noise", rows * n);
+    chain.rows = rows;
+    chain.exact = chain.noise == nullptr && chain.bias.isZero(0.0) &&
+                  chain.resolution.isZero(0.0) && std::isinf(chain.range.minCoeff());
+  }
+  static const char *names[6] = {"measured_x", "measured_q", "measured_x_dot",
+                                 "measured_q_dot", "measured_i", "measured_di"};
+  const int signal_sizes[6] = {td, nq, td, nv, nv, nv};
+  if (s["record"].cast<bool>())
+    for (int k = 0; k < 6; ++k) sensing.record[k] = buffer<double>(s, names[k], rows * signal_sizes[k]);
 }
 
 Run make_run(const std::shared_ptr<Plant> &plant, const std::shared_ptr<Law> &law,
@@ -648,6 +984,7 @@ Run make_run(const std::shared_ptr<Plant> &plant, const std::shared_ptr<Law> &la
   run.rec_bound = buffer<double>(spec, "bound", n);
   run.rec_robust = buffer<double>(spec, "robust_voltage", n);
   run.rec_near_singular = buffer<bool>(spec, "near_singular", n);
+  read_sensing(run, spec, td, nq, nv, steps);
   return run;
 }
 
@@ -717,7 +1054,7 @@ PYBIND11_MODULE(_engine, m) {
       .def(
           "rates",
           [](Plant &p, const RowArray &q, const RowArray &qdot, const RowArray &current,
-             const RowArray &volts, py::object phi) {
+             const RowArray &volts, py::object phi, double t) {
             if (q.size() != p.nq || qdot.size() != p.nv || current.size() != p.nv ||
                 volts.size() != p.nv)
               throw std::invalid_argument("Plant.rates: wrong sizes");
@@ -728,12 +1065,12 @@ PYBIND11_MODULE(_engine, m) {
               if (!phi_arr || phi_arr.size() != p.nv)
                 throw std::invalid_argument("Plant.rates: phi must hold one voltage per motor");
             }
-            p.rates(to_vec(q), qdot.data(), current.data(), volts.data(),
+            p.rates(t, to_vec(q), qdot.data(), current.data(), volts.data(),
                     phi.is_none() ? nullptr : phi_arr.data(), qddot.data(), di.data());
             return py::make_tuple(qddot, di);
           },
           py::arg("q"), py::arg("qdot"), py::arg("current"), py::arg("voltage"),
-          py::arg("phi") = py::none())
+          py::arg("phi") = py::none(), py::arg("t") = 0.0)
       .def("tip_position", [](Plant &p, const RowArray &q) {
         return Vec(p.body.tip_position(to_vec(q)));
       })
@@ -774,6 +1111,20 @@ PYBIND11_MODULE(_engine, m) {
           py::arg("tick"), py::arg("t"), py::arg("xd"), py::arg("xd_dot"), py::arg("x"),
           py::arg("q"), py::arg("x_dot"), py::arg("q_dot"), py::arg("i"), py::arg("di"),
           py::arg("state"));
+
+  m.def(
+      "differentiate",
+      [](int kind, double tau, double period, const Mat &samples) {
+        if (kind != kDirty && kind != kDifference)
+          throw std::invalid_argument("differentiate: kind 1 (dirty) or 2 (difference)");
+        Differentiator d(kind, tau, period, static_cast<int>(samples.cols()));
+        Mat out(samples.rows(), samples.cols());
+        for (Eigen::Index k = 0; k < samples.rows(); ++k)
+          out.row(k) = d.update(samples.row(k).transpose()).transpose();
+        return out;
+      },
+      py::arg("kind"), py::arg("tau"), py::arg("period"), py::arg("samples"),
+      "The sampled rate estimator of the loop on rows of samples (one per sample period).");
 
   m.def("run_batch", &run_batch, py::arg("plants"), py::arg("laws"), py::arg("runs"),
         py::arg("t0"), py::arg("dt"), py::arg("steps"), py::arg("threads") = 1,

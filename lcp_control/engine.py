@@ -6,12 +6,19 @@ nominal model, gains, basis kind and size, seeds and initial states. A single ru
 one; :class:`~lcp_control.simulator.Simulator` is that case.
 
 Integrator: classical 4th-order Runge–Kutta with a fixed step ``dt`` on the joint state
-(q, q̇, I_a) together with the controller's own state (P̂ for the Legendre law). The controller is
-a continuous-time law, evaluated at every RK4 stage, at t, t + dt/2 (twice) and t + dt, on the
-measurements of the stage's state; configurations advance with ``pinocchio::integrate`` (exact on
-the joint manifold, so joints with nq ≠ nv are handled). İ_a, for a controller that declares
-``di``, is the plant's İ_a at the previous stage (an ideal differentiator cannot see the voltage
-it is about to produce: the algebraic loop is broken by one stage).
+(q, q̇, I_a) together with the controller's own state (P̂ for the Legendre law). By default the
+controller is a continuous-time law, evaluated at every RK4 stage, at t, t + dt/2 (twice) and
+t + dt, on the exact signals of the stage's state; configurations advance with
+``pinocchio::integrate`` (exact on the joint manifold, so joints with nq ≠ nv are handled). İ_a,
+for a controller that declares ``di``, is the plant's İ_a at the previous stage (an ideal
+differentiator cannot see the voltage it is about to produce: the algebraic loop is broken by
+one stage).
+
+A run's :class:`~lcp_control.sensing.Sensing` puts measurement chains (noise, bias,
+quantisation, sensor bandwidth) and rate estimators between the plant and the law, and its
+:class:`~lcp_control.sensing.Sampling` makes the controller digital (sample rate, zero-order
+hold, computation delay); see :mod:`lcp_control.sensing`. The signals the law saw are then
+recorded at its samples (``SimulationResult.measured``).
 
 The loop itself is C++ (``lcp_control/_engine.cpp``): Pinocchio's ABA and frame Jacobian on a
 model rebuilt from the Python one by :func:`model_spec`, the built-in laws of
@@ -32,6 +39,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import _engine
+from . import sensing as sensing_model
 from .exceptions import ParameterError, SimulationDivergedError, UnsupportedRobotError
 from .result import SimulationResult
 
@@ -109,6 +117,8 @@ class ClosedLoop:
         trajectory: Desired task path, sampled once on the stage-time grid.
         q0: Initial configuration (size nq); ``qdot0``, ``current0`` default to zeros (nv).
         name: Label of the run (for messages).
+        sensing: Measurement chains and rate estimator (None: exact signals, plant rates).
+        sampling: Digital control (None: the continuous-time law at every RK4 stage).
     """
 
     plant: object
@@ -118,6 +128,8 @@ class ClosedLoop:
     qdot0: np.ndarray | None = None
     current0: np.ndarray | None = None
     name: str = ""
+    sensing: sensing_model.Sensing | None = None
+    sampling: sensing_model.Sampling | None = None
 
 
 def simulate_batch(
@@ -176,6 +188,8 @@ def simulate_batch(
         m = c0.size
         lo, hi = _divergence_box(robot, limit_margin)
         n = steps + 1
+        sensing = sensing_model.engine_spec(loop.sensing, loop.sampling, robot,
+                                            tuple(controller.feedback), dt, steps)
         run = {
             "xd": np.ascontiguousarray(xd[:, axes]),
             "xd_dot": np.ascontiguousarray(xd_dot[:, axes]),
@@ -184,7 +198,7 @@ def simulate_batch(
             "q": np.empty((n, nq)), "q_dot": np.empty((n, nv)), "current": np.empty((n, nv)),
             "coefficients": np.empty((n, m)), "voltage_command": np.empty((n, nv)),
             "x": np.empty((n, 3)), "bound": np.empty(n), "robust_voltage": np.empty(n),
-            "near_singular": np.zeros(n, dtype=bool),
+            "near_singular": np.zeros(n, dtype=bool), "sensing": sensing,
         }
         plants.append(plant.compiled)
         laws.append(controller.law(plant))
@@ -199,6 +213,7 @@ def simulate_batch(
         loops, runs, meta, outcome, strict=True
     ):
         cut = slice(0, samples)
+        measured, t_sample = _measurements(run["sensing"], times, samples)
         results.append(SimulationResult(
             t=times[cut].copy(), q=run["q"][cut], q_dot=run["q_dot"][cut],
             current=run["current"][cut], voltage_command=run["voltage_command"][cut],
@@ -208,6 +223,7 @@ def simulate_batch(
             v_max=loop.plant.v_max.copy(), feedback=tuple(loop.controller.feedback),
             controller=loop.controller.describe(), task_axes=loop.plant.robot.task_axes.copy(),
             wall_time=wall, diverged=_failure(kind, index, t_fail, value),
+            measured=measured, t_sample=t_sample, sensing=_sensing_parameters(loop),
         ))
     return results
 
@@ -220,18 +236,47 @@ def simulate_one(loop: ClosedLoop, duration: float, dt: float, **options) -> Sim
     return result
 
 
+def _measurements(spec: dict | None, times: np.ndarray, samples: int
+                  ) -> tuple[dict[str, np.ndarray] | None, np.ndarray | None]:
+    """The signals the law saw at its samples (declared ones; NaN rows past a divergence cut)
+    and the sample times [s]; (None, None) for exact continuous-time feedback."""
+    if spec is None:
+        return None, None
+    every = spec["sample_every"] or 1
+    t_sample = times[:samples:every].copy()
+    rows = t_sample.size
+    measured = {name: spec[f"measured_{name}"][:rows] for name in sensing_model.RECORDED}
+    return {k: v for k, v in measured.items() if not np.all(np.isnan(v))}, t_sample
+
+
+def _sensing_parameters(loop: ClosedLoop) -> dict:
+    """Sensor, estimator and sampling parameters of a run, for its result."""
+    sensing = loop.sensing or sensing_model.Sensing()
+    sampling = loop.sampling
+    return {**sensing.describe(), "rate": None if sampling is None else sampling.rate,
+            "delay": 0 if sampling is None else sampling.delay}
+
+
+def disturbance_table(disturbance, times: np.ndarray, nv: int) -> np.ndarray:
+    """φ(t) [V] of ``disturbance`` at ``times`` (len(times) × nv), checked."""
+    if hasattr(disturbance, "table"):
+        table = np.asarray(disturbance.table(times), dtype=float)
+    else:
+        table = np.array([np.asarray(disturbance(float(t)), dtype=float) for t in times])
+    if table.shape[1:] != (nv,) or table.shape[0] != len(times):
+        raise ParameterError(f"disturbance φ(t) returned shape {table.shape[1:]}: expected "
+                             f"({nv},), one voltage [V] per motor")
+    if not np.all(np.isfinite(table)):
+        t = times[np.flatnonzero(~np.all(np.isfinite(table), axis=1))[0]]
+        raise ParameterError(f"disturbance φ(t) is not finite at t = {t:.6g} s")
+    return np.ascontiguousarray(table)
+
+
 def _disturbance_table(plant, stage_t: np.ndarray) -> np.ndarray | None:
     """φ(t) [V] at every stage time (ticks × nv), or None without a disturbance."""
     if plant.disturbance is None:
         return None
-    table = np.array([np.asarray(plant.disturbance(float(t)), dtype=float) for t in stage_t])
-    if table.shape != (stage_t.size, plant.nv):
-        raise ParameterError(f"disturbance φ(t) returned shape {table.shape[1:]}: expected "
-                             f"({plant.nv},), one voltage [V] per motor")
-    if not np.all(np.isfinite(table)):
-        t = stage_t[np.flatnonzero(~np.all(np.isfinite(table), axis=1))[0]]
-        raise ParameterError(f"disturbance φ(t) is not finite at t = {t:.6g} s")
-    return table
+    return disturbance_table(plant.disturbance, stage_t, plant.nv)
 
 
 def _failure(kind: int, index: int, t: float, value: float) -> str | None:

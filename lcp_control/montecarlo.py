@@ -38,9 +38,9 @@ def varied_loop(run: Run, variation: VariationSpec, seed: int, index: int
     draws = variation.draw(robot, seed, index)
     true_robot = perturbed_robot(robot, draws.get("mass"), float(draws.get("payload", 0.0)))
     true_motors = perturbed_motors(run.plant.motors, draws)
-    plant = ElectricPlant(true_robot, true_motors, disturbance=run.plant.disturbance)
-    loop = ClosedLoop(plant, run.controller, run.trajectory, run.q0, name=run.name)
-    return loop, {k: np.asarray(v).tolist() for k, v in draws.items()}
+    plant = ElectricPlant(true_robot, true_motors, disturbance=run.plant.disturbance,
+                          payload=run.plant.payload)
+    return run.loop(plant), {k: np.asarray(v).tolist() for k, v in draws.items()}
 
 
 def statistics(rows: Sequence[dict], scenarios: Sequence[str]) -> list[dict]:

@@ -26,6 +26,11 @@ class SimulationResult:
     ``diverged`` (message or None), ``saturation`` per-joint fraction of samples whose command
     exceeded ±v_max. Every array is recorded in the integration loop (X included); a result
     holds arrays only, no plant or controller.
+
+    With sensor models or digital control (:mod:`lcp_control.sensing`): ``t_sample`` [s] the
+    controller's sample times and ``measured`` the signals it saw there, by feedback name
+    (x, q, x_dot, q_dot, i, di; those it declared), measured or estimated; ``sensing`` every
+    sensor, estimator and sampling parameter.
     """
 
     t: np.ndarray
@@ -47,6 +52,9 @@ class SimulationResult:
     task_axes: np.ndarray
     wall_time: float = 0.0
     diverged: str | None = None
+    measured: dict[str, np.ndarray] | None = None
+    t_sample: np.ndarray | None = None
+    sensing: dict | None = None
     voltage: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:

@@ -196,6 +196,18 @@ class Robot:
         """q̈ = D(q)⁻¹ (τ − C q̇ − G) by the articulated-body algorithm (ABA)."""
         return pin.aba(self.model, self.data, q, v, tau).copy()
 
+    def with_payload(self, mass: float) -> Robot:
+        """A copy carrying a point mass ``mass`` [kg] at the tip frame's origin: the inertia of
+        the tip frame's parent body gains m at that point (no rotational inertia of its own)."""
+        if isinstance(mass, bool) or not np.isfinite(mass) or mass < 0:
+            raise ParameterError(f"payload={mass!r}: expected a finite mass ≥ 0 [kg]")
+        model = pin.Model(self.model)
+        frame = model.frames[self.tip_id]
+        point = pin.Inertia(float(mass), frame.placement.translation, np.zeros((3, 3)))
+        model.inertias[frame.parentJoint] = model.inertias[frame.parentJoint] + point
+        axes = "".join(AXES[a] for a in self.task_axes)
+        return Robot(model, self.tip, axes=axes, description=self.description)
+
     # --- limits ----------------------------------------------------------------------------
     @property
     def lower_limits(self) -> np.ndarray:

@@ -21,6 +21,7 @@ from .engine import ClosedLoop, simulate_one
 from .exceptions import ParameterError
 from .plant import ElectricPlant
 from .result import SimulationResult
+from .sensing import Sampling, Sensing
 from .trajectories import Trajectory
 
 #: RK4's stability limit on the real axis is |λ dt| ≤ 2.785.
@@ -63,14 +64,20 @@ class Simulator:
         plant: The true robot + motors.
         controller: Any controller; it receives only the feedback it declares.
         trajectory: Desired task trajectory (sampled once on the stage-time grid).
+        sensing: Measurement chains and rate estimator (:mod:`lcp_control.sensing`); None:
+            the exact signals and the plant's own rates.
+        sampling: Digital control (sample rate, delay); None: the continuous-time law.
     """
 
     def __init__(
-        self, plant: ElectricPlant, controller: Controller, trajectory: Trajectory
+        self, plant: ElectricPlant, controller: Controller, trajectory: Trajectory, *,
+        sensing: Sensing | None = None, sampling: Sampling | None = None,
     ) -> None:
         self.plant = plant
         self.controller = controller
         self.trajectory = trajectory
+        self.sensing = sensing
+        self.sampling = sampling
 
     def run(
         self,
@@ -97,7 +104,8 @@ class Simulator:
         Raises:
             SimulationDivergedError: With ``.result`` holding the samples before the failure.
         """
-        loop = ClosedLoop(self.plant, self.controller, self.trajectory, q0, qdot0, current0)
+        loop = ClosedLoop(self.plant, self.controller, self.trajectory, q0, qdot0, current0,
+                          sensing=self.sensing, sampling=self.sampling)
         return simulate_one(loop, duration, dt, t0=t0, limit_margin=limit_margin)
 
 

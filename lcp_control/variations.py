@@ -208,14 +208,9 @@ def perturbed_robot(robot: Robot, mass: np.ndarray | None = None, payload: float
         for j, factor in enumerate(factors, start=1):
             body = model.inertias[j]
             model.inertias[j] = pin.Inertia(body.mass * factor, body.lever, body.inertia * factor)
-    if payload:
-        if payload < 0:
-            raise ParameterError(f"payload={payload!r}: expected a mass ≥ 0 [kg]")
-        frame = model.frames[robot.tip_id]
-        point = pin.Inertia(float(payload), frame.placement.translation, np.zeros((3, 3)))
-        model.inertias[frame.parentJoint] = model.inertias[frame.parentJoint] + point
     axes = "".join("xyz"[a] for a in robot.task_axes)
-    return Robot(model, robot.tip, axes=axes, description=robot.description)
+    changed = Robot(model, robot.tip, axes=axes, description=robot.description)
+    return changed.with_payload(payload) if payload else changed
 
 
 def perturbed_motors(motors: MotorSet, draws: Mapping[str, np.ndarray | float]) -> MotorSet:

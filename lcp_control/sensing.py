@@ -1,0 +1,273 @@
+"""What a controller receives, and when: measurement chains, rate estimators, digital control.
+
+By default a controller sees the plant's exact signals at every RK4 stage (the continuous-time
+law of the paper). :class:`Sensing` replaces that with a measurement chain per measured signal
+
+    y_m(t_k) = Q( clip( s(t_k) + b + n_k ) ),     ṡ = ω_c (y − s)                 (sensor)
+
+* ``x`` task position X [m] (the controlled axes), ``q`` joint positions [rad, or m for a
+  prismatic joint], ``i`` motor currents I_a [A];
+* s is the sensor's first-order response to the true signal y (cut-off ``bandwidth`` [Hz];
+  without one, s = y), integrated by RK4 with the plant, starting at rest on y(0);
+* b a constant bias; n_k white Gaussian noise of standard deviation ``noise`` per component,
+  one draw per controller sample (per RK4 step, held over its stages, for the continuous-time
+  law); clip to ±``range`` (an ADC's full scale); Q rounds to a multiple of ``resolution``
+  (2π/counts for an encoder on a revolute joint, 1/counts per metre on a prismatic one,
+  2·range/2^bits for an ADC).
+
+Ẋ, q̇ and İ_a, for controllers that declare them, come from an estimator on the *measured* X, q
+and I_a (``estimator``):
+
+* ``"dirty"``: the dirty derivative s/(τs + 1). Continuous-time law: integrated as a state
+  (ż = (u − z)/τ, output (u − z)/τ). Digital control: its Tustin discretisation at T_s,
+  d_k = (2τ − T_s)/(2τ + T_s) d_{k−1} + 2/(2τ + T_s) (u_k − u_{k−1}).
+* ``"difference"``: (u_k − u_{k−1}) / T_s, the finite difference at the controller's rate
+  (digital control only).
+* ``"ideal"``: the plant's own Ẋ = J q̇, q̇ and İ_a (for İ_a, that of the previous RK4 stage, or
+  under the voltage held up to the sample). Only this option reads the plant's internals; it is
+  the paper reproduction's behaviour.
+
+Both estimators start at 0 (the first sample has no predecessor).
+
+:class:`Sampling` makes the controller digital: it samples every T_s = 1/``rate`` (a whole
+number of RK4 steps), evaluates the law once, and holds the voltage (zero-order hold),
+``delay`` samples late (0 V until the first voltage arrives). The controller's state (P̂)
+advances at the samples, P̂ ← P̂ + T_s dP̂/dt, for every law alike.
+
+Noise realisations depend only on ``seed``, the signal and the sample index (stream
+``(seed, k)`` for signal k of :data:`MEASURED`), never on the controller: with one seed, every
+controller of a study sees the same noise (common random numbers).
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .exceptions import ParameterError
+
+#: Measured signals, in the engine's order, with their units.
+MEASURED = {"x": "m", "q": "rad (m for a prismatic joint)", "i": "A"}
+#: The derived signal each measured one gives through the estimator.
+DERIVED = {"x": "x_dot", "q": "q_dot", "i": "di"}
+#: Estimators of Ẋ, q̇ and İ_a, and their codes in the engine.
+ESTIMATORS = {"ideal": 0, "dirty": 1, "difference": 2}
+NEEDS_RATE = ("estimator='difference' is a finite difference at the controller's rate: it "
+              "needs digital control (a sample rate, e.g. Sampling(rate=1000) or --rate 1000)")
+#: Every feedback signal the engine can record, in its order.
+RECORDED = ("x", "q", "x_dot", "q_dot", "i", "di")
+
+
+def _number(name: str, value, *, low: float | None = 0.0, strict: bool = False,
+            allow_inf: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise ParameterError(f"{name}={value!r}: expected a number")
+    value = float(value)
+    if math.isnan(value) or (math.isinf(value) and not allow_inf):
+        raise ParameterError(f"{name}={value!r}: expected a finite number")
+    if low is not None and (value <= low if strict else value < low):
+        raise ParameterError(f"{name}={value!r}: expected a value {'>' if strict else '≥'} {low:g}")
+    return value
+
+
+def _whole(name: str, value, low: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+        raise ParameterError(f"{name}={value!r}: expected a whole number ≥ {low}")
+    return int(value)
+
+
+@dataclass(frozen=True)
+class SensorModel:
+    """The measurement chain of one signal (units: the signal's own, see :data:`MEASURED`).
+
+    Attributes:
+        noise: σ of the additive white Gaussian noise, per component (≥ 0).
+        bias: Constant offset added to every component.
+        resolution: Quantisation step (0: none). See :meth:`encoder` and :meth:`adc`.
+        range: Full scale: the reading is clipped to ±range (∞: none).
+        bandwidth: First-order cut-off frequency of the sensor [Hz] (∞: none).
+        counts: Encoder counts per revolution (per metre for a prismatic joint); for ``q``
+            only, sets the resolution joint by joint (None: ``resolution`` applies).
+    """
+
+    noise: float = 0.0
+    bias: float = 0.0
+    resolution: float = 0.0
+    range: float = math.inf
+    bandwidth: float = math.inf
+    counts: int | None = None
+
+    def __post_init__(self) -> None:
+        _number("noise", self.noise)
+        _number("bias", self.bias, low=None)
+        _number("resolution", self.resolution)
+        _number("range", self.range, strict=True, allow_inf=True)
+        _number("bandwidth", self.bandwidth, strict=True, allow_inf=True)
+        if self.counts is not None:
+            _whole("encoder counts", self.counts, 1)
+
+    @classmethod
+    def encoder(cls, counts: int, **others) -> SensorModel:
+        """An incremental encoder of ``counts`` per revolution (per metre when prismatic)."""
+        return cls(counts=_whole("encoder counts", counts, 1), **others)
+
+    @classmethod
+    def adc(cls, bits: int, full_scale: float, **others) -> SensorModel:
+        """An ADC of ``bits`` over ±``full_scale``: step 2·full_scale / 2^bits, clipped."""
+        bits = _whole("ADC bits", bits, 1)
+        full_scale = _number("ADC range", full_scale, strict=True)
+        return cls(resolution=2.0 * full_scale / 2**bits, range=full_scale, **others)
+
+    @property
+    def exact(self) -> bool:
+        return (self.noise == 0.0 and self.bias == 0.0 and self.resolution == 0.0
+                and self.counts is None and math.isinf(self.range) and math.isinf(self.bandwidth))
+
+    def steps(self, prismatic: np.ndarray | None, size: int) -> np.ndarray:
+        """The quantisation step of each component [signal unit] (0: none)."""
+        if self.counts is None:
+            return np.full(size, self.resolution)
+        if prismatic is None:
+            raise ParameterError("encoder counts apply to the joint positions q only")
+        return np.where(prismatic, 1.0 / self.counts, 2.0 * math.pi / self.counts)
+
+
+@dataclass(frozen=True)
+class Sampling:
+    """Digital control: sample rate [Hz] and computation delay [samples].
+
+    ``rate`` must make T_s = 1/rate a whole number of RK4 steps (checked by :meth:`every`).
+    """
+
+    rate: float
+    delay: int = 0
+
+    def __post_init__(self) -> None:
+        _number("rate", self.rate, strict=True)
+        _whole("delay", self.delay, 0)
+
+    def every(self, dt: float) -> int:
+        """RK4 steps per sample; refuses a rate above 1/dt or a T_s that is not k·dt."""
+        steps = 1.0 / (self.rate * dt)
+        if steps < 1.0 - 1e-9:
+            raise ParameterError(
+                f"rate={self.rate:g} Hz is above the simulation's 1/dt = {1.0 / dt:g} Hz: the "
+                f"controller cannot sample faster than the RK4 step dt={dt:g} s"
+            )
+        if abs(steps - round(steps)) > 1e-6 * steps:
+            raise ParameterError(
+                f"rate={self.rate:g} Hz: T_s = {1.0 / self.rate:g} s is not a whole multiple "
+                f"of dt={dt:g} s ({steps:.4g} steps); choose dt = T_s / k"
+            )
+        return int(round(steps))
+
+
+@dataclass(frozen=True)
+class Sensing:
+    """Measurement chains, rate estimator and noise seed of a run.
+
+    Args:
+        sensors: Signal name (``x``, ``q``, ``i``) → :class:`SensorModel`; absent signals are
+            exact.
+        estimator: ``"dirty"``, ``"difference"`` or ``"ideal"`` (module docstring).
+        tau: Time constant τ of the dirty derivative [s].
+        seed: Seed of the noise realisation, shared by every controller.
+    """
+
+    sensors: Mapping[str, SensorModel] = field(default_factory=dict)
+    estimator: str = "ideal"
+    tau: float = 2e-3
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.sensors, Mapping):
+            raise ParameterError(f"sensors={self.sensors!r}: expected a mapping signal → "
+                                 f"SensorModel")
+        for name, model in self.sensors.items():
+            if name not in MEASURED:
+                raise ParameterError(
+                    f"sensors: unknown signal {name!r}; measured signals are "
+                    + ", ".join(f"{k} [{u}]" for k, u in MEASURED.items())
+                    + " (x_dot, q_dot and di come from the estimator)"
+                )
+            if not isinstance(model, SensorModel):
+                raise ParameterError(f"sensors[{name!r}] is a {type(model).__name__}: expected "
+                                     f"a SensorModel")
+            if model.counts is not None and name != "q":
+                raise ParameterError(f"sensors[{name!r}]: encoder counts apply to q only")
+        if self.estimator not in ESTIMATORS:
+            raise ParameterError(f"estimator={self.estimator!r}: expected one of "
+                                 f"{sorted(ESTIMATORS)}")
+        _number("tau", self.tau, strict=True)
+        _whole("noise seed", self.seed, 0)
+
+    def model(self, signal: str) -> SensorModel:
+        return self.sensors.get(signal, SensorModel())
+
+    @property
+    def ideal(self) -> bool:
+        """Exact sensors and the plant's own rates: today's behaviour, nothing to record."""
+        return self.estimator == "ideal" and all(m.exact for m in self.sensors.values())
+
+    def describe(self) -> dict:
+        """Every parameter, for result files."""
+        return {"sensors": {k: asdict(self.model(k)) for k in MEASURED},
+                "estimator": self.estimator, "tau": self.tau, "noise_seed": self.seed}
+
+    def noise(self, signal: str, rows: int, size: int) -> np.ndarray | None:
+        """The noise of ``signal`` at ``rows`` samples (rows × size) [signal unit], or None.
+
+        Drawn from the stream (seed, k) of signal k: the same for every controller.
+        """
+        sigma = self.model(signal).noise
+        if sigma == 0.0:
+            return None
+        index = list(MEASURED).index(signal)
+        rng = np.random.default_rng([self.seed, index])
+        return sigma * rng.standard_normal((rows, size))
+
+    def engine_spec(self, robot, feedback: tuple[str, ...], sampling: Sampling | None,
+                    dt: float, steps: int) -> dict:
+        """The run entry ``sensing`` of the compiled engine, with its recording buffers."""
+        every = 0 if sampling is None else sampling.every(dt)
+        if self.estimator == "difference" and sampling is None:
+            raise ParameterError(NEEDS_RATE)
+        rows = steps // every + 1 if every else steps + 1
+        sizes = {"x": robot.task_dim, "q": robot.nq, "i": robot.nv}
+        if robot.nq != robot.nv and (not self.model("q").exact or (
+                self.estimator != "ideal" and "q_dot" in feedback)):
+            raise ParameterError(
+                f"{robot.name!r} has continuous joints (nq = {robot.nq} ≠ nv = {robot.nv}): a "
+                f"sensor model or estimator on q needs one coordinate per joint"
+            )
+        chains = []
+        for name in MEASURED:
+            model = self.model(name)
+            size = sizes[name]
+            prismatic = np.asarray(robot.prismatic, dtype=bool) if name == "q" else None
+            chains.append({
+                "bias": np.full(size, model.bias), "range": np.full(size, model.range),
+                "resolution": model.steps(prismatic, size),
+                "bandwidth": 0.0 if math.isinf(model.bandwidth) else 2 * math.pi * model.bandwidth,
+                "noise": self.noise(name, rows, size),
+            })
+        spec = {"chains": chains, "estimator": ESTIMATORS[self.estimator], "tau": self.tau,
+                "sample_every": every, "delay": 0 if sampling is None else sampling.delay,
+                "record": True}
+        recorded_sizes = {"x": robot.task_dim, "q": robot.nq, "x_dot": robot.task_dim,
+                          "q_dot": robot.nv, "i": robot.nv, "di": robot.nv}
+        for name in RECORDED:
+            spec[f"measured_{name}"] = np.full((rows, recorded_sizes[name]), np.nan)
+        return spec
+
+
+def engine_spec(sensing: Sensing | None, sampling: Sampling | None, robot,
+                feedback: tuple[str, ...], dt: float, steps: int) -> dict | None:
+    """The engine's ``sensing`` entry of a run; None for ideal continuous-time feedback."""
+    if sampling is None and (sensing is None or sensing.ideal):
+        return None
+    return (sensing or Sensing()).engine_spec(robot, feedback, sampling, dt, steps)
