@@ -1,10 +1,11 @@
 """Reproduce the paper's SCARA study: Legendre robust task-space voltage control.
 
 Runs, through the study runner of ``lcp-bench``, the nominal law with 11, 13, 15, 17 and 19
-Legendre terms, the uncertain case (Ĵ = 0.5 J, K̂_r = 0.25 K_r), the law without its robust term
-(u_r = 0) and the conventional robust law with the known bound of eq. (8); writes the paper's
-figures, ``summary.json``, an HTML snapshot of the nominal run and the study's own files
-(``runs/``, ``results.csv/json/png``), and prints the table.
+Legendre terms, and the grid {exact, uncertain model (Ĵ = 0.5 J, K̂_r = 0.25 K_r)} × {Legendre
+law, u_r = 0, conventional robust law with the known bound of eq. (8)}; writes the paper's
+figures (Fig. 5–6 also for u_r = 0 and the conventional law on the uncertain model),
+``summary.json``, an HTML snapshot of the nominal run and the study's own files (``runs/``,
+``results.csv/json/png``), and prints the table.
 
     python examples/scara_tracking.py            # writes to ./out/scara
     python examples/scara_tracking.py --out DIR  # a second run reuses the finished runs
@@ -20,6 +21,8 @@ from pathlib import Path
 from lcp_control import LcpError, report, scenarios, study, viewer
 
 NOMINAL, UNCERTAIN, CONVENTIONAL = "nominal-legendre-11", "uncertain-legendre-11", "conventional"
+UNCERTAIN_OTHERS = {"uncertain_no_robust": "uncertain-no-robust",
+                    "uncertain_conventional": "uncertain-conventional"}
 
 
 def main() -> None:
@@ -40,12 +43,13 @@ def run_paper_study(args: argparse.Namespace) -> None:
                              command=[Path(__file__).name, *sys.argv[1:]])
 
     # The figures need the runs' arrays, which the study's files do not keep: simulate those
-    # three again (deterministic: the same runs, sample for sample).
+    # runs again (deterministic: the same runs, sample for sample).
     rows = {row["name"]: row for row in result.rows}
     results = {name: study.simulate_row(plan, rows[name])
-               for name in (NOMINAL, UNCERTAIN, CONVENTIONAL)}
+               for name in (NOMINAL, UNCERTAIN, CONVENTIONAL, *UNCERTAIN_OTHERS.values())}
     report.write_figures(results, args.out, dof_names=plan.robot.dof_names, nominal=NOMINAL,
-                         uncertain=UNCERTAIN, conventional=CONVENTIONAL)
+                         uncertain=UNCERTAIN, conventional=CONVENTIONAL,
+                         uncertain_others=UNCERTAIN_OTHERS)
     report.write_json(args.out / "summary.json",
                       report.summary(setup, result.rows, wall_s_total=result.wall_s))
     page = viewer.write_html(plan.robot, results[NOMINAL], args.out / "scara_nominal.html")

@@ -11,6 +11,9 @@ Examples::
     lcp-bench --sizes 11:31:2 --scenarios nominal uncertain --jobs 2
     lcp-bench --robot ur5 --basis chebyshev --duration 5 --out ur5 --format csv
     lcp-bench --monte-carlo 1000 --vary mass=20% R=10% payload=0:1 --scenarios nominal --jobs 2
+    lcp-bench --sizes 11 --rate 1000 --dt 5e-4 --estimator dirty \
+              --current-noise 0,0.01,0.03,0.1 --noise-seed 0:4:lin:5 --jobs 2
+    lcp-bench --sizes 11 --sweep gamma=1e3:1e5:log:3 lam=1e-5:1e-3:log:3
 
 Writes into ``--out``: ``runs/<run>.json`` (each run as its batch finishes), ``results.csv``,
 ``results.json`` (every parameter and the library versions) and ``results.png``; a Monte-Carlo
@@ -45,6 +48,7 @@ from .study import (
     run_study,
     write_best_html,
 )
+from .sweeps import Sweep, merge, parse_sweep, parse_values
 from .variations import VariationSpec
 
 PROG = "lcp-bench"
@@ -111,7 +115,72 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the spreads from the [vary] table of a TOML file instead")
     mc.add_argument("--draw-seed", type=int, default=0, metavar="S",
                     help="seed of the drawn plants (run i draws from the stream (S, i))")
+    sense = parser.add_argument_group(
+        "Sensing, digital control and disturbances",
+        "Defaults: the paper's exact continuous-time feedback. Options marked LIST take one "
+        "value or several (v1,v2,... or LO:HI:lin:N / LO:HI:log:N): several make the study run "
+        "at each of them, like --sweep.")
+    sense.add_argument("--rate", type=float, default=None, metavar="HZ",
+                       help="digital control at this sample rate (zero-order hold); 1/rate "
+                       "must be a whole number of --dt steps")
+    sense.add_argument("--delay", type=int, default=0, metavar="N",
+                       help="computation delay [samples] (needs --rate)")
+    sense.add_argument("--estimator", choices=("ideal", "dirty", "difference"),
+                       default="ideal", help="how Ẋ and İ_a are obtained for the conventional "
+                       "law: the plant's own (ideal), a dirty derivative s/(τs+1) or a finite "
+                       "difference at --rate, of the measured X and I_a")
+    sense.add_argument("--tau", type=float, default=_DEFAULT.derivative_tau, metavar="S",
+                       help="time constant τ of the dirty derivative [s]")
+    for flag, unit in (("--current-noise", "A"), ("--position-noise", "m"),
+                       ("--joint-noise", "rad")):
+        sense.add_argument(flag, default=None, metavar="LIST",
+                           help=f"σ of white measurement noise per sample [{unit}]")
+    sense.add_argument("--noise-seed", default=None, metavar="LIST",
+                       help="seed(s) of the noise realisation, the same for every controller")
+    sense.add_argument("--encoder-counts", type=int, default=None, metavar="N",
+                       help="quantise q: encoder counts per revolution (per metre if prismatic)")
+    sense.add_argument("--adc-bits", type=int, default=None, metavar="N",
+                       help="quantise I_a: ADC bits over ±--adc-range")
+    sense.add_argument("--adc-range", type=float, default=_DEFAULT.adc_range, metavar="A",
+                       help="full scale of the current ADC [A]")
+    sense.add_argument("--current-bandwidth", type=float, default=None, metavar="HZ",
+                       help="first-order bandwidth of the current sensors [Hz]")
+    sense.add_argument("--disturbance", default=None, metavar="PHI",
+                       help="φ(t) of eq. (4) on every motor: step:A@T, sine:A:F, "
+                       "noise:RMS:BAND[:SEED], joined by + (volts, seconds, Hz)")
+    sense.add_argument("--disturbance-bound", type=float, default=None, metavar="V",
+                       help="bound φ̄ stated to the conventional law (default: the true max "
+                       "‖φ(t)‖ of the run)")
+    sense.add_argument("--payload", type=float, default=0.0, metavar="KG",
+                       help="point mass the tip picks up at --payload-time")
+    sense.add_argument("--payload-time", type=float, default=0.0, metavar="S",
+                       help="when the payload is picked up [s]")
+    parser.add_argument("--sweep", nargs="+", default=None, metavar="FIELD=VALUES",
+                        help="run the study at every combination of these Setup fields' "
+                        "values: FIELD=v1,v2 or FIELD=LO:HI:lin:N or LO:HI:log:N")
     return parser
+
+
+#: CLI options that take a LIST, and their Setup fields.
+_LISTS = (("current_noise", "current_noise"), ("position_noise", "position_noise"),
+          ("joint_noise", "joint_noise"), ("noise_seed", "noise_seed"))
+
+
+def sweep_from_args(args: argparse.Namespace) -> tuple[dict, Sweep]:
+    """Single values of the LIST options (Setup changes) and the sweep they and ``--sweep``
+    make."""
+    changes, sweep = {}, []
+    for option, field in _LISTS:
+        text = getattr(args, option)
+        if text is None:
+            continue
+        values = parse_values(field, text)
+        if len(values) == 1:
+            changes[field] = values[0]
+        else:
+            sweep.append((field, values))
+    given = parse_sweep(args.sweep) if args.sweep else ()
+    return changes, merge(tuple(sweep), given)
 
 
 def setup_from_args(args: argparse.Namespace, robot: Robot) -> Setup:
@@ -124,7 +193,14 @@ def setup_from_args(args: argparse.Namespace, robot: Robot) -> Setup:
     if args.jobs < 1:
         raise ParameterError(f"--jobs {args.jobs}: expected at least 1 process")
     changes: dict = {"basis": args.basis, "duration": args.duration, "dt": args.dt,
-                     "seed": args.seed, "gamma": args.gamma, "lam": args.lam}
+                     "seed": args.seed, "gamma": args.gamma, "lam": args.lam,
+                     "rate": args.rate, "delay": args.delay, "estimator": args.estimator,
+                     "derivative_tau": args.tau, "encoder_counts": args.encoder_counts,
+                     "adc_bits": args.adc_bits, "adc_range": args.adc_range,
+                     "current_bandwidth": args.current_bandwidth,
+                     "disturbance": args.disturbance, "disturbance_bound": args.disturbance_bound,
+                     "payload": args.payload, "payload_time": args.payload_time,
+                     **sweep_from_args(args)[0]}
     if args.robot == "scara":
         return _DEFAULT.replace(**changes)
     return arm_setup(robot, **changes).replace(robot=args.robot)
@@ -138,10 +214,14 @@ def _plan(args: argparse.Namespace, setup: Setup, robot: Robot) -> StudyPlan:
     """The size study, or with ``--monte-carlo`` the Monte-Carlo study, of the arguments."""
     sizes = parse_sizes(args.sizes)
     scenarios = _scenarios(args.scenarios)
+    sweep = sweep_from_args(args)[1]
     if args.monte_carlo is None:
         if args.vary is not None or args.vary_file is not None:
             raise ParameterError("--vary and --vary-file need --monte-carlo N")
-        return plan_study(setup, sizes, scenarios, robot=robot)
+        return plan_study(setup, sizes, scenarios, robot=robot, sweep=sweep)
+    if sweep:
+        raise ParameterError("--monte-carlo runs at one setup: give single values, not a "
+                             "sweep")
     if (args.vary is None) == (args.vary_file is None):
         raise ParameterError("--monte-carlo needs the spreads: --vary NAME=SPREAD ... or "
                              "--vary-file FILE (one of them)")

@@ -28,12 +28,15 @@ def write_figures(
     nominal: str,
     uncertain: str | None = None,
     conventional: str | None = None,
+    uncertain_others: Mapping[str, str] | None = None,
     plane: str = "xy",
 ) -> list[Path]:
     """The paper's Fig. 1–6 (plus the bound comparison) as PNG files in ``out``.
 
     ``results`` maps run names (``nominal-legendre-11``, ...) to simulated runs; ``nominal``,
-    ``uncertain`` and ``conventional`` name the runs of each figure.
+    ``uncertain`` and ``conventional`` name the runs of each figure. ``uncertain_others``
+    (file tag → run name, e.g. ``{"no_robust": "uncertain-no-robust"}``) adds Fig. 5–6 of
+    other laws on the uncertain model, beside the paper's.
     """
     nom = results[nominal]
     figures = [
@@ -56,6 +59,15 @@ def write_figures(
              "fig6_voltage_uncertain.png"),
         ]
         bounds[f"η̂ {uncertain}"] = unc
+        for tag, name in (uncertain_others or {}).items():
+            other = results[name]
+            figures += [
+                (plotting.plot_error(other, title=f"Fig. 5 – error, {name}, {label}"),
+                 f"fig5_error_{tag}.png"),
+                (plotting.plot_voltage(other, names=dof_names,
+                                       title=f"Fig. 6 – voltages, {name}, {label}"),
+                 f"fig6_voltage_{tag}.png"),
+            ]
     if conventional is not None:
         bounds["η of eq. (8), conventional"] = results[conventional]
     figures.append((plotting.plot_bounds(bounds), "fig7_bounds.png"))
@@ -78,12 +90,13 @@ def _num(value: float | None, spec: str, scale: float = 1.0) -> str:
 #: header, width and alignment, cell. Errors in mm (rows hold metres), voltages in V.
 _COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
     ("terms", ">5", lambda r: f"{r['terms']}"),
-    ("scenario", "<12", lambda r: r["scenario"]),
+    ("scenario", "<22", lambda r: r["scenario"]),
     ("basis", "<9", lambda r: r["basis"] if r["uses_basis"] else "-"),
     ("C_f [mm]", ">9", lambda r: _num(r["C_f"], ".4f")),
     ("IAE [mm·s]", ">10", lambda r: _num(r["iae"], ".4f", 1e3)),
     ("RMS [mm]", ">9", lambda r: _num(r["rms"], ".4f", 1e3)),
     ("max|v| [V]", ">10", lambda r: _num(r["max_abs_voltage"], ".3f")),
+    ("sat", ">5", lambda r: _num(max(r["saturation_fraction"] or [0.0]), ".2f")),
     ("final [mm]", ">10", lambda r: _num(r["final_error"], ".4f", 1e3)),
     ("feedback", "<15", lambda r: ",".join(r["feedback"])),
     ("wall [s]", ">8", lambda r: _num(r["wall_s"], ".3f")),
@@ -93,7 +106,7 @@ _COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
 
 #: The statistics table of a Monte-Carlo study (:func:`lcp_control.montecarlo.statistics`).
 STATISTICS_COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
-    ("scenario", "<12", lambda r: r["scenario"]),
+    ("scenario", "<22", lambda r: r["scenario"]),
     ("runs", ">5", lambda r: f"{r['runs']}"),
     ("C_f median", ">10", lambda r: _num(r["C_f_median"], ".4f")),
     ("p5", ">8", lambda r: _num(r["C_f_p5"], ".4f")),
@@ -142,8 +155,16 @@ def table(rows: Sequence[dict],
 
 
 def study_table(result: StudyResult) -> str:
-    """:func:`table` of a study's rows, then its best row and how many runs were simulated."""
-    lines = [table(result.rows)]
+    """:func:`table` of a study's rows (a sweep's fields first, and the voltage's RMS and
+    chattering index), then its best row and how many runs were simulated."""
+    columns = _COLUMNS
+    if result.plan.sweep:
+        swept = tuple((name, ">13", lambda r, n=name: f"{r[n]:g}")
+                      for name, _ in result.plan.sweep)
+        extra = (("v_rms [V]", ">9", lambda r: _num(r["rms_voltage"], ".3f")),
+                 ("TV [V/s]", ">9", lambda r: _num(r["voltage_variation"], ".1f")))
+        columns = swept + _COLUMNS[:5] + extra + _COLUMNS[5:9]
+    lines = [table(result.rows, columns)]
     best = result.best
     if best is not None:
         lines.append(f"best: {best['terms']} terms ({best['scenario']}, {best['basis']}), "

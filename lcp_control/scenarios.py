@@ -4,12 +4,19 @@ The paper fixes the law, γ's role, the motors and the uncertainty cases; it doe
 SCARA's links, the path, K_p, λ, β, the time normalisation of ξ, the run length or C_f. Each
 such choice is a field of :class:`Setup` with its reason, and the README repeats the table.
 
-Scenarios (names shared by the example, ``summary.json`` and ``lcp-bench``):
+Scenarios (names shared by the example, ``summary.json`` and ``lcp-bench``): the grid
+{exact, uncertain nominal model} × {Legendre law, u_r = 0, conventional law}.
 
 * ``nominal``      Legendre law, exact nominal model (Ĵ = J, K̂_r = K_r);
 * ``uncertain``    Legendre law with Ĵ = 0.5 J and K̂_r = 0.25 K_r;
 * ``no-robust``    the same law with u_r = 0, exact nominal model;
-* ``conventional`` eq. (9) with the known bound η(t) of eq. (8), exact nominal model.
+* ``conventional`` eq. (9) with the known bound η(t) of eq. (8), exact nominal model;
+* ``uncertain-no-robust``, ``uncertain-conventional``: those two with the uncertain model
+  (the conventional law's bound then covers the model error, eq. 8's third term).
+
+Sensing, digital control and disturbances (:mod:`lcp_control.sensing`,
+:mod:`lcp_control.disturbances`) are fields of :class:`Setup` too; their defaults are the
+paper's ideal continuous-time feedback without disturbance.
 """
 
 from __future__ import annotations
@@ -28,15 +35,18 @@ from .controllers import (
     NominalModel,
     TaskSpaceController,
 )
+from .disturbances import parse_disturbance
+from .engine import ClosedLoop, disturbance_table, simulate_one
 from .exceptions import ParameterError, ScenarioNotFoundError, TrajectoryError
 from .feasibility import check_reachable
 from .loading import load_robot
 from .motors import MotorParameters, MotorSet
 from .placement import Placement, fit_circle
-from .plant import ElectricPlant
+from .plant import ElectricPlant, Payload
 from .result import SimulationResult
 from .robot import AXES, Robot
-from .simulator import Simulator, check_step
+from .sensing import NEEDS_RATE, Sampling, Sensing, SensorModel
+from .simulator import check_step
 from .trajectories import Circle
 from .validation import (
     check_axes,
@@ -48,7 +58,8 @@ from .validation import (
     check_whole,
 )
 
-SCENARIOS = ("nominal", "uncertain", "no-robust", "conventional")
+SCENARIOS = ("nominal", "uncertain", "no-robust", "conventional", "uncertain-no-robust",
+             "uncertain-conventional")
 #: The paper's basis-size study.
 PAPER_TERMS = (11, 13, 15, 17, 19)
 
@@ -104,6 +115,40 @@ class Setup:
     uncertain_jacobian_scale: float = 0.5
     uncertain_k_r_scale: float = 0.25
     motors: dict = field(default_factory=dict)
+    # --- what the controller receives (lcp_control.sensing); defaults: the paper's ideal feedback
+    #: Digital control: sample rate [Hz] (None: the continuous-time law at every RK4 stage) and
+    #: computation delay [samples].
+    rate: float | None = None
+    delay: int = 0
+    #: σ of white measurement noise per sample and a constant bias: X [m], q [rad], I_a [A].
+    position_noise: float = 0.0
+    position_bias: float = 0.0
+    joint_noise: float = 0.0
+    joint_bias: float = 0.0
+    current_noise: float = 0.0
+    current_bias: float = 0.0
+    #: Encoder counts per revolution (per metre on a prismatic joint) of q; None: exact.
+    encoder_counts: int | None = None
+    #: ADC of the currents: bits (None: exact) over ±adc_range [A] (25 A: stall at 40 V).
+    adc_bits: int | None = None
+    adc_range: float = 25.0
+    #: First-order bandwidth [Hz] of the current and position sensors (None: none).
+    current_bandwidth: float | None = None
+    position_bandwidth: float | None = None
+    #: Estimator of Ẋ, q̇, İ_a from the measured signals: "ideal" (the plant's own, the
+    #: paper's), "dirty" (s/(τs + 1), τ = derivative_tau [s]) or "difference" (digital only).
+    estimator: str = "ideal"
+    derivative_tau: float = 2e-3
+    #: Seed of the noise realisation, the same for every controller (common random numbers).
+    noise_seed: int = 0
+    # --- disturbances (lcp_control.disturbances)
+    #: φ(t) of eq. (4) in text form, e.g. "step:0.5@2+noise:0.2:20" (None: none).
+    disturbance: str | None = None
+    #: The bound φ̄ [V] stated to the conventional law (None: the true max ‖φ(t)‖ of the run).
+    disturbance_bound: float | None = None
+    #: A point mass [kg] that the tip picks up at payload_time [s] (0: none).
+    payload: float = 0.0
+    payload_time: float = 0.0
 
     def replace(self, **changes) -> Setup:
         unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
@@ -130,11 +175,16 @@ class Run:
     q0: np.ndarray
     basis: str = "legendre"
     terms: int = 11
+    sensing: Sensing | None = None
+    sampling: Sampling | None = None
+
+    def loop(self, plant: ElectricPlant | None = None) -> ClosedLoop:
+        """The closed loop of this run (on ``plant`` instead of the run's own, if given)."""
+        return ClosedLoop(plant or self.plant, self.controller, self.trajectory, self.q0,
+                          name=self.name, sensing=self.sensing, sampling=self.sampling)
 
     def simulate(self) -> SimulationResult:
-        return Simulator(self.plant, self.controller, self.trajectory).run(
-            self.setup.duration, self.setup.dt, self.q0
-        )
+        return simulate_one(self.loop(), self.setup.duration, self.setup.dt)
 
 
 #: Gear of the arms' motors: the paper's motor behind a 1:100 reduction (harmonic drives of
@@ -195,8 +245,12 @@ _NUMBERS = (
     ("radius", 0.0, True), ("period", 0.0, True), ("ramp", 0.0, False), ("kp", 0.0, True),
     ("gamma", 0.0, True), ("lam", 0.0, True), ("beta", 0.0, False),
     ("initial_scale", 0.0, False), ("uncertain_jacobian_scale", 0.0, True),
-    ("uncertain_k_r_scale", 0.0, True),
+    ("uncertain_k_r_scale", 0.0, True), ("position_noise", 0.0, False),
+    ("joint_noise", 0.0, False), ("current_noise", 0.0, False), ("adc_range", 0.0, True),
+    ("derivative_tau", 0.0, True), ("payload", 0.0, False), ("payload_time", 0.0, False),
 )
+#: Setup fields that are finite numbers of any sign.
+_SIGNED = ("position_bias", "joint_bias", "current_bias")
 
 
 def validate_setup(setup: Setup, robot: Robot) -> None:
@@ -217,6 +271,18 @@ def validate_setup(setup: Setup, robot: Robot) -> None:
     check_plane("Setup.plane", setup.plane, axes)
     for name, low, strict in _NUMBERS:
         check_number(f"Setup.{name}", getattr(setup, name), low=low, strict=strict)
+    for name in _SIGNED:
+        check_number(f"Setup.{name}", getattr(setup, name), low=-np.inf, strict=True)
+    for name in ("rate", "current_bandwidth", "position_bandwidth"):
+        if getattr(setup, name) is not None:
+            check_number(f"Setup.{name}", getattr(setup, name))
+    if setup.disturbance_bound is not None:
+        check_number("Setup.disturbance_bound", setup.disturbance_bound, strict=False)
+    check_whole("Setup.delay", setup.delay)
+    check_whole("Setup.noise_seed", setup.noise_seed)
+    for name in ("encoder_counts", "adc_bits"):
+        if getattr(setup, name) is not None:
+            check_whole(f"Setup.{name}", getattr(setup, name), low=1)
     if setup.basis_horizon is not None:
         check_number("Setup.basis_horizon", setup.basis_horizon)
     check_whole("Setup.terms", setup.terms, low=1)
@@ -286,8 +352,14 @@ def build_run(
     basis_name = setup.basis if basis is None else basis
     robot = _setup_robot(setup, robot)
     motors = MotorSet.for_robot(robot, overrides=setup.motors)
-    plant = ElectricPlant(robot, motors)
+    disturbance = (None if setup.disturbance is None
+                   else parse_disturbance(setup.disturbance, robot.nv))
+    payload = Payload(setup.payload, setup.payload_time) if setup.payload else None
+    plant = ElectricPlant(robot, motors, disturbance, payload)
     check_step(plant, setup.dt, setup.duration)
+    sensing, sampling = sensing_of(setup)
+    if sampling is not None:
+        sampling.every(setup.dt)  # refuses a rate above 1/dt or not a whole number of steps
     if setup.center is not None:
         trajectory = Circle(setup.center, setup.radius, setup.period, setup.plane, setup.ramp)
         start = trajectory.sample(np.array([0.0]))[0][0]
@@ -299,21 +371,23 @@ def build_run(
         )
     if check_path:
         check_reachable(robot, trajectory, q0, setup.duration)
-    uncertain = scenario == "uncertain"
+    uncertain = scenario.startswith("uncertain")
+    law = scenario.removeprefix("uncertain").removeprefix("-") or "nominal"
     nominal = NominalModel(
         robot,
         motors,
         jacobian_scale=setup.uncertain_jacobian_scale if uncertain else 1.0,
         k_r_scale=setup.uncertain_k_r_scale if uncertain else 1.0,
     )
-    if scenario == "no-robust":
+    if law == "no-robust":
         controller: Controller = TaskSpaceController(nominal, setup.kp)
-        name = "no-robust"
-    elif scenario == "conventional":
+        name = scenario
+    elif law == "conventional":
         controller = ConventionalRobustController(
-            nominal, motors, setup.kp, lam=setup.lam, beta=setup.beta
+            nominal, motors, setup.kp, lam=setup.lam, beta=setup.beta,
+            disturbance_bound=stated_disturbance_bound(setup, plant),
         )
-        name = "conventional"
+        name = scenario
     else:
         window = (0.0, setup.basis_horizon or setup.duration)
         controller = LegendreRobustController(
@@ -327,7 +401,53 @@ def build_run(
             seed=setup.seed,
         )
         name = f"{scenario}-{basis_name}-{terms}"
-    return Run(name, scenario, setup, robot, plant, controller, trajectory, q0, basis_name, terms)
+    return Run(name, scenario, setup, robot, plant, controller, trajectory, q0, basis_name, terms,
+               sensing, sampling)
+
+
+def sensing_of(setup: Setup) -> tuple[Sensing | None, Sampling | None]:
+    """The measurement chains and the digital control of ``setup`` (None, None: the paper's
+    exact continuous-time feedback)."""
+    sensors = {}
+    position = SensorModel(noise=setup.position_noise, bias=setup.position_bias,
+                           bandwidth=setup.position_bandwidth or np.inf)
+    joints = SensorModel(noise=setup.joint_noise, bias=setup.joint_bias,
+                         counts=setup.encoder_counts)
+    if setup.adc_bits is None:
+        current = SensorModel(noise=setup.current_noise, bias=setup.current_bias,
+                              bandwidth=setup.current_bandwidth or np.inf)
+    else:
+        current = SensorModel.adc(setup.adc_bits, setup.adc_range, noise=setup.current_noise,
+                                  bias=setup.current_bias,
+                                  bandwidth=setup.current_bandwidth or np.inf)
+    for name, model in (("x", position), ("q", joints), ("i", current)):
+        if not model.exact:
+            sensors[name] = model
+    sensing = Sensing(sensors, setup.estimator, setup.derivative_tau, setup.noise_seed)
+    sampling = None if setup.rate is None else Sampling(setup.rate, setup.delay)
+    if sampling is None and setup.estimator == "difference":
+        raise ParameterError(NEEDS_RATE)
+    if sampling is None and setup.delay:
+        raise ParameterError(f"Setup.delay={setup.delay}: a computation delay needs digital "
+                             f"control (a rate)")
+    return (None if sensing.ideal else sensing), sampling
+
+
+def stated_disturbance_bound(setup: Setup, plant: ElectricPlant) -> float:
+    """φ̄ [V] stated to the conventional law: ``setup.disturbance_bound``, or by default the
+    true max over the run of ‖φ(t)‖ at the integrator's stage times."""
+    if setup.disturbance_bound is not None:
+        return float(setup.disturbance_bound)
+    return true_disturbance_bound(setup, plant)
+
+
+def true_disturbance_bound(setup: Setup, plant: ElectricPlant) -> float:
+    """max over the run of ‖φ(t)‖ [V] at the stage times (0 without a disturbance)."""
+    if plant.disturbance is None:
+        return 0.0
+    times = 0.5 * setup.dt * np.arange(2 * int(round(setup.duration / setup.dt)) + 1)
+    table = disturbance_table(plant.disturbance, times, plant.nv)
+    return float(np.max(np.linalg.norm(table, axis=1)))
 
 
 def paper_study() -> list[tuple[str, int]]:
@@ -336,6 +456,8 @@ def paper_study() -> list[tuple[str, int]]:
         ("uncertain", 11),
         ("no-robust", 11),
         ("conventional", 11),
+        ("uncertain-no-robust", 11),
+        ("uncertain-conventional", 11),
     ]
 
 
@@ -355,4 +477,11 @@ def record(run: Run, result: SimulationResult) -> dict:
         **result.summary(),  # max_abs_voltage applied, max_abs_voltage_command asked for
         "robot": run.robot.name,
         "controller_parameters": params,
+        "sensing": result.sensing,
+        "disturbance": {
+            "phi": run.setup.disturbance,
+            "max_norm": true_disturbance_bound(run.setup, run.plant),
+            "stated_bound": params.get("disturbance_bound"),
+            "payload": run.setup.payload, "payload_time": run.setup.payload_time,
+        },
     }

@@ -48,7 +48,7 @@ import numpy as np
 import pinocchio as pin
 from filelock import FileLock, Timeout
 
-from . import __version__, metrics, montecarlo
+from . import __version__, metrics, montecarlo, sweeps
 from .engine import ClosedLoop, simulate_batch
 from .exceptions import ParameterError, StudyFolderError
 from .files import TEMPORARY_GLOB, write_atomic, write_figure, write_json
@@ -68,6 +68,7 @@ TIMING_KEYS = ("wall_s", "sim_s_per_wall_s")
 CSV_COLUMNS = (
     "name", "scenario", "controller", "basis", "terms", "uses_basis", "shared", "best",
     "C_f", "ise", "iae", "rms", "max_abs_voltage", "max_abs_voltage_command", "final_error",
+    "rms_voltage", "voltage_variation", "voltage_hf_rms",
     "feedback", "wall_s",
     "sim_s_per_wall_s", "saturation_fraction", "near_singular_fraction", "max_abs_coefficient",
     "diverged", "robot",
@@ -132,14 +133,19 @@ class RunSpec:
     terms: int | None
     #: Index of the true plant drawn for a Monte-Carlo run (None: the nominal plant).
     draw: int | None = None
+    #: The values of the swept Setup fields in this run (already in ``setup``).
+    point: tuple[tuple[str, float | int], ...] = ()
 
     @property
     def key(self) -> str:
-        """File name stem in ``runs/``: ``nominal-legendre-11``, ``conventional``, or with
-        ``-draw00042`` for the 43rd plant of a Monte-Carlo study."""
+        """File name stem in ``runs/``: ``nominal-legendre-11``, ``conventional``, with
+        ``-draw00042`` for the 43rd plant of a Monte-Carlo study, and ``@field=value-...`` for
+        a point of a sweep."""
         stem = self.scenario if self.terms is None else (
             f"{self.scenario}-{self.setup.basis}-{self.terms}")
-        return stem if self.draw is None else f"{stem}-draw{self.draw:05d}"
+        if self.draw is not None:
+            stem = f"{stem}-draw{self.draw:05d}"
+        return f"{stem}@{sweeps.label(dict(self.point))}" if self.point else stem
 
 
 @dataclass(frozen=True)
@@ -158,6 +164,9 @@ class StudyPlan:
     variation: VariationSpec | None = None
     draws: int = 0
     draw_seed: int = 0
+    #: Swept Setup fields and their values (:mod:`lcp_control.sweeps`); every cell runs at
+    #: every point of their grid.
+    sweep: sweeps.Sweep = ()
 
     @property
     def sizes(self) -> tuple[int, ...]:
@@ -169,32 +178,52 @@ class StudyPlan:
         """The scenarios of the table, in the order given."""
         return tuple(dict.fromkeys(scenario for scenario, _ in self.cells))
 
-    def spec(self, scenario: str, size: int, draw: int | None = None) -> RunSpec:
-        return RunSpec(self.setup, scenario, size if self.uses_basis[scenario] else None, draw)
+    @property
+    def points(self) -> list[dict]:
+        """The points of the sweep (one empty point without a sweep)."""
+        return sweeps.points(self.sweep)
+
+    def spec(self, scenario: str, size: int, draw: int | None = None,
+             point: dict | None = None) -> RunSpec:
+        point = point or {}
+        setup = self.setup.replace(**point) if point else self.setup
+        return RunSpec(setup, scenario, size if self.uses_basis[scenario] else None, draw,
+                       tuple(point.items()))
 
     @property
     def runs(self) -> list[RunSpec]:
-        """Distinct runs: shared (basis-free) ones first, as they tend to be the longest; in a
-        Monte-Carlo study every cell on every drawn plant, plant by plant."""
-        if self.variation is not None:
-            return [self.spec(s, m, i) for i in range(self.draws) for s, m in self.cells]
-        specs = {self.spec(s, m).key: self.spec(s, m) for s, m in self.cells}
-        return sorted(specs.values(), key=lambda r: r.terms is not None)
+        """Distinct runs, point by point of the sweep: shared (basis-free) ones first, as they
+        tend to be the longest; in a Monte-Carlo study every cell on every drawn plant, plant
+        by plant."""
+        runs = []
+        for point in self.points:
+            if self.variation is not None:
+                runs += [self.spec(s, m, i, point) for i in range(self.draws)
+                         for s, m in self.cells]
+                continue
+            specs = {self.spec(s, m, None, point).key: self.spec(s, m, None, point)
+                     for s, m in self.cells}
+            runs += sorted(specs.values(), key=lambda r: r.terms is not None)
+        return runs
 
 
 def plan_study(
-    setup: Setup, sizes: Sequence[int], scenarios: Sequence[str], *, robot: Robot | None = None
+    setup: Setup, sizes: Sequence[int], scenarios: Sequence[str], *, robot: Robot | None = None,
+    sweep: sweeps.Sweep = (),
 ) -> StudyPlan:
-    """The full table of a study, every size × every scenario (see :func:`plan_runs`)."""
+    """The full table of a study, every size × every scenario (see :func:`plan_runs`), at
+    every point of ``sweep``."""
     if not scenarios:
         raise ParameterError(f"no scenarios given; available scenarios: {list(SCENARIOS)}")
     if not sizes:
         raise ParameterError("no basis sizes given")
-    return plan_runs(setup, [(s, m) for m in sizes for s in scenarios], robot=robot)
+    return plan_runs(setup, [(s, m) for m in sizes for s in scenarios], robot=robot,
+                     sweep=sweep)
 
 
 def plan_runs(
-    setup: Setup, cells: Iterable[tuple[str, int]], *, robot: Robot | None = None
+    setup: Setup, cells: Iterable[tuple[str, int]], *, robot: Robot | None = None,
+    sweep: sweeps.Sweep = (),
 ) -> StudyPlan:
     """Check every choice of a study of the given (scenario, terms) rows before anything runs;
     return its plan (e.g. ``plan_runs(Setup(), scenarios.paper_study())``, the paper's runs).
@@ -226,9 +255,13 @@ def plan_runs(
             run = build_run(setup, scenario, terms=size, robot=robot, check_path=not uses_basis)
             uses_basis[scenario] = "terms" in run.controller.describe()
     cells = tuple(sorted(pairs, key=lambda cell: (cell[1], order[cell[0]])))
-    plan = StudyPlan(setup, cells, uses_basis, robot)
-    for spec in {r.key: r for r in plan.runs}.values():  # checks every size against the basis
+    plan = StudyPlan(setup, cells, uses_basis, robot, sweep=tuple(sweep))
+    for spec in {r.key: r for r in plan.runs if not r.point}.values():  # every size vs basis
         build_run(setup, spec.scenario, terms=spec.terms, robot=robot, check_path=False)
+    for point in plan.points if sweep else ():  # every swept value, on each scenario once
+        for scenario in plan.scenarios:
+            spec = plan.spec(scenario, cells[0][1], None, point)
+            build_run(spec.setup, scenario, terms=spec.terms, robot=robot, check_path=False)
     return plan
 
 
@@ -270,9 +303,14 @@ def simulate_specs(specs: Sequence[RunSpec], robot: Robot, plan: StudyPlan | Non
         return []
     built: dict[tuple, Run] = {}
     loops = [_loop(spec, robot, plan, built) for spec in specs]
-    setup = specs[0].setup
-    results = simulate_batch([loop for loop, _, _ in loops], setup.duration, setup.dt,
-                             threads=threads)
+    grid = {}  # one engine batch per (duration, dt): a sweep may change them
+    for k, spec in enumerate(specs):
+        grid.setdefault((spec.setup.duration, spec.setup.dt), []).append(k)
+    results: list = [None] * len(specs)
+    for (duration, dt), members in grid.items():
+        batch = simulate_batch([loops[k][0] for k in members], duration, dt, threads=threads)
+        for k, result in zip(members, batch, strict=True):
+            results[k] = result
     rows = []
     for spec, (_, run, extra), result in zip(specs, loops, results, strict=True):
         row = record(run, result)
@@ -292,7 +330,7 @@ def _loop(spec: RunSpec, robot: Robot, plan: StudyPlan | None, built: dict
                                 check_path=False)
     run = built[cell]
     if spec.draw is None:
-        return ClosedLoop(run.plant, run.controller, run.trajectory, run.q0), run, {}
+        return run.loop(), run, {}
     if plan is None or plan.variation is None:
         raise ParameterError(f"run {spec.key!r} needs the Monte-Carlo plan it belongs to")
     loop, draws = montecarlo.varied_loop(run, plan.variation, plan.draw_seed, spec.draw)
@@ -383,6 +421,8 @@ def study_parameters(setup: Setup, plan: StudyPlan | None = None) -> dict:
     larger N reuses the plants already run), as it reads back from JSON."""
     params = setup.to_dict()
     params.pop("terms")
+    for name in sweeps.fields_of(plan.sweep if plan is not None else ()):
+        params.pop(name)  # swept: every run's file name says its value
     if plan is not None and plan.variation is not None:
         params["monte_carlo"] = {"vary": plan.variation.to_dict(), "seed": plan.draw_seed}
     return json.loads(json.dumps(params))
@@ -519,6 +559,7 @@ class StudyResult:
             "setup": self.plan.setup.to_dict(),
             "sizes": list(self.plan.sizes),
             "scenarios": list(self.plan.scenarios),
+            "sweep": {name: list(values) for name, values in self.plan.sweep},
             "basis": self.plan.setup.basis,
             "cost_definition": metrics.COST_DEFINITION,
             "notes": (
@@ -550,6 +591,8 @@ class StudyResult:
         """The rows as CSV text, columns :data:`CSV_COLUMNS` (lists joined with spaces); a
         Monte-Carlo study adds ``index`` and one column per drawn parameter."""
         columns = list(CSV_COLUMNS)
+        columns[columns.index("controller") + 1:columns.index("controller") + 1] = \
+            sweeps.fields_of(self.plan.sweep)
         if self.plan.variation is not None:
             columns += ["index", *(s.name for s in self.plan.variation.spreads)]
         return _csv([{**row, **row.get("draws", {})} for row in self.rows], columns)
@@ -576,23 +619,27 @@ def table_rows(plan: StudyPlan, runs: dict[str, dict]) -> list[dict]:
     Monte-Carlo study has one row per run, scenario by scenario, plants in order."""
     if plan.variation is not None:
         order = {scenario: k for k, scenario in enumerate(plan.scenarios)}
-        specs = sorted(plan.runs, key=lambda r: (order[r.scenario], r.draw))
-        return [{**runs[spec.key], "shared": False, "best": False} for spec in specs]
+        specs = sorted(plan.runs, key=lambda r: (r.point, order[r.scenario], r.draw))
+        return [{**runs[spec.key], **dict(spec.point), "shared": False, "best": False}
+                for spec in specs]
     rows = []
-    for scenario, size in plan.cells:
-        spec = plan.spec(scenario, size)
-        row = dict(runs[spec.key])
-        row["terms"] = size
-        row["shared"] = spec.terms is None
-        row["best"] = False
-        rows.append(row)
-    for scenario in plan.scenarios:
-        if not plan.uses_basis[scenario]:
-            continue
-        mine = [r for r in rows if r["scenario"] == scenario and not r.get("diverged")
-                and math.isfinite(r["C_f"])]
-        if mine:
-            min(mine, key=lambda r: r["C_f"])["best"] = True
+    for point in plan.points:
+        mine_rows = []
+        for scenario, size in plan.cells:
+            spec = plan.spec(scenario, size, None, point)
+            row = {**runs[spec.key], **point}
+            row["terms"] = size
+            row["shared"] = spec.terms is None
+            row["best"] = False
+            mine_rows.append(row)
+        for scenario in plan.scenarios:
+            if not plan.uses_basis[scenario]:
+                continue
+            mine = [r for r in mine_rows if r["scenario"] == scenario and not r.get("diverged")
+                    and math.isfinite(r["C_f"])]
+            if mine:
+                min(mine, key=lambda r: r["C_f"])["best"] = True
+        rows += mine_rows
     return rows
 
 
@@ -668,7 +715,8 @@ def simulate_row(plan: StudyPlan, row: dict) -> SimulationResult:
 
     Runs are deterministic, so this is the same run as the row's, sample for sample.
     """
-    spec = plan.spec(row["scenario"], row["terms"], row.get("index"))
+    point = {name: row[name] for name in sweeps.fields_of(plan.sweep)}
+    spec = plan.spec(row["scenario"], row["terms"], row.get("index"), point)
     loop, _, _ = _loop(spec, plan.robot, plan, {})
     [result] = simulate_batch([loop], spec.setup.duration, spec.setup.dt)
     return result

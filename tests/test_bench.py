@@ -86,17 +86,20 @@ def test_defaults_are_the_papers_study():
     assert plan.sizes == PAPER_TERMS
     assert plan.scenarios == SCENARIOS
     assert args.jobs == 1 and args.format == "table" and args.basis == "legendre"
-    # 5 sizes × 4 scenarios in the table; the basis-free scenarios are simulated once each.
+    # 5 sizes × 6 scenarios in the table; the basis-free scenarios are simulated once each.
     assert plan.uses_basis == {"nominal": True, "uncertain": True, "no-robust": False,
-                               "conventional": False}
-    assert len(plan.runs) == 5 * 2 + 2
-    assert [r.key for r in plan.runs[:2]] == ["no-robust", "conventional"]
+                               "conventional": False, "uncertain-no-robust": False,
+                               "uncertain-conventional": False}
+    assert len(plan.runs) == 5 * 2 + 4
+    assert [r.key for r in plan.runs[:4]] == ["no-robust", "conventional",
+                                              "uncertain-no-robust", "uncertain-conventional"]
 
 
 # --- the files ------------------------------------------------------------------------------------
 def test_study_writes_runs_csv_json_and_plot(serial):
     runs = sorted(p.stem for p in (serial / "runs").glob("*.json"))
-    assert runs == sorted(["no-robust", "conventional", "nominal-legendre-11",
+    assert runs == sorted(["no-robust", "conventional", "uncertain-no-robust",
+                           "uncertain-conventional", "nominal-legendre-11",
                            "nominal-legendre-13", "uncertain-legendre-11", "uncertain-legendre-13"])
     doc = results(serial)
     assert doc["versions"] == {
@@ -113,7 +116,9 @@ def test_study_writes_runs_csv_json_and_plot(serial):
         for key in ("C_f", "iae", "rms", "max_abs_voltage", "final_error", "feedback", "wall_s",
                     "sim_s_per_wall_s"):
             assert key in row
-        assert row["shared"] == (row["scenario"] in ("no-robust", "conventional"))
+        assert row["shared"] == (row["scenario"] in ("no-robust", "conventional",
+                                                     "uncertain-no-robust",
+                                                     "uncertain-conventional"))
         assert row["shared"] != row["uses_basis"]
     # shared rows repeat one run; each basis scenario has exactly one best size
     by = {(r["terms"], r["scenario"]): r for r in rows}
@@ -144,8 +149,8 @@ def test_table_format_marks_best_and_shared(serial, capsys):
         assert column in header
     lines = out.splitlines()
     assert sum(line.rstrip().endswith(" *") for line in lines) == 2  # nominal, uncertain
-    assert sum(line.rstrip().endswith(" =") for line in lines) == 2 * 2  # sizes × shared
-    assert "best:" in out and "0 runs simulated, 6 reused" in out
+    assert sum(line.rstrip().endswith(" =") for line in lines) == 2 * 4  # sizes × shared
+    assert "best:" in out and "0 runs simulated, 8 reused" in out
     assert "\r" not in err  # no progress bar when stderr is not a terminal
 
 
@@ -153,7 +158,7 @@ def test_csv_and_json_formats(serial, capsys):
     code, out, _ = run_cli(capsys, *SHORT, "--out", serial, "--format", "csv")
     assert code == 0
     rows = list(csv.DictReader(io.StringIO(out)))
-    assert len(rows) == 8 and rows[0]["scenario"] == "nominal"
+    assert len(rows) == 12 and rows[0]["scenario"] == "nominal"
     code, out, _ = run_cli(capsys, *SHORT, "--out", serial, "--format", "json")
     assert code == 0
     assert stable(json.loads(out)["rows"]) == stable(results(serial)["rows"])
@@ -279,12 +284,12 @@ def test_rerun_skips_finished_runs_and_force_redoes_them(serial, tmp_path, capsy
     # more sizes: the finished runs are reused, only the new size runs
     assert run_cli(capsys, "--duration", "0.3", "--sizes", "11:15:2", "--out", out)[0] == 0
     doc = results(out)
-    assert (doc["runs_reused"], doc["runs_simulated"]) == (6, 2)
+    assert (doc["runs_reused"], doc["runs_simulated"]) == (8, 2)
     assert {p.name: identity(p) for p in (out / "runs").glob("*.json")
             if p.name in stamps} == stamps
     assert run_cli(capsys, *SHORT, "--out", out, "--force")[0] == 0
     doc = results(out)
-    assert (doc["runs_reused"], doc["runs_simulated"]) == (0, 6)
+    assert (doc["runs_reused"], doc["runs_simulated"]) == (0, 8)
     assert stable(doc["rows"]) == stable(results(serial)["rows"])
 
 
@@ -496,11 +501,12 @@ def test_paper_runs_as_a_study():
     """The example's study: the paper's eight runs, rows by size, one run per row."""
     plan = plan_runs(Setup(duration=0.3), paper_study())
     assert plan.cells == (("nominal", 11), ("uncertain", 11), ("no-robust", 11),
-                          ("conventional", 11), ("nominal", 13), ("nominal", 15),
+                          ("conventional", 11), ("uncertain-no-robust", 11),
+                          ("uncertain-conventional", 11), ("nominal", 13), ("nominal", 15),
                           ("nominal", 17), ("nominal", 19))
     assert sorted(r.key for r in plan.runs) == sorted(
-        ["no-robust", "conventional", "uncertain-legendre-11"]
-        + [f"nominal-legendre-{m}" for m in PAPER_TERMS])
+        ["no-robust", "conventional", "uncertain-no-robust", "uncertain-conventional",
+         "uncertain-legendre-11"] + [f"nominal-legendre-{m}" for m in PAPER_TERMS])
     assert plan.sizes == PAPER_TERMS and plan.scenarios == SCENARIOS
 
 
@@ -532,6 +538,26 @@ def test_bad_runs_are_refused_before_any_simulation(cells, message):
         (["--robot", "no-such-robot"], "no-such-robot"),
         (["--jobs", "0"], "--jobs 0"),
         (["--robot", "ur5", "--tip", "tool00"], "Did you mean 'tool0'?"),
+        (["--current-noise", "-0.1"], "current_noise=-0.1"),
+        (["--position-noise", "x"], "'x' is not a number"),
+        (["--rate", "1000"], "above the simulation's 1/dt = 500 Hz"),
+        (["--rate", "300"], "not a whole multiple of dt"),
+        (["--encoder-counts", "0"], "encoder_counts=0"),
+        (["--adc-bits", "0"], "adc_bits=0"),
+        (["--disturbance-bound", "-1"], "disturbance_bound=-1"),
+        (["--estimator", "difference"], "needs digital control"),
+        (["--delay", "1"], "delay=1"),
+        (["--disturbance", "ramp:1"], "unknown kind 'ramp'"),
+        (["--disturbance", "step:1"], "expected step:AMPLITUDE@TIME"),
+        (["--sweep", "nosuch=1,2"], "nosuch: unknown field"),
+        (["--sweep", "robot=1,2"], "robot: not a numeric field"),
+        (["--sweep", "terms=11,13"], "give them with --sizes"),
+        (["--sweep", "gamma=1e5:1e3:log:3"], "empty range"),
+        (["--sweep", "gamma=1:2:lin:0"], "empty range"),
+        (["--sweep", "gamma=0:1e3:log:3"], "log range needs bounds > 0"),
+        (["--sweep", "gamma"], "expected FIELD=VALUES"),
+        (["--sweep", "seed=0.5,1"], "not a whole number"),
+        (["--current-noise", "0,0.1", "--sweep", "current_noise=0,1"], "swept twice"),
     ],
 )
 def test_bad_arguments_exit_2_with_a_message(tmp_path, capsys, args, message):
@@ -568,3 +594,48 @@ def test_gamma_and_lambda_reach_the_law(tmp_path, capsys):
         1e4, 1e-3)
     direct = build_run(Setup(duration=0.3, gamma=1e4, lam=1e-3), "nominal").simulate().metrics()
     assert row["C_f"] == pytest.approx(direct["C_f"], rel=1e-12)
+
+
+# --- sweeps and the sensing options ---------------------------------------------------------------
+def test_sweep_parsing():
+    from lcp_control.sweeps import parse_sweep, points
+
+    sweep = parse_sweep(["gamma=1e3:1e5:log:3", "current_noise=0,0.01", "noise_seed=0:4:lin:5"])
+    assert sweep[0] == ("gamma", (1e3, 1e4, 1e5))
+    assert sweep[1] == ("current_noise", (0.0, 0.01))
+    assert sweep[2] == ("noise_seed", (0, 1, 2, 3, 4))
+    assert all(isinstance(v, int) for v in sweep[2][1])
+    grid = points(sweep)
+    assert len(grid) == 3 * 2 * 5 and grid[0] == {"gamma": 1e3, "current_noise": 0.0,
+                                                  "noise_seed": 0}
+    assert parse_sweep(["lam=1e-5:1e-3:lin:3"])[0][1] == pytest.approx((1e-5, 5.05e-4, 1e-3))
+    assert points(()) == [{}]
+
+
+def test_sweep_study_runs_every_point_and_resumes(tmp_path, capsys):
+    """A sweep of two noise levels × two seeds: one row per point and scenario, carrying its
+    values; the same command again reuses every run; the rows equal direct runs."""
+    args = ["--sizes", "11", "--scenarios", "nominal", "conventional", "--duration", "0.3",
+            "--rate", "500", "--estimator", "dirty", "--current-noise", "0,0.05",
+            "--noise-seed", "0,1", "--out", tmp_path]
+    code, out, _ = run_cli(capsys, *args)
+    assert code == 0 and "current_noise" in out.splitlines()[0]
+    rows = results(tmp_path)["rows"]
+    assert len(rows) == 2 * 2 * 2
+    assert {(r["current_noise"], r["noise_seed"], r["scenario"]) for r in rows} == {
+        (n, s, c) for n in (0.0, 0.05) for s in (0, 1) for c in ("nominal", "conventional")}
+    assert len({r["key"] for r in rows}) == 8
+    for row in rows:
+        direct = build_run(Setup(duration=0.3, rate=500.0, estimator="dirty",
+                                 current_noise=row["current_noise"],
+                                 noise_seed=row["noise_seed"]), row["scenario"]).simulate()
+        assert row["C_f"] == pytest.approx(direct.metrics()["C_f"], rel=1e-12)
+        assert row["sensing"]["sensors"]["i"]["noise"] == row["current_noise"]
+    noisy = {r["noise_seed"]: r["C_f"] for r in rows
+             if r["scenario"] == "conventional" and r["current_noise"] > 0}
+    assert noisy[0] != noisy[1]  # the seed reaches the noise
+    with open(tmp_path / "results.csv", newline="") as handle:
+        header = next(csv.reader(handle))
+    assert "current_noise" in header and "noise_seed" in header
+    code, out, _ = run_cli(capsys, *args)
+    assert code == 0 and "0 runs simulated, 8 reused" in out

@@ -170,8 +170,13 @@ def test_paper_relations_on_the_full_study():
     assert rows["no-robust"]["C_f"] > 1.1 * nominal["C_f"]  # u_r = 0 is clearly worse
     for name in ("nominal-legendre-11", "uncertain-legendre-11"):
         assert rows[name]["final_error"] < 1e-3
-    for row in rows.values():
-        assert row["saturation_fraction"] == [0.0, 0.0, 0.0]  # no command beyond ±40 V
+    # the full grid: under the uncertain model u_r is what keeps the error small, and the
+    # conventional bound, which then covers the model error, drives the motors into saturation
+    assert rows["uncertain-no-robust"]["C_f"] > 5 * rows["uncertain-legendre-11"]["C_f"]
+    assert max(rows["uncertain-conventional"]["saturation_fraction"]) > 0.5
+    for name, row in rows.items():
+        if name != "uncertain-conventional":
+            assert row["saturation_fraction"] == [0.0, 0.0, 0.0]  # no command beyond ±40 V
         assert row["max_abs_coefficient"] < 100.0
 
 

@@ -19,6 +19,8 @@ EXAMPLES = Path(__file__).parent.parent / "examples"
 FIGURES = [
     "fig1_xy_tracking.png", "fig2_error.png", "fig3_voltage.png", "fig4_coefficients.png",
     "fig5_error_uncertain.png", "fig6_voltage_uncertain.png", "fig7_bounds.png",
+    "fig5_error_uncertain_no_robust.png", "fig6_voltage_uncertain_no_robust.png",
+    "fig5_error_uncertain_conventional.png", "fig6_voltage_uncertain_conventional.png",
 ]
 RUN_KEYS = {"name", "scenario", "controller", "basis", "terms", "C_f", "ise", "iae", "rms",
             "max_abs_voltage", "final_error", "wall_s", "feedback"}
@@ -42,10 +44,11 @@ def test_scara_example_writes_figures_summary_and_page(tmp_path):
     runs = {r["name"]: r for r in summary["runs"]}
     assert sorted(runs) == sorted(
         [f"nominal-legendre-{m}" for m in scenarios.PAPER_TERMS]
-        + ["uncertain-legendre-11", "no-robust", "conventional"])
+        + ["uncertain-legendre-11", "no-robust", "conventional", "uncertain-no-robust",
+           "uncertain-conventional"])
     for row in runs.values():
         assert RUN_KEYS <= set(row)
-        assert row["scenario"] in ("nominal", "uncertain", "no-robust", "conventional")
+        assert row["scenario"] in scenarios.SCENARIOS
     assert runs["conventional"]["feedback"] == ["x", "q", "x_dot", "i", "di"]
     assert runs["nominal-legendre-11"]["feedback"] == ["x", "q"]
     page = (out / "scara_nominal.html").read_text()
@@ -69,7 +72,7 @@ def test_scara_example_writes_figures_summary_and_page(tmp_path):
     assert [r["name"] for r in summary["runs"] if r["best"]] == [
         "uncertain-legendre-11", min((r for r in runs.values() if r["scenario"] == "nominal"),
                                      key=lambda r: r["C_f"])["name"]]
-    assert "8 runs simulated, 0 reused" in stdout
+    assert "10 runs simulated, 0 reused" in stdout
 
 
 @pytest.mark.parametrize("robot", ["ur5"])

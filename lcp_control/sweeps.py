@@ -1,0 +1,138 @@
+"""Sweeps: a study over values of numeric :class:`~lcp_control.scenarios.Setup` fields.
+
+``FIELD=SPEC`` with SPEC a list ``0,0.01,0.03`` or a range ``LO:HI:lin:N`` / ``LO:HI:log:N``
+(N values, both ends included; ``log`` spaces them geometrically). Several fields make a grid
+(every combination), in the order given. ``lcp-bench --sweep gamma=1e3:1e5:log:3 lam=1e-4``,
+and the noise options (``--current-noise 0,0.01``), are sweeps.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+import re
+from collections.abc import Iterable, Sequence
+
+import numpy as np
+
+from .exceptions import ParameterError
+from .scenarios import Setup
+
+#: A sweep: (field, values) pairs in the order given.
+Sweep = tuple[tuple[str, tuple[float | int, ...]], ...]
+
+
+def numeric_fields() -> dict[str, type]:
+    """Setup fields that hold a number (int or float, possibly None by default) → its type;
+    ``terms`` is a study's own dimension (its sizes), not a sweep."""
+    fields = {}
+    for f in dataclasses.fields(Setup):
+        if f.name == "terms":
+            continue
+        kinds = {part.strip() for part in str(f.type).split("|")} - {"None"}
+        if kinds == {"float"}:
+            fields[f.name] = float
+        elif kinds == {"int"}:
+            fields[f.name] = int
+    return fields
+
+
+def _value(field: str, text: str, kind: type) -> float | int:
+    try:
+        value = float(text)
+    except ValueError:
+        raise ParameterError(f"--sweep {field}: {text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise ParameterError(f"--sweep {field}: {text!r} is not a finite number")
+    if kind is int:
+        if value != round(value):
+            raise ParameterError(f"--sweep {field}: {text!r} is not a whole number "
+                                 f"({field} is a whole number)")
+        return int(round(value))
+    return value
+
+
+def parse_values(field: str, spec: str) -> tuple[float | int, ...]:
+    """The values of one ``FIELD=SPEC`` (module docstring), checked against the field's type."""
+    fields = numeric_fields()
+    if field == "terms":
+        raise ParameterError("--sweep terms: the basis sizes are the study's own dimension; "
+                             "give them with --sizes")
+    if field not in fields:
+        names = {f.name for f in dataclasses.fields(Setup)}
+        if field in names:
+            raise ParameterError(f"--sweep {field}: not a numeric field of Setup; numeric "
+                                 f"fields: {', '.join(sorted(fields))}")
+        raise ParameterError(f"--sweep {field}: unknown field of Setup; numeric fields: "
+                             f"{', '.join(sorted(fields))}")
+    kind = fields[field]
+    spec = spec.strip()
+    parts = spec.split(":")
+    if len(parts) == 1:
+        words = [w for w in re.split(r"[,\s]+", spec) if w]
+        if not words:
+            raise ParameterError(f"--sweep {field}: empty list of values")
+        values = [_value(field, w, kind) for w in words]
+    elif len(parts) == 4 and parts[2] in ("lin", "log"):
+        lo, hi = (_value(field, p, float) for p in parts[:2])
+        try:
+            count = int(parts[3])
+        except ValueError:
+            raise ParameterError(f"--sweep {field}={spec}: the count {parts[3]!r} is not a "
+                                 f"whole number") from None
+        if count < 1:
+            raise ParameterError(f"--sweep {field}={spec}: empty range (count {count} < 1)")
+        if hi < lo:
+            raise ParameterError(f"--sweep {field}={spec}: empty range (LO {lo:g} > HI {hi:g})")
+        if parts[2] == "log":
+            if lo <= 0:
+                raise ParameterError(f"--sweep {field}={spec}: a log range needs bounds > 0, "
+                                     f"got {lo:g}")
+            grid = np.geomspace(lo, hi, count)
+        else:
+            grid = np.linspace(lo, hi, count)
+        values = [_value(field, repr(float(v)), kind) for v in grid]
+    else:
+        raise ParameterError(f"--sweep {field}={spec}: expected a list v1,v2,... or a range "
+                             f"LO:HI:lin:N or LO:HI:log:N")
+    return tuple(dict.fromkeys(values))
+
+
+def parse_sweep(tokens: Iterable[str]) -> Sweep:
+    """``FIELD=SPEC`` tokens → the sweep; a field given twice is refused."""
+    sweep: dict[str, tuple] = {}
+    for token in tokens:
+        field, sep, spec = str(token).partition("=")
+        if not sep or not field:
+            raise ParameterError(f"--sweep {token!r}: expected FIELD=VALUES, e.g. "
+                                 f"gamma=1e3:1e5:log:3 or current_noise=0,0.01")
+        if field in sweep:
+            raise ParameterError(f"--sweep {field}: given twice")
+        sweep[field] = parse_values(field, spec)
+    return tuple(sweep.items())
+
+
+def points(sweep: Sweep) -> list[dict[str, float | int]]:
+    """Every combination of the sweep's values (one empty point for no sweep)."""
+    names = [name for name, _ in sweep]
+    return [dict(zip(names, combo, strict=True))
+            for combo in itertools.product(*(values for _, values in sweep))]
+
+
+def label(point: dict[str, float | int]) -> str:
+    """A file-name-safe label of a point: ``current_noise=0.01-noise_seed=3``."""
+    return "-".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+                    for k, v in point.items())
+
+
+def merge(first: Sweep, second: Sweep) -> Sweep:
+    """Two sweeps as one; a field in both is refused."""
+    both = sorted({n for n, _ in first} & {n for n, _ in second})
+    if both:
+        raise ParameterError(f"{', '.join(both)} swept twice (by an option and by --sweep)")
+    return (*first, *second)
+
+
+def fields_of(sweep: Sequence[tuple[str, tuple]]) -> list[str]:
+    return [name for name, _ in sweep]
