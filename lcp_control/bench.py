@@ -174,7 +174,7 @@ def sweep_from_args(args: argparse.Namespace) -> tuple[dict, Sweep]:
         text = getattr(args, option)
         if text is None:
             continue
-        values = parse_values(field, text)
+        values = parse_values(field, text, option="--" + option.replace("_", "-"))
         if len(values) == 1:
             changes[field] = values[0]
         else:

@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .exceptions import ParameterError
+from .validation import parse_number
 
 
 class Disturbance:
@@ -126,16 +127,8 @@ class Sum(Disturbance):
 
 
 def _numbers(term: str, parts: list[str], names: tuple[str, ...]) -> list[float]:
-    values = []
-    for name, text in zip(names, parts, strict=True):
-        try:
-            value = float(text)
-        except ValueError:
-            raise ParameterError(f"disturbance {term!r}: {name} {text!r} is not a number") from None
-        if not math.isfinite(value):
-            raise ParameterError(f"disturbance {term!r}: {name} must be finite")
-        values.append(value)
-    return values
+    return [parse_number(f"disturbance {term!r}, {name}", text)
+            for name, text in zip(names, parts, strict=True)]
 
 
 def parse_disturbance(text: str, size: int) -> Disturbance:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
-import math
 import re
 from collections.abc import Iterable, Sequence
 
@@ -18,6 +17,7 @@ import numpy as np
 
 from .exceptions import ParameterError
 from .scenarios import Setup
+from .validation import parse_number
 
 #: A sweep: (field, values) pairs in the order given.
 Sweep = tuple[tuple[str, tuple[float | int, ...]], ...]
@@ -38,23 +38,20 @@ def numeric_fields() -> dict[str, type]:
     return fields
 
 
-def _value(field: str, text: str, kind: type) -> float | int:
-    try:
-        value = float(text)
-    except ValueError:
-        raise ParameterError(f"--sweep {field}: {text!r} is not a number") from None
-    if not math.isfinite(value):
-        raise ParameterError(f"--sweep {field}: {text!r} is not a finite number")
+def _value(label: str, field: str, text: str, kind: type) -> float | int:
+    value = parse_number(label, text)
     if kind is int:
         if value != round(value):
-            raise ParameterError(f"--sweep {field}: {text!r} is not a whole number "
+            raise ParameterError(f"{label}: {text!r} is not a whole number "
                                  f"({field} is a whole number)")
         return int(round(value))
     return value
 
 
-def parse_values(field: str, spec: str) -> tuple[float | int, ...]:
-    """The values of one ``FIELD=SPEC`` (module docstring), checked against the field's type."""
+def parse_values(field: str, spec: str, option: str | None = None) -> tuple[float | int, ...]:
+    """The values of one ``FIELD=SPEC`` (module docstring), checked against the field's type;
+    messages name ``option`` (default ``--sweep FIELD``)."""
+    label = option or f"--sweep {field}"
     fields = numeric_fields()
     if field == "terms":
         raise ParameterError("--sweep terms: the basis sizes are the study's own dimension; "
@@ -62,9 +59,9 @@ def parse_values(field: str, spec: str) -> tuple[float | int, ...]:
     if field not in fields:
         names = {f.name for f in dataclasses.fields(Setup)}
         if field in names:
-            raise ParameterError(f"--sweep {field}: not a numeric field of Setup; numeric "
+            raise ParameterError(f"{label}: not a numeric field of Setup; numeric "
                                  f"fields: {', '.join(sorted(fields))}")
-        raise ParameterError(f"--sweep {field}: unknown field of Setup; numeric fields: "
+        raise ParameterError(f"{label}: unknown field of Setup; numeric fields: "
                              f"{', '.join(sorted(fields))}")
     kind = fields[field]
     spec = spec.strip()
@@ -72,29 +69,29 @@ def parse_values(field: str, spec: str) -> tuple[float | int, ...]:
     if len(parts) == 1:
         words = [w for w in re.split(r"[,\s]+", spec) if w]
         if not words:
-            raise ParameterError(f"--sweep {field}: empty list of values")
-        values = [_value(field, w, kind) for w in words]
+            raise ParameterError(f"{label}: empty list of values")
+        values = [_value(label, field, w, kind) for w in words]
     elif len(parts) == 4 and parts[2] in ("lin", "log"):
-        lo, hi = (_value(field, p, float) for p in parts[:2])
+        lo, hi = (_value(label, field, p, float) for p in parts[:2])
         try:
             count = int(parts[3])
         except ValueError:
-            raise ParameterError(f"--sweep {field}={spec}: the count {parts[3]!r} is not a "
+            raise ParameterError(f"{label}={spec}: the count {parts[3]!r} is not a "
                                  f"whole number") from None
         if count < 1:
-            raise ParameterError(f"--sweep {field}={spec}: empty range (count {count} < 1)")
+            raise ParameterError(f"{label}={spec}: empty range (count {count} < 1)")
         if hi < lo:
-            raise ParameterError(f"--sweep {field}={spec}: empty range (LO {lo:g} > HI {hi:g})")
+            raise ParameterError(f"{label}={spec}: empty range (LO {lo:g} > HI {hi:g})")
         if parts[2] == "log":
             if lo <= 0:
-                raise ParameterError(f"--sweep {field}={spec}: a log range needs bounds > 0, "
+                raise ParameterError(f"{label}={spec}: a log range needs bounds > 0, "
                                      f"got {lo:g}")
             grid = np.geomspace(lo, hi, count)
         else:
             grid = np.linspace(lo, hi, count)
-        values = [_value(field, repr(float(v)), kind) for v in grid]
+        values = [_value(label, field, repr(float(v)), kind) for v in grid]
     else:
-        raise ParameterError(f"--sweep {field}={spec}: expected a list v1,v2,... or a range "
+        raise ParameterError(f"{label}={spec}: expected a list v1,v2,... or a range "
                              f"LO:HI:lin:N or LO:HI:log:N")
     return tuple(dict.fromkeys(values))
 

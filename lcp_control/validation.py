@@ -17,6 +17,18 @@ import pinocchio as pin
 from .exceptions import ParameterError
 from .robot import AXES, Robot, parse_axes
 
+
+def parse_number(label: str, text: str) -> float:
+    """A finite number from command-line text; ``label`` names where it was given."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise ParameterError(f"{label}: {text!r} is not a number") from None
+    if not math.isfinite(value):
+        raise ParameterError(f"{label}: {text!r} is not a finite number")
+    return value
+
+
 #: Planes of a circle, as the letters of its two axes (see :class:`lcp_control.Circle`).
 PLANES = ("xy", "yz", "xz", "yx", "zy", "zx")
 
