@@ -85,3 +85,24 @@ def test_arm_example_runs_on_an_example_robot_data_arm(tmp_path, robot):
     assert (tmp_path / "fig3_voltage.png").exists()
     assert (tmp_path / f"{robot}_nominal.html").exists()
     assert "tool0" in stdout
+
+
+def test_noise_study_writes_its_rows_and_figures(tmp_path):
+    """One seed of the noise study: 36 runs, the JSON rows and the three figures. Current noise
+    cannot reach the laws that do not read I_a (their runs are identical at every level); it
+    does reach the conventional law."""
+    out = tmp_path / "noise"
+    stdout = _run("noise_study.py", "--seeds", "1", "--out", str(out))
+    for name in ("cost_vs_noise.png", "voltage_vs_noise.png", "worst_voltage.png"):
+        assert (out / name).stat().st_size > 10_000, name
+    runs = json.loads((out / "noise_study.json").read_text())["runs"]
+    assert len(runs) == 6 * 6 and "36 runs simulated" in stdout
+    keys = {"controller", "model", "current_noise_A", "rate_Hz", "seed", "C_f_mm",
+            "max_abs_voltage_V", "chattering_V_per_s", "saturation_fraction"}
+    assert all(keys <= set(r) for r in runs)
+    assert {r["rate_Hz"] for r in runs} == {1000.0} and {r["seed"] for r in runs} == {0}
+    by = {(r["scenario"], r["current_noise_A"]): r for r in runs}
+    for scenario in ("nominal", "no-robust", "uncertain", "uncertain-no-robust"):
+        assert len({by[scenario, level]["C_f_mm"] for level in (0.0, 0.1, 1.0)}) == 1
+    conventional = [by["conventional", level]["C_f_mm"] for level in (0.0, 0.1, 1.0)]
+    assert len(set(conventional)) == 3
