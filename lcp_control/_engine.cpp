@@ -10,6 +10,8 @@
 //   law     v = K̂_r Ĵ⁻¹ (Ẋ_d + K_p X̃) + u_r,  X̃ = X_d − X                         eq. (9)
 //           u_r = ŷ η / (‖ŷ‖ + λe^{−βt}),  ŷ = η μᵀ,  μ = X̃ᵀ Ĵ K̂_r⁻¹             eq. (15)
 //           η = P̂ᵀ ξ(t), dP̂/dt = γ ‖μ‖ ξ(t)                              eq. (11), (18)
+//           (extensions: σ-modification − σ P̂, e-modification − σ_e ‖μ‖ P̂, or
+//           projection onto ‖P̂‖ ≤ P_max)
 //           or η of eq. (8) from R, L, K_b r⁻¹, J, I_a, İ_a, Ẋ.
 //
 // Units SI; positions and Jacobians in the world frame of the URDF root.
@@ -277,6 +279,8 @@ struct LawOutput {
 };
 
 enum LawKind { kNoRobust = 0, kSeries = 1, kConventional = 2, kPython = 3 };
+// Adaptation of P̂ (eq. 18), and the leakage extensions of the paper's law.
+enum Leakage { kNoLeakage = 0, kSigma = 1, kEModification = 2, kProjection = 3 };
 
 struct Law {
   int kind;
@@ -297,9 +301,15 @@ struct Law {
   // robust term (eq. 15) and adaptation (eq. 18)
   double gamma = 0.0, lam = 1e-4, beta = 0.0;
   Mat xi;  // ξ at every stage time, ticks × m
+  int leakage = kNoLeakage;
+  double leakage_gain = 0.0, projection_bound = 0.0;  // σ [1/s] or σ_e; P_max
   // eq. (8)
   double r_norm = 0.0, l_norm = 0.0, disturbance_bound = 0.0, jacobian_ratio = 1.0;
   Vec k_r_true;
+  // the true kinematics, when they differ from the nominal ones by more than a scale: eq. (8)
+  // then inverts the true J at the measured q
+  std::unique_ptr<RigidBody> truth;
+  Mat6x jac_true6;
   py::object callback;  // kPython: a Controller written for one run, through its adapter
   // workspace of one evaluation (a law belongs to one run, so to one thread at a time)
   Mat jac, inv_hat;
@@ -351,6 +361,13 @@ struct Law {
       xi = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic,
                                           Eigen::RowMajor>>(data_of(table), table.shape(0),
                                                             table.shape(1));
+      if (spec.contains("leakage")) {
+        leakage = spec["leakage"].cast<int>();
+        leakage_gain = spec["leakage_gain"].cast<double>();
+        projection_bound = spec["projection_bound"].cast<double>();
+        if (leakage < kNoLeakage || leakage > kProjection)
+          throw std::invalid_argument("engine: unknown leakage");
+      }
     } else if (kind == kConventional) {
       lam = spec["lam"].cast<double>();
       beta = spec["beta"].cast<double>();
@@ -360,6 +377,10 @@ struct Law {
       jacobian_ratio = spec["jacobian_ratio"].cast<double>();
       RowArray kt = field(spec, "k_r_true", nv);
       k_r_true = Eigen::Map<const Vec>(data_of(kt), nv);
+      if (spec.contains("true_body") && !spec["true_body"].is_none()) {
+        truth = std::make_unique<RigidBody>(spec["true_body"].cast<py::dict>());
+        jac_true6.resize(6, nv);
+      }
     }
   }
 };
@@ -430,19 +451,44 @@ LawOutput evaluate_law(Law &law, const pin::Model &topology, int tick, double t,
   double eta;
   if (law.kind == kSeries) {
     const auto xi = law.xi.row(tick);
-    eta = Eigen::Map<const Vec>(state, law.state_size).dot(xi.transpose());  // η̂ = P̂ᵀξ (11)
-    Eigen::Map<Vec>(state_rate, law.state_size) = (law.gamma * mu_norm) * xi.transpose();  // (18)
-  } else {  // eq. (8); J⁻¹ = (s_hat / s_true) Ĵ⁻¹, so one inverse suffices
-    Mat inv_hat;
-    bool inverted = false;
-    if (jac.rows() == jac.cols()) {
-      Eigen::PartialPivLU<Mat> lu(jac);
-      inv_hat = lu.inverse();
-      inverted = lu.determinant() != 0.0 && inv_hat.allFinite();
+    const Eigen::Map<const Vec> p(state, law.state_size);
+    eta = p.dot(xi.transpose());  // η̂ = P̂ᵀξ (11)
+    Eigen::Map<Vec> rate(state_rate, law.state_size);
+    rate = (law.gamma * mu_norm) * xi.transpose();  // (18)
+    switch (law.leakage) {
+      case kSigma: rate -= law.leakage_gain * p; break;             // σ-modification
+      case kEModification: rate -= (law.leakage_gain * mu_norm) * p; break;  // e-modification
+      case kProjection: {  // keep ‖P̂‖ ≤ P_max: drop the outward part of the rate on the sphere
+        const double norm_sq = p.squaredNorm(), outward = p.dot(rate);
+        if (norm_sq >= law.projection_bound * law.projection_bound && outward > 0.0)
+          rate -= (outward / norm_sq) * p;
+        break;
+      }
+      default: break;
     }
-    if (!inverted) inv_hat = pseudo_inverse(jac);
-    const Vec gap = law.k_r_true * law.jacobian_ratio - law.k_r_hat;
-    const Mat mismatch = gap.asDiagonal() * inv_hat;
+  } else {  // eq. (8); J⁻¹ = (s_hat / s_true) Ĵ⁻¹, so one inverse suffices for a scaled Ĵ
+    auto inverse = [](const Mat &m) {
+      if (m.rows() == m.cols()) {
+        Eigen::PartialPivLU<Mat> lu(m);
+        Mat inv = lu.inverse();
+        if (lu.determinant() != 0.0 && inv.allFinite()) return inv;
+      }
+      return pseudo_inverse(m);
+    };
+    const Mat inv_hat = inverse(jac);
+    Mat mismatch;
+    if (law.truth) {  // other kinematics: K_r J⁻¹ − K̂_r Ĵ⁻¹ with the true J at the measured q
+      law.jac_true6.setZero();
+      pin::computeFrameJacobian(law.truth->model, *law.truth->data, s.q, law.truth->tip,
+                                pin::LOCAL_WORLD_ALIGNED, law.jac_true6);
+      Mat jac_true(td, law.nv);
+      for (int r = 0; r < td; ++r) jac_true.row(r) = law.jac_true6.row(law.rows[r]);
+      mismatch = law.k_r_true.asDiagonal() * inverse(jac_true) -
+                 Mat(law.k_r_hat.asDiagonal() * inv_hat);
+    } else {
+      const Vec gap = law.k_r_true * law.jacobian_ratio - law.k_r_hat;
+      mismatch = gap.asDiagonal() * inv_hat;
+    }
     eta = law.r_norm * s.i.norm() + law.l_norm * s.di.norm() +
           mismatch.norm() * s.x_dot.norm() + law.disturbance_bound;
   }

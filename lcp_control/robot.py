@@ -208,6 +208,27 @@ class Robot:
         axes = "".join(AXES[a] for a in self.task_axes)
         return Robot(model, self.tip, axes=axes, description=self.description)
 
+    def with_link_errors(self, error: float) -> Robot:
+        """A copy whose link lengths are off by ±``error`` (relative), alternating in sign from
+        link to link: the translations of the joint placements after the first, then the tip
+        frame's placement, scaled by 1 + error, 1 − error, 1 + error, ... This rotates J, not
+        only scales it (a nominal model with wrong kinematics)."""
+        if isinstance(error, bool) or not np.isfinite(error) or not -1.0 < error < 1.0:
+            raise ParameterError(f"link error={error!r}: expected a relative error in (−1, 1)")
+        model = pin.Model(self.model)
+        sign = 1.0
+        for j in range(2, model.njoints):
+            placement = model.jointPlacements[j]
+            model.jointPlacements[j] = pin.SE3(placement.rotation,
+                                               placement.translation * (1.0 + sign * error))
+            sign = -sign
+        frame = model.frames[self.tip_id]
+        frame.placement = pin.SE3(frame.placement.rotation,
+                                  frame.placement.translation * (1.0 + sign * error))
+        model.frames[self.tip_id] = frame
+        axes = "".join(AXES[a] for a in self.task_axes)
+        return Robot(model, self.tip, axes=axes, description=self.description)
+
     # --- limits ----------------------------------------------------------------------------
     @property
     def lower_limits(self) -> np.ndarray:

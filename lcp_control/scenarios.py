@@ -14,6 +14,18 @@ Scenarios (names shared by the example, ``summary.json`` and ``lcp-bench``): the
 * ``uncertain-no-robust``, ``uncertain-conventional``: those two with the uncertain model
   (the conventional law's bound then covers the model error, eq. 8's third term).
 
+Uncertainty that is not a scalar gain (not in the default study; :data:`ALL_SCENARIOS`):
+
+* ``kinematic`` (and ``-no-robust``, ``-conventional``): the nominal model's link lengths are
+  off by ±``kinematic_error`` (:meth:`~lcp_control.robot.Robot.with_link_errors`), which
+  rotates Ĵ; the conventional law's bound then inverts the true J;
+* ``motor`` (and ``-no-robust``, ``-conventional``): K̂_r off joint by joint, by the factors
+  ``k_r_errors``.
+
+A payload the nominal model does not know and a disturbance whose bound is stated wrongly to
+the conventional law are plant-side fields (``payload``, ``disturbance``, ``disturbance_bound``)
+that apply to every scenario.
+
 Sensing, digital control and disturbances (:mod:`lcp_control.sensing`,
 :mod:`lcp_control.disturbances`) are fields of :class:`Setup` too; their defaults are the
 paper's ideal continuous-time feedback without disturbance.
@@ -35,6 +47,7 @@ from .controllers import (
     NominalModel,
     TaskSpaceController,
 )
+from .controllers.legendre import LEAKAGES
 from .disturbances import parse_disturbance
 from .engine import ClosedLoop, disturbance_table, simulate_one
 from .exceptions import ParameterError, ScenarioNotFoundError, TrajectoryError
@@ -60,6 +73,13 @@ from .validation import (
 
 SCENARIOS = ("nominal", "uncertain", "no-robust", "conventional", "uncertain-no-robust",
              "uncertain-conventional")
+#: Nominal models ("exact" is the true arm and motors) and laws of the scenario names.
+MODELS = ("exact", "uncertain", "kinematic", "motor")
+LAWS = ("legendre", "no-robust", "conventional")
+#: Every scenario: model × law, named "<model>-<law>" with "nominal" for the exact Legendre
+#: run, the bare law for the exact model and the bare model for the Legendre law.
+ALL_SCENARIOS = SCENARIOS + ("kinematic", "kinematic-no-robust", "kinematic-conventional",
+                             "motor", "motor-no-robust", "motor-conventional")
 #: The paper's basis-size study.
 PAPER_TERMS = (11, 13, 15, 17, 19)
 
@@ -114,7 +134,19 @@ class Setup:
     basis_horizon: float | None = None
     uncertain_jacobian_scale: float = 0.5
     uncertain_k_r_scale: float = 0.25
+    #: The "kinematic" model's link-length error (alternating ±) and the "motor" model's
+    #: per-joint factors of K̂_r (cycled over the joints).
+    kinematic_error: float = 0.1
+    k_r_errors: tuple[float, ...] = (0.6, 1.4, 1.0)
     motors: dict = field(default_factory=dict)
+    #: Initial offset [m]: the arm starts this far from the path's start, along the first axis
+    #: of the circle's plane (0: on the path, the paper's start).
+    initial_offset: float = 0.0
+    #: Adaptation of P̂: "none" (the paper's eq. 18), or the extensions "sigma" (dP̂/dt gains
+    #: −σP̂), "e-mod" (−σ‖μ‖P̂), "projection" (onto ‖P̂‖ ≤ projection_bound).
+    leakage: str = "none"
+    leakage_gain: float = 0.0
+    projection_bound: float | None = None
     # --- what the controller receives (lcp_control.sensing); defaults: the paper's ideal feedback
     #: Digital control: sample rate [Hz] (None: the continuous-time law at every RK4 stage) and
     #: computation delay [samples].
@@ -235,9 +267,21 @@ def arm_setup(robot: Robot, q0: np.ndarray | None = None, **changes) -> Setup:
 
 
 def check_scenario(name: str) -> str:
-    if name not in SCENARIOS:
-        raise ScenarioNotFoundError(name, SCENARIOS)
+    if name not in ALL_SCENARIOS:
+        raise ScenarioNotFoundError(name, ALL_SCENARIOS)
     return name
+
+
+def scenario_parts(name: str) -> tuple[str, str]:
+    """(model, law) of a scenario name: ``"uncertain-conventional"`` → (uncertain,
+    conventional), ``"nominal"`` → (exact, legendre), ``"no-robust"`` → (exact, no-robust)."""
+    check_scenario(name)
+    if name == "nominal":
+        return "exact", "legendre"
+    if name in LAWS:
+        return "exact", name
+    model, _, law = name.partition("-")
+    return model, law or "legendre"
 
 
 #: Setup fields that are plain numbers: (field, lower bound, strictly above it).
@@ -248,6 +292,7 @@ _NUMBERS = (
     ("uncertain_k_r_scale", 0.0, True), ("position_noise", 0.0, False),
     ("joint_noise", 0.0, False), ("current_noise", 0.0, False), ("adc_range", 0.0, True),
     ("derivative_tau", 0.0, True), ("payload", 0.0, False), ("payload_time", 0.0, False),
+    ("initial_offset", 0.0, False), ("leakage_gain", 0.0, False),
 )
 #: Setup fields that are finite numbers of any sign.
 _SIGNED = ("position_bias", "joint_bias", "current_bias")
@@ -279,6 +324,23 @@ def validate_setup(setup: Setup, robot: Robot) -> None:
     if setup.disturbance_bound is not None:
         check_number("Setup.disturbance_bound", setup.disturbance_bound, strict=False)
     check_whole("Setup.delay", setup.delay)
+    if not -1.0 < setup.kinematic_error < 1.0:
+        raise ParameterError(f"Setup.kinematic_error={setup.kinematic_error!r}: expected a "
+                             f"relative error in (−1, 1)")
+    check_vector("Setup.k_r_errors", setup.k_r_errors, len(setup.k_r_errors) or 1,
+                 "positive factors of K̂_r, cycled over the joints")
+    if not all(f > 0 for f in setup.k_r_errors):
+        raise ParameterError(f"Setup.k_r_errors={setup.k_r_errors!r}: expected factors > 0")
+    if setup.leakage not in LEAKAGES:
+        raise ParameterError(f"Setup.leakage={setup.leakage!r}: expected one of "
+                             f"{list(LEAKAGES)}")
+    if setup.leakage in ("sigma", "e-mod") and not setup.leakage_gain > 0:
+        raise ParameterError(f"Setup.leakage_gain={setup.leakage_gain!r}: {setup.leakage} "
+                             f"needs a gain > 0")
+    if setup.leakage == "projection" and setup.projection_bound is None:
+        raise ParameterError("Setup.projection_bound: leakage='projection' needs a bound > 0")
+    if setup.projection_bound is not None:
+        check_number("Setup.projection_bound", setup.projection_bound)
     check_whole("Setup.noise_seed", setup.noise_seed)
     for name in ("encoder_counts", "adc_bits"):
         if getattr(setup, name) is not None:
@@ -360,31 +422,25 @@ def build_run(
     sensing, sampling = sensing_of(setup)
     if sampling is not None:
         sampling.every(setup.dt)  # refuses a rate above 1/dt or not a whole number of steps
+    offset = setup.initial_offset * np.eye(3)[AXES.index(setup.plane[0])]
     if setup.center is not None:
         trajectory = Circle(setup.center, setup.radius, setup.period, setup.plane, setup.ramp)
         start = trajectory.sample(np.array([0.0]))[0][0]
-        q0 = _initial_configuration(robot, setup, start)
-    else:
+        q0 = _initial_configuration(robot, setup, start + offset)
+    else:  # the circle is placed about the start, so the path moves off by −offset
         q0 = _initial_configuration(robot, setup, None)
-        trajectory = Circle(
-            robot.tip_position(q0), setup.radius, setup.period, setup.plane, setup.ramp, grow=True
-        )
+        trajectory = Circle(robot.tip_position(q0) - offset, setup.radius, setup.period,
+                            setup.plane, setup.ramp, grow=True)
     if check_path:
         check_reachable(robot, trajectory, q0, setup.duration)
-    uncertain = scenario.startswith("uncertain")
-    law = scenario.removeprefix("uncertain").removeprefix("-") or "nominal"
-    nominal = NominalModel(
-        robot,
-        motors,
-        jacobian_scale=setup.uncertain_jacobian_scale if uncertain else 1.0,
-        k_r_scale=setup.uncertain_k_r_scale if uncertain else 1.0,
-    )
+    nominal = nominal_model(setup, scenario, robot, motors)
+    law = scenario_parts(scenario)[1]
     if law == "no-robust":
         controller: Controller = TaskSpaceController(nominal, setup.kp)
         name = scenario
     elif law == "conventional":
         controller = ConventionalRobustController(
-            nominal, motors, setup.kp, lam=setup.lam, beta=setup.beta,
+            nominal, motors, setup.kp, lam=setup.lam, beta=setup.beta, true_robot=robot,
             disturbance_bound=stated_disturbance_bound(setup, plant),
         )
         name = scenario
@@ -399,10 +455,28 @@ def build_run(
             beta=setup.beta,
             initial_scale=setup.initial_scale,
             seed=setup.seed,
+            leakage=setup.leakage,
+            leakage_gain=setup.leakage_gain,
+            projection_bound=(np.inf if setup.projection_bound is None
+                              else setup.projection_bound),
         )
         name = f"{scenario}-{basis_name}-{terms}"
     return Run(name, scenario, setup, robot, plant, controller, trajectory, q0, basis_name, terms,
                sensing, sampling)
+
+
+def nominal_model(setup: Setup, scenario: str, robot: Robot, motors: MotorSet) -> NominalModel:
+    """The controller's model of the robot in ``scenario`` (:data:`MODELS`)."""
+    model = scenario_parts(scenario)[0]
+    if model == "uncertain":
+        return NominalModel(robot, motors, jacobian_scale=setup.uncertain_jacobian_scale,
+                            k_r_scale=setup.uncertain_k_r_scale)
+    if model == "kinematic":
+        return NominalModel(robot.with_link_errors(setup.kinematic_error), motors)
+    if model == "motor":
+        factors = np.resize(np.asarray(setup.k_r_errors, dtype=float), robot.nv)
+        return NominalModel(robot, motors, k_r_scale=factors)
+    return NominalModel(robot, motors)
 
 
 def sensing_of(setup: Setup) -> tuple[Sensing | None, Sampling | None]:

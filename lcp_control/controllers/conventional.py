@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..engine import model_spec, same_kinematics
 from ..motors import MotorSet
+from ..robot import Robot
 from .controller import LAW_CONVENTIONAL
 from .nominal import NominalModel
 from .task_space import TaskSpaceController, check_positive, robust_parameters
@@ -28,6 +30,8 @@ class ConventionalRobustController(TaskSpaceController):
         true_motors: The actual motors (R, L, K_b r⁻¹) the bound is computed from.
         true_jacobian_scale: J = true_jacobian_scale · (J of ``nominal.robot``); 1 when the
             nominal robot's kinematics are exact.
+        true_robot: The true arm, when its kinematics differ from the nominal robot's by more
+            than a scale (e.g. other link lengths): the bound then uses its J at the measured q.
         disturbance_bound: Known bound of ‖φ(t)‖ [V].
         kp, lam, beta: As for the Legendre law.
     """
@@ -43,6 +47,7 @@ class ConventionalRobustController(TaskSpaceController):
         kp=20.0,
         *,
         true_jacobian_scale: float = 1.0,
+        true_robot: Robot | None = None,
         disturbance_bound: float = 0.0,
         lam: float = 1e-4,
         beta: float = 0.0,
@@ -51,6 +56,7 @@ class ConventionalRobustController(TaskSpaceController):
     ) -> None:
         super().__init__(nominal, kp, posture_gain=posture_gain, posture=posture)
         self.true_motors = true_motors
+        self.true_robot = true_robot
         self.true_jacobian_scale = check_positive("true_jacobian_scale", true_jacobian_scale)
         self.disturbance_bound = check_positive(
             "disturbance_bound", disturbance_bound, allow_zero=True
@@ -67,7 +73,14 @@ class ConventionalRobustController(TaskSpaceController):
             "disturbance_bound": self.disturbance_bound,
             "jacobian_ratio": self.nominal.jacobian_scale / self.true_jacobian_scale,
             "k_r_true": self.true_motors.k_r,
+            "true_body": self._true_body(),
         }
+
+    def _true_body(self) -> dict | None:
+        if self.true_robot is None:
+            return None
+        spec = model_spec(self.true_robot.model, self.true_robot.tip_id)
+        return None if same_kinematics(spec, self.nominal.spec) else spec
 
     def describe(self) -> dict:
         return {

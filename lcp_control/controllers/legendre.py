@@ -5,6 +5,13 @@
     v = K̂_r Ĵ⁻¹ (Ẋ_d + K_p X̃) + u_r    u_r = ŷ η̂ / (‖ŷ‖ + λ e^{−βt}),  ŷ = η̂ μᵀ      (eq. 19)
 
 Feedback: X and q only. The state is P̂ ∈ R^m.
+
+Leakage (extensions of the paper's law, which has none; :data:`LEAKAGES`):
+
+* ``"sigma"``: σ-modification, dP̂/dt = γ ‖μ‖ ξ − σ P̂ (σ = ``leakage_gain`` [1/s]);
+* ``"e-mod"``: e-modification, dP̂/dt = γ ‖μ‖ ξ − σ_e ‖μ‖ P̂ (σ_e = ``leakage_gain``);
+* ``"projection"``: eq. (18) projected onto the ball ‖P̂‖ ≤ P_max (``projection_bound``): on
+  its surface the outward part of the rate is removed.
 """
 
 from __future__ import annotations
@@ -16,6 +23,9 @@ from ..exceptions import ParameterError
 from .controller import LAW_SERIES
 from .nominal import NominalModel
 from .task_space import TaskSpaceController, check_positive, robust_parameters
+
+#: Adaptation laws of P̂ and their codes in the engine.
+LEAKAGES = {"none": 0, "sigma": 1, "e-mod": 2, "projection": 3}
 
 
 class LegendreRobustController(TaskSpaceController):
@@ -30,6 +40,8 @@ class LegendreRobustController(TaskSpaceController):
         initial_coefficients: P̂(0) (size m). Default: uniform on [0, ``initial_scale``) from
             ``seed``, the paper's "random initial value", reproducible.
         posture_gain, posture: Null-space posture term for redundant arms (see base class).
+        leakage: ``"none"`` (the paper's eq. 18), ``"sigma"``, ``"e-mod"`` or ``"projection"``
+            (module docstring); ``leakage_gain`` σ or σ_e, ``projection_bound`` P_max.
     """
 
     feedback = ("x", "q")
@@ -50,8 +62,20 @@ class LegendreRobustController(TaskSpaceController):
         seed: int = 0,
         posture_gain: float = 0.0,
         posture: np.ndarray | None = None,
+        leakage: str = "none",
+        leakage_gain: float = 0.0,
+        projection_bound: float = np.inf,
     ) -> None:
         super().__init__(nominal, kp, posture_gain=posture_gain, posture=posture)
+        if leakage not in LEAKAGES:
+            raise ParameterError(f"leakage={leakage!r}: expected one of {list(LEAKAGES)}")
+        self.leakage = leakage
+        self.leakage_gain = check_positive("leakage_gain", leakage_gain,
+                                           allow_zero=leakage not in ("sigma", "e-mod"))
+        if leakage == "projection":
+            self.projection_bound = check_positive("projection_bound", projection_bound)
+        else:
+            self.projection_bound = float(projection_bound)
         if not isinstance(basis, Basis):
             raise ParameterError(f"basis: expected a Basis, got {type(basis).__name__}")
         self.basis = basis
@@ -66,6 +90,11 @@ class LegendreRobustController(TaskSpaceController):
         if p0.shape != (basis.terms,) or not np.all(np.isfinite(p0)):
             raise ParameterError(
                 f"initial_coefficients: expected {basis.terms} finite numbers, got shape {p0.shape}"
+            )
+        if leakage == "projection" and np.linalg.norm(p0) > self.projection_bound:
+            raise ParameterError(
+                f"projection_bound={self.projection_bound:g}: the initial coefficients have norm "
+                f"{np.linalg.norm(p0):.3g}, outside the set P̂ is projected onto"
             )
         self.p0 = p0
         self.seed = seed
@@ -90,7 +119,9 @@ class LegendreRobustController(TaskSpaceController):
         else:
             raise ParameterError("the Legendre law needs its evaluation times: call prepare()")
         #   η̂ = P̂ᵀ ξ (eq. 11),  dP̂/dt = γ ‖μ‖ ξ (eq. 18),  u_r of eq. (15)
-        return {"gamma": self.gamma, "lam": self.lam, "beta": self.beta, "xi": table}
+        return {"gamma": self.gamma, "lam": self.lam, "beta": self.beta, "xi": table,
+                "leakage": LEAKAGES[self.leakage], "leakage_gain": self.leakage_gain,
+                "projection_bound": self.projection_bound}
 
     def bound_estimate(self, times: np.ndarray, coefficients: np.ndarray) -> np.ndarray:
         """η̂(t) = P̂(t)ᵀ ξ(t) for recorded coefficients (shape (len(times), m))."""
@@ -107,4 +138,7 @@ class LegendreRobustController(TaskSpaceController):
             "beta": self.beta,
             "seed": self.seed,
             "initial_coefficients": self.p0.tolist(),
+            "leakage": self.leakage,
+            "leakage_gain": self.leakage_gain,
+            "projection_bound": self.projection_bound,
         }

@@ -22,7 +22,7 @@ class NominalModel:
         robot: Kinematic model used to compute Ĵ(q) (its own Pinocchio data is used).
         motors: Nominal motors; K̂_r = K̂_b r̂⁻¹ comes from them.
         jacobian_scale: Ĵ(q) = jacobian_scale · J(q).
-        k_r_scale: K̂_r = k_r_scale · K_b r⁻¹ of ``motors``.
+        k_r_scale: K̂_r = k_r_scale · K_b r⁻¹ of ``motors``: one factor, or one per joint.
         damping: Damping δ [m] of the inverse near singularities and for non-square Ĵ:
             Ĵ⁺ = Ĵᵀ (Ĵ Ĵᵀ + δ² I)⁻¹. A square Ĵ whose smallest singular value stays above
             ``singular_threshold`` is inverted exactly (δ = 0), as in eq. (9).
@@ -35,13 +35,18 @@ class NominalModel:
         motors: MotorSet,
         *,
         jacobian_scale: float = 1.0,
-        k_r_scale: float = 1.0,
+        k_r_scale: float | np.ndarray = 1.0,
         damping: float = 1e-3,
         singular_threshold: float = 1e-2,
     ) -> None:
         for name, value in (("jacobian_scale", jacobian_scale), ("k_r_scale", k_r_scale)):
-            if not (np.isfinite(value) and value > 0.0):
-                raise ParameterError(f"{name}={value!r}: expected a finite value > 0")
+            arr = np.asarray(value, dtype=float)
+            if not (np.all(np.isfinite(arr)) and np.all(arr > 0.0)):
+                raise ParameterError(f"{name}={value!r}: expected finite values > 0")
+        scale = np.asarray(k_r_scale, dtype=float)
+        if scale.ndim and scale.shape != (robot.nv,):
+            raise ParameterError(f"k_r_scale has {scale.size} factors: expected 1 or {robot.nv} "
+                                 f"(one per joint)")
         if not (np.isfinite(damping) and damping >= 0.0):
             raise ParameterError(f"damping={damping!r}: expected a finite value ≥ 0 [m]")
         if len(motors) != robot.nv:
@@ -51,7 +56,7 @@ class NominalModel:
         self.robot = robot
         self.motors = motors
         self.jacobian_scale = float(jacobian_scale)
-        self.k_r_scale = float(k_r_scale)
+        self.k_r_scale = float(scale) if scale.ndim == 0 else scale.copy()
         self.k_r = motors.k_r * k_r_scale  # K̂_r = K̂_b r̂⁻¹ (diagonal)
         self.k_r_inv = 1.0 / self.k_r
         self.damping = float(damping)
@@ -91,7 +96,7 @@ class NominalModel:
     def describe(self) -> dict:
         return {
             "jacobian_scale": self.jacobian_scale,
-            "k_r_scale": self.k_r_scale,
+            "k_r_scale": np.asarray(self.k_r_scale).tolist(),
             "k_r_hat": self.k_r.tolist(),
             "inverse_damping": self.damping,
         }
