@@ -696,7 +696,8 @@ def run_study(
 
 def write_results(result: StudyResult, out: Path, command: Sequence[str] | None = None) -> None:
     """``results.csv``, ``results.json`` and ``results.png`` (C_f and wall time vs terms; for a
-    Monte-Carlo study the ECDF and box plot of C_f, and ``statistics.csv``)."""
+    Monte-Carlo study the ECDF and box plot of C_f, and ``statistics.csv``; for a sweep the maps
+    of :mod:`lcp_control.maps`)."""
     write_atomic(out / "results.csv", result.to_csv())
     write_json(out / "results.json", result.to_json(command))
     if result.plan.variation is not None:
@@ -705,6 +706,12 @@ def write_results(result: StudyResult, out: Path, command: Sequence[str] | None 
                                  title=f"{result.plan.draws} drawn plants: "
                                  + " ".join(f"{k}={v}" for k, v in
                                             result.plan.variation.to_dict().items()))
+    elif result.plan.sweep:
+        from . import maps
+
+        plot = maps.plot_map if len(result.plan.sweep) >= 2 else maps.plot_lines
+        figure = plot(result.rows, result.plan.scenarios, result.plan.sweep,
+                      title=f"{result.plan.setup.duration:g} s runs")
     else:
         figure = plot_study(result)
     write_figure(out / "results.png", figure, dpi=120)

@@ -1,0 +1,114 @@
+"""Long runs: P̂ drifts without leakage; σ-modification, e-modification and projection bound it.
+
+The paper's adaptation dP̂/dt = γ‖μ‖ξ (eq. 18) has no leakage: P̂ integrates ‖μ‖ for as long
+as the error is not zero. This study runs the SCARA for 60 s (12 turns of the circle) with the
+exact and the uncertain nominal model, the paper's law and three extensions of it (labelled as
+such; they are not in the paper):
+
+* ``sigma``       dP̂/dt = γ‖μ‖ξ − σP̂,         σ = 0.5 /s;
+* ``e-mod``       dP̂/dt = γ‖μ‖ξ − σ_e‖μ‖P̂,    σ_e = 3000;
+* ``projection``  eq. (18) projected onto ‖P̂‖ ≤ 10.
+
+Writes into ``--out``: ``long_run.json`` (one row per run, the study runner's row format),
+``coefficients.png`` (‖P̂(t) − P̂(0)‖ with √(2γλt) for reference) and ``voltage.png`` (the
+largest commanded |v| in each 1 s window), and prints the table.
+
+    python examples/long_run.py
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+import numpy as np
+
+from lcp_control import load_robot, plotting, report, scenarios
+from lcp_control.engine import simulate_batch
+from lcp_control.files import write_figure, write_json
+
+DURATION = 60.0
+#: label → Setup changes of each adaptation law.
+VARIANTS = {
+    "none (paper)": {},
+    "sigma": {"leakage": "sigma", "leakage_gain": 0.5},
+    "e-mod": {"leakage": "e-mod", "leakage_gain": 3000.0},
+    "projection": {"leakage": "projection", "projection_bound": 10.0},
+}
+MODELS = ("nominal", "uncertain")
+
+
+def runs() -> list[tuple[str, str, scenarios.Run]]:
+    robot = load_robot("scara")
+    out = []
+    for label, changes in VARIANTS.items():
+        setup = scenarios.Setup(duration=DURATION, **changes)
+        for model in MODELS:
+            out.append((label, model, scenarios.build_run(setup, model, robot=robot)))
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path("out/long_run"), help="output folder")
+    args = parser.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    built = runs()
+    setup = built[0][2].setup
+    results = simulate_batch([run.loop() for _, _, run in built], DURATION, setup.dt, threads=2)
+    rows = []
+    for (label, model, run), result in zip(built, results, strict=True):
+        rows.append({"adaptation": label, **scenarios.record(run, result)})
+    write_json(args.out / "long_run.json", {"duration_s": DURATION, "rows": rows})
+
+    plt = plotting.plt
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), layout="constrained")
+    for ax, model in zip(axes, MODELS, strict=True):
+        for (label, m, run), result in zip(built, results, strict=True):
+            if m != model:
+                continue
+            drift = np.linalg.norm(result.coefficients - result.coefficients[0], axis=1)
+            ax.plot(result.t, drift, label=label)
+        gamma, lam = setup.gamma, setup.lam
+        t = results[0].t
+        ax.plot(t, np.sqrt(2 * gamma * lam * t), "k:", label="√(2γλt)")
+        ax.set(xlabel="t [s]", ylabel="‖P̂(t) − P̂(0)‖", yscale="log", ylim=(1e-3, None),
+               title=f"{model} model, {DURATION:g} s")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    write_figure(args.out / "coefficients.png", fig)
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), layout="constrained")
+    for ax, model in zip(axes, MODELS, strict=True):
+        for (label, m, _), result in zip(built, results, strict=True):
+            if m != model:
+                continue
+            per_second = int(round(1.0 / setup.dt))
+            windows = np.abs(result.voltage_command[:-1]).max(axis=1).reshape(-1, per_second)
+            ax.plot(np.arange(windows.shape[0]) + 0.5, windows.max(axis=1), "-o", ms=3,
+                    label=label)
+        ax.axhline(40.0, color="red", ls=":", label="±40 V limit")
+        ax.set(xlabel="t [s]", ylabel="max |v| commanded in each second [V]", yscale="log",
+               title=f"{model} model")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    write_figure(args.out / "voltage.png", fig)
+
+    columns = (
+        ("adaptation", "<13", lambda r: r["adaptation"]),
+        ("model", "<10", lambda r: r["scenario"]),
+        ("C_f [mm]", ">9", lambda r: f"{r['C_f']:.4f}"),
+        ("final [mm]", ">10", lambda r: f"{1e3 * r['final_error']:.4f}"),
+        ("max|P̂|", ">8", lambda r: f"{r['max_abs_coefficient']:.2f}"),
+        ("max|v| cmd [V]", ">14", lambda r: f"{r['max_abs_voltage_command']:.1f}"),
+        ("saturated", ">9", lambda r: f"{max(r['saturation_fraction']):.3f}"),
+        ("TV [V/s]", ">9", lambda r: f"{r['voltage_variation']:.0f}"),
+    )
+    print(report.table(rows, columns))
+    print(f"√(2γλT) at T = {DURATION:g} s: {math.sqrt(2 * setup.gamma * setup.lam * DURATION):.2f}"
+          f"; wrote long_run.json, coefficients.png and voltage.png to {args.out}/")
+
+
+if __name__ == "__main__":
+    main()
