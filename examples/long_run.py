@@ -58,14 +58,14 @@ def main() -> None:
     setup = built[0][2].setup
     results = simulate_batch([run.loop() for _, _, run in built], DURATION, setup.dt, threads=2)
     rows = []
-    for (label, model, run), result in zip(built, results, strict=True):
+    for (label, _, run), result in zip(built, results, strict=True):
         rows.append({"adaptation": label, **scenarios.record(run, result)})
     write_json(args.out / "long_run.json", {"duration_s": DURATION, "rows": rows})
 
     plt = plotting.plt
     fig, axes = plt.subplots(1, 2, figsize=(11, 4), layout="constrained")
     for ax, model in zip(axes, MODELS, strict=True):
-        for (label, m, run), result in zip(built, results, strict=True):
+        for (label, m, _), result in zip(built, results, strict=True):
             if m != model:
                 continue
             drift = np.linalg.norm(result.coefficients - result.coefficients[0], axis=1)

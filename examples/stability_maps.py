@@ -24,8 +24,6 @@ import argparse
 import sys
 from pathlib import Path
 
-import numpy as np
-
 from lcp_control import LcpError, maps, plotting, report, study
 from lcp_control.files import write_figure, write_json
 from lcp_control.scenarios import Setup

@@ -106,3 +106,33 @@ def test_noise_study_writes_its_rows_and_figures(tmp_path):
         assert len({by[scenario, level]["C_f_mm"] for level in (0.0, 0.1, 1.0)}) == 1
     conventional = [by["conventional", level]["C_f_mm"] for level in (0.0, 0.1, 1.0)]
     assert len(set(conventional)) == 3
+
+
+def test_reproduction_costs_and_its_ratio_table(tmp_path):
+    """The cost-definition study: both offsets × the default grid, and the ratio table made
+    from the same rows (recomputed here from costs.json)."""
+    stdout = _run("reproduction.py", "costs", "--out", str(tmp_path))
+    document = json.loads((tmp_path / "costs" / "costs.json").read_text())
+    rows = document["rows"]
+    assert len(rows) == 2 * len(scenarios.SCENARIOS)
+    nominal = {r["initial_offset"]: r for r in rows if r["scenario"] == "nominal"}
+    assert nominal[0.02]["C_f"] > 2 * nominal[0.0]["C_f"]  # the offset's transient counts
+    for entry in document["ratios"]:
+        here = {r["scenario"]: r for r in rows
+                if r["initial_offset"] == entry["offset_mm"] / 1e3}
+        key = {"RMS (C_f)": "rms", "ISE": "ise", "IAE": "iae",
+               "final error": "final_error"}[entry["definition"]]
+        assert entry["uncertain"] == here["uncertain"][key] / here["nominal"][key]
+    assert "paper ×1.86" in stdout
+
+
+def test_long_run_leakage_bounds_the_coefficients(tmp_path):
+    stdout = _run("long_run.py", "--out", str(tmp_path))
+    rows = json.loads((tmp_path / "long_run.json").read_text())["rows"]
+    worst = {(r["adaptation"], r["scenario"]): r["max_abs_coefficient"] for r in rows}
+    assert len(worst) == 8 and "√(2γλT)" in stdout
+    for label in ("sigma", "e-mod", "projection"):
+        assert worst[label, "uncertain"] < 0.1 * worst["none (paper)", "uncertain"]
+    assert worst["projection", "uncertain"] <= 10.0 + 1e-9  # its bound
+    for name in ("coefficients.png", "voltage.png"):
+        assert (tmp_path / name).stat().st_size > 10_000

@@ -1,0 +1,171 @@
+"""Which of the paper's relations hold on the shipped SCARA, and which do not: three studies.
+
+    python examples/reproduction.py grid  --jobs 2   # uncertainty models × laws, payload, bound
+    python examples/reproduction.py basis --jobs 2   # sizes from 1, three bases, three windows
+    python examples/reproduction.py costs --jobs 2   # RMS / ISE / IAE, with and without offset
+
+Each runs through the study runner of ``lcp-bench`` into ``--out``/<study>/ (resumable), writes
+``<study>.json`` there and prints its table.
+
+* ``grid``: the nominal models exact, uncertain (Ĵ = 0.5 J, K̂_r = 0.25 K_r), kinematic (link
+  lengths ±10 %, which rotates Ĵ) and motor (K̂_r × 0.6, 1.4, 1.0 joint by joint) × the Legendre
+  law, u_r = 0 and the conventional law; then, on the exact model, a 1 kg payload the nominal
+  model does not know, picked up at t = 2 s, and a disturbance φ = 0.5 V step at 2 s + 0.3 V
+  band-limited noise (20 Hz) on every motor, whose bound the conventional law is told right
+  (its true max ‖φ‖, about 2 V) or wrong (0.1 V).
+* ``basis``: the nominal and the uncertain Legendre runs with m = 1, 3, 5, 11, 19 terms of the
+  Legendre, Chebyshev and Fourier bases over windows H = 5, 10, 20 s (the run is 10 s). m = 1
+  is a single adaptive gain, the control that tells whether the series matters.
+* ``costs``: the default grid with the arm starting on the path and 20 mm off it, every cost
+  definition (RMS = C_f, ISE, IAE, final error), and which definition reproduces the paper's
+  ratios nominal → uncertain (0.06892 / 0.03709 = ×1.86) and nominal → u_r = 0
+  (0.06941 / 0.03709 = ×1.87), counted as reproduced when within a factor 1.25.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from lcp_control import LcpError, load_robot, report, study
+from lcp_control.files import write_json
+from lcp_control.scenarios import ALL_SCENARIOS, SCENARIOS, Setup
+
+#: The paper's C_f: nominal, uncertain, u_r = 0.
+PAPER = {"nominal": 0.03709, "uncertain": 0.06892, "no-robust": 0.06941}
+#: A ratio counts as reproduced within this factor of the paper's.
+TOLERANCE = 1.25
+PAYLOAD = {"payload": 1.0, "payload_time": 2.0}
+PHI = {"disturbance": "step:0.5@2+noise:0.3:20"}
+WRONG_BOUND = {**PHI, "disturbance_bound": 0.1}
+
+
+def _run(setup: Setup, sizes, scenarios, out: Path, args, sweep=()) -> study.StudyResult:
+    plan = study.plan_study(setup, sizes, scenarios, robot=load_robot(setup.robot),
+                            sweep=sweep)
+    return study.run_study(plan, out, jobs=args.jobs, force=args.force,
+                           command=[Path(__file__).name, *sys.argv[1:]])
+
+
+def _saturated(row: dict) -> float:
+    return max(row["saturation_fraction"])
+
+
+ROW_COLUMNS = (
+    ("case", "<44", lambda r: r["case"]),
+    ("C_f [mm]", ">9", lambda r: f"{r['C_f']:.4f}"),
+    ("final [mm]", ">10", lambda r: f"{1e3 * r['final_error']:.3f}"),
+    ("max|v| cmd [V]", ">14", lambda r: f"{r['max_abs_voltage_command']:.1f}"),
+    ("saturated", ">9", lambda r: f"{_saturated(r):.3f}"),
+    ("TV [V/s]", ">9", lambda r: f"{r['voltage_variation']:.0f}"),
+)
+
+
+def grid(args) -> None:
+    out = args.out / "grid"
+    rows = []
+    result = _run(Setup(), [11], ALL_SCENARIOS, out / "models", args)
+    rows += [{**r, "case": r["scenario"]} for r in result.rows]
+    for label, folder, changes, scenarios in (
+            ("payload 1 kg at 2 s", "payload", PAYLOAD, ("nominal", "no-robust", "conventional")),
+            ("φ, true bound", "phi", PHI, ("nominal", "no-robust", "conventional")),
+            ("φ, bound stated 0.1 V", "phi-wrong-bound", WRONG_BOUND, ("conventional",))):
+        result = _run(Setup(**changes), [11], scenarios, out / folder, args)
+        for r in result.rows:
+            bound = r["controller_parameters"].get("disturbance_bound")
+            extra = "" if bound is None or not r["disturbance"]["phi"] else f" ({bound:.2f} V)"
+            rows.append({**r, "case": f"{r['scenario']}, {label}{extra}"})
+    rows = [{**r, "best": False, "shared": False} for r in rows]  # no marks of size studies
+    write_json(out / "grid.json", {"rows": rows})
+    print(report.table(rows, ROW_COLUMNS))
+
+
+def basis(args) -> None:
+    out = args.out / "basis"
+    rows = []
+    for name in ("legendre", "chebyshev", "fourier"):
+        result = _run(Setup(basis=name), [1, 3, 5, 11, 19], ("nominal", "uncertain"),
+                      out / name, args, sweep=(("basis_horizon", (5.0, 10.0, 20.0)),))
+        rows += [{**r, "best": False, "shared": False} for r in result.rows]
+    write_json(out / "basis.json", {"rows": rows})
+    table = []
+    for model in ("nominal", "uncertain"):
+        for name in ("legendre", "chebyshev", "fourier"):
+            for horizon in (5.0, 10.0, 20.0):
+                cells = {r["terms"]: r for r in rows if r["scenario"] == model
+                         and r["basis"] == name and r["basis_horizon"] == horizon}
+                table.append({"model": model, "basis": name, "H": horizon,
+                              **{f"m{m}": cells[m]["C_f"] for m in (1, 3, 5, 11, 19)},
+                              "sat": max(_saturated(c) for c in cells.values())})
+    columns = (("model", "<10", lambda r: r["model"]), ("basis", "<10", lambda r: r["basis"]),
+               ("H [s]", ">5", lambda r: f"{r['H']:g}"),
+               *((f"m = {m}", ">8", lambda r, m=m: f"{r[f'm{m}']:.4f}") for m in (1, 3, 5, 11, 19)),
+               ("saturated", ">9", lambda r: f"{r['sat']:.3f}"))
+    print(report.table(table, columns))
+    print("C_f [mm] of 10 s runs; m = 1 is one constant coefficient (a plain adaptive gain)")
+
+
+def _ratio_rows(rows: list[dict]) -> list[dict]:
+    out = []
+    for offset in (0.0, 0.02):
+        here = {r["scenario"]: r for r in rows if r["initial_offset"] == offset}
+        for key, label in (("rms", "RMS (C_f)"), ("ise", "ISE"), ("iae", "IAE"),
+                           ("final_error", "final error")):
+            entry = {"offset_mm": 1e3 * offset, "definition": label}
+            for scenario in ("uncertain", "no-robust"):
+                ratio = here[scenario][key] / here["nominal"][key]
+                paper = PAPER[scenario] / PAPER["nominal"]
+                entry[scenario] = ratio
+                entry[f"{scenario}_holds"] = abs(math.log(ratio / paper)) < math.log(TOLERANCE)
+            out.append(entry)
+    return out
+
+
+def costs(args) -> None:
+    out = args.out / "costs"
+    result = _run(Setup(), [11], SCENARIOS, out, args,
+                  sweep=(("initial_offset", (0.0, 0.02)),))
+    rows = [{**r, "best": False, "shared": False} for r in result.rows]
+    ratios = _ratio_rows(rows)
+    write_json(out / "costs.json", {"rows": rows, "ratios": ratios,
+                                    "paper": PAPER, "tolerance": TOLERANCE})
+    columns = (
+        ("offset", ">6", lambda r: f"{1e3 * r['initial_offset']:g} mm"),
+        ("scenario", "<22", lambda r: r["scenario"]),
+        ("RMS = C_f [mm]", ">14", lambda r: f"{r['C_f']:.4f}"),
+        ("ISE [mm²·s]", ">11", lambda r: f"{1e6 * r['ise']:.4f}"),
+        ("IAE [mm·s]", ">10", lambda r: f"{1e3 * r['iae']:.3f}"),
+        ("final [mm]", ">10", lambda r: f"{1e3 * r['final_error']:.3f}"),
+    )
+    print(report.table(rows, columns))
+    mark = {True: "yes", False: "no"}
+    columns = (
+        ("offset", ">6", lambda r: f"{r['offset_mm']:g} mm"),
+        ("definition", "<12", lambda r: r["definition"]),
+        ("uncertain / nominal", ">19", lambda r: f"×{r['uncertain']:.2f}"),
+        ("(paper ×1.86)", ">13", lambda r: mark[r["uncertain_holds"]]),
+        ("u_r = 0 / nominal", ">17", lambda r: f"×{r['no-robust']:.2f}"),
+        ("(paper ×1.87)", ">13", lambda r: mark[r["no-robust_holds"]]),
+    )
+    print()
+    print(report.table(ratios, columns))
+    print(f"'yes': within a factor {TOLERANCE} of the paper's ratio")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("study", choices=("grid", "basis", "costs"))
+    parser.add_argument("--out", type=Path, default=Path("out/reproduction"))
+    parser.add_argument("--jobs", type=int, default=1, help="local processes")
+    parser.add_argument("--force", action="store_true", help="redo the runs finished in --out")
+    args = parser.parse_args()
+    try:
+        {"grid": grid, "basis": basis, "costs": costs}[args.study](args)
+    except LcpError as exc:
+        sys.exit(f"{parser.prog}: error: {exc}")
+
+
+if __name__ == "__main__":
+    main()
