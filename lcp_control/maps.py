@@ -77,7 +77,8 @@ def plot_map(rows: Sequence[dict], scenarios: Sequence[str],
             shown = np.log10(np.where(data > 0, data, np.nan)) if log else data
             image = ax.imshow(shown, origin="lower", aspect="auto", cmap="viridis")
             fig.colorbar(image, ax=ax, label=("log₁₀ " if log else "") + label)
-            if np.nanmax(saturation) > 0 and np.nanmin(saturation) == 0:
+            if (min(saturation.shape) >= 2 and np.nanmax(saturation) > 0
+                    and np.nanmin(saturation) == 0):  # a contour needs a 2 × 2 grid
                 ax.contour((saturation > 0).astype(float), levels=[0.5], colors="white",
                            linewidths=1.5)
             px, py = _position(getattr(default, fx), vx), _position(getattr(default, fy), vy)

@@ -637,5 +637,22 @@ def test_sweep_study_runs_every_point_and_resumes(tmp_path, capsys):
     with open(tmp_path / "results.csv", newline="") as handle:
         header = next(csv.reader(handle))
     assert "current_noise" in header and "noise_seed" in header
+    assert (tmp_path / "results.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"  # the maps
     code, out, _ = run_cli(capsys, *args)
     assert code == 0 and "0 runs simulated, 8 reused" in out
+
+
+def test_map_grid_and_default_position():
+    from lcp_control import maps
+
+    rows = [{"scenario": "nominal", "gamma": g, "lam": lam, "C_f": g * lam,
+             "saturation_fraction": [0.0, float(g > 2)]}
+            for g in (1.0, 2.0, 4.0) for lam in (0.1, 0.2)]
+    cost = maps.grid(rows, "nominal", ("gamma", "lam"), ((1.0, 2.0, 4.0), (0.1, 0.2)), "C_f")
+    np.testing.assert_allclose(cost, [[0.1, 0.2, 0.4], [0.2, 0.4, 0.8]])
+    saturated = maps.grid(rows, "nominal", ("gamma", "lam"), ((1.0, 2.0, 4.0), (0.1, 0.2)),
+                          "saturation")
+    np.testing.assert_array_equal(saturated, [[0, 0, 1], [0, 0, 1]])
+    assert maps._position(2.0 * 2**0.5, (1.0, 2.0, 4.0)) == pytest.approx(1.5)  # log axis
+    assert maps._position(1.5, (1.0, 2.0, 3.0)) == pytest.approx(0.5)  # linear axis
+    assert maps._position(5.0, (1.0, 2.0, 4.0)) is None
