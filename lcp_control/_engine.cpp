@@ -850,6 +850,15 @@ class Loop {
   double period_ = 0.0;
 };
 
+// The projection extension keeps ‖P̂‖ ≤ P_max: its rate has no outward part on the sphere, but
+// a finite step along it still leaves the ball by O(step²), so each step ends on the ball.
+template <typename Segment>
+void project(const Law &law, Segment p) {
+  if (law.kind != kSeries || law.leakage != kProjection) return;
+  const double norm = p.norm();
+  if (norm > law.projection_bound) p *= law.projection_bound / norm;
+}
+
 // RK4 with a fixed step on y = (q̇, I_a, controller state, sensor and estimator states) and q;
 // q advances on the joint manifold with pinocchio::integrate, so joints with nq ≠ nv are exact.
 // Continuous-time law: evaluated at every stage. Digital control: evaluated once per sample,
@@ -879,7 +888,10 @@ void integrate_run(Run &run, double t0, double dt, int steps, int check_every) {
     } else {
       if (k % every == 0) {
         const int s = k / every;
-        if (m) y.segment(2 * nv, m) += loop.period() * pending;  // P̂ of this sample (Euler)
+        if (m) {
+          y.segment(2 * nv, m) += loop.period() * pending;  // P̂ of this sample (Euler)
+          project(*run.law, y.segment(2 * nv, m));
+        }
         out = loop.sample(tick, s, t, q, y.data(), volts.data(), fresh.data(), pending.data());
         queue[s % (delay + 1)] = fresh;
         if (s >= delay) volts = queue[(s - delay) % (delay + 1)];  // zero until then
@@ -922,6 +934,7 @@ void integrate_run(Run &run, double t0, double dt, int steps, int check_every) {
     k2 += k4;
     k2 *= sixth;
     y += k2;
+    if (m && loop.continuous()) project(*run.law, y.segment(2 * nv, m));
     if (k % check_every == 0 || k == steps - 1) {
       const double t_next = t0 + dt * (k + 1);
       int bad = 0;

@@ -284,7 +284,8 @@ def _failure(kind: int, index: int, t: float, value: float) -> str | None:
         return None
     if kind == 1:
         parts = [name for bit, name in ((1, "q"), (2, "q_dot"), (4, "current"),
-                                        (8, "controller state")) if index & bit]
+                                        (8, "controller state"),
+                                        (16, "sensor or estimator state")) if index & bit]
         return f"simulation diverged at t = {t:.6g} s: non-finite {', '.join(parts)}"
     return (f"simulation diverged at t = {t:.6g} s: configuration q[{index}] = {value:.6g} is "
             f"far outside its limits")

@@ -102,13 +102,13 @@ class SensorModel:
     counts: int | None = None
 
     def __post_init__(self) -> None:
-        _number("noise", self.noise)
-        _number("bias", self.bias, low=None)
-        _number("resolution", self.resolution)
-        _number("range", self.range, strict=True, allow_inf=True)
-        _number("bandwidth", self.bandwidth, strict=True, allow_inf=True)
+        _number("SensorModel.noise", self.noise)
+        _number("SensorModel.bias", self.bias, low=None)
+        _number("SensorModel.resolution", self.resolution)
+        _number("SensorModel.range", self.range, strict=True, allow_inf=True)
+        _number("SensorModel.bandwidth", self.bandwidth, strict=True, allow_inf=True)
         if self.counts is not None:
-            _whole("encoder counts", self.counts, 1)
+            _whole("SensorModel encoder counts", self.counts, 1)
 
     @classmethod
     def encoder(cls, counts: int, **others) -> SensorModel:

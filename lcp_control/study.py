@@ -256,12 +256,19 @@ def plan_runs(
             uses_basis[scenario] = "terms" in run.controller.describe()
     cells = tuple(sorted(pairs, key=lambda cell: (cell[1], order[cell[0]])))
     plan = StudyPlan(setup, cells, uses_basis, robot, sweep=tuple(sweep))
-    for spec in {r.key: r for r in plan.runs if not r.point}.values():  # every size vs basis
-        build_run(setup, spec.scenario, terms=spec.terms, robot=robot, check_path=False)
-    for point in plan.points if sweep else ():  # every swept value, on each scenario once
-        for scenario in plan.scenarios:
+    for scenario, size in {plan.spec(s, m).key: (s, m) for s, m in cells}.values():
+        build_run(setup, scenario, terms=size, robot=robot, check_path=False)  # sizes vs basis
+    # every swept value, on each scenario once; the path again where a swept field moves it
+    moves_path = bool(set(sweeps.fields_of(sweep)) & sweeps.PATH_FIELDS)
+    for point in plan.points if sweep else ():
+        for k, scenario in enumerate(plan.scenarios):
             spec = plan.spec(scenario, cells[0][1], None, point)
-            build_run(spec.setup, scenario, terms=spec.terms, robot=robot, check_path=False)
+            build_run(spec.setup, scenario, terms=spec.terms, robot=robot,
+                      check_path=moves_path and k == 0)
+    keys = [r.key for r in plan.runs]
+    if len(set(keys)) != len(keys):
+        twice = sorted({k for k in keys if keys.count(k) > 1})
+        raise ParameterError(f"sweep values too close to tell apart in file names: {twice[:3]}")
     return plan
 
 

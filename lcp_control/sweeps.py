@@ -21,6 +21,8 @@ from .validation import parse_number
 
 #: A sweep: (field, values) pairs in the order given.
 Sweep = tuple[tuple[str, tuple[float | int, ...]], ...]
+#: Setup fields that move the desired path or the start: a sweep over them checks the path again.
+PATH_FIELDS = frozenset({"radius", "period", "ramp", "duration", "initial_offset"})
 
 
 def numeric_fields() -> dict[str, type]:
@@ -118,9 +120,9 @@ def points(sweep: Sweep) -> list[dict[str, float | int]]:
 
 
 def label(point: dict[str, float | int]) -> str:
-    """A file-name-safe label of a point: ``current_noise=0.01-noise_seed=3``."""
-    return "-".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
-                    for k, v in point.items())
+    """A file-name-safe label of a point, exact for every value (shortest repr of a float):
+    ``current_noise=0.01-noise_seed=3``."""
+    return "-".join(f"{k}={v!r}" for k, v in point.items())
 
 
 def merge(first: Sweep, second: Sweep) -> Sweep:

@@ -656,3 +656,24 @@ def test_map_grid_and_default_position():
     assert maps._position(2.0 * 2**0.5, (1.0, 2.0, 4.0)) == pytest.approx(1.5)  # log axis
     assert maps._position(1.5, (1.0, 2.0, 3.0)) == pytest.approx(0.5)  # linear axis
     assert maps._position(5.0, (1.0, 2.0, 4.0)) is None
+
+
+def test_sweep_plans_check_every_size_and_the_moved_path():
+    """Planning a sweep checks what a plan without one checks: every basis size, and the path
+    again at every point of a field that moves it."""
+    gamma = (("gamma", (1e3, 1e4)),)
+    with pytest.raises(lcp_control.ParameterError, match="terms=2000"):
+        plan_study(Setup(duration=0.3), [5, 2000], ["nominal"], sweep=gamma)
+    setup = Setup(center=(0.3, 0.15, 0.37), radius=0.05)  # 10 s: two whole turns
+    plan_study(setup, [11], ["nominal"])  # the base path fits
+    with pytest.raises(lcp_control.TrajectoryError, match="leaves the workspace"):
+        plan_study(setup, [11], ["nominal"], sweep=(("radius", (0.05, 0.15)),))
+
+
+def test_sweep_file_names_keep_every_value_apart():
+    from lcp_control.sweeps import label, parse_sweep, points
+
+    sweep = parse_sweep(["gamma=1e5:1.00001e5:lin:3"])
+    labels = [label(p) for p in points(sweep)]
+    assert len(set(labels)) == 3 and labels[0] == "gamma=100000.0"
+    assert float(labels[1].split("=")[1]) == sweep[0][1][1]  # exact, read back

@@ -336,6 +336,10 @@ def test_bad_parameters_are_named(changes, words):
                             check_path=False)
 
 
+def test_divergence_of_a_sensor_state_is_named():
+    assert "sensor or estimator state" in lc.engine._failure(1, 16, 1.0, 0.0)
+
+
 def test_unknown_signal_and_bad_sensor_values_are_named():
     with pytest.raises(lc.ParameterError, match="unknown signal 'current'"):
         lc.Sensing({"current": lc.SensorModel(noise=0.1)})

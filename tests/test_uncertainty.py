@@ -182,3 +182,15 @@ def test_leakage_parameters_are_checked():
     with pytest.raises(lc.ParameterError, match="projection_bound"):
         scenarios.build_run(scenarios.Setup(leakage="projection"), "nominal")
     assert math.isinf(lc.LegendreRobustController(nominal, basis).projection_bound)
+
+
+@pytest.mark.parametrize("rate", [None, 500.0])
+def test_projection_keeps_the_coefficients_on_the_ball_in_a_run(rate):
+    """A run whose P̂ reaches the bound (uncertain model, γ = 10⁵): ‖P̂‖ never exceeds P_max,
+    continuous-time or sampled (a step along the sphere would otherwise leave it by O(step²))."""
+    setup = scenarios.Setup(duration=3.0, gamma=1e5, leakage="projection", projection_bound=3.0,
+                            rate=rate)
+    result = scenarios.build_run(setup, "uncertain").simulate()
+    norms = np.linalg.norm(result.coefficients, axis=1)
+    assert norms.max() <= 3.0 * (1 + 1e-12)
+    assert norms.max() > 3.0 * (1 - 1e-6)  # the bound was reached

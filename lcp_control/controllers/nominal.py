@@ -40,9 +40,14 @@ class NominalModel:
         singular_threshold: float = 1e-2,
     ) -> None:
         for name, value in (("jacobian_scale", jacobian_scale), ("k_r_scale", k_r_scale)):
-            arr = np.asarray(value, dtype=float)
-            if not (np.all(np.isfinite(arr)) and np.all(arr > 0.0)):
-                raise ParameterError(f"{name}={value!r}: expected finite values > 0")
+            try:
+                arr = np.asarray(value, dtype=float)
+            except (TypeError, ValueError):
+                arr = np.array(np.nan)
+            if not (np.all(np.isfinite(arr)) and np.all(arr > 0.0)) or (
+                    name == "jacobian_scale" and arr.ndim):
+                what = "one number" if name == "jacobian_scale" else "one or one per joint"
+                raise ParameterError(f"{name}={value!r}: expected finite values > 0 ({what})")
         scale = np.asarray(k_r_scale, dtype=float)
         if scale.ndim and scale.shape != (robot.nv,):
             raise ParameterError(f"k_r_scale has {scale.size} factors: expected 1 or {robot.nv} "
