@@ -13,13 +13,11 @@ Timings only: nothing here is asserted.
 from __future__ import annotations
 
 import argparse
-import json
-import statistics
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+from timing import time_command
 
 SPREADS = ["mass=20%", "R=10%", "k_b=5%", "payload=0:1"]
 
@@ -31,19 +29,14 @@ def main() -> None:
     parser.add_argument("--batch", type=int, default=64)
     parser.add_argument("--repeat", type=int, default=1, help="studies (median)")
     args = parser.parse_args()
-    walls, inner, printed = [], [], ""
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "mc"
         command = [sys.executable, "-m", "lcp_control.bench", "--monte-carlo", str(args.runs),
                    "--vary", *SPREADS, "--scenarios", "nominal", "--jobs", str(args.jobs),
                    "--batch", str(args.batch), "--force", "--out", str(out)]
-        for _ in range(args.repeat):
-            start = time.perf_counter()
-            printed = subprocess.run(command, check=True, capture_output=True, text=True).stdout
-            walls.append(time.perf_counter() - start)
-            document = json.loads((out / "results.json").read_text())
-            inner.append(document["study_wall_s"])
-    wall, study = statistics.median(walls), statistics.median(inner)
+        timing = time_command(command, out, args.repeat)
+    wall, study, document, printed = (timing.command, timing.study, timing.document,
+                                      timing.printed)
     steps = args.runs * int(round(document["setup"]["duration"] / document["setup"]["dt"]))
     print(f"lcp-bench --monte-carlo {args.runs} --vary {' '.join(SPREADS)} --scenarios nominal "
           f"--jobs {args.jobs} --batch {args.batch}")

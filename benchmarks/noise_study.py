@@ -12,13 +12,11 @@ Timings only: nothing here is asserted.
 from __future__ import annotations
 
 import argparse
-import json
-import statistics
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+from timing import time_command
 
 EXAMPLE = Path(__file__).parent.parent / "examples" / "noise_study.py"
 
@@ -28,20 +26,13 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--repeat", type=int, default=1, help="studies (median)")
     args = parser.parse_args()
-    walls, inner = [], []
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "noise"
         command = [sys.executable, str(EXAMPLE), "--jobs", str(args.jobs), "--force",
                    "--out", str(out)]
-        for _ in range(args.repeat):
-            start = time.perf_counter()
-            subprocess.run(command, check=True, capture_output=True, text=True)
-            walls.append(time.perf_counter() - start)
-            document = json.loads((out / "results.json").read_text())
-            inner.append(document["study_wall_s"])
-        runs = len(document["rows"])
-    print(f"examples/noise_study.py --jobs {args.jobs}: {runs} runs")
-    print(f"  command {statistics.median(walls):.1f} s, study {statistics.median(inner):.1f} s "
+        timing = time_command(command, out, args.repeat)
+    print(f"examples/noise_study.py --jobs {args.jobs}: {len(timing.document['rows'])} runs")
+    print(f"  command {timing.command:.1f} s, study {timing.study:.1f} s "
           f"(median of {args.repeat})")
     print("  target: ≤ 60 s with --jobs 2")
 

@@ -13,25 +13,13 @@ Timings only: nothing here is asserted.
 from __future__ import annotations
 
 import argparse
-import json
-import statistics
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
 
+from timing import time_command
+
 from lcp_control import report
-
-
-def timed_study(jobs: int, out: Path) -> tuple[float, dict]:
-    """Wall time [s] of one default study with ``jobs`` processes, and its results.json."""
-    command = [sys.executable, "-m", "lcp_control.bench", "--jobs", str(jobs), "--force",
-               "--out", str(out)]
-    start = time.perf_counter()
-    subprocess.run(command, check=True, stdout=subprocess.DEVNULL)
-    wall = time.perf_counter() - start
-    return wall, json.loads((out / "results.json").read_text())
 
 
 def main() -> None:
@@ -44,14 +32,14 @@ def main() -> None:
     print(f"  {'jobs':>4}  {'command [s]':>11}  {'study [s]':>9}   runs")
     with tempfile.TemporaryDirectory() as tmp:
         for jobs in args.jobs:
-            walls, inner = [], []
-            for _ in range(args.repeat):
-                wall, doc = timed_study(jobs, Path(tmp) / f"jobs{jobs}")
-                walls.append(wall)
-                inner.append(doc["study_wall_s"])
-            print(f"  {jobs:4d}  {statistics.median(walls):11.2f}  "
-                  f"{statistics.median(inner):9.2f}   {doc['runs_simulated']} simulated for "
-                  f"{len(doc['rows'])} rows (min {min(walls):.2f} s, max {max(walls):.2f} s)")
+            out = Path(tmp) / f"jobs{jobs}"
+            command = [sys.executable, "-m", "lcp_control.bench", "--jobs", str(jobs),
+                       "--force", "--out", str(out)]
+            timing = time_command(command, out, args.repeat)
+            doc, walls = timing.document, timing.commands
+            print(f"  {jobs:4d}  {timing.command:11.2f}  {timing.study:9.2f}   "
+                  f"{doc['runs_simulated']} simulated for {len(doc['rows'])} rows "
+                  f"(min {min(walls):.2f} s, max {max(walls):.2f} s)")
     print("  target: ≤ 3 s for the command\n")
 
     print(report.table(doc["rows"]))

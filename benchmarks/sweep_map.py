@@ -13,13 +13,11 @@ asserted.
 from __future__ import annotations
 
 import argparse
-import json
-import statistics
-import subprocess
 import sys
 import tempfile
-import time
 from pathlib import Path
+
+from timing import time_command
 
 SWEEP = ["gamma=1e3:1e6:log:13", "lam=1e-6:1e-2:log:9"]
 
@@ -29,22 +27,15 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--repeat", type=int, default=1, help="studies (median)")
     args = parser.parse_args()
-    walls, inner = [], []
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "map"
         command = [sys.executable, "-m", "lcp_control.bench", "--sizes", "11", "--scenarios",
                    "nominal", "uncertain", "--sweep", *SWEEP, "--jobs", str(args.jobs),
                    "--force", "--out", str(out)]
-        for _ in range(args.repeat):
-            start = time.perf_counter()
-            subprocess.run(command, check=True, capture_output=True, text=True)
-            walls.append(time.perf_counter() - start)
-            document = json.loads((out / "results.json").read_text())
-            inner.append(document["study_wall_s"])
-        runs = len(document["rows"])
+        timing = time_command(command, out, args.repeat)
     print(f"lcp-bench --sizes 11 --scenarios nominal uncertain --sweep {' '.join(SWEEP)} "
-          f"--jobs {args.jobs}: {runs} runs")
-    print(f"  command {statistics.median(walls):.1f} s, study {statistics.median(inner):.1f} s "
+          f"--jobs {args.jobs}: {len(timing.document['rows'])} runs")
+    print(f"  command {timing.command:.1f} s, study {timing.study:.1f} s "
           f"(median of {args.repeat})")
     print("  target: ≤ 90 s with --jobs 2")
 

@@ -9,7 +9,8 @@ such; they are not in the paper):
 * ``e-mod``       dP̂/dt = γ‖μ‖ξ − σ_e‖μ‖P̂,    σ_e = 3000;
 * ``projection``  eq. (18) projected onto ‖P̂‖ ≤ 10.
 
-Writes into ``--out``: ``long_run.json`` (one row per run, the study runner's row format),
+Writes into ``--out``: ``long_run.json`` (one row per run, the study runner's row format, with
+‖P̂(T) − P̂(0)‖ and √(2γλT)),
 ``coefficients.png`` (‖P̂(t) − P̂(0)‖ with √(2γλt) for reference) and ``voltage.png`` (the
 largest commanded |v| in each 1 s window), and prints the table.
 
@@ -59,7 +60,11 @@ def main() -> None:
     results = simulate_batch([run.loop() for _, _, run in built], DURATION, setup.dt, threads=2)
     rows = []
     for (label, _, run), result in zip(built, results, strict=True):
-        rows.append({"adaptation": label, **scenarios.record(run, result)})
+        drift = float(np.linalg.norm(result.coefficients[-1] - result.coefficients[0]))
+        rows.append({"adaptation": label, **scenarios.record(run, result),
+                     "coefficient_drift": drift,
+                     "sqrt_2_gamma_lambda_T": math.sqrt(2 * run.setup.gamma * run.setup.lam
+                                                        * DURATION)})
     write_json(args.out / "long_run.json", {"duration_s": DURATION, "rows": rows})
 
     plt = plotting.plt
@@ -104,6 +109,7 @@ def main() -> None:
         ("max|v| cmd [V]", ">14", lambda r: f"{r['max_abs_voltage_command']:.1f}"),
         ("saturated", ">9", lambda r: f"{max(r['saturation_fraction']):.3f}"),
         ("TV [V/s]", ">9", lambda r: f"{r['voltage_variation']:.0f}"),
+        ("‖P̂(T) − P̂(0)‖", ">14", lambda r: f"{r['coefficient_drift']:.2f}"),
     )
     print(report.table(rows, columns))
     print(f"√(2γλT) at T = {DURATION:g} s: {math.sqrt(2 * setup.gamma * setup.lam * DURATION):.2f}"
