@@ -1,9 +1,12 @@
-"""``lcp-bench``: the paper's basis-size study from the command line.
+"""``lcp-bench``: the paper's basis-size study, Monte-Carlo studies and sweeps from the command
+line.
 
-Defaults reproduce the study on the shipped SCARA: sizes 11 13 15 17 19 × the scenarios
-nominal, uncertain, no-robust and conventional, 10 s each. The two scenarios whose controller
-uses no basis (no-robust, conventional) are simulated once and their row repeated on every size,
-marked ``=`` in the table and ``"shared": true`` in the files (:mod:`lcp_control.study`).
+Defaults reproduce the study on the shipped SCARA: sizes 11 13 15 17 19 × the six scenarios of
+the grid {exact, uncertain model} × {Legendre, u_r = 0, conventional}, 10 s each. The scenarios
+whose controller uses no basis (no-robust, conventional and their uncertain- twins) are
+simulated once and their row repeated on every size, marked ``=`` in the table and
+``"shared": true`` in the files (:mod:`lcp_control.study`). ``--sweep`` and the sensing
+options run the study at every point of a grid of Setup values (:mod:`lcp_control.sweeps`).
 
 Examples::
 

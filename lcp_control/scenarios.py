@@ -1,4 +1,4 @@
-"""The paper's study as data: every choice the paper leaves open, and the four scenarios.
+"""The paper's study as data: every choice the paper leaves open, and the scenarios.
 
 The paper fixes the law, γ's role, the motors and the uncertainty cases; it does not give the
 SCARA's links, the path, K_p, λ, β, the time normalisation of ξ, the run length or C_f. Each

@@ -3,7 +3,8 @@
 A study is a base :class:`~lcp_control.scenarios.Setup` and the (scenario, size) cells of its
 result table, one row each: every basis size (number of terms) × every scenario
 (:func:`plan_study`, what ``lcp-bench`` runs), or any list of cells (:func:`plan_runs`, e.g. the
-paper's eight runs that ``examples/scara_tracking.py`` reproduces). The scenarios
+paper's runs and the full grid that ``examples/scara_tracking.py`` reproduces), optionally at
+every point of a sweep over numeric Setup fields (:mod:`lcp_control.sweeps`). The scenarios
 that use no basis (``no-robust``, ``conventional``: their controllers have no ``terms``) give the
 same run for every size, so each is simulated **once** and its row repeated on every size with
 ``"shared": true`` (the table marks it ``=``).

@@ -498,7 +498,7 @@ with StudyFolder(folder).locked():
 
 
 def test_paper_runs_as_a_study():
-    """The example's study: the paper's eight runs, rows by size, one run per row."""
+    """The example's study: the paper's runs and the full grid, rows by size, one run per row."""
     plan = plan_runs(Setup(duration=0.3), paper_study())
     assert plan.cells == (("nominal", 11), ("uncertain", 11), ("no-robust", 11),
                           ("conventional", 11), ("uncertain-no-robust", 11),
