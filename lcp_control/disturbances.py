@@ -16,6 +16,7 @@ Text form (``lcp-bench --disturbance``), terms joined by ``+``:
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,14 +25,14 @@ from .exceptions import ParameterError
 from .validation import parse_number
 
 
-class Disturbance:
+class Disturbance(ABC):
     """φ(t) [V], one value per motor."""
 
     size: int
 
+    @abstractmethod
     def table(self, times: np.ndarray) -> np.ndarray:
         """φ at every time of ``times`` [s], shape (len(times), size) [V]."""
-        raise NotImplementedError
 
     def __call__(self, t: float) -> np.ndarray:
         return self.table(np.array([float(t)]))[0]
@@ -39,8 +40,9 @@ class Disturbance:
     def __add__(self, other: Disturbance) -> Disturbance:
         return Sum((self, other))
 
+    @abstractmethod
     def describe(self) -> str:
-        raise NotImplementedError
+        """The text form of :func:`parse_disturbance`."""
 
 
 @dataclass(frozen=True)
