@@ -187,6 +187,8 @@ class StudyPlan:
     def spec(self, scenario: str, size: int, draw: int | None = None,
              point: dict | None = None) -> RunSpec:
         point = point or {}
+        if not self.uses_basis[scenario]:  # the same run at every value of these
+            point = {k: v for k, v in point.items() if k not in sweeps.LEGENDRE_ONLY}
         setup = self.setup.replace(**point) if point else self.setup
         return RunSpec(setup, scenario, size if self.uses_basis[scenario] else None, draw,
                        tuple(point.items()))
@@ -195,17 +197,20 @@ class StudyPlan:
     def runs(self) -> list[RunSpec]:
         """Distinct runs, point by point of the sweep: shared (basis-free) ones first, as they
         tend to be the longest; in a Monte-Carlo study every cell on every drawn plant, plant
-        by plant."""
-        runs = []
+        by plant. A basis-free run is the same at every value of the swept fields only the
+        Legendre law reads (:data:`lcp_control.sweeps.LEGENDRE_ONLY`), so it appears once."""
+        runs: dict[str, RunSpec] = {}
         for point in self.points:
             if self.variation is not None:
-                runs += [self.spec(s, m, i, point) for i in range(self.draws)
+                specs = [self.spec(s, m, i, point) for i in range(self.draws)
                          for s, m in self.cells]
-                continue
-            specs = {self.spec(s, m, None, point).key: self.spec(s, m, None, point)
-                     for s, m in self.cells}
-            runs += sorted(specs.values(), key=lambda r: r.terms is not None)
-        return runs
+            else:
+                specs = sorted({self.spec(s, m, None, point).key: self.spec(s, m, None, point)
+                                for s, m in self.cells}.values(),
+                               key=lambda r: r.terms is not None)
+            for spec in specs:
+                runs.setdefault(spec.key, spec)
+        return list(runs.values())
 
 
 def plan_study(
@@ -266,9 +271,9 @@ def plan_runs(
             spec = plan.spec(scenario, cells[0][1], None, point)
             build_run(spec.setup, scenario, terms=spec.terms, robot=robot,
                       check_path=moves_path and k == 0)
-    keys = [r.key for r in plan.runs]
-    if len(set(keys)) != len(keys):
-        twice = sorted({k for k in keys if keys.count(k) > 1})
+    labels = [sweeps.label(point) for point in plan.points]
+    if len(set(labels)) != len(labels):
+        twice = sorted({k for k in labels if labels.count(k) > 1})
         raise ParameterError(f"sweep values too close to tell apart in file names: {twice[:3]}")
     return plan
 

@@ -21,6 +21,10 @@ from .validation import parse_number
 
 #: A sweep: (field, values) pairs in the order given.
 Sweep = tuple[tuple[str, tuple[float | int, ...]], ...]
+#: Setup fields that only the Legendre law reads (its gain, P̂(0), basis window and leakage): the
+#: laws without a basis give the same run at every value of them.
+LEGENDRE_ONLY = frozenset({"gamma", "initial_scale", "seed", "basis_horizon", "leakage_gain",
+                           "projection_bound"})
 #: Setup fields that move the desired path or the start: a sweep over them checks the path again.
 PATH_FIELDS = frozenset({"radius", "period", "ramp", "duration", "initial_offset"})
 

@@ -677,3 +677,19 @@ def test_sweep_file_names_keep_every_value_apart():
     labels = [label(p) for p in points(sweep)]
     assert len(set(labels)) == 3 and labels[0] == "gamma=100000.0"
     assert float(labels[1].split("=")[1]) == sweep[0][1][1]  # exact, read back
+
+
+def test_sweep_over_a_legendre_only_field_runs_basis_free_laws_once(tmp_path, capsys):
+    """γ is read by the Legendre law only: the conventional law's run is the same at every γ,
+    so it is simulated once and its row repeated; the Legendre rows differ."""
+    plan = plan_study(Setup(duration=0.3), [11], ["nominal", "conventional"],
+                      sweep=(("gamma", (1e3, 1e4, 1e5)),))
+    assert sorted(r.key for r in plan.runs) == sorted(
+        ["conventional"] + [f"nominal-legendre-11@gamma={g!r}" for g in (1e3, 1e4, 1e5)])
+    code, out, _ = run_cli(capsys, "--sizes", "11", "--scenarios", "nominal", "conventional",
+                           "--duration", "0.3", "--sweep", "gamma=1e3,1e4,1e5", "--out", tmp_path)
+    assert code == 0 and "4 runs simulated" in out
+    rows = results(tmp_path)["rows"]
+    assert [r["gamma"] for r in rows if r["scenario"] == "conventional"] == [1e3, 1e4, 1e5]
+    assert len({r["C_f"] for r in rows if r["scenario"] == "conventional"}) == 1
+    assert len({r["C_f"] for r in rows if r["scenario"] == "nominal"}) == 3
