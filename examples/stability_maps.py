@@ -71,8 +71,8 @@ def plot_boundaries(results: dict[float, study.StudyResult]):
             if saturated.any() and not saturated.all():
                 ax.contour(saturated.astype(float), levels=[0.5], colors=colors[duration])
             ax.plot([], [], color=colors[duration], label=f"T = {duration:g} s")
-        px = maps._position(Setup().gamma, vx)
-        py = maps._position(Setup().lam, vy)
+        px = maps.position(Setup().gamma, vx)
+        py = maps.position(Setup().lam, vy)
         ax.plot(px, py, "*", color="black", ms=14, label="default")
         ax.set_xticks(range(len(vx)), [f"{v:.2g}" for v in vx], rotation=45, fontsize=7)
         ax.set_yticks(range(len(vy)), [f"{v:.2g}" for v in vy], fontsize=7)

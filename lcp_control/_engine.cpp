@@ -627,7 +627,6 @@ class Loop {
       meas_[k].resize(sensing_.chain[k].size);
       rate_[k] = Vec::Zero(sensing_.chain[k].size);
     }
-    need_tip_ = need_[0] || sensing_.chain[0].filter >= 0;
     // the law may reuse the plant's Jacobian only where it measures q exactly
     share_ = law_.shares_plant_kinematics && law_.kind != kPython &&
              sensing_.chain[1].exact && sensing_.chain[1].bandwidth == 0.0;
@@ -639,9 +638,9 @@ class Loop {
                                     sensing_.chain[k].size);
   }
 
-  // The integrated state y = (q̇, I_a, controller state, sensor states, estimator states) at t0:
-  // sensors at rest on the initial signals, a dirty derivative starting from 0.
-  Vec initial_state(double t0, const Vec &q) {
+  // The integrated state y = (q̇, I_a, controller state, sensor states, estimator states) at the
+  // start: sensors at rest on the initial signals, a dirty derivative starting from 0.
+  Vec initial_state(const Vec &q) {
     const int base = static_cast<int>(run_.y0.size());
     int extra = 0;
     for (int k = 0; k < 3; ++k) {
@@ -668,7 +667,6 @@ class Loop {
     measure(0, y.data());
     for (int k = 0; k < 3; ++k)
       if (state_[k] >= 0) y.segment(state_[k], meas_[k].size()) = meas_[k];
-    (void)t0;
     return y;
   }
 
@@ -870,7 +868,7 @@ void integrate_run(Run &run, double t0, double dt, int steps, int check_every) {
   const int nq = plant.nq, nv = plant.nv, m = run.law->state_size;
   Loop loop(run, dt);
   Vec q = run.q0, qs(nq), q_next(nq);
-  Vec y = loop.initial_state(t0, q);
+  Vec y = loop.initial_state(q);
   const int ny = static_cast<int>(y.size()), base = 2 * nv + m;
   Vec ys(ny), k1(ny), k2(ny), k3(ny), k4(ny), qdot2(nv), qdot3(nv), step(nv);
   Vec volts = Vec::Zero(nv), scratch(nv), pending = Vec::Zero(m), fresh(nv);

@@ -47,7 +47,7 @@ def grid(rows: Sequence[dict], scenario: str, fields: tuple[str, str],
     return out
 
 
-def _position(value: float, axis: Sequence[float]) -> float | None:
+def position(value: float, axis: Sequence[float]) -> float | None:
     """Where ``value`` lies on a grid axis, in cell units (log-interpolated on a geometric
     axis); None outside it."""
     axis = np.asarray(axis, dtype=float)
@@ -81,7 +81,7 @@ def plot_map(rows: Sequence[dict], scenarios: Sequence[str],
                     and np.nanmin(saturation) == 0):  # a contour needs a 2 × 2 grid
                 ax.contour((saturation > 0).astype(float), levels=[0.5], colors="white",
                            linewidths=1.5)
-            px, py = _position(getattr(default, fx), vx), _position(getattr(default, fy), vy)
+            px, py = position(getattr(default, fx), vx), position(getattr(default, fy), vy)
             if px is not None and py is not None:
                 ax.plot(px, py, "*", color="red", ms=14, mec="white")
             ax.set_xticks(range(len(vx)), [f"{v:.3g}" for v in vx], rotation=45, fontsize=7)

@@ -209,6 +209,8 @@ class Run:
     terms: int = 11
     sensing: Sensing | None = None
     sampling: Sampling | None = None
+    #: max over the run of ‖φ(t)‖ [V] at the stage times (0 without a disturbance).
+    disturbance_norm: float = 0.0
 
     def loop(self, plant: ElectricPlant | None = None) -> ClosedLoop:
         """The closed loop of this run (on ``plant`` instead of the run's own, if given)."""
@@ -433,6 +435,7 @@ def build_run(
                             setup.plane, setup.ramp, grow=True)
     if check_path:
         check_reachable(robot, trajectory, q0, setup.duration)
+    phi_norm = true_disturbance_bound(setup, plant)
     nominal = nominal_model(setup, scenario, robot, motors)
     law = scenario_parts(scenario)[1]
     if law == "no-robust":
@@ -441,7 +444,8 @@ def build_run(
     elif law == "conventional":
         controller = ConventionalRobustController(
             nominal, motors, setup.kp, lam=setup.lam, beta=setup.beta, true_robot=robot,
-            disturbance_bound=stated_disturbance_bound(setup, plant),
+            disturbance_bound=(phi_norm if setup.disturbance_bound is None
+                               else float(setup.disturbance_bound)),
         )
         name = scenario
     else:
@@ -462,7 +466,7 @@ def build_run(
         )
         name = f"{scenario}-{basis_name}-{terms}"
     return Run(name, scenario, setup, robot, plant, controller, trajectory, q0, basis_name, terms,
-               sensing, sampling)
+               sensing, sampling, phi_norm)
 
 
 def nominal_model(setup: Setup, scenario: str, robot: Robot, motors: MotorSet) -> NominalModel:
@@ -507,14 +511,6 @@ def sensing_of(setup: Setup) -> tuple[Sensing | None, Sampling | None]:
     return (None if sensing.ideal else sensing), sampling
 
 
-def stated_disturbance_bound(setup: Setup, plant: ElectricPlant) -> float:
-    """φ̄ [V] stated to the conventional law: ``setup.disturbance_bound``, or by default the
-    true max over the run of ‖φ(t)‖ at the integrator's stage times."""
-    if setup.disturbance_bound is not None:
-        return float(setup.disturbance_bound)
-    return true_disturbance_bound(setup, plant)
-
-
 def true_disturbance_bound(setup: Setup, plant: ElectricPlant) -> float:
     """max over the run of ‖φ(t)‖ [V] at the stage times (0 without a disturbance)."""
     if plant.disturbance is None:
@@ -554,7 +550,7 @@ def record(run: Run, result: SimulationResult) -> dict:
         "sensing": result.sensing,
         "disturbance": {
             "phi": run.setup.disturbance,
-            "max_norm": true_disturbance_bound(run.setup, run.plant),
+            "max_norm": run.disturbance_norm,
             "stated_bound": params.get("disturbance_bound"),
             "payload": run.setup.payload, "payload_time": run.setup.payload_time,
         },

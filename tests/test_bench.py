@@ -653,9 +653,9 @@ def test_map_grid_and_default_position():
     saturated = maps.grid(rows, "nominal", ("gamma", "lam"), ((1.0, 2.0, 4.0), (0.1, 0.2)),
                           "saturation")
     np.testing.assert_array_equal(saturated, [[0, 0, 1], [0, 0, 1]])
-    assert maps._position(2.0 * 2**0.5, (1.0, 2.0, 4.0)) == pytest.approx(1.5)  # log axis
-    assert maps._position(1.5, (1.0, 2.0, 3.0)) == pytest.approx(0.5)  # linear axis
-    assert maps._position(5.0, (1.0, 2.0, 4.0)) is None
+    assert maps.position(2.0 * 2**0.5, (1.0, 2.0, 4.0)) == pytest.approx(1.5)  # log axis
+    assert maps.position(1.5, (1.0, 2.0, 3.0)) == pytest.approx(0.5)  # linear axis
+    assert maps.position(5.0, (1.0, 2.0, 4.0)) is None
 
 
 def test_sweep_plans_check_every_size_and_the_moved_path():
