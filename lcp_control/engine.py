@@ -20,18 +20,23 @@ quantisation, sensor bandwidth) and rate estimators between the plant and the la
 hold, computation delay); see :mod:`lcp_control.sensing`. The signals the law saw are then
 recorded at its samples (``SimulationResult.measured``).
 
+The step must resolve the electrical time constant L/R (3 ms for the paper's motors):
+:func:`check_step` refuses steps that make RK4 unstable on it (dt > 2.785 L/R) and warns
+above L/R, where RK4 still is stable but its damping of the current loses accuracy.
+
 The loop itself is C++ (``lcp_control/_engine.cpp``): Pinocchio's ABA and frame Jacobian on a
-model rebuilt from the Python one by :func:`model_spec`, the built-in laws of
-:mod:`lcp_control.controllers`, and the recording of every sample (X included). A controller of
-one's own, written for one run in Python, is called back at every stage through
-:meth:`~lcp_control.controllers.Controller.law`'s adapter: slower, same integrator. Runs are
-independent, so ``threads`` workers may share a batch; results do not depend on it.
+model rebuilt from the Python one by :func:`~lcp_control.model_spec.model_spec`, the
+built-in laws of :mod:`lcp_control.controllers`, and the recording of every sample (X
+included). A controller of one's own, written for one run in Python, is called back at every
+stage through :meth:`~lcp_control.controllers.Controller.law`'s adapter: slower, same integrator.
+Runs are independent, so ``threads`` workers may share a batch; results do not depend on it.
 """
 
 from __future__ import annotations
 
 import math
 import time
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -40,17 +45,12 @@ import pinocchio as pin
 
 from . import _engine
 from . import sensing as sensing_model
-from .exceptions import ParameterError, SimulationDivergedError, UnsupportedRobotError
+from .controllers.controller import Controller
+from .exceptions import ParameterError, SimulationDivergedError
+from .plant import ElectricPlant
 from .result import SimulationResult
+from .trajectories import Trajectory
 
-#: Pinocchio joint models the engine rebuilds, and their codes in ``_engine.cpp``.
-_JOINT_CODES = {
-    "JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2,
-    "JointModelPX": 3, "JointModelPY": 4, "JointModelPZ": 5,
-    "JointModelRevoluteUnaligned": 6, "JointModelPrismaticUnaligned": 7,
-    "JointModelRUBX": 8, "JointModelRUBY": 9, "JointModelRUBZ": 10,
-    "JointModelRevoluteUnboundedUnaligned": 11,
-}
 #: How often (in steps) runs are checked for divergence.
 DIVERGENCE_CHECK_EVERY = 64
 _HINT = (
@@ -59,52 +59,37 @@ _HINT = (
 )
 
 
-def model_spec(model: pin.Model, tip_id: int) -> dict:
-    """Pinocchio ``model`` and its frame ``tip_id`` as arrays, for ``_engine`` to rebuild.
-
-    Joint placements (4×4), joint-frame inertias (mass, lever, 3×3 rotational inertia), axes of
-    unaligned joints, armature, gravity and the tip frame's parent joint and placement: the
-    compiled model computes the same ABA, kinematics and Jacobians (tested to 1e-12).
-    """
-    joints = range(1, model.njoints)
-    types, axes = [], np.zeros((len(joints), 3))
-    for k, j in enumerate(joints):
-        joint = model.joints[j]
-        kind = joint.shortname()
-        if kind not in _JOINT_CODES:
-            raise UnsupportedRobotError(
-                f"joint {model.names[j]!r} of {model.name!r} is a {kind}; the engine simulates "
-                f"{sorted(_JOINT_CODES)}"
-            )
-        types.append(_JOINT_CODES[kind])
-        if "Unaligned" in kind:
-            axes[k] = joint.extract().axis
-    inertias = np.array([
-        [model.inertias[j].mass, *model.inertias[j].lever, *model.inertias[j].inertia.ravel()]
-        for j in joints
-    ]).reshape(len(joints), 13)
-    frame = model.frames[tip_id]
-    return {
-        "joint_types": types,
-        "parents": [int(model.parents[j]) for j in joints],
-        "axes": axes,
-        "placements": np.array([model.jointPlacements[j].homogeneous for j in joints]),
-        "inertias": inertias,
-        "armature": np.asarray(model.armature, dtype=float),
-        "gravity": np.asarray(model.gravity.linear, dtype=float),
-        "tip_parent": int(frame.parentJoint),
-        "tip_placement": frame.placement.homogeneous,
-    }
+#: RK4's stability limit on the real axis is |λ dt| ≤ 2.785.
+_RK4_STABILITY = 2.785
 
 
-_KINEMATIC_FIELDS = ("joint_types", "parents", "axes", "placements", "tip_parent",
-                     "tip_placement")
-
-
-def same_kinematics(a: dict, b: dict) -> bool:
-    """Whether two :func:`model_spec` dicts describe the same joints, placements and tip frame
-    (their masses and inertias may differ): then they have the same X(q) and J(q)."""
-    return all(np.array_equal(np.asarray(a[k]), np.asarray(b[k])) for k in _KINEMATIC_FIELDS)
+def check_step(plant: ElectricPlant, dt: float, duration: float) -> None:
+    """Validate dt and duration against the run and the motors' electrical time constant."""
+    if isinstance(dt, bool) or not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+        raise ParameterError(f"dt={dt!r}: expected a finite time step > 0 [s]")
+    if not (math.isfinite(duration) and duration > 0):
+        raise ParameterError(f"duration={duration!r}: expected a finite duration > 0 [s]")
+    if dt > duration:
+        raise ParameterError(f"dt={dt} s is longer than the run (duration={duration} s)")
+    steps = duration / dt
+    if abs(steps - round(steps)) > 1e-6 * max(steps, 1.0):
+        raise ParameterError(
+            f"duration={duration} s is not a whole number of steps dt={dt} s ({steps:.2f}); "
+            f"use dt = {duration / max(round(steps), 1):.6g} s"
+        )
+    tau_e = float(np.min(plant.motors.inductance / plant.motors.resistance))
+    if dt > _RK4_STABILITY * tau_e:
+        raise ParameterError(
+            f"dt={dt} s is too large for the motors: the electrical time constant L/R is "
+            f"{tau_e * 1e3:.3g} ms and RK4 is unstable above {_RK4_STABILITY * tau_e:.3g} s; "
+            f"use dt ≤ {tau_e:.3g} s"
+        )
+    if dt > tau_e:
+        warnings.warn(
+            f"dt={dt} s is coarse against the electrical time constant L/R = {tau_e:.3g} s; "
+            f"results may not be converged (check with dt/4)",
+            stacklevel=3,
+        )
 
 
 @dataclass
@@ -121,9 +106,9 @@ class ClosedLoop:
         sampling: Digital control (None: the continuous-time law at every RK4 stage).
     """
 
-    plant: object
-    controller: object
-    trajectory: object
+    plant: ElectricPlant
+    controller: Controller
+    trajectory: Trajectory
     q0: np.ndarray
     qdot0: np.ndarray | None = None
     current0: np.ndarray | None = None
@@ -157,8 +142,6 @@ def simulate_batch(
         One :class:`SimulationResult` per loop, in order. A run that diverged keeps the samples
         before its failure and the message in ``diverged``; the other runs go on.
     """
-    from .simulator import check_step  # the step checks live with the single-run API
-
     if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
         raise ParameterError(f"threads={threads!r}: expected a whole number ≥ 1")
     if not loops:
@@ -321,20 +304,3 @@ def _divergence_box(robot, margin: float) -> tuple[np.ndarray, np.ndarray]:
     lo = np.where(np.isfinite(lo), lo - margin * span, -np.inf)
     hi = np.where(np.isfinite(hi), hi + margin * span, np.inf)
     return np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(hi, dtype=float)
-
-
-def damped_solve(
-    jacobian: np.ndarray, w: np.ndarray, damping: float, singular_threshold: float = math.inf
-) -> tuple[np.ndarray, bool]:
-    """x with J x ≈ w, the toolkit's one damped least-squares solver (compiled).
-
-    A square J whose smallest singular value is ≥ ``singular_threshold`` is solved exactly (LU);
-    otherwise x = Jᵀ (J Jᵀ + δ² I)⁻¹ w with δ = ``damping``. Returns (x, σ_min(J) <
-    ``singular_threshold``). With the default threshold (∞) the damped form is always used.
-    """
-    jac = np.asarray(jacobian, dtype=float)
-    if jac.ndim != 2:
-        raise ParameterError(f"jacobian has shape {jac.shape}: expected a matrix")
-    x, near = _engine.damped_solve(jac, np.asarray(w, dtype=float).reshape(-1), float(damping),
-                                   float(singular_threshold))
-    return np.asarray(x), bool(near)

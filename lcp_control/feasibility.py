@@ -18,8 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from .engine import damped_solve
 from .exceptions import TrajectoryError
+from .linalg import damped_solve
 from .plant import ElectricPlant
 from .robot import Robot, joint_mass_matrix
 from .trajectories import Trajectory

@@ -25,8 +25,8 @@ import numpy as np
 import pinocchio as pin
 
 from . import _engine
-from .engine import model_spec
 from .exceptions import ParameterError
+from .model_spec import model_spec
 from .motors import MotorSet
 from .robot import Robot, joint_mass_matrix
 
@@ -80,7 +80,7 @@ class ElectricPlant:
         # damping> (Pinocchio parses it but ABA ignores it); the URDF's Coulomb <friction> is
         # not modelled.
         self.damping = motors.joint_damping + np.asarray(robot.model.damping)
-        #: The true model as arrays (:func:`~lcp_control.engine.model_spec`).
+        #: The true model as arrays (:func:`~lcp_control.model_spec.model_spec`).
         self.spec = model_spec(self.model, robot.tip_id)
         compiled = {
             "body": self.spec,

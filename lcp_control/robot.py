@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .engine import damped_solve
 from .exceptions import FrameNotFoundError, ParameterError
+from .linalg import damped_solve
 from .urdf import UrdfDescription
 
 AXES = "xyz"

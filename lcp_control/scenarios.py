@@ -49,7 +49,7 @@ from .controllers import (
 )
 from .controllers.legendre import LEAKAGES
 from .disturbances import parse_disturbance
-from .engine import ClosedLoop, disturbance_table, simulate_one
+from .engine import ClosedLoop, check_step, disturbance_table, simulate_one
 from .exceptions import ParameterError, ScenarioNotFoundError, TrajectoryError
 from .feasibility import check_reachable
 from .loading import load_robot
@@ -59,7 +59,6 @@ from .plant import ElectricPlant, Payload
 from .result import SimulationResult
 from .robot import AXES, Robot
 from .sensing import NEEDS_RATE, Sampling, Sensing, SensorModel
-from .simulator import check_step
 from .trajectories import Circle
 from .validation import (
     check_axes,
@@ -306,7 +305,7 @@ def validate_setup(setup: Setup, robot: Robot) -> None:
     ``robot`` is the arm ``setup.robot`` names, with any task axes (``setup.axes`` are checked
     against its degrees of freedom). Raises :class:`ParameterError` naming the field, the value
     and what was expected; ``dt`` and ``duration`` are checked against the motors by
-    :func:`lcp_control.simulator.check_step`, the basis name by
+    :func:`lcp_control.engine.check_step`, the basis name by
     :func:`lcp_control.bases.make_basis`.
     """
     if setup.tip is not None and setup.tip != robot.tip:

@@ -50,7 +50,7 @@ import pinocchio as pin
 from filelock import FileLock, Timeout
 
 from . import __version__, metrics, montecarlo, sweeps
-from .engine import ClosedLoop, simulate_batch
+from .engine import ClosedLoop, check_step, simulate_batch
 from .exceptions import ParameterError, StudyFolderError
 from .files import TEMPORARY_GLOB, write_atomic, write_figure, write_json
 from .loading import load_robot
@@ -59,7 +59,6 @@ from .plant import ElectricPlant
 from .result import SimulationResult
 from .robot import Robot
 from .scenarios import SCENARIOS, Run, Setup, build_run, check_scenario, record
-from .simulator import check_step
 from .variations import VariationSpec
 
 #: Row fields that measure the machine, not the run; everything else is bit-identical.

@@ -9,7 +9,8 @@ import pytest
 
 import lcp_control as lc
 from lcp_control import scenarios
-from lcp_control.engine import ClosedLoop, damped_solve, simulate_batch
+from lcp_control.engine import ClosedLoop, simulate_batch
+from lcp_control.linalg import damped_solve
 from lcp_control.variations import VariationSpec, perturbed_motors, perturbed_robot
 
 ARRAYS = ("q", "q_dot", "current", "voltage_command", "coefficients", "x", "bound",

@@ -79,7 +79,7 @@ def test_grid_builds_each_model_and_law(scenario):
     factors = {"exact": np.ones(3), "uncertain": np.full(3, 0.25), "kinematic": np.ones(3),
                "motor": np.array([0.6, 1.4, 1.0])}[model]
     np.testing.assert_allclose(nominal.k_r, factors * true_k_r, rtol=1e-15)
-    same = lc.engine.same_kinematics(nominal.spec, run.plant.spec)
+    same = lc.model_spec.same_kinematics(nominal.spec, run.plant.spec)
     assert same == (model != "kinematic")
     if law == "conventional":
         assert (controller._true_body() is not None) == (model == "kinematic")

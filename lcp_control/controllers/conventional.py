@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..engine import model_spec, same_kinematics
+from ..model_spec import model_spec, same_kinematics
 from ..motors import MotorSet
 from ..robot import Robot
 from .controller import LAW_CONVENTIONAL

@@ -9,8 +9,9 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from ..engine import damped_solve, model_spec
 from ..exceptions import ParameterError
+from ..linalg import damped_solve
+from ..model_spec import model_spec
 from ..motors import MotorSet
 from ..robot import Robot
 
@@ -82,13 +83,15 @@ class NominalModel:
 
     @property
     def spec(self) -> dict:
-        """The nominal kinematics as arrays for the compiled law (:func:`engine.model_spec`)."""
+        """The nominal kinematics as arrays for the compiled law
+        (:func:`~lcp_control.model_spec.model_spec`)."""
         if self._spec is None:
             self._spec = model_spec(self._model, self._tip)
         return self._spec
 
     def solve(self, jac: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, bool]:
-        """(Ĵ⁻¹ w, near_singular), by the compiled law's own solver (:func:`engine.damped_solve`).
+        """(Ĵ⁻¹ w, near_singular), by the compiled law's own solver
+        (:func:`~lcp_control.linalg.damped_solve`).
 
         A square Ĵ whose smallest singular value is at least ``singular_threshold`` is inverted
         exactly (LU), as in eq. (9); a near-singular or non-square Ĵ gets the damped inverse

@@ -22,8 +22,8 @@ from __future__ import annotations
 import numpy as np
 
 from .. import _engine
-from ..engine import same_kinematics
 from ..exceptions import ParameterError
+from ..model_spec import same_kinematics
 from ..plant import ElectricPlant
 from .controller import (
     FEEDBACK_SIGNALS,
