@@ -33,13 +33,10 @@ paper's ideal continuous-time feedback without disturbance.
 
 from __future__ import annotations
 
-import dataclasses
-from collections.abc import Mapping
-from dataclasses import dataclass, field
-
 import numpy as np
 
 from .bases import make_basis
+from .choices import ARM_GEAR, Setup, arm_placement, arm_setup, validate_setup
 from .controllers import (
     Controller,
     ConventionalRobustController,
@@ -47,325 +44,33 @@ from .controllers import (
     NominalModel,
     TaskSpaceController,
 )
-from .controllers.legendre import LEAKAGES
 from .disturbances import parse_disturbance
-from .engine import ClosedLoop, check_step, disturbance_table, simulate_one
-from .exceptions import ParameterError, ScenarioNotFoundError, TrajectoryError
+from .engine import check_step, disturbance_table
+from .exceptions import ParameterError, TrajectoryError
 from .feasibility import check_reachable
 from .loading import load_robot
-from .motors import MotorParameters, MotorSet
-from .placement import Placement, fit_circle
+from .motors import MotorSet
 from .plant import ElectricPlant, Payload
-from .result import SimulationResult
 from .robot import AXES, Robot
+from .run import Run, record
+from .scenario_grid import (
+    ALL_SCENARIOS,
+    LAWS,
+    MODELS,
+    PAPER_TERMS,
+    SCENARIOS,
+    check_scenario,
+    paper_study,
+    scenario_parts,
+)
 from .sensing import NEEDS_RATE, Sampling, Sensing, SensorModel
 from .trajectories import Circle
-from .validation import (
-    check_axes,
-    check_configuration,
-    check_joint_vector,
-    check_number,
-    check_plane,
-    check_vector,
-    check_whole,
-)
 
-SCENARIOS = ("nominal", "uncertain", "no-robust", "conventional", "uncertain-no-robust",
-             "uncertain-conventional")
-#: Nominal models ("exact" is the true arm and motors) and laws of the scenario names.
-MODELS = ("exact", "uncertain", "kinematic", "motor")
-LAWS = ("legendre", "no-robust", "conventional")
-#: Every scenario: model × law, named "<model>-<law>" with "nominal" for the exact Legendre
-#: run, the bare law for the exact model and the bare model for the Legendre law.
-ALL_SCENARIOS = SCENARIOS + ("kinematic", "kinematic-no-robust", "kinematic-conventional",
-                             "motor", "motor-no-robust", "motor-conventional")
-#: The paper's basis-size study.
-PAPER_TERMS = (11, 13, 15, 17, 19)
-
-
-@dataclass(frozen=True)
-class Setup:
-    """Parameters of the study. Defaults reproduce the paper on the shipped SCARA.
-
-    Path (SCARA): a horizontal circle of radius 0.10 m about (0.45, 0.15, 0.37) m, one turn
-    in 5 s (0.126 m/s), well inside the 0.1–0.7 m annulus the arm reaches, away from the
-    stretched-out singularity; its speed ramps up over 0.5 s so Ẋ_d has no step. The arm
-    starts at rest on the path (elbow branch picked by ``q_guess``), so every error is caused
-    by the dynamics and the uncertainty, not by an initial offset.
-    Other robots (``center=None``): a circle of ``radius`` about the tip's position at ``q0`` in
-    ``plane``, whose radius grows from zero (no jump in X_d); :func:`arm_placement` picks a
-    start pose, axes, plane and radius that the arm can follow. :func:`validate_setup` checks
-    every field against the robot.
-    """
-
-    robot: str = "scara"
-    tip: str | None = None
-    axes: str = "xyz"
-    #: Length of the run [s]: two turns of the circle.
-    duration: float = 10.0
-    #: RK4 step [s]. C_f agrees to 6 digits with dt/4 (benchmarks/convergence.py); RK4 stays
-    #: well inside its stability limit on the 3 ms electrical time constant (dt·R/L = 0.67).
-    dt: float = 2e-3
-    center: tuple[float, float, float] | None = (0.45, 0.15, 0.37)
-    radius: float = 0.10
-    period: float = 5.0
-    ramp: float = 0.5
-    plane: str = "xy"
-    #: Initial-IK guess on the SCARA (elbow-left branch); other robots start at ``q0``.
-    q_guess: tuple[float, ...] | None = (0.3, 1.2, 0.1)
-    q0: tuple[float, ...] | None = None
-    #: K_p [1/s] on each task axis.
-    kp: float = 20.0
-    #: γ. The paper's γ = 1000 is in its own units; in SI with this arm ‖μ‖ ≈ 1e-6, and
-    #: γ = 1000 leaves η̂ near 0.01 V, which changes nothing (see README, "Choices").
-    gamma: float = 3e4
-    #: λ of the robust term (units of η‖μ‖) and β [1/s]; β = 0 keeps the boundary layer, so the
-    #: voltage stays smooth.
-    lam: float = 1e-4
-    beta: float = 0.0
-    #: P̂(0) ~ U[0, initial_scale) per coefficient, from ``seed`` (the paper's random start).
-    initial_scale: float = 0.01
-    seed: int = 0
-    basis: str = "legendre"
-    terms: int = 11
-    #: ξ is evaluated on τ = 2t/H − 1 over the window [0, H], H = basis_horizon (default: the
-    #: run's duration, as in the paper's finite-time estimate).
-    basis_horizon: float | None = None
-    uncertain_jacobian_scale: float = 0.5
-    uncertain_k_r_scale: float = 0.25
-    #: The "kinematic" model's link-length error (alternating ±) and the "motor" model's
-    #: per-joint factors of K̂_r (cycled over the joints).
-    kinematic_error: float = 0.1
-    k_r_errors: tuple[float, ...] = (0.6, 1.4, 1.0)
-    motors: dict = field(default_factory=dict)
-    #: Initial offset [m]: the arm starts this far from the path's start, along the first axis
-    #: of the circle's plane (0: on the path, the paper's start).
-    initial_offset: float = 0.0
-    #: Adaptation of P̂: "none" (the paper's eq. 18), or the extensions "sigma" (dP̂/dt gains
-    #: −σP̂), "e-mod" (−σ‖μ‖P̂), "projection" (onto ‖P̂‖ ≤ projection_bound).
-    leakage: str = "none"
-    leakage_gain: float = 0.0
-    projection_bound: float | None = None
-    # --- what the controller receives (lcp_control.sensing); defaults: the paper's ideal feedback
-    #: Digital control: sample rate [Hz] (None: the continuous-time law at every RK4 stage) and
-    #: computation delay [samples].
-    rate: float | None = None
-    delay: int = 0
-    #: σ of white measurement noise per sample and a constant bias: X [m], q [rad], I_a [A].
-    position_noise: float = 0.0
-    position_bias: float = 0.0
-    joint_noise: float = 0.0
-    joint_bias: float = 0.0
-    current_noise: float = 0.0
-    current_bias: float = 0.0
-    #: Encoder counts per revolution (per metre on a prismatic joint) of q; None: exact.
-    encoder_counts: int | None = None
-    #: ADC of the currents: bits (None: exact) over ±adc_range [A] (25 A: stall at 40 V).
-    adc_bits: int | None = None
-    adc_range: float = 25.0
-    #: First-order bandwidth [Hz] of the current and position sensors (None: none).
-    current_bandwidth: float | None = None
-    position_bandwidth: float | None = None
-    #: Estimator of Ẋ, q̇, İ_a from the measured signals: "ideal" (the plant's own, the
-    #: paper's), "dirty" (s/(τs + 1), τ = derivative_tau [s]) or "difference" (digital only).
-    estimator: str = "ideal"
-    derivative_tau: float = 2e-3
-    #: Seed of the noise realisation, the same for every controller (common random numbers).
-    noise_seed: int = 0
-    # --- disturbances (lcp_control.disturbances)
-    #: φ(t) of eq. (4) in text form, e.g. "step:0.5@2+noise:0.2:20" (None: none).
-    disturbance: str | None = None
-    #: The bound φ̄ [V] stated to the conventional law (None: the true max ‖φ(t)‖ of the run).
-    disturbance_bound: float | None = None
-    #: A point mass [kg] that the tip picks up at payload_time [s] (0: none).
-    payload: float = 0.0
-    payload_time: float = 0.0
-
-    def replace(self, **changes) -> Setup:
-        unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
-        if unknown:
-            names = [f.name for f in dataclasses.fields(self)]
-            raise ParameterError(f"unknown setup fields {unknown}; fields: {names}")
-        return dataclasses.replace(self, **changes)
-
-    def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
-
-
-@dataclass
-class Run:
-    """Everything one simulation needs, built from a :class:`Setup` and a scenario."""
-
-    name: str
-    scenario: str
-    setup: Setup
-    robot: Robot
-    plant: ElectricPlant
-    controller: Controller
-    trajectory: Circle
-    q0: np.ndarray
-    basis: str = "legendre"
-    terms: int = 11
-    sensing: Sensing | None = None
-    sampling: Sampling | None = None
-    #: max over the run of ‖φ(t)‖ [V] at the stage times (0 without a disturbance).
-    disturbance_norm: float = 0.0
-
-    def loop(self, plant: ElectricPlant | None = None) -> ClosedLoop:
-        """The closed loop of this run (on ``plant`` instead of the run's own, if given)."""
-        return ClosedLoop(plant or self.plant, self.controller, self.trajectory, self.q0,
-                          name=self.name, sensing=self.sensing, sampling=self.sampling)
-
-    def simulate(self) -> SimulationResult:
-        return simulate_one(self.loop(), self.setup.duration, self.setup.dt)
-
-
-#: Gear of the arms' motors: the paper's motor behind a 1:100 reduction (harmonic drives of
-#: 6- and 7-axis arms are 1:100–1:160). The paper's r = 0.02 leaves too little torque to hold a
-#: UR5 against gravity without a large steady current.
-ARM_GEAR = 0.01
-#: Fields of a Setup that :func:`arm_placement` chooses when they are not given.
-_PLACED = ("axes", "plane", "radius")
-
-
-def arm_placement(
-    robot: Robot, q0: np.ndarray | None = None, **changes
-) -> tuple[Setup, Placement]:
-    """A :class:`Setup` for any arm, and how its circle was placed.
-
-    The circle grows from zero radius about the tip's start position (no jump in X_d). Start
-    pose, controlled axes, plane and radius are ``q0`` and ``changes["axes"|"plane"|"radius"]``
-    where given (honoured and checked), else the first candidate of
-    :func:`lcp_control.placement.fit_circle` whose path the arm reaches and its motors can
-    drive (5 cm in the xy plane from the arm's ready or best-conditioned pose comes first).
-    Motors: the paper's, with gear :data:`ARM_GEAR` on revolute joints. Every other field of
-    ``changes`` replaces the default of the setup.
-
-    Raises:
-        ParameterError: a given value is malformed or does not suit the robot.
-        TrajectoryError: no candidate fits (the message lists each and why it failed).
-    """
-    gear = MotorParameters(gear=ARM_GEAR)
-    revolute = [n for n, p in zip(robot.dof_names, robot.prismatic, strict=True) if not p]
-    base = Setup(robot=robot.name, tip=robot.tip, center=None, radius=0.05, period=5.0,
-                 ramp=1.0, q_guess=None, motors=dict.fromkeys(revolute, gear))
-    explicit = {name: changes.pop(name) for name in _PLACED if name in changes}
-    base = base.replace(**changes)
-    motors = MotorSet.for_robot(robot, overrides=base.motors)
-    check_step(ElectricPlant(robot, motors), base.dt, base.duration)
-    placement = fit_circle(
-        robot, motors, period=base.period, ramp=base.ramp, duration=base.duration, dt=base.dt,
-        q0=q0, **explicit,
-    )
-    setup = base.replace(axes=placement.axes, plane=placement.plane, radius=placement.radius,
-                         q0=tuple(float(v) for v in placement.q0))
-    return setup, placement
-
-
-def arm_setup(robot: Robot, q0: np.ndarray | None = None, **changes) -> Setup:
-    """The :class:`Setup` of :func:`arm_placement` (a circle that fits the arm)."""
-    return arm_placement(robot, q0, **changes)[0]
-
-
-def check_scenario(name: str) -> str:
-    if name not in ALL_SCENARIOS:
-        raise ScenarioNotFoundError(name, ALL_SCENARIOS)
-    return name
-
-
-def scenario_parts(name: str) -> tuple[str, str]:
-    """(model, law) of a scenario name: ``"uncertain-conventional"`` → (uncertain,
-    conventional), ``"nominal"`` → (exact, legendre), ``"no-robust"`` → (exact, no-robust)."""
-    check_scenario(name)
-    if name == "nominal":
-        return "exact", "legendre"
-    if name in LAWS:
-        return "exact", name
-    model, _, law = name.partition("-")
-    return model, law or "legendre"
-
-
-#: Setup fields that are plain numbers: (field, lower bound, strictly above it).
-_NUMBERS = (
-    ("radius", 0.0, True), ("period", 0.0, True), ("ramp", 0.0, False), ("kp", 0.0, True),
-    ("gamma", 0.0, True), ("lam", 0.0, True), ("beta", 0.0, False),
-    ("initial_scale", 0.0, False), ("uncertain_jacobian_scale", 0.0, True),
-    ("uncertain_k_r_scale", 0.0, True), ("position_noise", 0.0, False),
-    ("joint_noise", 0.0, False), ("current_noise", 0.0, False), ("adc_range", 0.0, True),
-    ("derivative_tau", 0.0, True), ("payload", 0.0, False), ("payload_time", 0.0, False),
-    ("initial_offset", 0.0, False), ("leakage_gain", 0.0, False),
-)
-#: Setup fields that are finite numbers of any sign.
-_SIGNED = ("position_bias", "joint_bias", "current_bias")
-
-
-def validate_setup(setup: Setup, robot: Robot) -> None:
-    """Check every field of ``setup`` against ``robot`` before anything is built from it.
-
-    ``robot`` is the arm ``setup.robot`` names, with any task axes (``setup.axes`` are checked
-    against its degrees of freedom). Raises :class:`ParameterError` naming the field, the value
-    and what was expected; ``dt`` and ``duration`` are checked against the motors by
-    :func:`lcp_control.engine.check_step`, the basis name by
-    :func:`lcp_control.bases.make_basis`.
-    """
-    if setup.tip is not None and setup.tip != robot.tip:
-        raise ParameterError(
-            f"Setup.tip={setup.tip!r}, but the robot given tracks frame {robot.tip!r}: load the "
-            f"robot with tip={setup.tip!r} or set tip=None"
-        )
-    axes = check_axes("Setup.axes", setup.axes, robot)
-    check_plane("Setup.plane", setup.plane, axes)
-    for name, low, strict in _NUMBERS:
-        check_number(f"Setup.{name}", getattr(setup, name), low=low, strict=strict)
-    for name in _SIGNED:
-        check_number(f"Setup.{name}", getattr(setup, name), low=-np.inf, strict=True)
-    for name in ("rate", "current_bandwidth", "position_bandwidth"):
-        if getattr(setup, name) is not None:
-            check_number(f"Setup.{name}", getattr(setup, name))
-    if setup.disturbance_bound is not None:
-        check_number("Setup.disturbance_bound", setup.disturbance_bound, strict=False)
-    check_whole("Setup.delay", setup.delay)
-    if not -1.0 < setup.kinematic_error < 1.0:
-        raise ParameterError(f"Setup.kinematic_error={setup.kinematic_error!r}: expected a "
-                             f"relative error in (−1, 1)")
-    check_vector("Setup.k_r_errors", setup.k_r_errors, len(setup.k_r_errors) or 1,
-                 "positive factors of K̂_r, cycled over the joints")
-    if not all(f > 0 for f in setup.k_r_errors):
-        raise ParameterError(f"Setup.k_r_errors={setup.k_r_errors!r}: expected factors > 0")
-    if setup.leakage not in LEAKAGES:
-        raise ParameterError(f"Setup.leakage={setup.leakage!r}: expected one of "
-                             f"{list(LEAKAGES)}")
-    if setup.leakage in ("sigma", "e-mod") and not setup.leakage_gain > 0:
-        raise ParameterError(f"Setup.leakage_gain={setup.leakage_gain!r}: {setup.leakage} "
-                             f"needs a gain > 0")
-    if setup.leakage == "projection" and setup.projection_bound is None:
-        raise ParameterError("Setup.projection_bound: leakage='projection' needs a bound > 0")
-    if setup.projection_bound is not None:
-        check_number("Setup.projection_bound", setup.projection_bound)
-    check_whole("Setup.noise_seed", setup.noise_seed)
-    for name in ("encoder_counts", "adc_bits"):
-        if getattr(setup, name) is not None:
-            check_whole(f"Setup.{name}", getattr(setup, name), low=1)
-    if setup.basis_horizon is not None:
-        check_number("Setup.basis_horizon", setup.basis_horizon)
-    check_whole("Setup.terms", setup.terms, low=1)
-    check_whole("Setup.seed", setup.seed)
-    if setup.center is not None:
-        check_vector("Setup.center", setup.center, 3, "a point [m] in the world frame")
-    if setup.q_guess is not None:
-        check_joint_vector("Setup.q_guess", setup.q_guess, robot, "an inverse-kinematics guess")
-    if setup.q0 is not None:
-        check_configuration("Setup.q0", setup.q0, robot)
-    if not isinstance(setup.motors, Mapping):
-        raise ParameterError(
-            f"Setup.motors={setup.motors!r}: expected a mapping joint name → MotorParameters"
-        )
-    for name, motor in setup.motors.items():
-        if not isinstance(motor, MotorParameters):
-            raise ParameterError(
-                f"Setup.motors[{name!r}] is a {type(motor).__name__}: expected MotorParameters"
-            )
-    MotorSet.for_robot(robot, overrides=setup.motors)  # names every unknown joint
+__all__ = [
+    "ALL_SCENARIOS", "ARM_GEAR", "LAWS", "MODELS", "PAPER_TERMS", "Run", "SCENARIOS", "Setup",
+    "arm_placement", "arm_setup", "build_run", "check_scenario", "nominal_model", "paper_study",
+    "record", "scenario_parts", "sensing_of", "true_disturbance_bound", "validate_setup",
+]
 
 
 def _initial_configuration(robot: Robot, setup: Setup, target: np.ndarray | None) -> np.ndarray:
@@ -517,40 +222,3 @@ def true_disturbance_bound(setup: Setup, plant: ElectricPlant) -> float:
     times = 0.5 * setup.dt * np.arange(2 * int(round(setup.duration / setup.dt)) + 1)
     table = disturbance_table(plant.disturbance, times, plant.nv)
     return float(np.max(np.linalg.norm(table, axis=1)))
-
-
-def paper_study() -> list[tuple[str, int]]:
-    """(scenario, terms) of the paper's runs: nominal 11–19, then the three comparisons."""
-    return [("nominal", m) for m in PAPER_TERMS] + [
-        ("uncertain", 11),
-        ("no-robust", 11),
-        ("conventional", 11),
-        ("uncertain-no-robust", 11),
-        ("uncertain-conventional", 11),
-    ]
-
-
-def record(run: Run, result: SimulationResult) -> dict:
-    """One row of ``summary.json`` / ``results.json`` for a finished run."""
-    controller = run.controller
-    params = controller.describe()
-    return {
-        "name": run.name,
-        "scenario": run.scenario,
-        "controller": params["controller"],
-        # no-robust and conventional rows use no basis; they carry the study's basis and size
-        # so that tables line up, and say so in "uses_basis".
-        "basis": run.basis,
-        "terms": run.terms,
-        "uses_basis": "terms" in params,
-        **result.summary(),  # max_abs_voltage applied, max_abs_voltage_command asked for
-        "robot": run.robot.name,
-        "controller_parameters": params,
-        "sensing": result.sensing,
-        "disturbance": {
-            "phi": run.setup.disturbance,
-            "max_norm": run.disturbance_norm,
-            "stated_bound": params.get("disturbance_bound"),
-            "payload": run.setup.payload, "payload_time": run.setup.payload_time,
-        },
-    }

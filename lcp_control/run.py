@@ -1,0 +1,85 @@
+"""One simulation's parts (:class:`Run`) and its row of ``summary.json`` (:func:`record`).
+
+A :class:`Run` is what :func:`lcp_control.stages.build_run` gives: the true plant, the
+controller, the desired path, the start configuration and what the controller receives
+(sensing, sampling). It holds no logic of its own beyond joining them into a
+:class:`~lcp_control.engine.ClosedLoop`; :func:`record` turns a finished run into one table row.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .choices import Setup
+from .controllers import Controller
+from .engine import ClosedLoop, simulate_one
+from .plant import ElectricPlant
+from .result import SimulationResult
+from .robot import Robot
+from .sensing import Sampling, Sensing
+from .trajectories import Circle
+
+
+@dataclass
+class Run:
+    """Everything one simulation needs, built from a :class:`Setup` and a scenario.
+
+    ``plant`` is the truth (robot and motors, disturbance φ(t) [V], payload); ``controller``
+    was built from a nominal model of it; ``trajectory`` is X_d(t) [m]; ``q0`` the start
+    configuration (nq: rad per revolute joint, m per prismatic one), at rest with I_a = 0.
+    ``basis`` and ``terms`` are the run's basis and size (carried by laws without a basis too,
+    so that tables line up); ``sensing`` and ``sampling`` are None for the paper's exact
+    continuous-time feedback.
+    """
+
+    name: str
+    scenario: str
+    setup: Setup
+    robot: Robot
+    plant: ElectricPlant
+    controller: Controller
+    trajectory: Circle
+    q0: np.ndarray
+    basis: str = "legendre"
+    terms: int = 11
+    sensing: Sensing | None = None
+    sampling: Sampling | None = None
+    #: max over the run of ‖φ(t)‖ [V] at the stage times (0 without a disturbance).
+    disturbance_norm: float = 0.0
+
+    def loop(self, plant: ElectricPlant | None = None) -> ClosedLoop:
+        """The closed loop of this run (on ``plant`` instead of the run's own, if given)."""
+        return ClosedLoop(plant or self.plant, self.controller, self.trajectory, self.q0,
+                          name=self.name, sensing=self.sensing, sampling=self.sampling)
+
+    def simulate(self) -> SimulationResult:
+        """This run over ``setup.duration`` [s] with RK4 step ``setup.dt`` [s]."""
+        return simulate_one(self.loop(), self.setup.duration, self.setup.dt)
+
+
+def record(run: Run, result: SimulationResult) -> dict:
+    """One row of ``summary.json`` / ``results.json`` for a finished run."""
+    controller = run.controller
+    params = controller.describe()
+    return {
+        "name": run.name,
+        "scenario": run.scenario,
+        "controller": params["controller"],
+        # no-robust and conventional rows use no basis; they carry the study's basis and size
+        # so that tables line up, and say so in "uses_basis".
+        "basis": run.basis,
+        "terms": run.terms,
+        "uses_basis": "terms" in params,
+        **result.summary(),  # max_abs_voltage applied, max_abs_voltage_command asked for
+        "robot": run.robot.name,
+        "controller_parameters": params,
+        "sensing": result.sensing,
+        "disturbance": {
+            "phi": run.setup.disturbance,
+            "max_norm": run.disturbance_norm,
+            "stated_bound": params.get("disturbance_bound"),
+            "payload": run.setup.payload, "payload_time": run.setup.payload_time,
+        },
+    }

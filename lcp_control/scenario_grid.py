@@ -1,0 +1,79 @@
+"""The scenario grid: names of {nominal model} × {law}, and the paper's runs.
+
+Scenarios (names shared by the example, ``summary.json`` and ``lcp-bench``): the grid
+{exact, uncertain nominal model} × {Legendre law, u_r = 0, conventional law}.
+
+* ``nominal``      Legendre law, exact nominal model (Ĵ = J, K̂_r = K_r);
+* ``uncertain``    Legendre law with Ĵ = 0.5 J and K̂_r = 0.25 K_r;
+* ``no-robust``    the same law with u_r = 0, exact nominal model;
+* ``conventional`` eq. (9) with the known bound η(t) of eq. (8), exact nominal model;
+* ``uncertain-no-robust``, ``uncertain-conventional``: those two with the uncertain model
+  (the conventional law's bound then covers the model error, eq. 8's third term).
+
+Uncertainty that is not a scalar gain (not in the default study; :data:`ALL_SCENARIOS`):
+
+* ``kinematic`` (and ``-no-robust``, ``-conventional``): the nominal model's link lengths are
+  off by ±``kinematic_error`` (:meth:`~lcp_control.robot.Robot.with_link_errors`), which
+  rotates Ĵ; the conventional law's bound then inverts the true J;
+* ``motor`` (and ``-no-robust``, ``-conventional``): K̂_r off joint by joint, by the factors
+  ``k_r_errors``.
+
+The numbers behind each model (``uncertain_jacobian_scale``, ``kinematic_error``, ...) are
+fields of :class:`~lcp_control.choices.Setup`; :func:`lcp_control.stages.build_controller`
+turns a name into a controller.
+"""
+
+from __future__ import annotations
+
+from .exceptions import ScenarioNotFoundError
+
+SCENARIOS = ("nominal", "uncertain", "no-robust", "conventional", "uncertain-no-robust",
+             "uncertain-conventional")
+#: Nominal models ("exact" is the true arm and motors) and laws of the scenario names.
+MODELS = ("exact", "uncertain", "kinematic", "motor")
+LAWS = ("legendre", "no-robust", "conventional")
+#: Every scenario: model × law, named "<model>-<law>" with "nominal" for the exact Legendre
+#: run, the bare law for the exact model and the bare model for the Legendre law.
+ALL_SCENARIOS = SCENARIOS + ("kinematic", "kinematic-no-robust", "kinematic-conventional",
+                             "motor", "motor-no-robust", "motor-conventional")
+#: The paper's basis-size study.
+PAPER_TERMS = (11, 13, 15, 17, 19)
+
+
+def check_scenario(name: str) -> str:
+    """``name`` if it is one of :data:`ALL_SCENARIOS`; else ScenarioNotFoundError listing them."""
+    if name not in ALL_SCENARIOS:
+        raise ScenarioNotFoundError(name, ALL_SCENARIOS)
+    return name
+
+
+def scenario_parts(name: str) -> tuple[str, str]:
+    """(model, law) of a scenario name: ``"uncertain-conventional"`` → (uncertain,
+    conventional), ``"nominal"`` → (exact, legendre), ``"no-robust"`` → (exact, no-robust)."""
+    check_scenario(name)
+    if name == "nominal":
+        return "exact", "legendre"
+    if name in LAWS:
+        return "exact", name
+    model, _, law = name.partition("-")
+    return model, law or "legendre"
+
+
+def run_name(scenario: str, basis: str, terms: int) -> str:
+    """The name of a run: ``"<scenario>-<basis>-<terms>"`` for the Legendre law (the only one
+    with a basis), the bare scenario for the others (``"uncertain-legendre-11"``,
+    ``"conventional"``)."""
+    if scenario_parts(scenario)[1] == "legendre":
+        return f"{scenario}-{basis}-{terms}"
+    return scenario
+
+
+def paper_study() -> list[tuple[str, int]]:
+    """(scenario, terms) of the paper's runs: nominal 11–19, then the three comparisons."""
+    return [("nominal", m) for m in PAPER_TERMS] + [
+        ("uncertain", 11),
+        ("no-robust", 11),
+        ("conventional", 11),
+        ("uncertain-no-robust", 11),
+        ("uncertain-conventional", 11),
+    ]
