@@ -1,0 +1,162 @@
+"""Simulating a study's runs: in batches of the engine, here, in a process pool or on Dask.
+
+Runs are independent and deterministic, so where they run and how they are batched changes no
+number of their rows (only the timings, :data:`lcp_control.study.TIMING_KEYS`).
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import numbers
+from collections.abc import Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+
+from .. import montecarlo, sweeps
+from ..engine import ClosedLoop, simulate_batch
+from ..exceptions import ParameterError
+from ..result import SimulationResult
+from ..robot import Robot
+from ..scenarios import Run, build_run, record
+from .plan import RunSpec, StudyPlan
+
+#: Runs per engine call by default.
+DEFAULT_BATCH = 64
+
+
+def simulate_specs(specs: Sequence[RunSpec], robot: Robot, plan: StudyPlan | None = None,
+                   *, threads: int = 1) -> list[dict]:
+    """Simulate ``specs`` on ``robot`` (the one their setup names) as one batch of the engine
+    and return their result rows (see :func:`lcp_control.scenarios.record`), in order.
+
+    Each distinct (scenario, terms) is built once; a Monte-Carlo spec (``draw`` set) runs that
+    controller on the true plant drawn by ``plan.variation`` (:func:`montecarlo.varied_loop`),
+    and its row adds ``index`` and ``draws``. A run that diverges is a finished run too: its
+    row holds the metrics of the samples before the failure and the message in ``diverged``.
+    """
+    if not specs:
+        return []
+    built: dict[tuple, Run] = {}
+    loops = [_loop(spec, robot, plan, built) for spec in specs]
+    grid = {}  # one engine batch per (duration, dt): a sweep may change them
+    for k, spec in enumerate(specs):
+        grid.setdefault((spec.setup.duration, spec.setup.dt), []).append(k)
+    results: list = [None] * len(specs)
+    for (duration, dt), members in grid.items():
+        batch = simulate_batch([loops[k][0] for k in members], duration, dt, threads=threads)
+        for k, result in zip(members, batch, strict=True):
+            results[k] = result
+    rows = []
+    for spec, (_, run, extra), result in zip(specs, loops, results, strict=True):
+        row = record(run, result)
+        row["key"] = spec.key
+        row.update(extra)
+        rows.append(row)
+    return rows
+
+
+def _loop(spec: RunSpec, robot: Robot, plan: StudyPlan | None, built: dict
+          ) -> tuple[ClosedLoop, Run, dict]:
+    """The closed loop of ``spec``, the run it was built from, and the row fields it adds."""
+    cell = (id(spec.setup), spec.scenario, spec.terms)
+    if cell not in built:
+        # the plan checked the path (plan_runs); the run's own checks stay
+        built[cell] = build_run(spec.setup, spec.scenario, terms=spec.terms, robot=robot,
+                                check_path=False)
+    run = built[cell]
+    if spec.draw is None:
+        return run.loop(), run, {}
+    if plan is None or plan.variation is None:
+        raise ParameterError(f"run {spec.key!r} needs the Monte-Carlo plan it belongs to")
+    loop, draws = montecarlo.varied_loop(run, plan.variation, plan.draw_seed, spec.draw)
+    return loop, run, {"index": spec.draw, "draws": draws}
+
+
+def chunks(specs: Sequence[RunSpec], batch: int, jobs: int) -> list[list[RunSpec]]:
+    """``specs`` in batches of at most ``batch`` runs, small enough that ``jobs`` workers all
+    get work. Runs are independent, so the split changes no result."""
+    if not specs:
+        return []
+    size = max(1, min(batch, math.ceil(len(specs) / max(jobs, 1))))
+    return [list(specs[k:k + size]) for k in range(0, len(specs), size)]
+
+
+def execute(
+    specs: Sequence[RunSpec],
+    robot: Robot,
+    *,
+    jobs: int = 1,
+    scheduler: str | None = None,
+    batch: int = DEFAULT_BATCH,
+    plan: StudyPlan | None = None,
+) -> Iterator[dict]:
+    """Simulate ``specs`` on ``robot`` in batches of the engine, yielding each row once its
+    batch finishes (batches in finishing order, rows in batch order).
+
+    Args:
+        robot: Sent to the workers pickled (0.1 MB for the SCARA, exact: Pinocchio serialises
+            the model), so no worker parses the URDF again.
+        jobs: Local processes. 1 runs in this process; more use a ``spawn`` process pool (a
+            fresh interpreter per worker, safe with Pinocchio's threads and state).
+        scheduler: Address of a Dask distributed scheduler (``tcp://host:8786``); the batches
+            are sent to its workers instead (needs ``lcp-control[distributed]``).
+        batch: Most runs per engine call (memory: about 0.16 MB per simulated second and run).
+        plan: The study the specs belong to (needed for Monte-Carlo specs).
+    """
+    if isinstance(batch, bool) or not isinstance(batch, numbers.Integral) or batch < 1:
+        raise ParameterError(f"--batch {batch!r}: expected a whole number of runs ≥ 1")
+    groups = chunks(specs, int(batch), 1 if scheduler is None and jobs <= 1 else jobs)
+    if not groups:
+        return
+    if scheduler is not None:
+        yield from _execute_dask(groups, robot, plan, scheduler)
+    elif jobs <= 1:
+        for group in groups:
+            yield from simulate_specs(group, robot, plan)
+    else:
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=min(jobs, len(groups)), mp_context=context) as pool:
+            futures = [pool.submit(simulate_specs, group, robot, plan) for group in groups]
+            try:
+                for future in as_completed(futures):
+                    yield from future.result()
+            finally:
+                for future in futures:
+                    future.cancel()
+
+
+def _execute_dask(groups: Sequence[list[RunSpec]], robot: Robot, plan: StudyPlan | None,
+                  scheduler: str) -> Iterator[dict]:
+    try:
+        from distributed import Client
+        from distributed import as_completed as dask_completed
+    except ImportError:
+        raise ParameterError(
+            "--scheduler needs Dask distributed: pip install 'lcp-control[distributed]'"
+        ) from None
+    try:
+        client = Client(scheduler, timeout=10, set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise ParameterError(f"cannot reach the Dask scheduler {scheduler!r}: {exc}") from None
+    with client:
+        [shared] = client.scatter([robot], broadcast=True)
+        futures = [client.submit(simulate_specs, group, shared, plan, pure=False)
+                   for group in groups]
+        try:
+            for future in dask_completed(futures, loop=client.loop):
+                yield from future.result()
+        finally:
+            client.cancel(futures)
+
+
+def simulate_row(plan: StudyPlan, row: dict) -> SimulationResult:
+    """Simulate again the run behind a table row, for its arrays (files keep only metrics).
+
+    Runs are deterministic, so this is the same run as the row's, sample for sample.
+    """
+    point = {name: row[name] for name in sweeps.fields_of(plan.sweep)}
+    spec = plan.spec(row["scenario"], row["terms"], row.get("index"), point)
+    loop, _, _ = _loop(spec, plan.robot, plan, {})
+    [result] = simulate_batch([loop], spec.setup.duration, spec.setup.dt)
+    return result
+

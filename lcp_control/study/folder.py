@@ -1,0 +1,142 @@
+"""The output folder of a study: its lock, the parameters of its runs, its finished runs.
+
+Layout and guarantees: see :mod:`lcp_control.study`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import platform
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from filelock import FileLock, Timeout
+
+from .. import __version__, sweeps
+from ..exceptions import StudyFolderError
+from ..files import TEMPORARY_GLOB, write_json
+from ..scenarios import Setup
+from .plan import StudyPlan
+
+_LOCK, _STUDY, _RUNS = ".lock", "study.json", "runs"
+
+
+def study_parameters(setup: Setup, plan: StudyPlan | None = None) -> dict:
+    """What must match for runs to be reused: the setup without ``terms`` (sizes vary per run),
+    and for a Monte-Carlo study the spreads and the seed of the draws (not their number: a
+    larger N reuses the plants already run), as it reads back from JSON."""
+    params = setup.to_dict()
+    params.pop("terms")
+    for name in sweeps.fields_of(plan.sweep if plan is not None else ()):
+        params.pop(name)  # swept: every run's file name says its value
+    if plan is not None and plan.variation is not None:
+        params["monte_carlo"] = {"vary": plan.variation.to_dict(), "seed": plan.draw_seed}
+    return json.loads(json.dumps(params))
+
+
+def versions() -> dict[str, str]:
+    """Versions that a run's numbers depend on, stored with the results."""
+    return {
+        "lcp_control": __version__,
+        "pinocchio": pin.__version__,
+        "numpy": np.__version__,
+        "python": platform.python_version(),
+    }
+
+
+@dataclass
+class StudyFolder:
+    """An output folder of a study: lock, parameters, finished runs, results files."""
+
+    path: Path
+
+    def __post_init__(self) -> None:
+        self.path = Path(self.path)
+
+    @property
+    def runs_dir(self) -> Path:
+        return self.path / _RUNS
+
+    @contextlib.contextmanager
+    def locked(self) -> Iterator[StudyFolder]:
+        """Hold the folder's lock (``.lock``, taken with :class:`filelock.FileLock`: ``flock``
+        on POSIX, ``msvcrt.locking`` on Windows) for the ``with`` block.
+
+        The operating system releases it when the process dies, so a killed study leaves no
+        stale lock. On entry, temporary files left by a study killed mid-write are removed.
+
+        Raises:
+            StudyFolderError: When another study holds it, or ``path`` is not a folder.
+        """
+        if self.path.exists() and not self.path.is_dir():
+            raise StudyFolderError(f"output folder {str(self.path)!r} exists and is not a folder")
+        self.runs_dir.mkdir(parents=True, exist_ok=True)
+        lock = FileLock(self.path / _LOCK)
+        try:
+            lock.acquire(timeout=0)
+        except Timeout:
+            raise StudyFolderError(
+                f"another lcp-bench is writing to {str(self.path)!r} (its lock file .lock is "
+                f"held); wait for it to finish or choose another --out"
+            ) from None
+        try:
+            for folder in (self.path, self.runs_dir):
+                for stale in folder.glob(TEMPORARY_GLOB):  # left by a killed study
+                    stale.unlink()
+            yield self
+        finally:
+            lock.release()
+
+    def claim(self, setup: Setup, *, force: bool = False, plan: StudyPlan | None = None) -> None:
+        """Make the folder hold runs of ``setup``'s parameters (and ``plan``'s draws).
+
+        A folder with runs of other parameters is refused (the differences are listed) unless
+        ``force``; ``force`` also drops every finished run, so all are simulated again.
+        """
+        params = study_parameters(setup, plan)
+        previous = self._read(self.path / _STUDY)
+        if previous is not None and not force and previous.get("parameters") != params:
+            old = previous.get("parameters") or {}
+            changed = [
+                f"{k}: {old.get(k)!r} -> {params.get(k)!r}"
+                for k in sorted(set(old) | set(params)) if old.get(k) != params.get(k)
+            ]
+            raise StudyFolderError(
+                f"output folder {str(self.path)!r} holds results of different parameters "
+                f"({'; '.join(changed) or 'unreadable study.json'}); use --force to replace "
+                f"them or choose another --out"
+            )
+        if force:
+            for old_run in self.runs_dir.glob("*.json"):
+                old_run.unlink()
+        elif previous is None and any(self.runs_dir.glob("*.json")):
+            raise StudyFolderError(
+                f"output folder {str(self.path)!r} has runs but no study.json saying which "
+                f"parameters made them; use --force to replace them or choose another --out"
+            )
+        write_json(self.path / _STUDY, {"parameters": params, "versions": versions()})
+
+    def finished(self) -> dict[str, dict]:
+        """Rows of the runs already in ``runs/``, by key."""
+        rows = {}
+        for path in sorted(self.runs_dir.glob("*.json")):
+            row = self._read(path)
+            if row is not None and row.get("key") == path.stem:
+                rows[path.stem] = row
+        return rows
+
+    def save_run(self, row: dict) -> Path:
+        """Write a finished run's row to ``runs/<key>.json`` (atomically); return the path."""
+        return write_json(self.runs_dir / f"{row['key']}.json", row)
+
+    @staticmethod
+    def _read(path: Path) -> dict | None:
+        try:
+            return json.loads(path.read_text())
+        except (OSError, ValueError):
+            return None
+

@@ -1,0 +1,202 @@
+"""What a study runs: its runs (:class:`RunSpec`) and the table they fill (:class:`StudyPlan`).
+
+Planning checks every choice (scenario, size, sweep value, ``dt`` against the motors) by building
+each run once without simulating it, so a bad argument fails in a second, before any run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import numbers
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
+
+from .. import sweeps
+from ..engine import check_step
+from ..exceptions import ParameterError
+from ..loading import load_robot
+from ..motors import MotorSet
+from ..plant import ElectricPlant
+from ..robot import Robot
+from ..scenarios import SCENARIOS, Setup, build_run, check_scenario
+from ..variations import VariationSpec
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One simulation of the study: a setup, a scenario and a basis size.
+
+    ``terms`` is None for a scenario whose controller uses no basis; that run is shared by
+    every size of the study.
+    """
+
+    setup: Setup
+    scenario: str
+    terms: int | None
+    #: Index of the true plant drawn for a Monte-Carlo run (None: the nominal plant).
+    draw: int | None = None
+    #: The values of the swept Setup fields in this run (already in ``setup``).
+    point: tuple[tuple[str, float | int], ...] = ()
+
+    @property
+    def key(self) -> str:
+        """File name stem in ``runs/``: ``nominal-legendre-11``, ``conventional``, with
+        ``-draw00042`` for the 43rd plant of a Monte-Carlo study, and ``@field=value-...`` for
+        a point of a sweep."""
+        stem = self.scenario if self.terms is None else (
+            f"{self.scenario}-{self.setup.basis}-{self.terms}")
+        if self.draw is not None:
+            stem = f"{stem}-draw{self.draw:05d}"
+        return f"{stem}@{sweeps.label(dict(self.point))}" if self.point else stem
+
+
+@dataclass(frozen=True)
+class StudyPlan:
+    """The runs of a study and how they fill its table: one row per (size, scenario) cell."""
+
+    setup: Setup
+    #: (scenario, terms) of every table row, sizes ascending, scenarios in the order given.
+    cells: tuple[tuple[str, int], ...]
+    #: scenario → whether its controller uses the basis.
+    uses_basis: dict[str, bool]
+    #: The loaded robot, shipped with every run (loading a URDF costs more than a short run).
+    robot: Robot = field(repr=False, compare=False)
+    #: Monte-Carlo: the spreads of the true plant, how many plants, and the seed of the draws
+    #: (:mod:`lcp_control.variations`); None for a study on the nominal plant.
+    variation: VariationSpec | None = None
+    draws: int = 0
+    draw_seed: int = 0
+    #: Swept Setup fields and their values (:mod:`lcp_control.sweeps`); every cell runs at
+    #: every point of their grid.
+    sweep: sweeps.Sweep = ()
+
+    @property
+    def sizes(self) -> tuple[int, ...]:
+        """The basis sizes of the table, ascending."""
+        return tuple(sorted({size for _, size in self.cells}))
+
+    @property
+    def scenarios(self) -> tuple[str, ...]:
+        """The scenarios of the table, in the order given."""
+        return tuple(dict.fromkeys(scenario for scenario, _ in self.cells))
+
+    @property
+    def points(self) -> list[dict]:
+        """The points of the sweep (one empty point without a sweep)."""
+        return sweeps.points(self.sweep)
+
+    def spec(self, scenario: str, size: int, draw: int | None = None,
+             point: dict | None = None) -> RunSpec:
+        point = point or {}
+        if not self.uses_basis[scenario]:  # the same run at every value of these
+            point = {k: v for k, v in point.items() if k not in sweeps.LEGENDRE_ONLY}
+        setup = self.setup.replace(**point) if point else self.setup
+        return RunSpec(setup, scenario, size if self.uses_basis[scenario] else None, draw,
+                       tuple(point.items()))
+
+    @property
+    def runs(self) -> list[RunSpec]:
+        """Distinct runs, point by point of the sweep: shared (basis-free) ones first, as they
+        tend to be the longest; in a Monte-Carlo study every cell on every drawn plant, plant
+        by plant. A basis-free run is the same at every value of the swept fields only the
+        Legendre law reads (:data:`lcp_control.sweeps.LEGENDRE_ONLY`), so it appears once."""
+        runs: dict[str, RunSpec] = {}
+        for point in self.points:
+            if self.variation is not None:
+                specs = [self.spec(s, m, i, point) for i in range(self.draws)
+                         for s, m in self.cells]
+            else:
+                specs = sorted({self.spec(s, m, None, point).key: self.spec(s, m, None, point)
+                                for s, m in self.cells}.values(),
+                               key=lambda r: r.terms is not None)
+            for spec in specs:
+                runs.setdefault(spec.key, spec)
+        return list(runs.values())
+
+
+def plan_study(
+    setup: Setup, sizes: Sequence[int], scenarios: Sequence[str], *, robot: Robot | None = None,
+    sweep: sweeps.Sweep = (),
+) -> StudyPlan:
+    """The full table of a study, every size × every scenario (see :func:`plan_runs`), at
+    every point of ``sweep``."""
+    if not scenarios:
+        raise ParameterError(f"no scenarios given; available scenarios: {list(SCENARIOS)}")
+    if not sizes:
+        raise ParameterError("no basis sizes given")
+    return plan_runs(setup, [(s, m) for m in sizes for s in scenarios], robot=robot,
+                     sweep=sweep)
+
+
+def plan_runs(
+    setup: Setup, cells: Iterable[tuple[str, int]], *, robot: Robot | None = None,
+    sweep: sweeps.Sweep = (),
+) -> StudyPlan:
+    """Check every choice of a study of the given (scenario, terms) rows before anything runs;
+    return its plan (e.g. ``plan_runs(Setup(), scenarios.paper_study())``, the paper's runs).
+
+    ``robot`` is the robot ``setup`` names, if already loaded (else it is loaded here).
+    Repeated cells count once; rows are ordered by size, then by the scenarios' first
+    appearance.
+
+    Checks ``dt``/``duration`` against the motors and builds every run once (robot, initial
+    IK, basis, controller) without simulating it, so a bad argument fails in a second with
+    an :class:`~lcp_control.exceptions.LcpError`, not after minutes of runs.
+    """
+    pairs = []
+    for scenario, size in cells:
+        if not isinstance(size, numbers.Integral) or size < 1:
+            raise ParameterError(f"run ({scenario!r}, {size!r}): expected a whole number of "
+                                 f"basis terms ≥ 1")
+        pairs.append((check_scenario(scenario), int(size)))
+    pairs = list(dict.fromkeys(pairs))
+    if not pairs:
+        raise ParameterError(f"no runs given; available scenarios: {list(SCENARIOS)}")
+    order = {scenario: i for i, scenario in enumerate(dict.fromkeys(s for s, _ in pairs))}
+    robot = robot or load_robot(setup.robot, setup.tip, axes=setup.axes)
+    check_step(ElectricPlant(robot, MotorSet.for_robot(robot, overrides=setup.motors)),
+               setup.dt, setup.duration)
+    uses_basis: dict[str, bool] = {}
+    for scenario, size in pairs:  # the first build checks the path, shared by every run
+        if scenario not in uses_basis:
+            run = build_run(setup, scenario, terms=size, robot=robot, check_path=not uses_basis)
+            uses_basis[scenario] = "terms" in run.controller.describe()
+    cells = tuple(sorted(pairs, key=lambda cell: (cell[1], order[cell[0]])))
+    plan = StudyPlan(setup, cells, uses_basis, robot, sweep=tuple(sweep))
+    for scenario, size in {plan.spec(s, m).key: (s, m) for s, m in cells}.values():
+        build_run(setup, scenario, terms=size, robot=robot, check_path=False)  # sizes vs basis
+    # every swept value, on each scenario once; the path again where a swept field moves it
+    moves_path = bool(set(sweeps.fields_of(sweep)) & sweeps.PATH_FIELDS)
+    for point in plan.points if sweep else ():
+        for k, scenario in enumerate(plan.scenarios):
+            spec = plan.spec(scenario, cells[0][1], None, point)
+            build_run(spec.setup, scenario, terms=spec.terms, robot=robot,
+                      check_path=moves_path and k == 0)
+    labels = [sweeps.label(point) for point in plan.points]
+    if len(set(labels)) != len(labels):
+        twice = sorted({k for k in labels if labels.count(k) > 1})
+        raise ParameterError(f"sweep values too close to tell apart in file names: {twice[:3]}")
+    return plan
+
+
+def plan_monte_carlo(
+    setup: Setup,
+    scenarios: Sequence[str],
+    runs: int,
+    variation: VariationSpec,
+    *,
+    seed: int = 0,
+    robot: Robot | None = None,
+) -> StudyPlan:
+    """A Monte-Carlo study: every scenario (basis size ``setup.terms``) on ``runs`` true plants
+    drawn by ``variation`` from ``seed`` (:mod:`lcp_control.montecarlo`), one row per run.
+
+    Raises:
+        ParameterError: for ``runs`` < 1, naming it, or a bad scenario (see :func:`plan_runs`).
+    """
+    if isinstance(runs, bool) or not isinstance(runs, numbers.Integral) or runs < 1:
+        raise ParameterError(f"--monte-carlo {runs!r}: expected a whole number of runs N ≥ 1")
+    if not scenarios:
+        raise ParameterError(f"no scenarios given; available scenarios: {list(SCENARIOS)}")
+    plan = plan_runs(setup, [(s, setup.terms) for s in scenarios], robot=robot)
+    return dataclasses.replace(plan, variation=variation, draws=int(runs), draw_seed=int(seed))

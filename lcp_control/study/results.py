@@ -1,0 +1,138 @@
+"""The filled table of a study (:class:`StudyResult`): its rows, best size, JSON and CSV."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from .. import metrics, montecarlo, sweeps
+from .folder import versions
+from .plan import StudyPlan
+
+#: Row fields that measure the machine, not the run; everything else is bit-identical.
+TIMING_KEYS = ("wall_s", "sim_s_per_wall_s")
+#: Column order of ``results.csv`` (lists are joined with spaces; the controller's parameters
+#: are only in ``results.json``).
+CSV_COLUMNS = (
+    "name", "scenario", "controller", "basis", "terms", "uses_basis", "shared", "best",
+    "C_f", "ise", "iae", "rms", "max_abs_voltage", "max_abs_voltage_command", "final_error",
+    "rms_voltage", "voltage_variation", "voltage_hf_rms",
+    "feedback", "wall_s",
+    "sim_s_per_wall_s", "saturation_fraction", "near_singular_fraction", "max_abs_coefficient",
+    "diverged", "robot",
+)
+
+
+@dataclass
+class StudyResult:
+    """The filled table of a study: one row per (size, scenario), sizes ascending."""
+
+    plan: StudyPlan
+    rows: list[dict]
+    #: Runs simulated now / found finished in the folder.
+    simulated: int = 0
+    reused: int = 0
+    wall_s: float = 0.0
+
+    @property
+    def best(self) -> dict | None:
+        """Row of lowest C_f among the rows marked best (or among all rows)."""
+        candidates = [r for r in self.rows if r.get("best")] or self.rows
+        finite = [r for r in candidates if math.isfinite(r["C_f"])]
+        return min(finite, key=lambda r: r["C_f"]) if finite else None
+
+    def to_json(self, command: Sequence[str] | None = None) -> dict:
+        """Everything needed to reproduce the study: parameters, versions and the rows."""
+        return {
+            "tool": "lcp-bench",
+            "command": list(command) if command is not None else None,
+            "versions": versions(),
+            "setup": self.plan.setup.to_dict(),
+            "sizes": list(self.plan.sizes),
+            "scenarios": list(self.plan.scenarios),
+            "sweep": {name: list(values) for name, values in self.plan.sweep},
+            "basis": self.plan.setup.basis,
+            "cost_definition": metrics.COST_DEFINITION,
+            "notes": (
+                "One row per (terms, scenario); 'setup' is the base Setup, each row replaces "
+                "its 'terms'. Rows with shared=true come from one run of a scenario that uses "
+                "no basis, repeated on every size. best=true marks the size of lowest C_f of "
+                "each scenario that uses the basis. In rows, only wall_s and sim_s_per_wall_s "
+                "vary between repeated studies."
+            ),
+            "best": self.best,
+            **({"monte_carlo": self.monte_carlo} if self.plan.variation is not None else {}),
+            "runs_simulated": self.simulated,
+            "runs_reused": self.reused,
+            "study_wall_s": self.wall_s,
+            "rows": self.rows,
+        }
+
+    @property
+    def monte_carlo(self) -> dict | None:
+        """A Monte-Carlo study's spreads, seed, number of plants and statistics per scenario
+        (:func:`lcp_control.montecarlo.statistics`); None for other studies."""
+        plan = self.plan
+        if plan.variation is None:
+            return None
+        return {"runs": plan.draws, "seed": plan.draw_seed, "vary": plan.variation.to_dict(),
+                "statistics": montecarlo.statistics(self.rows, plan.scenarios)}
+
+    def to_csv(self) -> str:
+        """The rows as CSV text, columns :data:`CSV_COLUMNS` (lists joined with spaces); a
+        Monte-Carlo study adds ``index`` and one column per drawn parameter."""
+        columns = list(CSV_COLUMNS)
+        columns[columns.index("controller") + 1:columns.index("controller") + 1] = \
+            sweeps.fields_of(self.plan.sweep)
+        if self.plan.variation is not None:
+            columns += ["index", *(s.name for s in self.plan.variation.spreads)]
+        return _csv([{**row, **row.get("draws", {})} for row in self.rows], columns)
+
+    def statistics_csv(self) -> str:
+        """A Monte-Carlo study's statistics per scenario as CSV text."""
+        stats = (self.monte_carlo or {}).get("statistics", [])
+        return _csv(stats, ["scenario", *montecarlo.STATISTICS])
+
+
+def _csv(rows: Sequence[dict], columns: Sequence[str]) -> str:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(columns), extrasaction="ignore",
+                            lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        writer.writerow({k: " ".join(map(str, v)) if isinstance(v, list) else v
+                         for k, v in row.items()})
+    return buffer.getvalue()
+
+
+def table_rows(plan: StudyPlan, runs: dict[str, dict]) -> list[dict]:
+    """Spread the finished runs over the study's table and mark each scenario's best size; a
+    Monte-Carlo study has one row per run, scenario by scenario, plants in order."""
+    if plan.variation is not None:
+        order = {scenario: k for k, scenario in enumerate(plan.scenarios)}
+        specs = sorted(plan.runs, key=lambda r: (r.point, order[r.scenario], r.draw))
+        return [{**runs[spec.key], **dict(spec.point), "shared": False, "best": False}
+                for spec in specs]
+    rows = []
+    for point in plan.points:
+        mine_rows = []
+        for scenario, size in plan.cells:
+            spec = plan.spec(scenario, size, None, point)
+            row = {**runs[spec.key], **point}
+            row["terms"] = size
+            row["shared"] = spec.terms is None
+            row["best"] = False
+            mine_rows.append(row)
+        for scenario in plan.scenarios:
+            if not plan.uses_basis[scenario]:
+                continue
+            mine = [r for r in mine_rows if r["scenario"] == scenario and not r.get("diverged")
+                    and math.isfinite(r["C_f"])]
+            if mine:
+                min(mine, key=lambda r: r["C_f"])["best"] = True
+        rows += mine_rows
+    return rows
+

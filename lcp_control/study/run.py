@@ -1,0 +1,79 @@
+"""A study from plan to results files: the missing runs simulated into its folder, then its
+table, ``results.csv``, ``results.json`` and ``results.png`` written."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+from ..exceptions import ParameterError
+from ..files import write_atomic, write_figure, write_json
+from .execution import DEFAULT_BATCH, execute
+from .figures import results_figure
+from .folder import StudyFolder
+from .plan import StudyPlan
+from .results import StudyResult, table_rows
+
+
+def run_study(
+    plan: StudyPlan,
+    out: str | Path,
+    *,
+    jobs: int = 1,
+    scheduler: str | None = None,
+    force: bool = False,
+    progress: Callable[[int, int, dict | None], None] | None = None,
+    command: Sequence[str] | None = None,
+    batch: int = DEFAULT_BATCH,
+) -> StudyResult:
+    """Run the plan's missing runs into ``out`` and write its results files.
+
+    Args:
+        plan: From :func:`~lcp_control.study.plan_study`, :func:`~lcp_control.study.plan_runs`
+            or :func:`~lcp_control.study.plan_monte_carlo`.
+        out: Output folder (created).
+        jobs, scheduler, batch: Where the runs go and how many per engine call (see
+            :func:`execute`); results do not depend on them.
+        force: Redo every run, and replace runs of other parameters.
+        progress: Called as ``progress(done, total, row)`` once before the first run (``row``
+            None, ``done`` the runs found finished) and then after each run, once its file is
+            in ``runs/`` (so a callback sees ``done`` whole run files there, the lock held).
+        command: The command line, stored in ``results.json``.
+    """
+    if jobs < 1:
+        raise ParameterError(f"jobs={jobs}: expected at least 1 process")
+    folder = StudyFolder(Path(out))
+    start = time.perf_counter()
+    with folder.locked():
+        folder.claim(plan.setup, force=force, plan=plan)
+        finished = folder.finished()
+        wanted = plan.runs
+        missing = [spec for spec in wanted if spec.key not in finished]
+        runs = {spec.key: finished[spec.key] for spec in wanted if spec.key in finished}
+        done = len(runs)
+        if progress:
+            progress(done, len(wanted), None)
+        for row in execute(missing, plan.robot, jobs=jobs, scheduler=scheduler, batch=batch,
+                           plan=plan):
+            folder.save_run(row)
+            runs[row["key"]] = row
+            done += 1
+            if progress:
+                progress(done, len(wanted), row)
+        result = StudyResult(plan, table_rows(plan, runs), simulated=len(missing),
+                             reused=len(wanted) - len(missing))
+        result.wall_s = time.perf_counter() - start
+        write_results(result, folder.path, command=command)
+    return result
+
+
+def write_results(result: StudyResult, out: Path, command: Sequence[str] | None = None) -> None:
+    """``results.csv``, ``results.json`` and ``results.png`` (C_f and wall time vs terms; for a
+    Monte-Carlo study the ECDF and box plot of C_f, and ``statistics.csv``; for a sweep the maps
+    of :mod:`lcp_control.maps`)."""
+    write_atomic(out / "results.csv", result.to_csv())
+    write_json(out / "results.json", result.to_json(command))
+    if result.plan.variation is not None:
+        write_atomic(out / "statistics.csv", result.statistics_csv())
+    write_figure(out / "results.png", results_figure(result), dpi=120)
