@@ -58,6 +58,7 @@ from .files import write_atomic
 from .result import SimulationResult
 from .robot import Robot
 from .urdf import xml_parser
+from .urdf.paths import check_file
 
 #: Root of the robot's geometry in the meshcat tree (``/meshcat/<ROOT>/visuals/<geometry>``).
 ROOT = "robot"
@@ -169,7 +170,8 @@ def check_assets(robot: Robot) -> list[Path]:
     """Resolved mesh and texture files the robot's visuals use, after checking where they lie.
 
     Every mesh, and every texture a Collada (``.dae``) mesh references, must exist and lie under
-    the URDF's folder or one of ``robot.description.package_dirs`` (symbolic links resolved).
+    the URDF's folder or one of ``robot.description.package_dirs``, by the test the URDF's own
+    mesh file names pass (:func:`lcp_control.urdf.paths.check_file`: symbolic links resolved).
 
     Raises:
         RobotDescriptionError: a file is missing, outside those folders, or remote.
@@ -180,10 +182,10 @@ def check_assets(robot: Robot) -> list[Path]:
     for obj in geometry.geometryObjects:
         if not obj.meshPath or Path(obj.meshPath).suffix.lower() not in MESH_SUFFIXES:
             continue
-        mesh = _checked_file(Path(obj.meshPath), roots, f"mesh of visual {obj.name!r}")
+        mesh = check_file(Path(obj.meshPath), roots, f"mesh of visual {obj.name!r}")
         files.append(mesh)
         if mesh.suffix.lower() == ".dae":
-            files += [_checked_file(p, roots, f"texture of {mesh.name}")
+            files += [check_file(p, roots, f"texture of {mesh.name}")
                       for p in _collada_images(mesh)]
     return files
 
@@ -466,19 +468,6 @@ def _allowed_roots(robot: Robot) -> list[Path]:
     description = robot.description
     return [Path(description.path).resolve().parent,
             *(Path(d).resolve() for d in description.package_dirs)]
-
-
-def _checked_file(path: Path, roots: list[Path], what: str) -> Path:
-    resolved = path.resolve()
-    if not any(resolved.is_relative_to(root) for root in roots):
-        raise RobotDescriptionError(
-            f"{what}: {path}{'' if resolved == path else f' (resolves to {resolved})'} "
-            "lies outside the robot's folder and package folders "
-            f"{[str(r) for r in roots]}"
-        )
-    if not resolved.is_file():
-        raise RobotDescriptionError(f"{what}: no such file {path}")
-    return resolved
 
 
 def _collada_images(dae: Path) -> list[Path]:

@@ -4,16 +4,21 @@ A file name resolves to an existing regular file under the URDF's folder, under 
 or (for ``package://pkg/...``) under a folder named ``pkg`` beside the URDF, in a package dir or
 among the URDF's ancestors. Symbolic links are resolved before the containment test, so neither
 ``..`` nor a symlink leads out.
+
+:func:`check_file` applies the same test to a path no attribute names: a mesh path Pinocchio
+already resolved, or a texture a Collada file references.
 """
 
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
 from urllib.parse import unquote, urlparse
 
 from lxml import etree
 
+from ..exceptions import RobotDescriptionError
 from .messages import Source, quote
 
 
@@ -91,11 +96,11 @@ def _inside(
 ) -> Path | None:
     """``candidate`` with symlinks resolved, if it stays under ``base``; else raise/None."""
     try:
-        real_base = Path(os.path.realpath(base))
         real = Path(os.path.realpath(candidate))
+        inside = _under(real, base)
     except (OSError, ValueError):
         raise source.error(el, f"filename={quote(filename)}: cannot resolve the path") from None
-    if real == real_base or real_base in real.parents:
+    if inside:
         return real
     if strict:
         raise source.error(
@@ -103,3 +108,41 @@ def _inside(
             f"{str(base)!r} ('..' or a symlink escapes it); refused"
         )
     return None
+
+
+def check_file(path: Path, roots: Sequence[Path], what: str) -> Path:
+    """The real path of the file ``path``, which no URDF attribute names (a mesh path Pinocchio
+    already resolved, a texture a Collada file references), if it lies under one of ``roots``.
+
+    Symbolic links are resolved before the containment test, as for a ``<mesh filename>``.
+
+    Args:
+        path: The file, absolute.
+        roots: Folders it may lie under (symbolic links in them are resolved too).
+        what: What the file is, to start the message (``"texture of part.dae"``).
+
+    Raises:
+        RobotDescriptionError: Naming ``what`` and ``path``: the path cannot be resolved, lies
+            outside every root (what it resolves to and the roots are listed), or is not an
+            existing file.
+    """
+    try:
+        real = Path(os.path.realpath(path))
+        inside = any(_under(real, root) for root in roots)
+    except (OSError, ValueError):
+        raise RobotDescriptionError(f"{what}: {path}: cannot resolve the path") from None
+    if not inside:
+        raise RobotDescriptionError(
+            f"{what}: {path}{'' if real == path else f' (resolves to {real})'} "
+            "lies outside the robot's folder and package folders "
+            f"{[str(r) for r in roots]}"
+        )
+    if not real.is_file():
+        raise RobotDescriptionError(f"{what}: no such file {path}")
+    return real
+
+
+def _under(real: Path, base: Path) -> bool:
+    """Whether the resolved path ``real`` is ``base`` or lies below it (``base`` resolved)."""
+    real_base = Path(os.path.realpath(base))
+    return real == real_base or real_base in real.parents
