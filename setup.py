@@ -1,5 +1,7 @@
 """Build of the compiled closed loop, ``lcp_control._engine`` (everything else is in pyproject).
 
+The engine's C++ is in ``lcp_control/csrc/``, one concept per file. Its units compile in
+parallel (pybind11's ``ParallelCompile``: ``LCP_BUILD_JOBS`` workers, default one per core).
 Pinocchio is used header-only: the headers come from the ``libpinocchio`` wheel, Eigen from
 ``cmeel-eigen`` and Boost from ``cmeel-boost``, all build requirements (pyproject.toml), found in
 their ``cmeel.prefix`` folder. The extension links to no Pinocchio library, so it does not depend
@@ -8,11 +10,18 @@ on the binary interface of the installed ``pin`` wheel; it receives models as ar
 
 from __future__ import annotations
 
+import os
+import shutil
+import subprocess
 import sys
+import sysconfig
+import tempfile
 from pathlib import Path
 
-from pybind11.setup_helpers import Pybind11Extension, build_ext
+from pybind11.setup_helpers import ParallelCompile, Pybind11Extension, build_ext
 from setuptools import setup
+
+SOURCES = sorted(str(p) for p in Path("lcp_control", "csrc").glob("*.cpp"))
 
 
 def _cmeel_include() -> Path:
@@ -20,27 +29,53 @@ def _cmeel_include() -> Path:
         include = entry / "cmeel.prefix" / "include"
         if (include / "pinocchio" / "multibody.hpp").is_file() and (include / "eigen3").is_dir():
             return include
-    raise RuntimeError(
+    raise SystemExit(
         "lcp-control's build needs Pinocchio's headers (libpinocchio) and Eigen (cmeel-eigen) in "
         "a cmeel.prefix folder on sys.path; install them or build with pip's build isolation"
     )
 
 
+def _check_compiler() -> None:
+    """Stop with one line when no C++17 compiler is found (the engine is C++)."""
+    compiler = (os.environ.get("CXX") or sysconfig.get_config_var("CXX") or "c++").split()
+    fix = ("install one (Debian/Ubuntu: apt-get install g++; Fedora: dnf install gcc-c++; "
+           "macOS: xcode-select --install; Windows: the MSVC Build Tools) or set CXX")
+    if sys.platform == "win32":
+        return  # MSVC is found by setuptools itself, which names what is missing
+    if shutil.which(compiler[0]) is None:
+        raise SystemExit(f"lcp-control: no C++ compiler: {compiler[0]!r} is not on PATH; {fix}")
+    with tempfile.TemporaryDirectory() as folder:
+        probe = Path(folder, "probe.cpp")
+        probe.write_text("#include <optional>\nint main() { std::optional<int> x; return 0; }\n")
+        done = subprocess.run([*compiler, "-std=c++17", "-c", str(probe), "-o",
+                               str(Path(folder, "probe.o"))], capture_output=True)
+    if done.returncode != 0:
+        raise SystemExit(f"lcp-control: {' '.join(compiler)} does not compile C++17; {fix}")
+
+
+if any(command.startswith(("build", "bdist", "editable", "install", "develop"))
+       for command in sys.argv[1:]):
+    _check_compiler()
 include = _cmeel_include()
+ParallelCompile("LCP_BUILD_JOBS", default=0).install()
 engine = Pybind11Extension(
     "lcp_control._engine",
-    ["lcp_control/_engine.cpp"],
+    SOURCES,
     include_dirs=[str(include), str(include / "eigen3")],
-    # Pinocchio's own interface definitions (its CMake config), without template instantiation:
-    # the algorithms compile into this extension.
+    depends=sorted(str(p) for p in Path("lcp_control", "csrc").glob("*.hpp")),
     define_macros=[
+        # Pinocchio's own interface definitions (its CMake config), without its template
+        # instantiation library: the algorithms compile into this extension.
         ("BOOST_MPL_LIMIT_LIST_SIZE", "30"),
         ("BOOST_MPL_LIMIT_VECTOR_SIZE", "30"),
         ("BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", None),
         ("BOOST_FUSION_INVOKE_MAX_ARITY", "12"),
         ("EIGEN_MPL2_ONLY", None),
+        # the engine's joint collection has no mimic joint (csrc/serial_model.hpp)
+        ("BOOST_VARIANT_USE_RELAXED_GET_BY_DEFAULT", None),
     ],
-    extra_compile_args=["-O3", "-Wno-deprecated-declarations"],
+    # -g0: no debug information (Python's default flags ask for it, and it doubles the time)
+    extra_compile_args=["-O3", "-g0", "-Wno-deprecated-declarations"],
     cxx_std=17,
 )
 

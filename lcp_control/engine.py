@@ -192,7 +192,8 @@ def simulate_batch(
                                 DIVERGENCE_CHECK_EVERY)
     wall = (time.perf_counter() - start) / len(loops)
     results = []
-    for loop, run, (xd, xd_dot), (samples, kind, index, t_fail, value) in zip(
+    _raise_failures(loops, [error for *_, error in outcome])
+    for loop, run, (xd, xd_dot), (samples, kind, index, t_fail, value, _) in zip(
         loops, runs, meta, outcome, strict=True
     ):
         cut = slice(0, samples)
@@ -262,13 +263,26 @@ def _disturbance_table(plant, stage_t: np.ndarray) -> np.ndarray | None:
     return disturbance_table(plant.disturbance, stage_t, plant.nv)
 
 
+def _raise_failures(loops: Sequence[ClosedLoop], errors: Sequence[BaseException | None]) -> None:
+    """Raise the first run's exception (a law that raised, a malformed input), with a note
+    naming its run and one for every other run that failed; the others ran to the end."""
+    failed = [(k, error) for k, error in enumerate(errors) if error is not None]
+    if not failed:
+        return
+    def label(k: int) -> str:
+        return f"run {k}" + (f" ({loops[k].name!r})" if loops[k].name else "")
+    first, error = failed[0]
+    error.add_note(f"in {label(first)} of a batch of {len(loops)}")
+    for k, other in failed[1:]:
+        error.add_note(f"{label(k)} failed too: {type(other).__name__}: {other}")
+    raise error
+
+
 def _failure(kind: int, index: int, t: float, value: float) -> str | None:
     if kind == 0:
         return None
-    if kind == 1:
-        parts = [name for bit, name in ((1, "q"), (2, "q_dot"), (4, "current"),
-                                        (8, "controller state"),
-                                        (16, "sensor or estimator state")) if index & bit]
+    if kind == _engine.FAILURE_NON_FINITE:
+        parts = [name for name, bit in _engine.NON_FINITE.items() if index & bit]
         return f"simulation diverged at t = {t:.6g} s: non-finite {', '.join(parts)}"
     return (f"simulation diverged at t = {t:.6g} s: configuration q[{index}] = {value:.6g} is "
             f"far outside its limits")

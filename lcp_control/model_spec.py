@@ -2,7 +2,7 @@
 
 The engine rebuilds the same ``pinocchio::Model`` from these arrays (header-only Pinocchio, so
 no binary interface to the ``pin`` wheel is involved). A leaf module: it imports only
-Pinocchio and the exceptions.
+Pinocchio, the extension (for its table of joint codes) and the exceptions.
 """
 
 from __future__ import annotations
@@ -10,16 +10,11 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from . import _engine
 from .exceptions import UnsupportedRobotError
 
-#: Pinocchio joint models the engine rebuilds, and their codes in the extension.
-JOINT_CODES: dict[str, int] = {
-    "JointModelRX": 0, "JointModelRY": 1, "JointModelRZ": 2,
-    "JointModelPX": 3, "JointModelPY": 4, "JointModelPZ": 5,
-    "JointModelRevoluteUnaligned": 6, "JointModelPrismaticUnaligned": 7,
-    "JointModelRUBX": 8, "JointModelRUBY": 9, "JointModelRUBZ": 10,
-    "JointModelRevoluteUnboundedUnaligned": 11,
-}
+#: Pinocchio joint models the engine rebuilds, and their codes (the extension's own table).
+JOINT_CODES: dict[str, int] = dict(_engine.JOINT_CODES)
 
 _KINEMATIC_FIELDS = ("joint_types", "parents", "axes", "placements", "tip_parent",
                      "tip_placement")

@@ -48,6 +48,7 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from . import _engine
 from .exceptions import ParameterError
 
 #: Measured signals, in the engine's order, with their units.
@@ -55,7 +56,7 @@ MEASURED = {"x": "m", "q": "rad (m for a prismatic joint)", "i": "A"}
 #: The derived signal each measured one gives through the estimator.
 DERIVED = {"x": "x_dot", "q": "q_dot", "i": "di"}
 #: Estimators of Ẋ, q̇ and İ_a, and their codes in the engine.
-ESTIMATORS = {"ideal": 0, "dirty": 1, "difference": 2}
+ESTIMATORS: dict[str, int] = dict(_engine.ESTIMATORS)
 NEEDS_RATE = ("estimator='difference' is a finite difference at the controller's rate: it "
               "needs digital control (a sample rate, e.g. Sampling(rate=1000) or --rate 1000)")
 #: Every feedback signal the engine can record, in its order.

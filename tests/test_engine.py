@@ -26,7 +26,8 @@ def _random_state(robot, rng):
 @pytest.mark.parametrize("name", ["scara", "ur5", "panda", "kinova"])
 def test_compiled_plant_is_pinocchio(name):
     """ABA with the rotor armature, the motor circuit and the tip position of the rebuilt model
-    equal Pinocchio's on the Python model (kinova has continuous joints, nq ≠ nv)."""
+    equal Pinocchio's on the Python model (kinova has continuous joints, nq ≠ nv). The tip
+    position is the one the engine records at the first sample of a run started at q."""
     robot = lc.load_robot(name)
     motors = lc.MotorSet.for_robot(robot)
     plant = lc.ElectricPlant(robot, motors)
@@ -44,8 +45,15 @@ def test_compiled_plant_is_pinocchio(name):
         back_emf = motors.k_r * qdot
         expected_di = (applied - motors.resistance * current - back_emf) / motors.inductance
         np.testing.assert_allclose(di, expected_di, rtol=1e-12, atol=1e-9)
-        np.testing.assert_allclose(plant.compiled.tip_position(q), robot.tip_position(q),
-                                   atol=1e-14)
+        np.testing.assert_allclose(_recorded_tip(plant, q), robot.tip_position(q), atol=1e-14)
+
+
+def _recorded_tip(plant, q):
+    """X the compiled loop records at t = 0 for a run started at q (one step of u_r = 0)."""
+    controller = lc.TaskSpaceController(lc.NominalModel(plant.robot, plant.motors))
+    path = lc.Circle(plant.robot.tip_position(q), 0.01, 1.0)
+    [result] = simulate_batch([ClosedLoop(plant, controller, path, q)], 1e-4, 1e-4)
+    return result.x[0]
 
 
 def _loops(setup, robot, cases):
@@ -270,5 +278,5 @@ def test_derivative_refuses_a_disturbance_of_the_wrong_size(scara_robot):
     q = scara_robot.middle()
     with pytest.raises(lc.ParameterError, match=r"shape \(\): expected \(3,\)"):
         plant.derivative(q, np.zeros(3), np.zeros(3), np.ones(3))
-    with pytest.raises(ValueError, match="one voltage per motor"):  # the compiled check too
+    with pytest.raises(lc.ParameterError, match=r"phi has 1 entries, expected 3"):  # compiled
         plant.compiled.rates(q, np.zeros(3), np.zeros(3), np.ones(3), np.array([0.5]))

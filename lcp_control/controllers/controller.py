@@ -39,10 +39,11 @@ from .. import _engine
 from ..exceptions import FeedbackError, ParameterError
 
 FEEDBACK_SIGNALS = ("x", "q", "x_dot", "q_dot", "i", "di")
-#: Bit of each signal in the compiled engine's feedback mask.
-_SIGNAL_BITS = {name: 1 << k for k, name in enumerate(FEEDBACK_SIGNALS)}
+#: Bit of each signal in the compiled engine's feedback mask (the extension's own table).
+_SIGNAL_BITS: dict[str, int] = dict(_engine.SIGNALS)
 #: Law kinds of the compiled engine.
-LAW_NO_ROBUST, LAW_SERIES, LAW_CONVENTIONAL, LAW_PYTHON = 0, 1, 2, 3
+LAW_NO_ROBUST, LAW_SERIES, LAW_CONVENTIONAL, LAW_PYTHON = (
+    _engine.LAW_KINDS[name] for name in ("no-robust", "series", "conventional", "python"))
 
 
 def feedback_mask(feedback: tuple[str, ...]) -> int:

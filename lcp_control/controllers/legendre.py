@@ -18,14 +18,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import _engine
 from ..bases import Basis
 from ..exceptions import ParameterError
 from .controller import LAW_SERIES
 from .nominal import NominalModel
 from .task_space import TaskSpaceController, check_positive, robust_parameters
 
-#: Adaptation laws of P̂ and their codes in the engine.
-LEAKAGES = {"none": 0, "sigma": 1, "e-mod": 2, "projection": 3}
+#: Adaptation laws of P̂ and their codes in the engine (the extension's own table).
+LEAKAGES: dict[str, int] = dict(_engine.LEAKAGES)
 
 
 class LegendreRobustController(TaskSpaceController):

@@ -1,0 +1,211 @@
+// lcp_control._engine: the compiled closed loop (see lcp_control/engine.py). Python builds
+// every object from dicts of arrays (spec.hpp); the code tables are exported from codes.hpp.
+#include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "batch.hpp"
+#include "codes.hpp"
+#include "linalg.hpp"
+#include "sensing.hpp"
+#include "spec.hpp"
+
+namespace py = pybind11;
+using namespace lcp;
+
+namespace {
+
+using RowArray = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+template <typename Table>
+py::dict table(const Table &entries) {
+  py::dict out;
+  for (const auto &[name, code] : entries) out[name] = code;
+  return out;
+}
+
+py::object parameter_error(const std::string &message) {
+  return py::module_::import("lcp_control.exceptions").attr("ParameterError")(message);
+}
+
+// A Python exception object for a run's failure: the Python law's own exception, a
+// ParameterError for a malformed input, a RuntimeError for anything else.
+py::object python_error(const std::exception_ptr &failure) {
+  try {
+    std::rethrow_exception(failure);
+  } catch (py::error_already_set &e) {
+    return e.value();
+  } catch (const SpecError &e) {
+    return parameter_error(e.what());
+  } catch (const std::exception &e) {
+    return py::module_::import("builtins").attr("RuntimeError")(std::string("engine: ") + e.what());
+  }
+}
+
+Vec checked_vector(const RowArray &a, const char *what, py::ssize_t size) {
+  if (a.size() != size)
+    throw SpecError(std::string(what) + " has " + std::to_string(a.size()) +
+                    " entries, expected " + std::to_string(size));
+  return Eigen::Map<const Vec>(a.data(), size);
+}
+
+// Signals given by name for one standalone evaluation; None: not declared (NaN).
+Vec signal(const py::object &value, const char *name, int size) {
+  if (value.is_none()) return Vec::Constant(size, kNaN);
+  RowArray a = RowArray::ensure(value);
+  if (!a) throw SpecError(std::string("Law.evaluate: ") + name + " is not an array of numbers");
+  return checked_vector(a, (std::string("Law.evaluate: ") + name).c_str(), size);
+}
+
+py::tuple plant_rates(const Plant &plant, const RowArray &q, const RowArray &qdot,
+                      const RowArray &current, const RowArray &volts, const py::object &phi,
+                      double t) {
+  const int nq = plant.nq(), nv = plant.nv();
+  const Vec qv = checked_vector(q, "Plant.rates: q", nq);
+  const Vec v = checked_vector(qdot, "Plant.rates: qdot", nv);
+  const Vec i = checked_vector(current, "Plant.rates: current", nv);
+  const Vec u = checked_vector(volts, "Plant.rates: voltage", nv);
+  Vec phi_v;
+  if (!phi.is_none()) phi_v = checked_vector(RowArray::ensure(phi), "Plant.rates: phi", nv);
+  PlantData data = plant.make_data();
+  Vec qddot(nv), di(nv);
+  plant.rates(t, qv, v.data(), i.data(), u.data(), phi.is_none() ? nullptr : phi_v.data(), data,
+              qddot.data(), di.data());
+  return py::make_tuple(qddot, di);
+}
+
+py::tuple law_evaluate(const Law &law, int tick, double t, const RowArray &xd,
+                       const RowArray &xd_dot, const py::object &x, const py::object &q,
+                       const py::object &x_dot, const py::object &q_dot, const py::object &i,
+                       const py::object &di, const RowArray &state) {
+  const LawShape &shape = law.shape();
+  const int td = shape.task_dim();
+  const Vec xd_v = checked_vector(xd, "Law.evaluate: xd", td);
+  const Vec xd_dot_v = checked_vector(xd_dot, "Law.evaluate: xd_dot", td);
+  const Vec state_v = checked_vector(state, "Law.evaluate: state", shape.state_size);
+  Signals s;
+  s.x = signal(x, "x", td);
+  s.q = signal(q, "q", shape.nq);
+  s.x_dot = signal(x_dot, "x_dot", td);
+  s.q_dot = signal(q_dot, "q_dot", shape.nv);
+  s.i = signal(i, "i", shape.nv);
+  s.di = signal(di, "di", shape.nv);
+  if (law.covered_ticks() >= 0 && (tick < 0 || tick >= law.covered_ticks()))
+    throw SpecError("Law.evaluate: tick " + std::to_string(tick) + " is outside the xi table (" +
+                    std::to_string(law.covered_ticks()) + " rows)");
+  LawInputs in;
+  in.t = t;
+  in.tick = tick;
+  in.xd = xd_v.data();
+  in.xd_dot = xd_dot_v.data();
+  in.signals = &s;
+  in.state = state_v.data();
+  auto workspace = law.make_workspace();
+  Vec volts(shape.nv), rate = Vec::Zero(shape.state_size);
+  const LawOutput out = law.evaluate(in, *workspace, rate.data(), volts.data());
+  return py::make_tuple(volts, rate, out.bound, out.robust_voltage, out.near_singular);
+}
+
+py::list batch(const std::vector<std::shared_ptr<Plant>> &plants,
+               const std::vector<std::shared_ptr<Law>> &laws, const py::list &specs, double t0,
+               double dt, int steps, int threads, int check_every) {
+  const size_t count = plants.size();
+  if (laws.size() != count || specs.size() != count)
+    throw SpecError("engine: " + std::to_string(count) + " plants, " +
+                    std::to_string(laws.size()) + " laws and " + std::to_string(specs.size()) +
+                    " runs given; expected one of each per run");
+  if (steps < 1 || threads < 1 || check_every < 1)
+    throw SpecError("engine: steps, threads and check_every must be ≥ 1");
+  std::vector<Run> runs;
+  runs.reserve(count);
+  for (size_t b = 0; b < count; ++b)
+    runs.push_back(read_run(plants[b], laws[b], specs[b].cast<py::dict>(), steps));
+  std::vector<std::exception_ptr> failures;
+  {
+    py::gil_scoped_release release;
+    failures = run_batch(runs, t0, dt, steps, threads, check_every);
+  }
+  py::list outcome;
+  for (size_t b = 0; b < count; ++b) {
+    const Outcome &o = runs[b].outcome;
+    outcome.append(py::make_tuple(o.samples, o.failure, o.index, o.time, o.value,
+                                  failures[b] ? python_error(failures[b]) : py::none()));
+  }
+  return outcome;
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_engine, m) {
+  m.doc() = "Compiled closed loop of lcp-control (plant, laws, RK4); see lcp_control/engine.py.";
+
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const SpecError &e) {
+      py::object error = parameter_error(e.what());
+      PyErr_SetObject(reinterpret_cast<PyObject *>(Py_TYPE(error.ptr())), error.ptr());
+    }
+  });
+
+  m.attr("SIGNALS") = table(kSignalNames);
+  m.attr("JOINT_CODES") = table(kJointNames);
+  m.attr("LAW_KINDS") = table(kLawNames);
+  m.attr("LEAKAGES") = table(kLeakageNames);
+  m.attr("ESTIMATORS") = table(kEstimatorNames);
+  m.attr("NON_FINITE") = table(kNonFiniteNames);
+  m.attr("FAILURE_NON_FINITE") = static_cast<int>(kNonFinite);
+  m.attr("FAILURE_OUTSIDE_LIMITS") = static_cast<int>(kOutsideLimits);
+
+  py::class_<Plant, std::shared_ptr<Plant>>(m, "Plant")
+      .def(py::init(&read_plant), py::arg("spec"))
+      .def("rates", &plant_rates, py::arg("q"), py::arg("qdot"), py::arg("current"),
+           py::arg("voltage"), py::arg("phi") = py::none(), py::arg("t") = 0.0,
+           "(q̈, İ_a) of eq. (2) and (4) at one state and commanded voltage [V].")
+      .def_property_readonly("nq", &Plant::nq)
+      .def_property_readonly("nv", &Plant::nv);
+
+  py::class_<Law, std::shared_ptr<Law>>(m, "Law")
+      .def(py::init(&read_law), py::arg("spec"))
+      .def("evaluate", &law_evaluate, py::arg("tick"), py::arg("t"), py::arg("xd"),
+           py::arg("xd_dot"), py::arg("x"), py::arg("q"), py::arg("x_dot"), py::arg("q_dot"),
+           py::arg("i"), py::arg("di"), py::arg("state"),
+           "(voltages, state rate, bound, ‖u_r‖, near_singular) at one evaluation.")
+      .def_property_readonly("kind", &Law::kind);
+
+  m.def(
+      "differentiate",
+      [](int estimator, double tau, double period, const Mat &samples) {
+        if (estimator != kDirty && estimator != kDifference)
+          throw SpecError("differentiate: estimator 1 (dirty) or 2 (difference)");
+        Differentiator d(estimator, tau, period, static_cast<int>(samples.cols()));
+        Mat out(samples.rows(), samples.cols());
+        for (Eigen::Index k = 0; k < samples.rows(); ++k)
+          out.row(k) = d.update(samples.row(k).transpose()).transpose();
+        return out;
+      },
+      py::arg("estimator"), py::arg("tau"), py::arg("period"), py::arg("samples"),
+      "The sampled rate estimator of the loop on rows of samples (one per sample period).");
+
+  m.def("run_batch", &batch, py::arg("plants"), py::arg("laws"), py::arg("runs"), py::arg("t0"),
+        py::arg("dt"), py::arg("steps"), py::arg("threads") = 1, py::arg("check_every") = 64,
+        "Advance every run from t0 for `steps` steps of dt; per run (samples, failure, index, "
+        "time, value, error).");
+
+  m.def(
+      "damped_solve",
+      [](const Mat &jac, const Vec &w, double damping, double threshold) {
+        if (w.size() != jac.rows())
+          throw SpecError("damped_solve: w has " + std::to_string(w.size()) +
+                          " entries, expected one per row of the Jacobian (" +
+                          std::to_string(jac.rows()) + ")");
+        Eigen::PartialPivLU<Mat> lu;
+        Vec x(jac.cols());
+        const bool near_singular = damped_solve(jac, w, damping, threshold, lu, x);
+        return py::make_tuple(x, near_singular);
+      },
+      py::arg("jacobian"), py::arg("w"), py::arg("damping"), py::arg("singular_threshold"),
+      "x with J x ≈ w: exact for a well-conditioned square J, else Jᵀ(JJᵀ + δ²I)⁻¹w; and "
+      "whether σ_min(J) < singular_threshold.");
+}

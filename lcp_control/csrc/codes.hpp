@@ -1,0 +1,53 @@
+// Every code the engine shares with Python, in one place. The bindings export each table with
+// its names (lcp_control._engine.SIGNALS, JOINT_CODES, ...), and Python reads them from there.
+#pragma once
+
+#include <array>
+#include <utility>
+
+namespace lcp {
+
+// Feedback signals, as bits of a law's declared feedback.
+enum Signal : unsigned { kX = 1, kQ = 2, kXDot = 4, kQDot = 8, kI = 16, kDI = 32 };
+inline constexpr std::array<std::pair<const char *, unsigned>, 6> kSignalNames{{
+    {"x", kX}, {"q", kQ}, {"x_dot", kXDot}, {"q_dot", kQDot}, {"i", kI}, {"di", kDI}}};
+
+// Joint kinds of a serial arm, named by Pinocchio's short names.
+enum JointCode : int {
+  kRX, kRY, kRZ, kPX, kPY, kPZ, kRevoluteUnaligned, kPrismaticUnaligned,
+  kRUBX, kRUBY, kRUBZ, kRevoluteUnboundedUnaligned
+};
+inline constexpr std::array<std::pair<const char *, int>, 12> kJointNames{{
+    {"JointModelRX", kRX}, {"JointModelRY", kRY}, {"JointModelRZ", kRZ},
+    {"JointModelPX", kPX}, {"JointModelPY", kPY}, {"JointModelPZ", kPZ},
+    {"JointModelRevoluteUnaligned", kRevoluteUnaligned},
+    {"JointModelPrismaticUnaligned", kPrismaticUnaligned},
+    {"JointModelRUBX", kRUBX}, {"JointModelRUBY", kRUBY}, {"JointModelRUBZ", kRUBZ},
+    {"JointModelRevoluteUnboundedUnaligned", kRevoluteUnboundedUnaligned}}};
+
+// The compiled laws, and the adapter for a law written in Python.
+enum LawKind : int { kNoRobust = 0, kSeries = 1, kConventional = 2, kPython = 3 };
+inline constexpr std::array<std::pair<const char *, int>, 4> kLawNames{{
+    {"no-robust", kNoRobust}, {"series", kSeries}, {"conventional", kConventional},
+    {"python", kPython}}};
+
+// Adaptation of P̂ (eq. 18) and the leakage extensions of the paper's law.
+enum Leakage : int { kNoLeakage = 0, kSigma = 1, kEModification = 2, kProjection = 3 };
+inline constexpr std::array<std::pair<const char *, int>, 4> kLeakageNames{{
+    {"none", kNoLeakage}, {"sigma", kSigma}, {"e-mod", kEModification},
+    {"projection", kProjection}}};
+
+// Rate estimators of Ẋ, q̇ and İ_a.
+enum Estimator : int { kIdeal = 0, kDirty = 1, kDifference = 2 };
+inline constexpr std::array<std::pair<const char *, int>, 3> kEstimatorNames{{
+    {"ideal", kIdeal}, {"dirty", kDirty}, {"difference", kDifference}}};
+
+// Why a run stopped early: what became non-finite (bits), or a joint far outside its limits.
+enum Failure : int { kRunning = 0, kNonFinite = 1, kOutsideLimits = 2 };
+enum NonFinite : int { kBadQ = 1, kBadQDot = 2, kBadCurrent = 4, kBadLawState = 8,
+                       kBadSensorState = 16 };
+inline constexpr std::array<std::pair<const char *, int>, 5> kNonFiniteNames{{
+    {"q", kBadQ}, {"q_dot", kBadQDot}, {"current", kBadCurrent},
+    {"controller state", kBadLawState}, {"sensor or estimator state", kBadSensorState}}};
+
+}  // namespace lcp

@@ -1,0 +1,53 @@
+#include "conventional_law.hpp"
+
+#include <cmath>
+
+#include "codes.hpp"
+#include "linalg.hpp"
+
+namespace lcp {
+
+ConventionalLaw::ConventionalLaw(LawShape shape, TaskSpaceParameters task,
+                                 ConventionalParameters conventional)
+    : TaskSpaceLaw(std::move(shape), std::move(task)), c_(std::move(conventional)) {
+  if (c_.k_r_true.size() != this->shape().nv)
+    throw SpecError("engine: k_r_true has " + std::to_string(c_.k_r_true.size()) +
+                    " entries, expected nv = " + std::to_string(this->shape().nv));
+}
+
+int ConventionalLaw::kind() const { return kConventional; }
+
+std::unique_ptr<LawWorkspace> ConventionalLaw::make_workspace() const {
+  auto ws = std::make_unique<ConventionalWorkspace>();
+  init_workspace(*ws);
+  if (c_.truth) {
+    ws->truth = c_.truth->make_data();
+    ws->jac_true6.resize(6, shape().nv);
+  }
+  return ws;
+}
+
+double ConventionalLaw::layer(double t) const { return c_.lam * std::exp(-c_.beta * t); }
+
+double ConventionalLaw::bound(const LawInputs &in, TaskSpaceWorkspace &workspace, double,
+                              double *) const {
+  auto &ws = static_cast<ConventionalWorkspace &>(workspace);
+  const Signals &s = *in.signals;
+  const int td = shape().task_dim();
+  const Mat inv_hat = inverse_or_pseudo_inverse(ws.jac);
+  Mat mismatch;
+  if (c_.truth) {  // other kinematics: K_r J⁻¹ − K̂_r Ĵ⁻¹ with the true J at the measured q
+    c_.truth->jacobian(s.q, *ws.truth, ws.jac_true6);
+    Mat jac_true(td, shape().nv);
+    for (int r = 0; r < td; ++r) jac_true.row(r) = ws.jac_true6.row(shape().rows[r]);
+    mismatch = c_.k_r_true.asDiagonal() * inverse_or_pseudo_inverse(jac_true) -
+               Mat(p_.k_r_hat.asDiagonal() * inv_hat);
+  } else {
+    const Vec gap = c_.k_r_true * c_.jacobian_ratio - p_.k_r_hat;
+    mismatch = gap.asDiagonal() * inv_hat;
+  }
+  return c_.r_norm * s.i.norm() + c_.l_norm * s.di.norm() + mismatch.norm() * s.x_dot.norm() +
+         c_.disturbance_bound;  // eq. (8)
+}
+
+}  // namespace lcp

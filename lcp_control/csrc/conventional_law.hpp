@@ -1,0 +1,45 @@
+// The conventional robust law: eq. (15) with the known bound of eq. (8),
+//
+//   η = ‖R‖ ‖I_a‖ + ‖L‖ ‖İ_a‖ + ‖K_r J⁻¹ − K̂_r Ĵ⁻¹‖ ‖Ẋ‖ + φ̄,
+//
+// ‖R‖ and ‖L‖ the largest diagonal entries, the matrix norm Frobenius. J⁻¹ = (s_hat / s_true)
+// Ĵ⁻¹ for a scaled Ĵ, so one inverse suffices; with other true kinematics, the true J at the
+// measured q is inverted.
+#pragma once
+
+#include "task_space_law.hpp"
+
+namespace lcp {
+
+struct ConventionalParameters {
+  double lam = 1e-4, beta = 0.0;
+  double r_norm = 0.0, l_norm = 0.0;  // ‖R‖ [Ω], ‖L‖ [H]
+  double disturbance_bound = 0.0;     // φ̄ [V]
+  double jacobian_ratio = 1.0;        // s_hat / s_true
+  Vec k_r_true;                       // K_b r⁻¹ of the true motors
+  std::shared_ptr<const RigidBody> truth;  // the true kinematics, when not a scale of Ĵ's
+};
+
+struct ConventionalWorkspace : TaskSpaceWorkspace {
+  BodyDataPtr truth;
+  Mat6x jac_true6;
+};
+
+class ConventionalLaw : public TaskSpaceLaw {
+ public:
+  ConventionalLaw(LawShape shape, TaskSpaceParameters task, ConventionalParameters conventional);
+
+  int kind() const override;
+  std::unique_ptr<LawWorkspace> make_workspace() const override;
+
+ protected:
+  bool robust() const override { return true; }
+  double bound(const LawInputs &in, TaskSpaceWorkspace &workspace, double mu_norm,
+               double *state_rate) const override;
+  double layer(double t) const override;
+
+ private:
+  const ConventionalParameters c_;
+};
+
+}  // namespace lcp

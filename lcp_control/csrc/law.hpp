@@ -1,0 +1,69 @@
+// What a voltage law is to the engine: it declares its feedback and its state, and maps one
+// evaluation's inputs to motor voltages, its state rate and diagnostics. A Law holds
+// parameters only (runs may share one); each run brings the law's workspace.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "types.hpp"
+
+namespace lcp {
+
+// The signals of one evaluation: the law's declared ones, NaN elsewhere, so a law reading a
+// signal it did not declare poisons its own output.
+struct Signals {
+  Vec x, q, x_dot, q_dot, i, di;
+};
+
+struct LawShape {
+  unsigned feedback = 0;  // Signal bits
+  int nq = 0, nv = 0, state_size = 0;
+  std::vector<int> rows;  // task axes among (x, y, z)
+  int task_dim() const { return static_cast<int>(rows.size()); }
+};
+
+struct LawInputs {
+  double t = 0.0;  // [s]
+  int tick = 0;    // index of t on the run's stage-time grid (tabulated functions of time)
+  const double *xd = nullptr, *xd_dot = nullptr;  // X_d [m], Ẋ_d [m/s] (task rows)
+  const Signals *signals = nullptr;
+  const Mat6x *plant_jacobian = nullptr;  // the plant's tip J of this stage, when shared
+  const double *state = nullptr;          // the law's state (state_size)
+};
+
+struct LawOutput {
+  double bound = kNaN;           // η̂ or η used by u_r [V]
+  double robust_voltage = kNaN;  // ‖u_r‖ [V]
+  bool near_singular = false;
+};
+
+struct LawWorkspace {
+  virtual ~LawWorkspace() = default;
+};
+
+class Law {
+ public:
+  explicit Law(LawShape shape) : shape_(std::move(shape)) {}
+  virtual ~Law() = default;
+
+  const LawShape &shape() const { return shape_; }
+  virtual int kind() const = 0;  // LawKind
+  virtual std::unique_ptr<LawWorkspace> make_workspace() const = 0;
+
+  // Voltages v [V] (nv) and the state rate (state_size) at one evaluation.
+  virtual LawOutput evaluate(const LawInputs &in, LawWorkspace &workspace, double *state_rate,
+                             double *volts) const = 0;
+
+  // After each step of the state: keep it in its admissible set (the projection extension).
+  virtual void constrain_state(Eigen::Ref<Vec> /*state*/) const {}
+  // Whether the law may take the plant's tip Jacobian (its nominal kinematics are the plant's).
+  virtual bool shares_plant_kinematics() const { return false; }
+  // Stage ticks the law's tabulated functions of time cover (ξ); -1: any.
+  virtual long covered_ticks() const { return -1; }
+
+ private:
+  LawShape shape_;
+};
+
+}  // namespace lcp

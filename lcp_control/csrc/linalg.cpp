@@ -1,0 +1,65 @@
+#include "linalg.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <cmath>
+
+namespace lcp {
+
+double smallest_singular_value(const Mat &jac) {
+  const Mat gram = jac.rows() <= jac.cols() ? Mat(jac * jac.transpose())
+                                            : Mat(jac.transpose() * jac);
+  Eigen::SelfAdjointEigenSolver<Mat> eig(gram, Eigen::EigenvaluesOnly);
+  return std::sqrt(std::max(eig.eigenvalues()[0], 0.0));
+}
+
+bool damped_solve(const Mat &jac, const Vec &w, double damping, double threshold,
+                  Eigen::PartialPivLU<Mat> &lu, Vec &x) {
+  const Eigen::Index n = jac.rows();
+  if (n == jac.cols()) {
+    lu.compute(jac);
+    double det = 1.0;
+    for (Eigen::Index k = 0; k < n; ++k) det *= lu.matrixLU()(k, k);
+    det = std::abs(det);
+    if (det > 0.0) {
+      x = lu.solve(w);
+      const double frobenius_sq = jac.squaredNorm();
+      const double scale = n == 3 ? frobenius_sq : std::pow(frobenius_sq, 0.5 * (n - 1));
+      if (det >= threshold * scale || smallest_singular_value(jac) >= threshold) return false;
+    }
+  }
+  Mat gram = jac * jac.transpose();
+  double smin;
+  if (jac.rows() <= jac.cols()) {
+    Eigen::SelfAdjointEigenSolver<Mat> eig(gram, Eigen::EigenvaluesOnly);
+    smin = std::sqrt(std::max(eig.eigenvalues()[0], 0.0));
+  } else {
+    smin = smallest_singular_value(jac);
+  }
+  const double delta = std::max(damping, 1e-12);
+  gram.diagonal().array() += delta * delta;
+  x = jac.transpose() * gram.partialPivLu().solve(w);
+  return smin < threshold;
+}
+
+Mat pseudo_inverse(const Mat &jac) {
+  Eigen::JacobiSVD<Mat> svd(jac, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  const Vec &s = svd.singularValues();
+  const double cutoff = 1e-15 * (s.size() ? s.maxCoeff() : 0.0);
+  Vec inv = s;
+  for (Eigen::Index k = 0; k < s.size(); ++k) inv[k] = s[k] > cutoff ? 1.0 / s[k] : 0.0;
+  return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
+}
+
+Mat inverse_or_pseudo_inverse(const Mat &m) {
+  if (m.rows() == m.cols()) {
+    Eigen::PartialPivLU<Mat> lu(m);
+    Mat inv = lu.inverse();
+    if (lu.determinant() != 0.0 && inv.allFinite()) return inv;
+  }
+  return pseudo_inverse(m);
+}
+
+}  // namespace lcp

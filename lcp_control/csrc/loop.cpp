@@ -1,0 +1,226 @@
+#include "loop.hpp"
+
+#include <algorithm>
+
+namespace lcp {
+
+Loop::Loop(Run &run, double dt)
+    : run_(run), plant_(*run.plant), law_(*run.law), sensing_(run.sensing),
+      plant_data_(plant_.make_data()), law_data_(law_.make_workspace()), nv_(plant_.nv()),
+      nq_(plant_.nq()), td_(law_.shape().task_dim()), jac_(6, nv_), di_(Vec::Zero(nv_)),
+      qddot_(nv_), di_scratch_(nv_) {
+  const unsigned f = law_.shape().feedback;
+  signals_.x = Vec::Constant(td_, kNaN);
+  signals_.q = Vec::Constant(nq_, kNaN);
+  signals_.x_dot = Vec::Constant(td_, kNaN);
+  signals_.q_dot = Vec::Constant(nv_, kNaN);
+  signals_.i = Vec::Constant(nv_, kNaN);
+  signals_.di = Vec::Constant(nv_, kNaN);
+  const bool ideal = sensing_.estimator == kIdeal;
+  for (int k = 0; k < 3; ++k) {
+    const int n = sensing_.chain[k].size;
+    rate_declared_[k] = (f & kRateBit[k]) != 0;
+    needed_[k] = (f & kMeasuredBit[k]) || (rate_declared_[k] && !ideal);
+    true_[k].resize(n);
+    measured_[k].resize(n);
+    rate_[k] = Vec::Zero(n);
+  }
+  // the law may reuse the plant's Jacobian only where it measures q exactly
+  const Chain &joints = sensing_.chain[kMeasuredQ];
+  share_ = law_.shares_plant_kinematics() && joints.exact && joints.bandwidth == 0.0;
+  need_jacobian_ = share_ || ((f & kXDot) && ideal);
+  continuous_ = sensing_.sample_every == 0;
+  period_ = dt * std::max(sensing_.sample_every, 1);
+  for (int k = 0; k < 3; ++k)
+    differentiators_.emplace_back(sensing_.estimator, sensing_.tau, period_,
+                                  sensing_.chain[k].size);
+}
+
+Vec Loop::initial_state(const Vec &q) {
+  const int base = static_cast<int>(run_.inputs.y0.size());
+  int extra = 0;
+  for (Chain &chain : sensing_.chain) {
+    chain.filter = chain.bandwidth > 0.0 ? base + extra : -1;
+    if (chain.filter >= 0) extra += chain.size;
+  }
+  need_tip_ = needed_[kMeasuredX] || sensing_.chain[kMeasuredX].filter >= 0;
+  for (int k = 0; k < 3; ++k) {
+    estimator_state_[k] = -1;
+    if (continuous_ && rate_declared_[k] && sensing_.estimator == kDirty) {
+      estimator_state_[k] = base + extra;
+      extra += sensing_.chain[k].size;
+    }
+  }
+  Vec y(base + extra);
+  y.head(base) = run_.inputs.y0;
+  kinematics(q, false, need_tip_);
+  true_signals(q, y.data());
+  for (int k = 0; k < 3; ++k) {
+    const Chain &chain = sensing_.chain[k];
+    if (chain.filter >= 0) y.segment(chain.filter, chain.size) = true_[k];
+  }
+  measure(0, y.data());
+  for (int k = 0; k < 3; ++k)
+    if (estimator_state_[k] >= 0) y.segment(estimator_state_[k], measured_[k].size()) = measured_[k];
+  return y;
+}
+
+LawOutput Loop::stage(int tick, long row, double t, const Vec &q, const double *y, double *dy,
+                      double *volts, Vec3 *record_x) {
+  const unsigned f = law_.shape().feedback;
+  kinematics(q, need_jacobian_, need_tip_ || record_x != nullptr);
+  true_signals(q, y);
+  sensor_rates(y, dy);
+  measure(row, y);
+  measured_signals();
+  const double *qdot = y, *current = y + nv_;
+  if (sensing_.estimator == kIdeal) {
+    ideal_rates(qdot);
+    if (f & kDI) signals_.di = di_;  // İ_a of the previous stage
+  } else {  // dirty derivative s/(τs + 1) as a state z: d = (u − z)/τ = ż
+    for (int k = 0; k < 3; ++k) {
+      if (estimator_state_[k] < 0) continue;
+      const int n = static_cast<int>(measured_[k].size());
+      Eigen::Map<const Vec> z(y + estimator_state_[k], n);
+      rate_[k] = (measured_[k] - z) / sensing_.tau;
+      Eigen::Map<Vec>(dy + estimator_state_[k], n) = rate_[k];
+    }
+    estimated_rates();
+  }
+  const LawOutput out = evaluate(tick, t, y, dy + 2 * nv_, volts);
+  plant_.rates(t, q, qdot, current, volts, phi(tick), plant_data_, dy, dy + nv_);
+  if ((f & kDI) && sensing_.estimator == kIdeal) di_ = Eigen::Map<const Vec>(dy + nv_, nv_);
+  if (record_x) {
+    *record_x = x_;
+    record(row);
+  }
+  return out;
+}
+
+void Loop::hold(int tick, double t, const Vec &q, const double *y, double *dy,
+                const double *volts, Vec3 *record_x) {
+  const bool filters = has_filters();
+  kinematics(q, false, (filters && sensing_.chain[kMeasuredX].filter >= 0) || record_x != nullptr);
+  if (filters) {
+    true_signals(q, y);
+    sensor_rates(y, dy);
+  }
+  const int m = law_.shape().state_size;
+  if (m) Eigen::Map<Vec>(dy + 2 * nv_, m).setZero();  // P̂ changes at the samples only
+  plant_.rates(t, q, y, y + nv_, volts, phi(tick), plant_data_, dy, dy + nv_);
+  if (record_x) *record_x = x_;
+}
+
+LawOutput Loop::sample(int tick, long row, double t, const Vec &q, const double *y,
+                       const double *held, double *volts, double *state_rate) {
+  const unsigned f = law_.shape().feedback;
+  kinematics(q, need_jacobian_, need_tip_);
+  true_signals(q, y);
+  measure(row, y);
+  measured_signals();
+  if (sensing_.estimator == kIdeal) {
+    ideal_rates(y);
+    if (f & kDI) {  // İ_a(t⁻): the plant's rate under the voltage held until now
+      plant_.rates(t, q, y, y + nv_, held, phi(tick), plant_data_, qddot_.data(),
+                   di_scratch_.data());
+      signals_.di = di_scratch_;
+    }
+  } else {
+    for (int k = 0; k < 3; ++k)
+      if (rate_declared_[k]) rate_[k] = differentiators_[k].update(measured_[k]);
+    estimated_rates();
+  }
+  const LawOutput out = evaluate(tick, t, y, state_rate, volts);
+  record(row);
+  return out;
+}
+
+bool Loop::has_filters() const {
+  return std::any_of(sensing_.chain.begin(), sensing_.chain.end(),
+                     [](const Chain &c) { return c.filter >= 0; });
+}
+
+const double *Loop::phi(int tick) const {
+  return run_.inputs.phi ? run_.inputs.phi + static_cast<long>(tick) * nv_ : nullptr;
+}
+
+void Loop::kinematics(const Vec &q, bool jacobian, bool tip) {
+  const RigidBody &body = plant_.body();
+  if (jacobian)
+    body.jacobian_and_tip(q, *plant_data_.body, jac_, x_);
+  else if (tip)
+    x_ = body.tip_position(q, *plant_data_.body);
+}
+
+void Loop::true_signals(const Vec &q, const double *y) {
+  const std::vector<int> &rows = law_.shape().rows;
+  for (int r = 0; r < td_; ++r) true_[kMeasuredX][r] = x_[rows[r]];
+  true_[kMeasuredQ] = q;
+  true_[kMeasuredCurrent] = Eigen::Map<const Vec>(y + nv_, nv_);
+}
+
+void Loop::sensor_rates(const double *y, double *dy) const {
+  for (int k = 0; k < 3; ++k) {
+    const Chain &chain = sensing_.chain[k];
+    if (chain.filter < 0) continue;
+    for (int c = 0; c < chain.size; ++c)
+      dy[chain.filter + c] = chain.bandwidth * (true_[k][c] - y[chain.filter + c]);
+  }
+}
+
+void Loop::measure(long row, const double *y) {
+  for (int k = 0; k < 3; ++k) {
+    const Chain &chain = sensing_.chain[k];
+    if (!needed_[k] && !sensing_.record[kMeasuredSlot[k]]) continue;
+    const double *source = chain.filter >= 0 ? y + chain.filter : true_[k].data();
+    chain.read(source, row, measured_[k].data());
+  }
+}
+
+void Loop::measured_signals() {
+  const unsigned f = law_.shape().feedback;
+  if (f & kX) signals_.x = measured_[kMeasuredX];
+  if (f & kQ) signals_.q = measured_[kMeasuredQ];
+  if (f & kI) signals_.i = measured_[kMeasuredCurrent];
+}
+
+void Loop::ideal_rates(const double *qdot) {
+  const unsigned f = law_.shape().feedback;
+  if (f & kXDot) {  // Ẋ = J q̇
+    const Eigen::Map<const Vec> v(qdot, nv_);
+    const std::vector<int> &rows = law_.shape().rows;
+    for (int r = 0; r < td_; ++r) signals_.x_dot[r] = jac_.row(rows[r]).dot(v);
+  }
+  if (f & kQDot) signals_.q_dot = Eigen::Map<const Vec>(qdot, nv_);
+}
+
+void Loop::estimated_rates() {
+  if (rate_declared_[kMeasuredX]) signals_.x_dot = rate_[kMeasuredX];
+  if (rate_declared_[kMeasuredQ]) signals_.q_dot = rate_[kMeasuredQ];
+  if (rate_declared_[kMeasuredCurrent]) signals_.di = rate_[kMeasuredCurrent];
+}
+
+LawOutput Loop::evaluate(int tick, double t, const double *y, double *state_rate,
+                         double *volts) {
+  LawInputs in;
+  in.t = t;
+  in.tick = tick;
+  in.xd = run_.inputs.xd + static_cast<long>(tick) * td_;
+  in.xd_dot = run_.inputs.xd_dot + static_cast<long>(tick) * td_;
+  in.signals = &signals_;
+  in.plant_jacobian = share_ ? &jac_ : nullptr;
+  in.state = y + 2 * nv_;
+  return law_.evaluate(in, *law_data_, state_rate, volts);
+}
+
+void Loop::record(long row) const {
+  const std::array<const Vec *, 6> seen{&signals_.x, &signals_.q, &signals_.x_dot,
+                                        &signals_.q_dot, &signals_.i, &signals_.di};
+  for (int s = 0; s < 6; ++s) {
+    if (!sensing_.record[s]) continue;
+    const auto n = seen[s]->size();
+    std::copy(seen[s]->data(), seen[s]->data() + n, sensing_.record[s] + row * n);
+  }
+}
+
+}  // namespace lcp

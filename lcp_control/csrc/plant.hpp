@@ -1,0 +1,59 @@
+// The electric plant of one run: the true rigid body with rotor armature J_m/r², and one
+// PM-DC motor per joint; from `switch_time` on, optionally a second rigid body (the same arm
+// carrying a payload).
+//
+//   (D + J_m r⁻²) q̈ + C q̇ + G = K_b r⁻¹ I_a − (B_m r⁻² + d) q̇          eq. (2) divided by r
+//   L İ_a = sat(v) − φ − R I_a − K_b r⁻¹ q̇                              eq. (4)
+//
+// A Plant holds parameters only, so runs may share it; PlantData is one run's workspace.
+#pragma once
+
+#include <memory>
+
+#include "rigid_body.hpp"
+
+namespace lcp {
+
+struct MotorArrays {  // per joint, size nv
+  Vec k_r;         // K_b r⁻¹ [N·m/A or N/A]
+  Vec damping;     // B_m r⁻² + d [N·m·s/rad or N·s/m]
+  Vec resistance;  // R [Ω]
+  Vec inductance;  // L [H]
+  Vec v_max;       // voltage limit [V]
+};
+
+struct PlantData {
+  BodyDataPtr body, after;
+  Vec tau;
+};
+
+class Plant {
+ public:
+  Plant(const BodyArrays &body, const MotorArrays &motors,
+        const BodyArrays *after = nullptr, double switch_time = kInf);
+
+  int nq() const { return body_.nq(); }
+  int nv() const { return body_.nv(); }
+  const RigidBody &body() const { return body_; }
+  PlantData make_data() const;
+
+  // The rigid body in force at time t, and its workspace.
+  const RigidBody &body_at(double t) const { return after_ && t >= switch_time_ ? *after_ : body_; }
+  BodyData &data_at(double t, PlantData &data) const {
+    return after_ && t >= switch_time_ ? *data.after : *data.body;
+  }
+
+  // (q̈, İ_a) at time t for q̇ = qdot, I_a = current and a commanded voltage, saturated at
+  // ±v_max; φ (or nullptr) is subtracted.
+  void rates(double t, const VecRef &q, const double *qdot, const double *current,
+             const double *volts, const double *phi, PlantData &data, double *qddot,
+             double *di) const;
+
+ private:
+  RigidBody body_;
+  std::unique_ptr<RigidBody> after_;
+  double switch_time_ = kInf;
+  Vec k_r_, damping_, inv_l_, v_max_, kr_over_l_, r_over_l_;
+};
+
+}  // namespace lcp

@@ -1,0 +1,40 @@
+// The proposed law: eq. (19) with the uncertainty bound estimated online as a series.
+//
+//   η̂ = P̂ᵀ ξ(t)                                                       eq. (11)
+//   dP̂/dt = γ ‖μ‖ ξ(t)                                                eq. (18)
+//
+// and the leakage extensions of eq. (18): σ-modification − σ P̂, e-modification − σ_e ‖μ‖ P̂,
+// or projection onto ‖P̂‖ ≤ P_max.
+#pragma once
+
+#include "task_space_law.hpp"
+
+namespace lcp {
+
+struct SeriesParameters {
+  double gamma = 0.0, lam = 1e-4, beta = 0.0;  // γ; λ, β [1/s] of u_r
+  Mat xi;                    // ξ at every stage tick, ticks × m
+  int leakage = 0;           // Leakage
+  double leakage_gain = 0.0;      // σ [1/s] or σ_e
+  double projection_bound = 0.0;  // P_max
+};
+
+class SeriesLaw : public TaskSpaceLaw {
+ public:
+  SeriesLaw(LawShape shape, TaskSpaceParameters task, SeriesParameters series);
+
+  int kind() const override;
+  void constrain_state(Eigen::Ref<Vec> state) const override;
+  long covered_ticks() const override { return static_cast<long>(s_.xi.rows()); }
+
+ protected:
+  bool robust() const override { return true; }
+  double bound(const LawInputs &in, TaskSpaceWorkspace &workspace, double mu_norm,
+               double *state_rate) const override;
+  double layer(double t) const override;
+
+ private:
+  const SeriesParameters s_;
+};
+
+}  // namespace lcp

@@ -1,0 +1,23 @@
+// The engine's objects from the dicts Python builds (model_spec.py, plant.py, the controllers,
+// engine.py, sensing.py). Every array is checked on the way in; a malformed one raises
+// SpecError (ParameterError in Python) naming the field, the expected and the actual shape.
+#pragma once
+
+#include <memory>
+#include <pybind11/pybind11.h>
+
+#include "law.hpp"
+#include "plant.hpp"
+#include "run.hpp"
+
+namespace lcp {
+
+BodyArrays read_body(const pybind11::dict &spec, const char *where);
+std::shared_ptr<Plant> read_plant(const pybind11::dict &spec);
+std::shared_ptr<Law> read_law(const pybind11::dict &spec);
+// A run of `steps` steps on `plant` with `law`; the dict's arrays are its inputs and buffers
+// (they must outlive the run).
+Run read_run(const std::shared_ptr<const Plant> &plant, const std::shared_ptr<const Law> &law,
+             const pybind11::dict &spec, int steps);
+
+}  // namespace lcp

@@ -1,0 +1,66 @@
+// The voltage-based task-space law of eq. (9), with u_r = 0, and the terms every robust
+// variant shares:
+//
+//   v = K̂_r Ĵ⁻¹ (Ẋ_d + K_p X̃) + u_r,   X̃ = X_d − X                          eq. (9)
+//   u_r = ŷ η / (‖ŷ‖ + λ e^{−βt}),  ŷ = η μᵀ,  μ = X̃ᵀ Ĵ K̂_r⁻¹               eq. (15)
+//
+// Ĵ, X̃, Ĵ⁻¹(Ẋ_d + K_p X̃) and μ are computed once per evaluation here; a robust law adds
+// its u_r for its own bound η (series_law.hpp, conventional_law.hpp).
+#pragma once
+
+#include <memory>
+
+#include <Eigen/LU>
+
+#include "law.hpp"
+#include "rigid_body.hpp"
+
+namespace lcp {
+
+struct TaskSpaceParameters {
+  std::shared_ptr<const RigidBody> nominal;  // the controller's kinematics (eq. 9's Ĵ)
+  bool shares_plant_kinematics = false;      // the plant's J may stand in for the nominal one
+  double jacobian_scale = 1.0;               // Ĵ = jacobian_scale · J_nominal
+  double damping = 1e-3;                     // δ of the damped inverse [m]
+  double singular_threshold = 1e-2;          // σ_min below which Ĵ is near-singular [m]
+  Mat kp;                                    // K_p [1/s], task_dim × task_dim
+  Vec k_r_hat;                               // K̂_r = K̂_b r̂⁻¹ (diagonal)
+  double posture_gain = 0.0;                 // k₀ [1/s] of the null-space posture term
+  Vec posture;                               // q_rest (nq)
+};
+
+struct TaskSpaceWorkspace : LawWorkspace {
+  BodyDataPtr nominal;
+  Mat jac;    // Ĵ, task_dim × nv
+  Mat6x jac6;
+  Vec error, w, qdot_cmd, mu, pull;
+  Eigen::PartialPivLU<Mat> lu;
+};
+
+class TaskSpaceLaw : public Law {
+ public:
+  TaskSpaceLaw(LawShape shape, TaskSpaceParameters parameters);
+
+  int kind() const override;
+  std::unique_ptr<LawWorkspace> make_workspace() const override;
+  LawOutput evaluate(const LawInputs &in, LawWorkspace &workspace, double *state_rate,
+                     double *volts) const override;
+  bool shares_plant_kinematics() const override { return p_.shares_plant_kinematics; }
+
+ protected:
+  // Whether a robust term follows the nominal voltage (μ is computed only then).
+  virtual bool robust() const { return false; }
+  // The bound η of u_r (eq. 15) at this evaluation; writes the state rate.
+  virtual double bound(const LawInputs &in, TaskSpaceWorkspace &workspace, double mu_norm,
+                       double *state_rate) const;
+  // λ and β of u_r's boundary layer λ e^{−βt}.
+  virtual double layer(double t) const;
+  // Sets up the workspace fields of eq. (9); derived laws add theirs.
+  void init_workspace(TaskSpaceWorkspace &workspace) const;
+
+  const TaskSpaceParameters p_;
+  bool redundant_ = false;
+  Vec k_r_hat_inv_;
+};
+
+}  // namespace lcp
