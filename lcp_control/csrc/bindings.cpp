@@ -7,6 +7,7 @@
 
 #include "batch.hpp"
 #include "codes.hpp"
+#include "floor.hpp"
 #include "linalg.hpp"
 #include "sensing.hpp"
 #include "spec.hpp"
@@ -163,6 +164,17 @@ PYBIND11_MODULE(_engine, m) {
       .def("rates", &plant_rates, py::arg("q"), py::arg("qdot"), py::arg("current"),
            py::arg("voltage"), py::arg("phi") = py::none(), py::arg("t") = 0.0,
            "(q̈, İ_a) of eq. (2) and (4) at one state and commanded voltage [V].")
+      .def(
+          "floor_seconds",
+          [](const Plant &plant, const Mat &q, const Mat &v, const Mat &tau, bool one_pass) {
+            if (q.cols() != plant.nq() || v.cols() != plant.nv() || tau.cols() != plant.nv() ||
+                v.rows() != q.rows() || tau.rows() != q.rows())
+              throw SpecError("Plant.floor_seconds: q (n × nq), v and tau (n × nv) expected");
+            py::gil_scoped_release release;
+            return floor_seconds(plant.body(), q, v, tau, one_pass);
+          },
+          py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("one_pass") = false,
+          "Wall time [s] of 4 × (tip J + X + ABA) per row, in C++ (the compiled floor).")
       .def_property_readonly("nq", &Plant::nq)
       .def_property_readonly("nv", &Plant::nv);
 
