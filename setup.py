@@ -74,8 +74,11 @@ engine = Pybind11Extension(
         # the engine's joint collection has no mimic joint (csrc/serial_model.hpp)
         ("BOOST_VARIANT_USE_RELAXED_GET_BY_DEFAULT", None),
     ],
-    # -g0: no debug information (Python's default flags ask for it, and it doubles the time)
-    extra_compile_args=["-O3", "-g0", "-Wno-deprecated-declarations"],
+    # -O3: 10 % faster per step than -O2 (benchmarks/step_cost.py); -g0: no debug information
+    # (Python's default flags ask for it, and it costs compile time and memory); MSVC needs
+    # /bigobj for Pinocchio's units.
+    extra_compile_args=(["/O2", "/bigobj", "/EHsc"] if sys.platform == "win32"
+                        else ["-O3", "-g0", "-Wno-deprecated-declarations"]),
     cxx_std=17,
 )
 

@@ -242,10 +242,11 @@ void read_sensing(Sensing &sensing, const py::dict &run, int td, int nq, int nv,
                     ", expected one of lcp_control._engine.ESTIMATORS");
   if (sensing.sample_every < 0 || sensing.delay < 0)
     throw SpecError("engine: sensing['sample_every'] and ['delay'] must be ≥ 0");
-  if (sensing.sample_every && sensing.delay > steps / sensing.sample_every)
+  if (sensing.sample_every && sensing.delay >= steps / sensing.sample_every)
     throw SpecError("engine: sensing['delay'] = " + std::to_string(sensing.delay) +
-                    " samples is longer than the run (" +
-                    std::to_string(steps / sensing.sample_every) + " samples)");
+                    " samples is as long as the run or longer (" +
+                    std::to_string(steps / sensing.sample_every) +
+                    " samples): no voltage would arrive");
   if (sensing.estimator == kDifference && sensing.sample_every == 0)
     throw SpecError("engine: a finite difference needs a controller rate (sample_every > 0)");
   if (sensing.estimator == kDirty && !(sensing.tau > 0.0))

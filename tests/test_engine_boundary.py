@@ -1,0 +1,157 @@
+"""What crosses between Python and the compiled engine: shapes checked with both shapes named,
+every failing run of a batch reported with its name, Python laws and shared plants on threads
+with the other runs, and the codes the extension exports."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import lcp_control as lc
+from lcp_control import _engine, scenarios
+from lcp_control.engine import ClosedLoop, simulate_batch
+
+SHORT = scenarios.Setup(duration=0.2)
+
+
+@pytest.fixture(scope="module")
+def scara():
+    return lc.load_robot("scara")
+
+
+@pytest.fixture(scope="module")
+def runs(scara):
+    return {name: scenarios.build_run(SHORT, name, robot=scara)
+            for name in ("nominal", "no-robust", "conventional", "uncertain")}
+
+
+def _law_spec(run) -> dict:
+    controller = run.controller
+    controller.prepare(np.linspace(0.0, 0.2, 201))
+    return controller._spec(run.plant)
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("kp", np.eye(2), r"law\['kp'\] has shape \(2, 2\), expected \(3, 3\)"),
+        ("k_r_hat", np.ones(4), r"law\['k_r_hat'\] has shape \(4,\), expected \(3,\)"),
+        ("xi", np.ones((5, 4)), r"law\['xi'\] has shape \(5, 4\), expected \(any, 11\)"),
+        ("leakage", 7, r"leakage code 7, expected one of lcp_control._engine.LEAKAGES"),
+        ("rows", [0, 5], r"law\['rows'\] holds 5"),
+        ("kind", 9, r"law\['kind'\] = 9"),
+    ],
+)
+def test_a_malformed_law_is_a_parameter_error_naming_field_and_shapes(runs, field, value,
+                                                                        message):
+    spec = _law_spec(runs["nominal"])
+    spec[field] = value
+    with pytest.raises(lc.ParameterError, match=message):
+        _engine.Law(spec)
+
+
+def test_a_malformed_model_names_the_array_and_both_shapes(runs):
+    spec = dict(runs["nominal"].plant.spec)
+    spec["placements"] = np.zeros((3, 4, 3))
+    with pytest.raises(lc.ParameterError, match=r"plant\['body'\]\['placements'\] has shape "
+                                                r"\(3, 4, 3\), expected \(3, 4, 4\)"):
+        _engine.Plant({"body": spec, "k_r": np.ones(3), "damping": np.ones(3),
+                       "resistance": np.ones(3), "inductance": np.ones(3), "v_max": np.ones(3)})
+    missing = {k: v for k, v in runs["nominal"].plant.spec.items() if k != "gravity"}
+    with pytest.raises(lc.ParameterError, match=r"has no field 'gravity'"):
+        _engine.Law({**_law_spec(runs["nominal"]), "nominal": missing})
+
+
+def test_a_python_law_evaluated_alone_calls_the_python_voltage(runs):
+    """Law.evaluate on the adapter of a Python law returns that law's voltages (it used to read
+    a nominal model the adapter does not have)."""
+
+    class Fixed(lc.Controller):
+        feedback = ("x", "q")
+
+        def voltage(self, inputs, state, rate):
+            return np.array([1.0, -2.0, 0.5]) * inputs.t + inputs.q
+
+    law = Fixed().law(runs["nominal"].plant)
+    q = np.array([0.1, 0.2, 0.3])
+    volts, rate, bound, robust, near = law.evaluate(
+        0, 2.0, np.zeros(3), np.zeros(3), np.zeros(3), q, None, None, None, None, np.zeros(0))
+    np.testing.assert_array_equal(volts, np.array([2.1, -3.8, 1.3]))
+    assert np.isnan(bound) and np.isnan(robust) and not near and rate.size == 0
+
+
+def test_a_python_law_returning_the_wrong_sizes_is_named(runs):
+    class Short(lc.Controller):
+        def voltage(self, inputs, state, rate):
+            return np.zeros(2)
+
+    run = runs["nominal"]
+    with pytest.raises(lc.ParameterError, match=r"returned 2 voltages at t = 0 s: expected 3"):
+        simulate_batch([ClosedLoop(run.plant, Short(), run.trajectory, run.q0)], 0.01, 1e-3)
+
+
+def test_every_failing_run_of_a_batch_is_named(runs):
+    """Two runs whose law raises: the first's exception is raised, with notes naming its run
+    and the other failed run; the compiled run between them does not fail."""
+
+    class Breaks(lc.Controller):
+        def __init__(self, when: float) -> None:
+            self.when = when
+
+        def voltage(self, inputs, state, rate):
+            if inputs.t >= self.when:
+                raise lc.FeedbackError(f"broken at {self.when}")
+            return np.zeros(3)
+
+    run = runs["nominal"]
+    loops = [ClosedLoop(run.plant, Breaks(0.05), run.trajectory, run.q0, name="first"),
+             ClosedLoop(run.plant, run.controller, run.trajectory, run.q0, name="fine"),
+             ClosedLoop(run.plant, Breaks(0.1), run.trajectory, run.q0, name="second")]
+    with pytest.raises(lc.FeedbackError, match="broken at 0.05") as info:
+        simulate_batch(loops, 0.2, 1e-3, threads=2)
+    notes = info.value.__notes__
+    assert notes[0] == "in run 0 ('first') of a batch of 3"
+    assert notes[1] == "run 2 ('second') failed too: FeedbackError: broken at 0.1"
+    assert len(notes) == 2
+
+
+def test_python_laws_and_a_shared_plant_on_two_threads_change_no_number(runs):
+    """A batch mixing a Python law, compiled laws and one plant object shared by every run,
+    on two threads, gives each run exactly as alone (each run has its own workspaces)."""
+
+    class Proportional(lc.Controller):
+        feedback = ("x", "q")
+
+        def voltage(self, inputs, state, rate):
+            return 50.0 * (inputs.xd - inputs.x)
+
+    shared = runs["nominal"].plant
+    loops = [ClosedLoop(shared, Proportional(), runs["nominal"].trajectory, runs["nominal"].q0)]
+    loops += [ClosedLoop(shared, runs[name].controller, runs[name].trajectory, runs[name].q0)
+              for name in ("nominal", "conventional", "no-robust", "uncertain")]
+    together = simulate_batch(loops, 0.2, 1e-3, threads=2)
+    for loop, result in zip(loops, together, strict=True):
+        [alone] = simulate_batch([loop], 0.2, 1e-3)
+        np.testing.assert_array_equal(result.q, alone.q)
+        np.testing.assert_array_equal(result.voltage_command, alone.voltage_command)
+
+
+def test_a_delay_as_long_as_the_run_is_refused_by_name(scara):
+    run = scenarios.build_run(SHORT.replace(rate=100, delay=20), "nominal", robot=scara)
+    with pytest.raises(lc.ParameterError, match=r"delay.\] = 20 samples is as long as the run"):
+        run.simulate()
+
+
+def test_the_tables_the_extension_exports_are_the_ones_python_uses():
+    """Python's names for the codes come from the extension, and each name maps to one code."""
+    from lcp_control.controllers.legendre import LEAKAGES
+    from lcp_control.model_spec import JOINT_CODES
+    from lcp_control.sensing import ESTIMATORS
+
+    assert LEAKAGES == _engine.LEAKAGES and ESTIMATORS == _engine.ESTIMATORS
+    assert JOINT_CODES == _engine.JOINT_CODES
+    assert set(_engine.SIGNALS) == set(lc.controllers.FEEDBACK_SIGNALS)
+    for table in (_engine.SIGNALS, _engine.JOINT_CODES, _engine.LAW_KINDS, _engine.LEAKAGES,
+                  _engine.ESTIMATORS, _engine.NON_FINITE):
+        assert len(set(table.values())) == len(table)
+    assert sorted(_engine.SIGNALS.values()) == [1, 2, 4, 8, 16, 32]
