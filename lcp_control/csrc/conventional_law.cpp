@@ -9,7 +9,8 @@ namespace lcp {
 
 ConventionalLaw::ConventionalLaw(LawShape shape, TaskSpaceParameters task,
                                  ConventionalParameters conventional)
-    : TaskSpaceLaw(std::move(shape), std::move(task)), c_(std::move(conventional)) {
+    : RobustLaw(std::move(shape), std::move(task), conventional.lam, conventional.beta),
+      c_(std::move(conventional)) {
   if (c_.k_r_true.size() != this->shape().nv)
     throw SpecError("engine: k_r_true has " + std::to_string(c_.k_r_true.size()) +
                     " entries, expected nv = " + std::to_string(this->shape().nv));
@@ -26,8 +27,6 @@ std::unique_ptr<LawWorkspace> ConventionalLaw::make_workspace() const {
   }
   return ws;
 }
-
-double ConventionalLaw::layer(double t) const { return c_.lam * std::exp(-c_.beta * t); }
 
 double ConventionalLaw::bound(const LawInputs &in, TaskSpaceWorkspace &workspace, double,
                               double *) const {

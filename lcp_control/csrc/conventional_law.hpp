@@ -25,7 +25,7 @@ struct ConventionalWorkspace : TaskSpaceWorkspace {
   Mat6x jac_true6;
 };
 
-class ConventionalLaw : public TaskSpaceLaw {
+class ConventionalLaw : public RobustLaw {
  public:
   ConventionalLaw(LawShape shape, TaskSpaceParameters task, ConventionalParameters conventional);
 
@@ -33,10 +33,8 @@ class ConventionalLaw : public TaskSpaceLaw {
   std::unique_ptr<LawWorkspace> make_workspace() const override;
 
  protected:
-  bool robust() const override { return true; }
   double bound(const LawInputs &in, TaskSpaceWorkspace &workspace, double mu_norm,
                double *state_rate) const override;
-  double layer(double t) const override;
 
  private:
   const ConventionalParameters c_;

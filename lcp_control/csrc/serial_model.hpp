@@ -13,48 +13,31 @@
 
 namespace lcp {
 
+// A variant of joint data types, one per joint model type of a variant of models.
+template <typename Models>
+struct DataVariant;
+template <typename... Models>
+struct DataVariant<boost::variant<Models...>> {
+  typedef boost::variant<typename Models::JointDataDerived...> type;
+};
+
 template <typename S, int O>
 struct SerialJoints {
   typedef S Scalar;
   static constexpr int Options = O;
-
-  typedef pinocchio::JointModelRevoluteTpl<S, O, 0> JointModelRX;
-  typedef pinocchio::JointModelRevoluteTpl<S, O, 1> JointModelRY;
-  typedef pinocchio::JointModelRevoluteTpl<S, O, 2> JointModelRZ;
-  typedef pinocchio::JointModelPrismaticTpl<S, O, 0> JointModelPX;
-  typedef pinocchio::JointModelPrismaticTpl<S, O, 1> JointModelPY;
-  typedef pinocchio::JointModelPrismaticTpl<S, O, 2> JointModelPZ;
-  typedef pinocchio::JointModelRevoluteUnalignedTpl<S, O> JointModelRevoluteUnaligned;
-  typedef pinocchio::JointModelPrismaticUnalignedTpl<S, O> JointModelPrismaticUnaligned;
-  typedef pinocchio::JointModelRevoluteUnboundedTpl<S, O, 0> JointModelRUBX;
-  typedef pinocchio::JointModelRevoluteUnboundedTpl<S, O, 1> JointModelRUBY;
-  typedef pinocchio::JointModelRevoluteUnboundedTpl<S, O, 2> JointModelRUBZ;
-  typedef pinocchio::JointModelRevoluteUnboundedUnalignedTpl<S, O>
-      JointModelRevoluteUnboundedUnaligned;
-  typedef boost::variant<JointModelRX, JointModelRY, JointModelRZ, JointModelPX, JointModelPY,
-                         JointModelPZ, JointModelRevoluteUnaligned, JointModelPrismaticUnaligned,
-                         JointModelRUBX, JointModelRUBY, JointModelRUBZ,
-                         JointModelRevoluteUnboundedUnaligned>
+  // in the order of codes.hpp's JointCode (the order does not matter to Pinocchio)
+  typedef boost::variant<
+      pinocchio::JointModelRevoluteTpl<S, O, 0>, pinocchio::JointModelRevoluteTpl<S, O, 1>,
+      pinocchio::JointModelRevoluteTpl<S, O, 2>, pinocchio::JointModelPrismaticTpl<S, O, 0>,
+      pinocchio::JointModelPrismaticTpl<S, O, 1>, pinocchio::JointModelPrismaticTpl<S, O, 2>,
+      pinocchio::JointModelRevoluteUnalignedTpl<S, O>,
+      pinocchio::JointModelPrismaticUnalignedTpl<S, O>,
+      pinocchio::JointModelRevoluteUnboundedTpl<S, O, 0>,
+      pinocchio::JointModelRevoluteUnboundedTpl<S, O, 1>,
+      pinocchio::JointModelRevoluteUnboundedTpl<S, O, 2>,
+      pinocchio::JointModelRevoluteUnboundedUnalignedTpl<S, O>>
       JointModelVariant;
-
-  typedef pinocchio::JointDataRevoluteTpl<S, O, 0> JointDataRX;
-  typedef pinocchio::JointDataRevoluteTpl<S, O, 1> JointDataRY;
-  typedef pinocchio::JointDataRevoluteTpl<S, O, 2> JointDataRZ;
-  typedef pinocchio::JointDataPrismaticTpl<S, O, 0> JointDataPX;
-  typedef pinocchio::JointDataPrismaticTpl<S, O, 1> JointDataPY;
-  typedef pinocchio::JointDataPrismaticTpl<S, O, 2> JointDataPZ;
-  typedef pinocchio::JointDataRevoluteUnalignedTpl<S, O> JointDataRevoluteUnaligned;
-  typedef pinocchio::JointDataPrismaticUnalignedTpl<S, O> JointDataPrismaticUnaligned;
-  typedef pinocchio::JointDataRevoluteUnboundedTpl<S, O, 0> JointDataRUBX;
-  typedef pinocchio::JointDataRevoluteUnboundedTpl<S, O, 1> JointDataRUBY;
-  typedef pinocchio::JointDataRevoluteUnboundedTpl<S, O, 2> JointDataRUBZ;
-  typedef pinocchio::JointDataRevoluteUnboundedUnalignedTpl<S, O>
-      JointDataRevoluteUnboundedUnaligned;
-  typedef boost::variant<JointDataRX, JointDataRY, JointDataRZ, JointDataPX, JointDataPY,
-                         JointDataPZ, JointDataRevoluteUnaligned, JointDataPrismaticUnaligned,
-                         JointDataRUBX, JointDataRUBY, JointDataRUBZ,
-                         JointDataRevoluteUnboundedUnaligned>
-      JointDataVariant;
+  typedef typename DataVariant<JointModelVariant>::type JointDataVariant;
 };
 
 using Model = pinocchio::ModelTpl<double, 0, SerialJoints>;

@@ -7,7 +7,8 @@
 namespace lcp {
 
 SeriesLaw::SeriesLaw(LawShape shape, TaskSpaceParameters task, SeriesParameters series)
-    : TaskSpaceLaw(std::move(shape), std::move(task)), s_(std::move(series)) {
+    : RobustLaw(std::move(shape), std::move(task), series.lam, series.beta),
+      s_(std::move(series)) {
   if (s_.xi.cols() != this->shape().state_size)
     throw SpecError("engine: the xi table has " + std::to_string(s_.xi.cols()) +
                     " columns, expected one per term (state_size = " +
@@ -18,8 +19,6 @@ SeriesLaw::SeriesLaw(LawShape shape, TaskSpaceParameters task, SeriesParameters 
 }
 
 int SeriesLaw::kind() const { return kSeries; }
-
-double SeriesLaw::layer(double t) const { return s_.lam * std::exp(-s_.beta * t); }
 
 double SeriesLaw::bound(const LawInputs &in, TaskSpaceWorkspace &, double mu_norm,
                         double *state_rate) const {

@@ -12,14 +12,14 @@
 namespace lcp {
 
 struct SeriesParameters {
-  double gamma = 0.0, lam = 1e-4, beta = 0.0;  // γ; λ, β [1/s] of u_r
+  double gamma = 0.0, lam = 1e-4, beta = 0.0;  // γ; λ, β [1/s] of u_r's boundary layer
   Mat xi;                    // ξ at every stage tick, ticks × m
   int leakage = 0;           // Leakage
   double leakage_gain = 0.0;      // σ [1/s] or σ_e
   double projection_bound = 0.0;  // P_max
 };
 
-class SeriesLaw : public TaskSpaceLaw {
+class SeriesLaw : public RobustLaw {
  public:
   SeriesLaw(LawShape shape, TaskSpaceParameters task, SeriesParameters series);
 
@@ -28,10 +28,8 @@ class SeriesLaw : public TaskSpaceLaw {
   long covered_ticks() const override { return static_cast<long>(s_.xi.rows()); }
 
  protected:
-  bool robust() const override { return true; }
   double bound(const LawInputs &in, TaskSpaceWorkspace &workspace, double mu_norm,
                double *state_rate) const override;
-  double layer(double t) const override;
 
  private:
   const SeriesParameters s_;

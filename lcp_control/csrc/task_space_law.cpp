@@ -33,11 +33,24 @@ std::unique_ptr<LawWorkspace> TaskSpaceLaw::make_workspace() const {
   return ws;
 }
 
-double TaskSpaceLaw::bound(const LawInputs &, TaskSpaceWorkspace &, double, double *) const {
-  return kNaN;
-}
+void TaskSpaceLaw::add_robust_term(const LawInputs &, TaskSpaceWorkspace &, double *, double *,
+                                   LawOutput &) const {}
 
-double TaskSpaceLaw::layer(double) const { return kNaN; }
+RobustLaw::RobustLaw(LawShape shape, TaskSpaceParameters parameters, double lam, double beta)
+    : TaskSpaceLaw(std::move(shape), std::move(parameters)), lam_(lam), beta_(beta) {}
+
+void RobustLaw::add_robust_term(const LawInputs &in, TaskSpaceWorkspace &ws, double *state_rate,
+                                double *volts, LawOutput &out) const {
+  ws.mu.noalias() = ws.jac.transpose() * ws.error;
+  ws.mu.array() *= k_r_hat_inv_.array();
+  const double mu_norm = std::sqrt(ws.mu.squaredNorm());  // μ = X̃ᵀ Ĵ K̂_r⁻¹
+  const double eta = bound(in, ws, mu_norm, state_rate);
+  const double layer = lam_ * std::exp(-beta_ * in.t);
+  const double gain = eta * eta / (std::abs(eta) * mu_norm + layer);  // ŷη/(‖ŷ‖+λe^{−βt})
+  Eigen::Map<Vec>(volts, shape().nv) += gain * ws.mu;                   // eq. (15)
+  out.bound = eta;
+  out.robust_voltage = gain * mu_norm;
+}
 
 LawOutput TaskSpaceLaw::evaluate(const LawInputs &in, LawWorkspace &workspace,
                                  double *state_rate, double *volts) const {
@@ -66,15 +79,7 @@ LawOutput TaskSpaceLaw::evaluate(const LawInputs &in, LawWorkspace &workspace,
   }
   Eigen::Map<Vec> v(volts, shape().nv);
   v = p_.k_r_hat.cwiseProduct(ws.qdot_cmd);  // eq. (9) with u_r = 0
-  if (!robust()) return out;
-  ws.mu.noalias() = ws.jac.transpose() * ws.error;
-  ws.mu.array() *= k_r_hat_inv_.array();
-  const double mu_norm = std::sqrt(ws.mu.squaredNorm());  // μ = X̃ᵀ Ĵ K̂_r⁻¹
-  const double eta = bound(in, ws, mu_norm, state_rate);
-  const double gain = eta * eta / (std::abs(eta) * mu_norm + layer(in.t));  // ŷη/(‖ŷ‖+λe^{−βt})
-  v += gain * ws.mu;                                                           // eq. (15)
-  out.bound = eta;
-  out.robust_voltage = gain * mu_norm;
+  add_robust_term(in, ws, state_rate, volts, out);
   return out;
 }
 

@@ -48,19 +48,32 @@ class TaskSpaceLaw : public Law {
   bool shares_plant_kinematics() const override { return p_.shares_plant_kinematics; }
 
  protected:
-  // Whether a robust term follows the nominal voltage (μ is computed only then).
-  virtual bool robust() const { return false; }
-  // The bound η of u_r (eq. 15) at this evaluation; writes the state rate.
-  virtual double bound(const LawInputs &in, TaskSpaceWorkspace &workspace, double mu_norm,
-                       double *state_rate) const;
-  // λ and β of u_r's boundary layer λ e^{−βt}.
-  virtual double layer(double t) const;
+  // The robust term after the nominal voltage: u_r added to volts (size nv), with μ
+  // (workspace.mu) and ‖μ‖ computed; u_r = 0 here.
+  virtual void add_robust_term(const LawInputs &in, TaskSpaceWorkspace &workspace,
+                               double *state_rate, double *volts, LawOutput &out) const;
   // Sets up the workspace fields of eq. (9); derived laws add theirs.
   void init_workspace(TaskSpaceWorkspace &workspace) const;
 
   const TaskSpaceParameters p_;
   bool redundant_ = false;
   Vec k_r_hat_inv_;
+};
+
+// Eq. (15) for a bound η the derived law gives: u_r = η² μᵀ / (|η| ‖μ‖ + λ e^{−βt}).
+class RobustLaw : public TaskSpaceLaw {
+ public:
+  RobustLaw(LawShape shape, TaskSpaceParameters parameters, double lam, double beta);
+
+ protected:
+  // η at this evaluation [V]; writes the law's state rate.
+  virtual double bound(const LawInputs &in, TaskSpaceWorkspace &workspace, double mu_norm,
+                       double *state_rate) const = 0;
+
+ private:
+  void add_robust_term(const LawInputs &in, TaskSpaceWorkspace &workspace, double *state_rate,
+                       double *volts, LawOutput &out) const final;
+  double lam_, beta_;  // boundary layer λ e^{−βt}: λ > 0, β ≥ 0 [1/s]
 };
 
 }  // namespace lcp
