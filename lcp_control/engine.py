@@ -24,12 +24,15 @@ The step must resolve the electrical time constant L/R (3 ms for the paper's mot
 :func:`check_step` refuses steps that make RK4 unstable on it (dt > 2.785 L/R) and warns
 above L/R, where RK4 still is stable but its damping of the current loses accuracy.
 
-The loop itself is C++ (``lcp_control/_engine.cpp``): Pinocchio's ABA and frame Jacobian on a
+The loop itself is C++ (``lcp_control/csrc/``): Pinocchio's ABA and frame Jacobian on a
 model rebuilt from the Python one by :func:`~lcp_control.model_spec.model_spec`, the
 built-in laws of :mod:`lcp_control.controllers`, and the recording of every sample (X
 included). A controller of one's own, written for one run in Python, is called back at every
 stage through :meth:`~lcp_control.controllers.Controller.law`'s adapter: slower, same integrator.
-Runs are independent, so ``threads`` workers may share a batch; results do not depend on it.
+Runs are independent, so ``threads`` workers share a batch and results do not depend on them:
+runs whose law is written in Python (they hold the GIL while they evaluate) run one after
+another on the first worker, every other run on whichever worker is free. Plants and laws may be
+shared between runs; each run has its own workspaces.
 """
 
 from __future__ import annotations
@@ -135,8 +138,8 @@ def simulate_batch(
         t0: Initial time [s].
         limit_margin: A run counts as diverged when a joint leaves its limits by more than this
             many times its range (or 10 rad / 10 m without limits).
-        threads: Worker threads for the compiled runs (runs are independent; results do not
-            depend on it).
+        threads: Worker threads (runs are independent; results do not depend on it). Runs with
+            a law written in Python share the first worker.
 
     Returns:
         One :class:`SimulationResult` per loop, in order. A run that diverged keeps the samples

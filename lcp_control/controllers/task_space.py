@@ -10,7 +10,7 @@ with η the known bound of eq. (8) (:mod:`.conventional`) or its Legendre estima
 of eq. (11) (:mod:`.legendre`). Since ŷ = η μᵀ, u_r = η² μᵀ / (|η| ‖μ‖ + λ e^{−βt}): a vector
 along μᵀ of amplitude |η| once |η| ‖μ‖ ≫ λ e^{−βt}, smoothed inside that boundary layer.
 
-The laws are compiled (``lcp_control/_engine.cpp``): Ĵ, X̃, Ĵ⁻¹(Ẋ_d + K_p X̃) and μ are computed
+The laws are compiled (``lcp_control/csrc/``): Ĵ, X̃, Ĵ⁻¹(Ẋ_d + K_p X̃) and μ are computed
 once per evaluation in one place for all three, and the engine shares the plant's tip
 kinematics of the stage with them when the nominal kinematics are the plant's. The classes
 here hold the parameters, validate them and build the compiled law; :meth:`voltage` evaluates
