@@ -21,7 +21,7 @@ PACKAGE = Path(lcp_control.__file__).parent
 
 LAYERS: dict[str, tuple[str, ...]] = {
     "foundation": ("exceptions", "metrics", "_engine", "linalg", "model_spec", "trajectories",
-                   "result", "scenario_grid", "bases", "bases.*", "urdf", "urdf.*",
+                   "result", "scenario_grid", "bases", "bases.*", "urdf", "urdf.*", "robots",
                    "study.sizes"),
     "physics": ("robot", "validation", "motors", "loading", "variations", "sensing",
                 "disturbances", "plant", "feasibility", "placement"),
