@@ -38,10 +38,12 @@ shared between runs; each run has its own workspaces.
 from __future__ import annotations
 
 import math
+import sys
 import time
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -91,8 +93,18 @@ def check_step(plant: ElectricPlant, dt: float, duration: float) -> None:
         warnings.warn(
             f"dt={dt} s is coarse against the electrical time constant L/R = {tau_e:.3g} s; "
             f"results may not be converged (check with dt/4)",
-            stacklevel=3,
+            stacklevel=_outside_package(),
         )
+
+
+def _outside_package() -> int:
+    """The stacklevel of the first caller outside lcp_control, for a warning raised by the
+    function that calls this one: the user's line, however deep the toolkit's own calls are."""
+    package = str(Path(__file__).parent)
+    frame, level = sys._getframe(2), 2
+    while frame is not None and frame.f_code.co_filename.startswith(package):
+        frame, level = frame.f_back, level + 1
+    return level
 
 
 @dataclass

@@ -195,10 +195,16 @@ def test_path_leaving_the_workspace_is_reported_before_simulating():
 
 
 def test_coarse_step_warns_with_the_reason(scara_plant):
+    """The warning names the reason and points at the caller's line, not the toolkit's."""
     traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
     ctrl = lc.TaskSpaceController(lc.NominalModel(scara_plant.robot, scara_plant.motors), 20.0)
-    with pytest.warns(UserWarning, match=r"dt=0.004 s is coarse against the electrical time"):
+    match = r"dt=0.004 s is coarse against the electrical time"
+    with pytest.warns(UserWarning, match=match) as seen:
         lc.Simulator(scara_plant, ctrl, traj).run(0.1, 4e-3, np.array([0.1, 1.0, 0.1]))
+    assert seen[0].filename == __file__
+    with pytest.warns(UserWarning, match=match) as seen:
+        scenarios.build_run(SHORT.replace(dt=4e-3), "nominal")
+    assert seen[0].filename == __file__
 
 
 def test_voltage_saturation_is_counted_per_joint(scara_plant):
