@@ -7,18 +7,16 @@ Prints, in one process, medians of ``--repeat``:
 1. The *floors*: per RK4 step, at each of the 4 stages, the Pinocchio calls a loop must
    make on the run's own states: the tip Jacobian J (LOCAL_WORLD_ALIGNED, for the controller
    and Ẋ), the tip position X (the sensor) and ABA (the plant). ``pin.integrate`` is not
-   counted. Three floors, all in this process:
+   counted. Two floors, both in this process:
 
    * *Python*: ``pin.computeFrameJacobian`` + ``pin.updateFramePlacement`` + ``pin.aba``
      called from Python, what a Python loop cannot avoid;
-   * *compiled, two passes*: the same three calls in C++ inside the extension
-     (``Plant.floor_seconds(..., one_pass=False)``);
-   * *compiled, one pass*: ABA (world convention) whose first pass places every joint, J and
-     X read from it, as the engine does (``one_pass=True``).
+   * *compiled*: the same three calls in C++ inside the extension, on the engine's own model
+     (``Plant.floor_seconds``), what the engine itself cannot avoid.
 2. SCARA, nominal (Legendre law, 11 terms, dt = 2 ms, the law at every stage): the engine's
    wall time per run-step for a batch of ``--batch`` runs (different seeds) on 1 and 2
-   threads, and for a single run; ratios to the Python floor and to the compiled one-pass
-   floor (targets at B = 64: ≤ 1.5 and ≤ 1.2).
+   threads, and for a single run; ratios to the Python floor and to the compiled floor
+   (targets at B = 64: ≤ 1.5 and ≤ 1.2).
 3. A single 10 s SCARA run: the integration loop, and build + simulate (target ≤ 0.25 s).
 4. UR5 and Panda (example-robot-data, :func:`~lcp_control.scenarios.arm_setup`): per run-step
    at the same batch size, against their own floors.
@@ -86,14 +84,14 @@ def floor_cost(robot: Robot, q_samples: np.ndarray, repeat: int) -> float:
     return statistics.median(times)
 
 
-def compiled_floor(run_plant, q_samples: np.ndarray, repeat: int, one_pass: bool) -> float:
+def compiled_floor(run_plant, q_samples: np.ndarray, repeat: int) -> float:
     """Median wall time [s] per step of the same calls made in C++ (the compiled floor)."""
     rng = np.random.default_rng(0)
     nv = run_plant.nv
     qdot = rng.normal(scale=0.1, size=(len(q_samples), nv))
     tau = rng.normal(scale=0.1, size=(len(q_samples), nv))
     q = np.ascontiguousarray(q_samples)
-    return statistics.median(run_plant.floor_seconds(q, qdot, tau, one_pass) / len(q)
+    return statistics.median(run_plant.floor_seconds(q, qdot, tau) / len(q)
                              for _ in range(repeat))
 
 
@@ -112,19 +110,17 @@ def main() -> None:
     single, result = per_run_step(setup, scara, 1, 1, args.repeat)
     plant = build_run(setup, "nominal", robot=scara).plant.compiled
     floor = floor_cost(scara, result.q, args.repeat)
-    two = compiled_floor(plant, result.q, args.repeat, one_pass=False)
-    one = compiled_floor(plant, result.q, args.repeat, one_pass=True)
+    compiled = compiled_floor(plant, result.q, args.repeat)
     print("\n1.-2. SCARA, nominal, 11 Legendre terms, law at every stage")
     print(f"{'':56s}µs/run-step  × Python  × compiled")
     print(f"   floor: 4 × (J + X + ABA) from Python{'':19s}{floor * 1e6:7.2f}")
-    print(f"   floor: the same calls in C++ (two passes){'':13s}{two * 1e6:7.2f}")
-    print(f"   floor: ABA's pass gives J and X, in C++ (one pass){'':4s}{one * 1e6:7.2f}")
+    print(f"   floor: the same calls in C++, in the extension{'':9s}{compiled * 1e6:7.2f}")
     for threads in (1, 2):
         cost, _ = per_run_step(setup, scara, b, threads, args.repeat)
         print(f"   engine, B = {b}, {threads} thread{'s' if threads > 1 else ' '}"
-              f"{'':34s}{cost * 1e6:7.2f}  {cost / floor:8.2f}  {cost / one:9.2f}")
+              f"{'':34s}{cost * 1e6:7.2f}  {cost / floor:8.2f}  {cost / compiled:9.2f}")
     print(f"   engine, B = 1{'':45s}{single * 1e6:7.2f}  {single / floor:8.2f}  "
-          f"{single / one:9.2f}")
+          f"{single / compiled:9.2f}")
 
     ten = Setup()
     walls, totals = [], []
@@ -147,9 +143,9 @@ def main() -> None:
         cost, result = per_run_step(arm, robot, b, 1, args.repeat)
         arm_floor = floor_cost(robot, result.q, args.repeat)
         arm_plant = build_run(arm, "nominal", robot=robot).plant.compiled
-        arm_one = compiled_floor(arm_plant, result.q, args.repeat, one_pass=True)
+        arm_compiled = compiled_floor(arm_plant, result.q, args.repeat)
         print(f"   {name:<6} nv = {robot.nv}{'':24s}{cost * 1e6:7.2f}  {arm_floor * 1e6:12.2f}  "
-              f"{cost / arm_floor:7.2f}  {arm_one * 1e6:14.2f}  {cost / arm_one:7.2f}")
+              f"{cost / arm_floor:7.2f}  {arm_compiled * 1e6:14.2f}  {cost / arm_compiled:7.2f}")
 
 
 if __name__ == "__main__":

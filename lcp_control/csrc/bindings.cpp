@@ -166,14 +166,14 @@ PYBIND11_MODULE(_engine, m) {
            "(q̈, İ_a) of eq. (2) and (4) at one state and commanded voltage [V].")
       .def(
           "floor_seconds",
-          [](const Plant &plant, const Mat &q, const Mat &v, const Mat &tau, bool one_pass) {
+          [](const Plant &plant, const Mat &q, const Mat &v, const Mat &tau) {
             if (q.cols() != plant.nq() || v.cols() != plant.nv() || tau.cols() != plant.nv() ||
                 v.rows() != q.rows() || tau.rows() != q.rows())
               throw SpecError("Plant.floor_seconds: q (n × nq), v and tau (n × nv) expected");
             py::gil_scoped_release release;
-            return floor_seconds(plant.body(), q, v, tau, one_pass);
+            return floor_seconds(plant.body(), q, v, tau);
           },
-          py::arg("q"), py::arg("v"), py::arg("tau"), py::arg("one_pass") = false,
+          py::arg("q"), py::arg("v"), py::arg("tau"),
           "Wall time [s] of 4 × (tip J + X + ABA) per row, in C++ (the compiled floor).")
       .def_property_readonly("nq", &Plant::nq)
       .def_property_readonly("nv", &Plant::nv);

@@ -1,14 +1,13 @@
 // The compiled floor of one RK4 step (benchmarks/step_cost.py): at each of 4 stages, the
-// Pinocchio calls the loop cannot avoid, on given states. `one_pass` takes the tip's J and X
-// from ABA's own first pass instead of a kinematics pass of their own.
+// Pinocchio calls the loop makes, on given states: the tip's J and X (one kinematics pass) and
+// ABA.
 #include "floor.hpp"
 
 #include <chrono>
 
 namespace lcp {
 
-double floor_seconds(const RigidBody &body, const Mat &q, const Mat &v, const Mat &tau,
-                     bool one_pass) {
+double floor_seconds(const RigidBody &body, const Mat &q, const Mat &v, const Mat &tau) {
   auto data = body.make_data();
   Mat6x jac(6, body.nv());
   Vec3 x;
@@ -17,12 +16,8 @@ double floor_seconds(const RigidBody &body, const Mat &q, const Mat &v, const Ma
   for (Eigen::Index k = 0; k < q.rows(); ++k) {
     const Vec qk = q.row(k).transpose(), vk = v.row(k).transpose(), tk = tau.row(k).transpose();
     for (int stage = 0; stage < 4; ++stage) {
-      if (one_pass) {
-        body.forward_dynamics(qk, vk, tk, *data, qddot.data(), &jac, &x);
-      } else {
-        body.jacobian_and_tip(qk, *data, jac, x);
-        body.forward_dynamics(qk, vk, tk, *data, qddot.data());
-      }
+      body.jacobian_and_tip(qk, *data, jac, x);
+      body.forward_dynamics(qk, vk, tk, *data, qddot.data());
     }
   }
   const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start;

@@ -68,13 +68,12 @@ Vec Loop::initial_state(const Vec &q) {
 LawOutput Loop::stage(int tick, long row, double t, const Vec &q, const double *y, double *dy,
                       double *volts, Vec3 *record_x) {
   const unsigned f = law_.shape().feedback;
-  const double *qdot = y, *current = y + nv_;
-  // the plant's mechanics first: ABA's first pass gives the tip's J and X of this stage
-  plant_.mechanics(t, q, qdot, current, plant_data_, dy, &jac_, &x_);
+  kinematics(q, need_jacobian_, need_tip_ || record_x != nullptr);
   true_signals(q, y);
   sensor_rates(y, dy);
   measure(row, y);
   measured_signals();
+  const double *qdot = y, *current = y + nv_;
   if (sensing_.estimator == kIdeal) {
     ideal_rates(qdot);
     if (f & kDI) signals_.di = di_;  // İ_a of the previous stage
@@ -89,7 +88,7 @@ LawOutput Loop::stage(int tick, long row, double t, const Vec &q, const double *
     estimated_rates();
   }
   const LawOutput out = evaluate(tick, t, y, dy + 2 * nv_, volts);
-  plant_.circuit(qdot, current, volts, phi(tick), dy + nv_);
+  plant_.rates(t, q, qdot, current, volts, phi(tick), plant_data_, dy, dy + nv_);
   if ((f & kDI) && sensing_.estimator == kIdeal) di_ = Eigen::Map<const Vec>(dy + nv_, nv_);
   if (record_x) {
     *record_x = x_;
@@ -100,14 +99,15 @@ LawOutput Loop::stage(int tick, long row, double t, const Vec &q, const double *
 
 void Loop::hold(int tick, double t, const Vec &q, const double *y, double *dy,
                 const double *volts, Vec3 *record_x) {
-  plant_.mechanics(t, q, y, y + nv_, plant_data_, dy, nullptr, &x_);
-  if (has_filters()) {
+  const bool filters = has_filters();
+  kinematics(q, false, (filters && sensing_.chain[kMeasuredX].filter >= 0) || record_x != nullptr);
+  if (filters) {
     true_signals(q, y);
     sensor_rates(y, dy);
   }
   const int m = law_.shape().state_size;
   if (m) Eigen::Map<Vec>(dy + 2 * nv_, m).setZero();  // P̂ changes at the samples only
-  plant_.circuit(y, y + nv_, volts, phi(tick), dy + nv_);
+  plant_.rates(t, q, y, y + nv_, volts, phi(tick), plant_data_, dy, dy + nv_);
   if (record_x) *record_x = x_;
 }
 

@@ -48,28 +48,18 @@ PlantData Plant::make_data() const {
   return data;
 }
 
-void Plant::mechanics(double t, const VecRef &q, const double *qdot, const double *current,
-                      PlantData &data, double *qddot, Mat6x *jac, Vec3 *x) const {
-  const int n = nv();
-  Eigen::Map<const Vec> v(qdot, n), i(current, n);
-  data.tau = k_r_.cwiseProduct(i) - damping_.cwiseProduct(v);  // eq. (2) divided by r
-  body_at(t).forward_dynamics(q, v, data.tau, data_at(t, data), qddot, jac, x);
-}
-
-void Plant::circuit(const double *qdot, const double *current, const double *volts,
-                    const double *phi, double *di) const {
-  for (int k = 0; k < nv(); ++k) {  // eq. (4)
-    double u = std::min(std::max(volts[k], -v_max_[k]), v_max_[k]);
-    if (phi) u -= phi[k];
-    di[k] = u * inv_l_[k] - (kr_over_l_[k] * qdot[k] + r_over_l_[k] * current[k]);
-  }
-}
-
 void Plant::rates(double t, const VecRef &q, const double *qdot, const double *current,
                   const double *volts, const double *phi, PlantData &data, double *qddot,
                   double *di) const {
-  mechanics(t, q, qdot, current, data, qddot);
-  circuit(qdot, current, volts, phi, di);
+  const int n = nv();
+  Eigen::Map<const Vec> v(qdot, n), i(current, n), cmd(volts, n);
+  data.tau = k_r_.cwiseProduct(i) - damping_.cwiseProduct(v);  // eq. (2) divided by r
+  body_at(t).forward_dynamics(q, v, data.tau, data_at(t, data), qddot);
+  for (int k = 0; k < n; ++k) {  // eq. (4)
+    double u = std::min(std::max(cmd[k], -v_max_[k]), v_max_[k]);
+    if (phi) u -= phi[k];
+    di[k] = u * inv_l_[k] - (kr_over_l_[k] * v[k] + r_over_l_[k] * i[k]);
+  }
 }
 
 }  // namespace lcp

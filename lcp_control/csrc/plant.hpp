@@ -43,14 +43,8 @@ class Plant {
     return after_ && t >= switch_time_ ? *data.after : *data.body;
   }
 
-  // q̈ of eq. (2) at time t for q̇ = qdot, I_a = current; with jac and x, the tip's J
-  // (6 × nv) and X [m] from the same pass.
-  void mechanics(double t, const VecRef &q, const double *qdot, const double *current,
-                 PlantData &data, double *qddot, Mat6x *jac = nullptr, Vec3 *x = nullptr) const;
-  // İ_a of eq. (4) for a commanded voltage, saturated at ±v_max; φ (or nullptr) subtracted.
-  void circuit(const double *qdot, const double *current, const double *volts,
-               const double *phi, double *di) const;
-  // Both: (q̈, İ_a).
+  // (q̈, İ_a) at time t for q̇ = qdot, I_a = current and a commanded voltage, saturated at
+  // ±v_max; φ (or nullptr) is subtracted.
   void rates(double t, const VecRef &q, const double *qdot, const double *current,
              const double *volts, const double *phi, PlantData &data, double *qddot,
              double *di) const;

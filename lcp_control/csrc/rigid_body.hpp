@@ -55,11 +55,9 @@ class RigidBody {
   void jacobian(const VecRef &q, BodyData &data, Mat6x &jac) const;
   Vec3 tip_position(const VecRef &q, BodyData &data) const;
 
-  // dynamics.cpp — q̈ of (D + armature) q̈ + C q̇ + G = τ by Pinocchio's ABA (world
-  // convention). Its first pass places every joint, so the tip's J and X (when asked for) are
-  // read from that pass instead of a kinematics pass of their own.
+  // dynamics.cpp — q̈ of (D + armature) q̈ + C q̇ + G = τ by Pinocchio's ABA.
   void forward_dynamics(const VecRef &q, const VecRef &v, const VecRef &tau, BodyData &data,
-                        double *qddot, Mat6x *jac = nullptr, Vec3 *x = nullptr) const;
+                        double *qddot) const;
 
   // configuration.cpp — q ⊕ v on the joint manifold, and q1 ⊖ q0 (q̇ that takes q0 to q1 in
   // unit time); exact for joints with nq ≠ nv.
