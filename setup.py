@@ -21,7 +21,12 @@ from pathlib import Path
 from pybind11.setup_helpers import ParallelCompile, Pybind11Extension, build_ext
 from setuptools import setup
 
-SOURCES = sorted(str(p) for p in Path("lcp_control", "csrc").glob("*.cpp"))
+CSRC = Path("lcp_control", "csrc")
+#: Units that take longest first (benchmarks/build_time.py), so that the workers finish together.
+_HEAVY = ("rigid_body", "dynamics", "kinematics", "linalg", "bindings", "spec", "configuration",
+          "python_law")
+SOURCES = [str(CSRC / f"{name}.cpp") for name in _HEAVY] + sorted(
+    str(p) for p in CSRC.glob("*.cpp") if p.stem not in _HEAVY)
 
 
 def _cmeel_include() -> Path:
@@ -62,7 +67,7 @@ engine = Pybind11Extension(
     "lcp_control._engine",
     SOURCES,
     include_dirs=[str(include), str(include / "eigen3")],
-    depends=sorted(str(p) for p in Path("lcp_control", "csrc").glob("*.hpp")),
+    depends=sorted(str(p) for p in CSRC.glob("*.hpp")),
     define_macros=[
         # Pinocchio's own interface definitions (its CMake config), without its template
         # instantiation library: the algorithms compile into this extension.
