@@ -257,8 +257,10 @@ def arm_placement(
     """
     gear = MotorParameters(gear=ARM_GEAR)
     revolute = [n for n, p in zip(robot.dof_names, robot.prismatic, strict=True) if not p]
-    base = Setup(robot=robot.name, tip=robot.tip, center=None, radius=0.05, period=5.0,
-                 ramp=1.0, q_guess=None, motors=dict.fromkeys(revolute, gear))
+    # the robot as it was loaded (a path or a name), so a study planned from the setup loads
+    # the same arm again
+    base = Setup(robot=robot.source or robot.name, tip=robot.tip, center=None, radius=0.05,
+                 period=5.0, ramp=1.0, q_guess=None, motors=dict.fromkeys(revolute, gear))
     explicit = {name: changes.pop(name) for name in _PLACED if name in changes}
     base = base.replace(**changes)
     motors = MotorSet.for_robot(robot, overrides=base.motors)

@@ -167,4 +167,4 @@ def load_robot(
     if not any(f.name == tip for f in model.frames):
         raise FrameNotFoundError(tip, {f.name for f in model.frames})
     model = _reduce_to_chain(model, tip, locked or {})
-    return Robot(model, tip, axes=axes, description=description)
+    return Robot(model, tip, axes=axes, description=description, source=str(source))

@@ -238,7 +238,8 @@ def _planes(axes: str, plane: str | None) -> tuple[str, ...]:
 def _with_axes(robot: Robot, axes: str) -> Robot:
     if "".join(AXES[i] for i in robot.task_axes) == axes:
         return robot
-    return Robot(robot.model, robot.tip, axes=axes, description=robot.description)
+    return Robot(robot.model, robot.tip, axes=axes, description=robot.description,
+                 source=robot.source)
 
 
 def _sigma(robot: Robot, q: np.ndarray) -> float:

@@ -34,6 +34,8 @@ class Robot:
         tip_id: Pinocchio index of the task frame.
         task_axes: Indices (0=x, 1=y, 2=z) of the controlled task coordinates.
         description: The checked URDF the model was built from, or ``None``.
+        source: What it was loaded from, as :func:`~lcp_control.loading.load_robot` was given
+            it (``"scara"``, an example-robot-data name or a URDF path), or ``None``.
     """
 
     def __init__(
@@ -43,10 +45,12 @@ class Robot:
         *,
         axes: str = AXES,
         description: UrdfDescription | None = None,
+        source: str | None = None,
     ) -> None:
         self.model = model
         self.data = model.createData()
         self.description = description
+        self.source = source
         self.tip = tip
         self.tip_id = find_frame(model, tip)
         self.task_axes = parse_axes(axes)
@@ -206,7 +210,8 @@ class Robot:
         point = pin.Inertia(float(mass), frame.placement.translation, np.zeros((3, 3)))
         model.inertias[frame.parentJoint] = model.inertias[frame.parentJoint] + point
         axes = "".join(AXES[a] for a in self.task_axes)
-        return Robot(model, self.tip, axes=axes, description=self.description)
+        return Robot(model, self.tip, axes=axes, description=self.description,
+                     source=self.source)
 
     def with_link_errors(self, error: float) -> Robot:
         """A copy whose link lengths are off by ±``error`` (relative), alternating in sign from
@@ -227,7 +232,8 @@ class Robot:
                                   frame.placement.translation * (1.0 + sign * error))
         model.frames[self.tip_id] = frame
         axes = "".join(AXES[a] for a in self.task_axes)
-        return Robot(model, self.tip, axes=axes, description=self.description)
+        return Robot(model, self.tip, axes=axes, description=self.description,
+                     source=self.source)
 
     # --- limits ----------------------------------------------------------------------------
     @property

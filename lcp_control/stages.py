@@ -58,7 +58,8 @@ def setup_robot(setup: Setup, robot: Robot | None = None) -> Robot:
     validate_setup(setup, robot)
     if "".join(AXES[i] for i in robot.task_axes) == setup.axes:
         return robot
-    return Robot(robot.model, robot.tip, axes=setup.axes, description=robot.description)
+    return Robot(robot.model, robot.tip, axes=setup.axes, description=robot.description,
+                 source=robot.source)
 
 
 # --- 2. path and start ----------------------------------------------------------------------------

@@ -209,7 +209,8 @@ def perturbed_robot(robot: Robot, mass: np.ndarray | None = None, payload: float
             body = model.inertias[j]
             model.inertias[j] = pin.Inertia(body.mass * factor, body.lever, body.inertia * factor)
     axes = "".join("xyz"[a] for a in robot.task_axes)
-    changed = Robot(model, robot.tip, axes=axes, description=robot.description)
+    changed = Robot(model, robot.tip, axes=axes, description=robot.description,
+                    source=robot.source)
     return changed.with_payload(payload) if payload else changed
 
 

@@ -693,3 +693,16 @@ def test_sweep_over_a_legendre_only_field_runs_basis_free_laws_once(tmp_path, ca
     assert [r["gamma"] for r in rows if r["scenario"] == "conventional"] == [1e3, 1e4, 1e5]
     assert len({r["C_f"] for r in rows if r["scenario"] == "conventional"}) == 1
     assert len({r["C_f"] for r in rows if r["scenario"] == "nominal"}) == 3
+
+
+@pytest.mark.parametrize(
+    ("out", "reason"),
+    [("/dev/null/x", "Not a directory"), ("/proc/lcp-bench-test", "No such file or directory")],
+)
+def test_an_output_folder_that_cannot_be_created_is_one_line(capsys, out, reason):
+    if not Path(out).parent.exists():
+        pytest.skip(f"{Path(out).parent} does not exist on this system")
+    code, _, err = run_cli(capsys, *SHORT, "--out", out)
+    assert code == 2
+    assert err.strip().splitlines() == [
+        f"lcp-bench: error: output folder {out!r} cannot be created: {reason}"]

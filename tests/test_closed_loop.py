@@ -51,12 +51,17 @@ PAPER_FEEDBACK = {
 
 @pytest.mark.parametrize("scenario", sorted(PAPER_FEEDBACK))
 def test_each_law_reads_the_feedback_the_paper_gives_it(recorded_runs, scenario):
-    """What the law read in closed loop (run through the Python adapter) is the paper's set, and
-    it declares no more than that. The compiled laws read their declared signals; which of them
-    each law's arithmetic uses is shown in test_controllers by poisoning each with NaN."""
-    result, read = recorded_runs[scenario]
+    """What the law read in closed loop (run through the Python adapter) is the paper's set; and
+    what the compiled engine handed the compiled law in closed loop, as recorded at every
+    sample (a sensor bias of 1 nm on X turns the recording on), is that set, finite, with every
+    other signal NaN. Which declared signals each law's arithmetic uses is shown in
+    test_controllers by poisoning each with NaN."""
+    _, read = recorded_runs[scenario]
     assert read == PAPER_FEEDBACK[scenario]
-    assert set(result.feedback) == PAPER_FEEDBACK[scenario]
+    run = scenarios.build_run(SHORT.replace(duration=0.1, position_bias=1e-9), scenario)
+    seen = run.simulate().measured  # signals that were NaN at every sample are left out
+    assert set(seen) == PAPER_FEEDBACK[scenario]
+    assert all(np.all(np.isfinite(values)) for values in seen.values())
 
 
 def test_uncertainty_raises_cost_but_stays_bounded(short_runs):
@@ -216,4 +221,20 @@ def test_voltage_saturation_is_counted_per_joint(scara_plant):
     res = lc.Simulator(scara_plant, Push(), traj).run(0.1, 1e-3, np.array([0.1, 1.0, 0.1]))
     sat = res.summary()["saturation_fraction"]
     assert sat[0] == pytest.approx(0.5, abs=0.02) and sat[1] == 0.0
-    assert np.max(np.abs(res.voltage)) == 40.0  # applied voltage is clipped
+
+
+def test_the_drive_clamps_the_commanded_voltage_at_its_limit(scara_plant):
+    """The plant's İ_a under a command beyond ±v_max equals İ_a at ±v_max exactly, and differs
+    from it just inside the limit: the drive, not the recorder, saturates."""
+    q, qdot, current = np.array([0.1, 1.0, 0.1]), np.array([0.2, -0.1, 0.05]), np.full(3, 0.1)
+    v_max = scara_plant.v_max
+    for sign in (1.0, -1.0):
+        _, _, at_limit = scara_plant.derivative(q, qdot, current, sign * v_max)
+        _, _, beyond = scara_plant.derivative(q, qdot, current, sign * 3.0 * v_max)
+        _, _, inside = scara_plant.derivative(q, qdot, current, sign * 0.99 * v_max)
+        np.testing.assert_array_equal(beyond, at_limit)
+        assert np.all(np.abs(inside - at_limit) > 0)
+        # İ_a = (v − R I − K_b r⁻¹ q̇)/L at the limit (eq. 4), by hand
+        m = scara_plant.motors
+        expected = (sign * v_max - m.resistance * current - m.k_r * qdot) / m.inductance
+        np.testing.assert_allclose(at_limit, expected, rtol=1e-12)

@@ -156,9 +156,11 @@ class _Wrapped(lc.Controller):
 
 
 @pytest.mark.parametrize("scenario", ["uncertain", "conventional"])
-def test_python_controller_through_the_adapter_equals_the_compiled_law(scara_robot, scenario):
-    """The adapter hands a Python controller the declared feedback at every stage, the tick of
-    each stage time and its own state; the integrator is the same, so the runs agree."""
+def test_adapter_plumbing_gives_a_wrapped_compiled_law_its_own_run(scara_robot, scenario):
+    """Plumbing, not physics: the adapter hands a Python controller the declared feedback at
+    every stage, the tick of each stage time and its own state, and uses the same integrator.
+    The controller here wraps the compiled law, so the runs agree; the laws' arithmetic is
+    checked against hand computations in test_controllers."""
     setup = scenarios.Setup(duration=0.2)
     run = scenarios.build_run(setup, scenario, robot=scara_robot)
     compiled = run.simulate()

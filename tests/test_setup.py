@@ -113,3 +113,22 @@ def test_setup_axes_are_the_controlled_ones_when_a_robot_is_given():
     assert run.robot.model is planar.model
     np.testing.assert_array_equal(run.robot.task_axes, [0, 1])
     assert run.controller.task_dim == 2
+
+
+def test_arm_setup_names_the_file_the_robot_came_from(tmp_path):
+    """Setup.robot is the source the arm was loaded from, not its model name: a copy of the
+    SCARA's URDF under another file name is loaded again from that file (its model name,
+    'scara', names the shipped arm instead)."""
+    import shutil
+
+    from lcp_control import load_robot
+    from lcp_control.robot import scara_urdf
+    from lcp_control.scenarios import arm_setup
+
+    path = tmp_path / "my_arm.urdf"
+    shutil.copy(scara_urdf(), path)
+    robot = load_robot(path)
+    setup = arm_setup(robot)
+    assert setup.robot == str(path)
+    assert load_robot(setup.robot).description.path == path.resolve()
+    assert arm_setup(load_robot("scara")).robot == "scara"

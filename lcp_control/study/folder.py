@@ -74,15 +74,22 @@ class StudyFolder:
         """
         if self.path.exists() and not self.path.is_dir():
             raise StudyFolderError(f"output folder {str(self.path)!r} exists and is not a folder")
-        self.runs_dir.mkdir(parents=True, exist_ok=True)
+        try:
+            self.runs_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise StudyFolderError(f"output folder {str(self.path)!r} cannot be created: "
+                                   f"{exc.strerror or exc}") from None
         lock = FileLock(self.path / _LOCK)
         try:
             lock.acquire(timeout=0)
-        except Timeout:
+        except Timeout:  # a subclass of OSError: first
             raise StudyFolderError(
                 f"another lcp-bench is writing to {str(self.path)!r} (its lock file .lock is "
                 f"held); wait for it to finish or choose another --out"
             ) from None
+        except OSError as exc:
+            raise StudyFolderError(f"output folder {str(self.path)!r} cannot be written: "
+                                   f"{exc.strerror or exc}") from None
         try:
             for folder in (self.path, self.runs_dir):
                 for stale in folder.glob(TEMPORARY_GLOB):  # left by a killed study
