@@ -100,11 +100,6 @@ class ElectricPlant:
         model.armature = np.asarray(robot.model.armature) + self.motors.armature
         return model
 
-    def applied_voltage(self, voltage: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
-        """The voltage the drive delivers [V]: the command clipped to ±v_max (into ``out``)."""
-        out = np.minimum(voltage, self.v_max, out=out)
-        return np.maximum(out, -self.v_max, out=out)
-
     def derivative(
         self,
         q: np.ndarray,

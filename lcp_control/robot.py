@@ -192,14 +192,6 @@ class Robot:
         """C(q, q̇) q̇ + G(q) [N·m, N] by RNEA with zero acceleration."""
         return pin.nonLinearEffects(self.model, self.data, q, v).copy()
 
-    def gravity(self, q: np.ndarray) -> np.ndarray:
-        """G(q) [N·m, N]."""
-        return pin.computeGeneralizedGravity(self.model, self.data, q).copy()
-
-    def forward_dynamics(self, q: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
-        """q̈ = D(q)⁻¹ (τ − C q̇ − G) by the articulated-body algorithm (ABA)."""
-        return pin.aba(self.model, self.data, q, v, tau).copy()
-
     def with_payload(self, mass: float) -> Robot:
         """A copy carrying a point mass ``mass`` [kg] at the tip frame's origin: the inertia of
         the tip frame's parent body gains m at that point (no rotational inertia of its own)."""

@@ -10,6 +10,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import lcp_control as lc
+from lcp_control import scenarios
 from lcp_control.controllers import FEEDBACK_SIGNALS, Inputs
 
 
@@ -223,3 +224,16 @@ def test_conventional_bound_bounds_the_lumped_uncertainty(jacobian_scale, k_r_sc
     ])
     assert lumped.max() > 0.05  # a real uncertainty [V]
     assert np.all(res.bound >= lumped - 1e-8)
+
+
+@pytest.mark.parametrize("value", [0.0, -1e-3, float("nan"), float("inf"), True])
+def test_a_bad_singular_threshold_is_refused_by_name(value):
+    robot = lc.load_robot("scara")
+    with pytest.raises(lc.ParameterError, match=r"singular_threshold=.*expected a finite"):
+        lc.NominalModel(robot, lc.MotorSet.for_robot(robot), singular_threshold=value)
+
+
+def test_the_singular_threshold_is_recorded_with_the_controller():
+    run = scenarios.build_run(scenarios.Setup(duration=0.1), "nominal")
+    assert scenarios.record(run, run.simulate())["controller_parameters"][
+        "singular_threshold"] == run.controller.nominal.singular_threshold == 1e-2

@@ -124,10 +124,6 @@ class LegendreRobustController(TaskSpaceController):
                 "leakage": LEAKAGES[self.leakage], "leakage_gain": self.leakage_gain,
                 "projection_bound": self.projection_bound}
 
-    def bound_estimate(self, times: np.ndarray, coefficients: np.ndarray) -> np.ndarray:
-        """η̂(t) = P̂(t)ᵀ ξ(t) for recorded coefficients (shape (len(times), m))."""
-        return np.einsum("ij,ij->i", coefficients, self.basis.table(times))
-
     def describe(self) -> dict:
         return {
             **super().describe(),

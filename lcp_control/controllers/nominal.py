@@ -55,6 +55,11 @@ class NominalModel:
                                  f"(one per joint)")
         if not (np.isfinite(damping) and damping >= 0.0):
             raise ParameterError(f"damping={damping!r}: expected a finite value ≥ 0 [m]")
+        if isinstance(singular_threshold, bool) or not (
+                np.isfinite(singular_threshold) and singular_threshold > 0.0):
+            raise ParameterError(f"singular_threshold={singular_threshold!r}: expected a finite "
+                                 f"value > 0 [m] (the smallest singular value of Ĵ below which "
+                                 f"the damped inverse is used)")
         if len(motors) != robot.nv:
             raise ParameterError(
                 f"nominal model: {len(motors)} motors for {robot.nv} degrees of freedom"
@@ -64,12 +69,10 @@ class NominalModel:
         self.jacobian_scale = float(jacobian_scale)
         self.k_r_scale = float(scale) if scale.ndim == 0 else scale.copy()
         self.k_r = motors.k_r * k_r_scale  # K̂_r = K̂_b r̂⁻¹ (diagonal)
-        self.k_r_inv = 1.0 / self.k_r
         self.damping = float(damping)
         self.singular_threshold = float(singular_threshold)
         self._model, self._data = robot.model, robot.model.createData()
         self._tip, self._rows = robot.tip_id, robot.task_index
-        self.square = robot.task_dim == robot.nv
         self._spec: dict | None = None
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
@@ -107,4 +110,5 @@ class NominalModel:
             "k_r_scale": np.asarray(self.k_r_scale).tolist(),
             "k_r_hat": self.k_r.tolist(),
             "inverse_damping": self.damping,
+            "singular_threshold": self.singular_threshold,
         }
