@@ -56,6 +56,8 @@ from .plant import ElectricPlant
 from .result import SimulationResult
 from .trajectories import Trajectory
 
+#: The memory [GiB] a batch's recorded samples and tabulated inputs may take by default.
+MEMORY_BUDGET_GIB = 4.0
 #: How often (in steps) runs are checked for divergence.
 DIVERGENCE_CHECK_EVERY = 64
 _HINT = (
@@ -140,6 +142,7 @@ def simulate_batch(
     t0: float = 0.0,
     limit_margin: float = 1.0,
     threads: int = 1,
+    memory_budget_gib: float = MEMORY_BUDGET_GIB,
 ) -> list[SimulationResult]:
     """Simulate every closed loop of ``loops`` for ``duration`` seconds with RK4 step ``dt``.
 
@@ -152,6 +155,8 @@ def simulate_batch(
             many times its range (or 10 rad / 10 m without limits).
         threads: Worker threads (runs are independent; results do not depend on it). Runs with
             a law written in Python share the first worker.
+        memory_budget_gib: The most memory [GiB] the batch's samples and tables may take; a
+            longer batch is refused before anything is allocated (:func:`memory_estimate`).
 
     Returns:
         One :class:`SimulationResult` per loop, in order. A run that diverged keeps the samples
@@ -164,6 +169,7 @@ def simulate_batch(
     for loop in loops:
         check_step(loop.plant, dt, duration)
     steps = int(round(duration / dt))
+    _check_memory(loops, steps, memory_budget_gib)
     times = t0 + dt * np.arange(steps + 1)
     ticks = t0 + 0.5 * dt * np.arange(2 * steps + 1)  # tick = 2k, 2k+1, 2k+2 of step k
     # the times the stages of step k see: t_k, t_k + dt/2 (twice), t_k + dt
@@ -225,6 +231,33 @@ def simulate_batch(
             measured=measured, t_sample=t_sample, sensing=_sensing_parameters(loop),
         ))
     return results
+
+
+def memory_estimate(loop: ClosedLoop, steps: int) -> float:
+    """Bytes a run of ``steps`` RK4 steps takes in recorded samples and tabulated inputs.
+
+    Per sample (steps + 1): q, q̇, I_a, the commanded voltage, the law's state, X, the bound,
+    ‖u_r‖, the near-singular flag and the sample times; per stage tick (2 steps + 1): X_d and
+    Ẋ_d (3-D and task rows), their times, φ(t) and a tabulated basis ξ(t) (a law's state size
+    stands for its terms); for a run with sensing, the six recorded signals and their noise.
+    """
+    robot, nv = loop.plant.robot, loop.plant.nv
+    m = loop.controller.state_size
+    per_sample = loop.plant.nq + 3 * nv + m + 3 + 3 + 0.125
+    per_tick = 6 + 2 * robot.task_dim + 2 + nv + m
+    if loop.sensing is not None or loop.sampling is not None:
+        per_sample += 2 * (2 * robot.task_dim + loop.plant.nq + 3 * nv)
+    return 8.0 * ((steps + 1) * per_sample + (2 * steps + 1) * per_tick)
+
+
+def _check_memory(loops: Sequence[ClosedLoop], steps: int, budget_gib: float) -> None:
+    total = sum(memory_estimate(loop, steps) for loop in loops) / 2**30
+    if total > budget_gib:
+        raise ParameterError(
+            f"{len(loops)} run{'s' if len(loops) > 1 else ''} of {steps} steps would take about "
+            f"{total:.3g} GiB of samples and tables, more than the budget of {budget_gib:g} GiB "
+            f"(memory_budget_gib): shorten the run, take a larger dt, or split the batch"
+        )
 
 
 def simulate_one(loop: ClosedLoop, duration: float, dt: float, **options) -> SimulationResult:

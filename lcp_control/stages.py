@@ -263,6 +263,12 @@ def build_sensing(setup: Setup) -> tuple[Sensing | None, Sampling | None]:
                              f"control (a rate)")
     if sampling is not None:
         sampling.every(setup.dt)  # refuses a rate above 1/dt or not a whole number of steps
+        if setup.delay >= setup.duration * setup.rate:
+            raise ParameterError(
+                f"Setup.delay={setup.delay} samples ({setup.delay / setup.rate:.6g} s at "
+                f"{setup.rate:g} Hz) is as long as the run (duration={setup.duration:g} s) or "
+                f"longer: no voltage would arrive; expected fewer than "
+                f"{setup.duration * setup.rate:.0f} samples")
     return (None if sensing.ideal else sensing), sampling
 
 

@@ -137,9 +137,37 @@ def test_python_laws_and_a_shared_plant_on_two_threads_change_no_number(runs):
 
 
 def test_a_delay_as_long_as_the_run_is_refused_by_name(scara):
-    run = scenarios.build_run(SHORT.replace(rate=100, delay=20), "nominal", robot=scara)
-    with pytest.raises(lc.ParameterError, match=r"delay.\] = 20 samples is as long as the run"):
+    with pytest.raises(lc.ParameterError, match=r"Setup.delay=20 samples \(0.2 s at 100 Hz\) is "
+                                                r"as long as the run"):
+        scenarios.build_run(SHORT.replace(rate=100, delay=20), "nominal", robot=scara)
+    run = scenarios.build_run(SHORT.replace(rate=100, delay=19), "nominal", robot=scara)
+    run.sampling = lc.Sampling(100, 20)  # past the Setup's check, the engine refuses it too
+    with pytest.raises(lc.ParameterError, match=r"delay'\] = 20 samples is as long as the run"):
         run.simulate()
+
+
+@pytest.mark.parametrize("changes", [{"duration": 1e5}, {"duration": 10.0, "dt": 1e-7}])
+def test_a_run_too_long_for_memory_is_refused_before_it_starts(scara, changes):
+    """A day of operation at 2 ms (5·10⁷ steps) or 10 s at 0.1 µs: a ParameterError with the
+    estimate in GiB and what to do, not NumPy's allocation error."""
+    run = scenarios.build_run(SHORT.replace(**changes), "nominal", robot=scara)
+    with pytest.raises(lc.ParameterError, match=r"would take about \d+(\.\d+)? GiB of samples "
+                                                r"and tables, more than the budget of 4 GiB"):
+        run.simulate()
+
+
+def test_the_memory_estimate_covers_what_a_run_records(runs):
+    """The estimate is at least the bytes of the arrays a result holds, and within 3× of them."""
+    from lcp_control.engine import memory_estimate
+
+    for name in ("nominal", "conventional"):
+        run = runs[name]
+        result = run.simulate()
+        held = sum(np.asarray(getattr(result, k)).nbytes for k in (
+            "t", "q", "q_dot", "current", "voltage_command", "coefficients", "bound",
+            "robust_voltage", "near_singular", "x", "xd", "xd_dot"))
+        estimate = memory_estimate(run.loop(), int(round(SHORT.duration / SHORT.dt)))
+        assert held <= estimate <= 3 * held
 
 
 def test_the_tables_the_extension_exports_are_the_ones_python_uses():
