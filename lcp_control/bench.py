@@ -154,6 +154,8 @@ def build_parser() -> argparse.ArgumentParser:
     sense.add_argument("--disturbance-bound", type=float, default=None, metavar="V",
                        help="bound φ̄ stated to the conventional law (default: the true max "
                        "‖φ(t)‖ of the run)")
+    sense.add_argument("--bound-norm", default="frobenius", choices=("frobenius", "spectral"),
+                       help="norm of the model-error matrix in the conventional law's eq. (8)")
     sense.add_argument("--payload", type=float, default=0.0, metavar="KG",
                        help="point mass the tip picks up at --payload-time")
     sense.add_argument("--payload-time", type=float, default=0.0, metavar="S",
@@ -202,6 +204,7 @@ def setup_from_args(args: argparse.Namespace, robot: Robot) -> Setup:
                      "adc_bits": args.adc_bits, "adc_range": args.adc_range,
                      "current_bandwidth": args.current_bandwidth,
                      "disturbance": args.disturbance, "disturbance_bound": args.disturbance_bound,
+                     "bound_norm": args.bound_norm,
                      "payload": args.payload, "payload_time": args.payload_time,
                      **sweep_from_args(args)[0]}
     if args.robot == "scara":

@@ -20,6 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .controllers.conventional import MATRIX_NORMS
 from .controllers.legendre import LEAKAGES
 from .engine import check_step
 from .exceptions import ParameterError
@@ -132,6 +133,9 @@ class Setup:
     disturbance: str | None = None
     #: The bound φ̄ [V] stated to the conventional law (None: the true max ‖φ(t)‖ of the run).
     disturbance_bound: float | None = None
+    #: The norm of the model-error matrix in the conventional law's eq. (8): "frobenius" (an
+    #: upper bound of the induced 2-norm) or "spectral" (the induced 2-norm, the tight bound).
+    bound_norm: str = "frobenius"
     #: A point mass [kg] that the tip picks up at payload_time [s] (0: none).
     payload: float = 0.0
     payload_time: float = 0.0
@@ -186,6 +190,9 @@ def validate_setup(setup: Setup, robot: Robot) -> None:
             check_number(f"Setup.{name}", getattr(setup, name))
     if setup.disturbance_bound is not None:
         check_number("Setup.disturbance_bound", setup.disturbance_bound, strict=False)
+    if setup.bound_norm not in MATRIX_NORMS:
+        raise ParameterError(f"Setup.bound_norm={setup.bound_norm!r}: expected one of "
+                             f"{list(MATRIX_NORMS)}")
     check_whole("Setup.delay", setup.delay)
     if not -1.0 < setup.kinematic_error < 1.0:
         raise ParameterError(f"Setup.kinematic_error={setup.kinematic_error!r}: expected a "

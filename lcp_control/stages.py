@@ -192,7 +192,7 @@ def build_controller(
             bound = true_disturbance_bound(setup, plant)
         return ConventionalRobustController(
             nominal, plant.motors, setup.kp, lam=setup.lam, beta=setup.beta, true_robot=robot,
-            disturbance_bound=bound,
+            disturbance_bound=bound, matrix_norm=setup.bound_norm,
         )
     window = (0.0, setup.basis_horizon or setup.duration)
     return LegendreRobustController(

@@ -596,6 +596,20 @@ def test_gamma_and_lambda_reach_the_law(tmp_path, capsys):
     assert row["C_f"] == pytest.approx(direct["C_f"], rel=1e-12)
 
 
+def test_bound_norm_reaches_the_conventional_law(tmp_path, capsys):
+    base = ["--sizes", "11", "--scenarios", "uncertain-conventional", "--duration", "0.3"]
+    assert run_cli(capsys, *base, "--bound-norm", "spectral", "--out", tmp_path)[0] == 0
+    row = results(tmp_path)["rows"][0]
+    assert row["controller_parameters"]["matrix_norm"] == "spectral"
+    direct = build_run(Setup(duration=0.3, bound_norm="spectral"),
+                       "uncertain-conventional").simulate().metrics()
+    frobenius = build_run(Setup(duration=0.3), "uncertain-conventional").simulate().metrics()
+    assert row["C_f"] == pytest.approx(direct["C_f"], rel=1e-12)
+    assert direct["C_f"] != frobenius["C_f"]
+    with pytest.raises(lcp_control.ParameterError, match=r"Setup.bound_norm='max'"):
+        build_run(Setup(duration=0.3, bound_norm="max"), "conventional")
+
+
 # --- sweeps and the sensing options ---------------------------------------------------------------
 def test_sweep_parsing():
     from lcp_control.sweeps import parse_sweep, points

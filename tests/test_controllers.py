@@ -97,6 +97,17 @@ def test_conventional_bound_matches_eq8(scara, scara_motors, state):
     # The compiled law reads what eq. (8) and (9) use: X, q, Ẋ, I_a, İ_a, not q̇.
     assert reads(ctrl, {**state, "i": i, "di": di, "x_dot": x_dot}) == {
         "x", "q", "x_dot", "i", "di"}
+    # With the spectral norm (the induced 2-norm, the largest singular value), by hand too; it
+    # is smaller than Frobenius unless the mismatch has rank one.
+    tight = lc.ConventionalRobustController(nominal, scara_motors, 20.0, disturbance_bound=0.2,
+                                            matrix_norm="spectral")
+    spectral = tight.voltage(inputs, np.empty(0), np.empty(0)).bound
+    assert spectral == pytest.approx(
+        expected + (np.linalg.norm(mismatch, 2) - np.linalg.norm(mismatch, "fro"))
+        * np.linalg.norm(x_dot), rel=1e-10)
+    assert spectral < out.bound
+    with pytest.raises(lc.ParameterError, match=r"matrix_norm='max': expected one of"):
+        lc.ConventionalRobustController(nominal, scara_motors, matrix_norm="max")
 
 
 def test_no_robust_law_is_eq9_without_ur(scara, scara_motors, state):

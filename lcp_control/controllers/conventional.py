@@ -14,12 +14,16 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..exceptions import ParameterError
 from ..model_spec import model_spec, same_kinematics
 from ..motors import MotorSet
 from ..robot import Robot
 from .controller import LAW_CONVENTIONAL
 from .nominal import NominalModel
 from .task_space import TaskSpaceController, check_positive, robust_parameters
+
+#: Norms of the model-error matrix in eq. (8).
+MATRIX_NORMS = ("frobenius", "spectral")
 
 
 class ConventionalRobustController(TaskSpaceController):
@@ -33,6 +37,9 @@ class ConventionalRobustController(TaskSpaceController):
         true_robot: The true arm, when its kinematics differ from the nominal robot's by more
             than a scale (e.g. other link lengths): the bound then uses its J at the measured q.
         disturbance_bound: Known bound of ‖φ(t)‖ [V].
+        matrix_norm: The norm of K_b r⁻¹J⁻¹ − K̂_b r̂⁻¹Ĵ⁻¹ in eq. (8): ``"frobenius"`` (the
+            default; an upper bound of the induced 2-norm) or ``"spectral"`` (the induced
+            2-norm itself, the tight bound).
         kp, lam, beta: As for the Legendre law.
     """
 
@@ -49,6 +56,7 @@ class ConventionalRobustController(TaskSpaceController):
         true_jacobian_scale: float = 1.0,
         true_robot: Robot | None = None,
         disturbance_bound: float = 0.0,
+        matrix_norm: str = "frobenius",
         lam: float = 1e-4,
         beta: float = 0.0,
         posture_gain: float = 0.0,
@@ -61,6 +69,10 @@ class ConventionalRobustController(TaskSpaceController):
         self.disturbance_bound = check_positive(
             "disturbance_bound", disturbance_bound, allow_zero=True
         )
+        if matrix_norm not in MATRIX_NORMS:
+            raise ParameterError(f"matrix_norm={matrix_norm!r}: expected one of "
+                                 f"{list(MATRIX_NORMS)}")
+        self.matrix_norm = matrix_norm
         self.lam, self.beta = robust_parameters(lam, beta)
         self._r_norm = float(np.max(true_motors.resistance))
         self._l_norm = float(np.max(true_motors.inductance))
@@ -74,6 +86,7 @@ class ConventionalRobustController(TaskSpaceController):
             "jacobian_ratio": self.nominal.jacobian_scale / self.true_jacobian_scale,
             "k_r_true": self.true_motors.k_r,
             "true_body": self._true_body(),
+            "spectral_norm": self.matrix_norm == "spectral",
         }
 
     def _true_body(self) -> dict | None:
@@ -89,4 +102,5 @@ class ConventionalRobustController(TaskSpaceController):
             "beta": self.beta,
             "true_jacobian_scale": self.true_jacobian_scale,
             "disturbance_bound": self.disturbance_bound,
+            "matrix_norm": self.matrix_norm,
         }

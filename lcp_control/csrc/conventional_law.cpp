@@ -45,7 +45,8 @@ double ConventionalLaw::bound(const LawInputs &in, TaskSpaceWorkspace &workspace
     const Vec gap = c_.k_r_true * c_.jacobian_ratio - p_.k_r_hat;
     mismatch = gap.asDiagonal() * inv_hat;
   }
-  return c_.r_norm * s.i.norm() + c_.l_norm * s.di.norm() + mismatch.norm() * s.x_dot.norm() +
+  const double gap = c_.spectral_norm ? spectral_norm(mismatch) : mismatch.norm();
+  return c_.r_norm * s.i.norm() + c_.l_norm * s.di.norm() + gap * s.x_dot.norm() +
          c_.disturbance_bound;  // eq. (8)
 }
 

@@ -53,6 +53,11 @@ Mat pseudo_inverse(const Mat &jac) {
   return svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
 }
 
+double spectral_norm(const Mat &m) {
+  if (m.size() == 0) return 0.0;
+  return Eigen::JacobiSVD<Mat>(m).singularValues()(0);
+}
+
 Mat inverse_or_pseudo_inverse(const Mat &m) {
   if (m.rows() == m.cols()) {
     Eigen::PartialPivLU<Mat> lu(m);

@@ -23,6 +23,9 @@ bool damped_solve(const Mat &jac, const Vec &w, double damping, double threshold
 // Moore–Penrose pseudo-inverse by SVD, singular values below 1e-15 σ_max dropped (NumPy's rule).
 Mat pseudo_inverse(const Mat &jac);
 
+// The largest singular value (the induced 2-norm), by SVD.
+double spectral_norm(const Mat &m);
+
 // The inverse of a square, invertible matrix by LU; the pseudo-inverse otherwise.
 Mat inverse_or_pseudo_inverse(const Mat &m);
 

@@ -209,6 +209,7 @@ std::shared_ptr<Law> read_law(const py::dict &spec) {
   c.disturbance_bound = value<double>(spec, "law", "disturbance_bound");
   c.jacobian_ratio = value<double>(spec, "law", "jacobian_ratio");
   c.k_r_true = vector(spec, "law", "k_r_true", shape.nv);
+  if (spec.contains("spectral_norm")) c.spectral_norm = value<bool>(spec, "law", "spectral_norm");
   if (spec.contains("true_body") && !spec["true_body"].is_none()) {
     c.truth = std::make_shared<const RigidBody>(
         read_body(spec["true_body"].cast<py::dict>(), "law['true_body']"));
