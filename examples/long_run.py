@@ -67,8 +67,7 @@ def main() -> None:
                                                         * DURATION)})
     write_json(args.out / "long_run.json", {"duration_s": DURATION, "rows": rows})
 
-    plt = plotting.plt
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4), layout="constrained")
+    fig, axes = plotting.subplots(1, 2, figsize=(11, 4), layout="constrained")
     for ax, model in zip(axes, MODELS, strict=True):
         for (label, m, _), result in zip(built, results, strict=True):
             if m != model:
@@ -84,7 +83,7 @@ def main() -> None:
         ax.legend(fontsize=8)
     write_figure(args.out / "coefficients.png", fig)
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4), layout="constrained")
+    fig, axes = plotting.subplots(1, 2, figsize=(11, 4), layout="constrained")
     for ax, model in zip(axes, MODELS, strict=True):
         for (label, m, _), result in zip(built, results, strict=True):
             if m != model:

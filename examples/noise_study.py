@@ -89,8 +89,7 @@ def medians(runs: list[dict], key: str) -> dict[tuple[str, float], tuple[float, 
 
 
 def plot_against_noise(runs: list[dict], keys: list[tuple[str, str]], title: str):
-    plt = plotting.plt
-    fig, axes = plt.subplots(1, len(keys), figsize=(6 * len(keys), 4.2), layout="constrained",
+    fig, axes = plotting.subplots(1, len(keys), figsize=(6 * len(keys), 4.2), layout="constrained",
                              squeeze=False)
     levels = sorted({r["current_noise_A"] for r in runs})
     x = range(len(levels))

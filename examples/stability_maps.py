@@ -60,9 +60,8 @@ def summary(results: dict[float, study.StudyResult]) -> list[dict]:
 
 
 def plot_boundaries(results: dict[float, study.StudyResult]):
-    plt = plotting.plt
     (fx, vx), (fy, vy) = SWEEP
-    fig, axes = plt.subplots(1, len(SCENARIOS), figsize=(6 * len(SCENARIOS), 4.5),
+    fig, axes = plotting.subplots(1, len(SCENARIOS), figsize=(6 * len(SCENARIOS), 4.5),
                              layout="constrained", squeeze=False)
     colors = {10.0: "tab:blue", 20.0: "tab:orange", 60.0: "tab:red"}
     for ax, scenario in zip(axes[0], SCENARIOS, strict=True):

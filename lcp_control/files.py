@@ -14,6 +14,7 @@ import contextlib
 import io
 import json
 import os
+import sys
 import uuid
 from pathlib import Path
 
@@ -56,12 +57,13 @@ def write_json(path: str | os.PathLike[str], payload: object) -> Path:
 
 
 def write_figure(path: str | os.PathLike[str], figure, dpi: int = 130) -> Path:
-    """Render a matplotlib ``figure`` as PNG at ``dpi``, write it atomically and close it."""
-    from .plotting import plt  # the non-interactive backend, loaded only when drawing
-
+    """Render a matplotlib ``figure`` as PNG at ``dpi``, write it atomically and close it (a
+    figure of pyplot's is closed there; the toolkit's own figures belong to no window)."""
     buffer = io.BytesIO()
     try:
         figure.savefig(buffer, format="png", dpi=dpi)
     finally:
-        plt.close(figure)
+        pyplot = sys.modules.get("matplotlib.pyplot")
+        if pyplot is not None:
+            pyplot.close(figure)
     return write_atomic(path, buffer.getvalue())

@@ -62,11 +62,11 @@ def position(value: float, axis: Sequence[float]) -> float | None:
 def plot_map(rows: Sequence[dict], scenarios: Sequence[str],
              sweep: Sequence[tuple[str, tuple]], title: str = ""):
     """The heat maps of a two-field sweep (module docstring)."""
-    from .plotting import plt
+    from .plotting import subplots
 
     (fx, vx), (fy, vy) = sweep[0], sweep[1]
     default = Setup()
-    fig, axes = plt.subplots(len(scenarios), len(METRICS), squeeze=False,
+    fig, axes = subplots(len(scenarios), len(METRICS), squeeze=False,
                              figsize=(4.2 * len(METRICS), 3.4 * len(scenarios)),
                              layout="constrained")
     for r, scenario in enumerate(scenarios):
@@ -96,10 +96,10 @@ def plot_lines(rows: Sequence[dict], scenarios: Sequence[str],
                sweep: Sequence[tuple[str, tuple]], title: str = ""):
     """C_f and the chattering index against a single swept field, per scenario (median over
     any further swept fields)."""
-    from .plotting import plt
+    from .plotting import subplots
 
     field, values = sweep[0]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
+    fig, axes = subplots(1, 2, figsize=(10, 4), layout="constrained")
     for scenario in scenarios:
         for ax, key in zip(axes, ("C_f", "voltage_variation"), strict=True):
             medians = [statistics.median([_value(r, key) for r in rows

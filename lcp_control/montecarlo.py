@@ -75,9 +75,9 @@ def statistics(rows: Sequence[dict], scenarios: Sequence[str]) -> list[dict]:
 
 def plot(rows: Sequence[dict], scenarios: Sequence[str], title: str = ""):
     """ECDF (left) and box plot (right) of C_f [mm] per scenario; returns the figure."""
-    from .plotting import plt
+    from .plotting import subplots
 
-    fig, (ax_ecdf, ax_box) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
+    fig, (ax_ecdf, ax_box) = subplots(1, 2, figsize=(10, 4), layout="constrained")
     data, labels = [], []
     for scenario in scenarios:
         cost = np.sort([r["C_f"] for r in rows if r["scenario"] == scenario

@@ -1,25 +1,31 @@
-"""Figures of a run (the paper's Fig. 1–6), drawn with matplotlib on a non-interactive backend.
+"""Figures of a run (the paper's Fig. 1–6), drawn with matplotlib's object interface.
 
 Each function draws on the given axes (or a new figure) and returns the figure, so scripts can
-compose them or save them directly with :func:`save`.
+compose them or save them directly with :func:`save`. New figures come from :func:`subplots`:
+they belong to no pyplot window, so drawing needs no GUI and importing this module leaves the
+user's matplotlib backend as it was.
 """
 
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .result import SimulationResult  # noqa: E402
+from .result import SimulationResult
 
 _AXIS = "xyz"
 
 
+def subplots(*args, figsize=None, layout=None, dpi=None, **kwargs):
+    """A new figure (``figsize`` [in], ``layout``, ``dpi``) and its axes, as
+    ``pyplot.subplots`` gives them, but outside pyplot (no window, no backend change)."""
+    figure = Figure(figsize=figsize, layout=layout, dpi=dpi)
+    return figure, figure.subplots(*args, **kwargs)
+
+
 def _axes(ax):
     if ax is None:
-        fig, ax = plt.subplots(figsize=(6.4, 4.0), layout="constrained")
+        fig, ax = subplots(figsize=(6.4, 4.0), layout="constrained")
         return fig, ax
     return ax.figure, ax
 

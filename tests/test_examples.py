@@ -136,3 +136,25 @@ def test_long_run_leakage_bounds_the_coefficients(tmp_path):
     assert worst["projection", "uncertain"] <= 10.0 + 1e-9  # its bound
     for name in ("coefficients.png", "voltage.png"):
         assert (tmp_path / name).stat().st_size > 10_000
+
+
+def test_importing_the_toolkit_leaves_the_matplotlib_backend_alone():
+    """The toolkit draws on figures outside pyplot: importing it, and drawing and saving a
+    figure, keeps the backend the user chose."""
+    script = (
+        "import matplotlib; matplotlib.use('svg')\n"
+        "import lcp_control.plotting, lcp_control.report, lcp_control.montecarlo\n"
+        "from lcp_control.files import write_figure\n"
+        "import sys; fig, ax = lcp_control.plotting.subplots(); ax.plot([0, 1])\n"
+        "write_figure(sys.argv[1], fig)\n"
+        "print(matplotlib.get_backend())\n"
+    )
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        png = Path(folder, "f.png")
+        done = subprocess.run([sys.executable, "-c", script, str(png)], capture_output=True,
+                              text=True)
+        assert done.returncode == 0, done.stderr
+        assert done.stdout.strip() == "svg"
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -99,7 +99,7 @@ def test_every_module_has_a_layer():
 
 def test_the_graph_sees_lazy_and_relative_imports():
     """The parser finds what it must: a function-level import and ``from . import _engine``."""
-    assert "plotting" in GRAPH["files"]  # write_figure imports matplotlib's backend lazily
+    assert "plotting" in GRAPH["montecarlo"]  # figure() imports it inside the function
     assert "_engine" in GRAPH["linalg"]
     assert "controllers.controller" in GRAPH["engine"]
 

@@ -46,9 +46,9 @@ def plot_study(result: StudyResult):
     """C_f [mm] and wall time [s] against the number of terms, one line per scenario."""
     # Imported here, not at the top: workers that only simulate need no matplotlib. The
     # plotting module selects the non-interactive backend.
-    from ..plotting import plt
+    from ..plotting import subplots
 
-    fig, (ax_cost, ax_wall) = plt.subplots(1, 2, figsize=(10, 4), layout="constrained")
+    fig, (ax_cost, ax_wall) = subplots(1, 2, figsize=(10, 4), layout="constrained")
     for scenario in result.plan.scenarios:
         rows = [r for r in result.rows if r["scenario"] == scenario]
         terms = [r["terms"] for r in rows]
