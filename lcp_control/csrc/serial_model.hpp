@@ -1,8 +1,8 @@
 // The Pinocchio model type of the engine: the joints a serial arm's URDF gives Pinocchio, and
 // no others. Pinocchio's default collection holds 25 joint kinds (free-flyer, spherical,
-// composite, mimic, ...); every algorithm visits each of them, so a collection of the 12 kinds
-// the engine rebuilds (codes.hpp: JointCode) compiles in a third of the time and computes the
-// same numbers (each joint's own code is unchanged).
+// composite, mimic, ...); every algorithm is compiled for each of them, so a collection of the
+// 12 kinds the engine rebuilds (codes.hpp: JointCode) compiles in much less time and computes
+// the same numbers (each joint's own code is unchanged).
 //
 // Pinocchio's Model::addJoint asks boost::get whether a joint is a mimic joint, a kind this
 // collection does not hold; BOOST_VARIANT_USE_RELAXED_GET_BY_DEFAULT (setup.py) makes that
