@@ -40,6 +40,7 @@ from .robot import AXES, Robot
 from .run import Run
 from .scenario_grid import check_scenario, run_name, scenario_parts
 from .sensing import NEEDS_RATE, Sampling, Sensing, SensorModel
+from .time_grid import stage_times
 from .trajectories import Circle
 
 
@@ -146,7 +147,7 @@ def true_disturbance_bound(setup: Setup, plant: ElectricPlant) -> float:
     """max over the run of ‖φ(t)‖ [V] at the stage times (0 without a disturbance)."""
     if plant.disturbance is None:
         return 0.0
-    times = 0.5 * setup.dt * np.arange(2 * int(round(setup.duration / setup.dt)) + 1)
+    times = stage_times(0.0, setup.dt, 0, int(round(setup.duration / setup.dt)))
     table = disturbance_table(plant.disturbance, times, plant.nv)
     return float(np.max(np.linalg.norm(table, axis=1)))
 

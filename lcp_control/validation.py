@@ -1,9 +1,12 @@
-"""Checks of given values against a robot, each raising :class:`ParameterError` naming the field.
+"""Checks of given values, each raising :class:`ParameterError` naming the field, the value
+and what was expected.
 
-One definition per kind of value, shared by :mod:`lcp_control.scenarios` (a whole
-:class:`~lcp_control.scenarios.Setup`) and :mod:`lcp_control.placement` (the explicit start
-pose, axes, plane and radius of an arm's circle): a number in a range, a vector of joint
-values, a configuration inside the joint limits, task axes the arm can serve, a circle's plane.
+One definition per kind of value, shared by :mod:`lcp_control.choices` (a whole
+:class:`~lcp_control.choices.Setup`), :mod:`lcp_control.placement` (the explicit start pose,
+axes, plane and radius of an arm's circle), :mod:`lcp_control.sensing` (sensor models,
+sampling) and the controllers (gains, λ, β, bounds): a number in a range, a whole number, a
+vector of joint values, a configuration inside the joint limits, task axes the arm can serve, a
+circle's plane.
 """
 
 from __future__ import annotations
@@ -16,6 +19,7 @@ import pinocchio as pin
 
 from .exceptions import ParameterError
 from .robot import AXES, Robot, parse_axes
+from .trajectories import PLANES
 
 
 def parse_number(label: str, text: str) -> float:
@@ -29,19 +33,23 @@ def parse_number(label: str, text: str) -> float:
     return value
 
 
-#: Planes of a circle, as the letters of its two axes (see :class:`lcp_control.Circle`).
-PLANES = ("xy", "yz", "xz", "yx", "zy", "zx")
+def check_number(field: str, value: object, *, low: float | None = 0.0, strict: bool = True,
+                 allow_inf: bool = False) -> float:
+    """``value`` as a float: a real number (not a bool) above ``low``, or at least ``low`` when
+    ``strict`` is False, or of any sign when ``low`` is None; finite, unless ``allow_inf`` (then
+    ±∞ pass when they satisfy the bound, e.g. ∞ > 0). NaN never passes.
 
-
-def check_number(field: str, value: object, *, low: float = 0.0, strict: bool = True) -> float:
-    """``value`` as a float: a finite real number above ``low`` (or at least ``low`` when
-    ``strict`` is False)."""
-    ok = isinstance(value, Real) and not isinstance(value, bool) and math.isfinite(value)
-    if ok:
+    Units are the field's own; the message names the field, the value given and the range
+    expected, e.g. ``gamma=0.0: expected a finite number > 0``.
+    """
+    ok = (isinstance(value, Real) and not isinstance(value, bool) and not math.isnan(value)
+          and (allow_inf or math.isfinite(value)))
+    if ok and low is not None:
         ok = value > low if strict else value >= low
     if not ok:
-        bound = f"> {low:g}" if strict else f"≥ {low:g}"
-        raise ParameterError(f"{field}={value!r}: expected a finite number {bound}")
+        bound = "" if low is None else f" > {low:g}" if strict else f" ≥ {low:g}"
+        expected = f"a number{bound} (∞ allowed)" if allow_inf else f"a finite number{bound}"
+        raise ParameterError(f"{field}={value!r}: expected {expected}")
     return float(value)
 
 
@@ -109,8 +117,9 @@ def check_axes(field: str, axes: object, robot: Robot) -> str:
 
 
 def check_plane(field: str, plane: object, axes: str) -> str:
-    """A circle's plane, spanned by two of the controlled ``axes``."""
-    if plane not in PLANES:
+    """A circle's plane: one of :data:`lcp_control.trajectories.PLANES` (the planes the paths
+    are drawn in), spanned by two of the controlled ``axes``."""
+    if not isinstance(plane, str) or plane not in PLANES:
         raise ParameterError(f"{field}={plane!r}: expected one of {list(PLANES)}")
     loose = sorted(set(plane) - set(axes))
     if loose:

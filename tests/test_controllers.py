@@ -170,9 +170,9 @@ def test_legendre_output_is_finite_for_finite_inputs(scara, scara_motors, q, err
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"gamma": 0.0}, "gamma=0.0: expected a finite value > 0"),
-        ({"lam": -1.0}, "lambda=-1.0: expected a finite value > 0"),
-        ({"beta": -0.1}, r"beta=-0.1: expected a finite value ≥ 0"),
+        ({"gamma": 0.0}, "gamma=0.0: expected a finite number > 0"),
+        ({"lam": -1.0}, "lambda=-1.0: expected a finite number > 0"),
+        ({"beta": -0.1}, r"beta=-0.1: expected a finite number ≥ 0"),
         ({"kp": np.diag([1.0, -1.0, 1.0])}, "K_p is not positive definite"),
         ({"kp": [[1.0, 2.0, 0], [0, 1.0, 0], [0, 0, 1.0]]}, "K_p is not symmetric"),
         ({"kp": [1.0, 2.0]}, "K_p has 2 entries: expected 3"),
@@ -248,3 +248,120 @@ def test_the_singular_threshold_is_recorded_with_the_controller():
     run = scenarios.build_run(scenarios.Setup(duration=0.1), "nominal")
     assert scenarios.record(run, run.simulate())["controller_parameters"][
         "singular_threshold"] == run.controller.nominal.singular_threshold == 1e-2
+
+
+# --- voltage() off the engine: the compiled law built once per parameters ------------------------
+def _controllers(scara, scara_motors):
+    """The three built-in laws, each on a nominal model of its own."""
+    def nominal():
+        return lc.NominalModel(scara, scara_motors, jacobian_scale=0.5, k_r_scale=0.25)
+
+    return [
+        lc.TaskSpaceController(nominal(), 20.0),
+        lc.ConventionalRobustController(nominal(), scara_motors, 20.0, true_robot=scara,
+                                        disturbance_bound=0.2, beta=0.3),
+        lc.LegendreRobustController(nominal(), lc.LegendreBasis(5, (0.0, 10.0)), 20.0,
+                                    gamma=1e3, beta=0.3),
+    ]
+
+
+def _all_inputs(ctrl, state, t, tick=0):
+    return _inputs(ctrl.feedback, t=t, tick=tick, xd=state["xd"], xd_dot=state["xd_dot"],
+                   **{name: value for name, value in (
+                       ("x", state["x"]), ("q", state["q"]), ("x_dot", np.full(3, 0.01)),
+                       ("i", np.full(3, 0.1)), ("di", np.ones(3))) if name in ctrl.feedback})
+
+
+def _fresh(ctrl, state, t, tick=0, at=None):
+    """The voltages of a law built anew from the controller's spec: what voltage() gave before
+    it kept its law (voltages, state rate, bound, ‖u_r‖, near_singular)."""
+    law = lc._engine.Law(ctrl._spec(None, at=at))
+    inputs = _all_inputs(ctrl, state, t, tick)
+    signals = [getattr(inputs, n) if n in ctrl.feedback else None for n in FEEDBACK_SIGNALS]
+    return law.evaluate(tick, t, inputs.xd, inputs.xd_dot, *signals,
+                        np.linspace(0.1, 0.5, ctrl.state_size))
+
+
+def _call(ctrl, state, t, tick=0):
+    rate = np.empty(ctrl.state_size)
+    out = ctrl.voltage(_all_inputs(ctrl, state, t, tick), np.linspace(0.1, 0.5, ctrl.state_size),
+                       rate)
+    return out.voltage, rate, out.bound, out.robust_voltage, out.near_singular
+
+
+def _same(a, b):
+    for x, y in zip(a, b, strict=True):
+        np.testing.assert_array_equal(x, y)
+
+
+@pytest.fixture()
+def builds(monkeypatch):
+    """Counts the compiled laws built (lcp_control._engine.Law constructions)."""
+    made = []
+    real = lc._engine.Law
+
+    def counting(spec):
+        made.append(spec)
+        return real(spec)
+
+    monkeypatch.setattr(lc._engine, "Law", counting)
+    return made
+
+
+def test_off_grid_voltages_reuse_one_compiled_law(scara, scara_motors, state, builds):
+    """Called off a prepared grid, every built-in law builds its compiled law once for its
+    parameters, and gives the voltages a law built anew gives, to the last bit. The laws whose
+    spec does not depend on t keep one law for every t; the Legendre law tabulates ξ(t) in
+    its spec, so it keeps the law of the last t it was called at."""
+    for ctrl in _controllers(scara, scara_motors):
+        builds.clear()
+        first = [_call(ctrl, state, t) for t in (1.5, 1.5, 1.5)]
+        assert len(builds) == 1, ctrl.label
+        for out in first:
+            _same(out, _fresh(ctrl, state, 1.5, at=1.5))
+        builds.clear()
+        for t in (0.2, 3.7, 8.1):
+            _same(_call(ctrl, state, t), _fresh(ctrl, state, t, at=t))
+            _same(_call(ctrl, state, t), _fresh(ctrl, state, t, at=t))
+        per_time = isinstance(ctrl, lc.LegendreRobustController)
+        assert len(builds) == (3 if per_time else 0) + 3 * 2  # + the laws _fresh built
+
+
+def test_on_grid_voltages_reuse_one_law_until_prepared_again(scara, scara_motors, state, builds):
+    for ctrl in _controllers(scara, scara_motors):
+        ctrl.prepare(np.array([0.0, 0.5, 1.0, 1.5]))
+        builds.clear()
+        for tick, t in enumerate((0.0, 0.5, 1.0, 1.5)):
+            _same(_call(ctrl, state, t, tick), _fresh(ctrl, state, t, tick))
+        assert len(builds) == 1 + 4
+        ctrl.prepare(np.array([2.0, 2.5]))
+        builds.clear()
+        _call(ctrl, state, 2.5, 1)
+        _call(ctrl, state, 2.0, 0)
+        assert len(builds) == 1
+
+
+@pytest.mark.parametrize("change", ["kp", "kp in place", "lam", "nominal", "jacobian_scale"])
+def test_a_changed_parameter_rebuilds_the_kept_law(scara, scara_motors, state, builds, change):
+    """The kept law is rebuilt when a parameter it was built from changes, however it changes
+    (an attribute set, an array changed in place, the nominal model's own fields), so a call
+    never evaluates stale parameters."""
+    for ctrl in _controllers(scara, scara_motors):
+        before = _call(ctrl, state, 1.5)
+        if change == "kp":
+            ctrl.kp = 2.0 * ctrl.kp
+        elif change == "kp in place":
+            ctrl.kp[0, 0] = 35.0
+        elif change == "lam":
+            if not hasattr(ctrl, "lam"):
+                continue
+            ctrl.lam = 1e-2
+        elif change == "nominal":
+            ctrl.nominal = lc.NominalModel(scara, scara_motors)
+        else:
+            ctrl.nominal.jacobian_scale = 0.7
+        builds.clear()
+        after = _call(ctrl, state, 1.5)
+        assert len(builds) == 1, (ctrl.label, change)
+        _same(after, _fresh(ctrl, state, 1.5, at=1.5))
+        assert not np.array_equal(after[0], before[0])  # the change reached the voltages

@@ -62,6 +62,59 @@ def test_conventional_bound_with_other_kinematics_inverts_the_true_jacobian(scar
     assert np.linalg.norm(mismatch) > 0.1  # the kinematic error is in the bound
 
 
+def _bound(ctrl, robot):
+    """η of eq. (8) that ``ctrl`` gives at Q (off its grid), with fixed I_a, İ_a, Ẋ."""
+    inputs = Inputs(ctrl.feedback)
+    inputs.t, inputs.tick = 0.5, 0
+    x = robot.tip_position(Q)
+    inputs.xd, inputs.xd_dot = x + np.array([1e-3, 0, 0]), np.zeros(3)
+    inputs.x, inputs.q = x, Q
+    inputs.x_dot, inputs.i, inputs.di = np.array([0.02, -0.05, 0.01]), np.full(3, 0.1), np.ones(3)
+    return ctrl.voltage(inputs, np.empty(0), np.empty(0)).bound
+
+
+def _hand_bound(k_r_true, jac_true, k_r_hat, jac_hat):
+    mismatch = np.diag(k_r_true) @ np.linalg.inv(jac_true) - np.diag(k_r_hat) @ np.linalg.inv(
+        jac_hat)
+    return (1.6 * np.linalg.norm(np.full(3, 0.1)) + 4.8e-3 * np.linalg.norm(np.ones(3))
+            + np.linalg.norm(mismatch, "fro") * np.linalg.norm([0.02, -0.05, 0.01]))
+
+
+def test_a_true_jacobian_scale_with_a_true_robot_of_other_kinematics_is_refused(scara,
+                                                                                 scara_motors):
+    """The bound takes J from a true robot of other kinematics, so a true_jacobian_scale ≠ 1
+    beside it used to be dropped without a word; it is refused, naming both fields, also when
+    set after construction."""
+    nominal = lc.NominalModel(scara.with_link_errors(0.1), scara_motors)
+    words = r"true_jacobian_scale=0\.8 with true_robot='scara', whose kinematics differ"
+    with pytest.raises(lc.ParameterError, match=words):
+        lc.ConventionalRobustController(nominal, scara_motors, true_robot=scara,
+                                        true_jacobian_scale=0.8)
+    ctrl = lc.ConventionalRobustController(nominal, scara_motors, true_robot=scara)
+    ctrl.true_jacobian_scale = 0.8
+    with pytest.raises(lc.ParameterError, match=words):
+        _bound(ctrl, scara)
+    with pytest.raises(lc.ParameterError, match=words):
+        ctrl.law(lc.ElectricPlant(scara, scara_motors))
+
+
+def test_jacobian_scales_reach_the_bound_whenever_they_can_apply(scara, scara_motors):
+    """Ĵ's scale applies with other true kinematics too (Ĵ = 0.5 J of the wrong arm), and
+    true_jacobian_scale applies with the nominal robot's kinematics (J = 0.8 J of the arm)."""
+    wrong = scara.with_link_errors(0.1)
+    k_r = scara_motors.k_r
+    ctrl = lc.ConventionalRobustController(lc.NominalModel(wrong, scara_motors, jacobian_scale=0.5),
+                                           scara_motors, true_robot=scara)
+    expected = _hand_bound(k_r, scara.task_jacobian(Q), k_r, 0.5 * wrong.task_jacobian(Q))
+    assert _bound(ctrl, scara) == pytest.approx(expected, rel=1e-10)
+    for true_robot in (None, scara):  # the nominal kinematics: the true robot changes nothing
+        ctrl = lc.ConventionalRobustController(lc.NominalModel(scara, scara_motors),
+                                               scara_motors, true_robot=true_robot,
+                                               true_jacobian_scale=0.8)
+        expected = _hand_bound(k_r, 0.8 * scara.task_jacobian(Q), k_r, scara.task_jacobian(Q))
+        assert _bound(ctrl, scara) == pytest.approx(expected, rel=1e-10)
+
+
 # --- the grid ------------------------------------------------------------------------------------
 @pytest.mark.parametrize("scenario", scenarios.ALL_SCENARIOS)
 def test_grid_builds_each_model_and_law(scenario):

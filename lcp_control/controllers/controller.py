@@ -129,9 +129,11 @@ class Controller(ABC):
         return np.zeros(self.state_size)
 
     def prepare(self, times: np.ndarray) -> None:  # noqa: B027 - optional hook
-        """Called once before a run with every time at which :meth:`voltage` will be called.
+        """Called before a run with every time [s] at which :meth:`voltage` will be called.
 
-        ``inputs.tick`` indexes this array, so time-only quantities can be tabulated here.
+        ``inputs.tick`` indexes this array, so time-only quantities can be tabulated here. A
+        run longer than :data:`~lcp_control.engine.CHUNK_STEPS` steps comes in chunks: this
+        is called again before each, with the chunk's times, and ticks count from its start.
         """
 
     @abstractmethod

@@ -18,9 +18,10 @@ from ..exceptions import ParameterError
 from ..model_spec import model_spec, same_kinematics
 from ..motors import MotorSet
 from ..robot import Robot
+from ..validation import check_number
 from .controller import LAW_CONVENTIONAL
 from .nominal import NominalModel
-from .task_space import TaskSpaceController, check_positive, robust_parameters
+from .task_space import TaskSpaceController, robust_parameters
 
 #: Norms of the model-error matrix in eq. (8).
 MATRIX_NORMS = ("frobenius", "spectral")
@@ -33,9 +34,12 @@ class ConventionalRobustController(TaskSpaceController):
         nominal: The controller's model (K̂_b r̂⁻¹, Ĵ).
         true_motors: The actual motors (R, L, K_b r⁻¹) the bound is computed from.
         true_jacobian_scale: J = true_jacobian_scale · (J of ``nominal.robot``); 1 when the
-            nominal robot's kinematics are exact.
+            nominal robot's kinematics are exact. It must be 1 with a ``true_robot`` of other
+            kinematics (whose own J then is the true one): that combination raises
+            :class:`~lcp_control.exceptions.ParameterError`.
         true_robot: The true arm, when its kinematics differ from the nominal robot's by more
             than a scale (e.g. other link lengths): the bound then uses its J at the measured q.
+            With the nominal robot's kinematics it changes nothing.
         disturbance_bound: Known bound of ‖φ(t)‖ [V].
         matrix_norm: The norm of K_b r⁻¹J⁻¹ − K̂_b r̂⁻¹Ĵ⁻¹ in eq. (8): ``"frobenius"`` (the
             default; an upper bound of the induced 2-norm) or ``"spectral"`` (the induced
@@ -65,10 +69,9 @@ class ConventionalRobustController(TaskSpaceController):
         super().__init__(nominal, kp, posture_gain=posture_gain, posture=posture)
         self.true_motors = true_motors
         self.true_robot = true_robot
-        self.true_jacobian_scale = check_positive("true_jacobian_scale", true_jacobian_scale)
-        self.disturbance_bound = check_positive(
-            "disturbance_bound", disturbance_bound, allow_zero=True
-        )
+        self.true_jacobian_scale = check_number("true_jacobian_scale", true_jacobian_scale)
+        self.disturbance_bound = check_number("disturbance_bound", disturbance_bound,
+                                              strict=False)
         if matrix_norm not in MATRIX_NORMS:
             raise ParameterError(f"matrix_norm={matrix_norm!r}: expected one of "
                                  f"{list(MATRIX_NORMS)}")
@@ -76,6 +79,9 @@ class ConventionalRobustController(TaskSpaceController):
         self.lam, self.beta = robust_parameters(lam, beta)
         self._r_norm = float(np.max(true_motors.resistance))
         self._l_norm = float(np.max(true_motors.inductance))
+        # (true robot, nominal model, the true body of the bound), computed once for the two
+        self._truth: tuple[Robot, NominalModel, dict | None] | None = None
+        self._true_body()  # refuses a true_jacobian_scale the bound could not apply
 
     def _law_fields(self, at: float | None) -> dict:
         # η of eq. (8). Ĵ = s_hat J and J = s_true J_model, so J⁻¹ = (s_hat / s_true) Ĵ⁻¹: the
@@ -90,10 +96,30 @@ class ConventionalRobustController(TaskSpaceController):
         }
 
     def _true_body(self) -> dict | None:
+        """The true kinematics the bound (8) inverts J from, as a model spec, when they are
+        not the nominal robot's; None when J = true_jacobian_scale · (J of the nominal robot).
+
+        Raises:
+            ParameterError: ``true_jacobian_scale`` ≠ 1 with a ``true_robot`` of other
+                kinematics: the bound takes J from that robot, so the scale would be ignored.
+        """
         if self.true_robot is None:
             return None
-        spec = model_spec(self.true_robot.model, self.true_robot.tip_id)
-        return None if same_kinematics(spec, self.nominal.spec) else spec
+        robot, nominal, body = self._truth or (None, None, None)
+        if robot is not self.true_robot or nominal is not self.nominal:
+            spec = model_spec(self.true_robot.model, self.true_robot.tip_id)
+            body = None if same_kinematics(spec, self.nominal.spec) else spec
+            self._truth = (self.true_robot, self.nominal, body)
+        if body is not None and self.true_jacobian_scale != 1.0:
+            raise ParameterError(
+                f"true_jacobian_scale={self.true_jacobian_scale!r} with "
+                f"true_robot={self.true_robot.name!r}, whose kinematics differ from the nominal "
+                f"robot's ({self.nominal.robot.name!r}): the bound (8) inverts true_robot's own "
+                f"J at the measured q, so the scale cannot apply. Expected "
+                f"true_jacobian_scale=1 with a true_robot of other kinematics, or no true_robot "
+                f"(J = true_jacobian_scale · J of the nominal robot)"
+            )
+        return body
 
     def describe(self) -> dict:
         return {

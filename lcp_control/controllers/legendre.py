@@ -21,9 +21,10 @@ import numpy as np
 from .. import _engine
 from ..bases import Basis
 from ..exceptions import ParameterError
+from ..validation import check_number
 from .controller import LAW_SERIES
 from .nominal import NominalModel
-from .task_space import TaskSpaceController, check_positive, robust_parameters
+from .task_space import TaskSpaceController, robust_parameters
 
 #: Adaptation laws of P̂ and their codes in the engine (the extension's own table).
 LEAKAGES: dict[str, int] = dict(_engine.LEAKAGES)
@@ -71,20 +72,20 @@ class LegendreRobustController(TaskSpaceController):
         if leakage not in LEAKAGES:
             raise ParameterError(f"leakage={leakage!r}: expected one of {list(LEAKAGES)}")
         self.leakage = leakage
-        self.leakage_gain = check_positive("leakage_gain", leakage_gain,
-                                           allow_zero=leakage not in ("sigma", "e-mod"))
+        self.leakage_gain = check_number("leakage_gain", leakage_gain,
+                                         strict=leakage in ("sigma", "e-mod"))
         if leakage == "projection":
-            self.projection_bound = check_positive("projection_bound", projection_bound)
+            self.projection_bound = check_number("projection_bound", projection_bound)
         else:
             self.projection_bound = float(projection_bound)
         if not isinstance(basis, Basis):
             raise ParameterError(f"basis: expected a Basis, got {type(basis).__name__}")
         self.basis = basis
         self.label = basis.name
-        self.gamma = check_positive("gamma", gamma)
+        self.gamma = check_number("gamma", gamma)
         self.lam, self.beta = robust_parameters(lam, beta)
         if initial_coefficients is None:
-            check_positive("initial_scale", initial_scale, allow_zero=True)
+            check_number("initial_scale", initial_scale, strict=False)
             rng = np.random.default_rng(seed)
             initial_coefficients = initial_scale * rng.random(basis.terms)
         p0 = np.asarray(initial_coefficients, dtype=float)
@@ -100,6 +101,8 @@ class LegendreRobustController(TaskSpaceController):
         self.p0 = p0
         self.seed = seed
         self._table: np.ndarray | None = None
+        # (basis, t, ξ(t) as a one-row table): the last time the law was asked for off its grid
+        self._row: tuple[Basis, float, np.ndarray] | None = None
 
     @property
     def state_size(self) -> int:
@@ -114,7 +117,10 @@ class LegendreRobustController(TaskSpaceController):
 
     def _law_fields(self, at: float | None) -> dict:
         if at is not None:
-            table = self.basis.values(at)[None, :]
+            basis, t, table = self._row or (None, None, None)
+            if basis is not self.basis or t != at:
+                table = self.basis.values(at)[None, :]
+                self._row = (self.basis, at, table)
         elif self._table is not None:
             table = self._table
         else:

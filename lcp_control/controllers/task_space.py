@@ -25,6 +25,7 @@ from .. import _engine
 from ..exceptions import ParameterError
 from ..model_spec import same_kinematics
 from ..plant import ElectricPlant
+from ..validation import check_number
 from .controller import (
     FEEDBACK_SIGNALS,
     LAW_NO_ROBUST,
@@ -61,15 +62,6 @@ def gain_matrix(value, size: int, name: str = "K_p") -> np.ndarray:
     return arr
 
 
-def check_positive(name: str, value: float, *, allow_zero: bool = False) -> float:
-    """``value`` as a float, or a ParameterError naming it."""
-    ok = np.isfinite(value) and (value >= 0.0 if allow_zero else value > 0.0)
-    if isinstance(value, bool) or not ok:
-        bound = "≥ 0" if allow_zero else "> 0"
-        raise ParameterError(f"{name}={value!r}: expected a finite value {bound}")
-    return float(value)
-
-
 class TaskSpaceController(Controller):
     """Eq. (9) with u_r = 0: the nominal voltage-based task-space law.
 
@@ -97,7 +89,7 @@ class TaskSpaceController(Controller):
         self.nominal = nominal
         self.task_dim = nominal.robot.task_dim
         self.kp = gain_matrix(kp, self.task_dim)
-        self.posture_gain = check_positive("posture_gain", posture_gain, allow_zero=True)
+        self.posture_gain = check_number("posture_gain", posture_gain, strict=False)
         model = nominal.robot.model
         if posture is None:
             posture = nominal.robot.middle()
@@ -106,7 +98,9 @@ class TaskSpaceController(Controller):
             raise ParameterError(f"posture has shape {posture.shape}: expected ({model.nq},)")
         self.posture = posture
         self._times: np.ndarray | None = None
-        self._standalone: _engine.Law | None = None
+        # the compiled laws voltage() evaluates, on the prepared grid (key None) and at one time
+        # off it (key "off-grid"), each with a copy of the spec it was built from
+        self._standalone: dict[str | None, tuple[dict, _engine.Law]] = {}
 
     # --- the compiled law ---------------------------------------------------------------------
     def _law_fields(self, at: float | None) -> dict:
@@ -132,7 +126,7 @@ class TaskSpaceController(Controller):
 
     def prepare(self, times: np.ndarray) -> None:
         self._times = np.asarray(times, dtype=float)
-        self._standalone = None
+        self._standalone.clear()
 
     def law(self, plant: ElectricPlant) -> _engine.Law:
         if plant.nv != self.nominal.robot.nv or plant.nq != self.nominal.robot.nq:
@@ -142,19 +136,36 @@ class TaskSpaceController(Controller):
             )
         return _engine.Law(self._spec(plant))
 
+    def _standalone_law(self, at: float | None) -> _engine.Law:
+        """The compiled law :meth:`voltage` evaluates: on the grid of :meth:`prepare` (``at``
+        None) or at the single time ``at`` [s].
+
+        Built once and reused for as long as the spec it would be built from stays the same
+        (:func:`_same_spec`: parameters by value, so a gain changed in place counts too); a
+        changed parameter (K_p, λ, β, γ, the nominal model or its fields, the true motors, ...),
+        a new grid or, for a law whose spec tabulates a function of time (ξ(t) of the Legendre
+        law), another ``at`` builds it anew. A law keeps no state between evaluations, so a
+        reused law gives the voltages a new one would.
+        """
+        spec = self._spec(None, at=at)
+        key = None if at is None else "off-grid"
+        cached = self._standalone.get(key)
+        if cached is None or not _same_spec(cached[0], spec):
+            cached = self._standalone[key] = (_snapshot(spec), _engine.Law(spec))
+        return cached[1]
+
     def voltage(self, inputs: Inputs, state: np.ndarray, state_rate: np.ndarray) -> LawOutput:
         """The compiled law at one evaluation (the engine calls the same code at every stage).
 
         ``inputs.tick`` indexes the times given to :meth:`prepare`; without them (or past
-        their end) the law is evaluated at ``inputs.t`` alone.
+        their end) the law is evaluated at ``inputs.t`` [s] alone. The compiled law is built
+        once per parameters and grid (:meth:`_standalone_law`), not per call.
         """
         tick = int(inputs.tick)
         if self._times is None or not 0 <= tick < self._times.size:
-            law, tick = _engine.Law(self._spec(None, at=float(inputs.t))), 0
+            law, tick = self._standalone_law(float(inputs.t)), 0
         else:
-            if self._standalone is None:
-                self._standalone = _engine.Law(self._spec(None))
-            law = self._standalone
+            law = self._standalone_law(None)
         # the signals this law declares; the compiled law sees NaN for the others
         signals = [np.asarray(getattr(inputs, name), dtype=float) if name in self.feedback
                    else None for name in FEEDBACK_SIGNALS]
@@ -175,6 +186,38 @@ class TaskSpaceController(Controller):
         }
 
 
+#: Law spec entries that come from caches of their own, the same object for as long as they
+#: hold: the nominal kinematics (NominalModel.spec), the true body of eq. (8) and the tabulated
+#: ξ(t). They are compared by identity, every other entry by value.
+_CACHED_ENTRIES = ("nominal", "true_body", "xi")
+
+
+def _snapshot(spec: dict) -> dict:
+    """A copy of a law spec that later changes to the controller's arrays cannot reach (the
+    cached entries are kept as they are)."""
+    return {key: value if key in _CACHED_ENTRIES or not isinstance(value, np.ndarray)
+            else value.copy() for key, value in spec.items()}
+
+
+def _same_spec(snapshot: dict, spec: dict) -> bool:
+    """Whether ``spec`` is the spec ``snapshot`` was taken of: the same entries, the cached
+    ones the same objects, arrays of the same shape and values, other values equal."""
+    if snapshot.keys() != spec.keys():
+        return False
+    for key, then in snapshot.items():
+        now = spec[key]
+        if key in _CACHED_ENTRIES:
+            same = now is then
+        elif isinstance(then, np.ndarray) or isinstance(now, np.ndarray):
+            same = (isinstance(then, np.ndarray) and isinstance(now, np.ndarray)
+                    and then.shape == now.shape and np.array_equal(then, now))
+        else:
+            same = type(then) is type(now) and then == now
+        if not same:
+            return False
+    return True
+
+
 def robust_parameters(lam: float, beta: float) -> tuple[float, float]:
     """λ > 0 (boundary-layer width, units of η‖μ‖) and β ≥ 0 [1/s] of u_r (eq. 15), checked."""
-    return check_positive("lambda", lam), check_positive("beta", beta, allow_zero=True)
+    return check_number("lambda", lam), check_number("beta", beta, strict=False)

@@ -1,0 +1,101 @@
+"""The stage-time grid (lcp_control.time_grid): the times the compiled loop's RK4 stages see,
+built in one place for every table computed per stage tick before a run."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import lcp_control as lc
+from lcp_control import scenarios, stages
+from lcp_control.controllers import Controller, LawOutput
+from lcp_control.disturbances import Disturbance
+from lcp_control.engine import ClosedLoop, simulate_batch
+from lcp_control.time_grid import stage_times
+
+DT, STEPS = 2e-3, 40
+
+
+def _closed_form(t0: float, dt: float, steps: int) -> np.ndarray:
+    return t0 + 0.5 * dt * np.arange(2 * steps + 1)
+
+
+def test_stage_times_are_the_steps_and_their_midpoints():
+    grid = stage_times(0.25, DT, 3, 7)
+    assert grid.shape == (9,)
+    np.testing.assert_array_equal(grid[0::2], 0.25 + DT * np.arange(3, 8))
+    np.testing.assert_array_equal(grid[1::2], (0.25 + DT * np.arange(3, 7)) + 0.5 * DT)
+    # a chunk of a run is the run's grid cut at the chunk's steps
+    np.testing.assert_array_equal(stage_times(0.25, DT, 0, 10)[6:15], grid)
+    # the closed form t0 + tick·dt/2 is not the same grid to the last bit: the test below can
+    # tell them apart
+    assert np.any(stage_times(0.0, DT, 0, STEPS) != _closed_form(0.0, DT, STEPS))
+    np.testing.assert_allclose(stage_times(0.0, DT, 0, STEPS), _closed_form(0.0, DT, STEPS),
+                               rtol=0, atol=1e-15)
+
+
+class _Recorder(Controller):
+    """A law written in Python that records the (tick, t) of every evaluation, at 0 V."""
+
+    feedback = ("q",)
+    label = "recorder"
+
+    def __init__(self, nv: int) -> None:
+        self.nv, self.seen = nv, []
+
+    def voltage(self, inputs, state, state_rate):
+        self.seen.append((int(inputs.tick), float(inputs.t)))
+        return LawOutput(np.zeros(self.nv))
+
+
+def test_the_compiled_loop_evaluates_the_law_at_the_stage_times(scara, scara_plant):
+    """Every tick's time is the grid's to the last bit: the midpoint ticks (stages 2 and 3)
+    see exactly grid[tick], and an even tick is t_k for the first stage of step k (the
+    fourth stage of step k − 1 passes t_{k−1} + dt, equal up to rounding)."""
+    controller = _Recorder(scara.nv)
+    q0 = np.array([0.3, 1.2, 0.1])
+    path = lc.Circle(scara.tip_position(q0), 0.01, 1.0, grow=True)
+    [result] = simulate_batch([ClosedLoop(scara_plant, controller, path, q0)], STEPS * DT, DT)
+    assert result.diverged is None
+    grid = stage_times(0.0, DT, 0, STEPS)
+    seen: dict[int, set[float]] = {}
+    for tick, t in controller.seen:
+        seen.setdefault(tick, set()).add(t)
+    assert sorted(seen) == list(range(2 * STEPS + 1))
+    for tick, times in seen.items():
+        if tick % 2:
+            assert times == {grid[tick]}, tick
+        else:
+            assert grid[tick] in times, tick
+            assert max(abs(t - grid[tick]) for t in times) <= 1e-15
+
+
+class _Recorded(Disturbance):
+    """A sinusoid that keeps every grid of times it was tabulated on."""
+
+    def __init__(self, size: int) -> None:
+        self.size, self.grids = size, []
+
+    def table(self, times):
+        times = np.asarray(times, dtype=float)
+        self.grids.append(times.copy())
+        return np.repeat(0.5 * np.sin(2 * np.pi * 3.0 * times)[:, None], self.size, axis=1)
+
+    def describe(self) -> str:
+        return "recorded"
+
+
+def test_the_true_disturbance_bound_is_taken_on_the_grid_the_plant_is_driven_on(scara):
+    """The conventional law's true max ‖φ(t)‖ (stages.true_disturbance_bound) and the φ(t)
+    table the engine drives the plant with are tabulated on one grid, bit for bit."""
+    setup = scenarios.Setup(duration=STEPS * DT, dt=DT)
+    run = scenarios.build_run(setup, "conventional", check_path=False)
+    disturbance = _Recorded(scara.nv)
+    run.plant.disturbance = disturbance
+    bound = stages.true_disturbance_bound(setup, run.plant)
+    run.simulate()
+    [before, driven] = disturbance.grids  # the run is one chunk of the engine
+    np.testing.assert_array_equal(before, driven)
+    np.testing.assert_array_equal(before, stage_times(0.0, DT, 0, STEPS))
+    assert bound == pytest.approx(np.max(np.abs(np.sin(6 * np.pi * before))) * 0.5 * np.sqrt(3),
+                                  rel=1e-12)
