@@ -4,10 +4,14 @@
     python examples/arm_tracking.py --robot panda --out DIR
     python examples/arm_tracking.py --robot path/to/arm.urdf --tip tool0
     python examples/arm_tracking.py --robot tests/robots/planar2.urdf   # axes xy inferred
+    python examples/arm_tracking.py --robot double_pendulum   # CAD limits, tip off joint 2's axis
     python examples/arm_tracking.py --robot ur5 --q0 0 -1 1.5 -0.5 1.57 0 --radius 0.03 --plane xz
 
-Start pose, controlled axes, plane and radius are the ones given, else the first candidate that
-the arm reaches and its motors can drive (``scenarios.arm_placement``); the choice is printed
+A URDF's CAD placeholder limits (all four values 0) are read as none, and a default tip frame on
+its last joint's axis moves to a frame of the same body off it; each says so in one warning
+(``load_robot``). Start pose, controlled axes, plane and radius are the ones given, else the
+first candidate that the arm reaches and its motors can drive (``scenarios.arm_placement``; a
+planar arm such as a double pendulum controls the two axes of its plane); the choice is printed
 and recorded in ``summary.json`` under "placement". Runs the nominal law, the uncertain case
 (Ĵ = 0.5 J, K̂_r = 0.25 K_r) and u_r = 0, writes the figures, ``summary.json`` and an HTML
 snapshot, and prints the table, through the study runner of ``lcp-bench`` (the folder also

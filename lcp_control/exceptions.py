@@ -3,7 +3,8 @@
 Every error the toolkit raises on purpose derives from :class:`LcpError`, so a caller can catch the
 toolkit's failures without catching programming errors. Messages name the file, element, field or
 value at fault and say what was expected; where a choice was made among known names, they list the
-names that are available.
+names that are available. Every warning derives from :class:`LcpWarning` (a ``UserWarning``), so a
+caller can filter the toolkit's warnings alone.
 """
 
 from __future__ import annotations
@@ -76,6 +77,12 @@ class ScenarioNotFoundError(_UnknownName):
     kind = "scenarios"
 
 
+class TipFrameError(LcpError, ValueError):
+    """A task frame that lies on the axis of the joint carrying it, so its position does not see
+    that joint and moves in fewer directions than the chain allows; the message lists the frames
+    that would work."""
+
+
 class TrajectoryError(LcpError, ValueError):
     """A desired trajectory that the robot cannot follow (outside the workspace, ...)."""
 
@@ -97,3 +104,12 @@ class SimulationDivergedError(LcpError, RuntimeError):
     def __init__(self, message: str, result: object | None = None) -> None:
         super().__init__(message)
         self.result = result
+
+
+class LcpWarning(UserWarning):
+    """Base class of every warning issued by lcp-control."""
+
+
+class RobotDescriptionWarning(LcpWarning):
+    """A robot description read with one of the toolkit's documented readings: a mimic group
+    frozen, CAD placeholder limits read as none, a default tip frame moved off a joint's axis."""

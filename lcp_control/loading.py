@@ -10,6 +10,16 @@ Sources:
   file's stem, and also the stem without a ``_robot`` suffix, which wins (``ur5_robot.urdf`` →
   ``"ur5"``).
 
+Tip: the frame given, else the end of the deepest chain (:func:`lcp_control.robot.default_tip`),
+moved, with a warning, to another frame of the same body when it lies on its last joint's axis
+and so loses a direction of motion that the other frame has (:func:`lcp_control.robot.task_tip`;
+a given tip there is refused, naming the frames that would work). ``"<link>_com"`` names the
+centre of mass of the body carrying ``link``, a frame added on request
+(:func:`lcp_control.robot.add_com_frame`).
+
+Limits: those of Pinocchio's model, with CAD placeholder limits (lower = upper = effort =
+velocity = 0) read as none (:mod:`lcp_control.urdf.limits`); every consumer reads that model.
+
 Chains: only the joints from the root to the tip frame move. Every other joint (the second arm
 of a dual-arm robot, a head, a gripper's fingers) is locked by Pinocchio's ``buildReducedModel``
 at the configuration given in ``locked`` or, by default, at its neutral value (the middle of its
@@ -28,7 +38,16 @@ import pinocchio as pin
 
 from .exceptions import FrameNotFoundError, ParameterError, RobotNotFoundError
 from .exceptions import RobotDescriptionError as _DescriptionError
-from .robot import Robot, default_tip, find_frame, middle_configuration, scara_urdf
+from .robot import (
+    Robot,
+    add_com_frame,
+    com_link,
+    default_tip,
+    find_frame,
+    middle_configuration,
+    scara_urdf,
+    task_tip,
+)
 from .urdf import read_urdf
 
 
@@ -139,15 +158,19 @@ def load_robot(
 
     Args:
         source: ``"scara"``, a URDF path, or an example-robot-data robot name.
-        tip: Name of the task frame; default: the end of the deepest chain
-            (:func:`lcp_control.robot.default_tip`). An unknown name raises
-            :class:`~lcp_control.exceptions.FrameNotFoundError` listing the frames.
+        tip: Name of the task frame, or ``"<link>_com"`` for the centre of mass of the body
+            carrying ``link``; default: the end of the deepest chain
+            (:func:`lcp_control.robot.default_tip`), moved off its last joint's axis where it
+            loses a direction there, with a warning (:func:`lcp_control.robot.task_tip`).
         axes: Controlled task axes, e.g. ``"xyz"``, or ``"xy"`` for a planar arm.
         package_dirs: Extra folders that resolve ``package://`` URIs.
         locked: Values for joints off the tip's chain (joint name → rad or m).
 
     Raises:
         RobotNotFoundError: ``source`` is neither a file nor a known robot name.
+        FrameNotFoundError: ``tip`` is not a frame of the robot (the message lists them).
+        TipFrameError: the ``tip`` given lies on its last joint's axis and loses a direction
+            there that another frame of its body has (the message lists those frames).
         RobotDescriptionError: the URDF is missing, malformed, unsafe, or unsupported.
     """
     path = resolve_source(source)
@@ -156,15 +179,17 @@ def load_robot(
     if share is not None:
         dirs.append(share)
     description = read_urdf(path, tuple(dirs))
-    try:
-        model = pin.buildModelFromXML(description.xml)
-    except (RuntimeError, ValueError) as exc:
-        raise _DescriptionError(f"{path}: Pinocchio could not build a model ({exc})") from None
+    model = description.build_model()
     if model.nv == 0:
         raise _DescriptionError(f"{path}: the robot has no moving joint")
     _disambiguate_frames(model)
+    given = tip is not None
     tip = tip or default_tip(model)
-    if not any(f.name == tip for f in model.frames):
+    link = com_link(model, tip)
+    if link is None and not any(f.name == tip for f in model.frames):
         raise FrameNotFoundError(tip, {f.name for f in model.frames})
-    model = _reduce_to_chain(model, tip, locked or {})
+    model = _reduce_to_chain(model, link or tip, locked or {})
+    if link is not None:
+        tip = add_com_frame(model, link)
+    tip = task_tip(model, tip, given=given)
     return Robot(model, tip, axes=axes, description=description, source=str(source))

@@ -32,7 +32,7 @@ from .exceptions import TrajectoryError
 from .feasibility import reach, required_voltage
 from .motors import MotorSet
 from .plant import ElectricPlant
-from .robot import AXES, Robot
+from .robot import AXES, RANK_TOLERANCE, Robot, frames_moving_in, jacobian_rank
 from .trajectories import Circle
 from .validation import check_axes, check_configuration, check_number, check_plane
 
@@ -51,8 +51,6 @@ TASK_PLANES = ("xy", "xz", "yz")
 #: beyond the default one are tried.
 _OFFSETS = (0.3, 0.6, 0.9, 1.2)
 _EXTRA_POSES = 5
-#: Singular values below this fraction of the largest count as zero (rank of J).
-_RANK_TOLERANCE = 1e-6
 #: Largest distance [m] from the path to the arm's reach that still counts as on the path.
 REACH_TOLERANCE = 1e-4
 
@@ -163,10 +161,13 @@ def fit_circle(
     if plane is not None:
         check_plane("plane", plane, axes or "xyz")
     if axes is None and all(len(_usable_axes(robot, q)) < 2 for _, q in poses):
+        working = frames_moving_in(robot.model, 2)
+        hint = (f"tips that do: {working} (tip=...)" if working else
+                "no link or operational frame of its chain does, nor any body's centre of mass "
+                "(they lie on the joints' axes): add a link fixed off them to the URDF")
         raise TrajectoryError(
             f"the tip frame {robot.tip!r} of {robot.name!r} moves in fewer than 2 directions "
-            f"at every candidate start pose (rank J(q) ≤ 1): a circle needs 2; choose a tip "
-            f"frame farther out (tip=...)"
+            f"at every candidate start pose (rank J(q) ≤ 1): a circle needs 2; {hint}"
         )
     robots: dict[str, Robot] = {}
     attempts: list[Attempt] = []
@@ -195,7 +196,9 @@ def fit_circle(
 
 def _frozen_joints(robot: Robot) -> tuple[list[str], int]:
     """Joints whose lower and upper limits are equal (they cannot move within them), and how
-    many degrees of freedom they hold."""
+    many degrees of freedom they hold. The limits are the model's: a URDF's CAD placeholder
+    (lower = upper = effort = velocity = 0) is already read there as no limit
+    (:mod:`lcp_control.urdf.limits`), so only joints locked on purpose count."""
     lo, hi = robot.model.lowerPositionLimit, robot.model.upperPositionLimit
     names, dofs = [], 0
     for j in range(1, robot.model.njoints):
@@ -256,9 +259,9 @@ def _usable_axes(robot: Robot, q: np.ndarray) -> str:
     values = np.linalg.svd(full, compute_uv=False)
     scale = max(float(values[0]), 1e-12)
     own_values = np.linalg.svd(full[robot.task_axes], compute_uv=False)
-    if robot.task_dim <= robot.nv and own_values[robot.task_dim - 1] > _RANK_TOLERANCE * scale:
+    if robot.task_dim <= robot.nv and own_values[robot.task_dim - 1] > RANK_TOLERANCE * scale:
         return own
-    rank = max(int(np.sum(values > _RANK_TOLERANCE * scale)), 1)
+    rank = max(jacobian_rank(full), 1)
     best, best_sigma = own, -1.0
     for subset in itertools.combinations(range(3), rank):
         sigma = float(np.linalg.svd(full[list(subset)], compute_uv=False)[-1])

@@ -10,17 +10,27 @@ Frames: positions and Jacobians are expressed in the world frame of the URDF roo
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import FrameNotFoundError, ParameterError
+from .exceptions import FrameNotFoundError, ParameterError, RobotDescriptionWarning, TipFrameError
 from .linalg import damped_solve
 from .urdf import UrdfDescription
 
 AXES = "xyz"
+#: Singular values of a Jacobian below this fraction of its largest one count as zero (rank).
+RANK_TOLERANCE = 1e-6
+#: Suffix of the frame the toolkit adds at a body's centre of mass on request: ``"<link>_com"``.
+COM_SUFFIX = "_com"
+#: Configurations about the middle of the limits (seeded) at which a point's directions of
+#: motion are counted (the rank of its Jacobian almost everywhere), and the probe points'
+#: distance [m] from a joint's origin along each axis of its frame.
+_RANK_SAMPLES = 3
+_PROBE = 0.1
 _PRISMATIC_JOINTS = ("JointModelPX", "JointModelPY", "JointModelPZ", "JointModelPrismaticUnaligned")
 
 
@@ -269,7 +279,8 @@ def middle_configuration(model: pin.Model) -> np.ndarray:
             continue
         rows = slice(joint.idx_q, joint.idx_q + joint.nq)
         finite = np.isfinite(lo[rows]) & np.isfinite(hi[rows])
-        q[rows] = np.where(finite, 0.5 * (lo[rows] + hi[rows]), q[rows])
+        low, high = np.where(finite, lo[rows], 0.0), np.where(finite, hi[rows], 0.0)
+        q[rows] = np.where(finite, 0.5 * (low + high), q[rows])
     return q
 
 
@@ -319,6 +330,163 @@ def default_tip(model: pin.Model) -> str:
     if best is None:
         raise FrameNotFoundError("<end-effector>", {f.name for f in model.frames})
     return best
+
+
+def point_jacobian(
+    model: pin.Model, data: pin.Data, q: np.ndarray, joint: int, point: np.ndarray
+) -> np.ndarray:
+    """Position Jacobian (3×nv, world-aligned) at ``q`` of a point moving with ``joint``, given
+    by its coordinates ``point`` [m] in the joint's frame: J_p = J_v − [R p]× J_ω, in m/rad
+    (revolute) or m/m (prismatic) per column."""
+    pin.computeJointJacobians(model, data, q)
+    jac = pin.getJointJacobian(model, data, joint, pin.LOCAL_WORLD_ALIGNED)
+    return jac[:3] - pin.skew(data.oMi[joint].rotation @ point) @ jac[3:]
+
+
+def jacobian_rank(jac: np.ndarray) -> int:
+    """Rank of ``jac``: singular values above :data:`RANK_TOLERANCE` times the largest one."""
+    values = np.linalg.svd(jac, compute_uv=False)
+    scale = max(float(values[0]), 1e-12) if values.size else 1.0
+    return int(np.sum(values > RANK_TOLERANCE * scale))
+
+
+def com_link(model: pin.Model, name: str) -> str | None:
+    """``link`` when ``name`` is ``"<link>_com"`` (:data:`COM_SUFFIX`), no frame of ``model`` is
+    called ``name`` and ``link`` is a link moved by a joint; else None."""
+    link = name[: -len(COM_SUFFIX)]
+    if not name.endswith(COM_SUFFIX) or any(f.name == name for f in model.frames):
+        return None
+    bodies = [f for f in model.frames if f.name == link and f.type == pin.FrameType.BODY]
+    return link if bodies and bodies[-1].parentJoint > 0 else None
+
+
+def add_com_frame(model: pin.Model, link: str) -> str:
+    """Add to ``model`` (unless present) the frame ``"<link>_com"`` at the centre of mass of the
+    rigid body that carries ``link``: the body of its parent joint, with every link fixed to it
+    (and locked beneath it), as ``model.inertias`` holds it. Returns the frame's name."""
+    name = link + COM_SUFFIX
+    if not any(f.name == name for f in model.frames):
+        link_id = find_frame(model, link)
+        joint = model.frames[link_id].parentJoint
+        centre = pin.SE3(np.eye(3), model.inertias[joint].lever)
+        model.addFrame(pin.Frame(name, joint, link_id, centre, pin.FrameType.OP_FRAME))
+    return name
+
+
+def task_tip(model: pin.Model, tip: str, *, given: bool) -> str:
+    """The task frame for ``tip``: ``tip`` itself unless it lies on its last joint's axis and
+    loses a direction of motion there while another frame of that joint's body does not.
+
+    A point on the axis of the joint j carrying it does not move with j: the column of j in its
+    Jacobian is zero. That costs nothing when the other joints give it as many directions of
+    motion (the rank of its Jacobian almost everywhere) as a point off the axis has:
+    UR5's ``tool0`` lies on its wrist's axis and moves in 3 directions either way, so it stays.
+    When it loses one (a double pendulum's ``link2``, on its second joint's axis, moves in 1
+    direction, a point off the axis in 2), the frames that would work are those moving with j
+    in as many directions as a point off the axis: the link and operational frames of j's body
+    defined after ``tip`` in the model, those defined before it (nearest first), and the
+    body's centre of mass ``"<link>_com"`` (:func:`add_com_frame`). A default tip (``given``
+    False) becomes the first of them, with one
+    :class:`~lcp_control.exceptions.RobotDescriptionWarning` naming it; with none, ``tip``
+    stays (and :func:`lcp_control.placement.fit_circle` says why it cannot trace a circle).
+
+    Raises:
+        TipFrameError: ``tip`` was given and loses a direction that other frames of its body
+            keep; the message names the joint and lists those frames.
+    """
+    tip_id = find_frame(model, tip)
+    joint = model.frames[tip_id].parentJoint
+    if joint == 0:
+        return tip  # fixed to the root: nothing moves it (placement says so)
+    counter = _DirectionCounter(model)
+    point = model.frames[tip_id].placement.translation
+    jac = point_jacobian(model, counter.data, counter.samples[0], joint, point)
+    own = jac[:, model.joints[joint].idx_v : model.joints[joint].idx_v + model.joints[joint].nv]
+    if np.linalg.norm(own) > RANK_TOLERANCE * max(float(np.linalg.norm(jac)), 1e-12):
+        return tip  # off the axis: every joint of the chain moves it
+    have = counter(joint, point)
+    possible = max(counter(joint, probe) for probe in _PROBE * np.eye(3))
+    if have >= possible:
+        return tip
+    body = next(f.name for f in model.frames
+                if f.parentJoint == joint and f.type == pin.FrameType.BODY)
+    candidates = _body_points(model, tip_id)
+    com = body + COM_SUFFIX
+    new_com = not any(f.name == com for f in model.frames)
+    if new_com:
+        candidates[com] = model.inertias[joint].lever
+    working = [name for name, p in candidates.items() if counter(joint, p) >= possible]
+    if not working:
+        return tip
+    lost = (f"the tip frame {tip!r} of {model.name!r} lies on the axis of joint "
+            f"{model.names[joint]!r}: its position does not see that joint and moves in {have} "
+            f"direction{'s' if have != 1 else ''}, a point off the axis in {possible}")
+    added = (f" ({com!r}: the centre of mass of the body of link {body!r}, a frame the "
+             f"toolkit adds)" if new_com and com in working else "")
+    if given:
+        raise TipFrameError(f"{lost}; frames that would work: {working}{added} (tip=...)")
+    chosen = add_com_frame(model, body) if new_com and working[0] == com else working[0]
+    warnings.warn(f"{lost}; tracking {chosen!r} instead; frames that would work: {working}"
+                  f"{added} (tip=...)", RobotDescriptionWarning, stacklevel=3)
+    return chosen
+
+
+def frames_moving_in(model: pin.Model, count: int) -> list[str]:
+    """Tips that move in at least ``count`` directions (the rank of their position Jacobian
+    almost everywhere): link and operational frames of ``model``, in its order, then each moving
+    body's centre of mass ``"<link>_com"`` (:func:`add_com_frame`; named after the body's first
+    link) where no frame has that name."""
+    counter = _DirectionCounter(model)
+    names: list[str] = []
+    for frame in model.frames:
+        if (frame.type in (pin.FrameType.BODY, pin.FrameType.OP_FRAME) and frame.parentJoint > 0
+                and frame.name not in names
+                and counter(frame.parentJoint, frame.placement.translation) >= count):
+            names.append(frame.name)
+    existing = {f.name for f in model.frames}
+    for joint in range(1, model.njoints):
+        body = next((f.name for f in model.frames
+                     if f.parentJoint == joint and f.type == pin.FrameType.BODY), None)
+        if (body is not None and body + COM_SUFFIX not in existing
+                and counter(joint, model.inertias[joint].lever) >= count):
+            names.append(body + COM_SUFFIX)
+    return names
+
+
+class _DirectionCounter:
+    """In how many directions a point moving with a joint moves, for many points of one model:
+    the largest rank of its Jacobian (:func:`point_jacobian`, :func:`jacobian_rank`) at
+    :data:`_RANK_SAMPLES` configurations about the middle of the joint limits (seeded, within
+    the limits), i.e. its rank almost everywhere."""
+
+    def __init__(self, model: pin.Model) -> None:
+        self.model, self.data = model, model.createData()
+        rng = np.random.default_rng(0)
+        middle = middle_configuration(model)
+        self.samples = [np.clip(pin.integrate(model, middle, rng.uniform(-1.0, 1.0, model.nv)),
+                                model.lowerPositionLimit, model.upperPositionLimit)
+                        for _ in range(_RANK_SAMPLES)]
+
+    def __call__(self, joint: int, point: np.ndarray) -> int:
+        return max(jacobian_rank(point_jacobian(self.model, self.data, q, joint, point))
+                   for q in self.samples)
+
+
+def _body_points(model: pin.Model, tip_id: int) -> dict[str, np.ndarray]:
+    """Link and operational frames moving with the tip's joint, by name, with their positions
+    [m] in that joint's frame: those defined after the tip, then those before it, nearest
+    first. Joint frames are left out (on their axis), as are fixed-joint frames (each on its
+    child link's frame)."""
+    joint = model.frames[tip_id].parentJoint
+    skipped = (pin.FrameType.JOINT, pin.FrameType.FIXED_JOINT)
+    order = [*range(tip_id + 1, model.nframes), *range(tip_id - 1, -1, -1)]
+    points: dict[str, np.ndarray] = {}
+    for i in order:
+        frame = model.frames[i]
+        if frame.parentJoint == joint and frame.type not in skipped:
+            points.setdefault(frame.name, frame.placement.translation.copy())
+    points.pop(model.frames[tip_id].name, None)
+    return points
 
 
 def scara_urdf() -> Path:

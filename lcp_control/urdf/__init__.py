@@ -11,7 +11,8 @@ stages, each in its own module:
 4. :mod:`.passes` — rewrites, each returning a new tree: unit joint axes, frozen mimic groups,
    absolute mesh paths.
 5. :mod:`.physics` — masses and inertias of Pinocchio's own model of the rewritten text.
-6. On request, a second opinion: yourdfpy parses the final text.
+6. :mod:`.limits` — CAD placeholder limits (all four values 0) found, to be read as none.
+7. On request, a second opinion: yourdfpy parses the final text.
 
 It returns a :class:`UrdfDescription` whose ``xml`` is what Pinocchio, yourdfpy and the viewer
 are given, or raises :class:`~lcp_control.exceptions.RobotDescriptionError` (or its subclass
@@ -39,6 +40,11 @@ Choices documented here:
   ``mimic="refuse"``, raises :class:`UnsupportedRobotError`.
 * Mesh files are resolved once; the cleaned XML carries absolute paths, so nothing downstream
   resolves a ``package://`` URI itself.
+* CAD placeholder limits, ``<limit lower="0" upper="0" effort="0" velocity="0"/>``, mean "not
+  given" (see :mod:`.limits`): the joint is free, without effort or velocity limit, in the model
+  :meth:`UrdfDescription.build_model` builds. They are listed in
+  :attr:`UrdfDescription.placeholder_limits`, with one warning per file. A joint with
+  lower = upper and a non-zero effort or velocity stays locked.
 """
 
 from __future__ import annotations
@@ -47,10 +53,12 @@ import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
+import pinocchio as pin
 from lxml import etree
 
-from . import passes, physics, schema, tree
-from .messages import Source, quote
+from ..exceptions import RobotDescriptionWarning
+from . import limits, passes, physics, schema, tree
+from .messages import Source, listing, quote
 from .parse import MAX_ELEMENTS, MAX_URDF_BYTES, MAX_XML_DEPTH, parse_file, xml_parser
 from .physics import INERTIA_RTOL
 from .schema import (
@@ -89,6 +97,8 @@ class UrdfDescription:
         mesh_files: Resolved mesh and texture files, each once, in document order.
         frozen_joints: Names of mimic-group joints turned into fixed joints at q = 0.
         root_link: Name of the root link.
+        placeholder_limits: Names of the joints whose ``<limit>`` is the CAD placeholder
+            (lower = upper = effort = velocity = 0), read as no limits (:mod:`.limits`).
     """
 
     path: Path
@@ -98,6 +108,17 @@ class UrdfDescription:
     mesh_files: tuple[Path, ...] = ()
     frozen_joints: tuple[str, ...] = ()
     root_link: str = ""
+    placeholder_limits: tuple[str, ...] = ()
+
+    def build_model(self) -> pin.Model:
+        """Pinocchio's model of :attr:`xml`, its limits as the toolkit reads them: those of
+        :attr:`placeholder_limits` released (±inf position [rad, m], +inf effort and velocity).
+
+        Raises:
+            RobotDescriptionError: Pinocchio cannot build a model of the text.
+        """
+        model = physics.build_model(self.xml, Source(self.path))
+        return limits.release(model, self.placeholder_limits)
 
 
 def read_urdf(
@@ -128,6 +149,8 @@ def read_urdf(
     * physics, on Pinocchio's model: each body moved by a joint (its child link and the links
       fixed to it) has mass > 0, or massive bodies below it, and an inertia about its centre of
       mass that is positive definite and satisfies the triangle inequality;
+    * CAD placeholder limits, listed in ``placeholder_limits`` with one warning naming the file
+      and every such joint (see the module docstring);
     * files: every ``<mesh filename>`` and ``<texture filename>`` resolves to an existing file
       under the URDF's folder, under a package dir, or under the URDF's ancestor folder named
       after the ``package://`` package; no ``..`` or symlink escapes;
@@ -166,7 +189,16 @@ def read_urdf(
     if frozen:
         warnings.warn(
             f"{source.path}: mimic joints {sorted(frozen)} frozen at q = 0 (fixed joints)",
-            stacklevel=2,
+            RobotDescriptionWarning, stacklevel=2,
+        )
+    placeholders = limits.placeholder_joints(root)
+    if placeholders:
+        named = listing(placeholders, len(placeholders))
+        warnings.warn(
+            f"{source.path}: robot {quote(root.get('name'))}: joints {named} have "
+            f'the CAD placeholder <limit lower="0" upper="0" effort="0" velocity="0"/>, read as '
+            f"no limits (free joints, no effort or velocity limit)",
+            RobotDescriptionWarning, stacklevel=2,
         )
     return UrdfDescription(
         source.path,
@@ -176,6 +208,7 @@ def read_urdf(
         meshes,
         frozen,
         links_and_joints.root,
+        placeholders,
     )
 
 
