@@ -39,13 +39,13 @@ def main() -> None:
     print(f"  integration loop   {statistics.median(loop):7.3f} s   "
           f"({setup.duration / statistics.median(loop):6.1f} simulated s per wall s)")
     print(f"  Run.simulate()     {statistics.median(whole):7.3f} s   (target ≤ 0.25 s)")
-    print(f"  C_f                {row['C_f']:.6f} mm\n")
+    print(f"  C_f                {row['C_f_mm']:.6f} mm\n")
 
     costs = {}
     for divisor in (1, 2, 4):
         dt = setup.dt / divisor
         run = build_run(setup.replace(dt=dt), "nominal", robot=robot)
-        costs[divisor] = (dt, record(run, run.simulate())["C_f"])
+        costs[divisor] = (dt, record(run, run.simulate())["C_f_mm"])
     reference = costs[4][1]
     print(f"  {'dt [s]':>9}  {'C_f [mm]':>10}  {'vs dt/4':>9}")
     for dt, cost in costs.values():

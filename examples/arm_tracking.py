@@ -75,7 +75,7 @@ def run_arm(args: argparse.Namespace) -> None:
     report.write_figures(results, out, dof_names=robot.dof_names, nominal=nominal,
                          uncertain=uncertain, plane=setup.plane)
     report.write_json(out / "summary.json", report.summary(
-        setup, result.rows, wall_s_total=result.wall_s, placement=placement.describe()))
+        setup, result.rows, wall_total_s=result.wall_s, placement=placement.describe()))
     try:
         page = viewer.write_html(robot, results[nominal], out / f"{robot.name}_nominal.html")
         wrote = f"figures, summary.json and {page.name}"

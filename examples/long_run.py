@@ -62,8 +62,8 @@ def main() -> None:
     for (label, _, run), result in zip(built, results, strict=True):
         drift = float(np.linalg.norm(result.coefficients[-1] - result.coefficients[0]))
         rows.append({"adaptation": label, **scenarios.record(run, result),
-                     "coefficient_drift": drift,
-                     "sqrt_2_gamma_lambda_T": math.sqrt(2 * run.setup.gamma * run.setup.lam
+                     "coefficient_drift_V": drift,
+                     "sqrt_2_gamma_lambda_T_V": math.sqrt(2 * run.setup.gamma * run.setup.lam
                                                         * DURATION)})
     write_json(args.out / "long_run.json", {"duration_s": DURATION, "rows": rows})
 
@@ -102,13 +102,13 @@ def main() -> None:
     columns = (
         ("adaptation", "<13", lambda r: r["adaptation"]),
         ("model", "<10", lambda r: r["scenario"]),
-        ("C_f [mm]", ">9", lambda r: f"{r['C_f']:.4f}"),
-        ("final [mm]", ">10", lambda r: f"{1e3 * r['final_error']:.4f}"),
-        ("max|P̂|", ">8", lambda r: f"{r['max_abs_coefficient']:.2f}"),
-        ("max|v| cmd [V]", ">14", lambda r: f"{r['max_abs_voltage_command']:.1f}"),
+        ("C_f [mm]", ">9", lambda r: f"{r['C_f_mm']:.4f}"),
+        ("final [mm]", ">10", lambda r: f"{r['final_error_mm']:.4f}"),
+        ("max|P̂|", ">8", lambda r: f"{r['max_abs_coefficient_V']:.2f}"),
+        ("max|v| cmd [V]", ">14", lambda r: f"{r['max_abs_voltage_command_V']:.1f}"),
         ("saturated", ">9", lambda r: f"{max(r['saturation_fraction']):.3f}"),
-        ("TV [V/s]", ">9", lambda r: f"{r['voltage_variation']:.0f}"),
-        ("‖P̂(T) − P̂(0)‖", ">14", lambda r: f"{r['coefficient_drift']:.2f}"),
+        ("TV [V/s]", ">9", lambda r: f"{r['voltage_variation_V_per_s']:.0f}"),
+        ("‖P̂(T) − P̂(0)‖", ">14", lambda r: f"{r['coefficient_drift_V']:.2f}"),
     )
     print(report.table(rows, columns))
     print(f"√(2γλT) at T = {DURATION:g} s: {math.sqrt(2 * setup.gamma * setup.lam * DURATION):.2f}"

@@ -69,11 +69,11 @@ def condensed(rows: list[dict]) -> list[dict]:
             "joint_noise_rad": sensing["sensors"]["q"]["noise"],
             "rate_Hz": sensing["rate"], "estimator": sensing["estimator"],
             "tau_s": sensing["tau"], "seed": row["noise_seed"],
-            "C_f_mm": row["C_f"], "max_abs_voltage_V": row["max_abs_voltage"],
-            "max_abs_voltage_command_V": row["max_abs_voltage_command"],
-            "rms_voltage_V": row["rms_voltage"],
-            "chattering_V_per_s": row["voltage_variation"],
-            "voltage_above_50Hz_rms_V": row["voltage_hf_rms"],
+            "C_f_mm": row["C_f_mm"], "max_abs_voltage_V": row["max_abs_voltage_V"],
+            "max_abs_voltage_command_V": row["max_abs_voltage_command_V"],
+            "rms_voltage_V": row["rms_voltage_V"],
+            "chattering_V_per_s": row["voltage_variation_V_per_s"],
+            "voltage_above_50Hz_rms_V": row["voltage_hf_rms_V"],
             "saturation_fraction": max(row["saturation_fraction"]),
             "diverged": row["diverged"],
         })
@@ -140,7 +140,7 @@ def run(args: argparse.Namespace) -> None:
     write_figure(args.out / "worst_voltage.png", plotting.plot_voltage(
         worst_run, names=the_plan.robot.dof_names,
         title=f"Worst case: {worst['scenario']}, σ_I = {worst['current_noise']:g} A, "
-              f"seed {worst['noise_seed']} (C_f = {worst['C_f']:.3f} mm)"))
+              f"seed {worst['noise_seed']} (C_f = {worst['C_f_mm']:.3f} mm)"))
     print(table_of_medians(runs))
     print(f"{result.simulated} runs simulated, {result.reused} reused, {result.wall_s:.1f} s; "
           f"wrote noise_study.json and three figures to {args.out}/")
@@ -148,9 +148,9 @@ def run(args: argparse.Namespace) -> None:
 
 def worst_case(rows: list[dict]) -> dict:
     """The noisy run whose C_f grew most against the same controller without noise."""
-    clean = {row["scenario"]: row["C_f"] for row in rows if row["current_noise"] == 0}
+    clean = {row["scenario"]: row["C_f_mm"] for row in rows if row["current_noise"] == 0}
     noisy = [row for row in rows if row["current_noise"] > 0]
-    return max(noisy, key=lambda row: row["C_f"] / clean[row["scenario"]])
+    return max(noisy, key=lambda row: row["C_f_mm"] / clean[row["scenario"]])
 
 
 def table_of_medians(runs: list[dict]) -> str:

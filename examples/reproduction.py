@@ -55,11 +55,11 @@ def _saturated(row: dict) -> float:
 
 ROW_COLUMNS = (
     ("case", "<44", lambda r: r["case"]),
-    ("C_f [mm]", ">9", lambda r: f"{r['C_f']:.4f}"),
-    ("final [mm]", ">10", lambda r: f"{1e3 * r['final_error']:.3f}"),
-    ("max|v| cmd [V]", ">14", lambda r: f"{r['max_abs_voltage_command']:.1f}"),
+    ("C_f [mm]", ">9", lambda r: f"{r['C_f_mm']:.4f}"),
+    ("final [mm]", ">10", lambda r: f"{r['final_error_mm']:.3f}"),
+    ("max|v| cmd [V]", ">14", lambda r: f"{r['max_abs_voltage_command_V']:.1f}"),
     ("saturated", ">9", lambda r: f"{_saturated(r):.3f}"),
-    ("TV [V/s]", ">9", lambda r: f"{r['voltage_variation']:.0f}"),
+    ("TV [V/s]", ">9", lambda r: f"{r['voltage_variation_V_per_s']:.0f}"),
 )
 
 
@@ -97,7 +97,7 @@ def basis(args) -> None:
                 cells = {r["terms"]: r for r in rows if r["scenario"] == model
                          and r["basis"] == name and r["basis_horizon"] == horizon}
                 table.append({"model": model, "basis": name, "H": horizon,
-                              **{f"m{m}": cells[m]["C_f"] for m in (1, 3, 5, 11, 19)},
+                              **{f"m{m}": cells[m]["C_f_mm"] for m in (1, 3, 5, 11, 19)},
                               "sat": max(_saturated(c) for c in cells.values())})
     columns = (("model", "<10", lambda r: r["model"]), ("basis", "<10", lambda r: r["basis"]),
                ("H [s]", ">5", lambda r: f"{r['H']:g}"),
@@ -111,13 +111,13 @@ def _ratio_rows(rows: list[dict]) -> list[dict]:
     out = []
     for offset in (0.0, 0.02):
         here = {r["scenario"]: r for r in rows if r["initial_offset"] == offset}
-        for key, label in (("rms", "RMS (C_f)"), ("ise", "ISE"), ("iae", "IAE"),
-                           ("final_error", "final error")):
+        for key, label in (("rms_m", "RMS (C_f)"), ("ise_m2s", "ISE"), ("iae_ms", "IAE"),
+                           ("final_error_mm", "final error")):
             entry = {"offset_mm": 1e3 * offset, "definition": label}
             for scenario in ("uncertain", "no-robust"):
                 ratio = here[scenario][key] / here["nominal"][key]
                 paper = PAPER[scenario] / PAPER["nominal"]
-                entry[scenario] = ratio
+                entry[f"{scenario}_ratio"] = ratio
                 entry[f"{scenario}_holds"] = abs(math.log(ratio / paper)) < math.log(TOLERANCE)
             out.append(entry)
     return out
@@ -130,23 +130,23 @@ def costs(args) -> None:
     rows = [{**r, "best": False, "shared": False} for r in result.rows]
     ratios = _ratio_rows(rows)
     write_json(out / "costs.json", {"rows": rows, "ratios": ratios,
-                                    "paper": PAPER, "tolerance": TOLERANCE})
+                                    "paper_C_f": PAPER, "tolerance_ratio": TOLERANCE})
     columns = (
         ("offset", ">6", lambda r: f"{1e3 * r['initial_offset']:g} mm"),
         ("scenario", "<22", lambda r: r["scenario"]),
-        ("RMS = C_f [mm]", ">14", lambda r: f"{r['C_f']:.4f}"),
-        ("ISE [mm²·s]", ">11", lambda r: f"{1e6 * r['ise']:.4f}"),
-        ("IAE [mm·s]", ">10", lambda r: f"{1e3 * r['iae']:.3f}"),
-        ("final [mm]", ">10", lambda r: f"{1e3 * r['final_error']:.3f}"),
+        ("RMS = C_f [mm]", ">14", lambda r: f"{r['C_f_mm']:.4f}"),
+        ("ISE [mm²·s]", ">11", lambda r: f"{1e6 * r['ise_m2s']:.4f}"),
+        ("IAE [mm·s]", ">10", lambda r: f"{1e3 * r['iae_ms']:.3f}"),
+        ("final [mm]", ">10", lambda r: f"{r['final_error_mm']:.3f}"),
     )
     print(report.table(rows, columns))
     mark = {True: "yes", False: "no"}
     columns = (
         ("offset", ">6", lambda r: f"{r['offset_mm']:g} mm"),
         ("definition", "<12", lambda r: r["definition"]),
-        ("uncertain / nominal", ">19", lambda r: f"×{r['uncertain']:.2f}"),
+        ("uncertain / nominal", ">19", lambda r: f"×{r['uncertain_ratio']:.2f}"),
         ("(paper ×1.86)", ">13", lambda r: mark[r["uncertain_holds"]]),
-        ("u_r = 0 / nominal", ">17", lambda r: f"×{r['no-robust']:.2f}"),
+        ("u_r = 0 / nominal", ">17", lambda r: f"×{r['no-robust_ratio']:.2f}"),
         ("(paper ×1.87)", ">13", lambda r: mark[r["no-robust_holds"]]),
     )
     print()

@@ -51,7 +51,7 @@ def run_paper_study(args: argparse.Namespace) -> None:
                          uncertain=UNCERTAIN, conventional=CONVENTIONAL,
                          uncertain_others=UNCERTAIN_OTHERS)
     report.write_json(args.out / "summary.json",
-                      report.summary(setup, result.rows, wall_s_total=result.wall_s))
+                      report.summary(setup, result.rows, wall_total_s=result.wall_s))
     page = viewer.write_html(plan.robot, results[NOMINAL], args.out / "scara_nominal.html")
 
     print(report.study_table(result))

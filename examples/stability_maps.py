@@ -50,11 +50,11 @@ def summary(results: dict[float, study.StudyResult]) -> list[dict]:
             saturated = [max(r["saturation_fraction"]) > 0 for r in rows]
             out.append({
                 "duration_s": duration, "scenario": scenario,
-                "default_C_f_mm": here["C_f"],
+                "default_C_f_mm": here["C_f_mm"],
                 "default_saturated_fraction": max(here["saturation_fraction"]),
-                "default_max_abs_coefficient": here["max_abs_coefficient"],
+                "default_max_abs_coefficient_V": here["max_abs_coefficient_V"],
                 "map_fraction_saturating": sum(saturated) / len(saturated),
-                "best_C_f_mm": min(r["C_f"] for r in rows),
+                "best_C_f_mm": min(r["C_f_mm"] for r in rows),
             })
     return out
 
@@ -100,7 +100,7 @@ def main() -> None:
         ("scenario", "<10", lambda r: r["scenario"]),
         ("default C_f [mm]", ">16", lambda r: f"{r['default_C_f_mm']:.4f}"),
         ("saturated", ">9", lambda r: f"{r['default_saturated_fraction']:.3f}"),
-        ("max|P̂|", ">8", lambda r: f"{r['default_max_abs_coefficient']:.2f}"),
+        ("max|P̂|", ">8", lambda r: f"{r['default_max_abs_coefficient_V']:.2f}"),
         ("map saturating", ">14", lambda r: f"{r['map_fraction_saturating']:.2f}"),
         ("best C_f [mm]", ">13", lambda r: f"{r['best_C_f_mm']:.4f}"),
     )

@@ -82,6 +82,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--duration", type=float, default=_DEFAULT.duration,
                         help="length of each run [s]")
     parser.add_argument("--dt", type=float, default=_DEFAULT.dt, help="RK4 step [s]")
+    parser.add_argument("--record-every", type=int, default=_DEFAULT.record_every, metavar="N",
+                        help="keep every N-th step's sample in the run files (the metrics use "
+                             "every step): a long run fits in memory")
     parser.add_argument("--seed", type=int, default=_DEFAULT.seed,
                         help="seed of the random initial coefficients P̂(0)")
     parser.add_argument("--gamma", type=float, default=_DEFAULT.gamma,
@@ -198,6 +201,7 @@ def setup_from_args(args: argparse.Namespace, robot: Robot) -> Setup:
     if args.jobs < 1:
         raise ParameterError(f"--jobs {args.jobs}: expected at least 1 process")
     changes: dict = {"basis": args.basis, "duration": args.duration, "dt": args.dt,
+                     "record_every": args.record_every,
                      "seed": args.seed, "gamma": args.gamma, "lam": args.lam,
                      "rate": args.rate, "delay": args.delay, "estimator": args.estimator,
                      "derivative_tau": args.tau, "encoder_counts": args.encoder_counts,
@@ -255,7 +259,7 @@ class Progress:
                 self.bar.set_postfix_str(f"{done} finished runs reused")
         if row is not None:
             self.bar.update(done - self.bar.n)
-            self.bar.set_postfix_str(f"{row['key']}  C_f {row['C_f']:.4f} mm")
+            self.bar.set_postfix_str(f"{row['key']}  C_f {row['C_f_mm']:.4f} mm")
 
     def close(self) -> None:
         if self.bar is not None:

@@ -62,6 +62,9 @@ class Setup:
     #: RK4 step [s]. C_f agrees to 6 digits with dt/4 (benchmarks/convergence.py); RK4 stays
     #: well inside its stability limit on the 3 ms electrical time constant (dt·R/L = 0.67).
     dt: float = 2e-3
+    #: Keep every n-th step's sample in the result (the metrics still use every step), so a
+    #: long run fits in memory: a day at dt = 2 ms with 1000 keeps 43 200 samples.
+    record_every: int = 1
     center: tuple[float, float, float] | None = (0.45, 0.15, 0.37)
     radius: float = 0.10
     period: float = 5.0
@@ -184,7 +187,7 @@ def validate_setup(setup: Setup, robot: Robot) -> None:
     for name, low, strict in _NUMBERS:
         check_number(f"Setup.{name}", getattr(setup, name), low=low, strict=strict)
     for name in _SIGNED:
-        check_number(f"Setup.{name}", getattr(setup, name), low=-np.inf, strict=True)
+        check_number(f"Setup.{name}", getattr(setup, name), low=None)
     for name in ("rate", "current_bandwidth", "position_bandwidth"):
         if getattr(setup, name) is not None:
             check_number(f"Setup.{name}", getattr(setup, name))
@@ -194,6 +197,7 @@ def validate_setup(setup: Setup, robot: Robot) -> None:
         raise ParameterError(f"Setup.bound_norm={setup.bound_norm!r}: expected one of "
                              f"{list(MATRIX_NORMS)}")
     check_whole("Setup.delay", setup.delay)
+    check_whole("Setup.record_every", setup.record_every, low=1)
     if not -1.0 < setup.kinematic_error < 1.0:
         raise ParameterError(f"Setup.kinematic_error={setup.kinematic_error!r}: expected a "
                              f"relative error in (−1, 1)")

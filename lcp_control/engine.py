@@ -48,12 +48,13 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from . import _engine
+from . import _engine, metrics
 from . import sensing as sensing_model
 from .controllers.controller import Controller
 from .exceptions import ParameterError, SimulationDivergedError
 from .plant import ElectricPlant
 from .result import SimulationResult
+from .time_grid import stage_times, tick_times
 from .trajectories import Trajectory
 
 #: The memory [GiB] a batch's recorded samples and tabulated inputs may take by default.
@@ -143,6 +144,8 @@ def simulate_batch(
     limit_margin: float = 1.0,
     threads: int = 1,
     memory_budget_gib: float = MEMORY_BUDGET_GIB,
+    record_every: int = 1,
+    chunk_steps: int | None = None,
 ) -> list[SimulationResult]:
     """Simulate every closed loop of ``loops`` for ``duration`` seconds with RK4 step ``dt``.
 
@@ -155,8 +158,15 @@ def simulate_batch(
             many times its range (or 10 rad / 10 m without limits).
         threads: Worker threads (runs are independent; results do not depend on it). Runs with
             a law written in Python share the first worker.
-        memory_budget_gib: The most memory [GiB] the batch's samples and tables may take; a
-            longer batch is refused before anything is allocated (:func:`memory_estimate`).
+        memory_budget_gib: The most memory [GiB] the batch's recorded samples and one chunk's
+            tables may take; a longer batch is refused before anything is allocated
+            (:func:`memory_estimate`).
+        record_every: Keep every ``record_every``-th step's sample (from t₀) in the result;
+            the metrics are computed on every step all the same, chunk by chunk.
+        chunk_steps: Steps per call of the compiled engine (default :data:`CHUNK_STEPS`, or
+            the whole run if shorter). Each chunk's tables (X_d, φ, the law's ξ, noise) are
+            built for it alone, so memory does not grow with the run; the results do not
+            depend on it (a whole number of controller samples under digital control).
 
     Returns:
         One :class:`SimulationResult` per loop, in order. A run that diverged keeps the samples
@@ -164,99 +174,210 @@ def simulate_batch(
     """
     if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
         raise ParameterError(f"threads={threads!r}: expected a whole number ≥ 1")
+    for name, value in (("record_every", record_every), ("chunk_steps", chunk_steps)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int)
+                                  or value < 1):
+            raise ParameterError(f"{name}={value!r}: expected a whole number ≥ 1")
     if not loops:
         return []
     for loop in loops:
         check_step(loop.plant, dt, duration)
     steps = int(round(duration / dt))
-    _check_memory(loops, steps, memory_budget_gib)
-    times = t0 + dt * np.arange(steps + 1)
-    ticks = t0 + 0.5 * dt * np.arange(2 * steps + 1)  # tick = 2k, 2k+1, 2k+2 of step k
-    # the times the stages of step k see: t_k, t_k + dt/2 (twice), t_k + dt
-    stage_t = np.empty(2 * steps + 1)
-    stage_t[0::2] = times
-    stage_t[1::2] = times[:-1] + 0.5 * dt
-    plants, laws, runs, meta = [], [], [], []
-    for loop in loops:
+    chunk = _chunk_length(loops, steps, dt, chunk_steps)
+    _check_memory(loops, steps, memory_budget_gib, record_every, chunk)
+    runs = [_RunRecord(loop, steps, t0, dt, record_every, limit_margin) for loop in loops]
+    batch = _engine.Batch([loop.plant.compiled for loop in loops], float(t0), float(dt), steps,
+                          threads, DIVERGENCE_CHECK_EVERY)
+    wall = 0.0
+    for begin in range(0, steps, chunk):
+        end = min(begin + chunk, steps)
+        if not any(run.running for run in runs):
+            break
+        # a run that has stopped takes no tables and no law (the engine skips it)
+        specs = [run.chunk_spec(begin, end) if run.running else {} for run in runs]
+        laws = [run.loop.controller.law(run.loop.plant) if run.running else None for run in runs]
+        start = time.perf_counter()
+        outcome = batch.advance(laws, specs, end)
+        wall += time.perf_counter() - start
+        _raise_failures(loops, [error for *_, error in outcome])
+        for run, (rows, kind, index, t_fail, value, _) in zip(runs, outcome, strict=True):
+            if run.running:
+                run.take(begin, rows, end, kind, index, t_fail, value)
+    return [run.result(wall / len(loops)) for run in runs]
+
+
+#: Steps per call of the compiled engine in a long run (its tables are built per chunk).
+CHUNK_STEPS = 2**15
+
+
+def _chunk_length(loops: Sequence[ClosedLoop], steps: int, dt: float,
+                  chunk_steps: int | None) -> int:
+    """Steps per chunk: a whole number of every loop's controller samples."""
+    chunk = min(steps, CHUNK_STEPS if chunk_steps is None else chunk_steps)
+    every = math.lcm(*(loop.sampling.every(dt) if loop.sampling is not None else 1
+                       for loop in loops))
+    if chunk < steps and chunk % every:
+        if chunk_steps is not None:
+            raise ParameterError(f"chunk_steps={chunk_steps}: expected a multiple of the "
+                                 f"controller's sample period, {every} steps")
+        chunk = max(every, chunk - chunk % every)
+    return chunk
+
+
+class _RunRecord:
+    """One run of a batch across its chunks: its tables per chunk, its decimated recording,
+    its streamed metrics and how it ended."""
+
+    def __init__(self, loop: ClosedLoop, steps: int, t0: float, dt: float, record_every: int,
+                 limit_margin: float) -> None:
         plant, controller = loop.plant, loop.controller
         robot = plant.robot
         nq, nv = plant.nq, plant.nv
-        q0 = _vector("q0", loop.q0, nq)
+        self.loop, self.steps, self.t0, self.dt, self.every = loop, steps, t0, dt, record_every
+        self.q0 = _vector("q0", loop.q0, nq)
         qdot0 = np.zeros(nv) if loop.qdot0 is None else _vector("qdot0", loop.qdot0, nv)
         current0 = np.zeros(nv) if loop.current0 is None else _vector("current0", loop.current0, nv)
-        _check_within_limits(robot, q0)
-        xd, xd_dot = loop.trajectory.sample(ticks)
-        axes = robot.task_index
-        controller.prepare(ticks)
+        _check_within_limits(robot, self.q0)
         c0 = np.asarray(controller.initial_state(), dtype=float).reshape(-1)
-        m = c0.size
-        lo, hi = _divergence_box(robot, limit_margin)
-        n = steps + 1
-        sensing = sensing_model.engine_spec(loop.sensing, loop.sampling, robot,
-                                            tuple(controller.feedback), dt, steps)
-        run = {
-            "xd": np.ascontiguousarray(xd[:, axes]),
-            "xd_dot": np.ascontiguousarray(xd_dot[:, axes]),
-            "phi": _disturbance_table(plant, stage_t),
-            "lo": lo, "hi": hi, "q0": q0, "y0": np.concatenate([qdot0, current0, c0]),
+        self.m = m = c0.size
+        self.y0 = np.concatenate([qdot0, current0, c0])
+        self.lo, self.hi = _divergence_box(robot, limit_margin)
+        rows = steps // record_every + 1
+        self.kept = {
+            "t": np.empty(rows), "q": np.empty((rows, nq)), "q_dot": np.empty((rows, nv)),
+            "current": np.empty((rows, nv)), "coefficients": np.empty((rows, m)),
+            "voltage_command": np.empty((rows, nv)), "x": np.empty((rows, 3)),
+            "xd": np.empty((rows, 3)), "xd_dot": np.empty((rows, 3)), "bound": np.empty(rows),
+            "robust_voltage": np.empty(rows), "near_singular": np.zeros(rows, dtype=bool),
+        }
+        self.n_kept = 0
+        times = t0 + dt * np.array([0.0, steps])
+        settled = times[0] + (1.0 - metrics.SETTLED_FRACTION) * (times[-1] - times[0])
+        self.metrics = metrics.RunMetrics(settled, plant.v_max)
+        self.noise = sensing_model.NoiseStreams(loop.sensing)
+        self.measured: dict[str, list[np.ndarray]] = {}
+        self.t_sample: list[np.ndarray] = []
+        self.running, self.failure = True, None
+
+    def chunk_spec(self, begin: int, end: int) -> dict:
+        """The engine's run dict of steps begin..end: tables on the chunk's stage ticks,
+        buffers for its samples (the controller prepared on its ticks)."""
+        loop, plant, dt = self.loop, self.loop.plant, self.dt
+        robot = plant.robot
+        ticks = tick_times(self.t0, dt, begin, end)
+        xd, xd_dot = loop.trajectory.sample(ticks)
+        self.xd, self.xd_dot = xd[::2], xd_dot[::2]
+        loop.controller.prepare(ticks)
+        n, nq, nv, m = end - begin + 1, plant.nq, plant.nv, self.m
+        axes = robot.task_index
+        self.buffers = {
             "q": np.empty((n, nq)), "q_dot": np.empty((n, nv)), "current": np.empty((n, nv)),
             "coefficients": np.empty((n, m)), "voltage_command": np.empty((n, nv)),
             "x": np.empty((n, 3)), "bound": np.empty(n), "robust_voltage": np.empty(n),
-            "near_singular": np.zeros(n, dtype=bool), "sensing": sensing,
+            "near_singular": np.zeros(n, dtype=bool),
         }
-        plants.append(plant.compiled)
-        laws.append(controller.law(plant))
-        runs.append(run)
-        meta.append((xd[::2], xd_dot[::2]))
-    start = time.perf_counter()
-    outcome = _engine.run_batch(plants, laws, runs, float(t0), float(dt), steps, threads,
-                                DIVERGENCE_CHECK_EVERY)
-    wall = (time.perf_counter() - start) / len(loops)
-    results = []
-    _raise_failures(loops, [error for *_, error in outcome])
-    for loop, run, (xd, xd_dot), (samples, kind, index, t_fail, value, _) in zip(
-        loops, runs, meta, outcome, strict=True
-    ):
-        cut = slice(0, samples)
-        measured, t_sample = _measurements(run["sensing"], times, samples)
-        results.append(SimulationResult(
-            t=times[cut].copy(), q=run["q"][cut], q_dot=run["q_dot"][cut],
-            current=run["current"][cut], voltage_command=run["voltage_command"][cut],
-            coefficients=run["coefficients"][cut], bound=run["bound"][cut],
-            robust_voltage=run["robust_voltage"][cut], near_singular=run["near_singular"][cut],
-            x=run["x"][cut], xd=xd[cut].copy(), xd_dot=xd_dot[cut].copy(), dt=float(dt),
-            v_max=loop.plant.v_max.copy(), feedback=tuple(loop.controller.feedback),
-            controller=loop.controller.describe(), task_axes=loop.plant.robot.task_axes.copy(),
-            wall_time=wall, diverged=_failure(kind, index, t_fail, value),
+        self.sensing = sensing_model.engine_spec(
+            loop.sensing, loop.sampling, robot, tuple(loop.controller.feedback), dt,
+            end - begin, self.noise, final=end == self.steps)
+        return {
+            "xd": np.ascontiguousarray(xd[:, axes]),
+            "xd_dot": np.ascontiguousarray(xd_dot[:, axes]),
+            "phi": _disturbance_table(plant, stage_times(self.t0, dt, begin, end)),
+            "lo": self.lo, "hi": self.hi, "q0": self.q0, "y0": self.y0,
+            **self.buffers, "sensing": self.sensing,
+        }
+
+    def take(self, begin: int, rows: int, end: int, kind: int, index: int, t_fail: float,
+             value: float) -> None:
+        """Keep a finished chunk: stream its samples into the metrics, keep every
+        ``record_every``-th, and note how the run ended."""
+        b = self.buffers
+        cut = slice(0, rows)
+        k = begin + np.arange(rows)
+        t = self.t0 + self.dt * k
+        axes = self.loop.plant.robot.task_axes
+        xd, xd_dot = self.xd[cut], self.xd_dot[cut]
+        error = metrics.error_norm(xd[:, axes], b["x"][cut][:, axes])
+        self.metrics.update(t, error, b["voltage_command"][cut],
+                            near_singular=b["near_singular"][cut],
+                            coefficients=b["coefficients"][cut], bound=b["bound"][cut],
+                            robust_voltage=b["robust_voltage"][cut])
+        keep = np.flatnonzero(k % self.every == 0)
+        dest = slice(self.n_kept, self.n_kept + keep.size)
+        self.kept["t"][dest] = t[keep]
+        self.kept["xd"][dest], self.kept["xd_dot"][dest] = xd[keep], xd_dot[keep]
+        for name, buffer in b.items():
+            self.kept[name][dest] = buffer[keep]
+        self.n_kept += keep.size
+        self._take_measured(begin, rows)
+        if kind != 0 or end == self.steps:
+            self.running = False
+            self.failure = _failure(kind, index, t_fail, value)
+
+    def _take_measured(self, begin: int, rows: int) -> None:
+        """The signals the law saw at the chunk's samples whose step is recorded."""
+        spec = self.sensing
+        if spec is None:
+            return
+        every = spec["sample_every"] or 1
+        steps = begin + every * np.arange(-(-rows // every))  # the samples of the run's steps
+        keep = np.flatnonzero(steps % self.every == 0)
+        self.t_sample.append(self.t0 + self.dt * steps[keep])
+        for name in sensing_model.RECORDED:
+            self.measured.setdefault(name, []).append(spec[f"measured_{name}"][keep])
+
+    def result(self, wall: float) -> SimulationResult:
+        loop = self.loop
+        kept = {name: array[:self.n_kept] for name, array in self.kept.items()}
+        measured = t_sample = None
+        if self.t_sample:
+            t_sample = np.concatenate(self.t_sample)
+            measured = {name: np.concatenate(parts) for name, parts in self.measured.items()}
+            measured = {k: v for k, v in measured.items() if not np.all(np.isnan(v))}
+        return SimulationResult(
+            **kept, dt=float(self.dt), v_max=loop.plant.v_max.copy(),
+            feedback=tuple(loop.controller.feedback), controller=loop.controller.describe(),
+            task_axes=loop.plant.robot.task_axes.copy(), wall_time=wall, diverged=self.failure,
             measured=measured, t_sample=t_sample, sensing=_sensing_parameters(loop),
-        ))
-    return results
+            record_every=self.every,
+            totals={"metrics": self.metrics.summary(),
+                    "span_s": self.metrics.t_last - self.metrics.t_first
+                    if self.metrics.samples else 0.0},
+        )
 
 
-def memory_estimate(loop: ClosedLoop, steps: int) -> float:
-    """Bytes a run of ``steps`` RK4 steps takes in recorded samples and tabulated inputs.
+def memory_estimate(loop: ClosedLoop, steps: int, record_every: int = 1,
+                    chunk: int | None = None) -> float:
+    """Bytes a run of ``steps`` RK4 steps takes in kept samples and one chunk's tables.
 
-    Per sample (steps + 1): q, q̇, I_a, the commanded voltage, the law's state, X, the bound,
-    ‖u_r‖, the near-singular flag and the sample times; per stage tick (2 steps + 1): X_d and
-    Ẋ_d (3-D and task rows), their times, φ(t) and a tabulated basis ξ(t) (a law's state size
-    stands for its terms); for a run with sensing, the six recorded signals and their noise.
+    Per kept sample (steps // record_every + 1): q, q̇, I_a, the commanded voltage, the law's
+    state, X, X_d, Ẋ_d, the bound, ‖u_r‖, the near-singular flag and the time. Per sample of a
+    chunk (``chunk`` steps, default the whole run) the same again as the engine's buffers, and
+    per stage tick of the chunk (2 chunk + 1): X_d and Ẋ_d (3-D and task rows), their times,
+    φ(t) and a tabulated basis ξ(t) (a law's state size stands for its terms); for a run with
+    sensing, the six recorded signals and their noise per sample.
     """
     robot, nv = loop.plant.robot, loop.plant.nv
+    chunk = steps if chunk is None else min(chunk, steps)
     m = loop.controller.state_size
     per_sample = loop.plant.nq + 3 * nv + m + 3 + 3 + 0.125
+    per_kept = per_sample + 6 + 1
     per_tick = 6 + 2 * robot.task_dim + 2 + nv + m
     if loop.sensing is not None or loop.sampling is not None:
         per_sample += 2 * (2 * robot.task_dim + loop.plant.nq + 3 * nv)
-    return 8.0 * ((steps + 1) * per_sample + (2 * steps + 1) * per_tick)
+    kept = steps // record_every + 1
+    return 8.0 * (kept * per_kept + (chunk + 1) * per_sample + (2 * chunk + 1) * per_tick)
 
 
-def _check_memory(loops: Sequence[ClosedLoop], steps: int, budget_gib: float) -> None:
-    total = sum(memory_estimate(loop, steps) for loop in loops) / 2**30
+def _check_memory(loops: Sequence[ClosedLoop], steps: int, budget_gib: float,
+                  record_every: int, chunk: int) -> None:
+    total = sum(memory_estimate(loop, steps, record_every, chunk) for loop in loops) / 2**30
     if total > budget_gib:
         raise ParameterError(
             f"{len(loops)} run{'s' if len(loops) > 1 else ''} of {steps} steps would take about "
             f"{total:.3g} GiB of samples and tables, more than the budget of {budget_gib:g} GiB "
-            f"(memory_budget_gib): shorten the run, take a larger dt, or split the batch"
+            f"(memory_budget_gib): keep every n-th sample (record_every, "
+            f"Setup.record_every, lcp-bench --record-every), or split the batch"
         )
 
 

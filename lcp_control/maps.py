@@ -20,10 +20,10 @@ from .scenarios import Setup
 
 #: What the maps show: (row key, label, log colour scale).
 METRICS = (
-    ("C_f", "C_f [mm]", True),
+    ("C_f_mm", "C_f [mm]", True),
     ("saturation", "saturated fraction", False),
-    ("max_abs_coefficient", "max |P̂|", True),
-    ("voltage_variation", "TV of v [V/s]", True),
+    ("max_abs_coefficient_V", "max |P̂|", True),
+    ("voltage_variation_V_per_s", "TV of v [V/s]", True),
 )
 
 
@@ -101,7 +101,7 @@ def plot_lines(rows: Sequence[dict], scenarios: Sequence[str],
     field, values = sweep[0]
     fig, axes = subplots(1, 2, figsize=(10, 4), layout="constrained")
     for scenario in scenarios:
-        for ax, key in zip(axes, ("C_f", "voltage_variation"), strict=True):
+        for ax, key in zip(axes, ("C_f_mm", "voltage_variation_V_per_s"), strict=True):
             medians = [statistics.median([_value(r, key) for r in rows
                                           if r["scenario"] == scenario and r[field] == v])
                        for v in values]

@@ -27,8 +27,9 @@ from .scenarios import Run
 from .variations import VariationSpec, perturbed_motors, perturbed_robot
 
 #: Statistics of :func:`statistics`, per scenario, in table order.
-STATISTICS = ("runs", "C_f_median", "C_f_p5", "C_f_p95", "C_f_worst", "max_v_command_median",
-              "max_v_command_worst", "saturation_mean", "diverged_fraction")
+STATISTICS = ("runs", "C_f_median_mm", "C_f_p5_mm", "C_f_p95_mm", "C_f_worst_mm",
+              "max_v_command_median_V", "max_v_command_worst_V", "saturation_mean_fraction",
+              "diverged_fraction")
 
 
 def varied_loop(run: Run, variation: VariationSpec, seed: int, index: int
@@ -53,21 +54,21 @@ def statistics(rows: Sequence[dict], scenarios: Sequence[str]) -> list[dict]:
         mine = [r for r in rows if r["scenario"] == scenario]
         if not mine:
             continue
-        cost = np.array([r["C_f"] for r in mine], dtype=float)
-        volts = np.array([r["max_abs_voltage_command"] for r in mine], dtype=float)
+        cost = np.array([r["C_f_mm"] for r in mine], dtype=float)
+        volts = np.array([r["max_abs_voltage_command_V"] for r in mine], dtype=float)
         saturation = np.array([np.mean(r["saturation_fraction"]) for r in mine], dtype=float)
         finite = cost[np.isfinite(cost)]
         worst = float(np.max(cost)) if np.all(np.isfinite(cost)) else math.inf
         out.append({
             "scenario": scenario,
             "runs": len(mine),
-            "C_f_median": float(np.median(finite)) if finite.size else math.nan,
-            "C_f_p5": float(np.percentile(finite, 5)) if finite.size else math.nan,
-            "C_f_p95": float(np.percentile(finite, 95)) if finite.size else math.nan,
-            "C_f_worst": worst,
-            "max_v_command_median": float(np.median(volts)),
-            "max_v_command_worst": float(np.max(volts)),
-            "saturation_mean": float(np.mean(saturation)),
+            "C_f_median_mm": float(np.median(finite)) if finite.size else math.nan,
+            "C_f_p5_mm": float(np.percentile(finite, 5)) if finite.size else math.nan,
+            "C_f_p95_mm": float(np.percentile(finite, 95)) if finite.size else math.nan,
+            "C_f_worst_mm": worst,
+            "max_v_command_median_V": float(np.median(volts)),
+            "max_v_command_worst_V": float(np.max(volts)),
+            "saturation_mean_fraction": float(np.mean(saturation)),
             "diverged_fraction": float(np.mean([bool(r.get("diverged")) for r in mine])),
         })
     return out
@@ -80,8 +81,8 @@ def plot(rows: Sequence[dict], scenarios: Sequence[str], title: str = ""):
     fig, (ax_ecdf, ax_box) = subplots(1, 2, figsize=(10, 4), layout="constrained")
     data, labels = [], []
     for scenario in scenarios:
-        cost = np.sort([r["C_f"] for r in rows if r["scenario"] == scenario
-                        and math.isfinite(r["C_f"])])
+        cost = np.sort([r["C_f_mm"] for r in rows if r["scenario"] == scenario
+                        and math.isfinite(r["C_f_mm"])])
         if not cost.size:
             continue
         ax_ecdf.step(cost, np.arange(1, cost.size + 1) / cost.size, where="post", label=scenario)

@@ -44,7 +44,6 @@ import functools
 import hashlib
 import importlib
 import inspect
-import math
 import re
 import sys
 from collections.abc import Callable, Mapping
@@ -56,6 +55,7 @@ from numpy.typing import ArrayLike
 from scipy.interpolate import CubicSpline
 
 from .exceptions import ParameterError, _listing
+from .text_numbers import parse_number
 from .trajectories import Circle, FigureEight, TaskPath, Waypoints
 
 #: The largest path file read [bytes]: 50 MiB, about 7·10⁵ rows of t, x, y, z written with 17
@@ -486,7 +486,7 @@ def _curve(text: str, kind: str, rest: str, defaults: Mapping[str, object]) -> T
                 raise ParameterError(f"path {text!r}: grow={value!r}: expected yes or no")
             args[key] = value == "yes"
         else:
-            args[key] = _number(f"path {text!r}, {key}", value)
+            args[key] = parse_number(f"path {text!r}, {key}", value)
     missing = [name for name, p in parameters.items() if p.default is p.empty and name not in args]
     if missing:
         raise ParameterError(f"path {text!r}: no {', '.join(missing)} given, in the text or as a "
@@ -527,15 +527,16 @@ def _waypoints(text: str, rest: str) -> Waypoints:
     for i, item in enumerate(body.split(";"), start=1):
         coordinates, slash, hold = item.partition("/")
         points.append(_numbers(text, f"point {i} [m]", coordinates.split(","), 3))
-        dwell.append(_number(f"path {text!r}, dwell of point {i} [s]", hold) if slash else 0.0)
+        dwell.append(parse_number(f"path {text!r}, dwell of point {i} [s]", hold) if slash else 0.0)
     options = dict(_options(text, timing, at))
     try:
         if set(options) == {"v", "a"}:
-            return Waypoints(points, v_max=_number(f"path {text!r}, v [m/s]", options["v"]),
-                             a_max=_number(f"path {text!r}, a [m/s²]", options["a"]), dwell=dwell)
+            v_max = parse_number(f"path {text!r}, v [m/s]", options["v"])
+            a_max = parse_number(f"path {text!r}, a [m/s²]", options["a"])
+            return Waypoints(points, v_max=v_max, a_max=a_max, dwell=dwell)
         if set(options) == {"T"}:
             times = options["T"].split(";")
-            durations = [_number(f"path {text!r}, T of segment {i} [s]", value)
+            durations = [parse_number(f"path {text!r}, T of segment {i} [s]", value)
                          for i, value in enumerate(times, start=1)]
             return Waypoints(points, durations=durations, dwell=dwell)
     except ParameterError as exc:
@@ -563,19 +564,9 @@ def _numbers(text: str, label: str, parts: list[str], count: int) -> list[float]
     if len(parts) != count:
         raise ParameterError(f"path {text!r}: {label} {','.join(parts)!r}: expected {count} "
                              f"numbers separated by commas")
-    return [_number(f"path {text!r}, {label}", part) for part in parts]
+    return [parse_number(f"path {text!r}, {label}", part) for part in parts]
 
 
-def _number(label: str, text: str) -> float:
-    # validation.parse_number's rule; it cannot be imported from this layer (validation imports
-    # the robot model)
-    try:
-        value = float(text)
-    except ValueError:
-        raise ParameterError(f"{label}: {text!r} is not a number") from None
-    if not math.isfinite(value):
-        raise ParameterError(f"{label}: {text!r} is not a finite number")
-    return value
 
 
 def _number_text(value: object) -> str:

@@ -18,6 +18,7 @@ from .metrics import COST_DEFINITION
 from .result import SimulationResult
 from .scenarios import Setup
 from .study import StudyResult, versions
+from .units import units_table
 
 
 def write_figures(
@@ -76,7 +77,8 @@ def write_figures(
 
 def summary(setup: Setup, rows: Sequence[dict], **extra) -> dict:
     """The ``summary.json`` document: cost definition, every parameter, one row per run."""
-    return {"cost_definition": COST_DEFINITION, "parameters": setup.to_dict(),
+    return {"cost_definition": COST_DEFINITION, "units": units_table(),
+            "parameters": setup.to_dict(),
             "versions": versions(), "runs": list(rows), **extra}
 
 
@@ -92,12 +94,12 @@ _COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
     ("terms", ">5", lambda r: f"{r['terms']}"),
     ("scenario", "<22", lambda r: r["scenario"]),
     ("basis", "<9", lambda r: r["basis"] if r["uses_basis"] else "-"),
-    ("C_f [mm]", ">9", lambda r: _num(r["C_f"], ".4f")),
-    ("IAE [mm·s]", ">10", lambda r: _num(r["iae"], ".4f", 1e3)),
-    ("RMS [mm]", ">9", lambda r: _num(r["rms"], ".4f", 1e3)),
-    ("max|v| [V]", ">10", lambda r: _num(r["max_abs_voltage"], ".3f")),
+    ("C_f [mm]", ">9", lambda r: _num(r["C_f_mm"], ".4f")),
+    ("IAE [mm·s]", ">10", lambda r: _num(r["iae_ms"], ".4f", 1e3)),
+    ("RMS [mm]", ">9", lambda r: _num(r["rms_m"], ".4f", 1e3)),
+    ("max|v| [V]", ">10", lambda r: _num(r["max_abs_voltage_V"], ".3f")),
     ("sat", ">5", lambda r: _num(max(r["saturation_fraction"] or [0.0]), ".2f")),
-    ("final [mm]", ">10", lambda r: _num(r["final_error"], ".4f", 1e3)),
+    ("final [mm]", ">10", lambda r: _num(r["final_error_mm"], ".4f")),
     ("feedback", "<15", lambda r: ",".join(r["feedback"])),
     ("wall [s]", ">8", lambda r: _num(r["wall_s"], ".3f")),
     ("sim s/s", ">7", lambda r: _num(r["sim_s_per_wall_s"], ".2f")),
@@ -108,13 +110,13 @@ _COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
 STATISTICS_COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
     ("scenario", "<22", lambda r: r["scenario"]),
     ("runs", ">5", lambda r: f"{r['runs']}"),
-    ("C_f median", ">10", lambda r: _num(r["C_f_median"], ".4f")),
-    ("p5", ">8", lambda r: _num(r["C_f_p5"], ".4f")),
-    ("p95", ">8", lambda r: _num(r["C_f_p95"], ".4f")),
-    ("worst", ">8", lambda r: _num(r["C_f_worst"], ".4f")),
-    ("max|v| med [V]", ">14", lambda r: _num(r["max_v_command_median"], ".2f")),
-    ("worst [V]", ">9", lambda r: _num(r["max_v_command_worst"], ".2f")),
-    ("saturated", ">9", lambda r: _num(r["saturation_mean"], ".4f")),
+    ("C_f median", ">10", lambda r: _num(r["C_f_median_mm"], ".4f")),
+    ("p5", ">8", lambda r: _num(r["C_f_p5_mm"], ".4f")),
+    ("p95", ">8", lambda r: _num(r["C_f_p95_mm"], ".4f")),
+    ("worst", ">8", lambda r: _num(r["C_f_worst_mm"], ".4f")),
+    ("max|v| med [V]", ">14", lambda r: _num(r["max_v_command_median_V"], ".2f")),
+    ("worst [V]", ">9", lambda r: _num(r["max_v_command_worst_V"], ".2f")),
+    ("saturated", ">9", lambda r: _num(r["saturation_mean_fraction"], ".4f")),
     ("diverged", ">8", lambda r: _num(r["diverged_fraction"], ".3f")),
 )
 
@@ -161,14 +163,14 @@ def study_table(result: StudyResult) -> str:
     if result.plan.sweep:
         swept = tuple((name, ">13", lambda r, n=name: f"{r[n]:g}")
                       for name, _ in result.plan.sweep)
-        extra = (("v_rms [V]", ">9", lambda r: _num(r["rms_voltage"], ".3f")),
-                 ("TV [V/s]", ">9", lambda r: _num(r["voltage_variation"], ".1f")))
+        extra = (("v_rms [V]", ">9", lambda r: _num(r["rms_voltage_V"], ".3f")),
+                 ("TV [V/s]", ">9", lambda r: _num(r["voltage_variation_V_per_s"], ".1f")))
         columns = swept + _COLUMNS[:5] + extra + _COLUMNS[5:9]
     lines = [table(result.rows, columns)]
     best = result.best
     if best is not None:
         lines.append(f"best: {best['terms']} terms ({best['scenario']}, {best['basis']}), "
-                     f"C_f = {best['C_f']:.4f} mm")
+                     f"C_f = {best['C_f_mm']:.4f} mm")
     lines.append(f"{result.simulated} runs simulated, {result.reused} reused, "
                  f"{result.wall_s:.1f} s")
     return "\n".join(lines)

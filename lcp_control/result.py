@@ -27,6 +27,10 @@ class SimulationResult:
     exceeded ±v_max. Every array is recorded in the integration loop (X included); a result
     holds arrays only, no plant or controller.
 
+    ``record_every``: the arrays hold every ``record_every``-th step (from t₀); ``totals``: the
+    metrics the engine streamed over every step (``{"metrics": …, "span_s": …}``; None for a
+    result built by hand, whose metrics come from its arrays).
+
     With sensor models or digital control (:mod:`lcp_control.sensing`): ``t_sample`` [s] the
     controller's sample times and ``measured`` the signals it saw there, by feedback name
     (x, q, x_dot, q_dot, i, di; those it declared), measured or estimated; ``sensing`` every
@@ -55,6 +59,8 @@ class SimulationResult:
     measured: dict[str, np.ndarray] | None = None
     t_sample: np.ndarray | None = None
     sensing: dict | None = None
+    record_every: int = 1
+    totals: dict | None = None
     voltage: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
@@ -64,54 +70,47 @@ class SimulationResult:
     # --- summaries ------------------------------------------------------------------------------
     @property
     def error(self) -> np.ndarray:
-        """‖X̃(t)‖ = ‖X_d − X‖ over the controlled axes, per sample [m]."""
+        """‖X̃(t)‖ = ‖X_d − X‖ over the controlled axes, per recorded sample [m]."""
         axes = self.task_axes
         return metrics.error_norm(self.xd[:, axes], self.x[:, axes])
 
     @property
     def saturation(self) -> np.ndarray:
         """Fraction of samples, per joint, whose commanded |v| exceeded the limit."""
-        if not len(self.t):
-            return np.zeros(self.voltage_command.shape[1])
-        return np.mean(np.abs(self.voltage_command) > self.v_max, axis=0)
+        return np.asarray(self.metrics()["saturation_fraction"])
 
     @property
     def simulated_time(self) -> float:
+        """The run's span [s], first to last step (recorded or not)."""
+        if self.totals is not None:
+            return self.totals["span_s"]
         return float(self.t[-1] - self.t[0]) if len(self.t) else 0.0
 
-    def metrics(self) -> dict[str, float]:
-        """C_f, ISE, IAE, RMS, max |v|, final error (see :mod:`lcp_control.metrics`)."""
-        return metrics.summary(self.t, self.error, self.voltage)
+    def metrics(self) -> dict:
+        """C_f, ISE, IAE, RMS, voltages, final error, … (see :mod:`lcp_control.metrics`), from
+        every step of the run: streamed by the engine, or from the samples of a result built
+        by hand."""
+        if self.totals is not None:
+            out = dict(self.totals["metrics"])
+        else:
+            t = self.t
+            settled = t[0] + (1.0 - metrics.SETTLED_FRACTION) * (t[-1] - t[0]) if len(t) else 0.0
+            running = metrics.RunMetrics(settled, self.v_max)
+            running.update(t, self.error, self.voltage_command, near_singular=self.near_singular,
+                           coefficients=self.coefficients, bound=self.bound,
+                           robust_voltage=self.robust_voltage)
+            out = running.summary()
+        out["voltage_hf_rms_V"] = (metrics.voltage_hf_rms(self.t, self.voltage)
+                                   if self.record_every == 1 else None)
+        return out
 
     def summary(self) -> dict:
-        """Metrics plus run facts: feedback, wall time, speed, saturation, singularity flags."""
+        """Metrics plus run facts: feedback, wall time, speed, divergence."""
         return {
             **self.metrics(),
             "feedback": list(self.feedback),
             "wall_s": self.wall_time,
             "sim_s_per_wall_s": self.simulated_time / self.wall_time if self.wall_time else None,
-            # the controller's command before the drive clips it (max_abs_voltage is applied)
-            "max_abs_voltage_command": float(np.max(np.abs(self.voltage_command)))
-            if self.voltage_command.size else 0.0,
-            "saturation_fraction": self.saturation.tolist(),
-            "near_singular_fraction": float(np.mean(self.near_singular)) if len(self.t) else 0.0,
-            "max_abs_coefficient": float(np.max(np.abs(self.coefficients)))
-            if self.coefficients.size else 0.0,
-            # How hard the robust term works: ‖u_r‖ against the bound it may use. A ratio near 0
-            # means u_r acts inside its boundary layer, as an extra gain (η²/λ) K̂_r⁻¹ĴᵀX̃.
-            "max_bound": _max(np.abs(self.bound)),
-            "max_robust_voltage": _max(self.robust_voltage),
-            "max_robust_to_bound": _max(_ratio(self.robust_voltage, np.abs(self.bound))),
+            "record_every": self.record_every,
             "diverged": self.diverged,
         }
-
-
-def _max(values: np.ndarray) -> float | None:
-    """Largest finite value, or None when there is none (controllers without a robust term)."""
-    finite = values[np.isfinite(values)]
-    return float(np.max(finite)) if finite.size else None
-
-
-def _ratio(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return a / b

@@ -56,7 +56,8 @@ class Run:
 
     def simulate(self) -> SimulationResult:
         """This run over ``setup.duration`` [s] with RK4 step ``setup.dt`` [s]."""
-        return simulate_one(self.loop(), self.setup.duration, self.setup.dt)
+        return simulate_one(self.loop(), self.setup.duration, self.setup.dt,
+                            record_every=self.setup.record_every)
 
 
 def record(run: Run, result: SimulationResult) -> dict:
@@ -78,8 +79,8 @@ def record(run: Run, result: SimulationResult) -> dict:
         "sensing": result.sensing,
         "disturbance": {
             "phi": run.setup.disturbance,
-            "max_norm": run.disturbance_norm,
-            "stated_bound": params.get("disturbance_bound"),
-            "payload": run.setup.payload, "payload_time": run.setup.payload_time,
+            "max_norm_V": run.disturbance_norm,
+            "stated_bound_V": params.get("disturbance_bound"),
+            "payload_kg": run.setup.payload, "payload_time_s": run.setup.payload_time,
         },
     }

@@ -42,7 +42,6 @@ controller of a study sees the same noise (common random numbers).
 from __future__ import annotations
 
 import math
-import numbers
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
 
@@ -50,6 +49,7 @@ import numpy as np
 
 from . import _engine
 from .exceptions import ParameterError
+from .validation import check_number, check_whole
 
 #: Measured signals, in the engine's order, with their units.
 MEASURED = {"x": "m", "q": "rad (m for a prismatic joint)", "i": "A"}
@@ -61,24 +61,6 @@ NEEDS_RATE = ("estimator='difference' is a finite difference at the controller's
               "needs digital control (a sample rate, e.g. Sampling(rate=1000) or --rate 1000)")
 #: Every feedback signal the engine can record, in its order.
 RECORDED = ("x", "q", "x_dot", "q_dot", "i", "di")
-
-
-def _number(name: str, value, *, low: float | None = 0.0, strict: bool = False,
-            allow_inf: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ParameterError(f"{name}={value!r}: expected a number")
-    value = float(value)
-    if math.isnan(value) or (math.isinf(value) and not allow_inf):
-        raise ParameterError(f"{name}={value!r}: expected a finite number")
-    if low is not None and (value <= low if strict else value < low):
-        raise ParameterError(f"{name}={value!r}: expected a value {'>' if strict else '≥'} {low:g}")
-    return value
-
-
-def _whole(name: str, value, low: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-        raise ParameterError(f"{name}={value!r}: expected a whole number ≥ {low}")
-    return int(value)
 
 
 @dataclass(frozen=True)
@@ -103,24 +85,24 @@ class SensorModel:
     counts: int | None = None
 
     def __post_init__(self) -> None:
-        _number("SensorModel.noise", self.noise)
-        _number("SensorModel.bias", self.bias, low=None)
-        _number("SensorModel.resolution", self.resolution)
-        _number("SensorModel.range", self.range, strict=True, allow_inf=True)
-        _number("SensorModel.bandwidth", self.bandwidth, strict=True, allow_inf=True)
+        check_number("SensorModel.noise", self.noise, strict=False)
+        check_number("SensorModel.bias", self.bias, low=None)
+        check_number("SensorModel.resolution", self.resolution, strict=False)
+        check_number("SensorModel.range", self.range, allow_inf=True)
+        check_number("SensorModel.bandwidth", self.bandwidth, allow_inf=True)
         if self.counts is not None:
-            _whole("SensorModel encoder counts", self.counts, 1)
+            check_whole("SensorModel encoder counts", self.counts, low=1)
 
     @classmethod
     def encoder(cls, counts: int, **others) -> SensorModel:
         """An incremental encoder of ``counts`` per revolution (per metre when prismatic)."""
-        return cls(counts=_whole("encoder counts", counts, 1), **others)
+        return cls(counts=check_whole("encoder counts", counts, low=1), **others)
 
     @classmethod
     def adc(cls, bits: int, full_scale: float, **others) -> SensorModel:
         """An ADC of ``bits`` over ±``full_scale``: step 2·full_scale / 2^bits, clipped."""
-        bits = _whole("ADC bits", bits, 1)
-        full_scale = _number("ADC range", full_scale, strict=True)
+        bits = check_whole("ADC bits", bits, low=1)
+        full_scale = check_number("ADC range", full_scale)
         return cls(resolution=2.0 * full_scale / 2**bits, range=full_scale, **others)
 
     @property
@@ -148,8 +130,8 @@ class Sampling:
     delay: int = 0
 
     def __post_init__(self) -> None:
-        _number("rate", self.rate, strict=True)
-        _whole("delay", self.delay, 0)
+        check_number("rate", self.rate)
+        check_whole("delay", self.delay)
 
     def every(self, dt: float) -> int:
         """RK4 steps per sample; refuses a rate above 1/dt or a T_s that is not k·dt."""
@@ -203,8 +185,8 @@ class Sensing:
         if self.estimator not in ESTIMATORS:
             raise ParameterError(f"estimator={self.estimator!r}: expected one of "
                                  f"{sorted(ESTIMATORS)}")
-        _number("tau", self.tau, strict=True)
-        _whole("noise seed", self.seed, 0)
+        check_number("tau", self.tau)
+        check_whole("noise seed", self.seed)
 
     def model(self, signal: str) -> SensorModel:
         return self.sensors.get(signal, SensorModel())
@@ -224,16 +206,16 @@ class Sensing:
 
         Drawn from the stream (seed, k) of signal k: the same for every controller.
         """
-        sigma = self.model(signal).noise
-        if sigma == 0.0:
-            return None
-        index = list(MEASURED).index(signal)
-        rng = np.random.default_rng([self.seed, index])
-        return sigma * rng.standard_normal((rows, size))
+        return NoiseStreams(self).draw(signal, rows, size)
 
     def engine_spec(self, robot, feedback: tuple[str, ...], sampling: Sampling | None,
-                    dt: float, steps: int) -> dict:
-        """The run entry ``sensing`` of the compiled engine, with its recording buffers."""
+                    dt: float, steps: int, streams: NoiseStreams | None = None,
+                    final: bool = True) -> dict:
+        """The run entry ``sensing`` of the compiled engine for a chunk of ``steps`` steps,
+        with its recording buffers. Its noise comes from ``streams`` (a run's, drawn on from
+        the previous chunk); a chunk that is not the ``final`` one does not read its last row
+        (the next chunk starts there), so that row is not drawn."""
+        streams = streams or NoiseStreams(self)
         every = 0 if sampling is None else sampling.every(dt)
         if self.estimator == "difference" and sampling is None:
             raise ParameterError(NEEDS_RATE)
@@ -254,7 +236,7 @@ class Sensing:
                 "bias": np.full(size, model.bias), "range": np.full(size, model.range),
                 "resolution": model.steps(prismatic, size),
                 "bandwidth": 0.0 if math.isinf(model.bandwidth) else 2 * math.pi * model.bandwidth,
-                "noise": self.noise(name, rows, size),
+                "noise": streams.draw(name, rows, size, final=final),
             })
         spec = {"chains": chains, "estimator": ESTIMATORS[self.estimator], "tau": self.tau,
                 "sample_every": every, "delay": 0 if sampling is None else sampling.delay,
@@ -267,8 +249,42 @@ class Sensing:
 
 
 def engine_spec(sensing: Sensing | None, sampling: Sampling | None, robot,
-                feedback: tuple[str, ...], dt: float, steps: int) -> dict | None:
-    """The engine's ``sensing`` entry of a run; None for ideal continuous-time feedback."""
+                feedback: tuple[str, ...], dt: float, steps: int,
+                streams: NoiseStreams | None = None, final: bool = True) -> dict | None:
+    """The engine's ``sensing`` entry of a run (or of a chunk of ``steps`` steps of it, see
+    :meth:`Sensing.engine_spec`); None for ideal continuous-time feedback."""
     if sampling is None and (sensing is None or sensing.ideal):
         return None
-    return (sensing or Sensing()).engine_spec(robot, feedback, sampling, dt, steps)
+    return (sensing or Sensing()).engine_spec(robot, feedback, sampling, dt, steps, streams,
+                                              final)
+
+
+class NoiseStreams:
+    """The noise generators of one run, one per measured signal, drawn on chunk after chunk.
+
+    Signal k draws from ``numpy.random.default_rng([seed, k])`` (k in the order of
+    :data:`MEASURED`) by ``standard_normal``, row after row, times σ: rows drawn in pieces are
+    the rows drawn at once, so a run cut into chunks sees the noise of the run in one piece.
+    """
+
+    def __init__(self, sensing: Sensing | None) -> None:
+        self.sensing = sensing
+        self._generators: dict[str, np.random.Generator] = {}
+
+    def draw(self, signal: str, rows: int, size: int, *, final: bool = True
+             ) -> np.ndarray | None:
+        """The next ``rows`` rows (rows × size) of ``signal``'s noise [signal unit], or None
+        without noise; ``final=False`` leaves the last row undrawn (NaN)."""
+        if self.sensing is None:
+            return None
+        sigma = self.sensing.model(signal).noise
+        if sigma == 0.0:
+            return None
+        rng = self._generators.get(signal)
+        if rng is None:
+            rng = np.random.default_rng([self.sensing.seed, list(MEASURED).index(signal)])
+            self._generators[signal] = rng
+        drawn = rows if final else rows - 1
+        table = np.full((rows, size), np.nan)
+        table[:drawn] = sigma * rng.standard_normal((drawn, size))
+        return table

@@ -49,6 +49,7 @@ class Simulator:
         *,
         t0: float = 0.0,
         limit_margin: float = 1.0,
+        record_every: int = 1,
     ) -> SimulationResult:
         """Simulate ``duration`` seconds from rest (or the given state) with step ``dt``.
 
@@ -60,13 +61,15 @@ class Simulator:
             t0: Initial time [s].
             limit_margin: The run counts as diverged when a joint leaves its limits by more
                 than this many times its range (or 10 rad / 10 m without limits).
+            record_every: Keep every n-th step's sample (the metrics use every step).
 
         Raises:
             SimulationDivergedError: With ``.result`` holding the samples before the failure.
         """
         loop = ClosedLoop(self.plant, self.controller, self.trajectory, q0, qdot0, current0,
                           sensing=self.sensing, sampling=self.sampling)
-        return simulate_one(loop, duration, dt, t0=t0, limit_margin=limit_margin)
+        return simulate_one(loop, duration, dt, t0=t0, limit_margin=limit_margin,
+                            record_every=record_every)
 
 
 def simulate(

@@ -19,18 +19,8 @@ import pinocchio as pin
 
 from .exceptions import ParameterError
 from .robot import AXES, Robot, parse_axes
+from .text_numbers import parse_number  # noqa: F401  (re-exported: its callers read it here)
 from .trajectories import PLANES
-
-
-def parse_number(label: str, text: str) -> float:
-    """A finite number from command-line text; ``label`` names where it was given."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise ParameterError(f"{label}: {text!r} is not a number") from None
-    if not math.isfinite(value):
-        raise ParameterError(f"{label}: {text!r} is not a finite number")
-    return value
 
 
 def check_number(field: str, value: object, *, low: float | None = 0.0, strict: bool = True,

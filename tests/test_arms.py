@@ -6,6 +6,7 @@ import json
 import re
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -14,8 +15,10 @@ import pytest
 
 import lcp_control as lc
 from lcp_control import scenarios
+from lcp_control.exceptions import RobotDescriptionWarning, TipFrameError
 from lcp_control.feasibility import check_feasible, required_voltage
-from lcp_control.placement import READY_POSES
+from lcp_control.placement import READY_POSES, Placement
+from lcp_control.validation import check_configuration
 
 ROBOTS = Path(__file__).parent / "robots"
 
@@ -75,7 +78,7 @@ def test_planar_two_link_arm_tracks_its_reachable_axes():
     run, res = _track(robot, np.array([0.4, 1.2]))
     m = res.metrics()
     assert res.x.shape[1] == 3 and robot.task_dim == 2
-    assert m["final_error"] < 1e-3
+    assert m["final_error_mm"] < 1.0
     _commanded_within_limits(res)
 
 
@@ -88,7 +91,7 @@ def test_continuous_joint_arm_keeps_nq_and_nv_apart():
     # the continuous joint's (cos, sin) stays on the unit circle: configurations are integrated
     # on the manifold, not as q + v dt
     np.testing.assert_allclose(np.hypot(res.q[:, 0], res.q[:, 1]), 1.0, atol=1e-12)
-    assert res.metrics()["final_error"] < 1e-3
+    assert res.metrics()["final_error_mm"] < 1.0
 
 
 @pytest.mark.parametrize("name", ["ur5", "panda"])
@@ -96,7 +99,7 @@ def test_six_and_seven_dof_arms_track_a_5cm_circle(name):
     robot = lc.load_robot(name)
     run, res = _track(robot, None, duration=6.0)
     m = res.metrics()
-    assert m["final_error"] < 1e-3
+    assert m["final_error_mm"] < 1.0
     _commanded_within_limits(res)
     assert np.max(np.abs(res.coefficients)) < 100.0
 
@@ -109,7 +112,7 @@ def test_redundant_arm_posture_term_keeps_task_and_pulls_posture():
     ctrl = lc.TaskSpaceController(run.controller.nominal, setup.kp, posture_gain=2.0, posture=rest)
     res = lc.Simulator(run.plant, ctrl, run.trajectory).run(3.0, setup.dt, run.q0)
     plain = run.simulate()
-    assert res.metrics()["final_error"] < 2 * plain.metrics()["final_error"] + 1e-4
+    assert res.metrics()["final_error_mm"] < 2 * plain.metrics()["final_error_mm"] + 0.1
     assert np.linalg.norm(res.q[-1] - rest) < np.linalg.norm(plain.q[-1] - rest)
 
 
@@ -193,7 +196,7 @@ def test_arm_with_fewer_dof_than_task_axes_gets_axes_and_plane_from_its_jacobian
     assert placement.robot.task_dim == 2 and placement.robot.model is robot.model
     run = scenarios.build_run(setup, "nominal", robot=robot)
     res = run.simulate()
-    assert res.metrics()["final_error"] < 1e-3
+    assert res.metrics()["final_error_mm"] < 1.0
     _commanded_within_limits(res)
     free = "xyz".index(next(a for a in "xyz" if a not in plane))
     np.testing.assert_allclose(res.x[:, free], res.x[0, free], atol=1e-9)  # never leaves the plane
@@ -221,7 +224,7 @@ def test_search_moves_on_when_the_default_circle_leaves_the_workspace():
     assert first.failure in str(info.value)
     # the chosen one is tracked: the closed loop follows it within the voltage limits
     res = scenarios.build_run(setup, "nominal", robot=placement.robot).simulate()
-    assert res.metrics()["final_error"] < 1e-3
+    assert res.metrics()["final_error_mm"] < 1.0
     _commanded_within_limits(res)
 
 
@@ -269,13 +272,6 @@ def test_when_nothing_fits_the_message_lists_each_candidate_and_its_failure():
     assert min(peaks) > 40.0
 
 
-def test_joints_locked_by_equal_limits_are_named():
-    robot = lc.load_robot("double_pendulum")  # both joints: lower = upper = 0 in its URDF
-    with pytest.raises(lc.TrajectoryError, match=r"joints \['joint1', 'joint2'\].*equal lower "
-                                                 r"and upper limits"):
-        scenarios.arm_placement(robot)
-
-
 def _example(*args: str) -> subprocess.CompletedProcess:
     script = Path(__file__).parent.parent / "examples" / "arm_tracking.py"
     return subprocess.run([sys.executable, str(script), *args], capture_output=True, text=True,
@@ -291,7 +287,7 @@ def test_arm_example_runs_a_planar_arm_with_no_option_and_records_its_placement(
     assert (placement["axes"], placement["plane"], placement["radius"]) == ("xy", "xy", 0.05)
     assert summary["parameters"]["q0"] == placement["q0"] and not placement["searched"]
     nominal = next(r for r in summary["runs"] if r["scenario"] == "nominal")
-    assert nominal["max_abs_voltage_command"] <= 40.0 and nominal["final_error"] < 1e-3
+    assert nominal["max_abs_voltage_command_V"] <= 40.0 and nominal["final_error_mm"] < 1.0
 
 
 def test_arm_example_refuses_a_start_pose_of_the_wrong_size():
@@ -311,7 +307,170 @@ def test_candidate_start_poses_are_configurations_inside_the_limits():
         assert np.all(q >= robot.lower_limits) and np.all(q <= robot.upper_limits)
 
 
-def test_a_tip_that_moves_in_one_direction_only_is_named():
-    robot = lc.load_robot("double_pendulum_continuous")  # its tip frame sits on joint 2's axis
-    with pytest.raises(lc.TrajectoryError, match=r"tip frame 'link2' .* fewer than 2 directions"):
+# --- CAD placeholder limits and tips on a joint's axis (lcp_control.urdf.limits, robot.task_tip) --
+PLACEHOLDER = ("0", "0", "0", "0")  # lower, upper, effort, velocity: "not given"
+
+
+def _pendulum_urdf(path: Path, limits, *, links: str = "", com2: str = "0 0 0.1") -> Path:
+    """Revolute joints about x, each 0.1 m above the last (one per entry of ``limits``: lower,
+    upper, effort, velocity), and ``links``: extra URDF text (fixed links on the last one)."""
+    parts, parent = ['<link name="base"/>'], "base"
+    for i, (lower, upper, effort, velocity) in enumerate(limits, start=1):
+        com = com2 if i == len(limits) else "0 0 0.05"
+        parts.append(
+            f'<link name="l{i}"><inertial><origin xyz="{com}"/><mass value="0.3"/>'
+            f'<inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-4"/></inertial></link>'
+            f'<joint name="j{i}" type="revolute"><parent link="{parent}"/><child link="l{i}"/>'
+            f'<origin xyz="0 0 {0.1 if i > 1 else 0}"/><axis xyz="1 0 0"/>'
+            f'<limit lower="{lower}" upper="{upper}" effort="{effort}" velocity="{velocity}"/>'
+            f"</joint>"
+        )
+        parent = f"l{i}"
+    path.write_text(f'<?xml version="1.0"?><robot name="cad_arm">{"".join(parts)}{links}</robot>')
+    return path
+
+
+def _fixed_link(name: str, parent: str, xyz: str) -> str:
+    return (f'<link name="{name}"/><joint name="{name}_joint" type="fixed"><parent link='
+            f'"{parent}"/><child link="{name}"/><origin xyz="{xyz}"/></joint>')
+
+
+def _load_recording(*args, **kwargs) -> tuple[lc.Robot, list[str]]:
+    """The robot, and the messages of every RobotDescriptionWarning its loading issued."""
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        robot = lc.load_robot(*args, **kwargs)
+    return robot, [str(w.message) for w in seen if issubclass(w.category, RobotDescriptionWarning)]
+
+
+def _task_rank_at_start(robot: lc.Robot, duration: float = 2.0) -> tuple[int, Placement]:
+    """Rank of the tip's Jacobian on the controlled axes at the chosen start pose, and the
+    placement (its circle)."""
+    _, placement = scenarios.arm_placement(robot, duration=duration)
+    jac = placement.robot.task_jacobian(placement.q0)[placement.robot.task_axes]
+    values = np.linalg.svd(jac, compute_uv=False)
+    return int(np.sum(values > 1e-3 * values[0])), placement
+
+
+def test_cad_placeholder_limits_are_read_as_none_with_one_warning(tmp_path):
+    limits = [PLACEHOLDER, ("-2", "2", "5", "3"), PLACEHOLDER]
+    path = _pendulum_urdf(tmp_path / "cad.urdf", limits, links=_fixed_link("tip", "l3", "0 0 0.1"))
+    robot, messages = _load_recording(path)
+    assert len(messages) == 1, messages  # one warning for the file, naming every such joint
+    assert str(path.resolve()) in messages[0] and "'cad_arm'" in messages[0]
+    assert "joints ['j1', 'j3'] have the CAD placeholder" in messages[0]
+    assert robot.description.placeholder_limits == ("j1", "j3") and robot.tip == "tip"
+    np.testing.assert_array_equal(robot.lower_limits, [-np.inf, -2.0, -np.inf])
+    np.testing.assert_array_equal(robot.upper_limits, [np.inf, 2.0, np.inf])
+    np.testing.assert_array_equal(robot.model.effortLimit, [np.inf, 5.0, np.inf])
+    np.testing.assert_array_equal(robot.model.velocityLimit, [np.inf, 3.0, np.inf])
+    # validation reads the same limits: free joints take any angle, j2 keeps its own
+    check_configuration("q0", np.array([4.0, 1.0, -7.0]), robot)
+    with pytest.raises(lc.ParameterError, match=r"q0\[1\] = 2\.5 is outside the limits "
+                                                r"\[-2, 2\] of joint 'j2'"):
+        check_configuration("q0", np.array([0.0, 2.5, 0.0]), robot)
+    rank, placement = _task_rank_at_start(robot)
+    assert rank == len(placement.axes) == 2 and placement.axes == "yz"
+
+
+@pytest.mark.parametrize("limit", [("0", "0", "5", "0"), ("0", "0", "0", "3"),
+                                   ("0.5", "0.5", "0", "0")])
+def test_a_joint_locked_on_purpose_is_not_a_placeholder_and_is_still_refused(tmp_path, limit):
+    # lower = upper with an effort or a velocity, or away from 0: a real lock, no warning
+    path = _pendulum_urdf(tmp_path / "locked.urdf", [limit, limit],
+                          links=_fixed_link("tip", "l2", "0 0 0.1"))
+    robot, messages = _load_recording(path)
+    assert messages == [] and robot.description.placeholder_limits == ()
+    np.testing.assert_array_equal(robot.lower_limits, robot.upper_limits)
+    with pytest.raises(lc.TrajectoryError, match=r"joints \['j1', 'j2'\].*equal lower and upper "
+                                                 r"limits"):
         scenarios.arm_placement(robot)
+
+
+def test_double_pendulum_placeholders_are_read_as_none_and_its_tip_moves_off_the_axis():
+    robot, messages = _load_recording("double_pendulum")  # a SolidWorks export
+    placeholders = [m for m in messages if "placeholder" in m]
+    assert len(placeholders) == 1 and "double_pendulum.urdf: robot '2dof_planar'" in placeholders[0]
+    assert "joints ['joint1', 'joint2'] have" in placeholders[0]
+    assert np.all(np.isinf(robot.lower_limits)) and np.all(np.isinf(robot.upper_limits))
+    assert robot.tip == "link2_com"  # link2 lies on joint2's axis
+    rank, placement = _task_rank_at_start(robot)
+    assert rank == 2 and placement.axes == "yz"
+
+
+def test_default_tip_on_the_last_joints_axis_moves_to_a_frame_of_its_body(tmp_path):
+    # 'tool' (Pinocchio's last frame: the default tip) lies on j2's x axis, 'marker' 0.2 m off it
+    links = _fixed_link("marker", "l2", "0 0 0.2") + _fixed_link("tool", "l2", "0.05 0 0")
+    path = _pendulum_urdf(tmp_path / "tool.urdf", [("-3", "3", "5", "3")] * 2, links=links)
+    robot, messages = _load_recording(path)
+    assert robot.tip == "marker"
+    assert messages == [
+        "the tip frame 'tool' of 'cad_arm' lies on the axis of joint 'j2': its position does "
+        "not see that joint and moves in 1 direction, a point off the axis in 2; tracking "
+        "'marker' instead; frames that would work: ['marker', 'l2_com'] ('l2_com': the centre "
+        "of mass of the body of link 'l2', a frame the toolkit adds) (tip=...)"
+    ]
+    tool = robot.model.getFrameId("tool")
+    jac = pin.computeFrameJacobian(robot.model, robot.data, robot.middle() + 0.4, tool,
+                                   pin.LOCAL_WORLD_ALIGNED)[:3]
+    np.testing.assert_allclose(jac[:, 1], 0.0, atol=1e-15)  # the tool frame does not see j2
+    rank, placement = _task_rank_at_start(robot)
+    assert rank == 2 and placement.axes == "yz"
+    # named explicitly, the same frame is refused with the frames that would work
+    with pytest.raises(TipFrameError, match=r"tip frame 'tool' .* axis of joint 'j2'.*frames "
+                                            r"that would work: \['marker', 'l2_com'\] \('l2_com': "
+                                            r"the centre of mass"):
+        lc.load_robot(path, tip="tool")
+    # a robot built by hand on that frame: no circle, and the message names the tips that work
+    with pytest.raises(lc.TrajectoryError, match=r"tip frame 'tool' .* fewer than 2 directions.*"
+                                                 r"tips that do: \['marker', 'l2_com'\]"):
+        scenarios.arm_placement(lc.Robot(robot.model, "tool"), duration=1.0)
+
+
+def test_double_pendulum_continuous_tracks_the_centre_of_mass_of_its_last_link():
+    robot, messages = _load_recording("double_pendulum_continuous")
+    tip = [m for m in messages if "tip frame" in m]
+    assert len(tip) == 1 and "tip frame 'link2'" in tip[0] and "joint 'joint2'" in tip[0]
+    assert "tracking 'link2_com' instead; frames that would work: ['link2_com'] ('link2_com': " \
+           "the centre of mass of the body of link 'link2'" in tip[0]
+    assert robot.tip == "link2_com" and robot.nq == 4
+    frame = robot.model.frames[robot.tip_id]
+    np.testing.assert_allclose(frame.placement.translation, robot.model.inertias[2].lever)
+    assert np.hypot(*frame.placement.translation[1:]) > 0.1  # 0.1 m off joint2's x axis
+    rank, placement = _task_rank_at_start(robot)
+    assert rank == 2 and placement.axes == "yz"
+    # the name loads again (a study reloads its robot by name and tip), without a tip warning
+    again, messages = _load_recording("double_pendulum_continuous", tip="link2_com")
+    assert not [m for m in messages if "tip frame" in m]
+    np.testing.assert_array_equal(again.tip_position(placement.q0),
+                                  robot.tip_position(placement.q0))
+
+
+def test_a_tip_named_on_the_axis_is_refused_with_the_frames_that_would_work():
+    with pytest.raises(TipFrameError, match=r"tip frame 'link2' of '2dof_planar' lies on the axis "
+                                            r"of joint 'joint2'.*moves in 1 direction, a point off "
+                                            r"the axis in 2; frames that would work: "
+                                            r"\['link2_com'\]"), \
+            pytest.warns(RobotDescriptionWarning, match="CAD placeholder"):
+        lc.load_robot("double_pendulum_continuous", tip="link2")
+
+
+def test_a_tip_on_the_axis_with_no_frame_off_it_is_kept_and_its_circle_refused(tmp_path):
+    # l2's only frame and its centre of mass both lie on j2's x axis: nothing better to track
+    path = _pendulum_urdf(tmp_path / "bare.urdf", [("-3", "3", "5", "3")] * 2, com2="0.05 0 0")
+    robot, messages = _load_recording(path)
+    assert robot.tip == "l2" and messages == []  # it loads (dynamics, viewer) as it is
+    with pytest.raises(lc.TrajectoryError, match=r"tip frame 'l2' of 'cad_arm' moves in fewer "
+                                                 r"than 2 directions.*no link or operational "
+                                                 r"frame of its chain does, nor any body's centre "
+                                                 r"of mass"):
+        scenarios.arm_placement(robot, duration=1.0)
+
+
+def test_a_tip_on_the_last_axis_that_loses_no_direction_is_kept():
+    # UR5's tool0 lies on wrist_3's axis, but the other five joints move it in 3 directions
+    robot, messages = _load_recording("ur5")
+    assert robot.tip == "tool0" and messages == []
+    jac = robot.task_jacobian(np.array(READY_POSES["ur5"]))
+    np.testing.assert_allclose(jac[:, 5], 0.0, atol=1e-12)
+    assert np.linalg.matrix_rank(jac) == 3

@@ -113,8 +113,8 @@ def test_study_writes_runs_csv_json_and_plot(serial):
         (m, s) for m in (11, 13) for s in SCENARIOS
     ]
     for row in rows:
-        for key in ("C_f", "iae", "rms", "max_abs_voltage", "final_error", "feedback", "wall_s",
-                    "sim_s_per_wall_s"):
+        for key in ("C_f_mm", "iae_ms", "rms_m", "max_abs_voltage_V", "final_error_mm", "feedback",
+                    "wall_s", "sim_s_per_wall_s"):
             assert key in row
         assert row["shared"] == (row["scenario"] in ("no-robust", "conventional",
                                                      "uncertain-no-robust",
@@ -127,7 +127,7 @@ def test_study_writes_runs_csv_json_and_plot(serial):
     for scenario in ("nominal", "uncertain"):
         best = [r for r in rows if r["scenario"] == scenario and r["best"]]
         assert len(best) == 1
-        assert best[0]["C_f"] == min(r["C_f"] for r in rows if r["scenario"] == scenario)
+        assert best[0]["C_f_mm"] == min(r["C_f_mm"] for r in rows if r["scenario"] == scenario)
     assert not any(r["best"] for r in rows if r["shared"])
     # feedback: the Legendre law reads less than the conventional bound
     assert by[11, "nominal"]["feedback"] == ["x", "q"]
@@ -135,7 +135,7 @@ def test_study_writes_runs_csv_json_and_plot(serial):
     with open(serial / "results.csv", newline="") as handle:
         table = list(csv.DictReader(handle))
     assert len(table) == len(rows)
-    assert float(table[0]["C_f"]) == rows[0]["C_f"]
+    assert float(table[0]["C_f_mm"]) == rows[0]["C_f_mm"]
     assert (serial / "results.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not list(serial.rglob("*.tmp"))
 
@@ -144,7 +144,7 @@ def test_table_format_marks_best_and_shared(serial, capsys):
     code, out, err = run_cli(capsys, *SHORT, "--out", serial)
     assert code == 0
     header = out.splitlines()[0]
-    for column in ("terms", "scenario", "basis", "C_f", "IAE", "RMS", "max|v|", "final",
+    for column in ("terms", "scenario", "basis", "C_f [mm]", "IAE", "RMS", "max|v|", "final",
                    "feedback", "wall", "sim s/s"):
         assert column in header
     lines = out.splitlines()
@@ -169,7 +169,7 @@ def test_progress_bar_only_on_a_terminal():
         def isatty(self) -> bool:
             return True
 
-    row = {"key": "nominal-legendre-11", "C_f": 0.15}
+    row = {"key": "nominal-legendre-11", "C_f_mm": 0.15}
     tty, pipe = Terminal(), io.StringIO()
     for stream in (tty, pipe):
         progress = bench.Progress(stream)
@@ -190,7 +190,7 @@ def test_one_table_for_study_rows_and_plain_runs(serial):
     plain = {k: v for k, v in rows[0].items() if k not in ("key", "best", "shared")}
     line = report.table([plain]).splitlines()[2]
     assert line == printed[2].removesuffix(" *")
-    assert f"{rows[0]['C_f']:.4f}" in line and f"{1e3 * rows[0]['iae']:.4f}" in line
+    assert f"{rows[0]['C_f_mm']:.4f}" in line and f"{1e3 * rows[0]['iae_ms']:.4f}" in line
 
 
 # --- options --------------------------------------------------------------------------------------
@@ -211,14 +211,14 @@ def test_duration_dt_and_seed(tmp_path, capsys, serial):
     assert doc["setup"]["dt"] == 5e-4 and doc["setup"]["duration"] == 0.3
     # each option reaches the run: the CLI's row is the direct run of that setup
     direct = build_run(Setup(duration=0.3, dt=5e-4), "nominal").simulate().metrics()
-    assert doc["rows"][0]["C_f"] == pytest.approx(direct["C_f"], rel=1e-12)
+    assert doc["rows"][0]["C_f_mm"] == pytest.approx(direct["C_f_mm"], rel=1e-12)
     assert run_cli(capsys, *base, "--seed", "7", "--out", tmp_path / "seed")[0] == 0
     seeded = results(tmp_path / "seed")
     assert seeded["setup"]["seed"] == 7
     direct = build_run(Setup(duration=0.3, seed=7), "nominal").simulate().metrics()
-    assert seeded["rows"][0]["C_f"] == pytest.approx(direct["C_f"], rel=1e-12)
+    assert seeded["rows"][0]["C_f_mm"] == pytest.approx(direct["C_f_mm"], rel=1e-12)
     # and the defaults would have given another number
-    assert results(serial)["rows"][0]["C_f"] != pytest.approx(direct["C_f"], rel=1e-6)
+    assert results(serial)["rows"][0]["C_f_mm"] != pytest.approx(direct["C_f_mm"], rel=1e-6)
 
 
 def test_robot_by_example_robot_data_name(tmp_path, capsys):
@@ -255,7 +255,7 @@ def test_html_page_of_the_best_run(tmp_path, capsys):
                            "no-robust", "--out", tmp_path, "--html")
     assert code == 0, err
     page = (tmp_path / "best.html").read_text()
-    assert page.lstrip().lower().startswith("<!doctype html") and "C_f" in page
+    assert page.lstrip().lower().startswith("<!doctype html") and "C_f = " in page
 
 
 # --- determinism and the parallel paths -----------------------------------------------------------
@@ -593,7 +593,7 @@ def test_gamma_and_lambda_reach_the_law(tmp_path, capsys):
     assert (row["controller_parameters"]["gamma"], row["controller_parameters"]["lambda"]) == (
         1e4, 1e-3)
     direct = build_run(Setup(duration=0.3, gamma=1e4, lam=1e-3), "nominal").simulate().metrics()
-    assert row["C_f"] == pytest.approx(direct["C_f"], rel=1e-12)
+    assert row["C_f_mm"] == pytest.approx(direct["C_f_mm"], rel=1e-12)
 
 
 def test_bound_norm_reaches_the_conventional_law(tmp_path, capsys):
@@ -604,8 +604,8 @@ def test_bound_norm_reaches_the_conventional_law(tmp_path, capsys):
     direct = build_run(Setup(duration=0.3, bound_norm="spectral"),
                        "uncertain-conventional").simulate().metrics()
     frobenius = build_run(Setup(duration=0.3), "uncertain-conventional").simulate().metrics()
-    assert row["C_f"] == pytest.approx(direct["C_f"], rel=1e-12)
-    assert direct["C_f"] != frobenius["C_f"]
+    assert row["C_f_mm"] == pytest.approx(direct["C_f_mm"], rel=1e-12)
+    assert direct["C_f_mm"] != frobenius["C_f_mm"]
     with pytest.raises(lcp_control.ParameterError, match=r"Setup.bound_norm='max'"):
         build_run(Setup(duration=0.3, bound_norm="max"), "conventional")
 
@@ -643,9 +643,9 @@ def test_sweep_study_runs_every_point_and_resumes(tmp_path, capsys):
         direct = build_run(Setup(duration=0.3, rate=500.0, estimator="dirty",
                                  current_noise=row["current_noise"],
                                  noise_seed=row["noise_seed"]), row["scenario"]).simulate()
-        assert row["C_f"] == pytest.approx(direct.metrics()["C_f"], rel=1e-12)
+        assert row["C_f_mm"] == pytest.approx(direct.metrics()["C_f_mm"], rel=1e-12)
         assert row["sensing"]["sensors"]["i"]["noise"] == row["current_noise"]
-    noisy = {r["noise_seed"]: r["C_f"] for r in rows
+    noisy = {r["noise_seed"]: r["C_f_mm"] for r in rows
              if r["scenario"] == "conventional" and r["current_noise"] > 0}
     assert noisy[0] != noisy[1]  # the seed reaches the noise
     with open(tmp_path / "results.csv", newline="") as handle:
@@ -659,10 +659,10 @@ def test_sweep_study_runs_every_point_and_resumes(tmp_path, capsys):
 def test_map_grid_and_default_position():
     from lcp_control import maps
 
-    rows = [{"scenario": "nominal", "gamma": g, "lam": lam, "C_f": g * lam,
+    rows = [{"scenario": "nominal", "gamma": g, "lam": lam, "C_f_mm": g * lam,
              "saturation_fraction": [0.0, float(g > 2)]}
             for g in (1.0, 2.0, 4.0) for lam in (0.1, 0.2)]
-    cost = maps.grid(rows, "nominal", ("gamma", "lam"), ((1.0, 2.0, 4.0), (0.1, 0.2)), "C_f")
+    cost = maps.grid(rows, "nominal", ("gamma", "lam"), ((1.0, 2.0, 4.0), (0.1, 0.2)), "C_f_mm")
     np.testing.assert_allclose(cost, [[0.1, 0.2, 0.4], [0.2, 0.4, 0.8]])
     saturated = maps.grid(rows, "nominal", ("gamma", "lam"), ((1.0, 2.0, 4.0), (0.1, 0.2)),
                           "saturation")
@@ -705,8 +705,8 @@ def test_sweep_over_a_legendre_only_field_runs_basis_free_laws_once(tmp_path, ca
     assert code == 0 and "4 runs simulated" in out
     rows = results(tmp_path)["rows"]
     assert [r["gamma"] for r in rows if r["scenario"] == "conventional"] == [1e3, 1e4, 1e5]
-    assert len({r["C_f"] for r in rows if r["scenario"] == "conventional"}) == 1
-    assert len({r["C_f"] for r in rows if r["scenario"] == "nominal"}) == 3
+    assert len({r["C_f_mm"] for r in rows if r["scenario"] == "conventional"}) == 1
+    assert len({r["C_f_mm"] for r in rows if r["scenario"] == "nominal"}) == 3
 
 
 @pytest.mark.parametrize(

@@ -8,7 +8,6 @@ from feedback_probe import Reading  # tests/feedback_probe.py
 
 import lcp_control as lc
 from lcp_control import scenarios
-from lcp_control.metrics import cost
 
 SHORT = scenarios.Setup(duration=2.0)
 
@@ -33,7 +32,7 @@ def short_runs(recorded_runs):
 
 def test_nominal_law_tracks_the_circle(short_runs):
     res = short_runs["nominal"]
-    assert res.metrics()["final_error"] < 1e-3
+    assert res.metrics()["final_error_mm"] < 1.0
     # the command, before the drive clips it to ±40 V, stays inside the limit
     assert np.max(np.abs(res.voltage_command)) < 40.0 and not np.any(res.saturation)
     assert np.all(np.isfinite(res.coefficients))
@@ -66,12 +65,12 @@ def test_each_law_reads_the_feedback_the_paper_gives_it(recorded_runs, scenario)
 
 def test_uncertainty_raises_cost_but_stays_bounded(short_runs):
     nominal, uncertain = short_runs["nominal"].metrics(), short_runs["uncertain"].metrics()
-    assert uncertain["C_f"] > nominal["C_f"]
-    assert uncertain["final_error"] < 5e-3
+    assert uncertain["C_f_mm"] > nominal["C_f_mm"]
+    assert uncertain["final_error_mm"] < 5.0
 
 
 def test_robust_term_lowers_cost(short_runs):
-    assert short_runs["no-robust"].metrics()["C_f"] > short_runs["nominal"].metrics()["C_f"]
+    assert short_runs["no-robust"].metrics()["C_f_mm"] > short_runs["nominal"].metrics()["C_f_mm"]
 
 
 def test_conventional_bound_is_recorded_at_every_sample(short_runs):
@@ -84,7 +83,7 @@ def test_rk4_step_is_converged():
     """C_f at the default dt agrees with dt/4 within 1 % (the issue's convergence criterion)."""
     coarse = scenarios.build_run(SHORT, "nominal").simulate()
     fine = scenarios.build_run(SHORT.replace(dt=SHORT.dt / 4), "nominal").simulate()
-    assert coarse.metrics()["C_f"] == pytest.approx(fine.metrics()["C_f"], rel=1e-2)
+    assert coarse.metrics()["C_f_mm"] == pytest.approx(fine.metrics()["C_f_mm"], rel=1e-2)
 
 
 def test_rk4_is_fourth_order_on_the_plant():
@@ -111,12 +110,6 @@ def test_same_seed_is_bit_identical_and_seed_matters():
     np.testing.assert_array_equal(a.voltage, b.voltage)
     np.testing.assert_array_equal(a.coefficients, b.coefficients)
     assert not np.array_equal(a.coefficients[0], c.coefficients[0])
-
-
-def test_cost_definition_on_a_known_signal():
-    t = np.linspace(0.0, 2.0, 2001)
-    error = np.full_like(t, 2e-3)  # constant 2 mm
-    assert cost(t, error) == pytest.approx(2.0)
 
 
 def test_divergence_stops_with_time_and_partial_result(scara_plant):
@@ -168,21 +161,21 @@ def test_paper_relations_on_the_full_study():
     for scenario, terms in scenarios.paper_study():
         run = scenarios.build_run(setup, scenario, terms=terms)
         rows[run.name] = scenarios.record(run, run.simulate())
-    sizes = [rows[f"nominal-legendre-{m}"]["C_f"] for m in scenarios.PAPER_TERMS]
+    sizes = [rows[f"nominal-legendre-{m}"]["C_f_mm"] for m in scenarios.PAPER_TERMS]
     nominal = rows["nominal-legendre-11"]
     assert (max(sizes) - min(sizes)) / min(sizes) <= 0.01  # flat over 11–19 terms
-    assert rows["uncertain-legendre-11"]["C_f"] > nominal["C_f"]
-    assert rows["no-robust"]["C_f"] > 1.1 * nominal["C_f"]  # u_r = 0 is clearly worse
+    assert rows["uncertain-legendre-11"]["C_f_mm"] > nominal["C_f_mm"]
+    assert rows["no-robust"]["C_f_mm"] > 1.1 * nominal["C_f_mm"]  # u_r = 0 is clearly worse
     for name in ("nominal-legendre-11", "uncertain-legendre-11"):
-        assert rows[name]["final_error"] < 1e-3
+        assert rows[name]["final_error_mm"] < 1.0
     # the full grid: under the uncertain model u_r is what keeps the error small, and the
     # conventional bound, which then covers the model error, drives the motors into saturation
-    assert rows["uncertain-no-robust"]["C_f"] > 5 * rows["uncertain-legendre-11"]["C_f"]
+    assert rows["uncertain-no-robust"]["C_f_mm"] > 5 * rows["uncertain-legendre-11"]["C_f_mm"]
     assert max(rows["uncertain-conventional"]["saturation_fraction"]) > 0.5
     for name, row in rows.items():
         if name != "uncertain-conventional":
             assert row["saturation_fraction"] == [0.0, 0.0, 0.0]  # no command beyond ±40 V
-        assert row["max_abs_coefficient"] < 100.0
+        assert row["max_abs_coefficient_V"] < 100.0
 
 
 def test_initial_configuration_outside_limits_is_refused(scara_plant):

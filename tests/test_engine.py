@@ -89,7 +89,7 @@ def test_each_run_of_a_batch_equals_the_same_run_alone(scara_robot):
             np.testing.assert_allclose(getattr(together, name), getattr(alone, name),
                                        rtol=1e-12, atol=0, err_msg=name)
     # the cases really differ: the batch is not five copies of one run
-    costs = [r.metrics()["C_f"] for r in batch]
+    costs = [r.metrics()["C_f_mm"] for r in batch]
     assert len({round(c, 9) for c in costs}) == len(costs)
 
 

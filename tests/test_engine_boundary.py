@@ -157,7 +157,8 @@ def test_a_run_too_long_for_memory_is_refused_before_it_starts(scara, changes):
 
 
 def test_the_memory_estimate_covers_what_a_run_records(runs):
-    """The estimate is at least the bytes of the arrays a result holds, and within 3× of them."""
+    """The estimate is at least the bytes of the arrays a result holds plus the engine's
+    buffers of one chunk (the same again), and within 4× of what the result holds."""
     from lcp_control.engine import memory_estimate
 
     for name in ("nominal", "conventional"):
@@ -167,7 +168,7 @@ def test_the_memory_estimate_covers_what_a_run_records(runs):
             "t", "q", "q_dot", "current", "voltage_command", "coefficients", "bound",
             "robust_voltage", "near_singular", "x", "xd", "xd_dot"))
         estimate = memory_estimate(run.loop(), int(round(SHORT.duration / SHORT.dt)))
-        assert held <= estimate <= 3 * held
+        assert 2 * held <= estimate <= 4 * held
 
 
 def test_the_tables_the_extension_exports_are_the_ones_python_uses():

@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from unit_keys import missing_units  # tests/unit_keys.py
 
 from lcp_control import scenarios
 from lcp_control.study import TIMING_KEYS
@@ -22,15 +23,19 @@ FIGURES = [
     "fig5_error_uncertain_no_robust.png", "fig6_voltage_uncertain_no_robust.png",
     "fig5_error_uncertain_conventional.png", "fig6_voltage_uncertain_conventional.png",
 ]
-RUN_KEYS = {"name", "scenario", "controller", "basis", "terms", "C_f", "ise", "iae", "rms",
-            "max_abs_voltage", "final_error", "wall_s", "feedback"}
+RUN_KEYS = {"name", "scenario", "controller", "basis", "terms", "C_f_mm", "ise_m2s", "iae_ms",
+            "rms_m", "max_abs_voltage_V", "final_error_mm", "wall_s", "feedback"}
 
 
-def _run(script: str, *args: str) -> str:
+def _completed(script: str, *args: str) -> subprocess.CompletedProcess:
     done = subprocess.run([sys.executable, str(EXAMPLES / script), *args], capture_output=True,
                           text=True)
     assert done.returncode == 0, done.stderr
-    return done.stdout
+    return done
+
+
+def _run(script: str, *args: str) -> str:
+    return _completed(script, *args).stdout
 
 
 def test_scara_example_writes_figures_summary_and_page(tmp_path):
@@ -39,6 +44,7 @@ def test_scara_example_writes_figures_summary_and_page(tmp_path):
     for name in FIGURES:
         assert (out / name).stat().st_size > 10_000, name
     summary = json.loads((out / "summary.json").read_text())
+    assert not missing_units(summary)
     assert summary["cost_definition"].startswith("C_f = sqrt")
     assert summary["parameters"]["gamma"] == 3e4 and "versions" in summary
     runs = {r["name"]: r for r in summary["runs"]}
@@ -57,34 +63,44 @@ def test_scara_example_writes_figures_summary_and_page(tmp_path):
     # One pipeline: the rows are the study runner's (the same as its results.json), and a run
     # simulated here, outside the example, gives the same numbers to the last bit.
     study_rows = json.loads((out / "results.json").read_text())["rows"]
+    assert not missing_units(json.loads((out / "results.json").read_text()))
     assert [{k: v for k, v in r.items() if k not in TIMING_KEYS} for r in summary["runs"]] == [
         {k: v for k, v in r.items() if k not in TIMING_KEYS} for r in study_rows]
     run = scenarios.build_run(scenarios.Setup(), "nominal", terms=11)
     direct = json.loads(json.dumps(scenarios.record(run, run.simulate())))
-    assert {k: runs["nominal-legendre-11"][k] for k in ("C_f", "iae", "rms", "final_error")} == {
-        k: direct[k] for k in ("C_f", "iae", "rms", "final_error")}
+    keys = ("C_f_mm", "iae_ms", "rms_m", "final_error_mm")
+    assert {k: runs["nominal-legendre-11"][k] for k in keys} == {k: direct[k] for k in keys}
 
     # the printed table: one line per run, ending in its mark (* best size, = basis-free)
     for name, row in runs.items():
         mark = " *" if row["best"] else " =" if row["shared"] else ""
-        line = rf"^\s*{row['terms']}\s+{row['scenario']}\s.*\s{row['C_f']:.4f}\s.*\d"
+        line = rf"^\s*{row['terms']}\s+{row['scenario']}\s.*\s{row['C_f_mm']:.4f}\s.*\d"
         assert re.search(line + re.escape(mark) + "$", stdout, re.MULTILINE), name
     assert [r["name"] for r in summary["runs"] if r["best"]] == [
         "uncertain-legendre-11", min((r for r in runs.values() if r["scenario"] == "nominal"),
-                                     key=lambda r: r["C_f"])["name"]]
+                                     key=lambda r: r["C_f_mm"])["name"]]
     assert "10 runs simulated, 0 reused" in stdout
 
 
-@pytest.mark.parametrize("robot", ["ur5"])
-def test_arm_example_runs_on_an_example_robot_data_arm(tmp_path, robot):
-    stdout = _run("arm_tracking.py", "--robot", robot, "--out", str(tmp_path))
+@pytest.mark.parametrize(("robot", "shown", "page", "warned"), [
+    ("ur5", "tip='tool0', axes='xyz'", "ur5", []),
+    # a SolidWorks export: placeholder limits read as none, its tip link2 on joint2's axis
+    ("double_pendulum", "tip='link2_com', axes='yz'", "2dof_planar",
+     ["joints ['joint1', 'joint2'] have the CAD placeholder", "tracking 'link2_com' instead"]),
+])
+def test_arm_example_runs_on_an_example_robot_data_arm(tmp_path, robot, shown, page, warned):
+    done = _completed("arm_tracking.py", "--robot", robot, "--out", str(tmp_path))
     summary = json.loads((tmp_path / "summary.json").read_text())
+    assert not missing_units(summary)
     nominal = next(r for r in summary["runs"] if r["scenario"] == "nominal")
     # no command beyond ±40 V (max_abs_voltage is taken after clipping and cannot exceed it)
-    assert nominal["final_error"] < 1e-3 and max(nominal["saturation_fraction"]) == 0.0
+    assert nominal["final_error_mm"] < 1.0 and max(nominal["saturation_fraction"]) == 0.0
     assert (tmp_path / "fig3_voltage.png").exists()
-    assert (tmp_path / f"{robot}_nominal.html").exists()
-    assert "tool0" in stdout
+    assert (tmp_path / f"{page}_nominal.html").exists()
+    assert shown in done.stdout
+    # one warning per reading of the description, each once (not again per run)
+    assert done.stderr.count("RobotDescriptionWarning") == len(warned), done.stderr
+    assert all(text in done.stderr for text in warned)
 
 
 def test_noise_study_writes_its_rows_and_figures(tmp_path):
@@ -96,6 +112,7 @@ def test_noise_study_writes_its_rows_and_figures(tmp_path):
     for name in ("cost_vs_noise.png", "voltage_vs_noise.png", "worst_voltage.png"):
         assert (out / name).stat().st_size > 10_000, name
     runs = json.loads((out / "noise_study.json").read_text())["runs"]
+    assert not missing_units(json.loads((out / "noise_study.json").read_text()))
     assert len(runs) == 6 * 6 and "36 runs simulated" in stdout
     keys = {"controller", "model", "current_noise_A", "rate_Hz", "seed", "C_f_mm",
             "max_abs_voltage_V", "chattering_V_per_s", "saturation_fraction"}
@@ -113,23 +130,25 @@ def test_reproduction_costs_and_its_ratio_table(tmp_path):
     from the same rows (recomputed here from costs.json)."""
     stdout = _run("reproduction.py", "costs", "--out", str(tmp_path))
     document = json.loads((tmp_path / "costs" / "costs.json").read_text())
+    assert not missing_units(document)
     rows = document["rows"]
     assert len(rows) == 2 * len(scenarios.SCENARIOS)
     nominal = {r["initial_offset"]: r for r in rows if r["scenario"] == "nominal"}
-    assert nominal[0.02]["C_f"] > 2 * nominal[0.0]["C_f"]  # the offset's transient counts
+    assert nominal[0.02]["C_f_mm"] > 2 * nominal[0.0]["C_f_mm"]  # the offset's transient counts
     for entry in document["ratios"]:
         here = {r["scenario"]: r for r in rows
                 if r["initial_offset"] == entry["offset_mm"] / 1e3}
-        key = {"RMS (C_f)": "rms", "ISE": "ise", "IAE": "iae",
-               "final error": "final_error"}[entry["definition"]]
-        assert entry["uncertain"] == here["uncertain"][key] / here["nominal"][key]
+        key = {"RMS (C_f)": "rms_m", "ISE": "ise_m2s", "IAE": "iae_ms",
+               "final error": "final_error_mm"}[entry["definition"]]
+        assert entry["uncertain_ratio"] == here["uncertain"][key] / here["nominal"][key]
     assert "paper ×1.86" in stdout
 
 
 def test_long_run_leakage_bounds_the_coefficients(tmp_path):
     stdout = _run("long_run.py", "--out", str(tmp_path))
     rows = json.loads((tmp_path / "long_run.json").read_text())["rows"]
-    worst = {(r["adaptation"], r["scenario"]): r["max_abs_coefficient"] for r in rows}
+    assert not missing_units(json.loads((tmp_path / "long_run.json").read_text()))
+    worst = {(r["adaptation"], r["scenario"]): r["max_abs_coefficient_V"] for r in rows}
     assert len(worst) == 8 and "√(2γλT)" in stdout
     for label in ("sigma", "e-mod", "projection"):
         assert worst[label, "uncertain"] < 0.1 * worst["none (paper)", "uncertain"]

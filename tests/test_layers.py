@@ -21,8 +21,8 @@ PACKAGE = Path(lcp_control.__file__).parent
 
 LAYERS: dict[str, tuple[str, ...]] = {
     "foundation": ("exceptions", "metrics", "_engine", "linalg", "model_spec", "trajectories",
-                   "result", "scenario_grid", "bases", "bases.*", "urdf", "urdf.*", "robots",
-                   "study.sizes"),
+                   "paths", "result", "scenario_grid", "time_grid", "bases", "bases.*", "urdf",
+                   "urdf.*", "robots", "study.sizes", "units", "text_numbers"),
     "physics": ("robot", "validation", "motors", "loading", "variations", "sensing",
                 "disturbances", "plant", "feasibility", "placement"),
     "control": ("controllers", "controllers.*"),

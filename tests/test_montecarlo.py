@@ -52,7 +52,7 @@ def test_rows_draws_and_common_plants(serial):
         assert row["draws"]["payload"] == expected["payload"]
     # the same five plants for both controllers (common random numbers), five different plants
     assert [r["draws"] for r in rows[:5]] == [r["draws"] for r in rows[5:]]
-    costs = [r["C_f"] for r in rows[:5]]
+    costs = [r["C_f_mm"] for r in rows[:5]]
     assert len(set(costs)) == 5
 
 
@@ -60,14 +60,14 @@ def test_statistics_are_those_of_the_rows(serial):
     document = doc(serial)
     rows = document["rows"]
     for stats in document["monte_carlo"]["statistics"]:
-        cost = np.array([r["C_f"] for r in rows if r["scenario"] == stats["scenario"]])
-        volts = [r["max_abs_voltage_command"] for r in rows if r["scenario"] == stats["scenario"]]
+        cost = np.array([r["C_f_mm"] for r in rows if r["scenario"] == stats["scenario"]])
+        volts = [r["max_abs_voltage_command_V"] for r in rows if r["scenario"] == stats["scenario"]]
         assert stats["runs"] == 5
-        assert stats["C_f_median"] == pytest.approx(np.median(cost), rel=1e-12)
-        assert stats["C_f_p5"] == pytest.approx(np.percentile(cost, 5), rel=1e-12)
-        assert stats["C_f_p95"] == pytest.approx(np.percentile(cost, 95), rel=1e-12)
-        assert stats["C_f_worst"] == max(cost)
-        assert stats["max_v_command_worst"] == max(volts)
+        assert stats["C_f_median_mm"] == pytest.approx(np.median(cost), rel=1e-12)
+        assert stats["C_f_p5_mm"] == pytest.approx(np.percentile(cost, 5), rel=1e-12)
+        assert stats["C_f_p95_mm"] == pytest.approx(np.percentile(cost, 95), rel=1e-12)
+        assert stats["C_f_worst_mm"] == max(cost)
+        assert stats["max_v_command_worst_V"] == max(volts)
         assert stats["diverged_fraction"] == 0.0
     assert document["monte_carlo"]["vary"] == {"mass": "30%", "R": "10%", "payload": "0:0.5"}
     table = list(csv.DictReader(io.StringIO((serial / "statistics.csv").read_text())))

@@ -46,7 +46,7 @@ def test_exact_sensors_through_the_chains_give_todays_run(scenario):
     assert chained.measured is not None
     for name in ("q", "voltage_command", "coefficients", "current"):
         np.testing.assert_array_equal(getattr(chained, name), getattr(plain, name))
-    assert chained.metrics()["C_f"] == pytest.approx(plain.metrics()["C_f"], rel=1e-9)
+    assert chained.metrics()["C_f_mm"] == pytest.approx(plain.metrics()["C_f_mm"], rel=1e-9)
 
 
 # --- the measurement chain -------------------------------------------------------------------
@@ -312,8 +312,8 @@ def test_disturbance_text_forms():
 def test_conventional_law_states_the_bound_and_results_record_both():
     run, result = _run("conventional", disturbance="step:0.5@0.5", disturbance_bound=0.1)
     row = scenarios.record(run, result)
-    assert row["disturbance"]["stated_bound"] == 0.1
-    assert row["disturbance"]["max_norm"] == pytest.approx(0.5 * math.sqrt(3))
+    assert row["disturbance"]["stated_bound_V"] == 0.1
+    assert row["disturbance"]["max_norm_V"] == pytest.approx(0.5 * math.sqrt(3))
     run, _ = _run("conventional", disturbance="step:0.5@0.5")
     assert run.controller.disturbance_bound == pytest.approx(0.5 * math.sqrt(3))
 

@@ -5,19 +5,21 @@
 #include <thread>
 
 #include "codes.hpp"
-#include "integrator.hpp"
 
 namespace lcp {
 
-std::vector<std::exception_ptr> run_batch(std::vector<Run> &runs, double t0, double dt,
-                                          int steps, int threads, int check_every) {
+std::vector<std::exception_ptr> advance_batch(std::vector<std::unique_ptr<Integration>> &runs,
+                                              int end, int threads, std::vector<int> &rows) {
   std::vector<std::exception_ptr> failures(runs.size());
+  rows.assign(runs.size(), 0);
   std::vector<size_t> python, compiled;
-  for (size_t b = 0; b < runs.size(); ++b)
-    (runs[b].law->kind() == kPython ? python : compiled).push_back(b);
+  for (size_t b = 0; b < runs.size(); ++b) {
+    if (!runs[b] || runs[b]->stopped()) continue;
+    (runs[b]->run().law->kind() == kPython ? python : compiled).push_back(b);
+  }
   auto attempt = [&](size_t b) {
     try {
-      integrate_run(runs[b], t0, dt, steps, check_every);
+      rows[b] = runs[b]->advance(end);
     } catch (...) {
       failures[b] = std::current_exception();
     }

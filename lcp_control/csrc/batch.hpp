@@ -6,13 +6,15 @@
 #pragma once
 
 #include <exception>
+#include <memory>
 #include <vector>
 
-#include "run.hpp"
+#include "integrator.hpp"
 
 namespace lcp {
 
-std::vector<std::exception_ptr> run_batch(std::vector<Run> &runs, double t0, double dt,
-                                          int steps, int threads, int check_every);
+// Advance every run to step `end` (Integration::advance); a run's rows recorded, in `rows`.
+std::vector<std::exception_ptr> advance_batch(std::vector<std::unique_ptr<Integration>> &runs,
+                                              int end, int threads, std::vector<int> &rows);
 
 }  // namespace lcp

@@ -108,33 +108,71 @@ py::tuple law_evaluate(const Law &law, int tick, double t, const RowArray &xd,
   return py::make_tuple(volts, rate, out.bound, out.robust_voltage, out.near_singular);
 }
 
-py::list batch(const std::vector<std::shared_ptr<Plant>> &plants,
-               const std::vector<std::shared_ptr<Law>> &laws, const py::list &specs, double t0,
-               double dt, int steps, int threads, int check_every) {
-  const size_t count = plants.size();
-  if (laws.size() != count || specs.size() != count)
-    throw SpecError("engine: " + std::to_string(count) + " plants, " +
-                    std::to_string(laws.size()) + " laws and " + std::to_string(specs.size()) +
-                    " runs given; expected one of each per run");
-  if (steps < 1 || threads < 1 || check_every < 1)
-    throw SpecError("engine: steps, threads and check_every must be ≥ 1");
-  std::vector<Run> runs;
-  runs.reserve(count);
-  for (size_t b = 0; b < count; ++b)
-    runs.push_back(read_run(plants[b], laws[b], specs[b].cast<py::dict>(), steps));
-  std::vector<std::exception_ptr> failures;
-  {
-    py::gil_scoped_release release;
-    failures = run_batch(runs, t0, dt, steps, threads, check_every);
+// The runs of a batch, advanced chunk by chunk (integrator.hpp): the first call to `advance`
+// starts them, each call brings the chunk's laws and run dicts (tables and buffers).
+class Batch {
+ public:
+  Batch(std::vector<std::shared_ptr<Plant>> plants, double t0, double dt, int steps,
+        int threads, int check_every)
+      : plants_(std::move(plants)), t0_(t0), dt_(dt), steps_(steps), threads_(threads),
+        check_every_(check_every) {
+    if (steps < 1 || threads < 1 || check_every < 1)
+      throw SpecError("engine: steps, threads and check_every must be ≥ 1");
   }
-  py::list outcome;
-  for (size_t b = 0; b < count; ++b) {
-    const Outcome &o = runs[b].outcome;
-    outcome.append(py::make_tuple(o.samples, o.failure, o.index, o.time, o.value,
-                                  failures[b] ? python_error(failures[b]) : py::none()));
+
+  py::list advance(const std::vector<std::shared_ptr<Law>> &laws, const py::list &specs,
+                   int end) {
+    const size_t count = plants_.size();
+    if (laws.size() != count || specs.size() != count)
+      throw SpecError("engine: " + std::to_string(count) + " plants, " +
+                      std::to_string(laws.size()) + " laws and " +
+                      std::to_string(specs.size()) + " runs given; expected one of each per run");
+    const int begin = next_;
+    if (end <= begin || end > steps_)
+      throw SpecError("engine: a chunk must end after step " + std::to_string(begin) +
+                      " and at most at step " + std::to_string(steps_) + ", not at " +
+                      std::to_string(end));
+    const bool first = runs_.empty();
+    if (first) runs_.resize(count);
+    for (size_t b = 0; b < count; ++b) {
+      const py::dict spec = specs[b].cast<py::dict>();
+      if (first)
+        runs_[b] = std::make_unique<Integration>(read_run(plants_[b], laws[b], spec, steps_,
+                                                          end - begin),
+                                                 t0_, dt_, steps_, check_every_);
+      else if (runs_[b] && !runs_[b]->stopped())
+        read_chunk(runs_[b]->run(), laws[b], spec, end - begin);
+    }
+    std::vector<std::exception_ptr> failures;
+    std::vector<int> rows;
+    {
+      py::gil_scoped_release release;
+      failures = advance_batch(runs_, end, threads_, rows);
+    }
+    next_ = end;
+    py::list outcome;
+    for (size_t b = 0; b < count; ++b) {
+      if (failures[b]) {
+        outcome.append(py::make_tuple(rows[b], 0, -1, 0.0, 0.0, python_error(failures[b])));
+        runs_[b].reset();  // a run that threw is over
+        continue;
+      }
+      if (!runs_[b]) {
+        outcome.append(py::make_tuple(0, 0, -1, 0.0, 0.0, py::none()));
+        continue;
+      }
+      const Outcome &o = runs_[b]->run().outcome;
+      outcome.append(py::make_tuple(rows[b], o.failure, o.index, o.time, o.value, py::none()));
+    }
+    return outcome;
   }
-  return outcome;
-}
+
+ private:
+  std::vector<std::shared_ptr<Plant>> plants_;
+  double t0_, dt_;
+  int steps_, threads_, check_every_, next_ = 0;
+  std::vector<std::unique_ptr<Integration>> runs_;
+};
 
 }  // namespace
 
@@ -200,10 +238,13 @@ PYBIND11_MODULE(_engine, m) {
       py::arg("estimator"), py::arg("tau"), py::arg("period"), py::arg("samples"),
       "The sampled rate estimator of the loop on rows of samples (one per sample period).");
 
-  m.def("run_batch", &batch, py::arg("plants"), py::arg("laws"), py::arg("runs"), py::arg("t0"),
-        py::arg("dt"), py::arg("steps"), py::arg("threads") = 1, py::arg("check_every") = 64,
-        "Advance every run from t0 for `steps` steps of dt; per run (samples, failure, index, "
-        "time, value, error).");
+  py::class_<Batch>(m, "Batch")
+      .def(py::init<std::vector<std::shared_ptr<Plant>>, double, double, int, int, int>(),
+           py::arg("plants"), py::arg("t0"), py::arg("dt"), py::arg("steps"),
+           py::arg("threads") = 1, py::arg("check_every") = 64)
+      .def("advance", &Batch::advance, py::arg("laws"), py::arg("runs"), py::arg("end"),
+           "Advance every run to step `end` with this chunk's laws and run dicts; per run "
+           "(rows recorded, failure, index, time, value, error).");
 
   m.def(
       "damped_solve",

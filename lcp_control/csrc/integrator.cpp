@@ -2,7 +2,6 @@
 
 #include <vector>
 
-#include "loop.hpp"
 
 namespace lcp {
 namespace {
@@ -69,65 +68,100 @@ bool diverged(Run &run, double t, const Vec &q, const Vec &y) {
 
 }  // namespace
 
-void integrate_run(Run &run, double t0, double dt, int steps, int check_every) {
-  const Plant &plant = *run.plant;
-  const RigidBody &body = plant.body();
-  const Law &law = *run.law;
-  const int nq = plant.nq(), nv = plant.nv(), m = law.shape().state_size;
-  Loop loop(run, dt);
-  Vec q = run.inputs.q0, qs(nq), q_next(nq);
-  Vec y = loop.initial_state(q);
-  const int ny = static_cast<int>(y.size());
-  Vec ys(ny), k1(ny), k2(ny), k3(ny), k4(ny), qdot2(nv), qdot3(nv), step(nv), dq(nv);
-  Vec volts = Vec::Zero(nv), scratch(nv), pending = Vec::Zero(m), fresh(nv);
-  const int every = run.sensing.sample_every;
-  HeldVoltage held(run.sensing.delay, nv);
-  const double half = 0.5 * dt, sixth = dt / 6.0;
-  Vec3 x;
+// Everything the loop carries from one step, and one chunk, to the next.
+struct Integration::State {
+  State(Run &run, double dt)
+      : loop(run, dt), held(run.sensing.delay, run.plant->nv()) {}
+  Loop loop;
+  HeldVoltage held;
+  Vec q, qs, q_next, y, ys, k1, k2, k3, k4, qdot2, qdot3, step, dq;
+  Vec volts, scratch, pending, fresh;
+  Vec3 x = Vec3::Zero();
   LawOutput out;
-  int k = 0;
-  for (k = 0; k <= steps; ++k) {
-    const double t = t0 + dt * k;
-    const int tick = 2 * k;
+};
+
+Integration::Integration(Run run, double t0, double dt, int steps, int check_every)
+    : run_(std::move(run)), t0_(t0), dt_(dt), steps_(steps), check_every_(check_every),
+      s_(std::make_unique<State>(run_, dt)) {
+  const int nq = run_.plant->nq(), nv = run_.plant->nv(), m = run_.law->shape().state_size;
+  State &s = *s_;
+  s.q = run_.inputs.q0;
+  s.qs.resize(nq);
+  s.q_next.resize(nq);
+  s.y = s.loop.initial_state(s.q);
+  const auto ny = s.y.size();
+  for (Vec *v : {&s.ys, &s.k1, &s.k2, &s.k3, &s.k4}) v->resize(ny);
+  for (Vec *v : {&s.qdot2, &s.qdot3, &s.step, &s.dq, &s.scratch, &s.fresh}) v->resize(nv);
+  s.volts = Vec::Zero(nv);
+  s.pending = Vec::Zero(m);
+}
+
+Integration::~Integration() = default;
+
+int Integration::advance(int end) {
+  State &s = *s_;
+  Loop &loop = s.loop;
+  if (stopped_) return 0;
+  loop.rebind_law();  // a chunk may bring the law again, with its own tables
+  const Plant &plant = *run_.plant;
+  const RigidBody &body = plant.body();
+  const Law &law = *run_.law;
+  const int nv = plant.nv(), m = law.shape().state_size;
+  const int every = run_.sensing.sample_every;
+  const int begin = k_;
+  const double half = 0.5 * dt_, sixth = dt_ / 6.0;
+  Vec &q = s.q, &y = s.y, &k1 = s.k1, &k2 = s.k2, &k3 = s.k3, &k4 = s.k4, &ys = s.ys;
+  int rows = 0;
+  for (; k_ <= end; ++k_) {
+    const int k = k_;
+    if (k == end && end < steps_) break;  // the next chunk evaluates this sample
+    const double t = t0_ + dt_ * k;
+    const int tick = 2 * (k - begin);
+    const long row = k - begin;
     if (loop.continuous()) {
-      out = loop.stage(tick, k, t, q, y.data(), k1.data(), volts.data(), &x);
+      s.out = loop.stage(tick, row, t, q, y.data(), k1.data(), s.volts.data(), &s.x);
     } else {
       if (k % every == 0) {
-        const int s = k / every;
+        const int sample = k / every;
         if (m) {
-          y.segment(2 * nv, m) += loop.period() * pending;  // P̂ of this sample (Euler)
+          y.segment(2 * nv, m) += loop.period() * s.pending;  // P̂ of this sample (Euler)
           law.constrain_state(y.segment(2 * nv, m));
         }
-        out = loop.sample(tick, s, t, q, y.data(), volts.data(), fresh.data(), pending.data());
-        held.push(s, fresh, volts);
+        s.out = loop.sample(tick, sample - begin / every, t, q, y.data(), s.volts.data(),
+                            s.fresh.data(), s.pending.data());
+        s.held.push(sample, s.fresh, s.volts);
       }
-      loop.hold(tick, t, q, y.data(), k1.data(), volts.data(), &x);
+      loop.hold(tick, t, q, y.data(), k1.data(), s.volts.data(), &s.x);
     }
-    record_sample(run, k, q, y, volts, x, out);
-    if (k == steps) break;
+    record_sample(run_, row, q, y, s.volts, s.x, s.out);
+    rows = static_cast<int>(row) + 1;
+    if (k == steps_) {
+      stopped_ = true;
+      break;
+    }
     auto rates = [&](int stage_tick, double stage_t, const Vec &qq, const Vec &yy, Vec &dy) {
       if (loop.continuous())
-        loop.stage(stage_tick, k, stage_t, qq, yy.data(), dy.data(), scratch.data(), nullptr);
+        loop.stage(stage_tick, row, stage_t, qq, yy.data(), dy.data(), s.scratch.data(), nullptr);
       else
-        loop.hold(stage_tick, stage_t, qq, yy.data(), dy.data(), volts.data(), nullptr);
+        loop.hold(stage_tick, stage_t, qq, yy.data(), dy.data(), s.volts.data(), nullptr);
     };
     ys = k1 * half + y;
-    dq = y.head(nv) * half;
-    body.integrate(q, dq, qs);
-    rates(tick + 1, t + half, qs, ys, k2);
-    qdot2 = ys.head(nv);
+    s.dq = y.head(nv) * half;
+    body.integrate(q, s.dq, s.qs);
+    rates(tick + 1, t + half, s.qs, ys, k2);
+    s.qdot2 = ys.head(nv);
     ys = k2 * half + y;
-    dq = qdot2 * half;
-    body.integrate(q, dq, qs);
-    rates(tick + 1, t + half, qs, ys, k3);
-    qdot3 = ys.head(nv);
-    ys = k3 * dt + y;
-    dq = qdot3 * dt;
-    body.integrate(q, dq, qs);
-    rates(tick + 2, t + dt, qs, ys, k4);
-    step = (y.head(nv) + 2.0 * (qdot2 + qdot3) + ys.head(nv)) * sixth;
-    body.integrate(q, step, q_next);
-    q = q_next;
+    s.dq = s.qdot2 * half;
+    body.integrate(q, s.dq, s.qs);
+    rates(tick + 1, t + half, s.qs, ys, k3);
+    s.qdot3 = ys.head(nv);
+    ys = k3 * dt_ + y;
+    s.dq = s.qdot3 * dt_;
+    body.integrate(q, s.dq, s.qs);
+    rates(tick + 2, t + dt_, s.qs, ys, k4);
+    s.step = (y.head(nv) + 2.0 * (s.qdot2 + s.qdot3) + ys.head(nv)) * sixth;
+    body.integrate(q, s.step, s.q_next);
+    q = s.q_next;
     k2 += k3;
     k2 *= 2.0;
     k2 += k1;
@@ -135,9 +169,14 @@ void integrate_run(Run &run, double t0, double dt, int steps, int check_every) {
     k2 *= sixth;
     y += k2;
     if (m && loop.continuous()) law.constrain_state(y.segment(2 * nv, m));
-    if ((k % check_every == 0 || k == steps - 1) && diverged(run, t0 + dt * (k + 1), q, y)) break;
+    if ((k % check_every_ == 0 || k == steps_ - 1) && diverged(run_, t0_ + dt_ * (k + 1), q, y)) {
+      stopped_ = true;
+      ++k_;
+      break;
+    }
   }
-  run.outcome.samples = k + 1;
+  run_.outcome.samples += rows;
+  return rows;
 }
 
 }  // namespace lcp

@@ -3,15 +3,44 @@
 // Continuous-time law: evaluated at every stage. Digital control: evaluated once per sample,
 // its voltage held (zero-order hold) while RK4 integrates the plant, its state advanced at the
 // samples by P̂ ← P̂ + T_s dP̂/dt (explicit Euler at the sample rate, the same for every law).
+//
+// A run advances chunk by chunk. Each chunk brings its own tables (X_d, Ẋ_d, φ, the law's ξ,
+// the sensors' noise) on its own stage ticks 0..2(end − begin), and its own recording rows, so
+// a run of any length needs the memory of one chunk. The state carried from chunk to chunk is
+// the whole state of the loop (q, y, the held voltages, the sensors and estimators), so a run
+// cut into chunks is the same run, sample for sample, as the run in one piece.
 #pragma once
 
+#include <memory>
+#include <vector>
+
+#include "loop.hpp"
 #include "run.hpp"
 
 namespace lcp {
 
-// Advance `run` from t0 for `steps` steps of dt, recording every sample; a run whose state
-// becomes non-finite or whose q leaves its box (checked every `check_every` steps) stops
-// there, its outcome saying why.
-void integrate_run(Run &run, double t0, double dt, int steps, int check_every);
+class Integration {
+ public:
+  // `run` holds the first chunk's tables; `steps` is the whole run's length.
+  Integration(Run run, double t0, double dt, int steps, int check_every);
+  ~Integration();
+
+  Run &run() { return run_; }
+  // Steps next_step()..end − 1 with the tables now in run(), recording the sample at the start
+  // of each (local rows from 0) and, at end == steps, the final sample. Returns the rows
+  // recorded. A run whose state becomes non-finite or whose q leaves its box (checked every
+  // `check_every` steps) stops there, its outcome saying why.
+  int advance(int end);
+  int next_step() const { return k_; }
+  bool stopped() const { return stopped_; }
+
+ private:
+  struct State;
+  Run run_;
+  double t0_, dt_;
+  int steps_, check_every_, k_ = 0;
+  bool stopped_ = false;
+  std::unique_ptr<State> s_;
+};
 
 }  // namespace lcp

@@ -5,11 +5,11 @@
 namespace lcp {
 
 Loop::Loop(Run &run, double dt)
-    : run_(run), plant_(*run.plant), law_(*run.law), sensing_(run.sensing),
-      plant_data_(plant_.make_data()), law_data_(law_.make_workspace()), nv_(plant_.nv()),
-      nq_(plant_.nq()), td_(law_.shape().task_dim()), jac_(6, nv_), di_(Vec::Zero(nv_)),
+    : run_(run), plant_(*run.plant), law_(run.law.get()), sensing_(run.sensing),
+      plant_data_(plant_.make_data()), law_data_(law_->make_workspace()), nv_(plant_.nv()),
+      nq_(plant_.nq()), td_(law_->shape().task_dim()), jac_(6, nv_), di_(Vec::Zero(nv_)),
       qddot_(nv_), di_scratch_(nv_) {
-  const unsigned f = law_.shape().feedback;
+  const unsigned f = law_->shape().feedback;
   signals_.x = Vec::Constant(td_, kNaN);
   signals_.q = Vec::Constant(nq_, kNaN);
   signals_.x_dot = Vec::Constant(td_, kNaN);
@@ -27,13 +27,19 @@ Loop::Loop(Run &run, double dt)
   }
   // the law may reuse the plant's Jacobian only where it measures q exactly
   const Chain &joints = sensing_.chain[kMeasuredQ];
-  share_ = law_.shares_plant_kinematics() && joints.exact && joints.bandwidth == 0.0;
+  share_ = law_->shares_plant_kinematics() && joints.exact && joints.bandwidth == 0.0;
   need_jacobian_ = share_ || ((f & kXDot) && ideal);
   continuous_ = sensing_.sample_every == 0;
   period_ = dt * std::max(sensing_.sample_every, 1);
   for (int k = 0; k < 3; ++k)
     differentiators_.emplace_back(sensing_.estimator, sensing_.tau, period_,
                                   sensing_.chain[k].size);
+}
+
+void Loop::rebind_law() {
+  if (run_.law.get() == law_) return;
+  law_ = run_.law.get();
+  law_data_ = law_->make_workspace();
 }
 
 Vec Loop::initial_state(const Vec &q) {
@@ -67,7 +73,7 @@ Vec Loop::initial_state(const Vec &q) {
 
 LawOutput Loop::stage(int tick, long row, double t, const Vec &q, const double *y, double *dy,
                       double *volts, Vec3 *record_x) {
-  const unsigned f = law_.shape().feedback;
+  const unsigned f = law_->shape().feedback;
   kinematics(q, need_jacobian_, need_tip_ || record_x != nullptr);
   true_signals(q, y);
   sensor_rates(y, dy);
@@ -105,7 +111,7 @@ void Loop::hold(int tick, double t, const Vec &q, const double *y, double *dy,
     true_signals(q, y);
     sensor_rates(y, dy);
   }
-  const int m = law_.shape().state_size;
+  const int m = law_->shape().state_size;
   if (m) Eigen::Map<Vec>(dy + 2 * nv_, m).setZero();  // P̂ changes at the samples only
   plant_.rates(t, q, y, y + nv_, volts, phi(tick), plant_data_, dy, dy + nv_);
   if (record_x) *record_x = x_;
@@ -113,7 +119,7 @@ void Loop::hold(int tick, double t, const Vec &q, const double *y, double *dy,
 
 LawOutput Loop::sample(int tick, long row, double t, const Vec &q, const double *y,
                        const double *held, double *volts, double *state_rate) {
-  const unsigned f = law_.shape().feedback;
+  const unsigned f = law_->shape().feedback;
   kinematics(q, need_jacobian_, need_tip_);
   true_signals(q, y);
   measure(row, y);
@@ -153,7 +159,7 @@ void Loop::kinematics(const Vec &q, bool jacobian, bool tip) {
 }
 
 void Loop::true_signals(const Vec &q, const double *y) {
-  const std::vector<int> &rows = law_.shape().rows;
+  const std::vector<int> &rows = law_->shape().rows;
   for (int r = 0; r < td_; ++r) true_[kMeasuredX][r] = x_[rows[r]];
   true_[kMeasuredQ] = q;
   true_[kMeasuredCurrent] = Eigen::Map<const Vec>(y + nv_, nv_);
@@ -178,17 +184,17 @@ void Loop::measure(long row, const double *y) {
 }
 
 void Loop::measured_signals() {
-  const unsigned f = law_.shape().feedback;
+  const unsigned f = law_->shape().feedback;
   if (f & kX) signals_.x = measured_[kMeasuredX];
   if (f & kQ) signals_.q = measured_[kMeasuredQ];
   if (f & kI) signals_.i = measured_[kMeasuredCurrent];
 }
 
 void Loop::ideal_rates(const double *qdot) {
-  const unsigned f = law_.shape().feedback;
+  const unsigned f = law_->shape().feedback;
   if (f & kXDot) {  // Ẋ = J q̇
     const Eigen::Map<const Vec> v(qdot, nv_);
-    const std::vector<int> &rows = law_.shape().rows;
+    const std::vector<int> &rows = law_->shape().rows;
     for (int r = 0; r < td_; ++r) signals_.x_dot[r] = jac_.row(rows[r]).dot(v);
   }
   if (f & kQDot) signals_.q_dot = Eigen::Map<const Vec>(qdot, nv_);
@@ -210,7 +216,7 @@ LawOutput Loop::evaluate(int tick, double t, const double *y, double *state_rate
   in.signals = &signals_;
   in.plant_jacobian = share_ ? &jac_ : nullptr;
   in.state = y + 2 * nv_;
-  return law_.evaluate(in, *law_data_, state_rate, volts);
+  return law_->evaluate(in, *law_data_, state_rate, volts);
 }
 
 void Loop::record(long row) const {

@@ -35,6 +35,9 @@ class Loop {
   LawOutput sample(int tick, long row, double t, const Vec &q, const double *y,
                    const double *held, double *volts, double *state_rate);
 
+  // Take the run's law again (a new chunk's, with its own tables); the same shape.
+  void rebind_law();
+
   bool continuous() const { return continuous_; }
   double period() const { return period_; }
 
@@ -53,7 +56,7 @@ class Loop {
 
   const Run &run_;
   const Plant &plant_;
-  const Law &law_;
+  const Law *law_;
   Sensing &sensing_;
   PlantData plant_data_;
   std::unique_ptr<LawWorkspace> law_data_;

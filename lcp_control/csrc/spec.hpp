@@ -15,9 +15,12 @@ namespace lcp {
 BodyArrays read_body(const pybind11::dict &spec, const char *where);
 std::shared_ptr<Plant> read_plant(const pybind11::dict &spec);
 std::shared_ptr<Law> read_law(const pybind11::dict &spec);
-// A run of `steps` steps on `plant` with `law`; the dict's arrays are its inputs and buffers
-// (they must outlive the run).
+// A run of `steps` steps on `plant` with `law`, holding its first chunk of `chunk` steps; the
+// dict's arrays are its inputs and buffers (they must outlive the chunk).
 Run read_run(const std::shared_ptr<const Plant> &plant, const std::shared_ptr<const Law> &law,
-             const pybind11::dict &spec, int steps);
+             const pybind11::dict &spec, int steps, int chunk);
+// The next chunk of a run: its law (the same kind, with its own tables), tables and buffers.
+void read_chunk(Run &run, const std::shared_ptr<const Law> &law, const pybind11::dict &spec,
+                int chunk);
 
 }  // namespace lcp

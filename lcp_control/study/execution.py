@@ -38,12 +38,14 @@ def simulate_specs(specs: Sequence[RunSpec], robot: Robot, plan: StudyPlan | Non
         return []
     built: dict[tuple, Run] = {}
     loops = [_loop(spec, robot, plan, built) for spec in specs]
-    grid = {}  # one engine batch per (duration, dt): a sweep may change them
+    grid = {}  # one engine batch per (duration, dt, record_every): a sweep may change them
     for k, spec in enumerate(specs):
-        grid.setdefault((spec.setup.duration, spec.setup.dt), []).append(k)
+        grid.setdefault((spec.setup.duration, spec.setup.dt, spec.setup.record_every),
+                        []).append(k)
     results: list = [None] * len(specs)
-    for (duration, dt), members in grid.items():
-        batch = simulate_batch([loops[k][0] for k in members], duration, dt, threads=threads)
+    for (duration, dt, every), members in grid.items():
+        batch = simulate_batch([loops[k][0] for k in members], duration, dt, threads=threads,
+                               record_every=every)
         for k, result in zip(members, batch, strict=True):
             results[k] = result
     rows = []
@@ -157,6 +159,7 @@ def simulate_row(plan: StudyPlan, row: dict) -> SimulationResult:
     point = {name: row[name] for name in sweeps.fields_of(plan.sweep)}
     spec = plan.spec(row["scenario"], row["terms"], row.get("index"), point)
     loop, _, _ = _loop(spec, plan.robot, plan, {})
-    [result] = simulate_batch([loop], spec.setup.duration, spec.setup.dt)
+    [result] = simulate_batch([loop], spec.setup.duration, spec.setup.dt,
+                              record_every=spec.setup.record_every)
     return result
 

@@ -39,7 +39,7 @@ def write_best_html(result: StudyResult, path: str | Path) -> Path | None:
     from ..viewer import write_html  # meshcat and trimesh load only when a page is asked for
 
     return write_html(result.plan.robot, simulate_row(result.plan, best), path,
-                      title=f"{best['name']}: C_f = {best['C_f']:.4f} mm")
+                      title=f"{best['name']}: C_f = {best['C_f_mm']:.4f} mm")
 
 
 def plot_study(result: StudyResult):
@@ -54,11 +54,11 @@ def plot_study(result: StudyResult):
         terms = [r["terms"] for r in rows]
         style = "-o" if result.plan.uses_basis[scenario] else "--x"
         label = scenario + ("" if result.plan.uses_basis[scenario] else " (no basis)")
-        ax_cost.plot(terms, [r["C_f"] for r in rows], style, label=label)
+        ax_cost.plot(terms, [r["C_f_mm"] for r in rows], style, label=label)
         ax_wall.plot(terms, [r["wall_s"] for r in rows], style, label=label)
         best = [r for r in rows if r["best"]]
         if best:
-            ax_cost.plot(best[0]["terms"], best[0]["C_f"], "k*", ms=12)
+            ax_cost.plot(best[0]["terms"], best[0]["C_f_mm"], "k*", ms=12)
     basis = result.plan.setup.basis
     ax_cost.set(xlabel=f"terms m ({basis})", ylabel="$C_f$ [mm]", title="Tracking cost (★ best)")
     ax_wall.set(xlabel=f"terms m ({basis})", ylabel="wall time [s]",

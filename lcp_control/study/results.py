@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from .. import metrics, montecarlo, sweeps
+from ..units import units_table
 from .folder import versions
 from .plan import StudyPlan
 
@@ -18,11 +19,10 @@ TIMING_KEYS = ("wall_s", "sim_s_per_wall_s")
 #: are only in ``results.json``).
 CSV_COLUMNS = (
     "name", "scenario", "controller", "basis", "terms", "uses_basis", "shared", "best",
-    "C_f", "ise", "iae", "rms", "max_abs_voltage", "max_abs_voltage_command", "final_error",
-    "rms_voltage", "voltage_variation", "voltage_hf_rms",
-    "feedback", "wall_s",
-    "sim_s_per_wall_s", "saturation_fraction", "near_singular_fraction", "max_abs_coefficient",
-    "diverged", "robot",
+    "C_f_mm", "ise_m2s", "iae_ms", "rms_m", "max_abs_voltage_V", "max_abs_voltage_command_V",
+    "final_error_mm", "rms_voltage_V", "voltage_variation_V_per_s", "voltage_hf_rms_V",
+    "feedback", "wall_s", "sim_s_per_wall_s", "saturation_fraction", "near_singular_fraction",
+    "max_abs_coefficient_V", "record_every", "diverged", "robot",
 )
 
 
@@ -41,8 +41,8 @@ class StudyResult:
     def best(self) -> dict | None:
         """Row of lowest C_f among the rows marked best (or among all rows)."""
         candidates = [r for r in self.rows if r.get("best")] or self.rows
-        finite = [r for r in candidates if math.isfinite(r["C_f"])]
-        return min(finite, key=lambda r: r["C_f"]) if finite else None
+        finite = [r for r in candidates if math.isfinite(r["C_f_mm"])]
+        return min(finite, key=lambda r: r["C_f_mm"]) if finite else None
 
     def to_json(self, command: Sequence[str] | None = None) -> dict:
         """Everything needed to reproduce the study: parameters, versions and the rows."""
@@ -56,6 +56,7 @@ class StudyResult:
             "sweep": {name: list(values) for name, values in self.plan.sweep},
             "basis": self.plan.setup.basis,
             "cost_definition": metrics.COST_DEFINITION,
+            "units": units_table(),
             "notes": (
                 "One row per (terms, scenario); 'setup' is the base Setup, each row replaces "
                 "its 'terms'. Rows with shared=true come from one run of a scenario that uses "
@@ -130,9 +131,9 @@ def table_rows(plan: StudyPlan, runs: dict[str, dict]) -> list[dict]:
             if not plan.uses_basis[scenario]:
                 continue
             mine = [r for r in mine_rows if r["scenario"] == scenario and not r.get("diverged")
-                    and math.isfinite(r["C_f"])]
+                    and math.isfinite(r["C_f_mm"])]
             if mine:
-                min(mine, key=lambda r: r["C_f"])["best"] = True
+                min(mine, key=lambda r: r["C_f_mm"])["best"] = True
         rows += mine_rows
     return rows
 

@@ -1,0 +1,92 @@
+"""The unit of every number in a result file.
+
+A result key that ends in a unit suffix is in that unit: ``_mm``, ``_m``, ``_m2s`` (m²·s),
+``_ms`` (m·s), ``_V``, ``_V_per_s``, ``_s``, ``_Hz``, ``_A``, ``_rad``, ``_kg``; ``_fraction``
+and ``_ratio`` are dimensionless. The inputs a file repeats (the ``Setup`` fields, a
+controller's and a sensor's parameters) keep their Python names; their units are
+:data:`UNITS`, written into every ``results.json`` and ``summary.json`` as ``"units"``.
+
+In the SI units of this toolkit: Ĵ maps q̇ [rad/s] to Ẋ [m/s], so Ĵ is in m/rad (m/m on a
+prismatic joint); K̂_r = K̂_b r̂⁻¹ is in V·s/rad; μ = X̃ᵀĴK̂_r⁻¹ of eq. (15) in m²/(V·s); P̂ and
+η̂ = P̂ᵀξ in V (ξ is dimensionless); so γ of eq. (18) is in V²/m² and λ, which compares with
+|η|‖μ‖, in m²/s.
+
+A leaf module: it imports nothing.
+"""
+
+from __future__ import annotations
+
+#: Unit suffixes of result keys, longest first (a key ends in one of them or is in UNITS).
+SUFFIXES = ("_V_per_s", "_m2s", "_fraction", "_ratio", "_mm", "_ms", "_Hz", "_rad", "_kg",
+            "_m", "_V", "_s", "_A")
+
+_SIGNAL = "the measured signal's: m for x, rad (m on a prismatic joint) for q, A for i"
+_COUNT = "1 (a count)"
+
+#: The unit of every numeric input a result file repeats, by its key.
+UNITS: dict[str, str] = {
+    # Setup (lcp_control.choices.Setup) and lcp-bench
+    "duration": "s", "dt": "s", "record_every": "steps", "center": "m", "radius": "m",
+    "period": "s", "ramp": "s", "q_guess": "rad (m on a prismatic joint)",
+    "q0": "rad (m on a prismatic joint)", "kp": "1/s", "gamma": "V²/m²", "lam": "m²/s",
+    "lambda": "m²/s", "beta": "1/s", "initial_scale": "V", "seed": _COUNT, "terms": _COUNT,
+    "sizes": _COUNT, "basis_horizon": "s", "uncertain_jacobian_scale": "1",
+    "uncertain_k_r_scale": "1", "kinematic_error": "1 (relative)", "k_r_errors": "1",
+    "initial_offset": "m", "leakage_gain": "1/s (sigma) or V·s/m² (e-mod)",
+    "projection_bound": "V", "rate": "Hz", "delay": "controller samples",
+    "position_noise": "m", "position_bias": "m", "joint_noise": "rad", "joint_bias": "rad",
+    "current_noise": "A", "current_bias": "A", "encoder_counts": "counts per revolution "
+    "(per metre on a prismatic joint)", "adc_bits": "bits", "adc_range": "A",
+    "current_bandwidth": "Hz", "position_bandwidth": "Hz", "derivative_tau": "s",
+    "noise_seed": _COUNT, "disturbance_bound": "V", "payload": "kg", "payload_time": "s",
+    # a controller's parameters (Controller.describe)
+    "posture_gain": "1/s", "jacobian_scale": "1", "k_r_scale": "1", "k_r_hat": "V·s/rad",
+    "true_jacobian_scale": "1", "inverse_damping": "m (a singular value of Ĵ)",
+    "singular_threshold": "m (a singular value of Ĵ)", "basis_window": "s",
+    "initial_coefficients": "V",
+    # a sensor's parameters (Sensing.describe)
+    "noise": _SIGNAL, "bias": _SIGNAL, "resolution": _SIGNAL, "range": _SIGNAL,
+    "bandwidth": "Hz", "counts": "counts per revolution (per metre on a prismatic joint)",
+    "tau": "s",
+    # a study's bookkeeping
+    "index": _COUNT, "runs": _COUNT, "runs_simulated": _COUNT, "runs_reused": _COUNT,
+}
+
+
+#: Units of the keys inside an entry of these names (at any depth below it), where the same
+#: key means another thing elsewhere: a motor's parameters, a Monte-Carlo run's draws.
+WITHIN: dict[str, dict[str, str]] = {
+    "motors": {"resistance": "Ω", "inductance": "H", "k_b": "V·s/rad",
+               "rotor_inertia": "kg·m²", "damping": "N·m·s/rad",
+               "gear": "rad/rad (m/rad on a prismatic joint)", "v_max": "V"},
+    "draws": {**{name: "1 (a factor on the nominal value)"
+                 for name in ("mass", "R", "L", "k_b", "J_m", "B_m", "r", "v_max")},
+              "payload": "kg"},
+    # the paper's printed C_f of each scenario (examples/reproduction.py): its unit is not
+    # stated in the paper
+    "paper_C_f": {name: "the paper's own (not stated)"
+                  for name in ("nominal", "uncertain", "no-robust")},
+}
+
+
+def unit_of(key: str, within: tuple[str, ...] = ()) -> str | None:
+    """The unit of a result key: its suffix's, else its entry in :data:`WITHIN` for the
+    nearest of the enclosing entries ``within`` (outermost first) that has one, else in
+    :data:`UNITS`; None: none of these."""
+    for suffix in SUFFIXES:
+        if key.endswith(suffix):
+            return suffix[1:]
+    for outer in reversed(within):
+        if outer in WITHIN:
+            return WITHIN[outer].get(key)
+    return UNITS.get(key)
+
+
+def units_table() -> dict:
+    """The ``"units"`` entry of a result file: the suffix rule and :data:`UNITS`."""
+    return {
+        "rule": "a key ending in " + ", ".join(SUFFIXES) + " is in that unit (fraction and "
+                "ratio: dimensionless; m2s: m²·s; ms: m·s); every other number's unit is here",
+        "keys": dict(UNITS),
+        "within": {outer: dict(keys) for outer, keys in WITHIN.items()},
+    }

@@ -1,0 +1,34 @@
+"""A check shared by the tests of result files: every number must say its unit."""
+
+from __future__ import annotations
+
+import numbers
+
+from lcp_control.units import unit_of
+
+
+def missing_units(document) -> set[str]:
+    """Paths of the numbers (or lists of numbers) in a JSON document whose key has no unit:
+    neither a unit suffix nor an entry of :data:`lcp_control.units.UNITS` (or ``WITHIN``)."""
+    return {"/".join(path) for key, path in _numeric_keys(document)
+            if unit_of(key, path[:-1]) is None}
+
+
+def _numeric_keys(document, path=()):
+    """(key, path) of every number, or list of numbers, in a JSON document."""
+    if isinstance(document, dict):
+        for key, value in document.items():
+            if key == "units":
+                continue
+            if _is_number(value) or (isinstance(value, list) and value
+                                     and all(_is_number(v) for v in value)):
+                yield key, path + (key,)
+            else:
+                yield from _numeric_keys(value, path + (key,))
+    elif isinstance(document, list):
+        for item in document:
+            yield from _numeric_keys(item, path + ("[]",))
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool)
