@@ -30,7 +30,7 @@ from .controllers import (
     TaskSpaceController,
 )
 from .disturbances import parse_disturbance
-from .engine import check_step, disturbance_table
+from .engine import CHUNK_STEPS, check_step, disturbance_table
 from .exceptions import ParameterError, TrajectoryError
 from .feasibility import check_reachable
 from .loading import load_robot
@@ -147,9 +147,13 @@ def true_disturbance_bound(setup: Setup, plant: ElectricPlant) -> float:
     """max over the run of ‖φ(t)‖ [V] at the stage times (0 without a disturbance)."""
     if plant.disturbance is None:
         return 0.0
-    times = stage_times(0.0, setup.dt, 0, int(round(setup.duration / setup.dt)))
-    table = disturbance_table(plant.disturbance, times, plant.nv)
-    return float(np.max(np.linalg.norm(table, axis=1)))
+    steps = int(round(setup.duration / setup.dt))
+    largest = 0.0
+    for begin in range(0, steps, CHUNK_STEPS):  # chunk by chunk: a long run fits in memory
+        times = stage_times(0.0, setup.dt, begin, min(begin + CHUNK_STEPS, steps))
+        table = disturbance_table(plant.disturbance, times, plant.nv)
+        largest = max(largest, float(np.max(np.linalg.norm(table, axis=1))))
+    return largest
 
 
 # --- 4. controller --------------------------------------------------------------------------------
