@@ -39,7 +39,9 @@ def main() -> None:
 def run_paper_study(args: argparse.Namespace) -> None:
     setup = scenarios.Setup()
     plan = study.plan_runs(setup, scenarios.paper_study())
-    result = study.run_study(plan, args.out, force=args.force,
+    # ensemble=True: the chaotic cell (uncertain model, conventional law) is reported as the
+    # median and range over starts moved by ≤ 1e-12 m, not as one run's digits
+    result = study.run_study(plan, args.out, force=args.force, ensemble=True,
                              command=[Path(__file__).name, *sys.argv[1:]])
 
     # The figures need the runs' arrays, which the study's files do not keep: simulate those

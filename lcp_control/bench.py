@@ -104,6 +104,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="redo finished runs; replace an output folder of other parameters")
     parser.add_argument("--html", action="store_true",
                         help="also write best.html, a meshcat page of the best run")
+    parser.add_argument("--ensemble", action="store_true",
+                        help="also run every cell with its start moved by 1e-15 … 1e-12 m and "
+                             "report a chaotic cell as its median and range")
     parser.add_argument("--batch", type=int, default=DEFAULT_BATCH, metavar="B",
                         help="runs per call of the compiled engine (results do not depend on "
                         "it)")
@@ -278,7 +281,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         command = [PROG, *(sys.argv[1:] if argv is None else argv)]
         result = run_study(plan, args.out, jobs=args.jobs, scheduler=args.scheduler,
                            force=args.force, progress=progress, command=command,
-                           batch=args.batch)
+                           batch=args.batch, ensemble=args.ensemble)
         progress.close()
         if args.html:
             page = write_best_html(result, Path(args.out) / "best.html")

@@ -89,20 +89,47 @@ def _num(value: float | None, spec: str, scale: float = 1.0) -> str:
     return format(scale * value, spec)
 
 
-#: header, width and alignment, cell. Errors in mm (rows hold metres), voltages in V.
+def _robust(row: dict, key: str, spec: str, scale: float = 1.0, of: str | None = None) -> str:
+    """A row's ``key`` (times ``scale``), or for a chaotic cell
+    (:mod:`lcp_control.study.ensemble`) the median over its ensemble of ``of`` (default
+    ``key``), marked ``~``."""
+    if row.get("chaotic"):
+        return _num(row["ensemble"][of or key]["median"], spec, scale) + "~"
+    return _num(row[key], spec, scale)
+
+
+def _range(row: dict, key: str, spec: str, scale: float = 1.0) -> str:
+    """min–max of ``key`` over a chaotic cell's ensemble."""
+    span = row["ensemble"][key]
+    return f"{_num(span['min'], spec, scale)}–{_num(span['max'], spec, scale)}"
+
+
+#: header, width and alignment, cell. Errors in mm, IAE and RMS scaled from m, voltages in V.
 _COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
     ("terms", ">5", lambda r: f"{r['terms']}"),
     ("scenario", "<22", lambda r: r["scenario"]),
     ("basis", "<9", lambda r: r["basis"] if r["uses_basis"] else "-"),
-    ("C_f [mm]", ">9", lambda r: _num(r["C_f_mm"], ".4f")),
-    ("IAE [mm·s]", ">10", lambda r: _num(r["iae_ms"], ".4f", 1e3)),
-    ("RMS [mm]", ">9", lambda r: _num(r["rms_m"], ".4f", 1e3)),
+    ("C_f [mm]", ">9", lambda r: _robust(r, "C_f_mm", ".4f")),
+    ("IAE [mm·s]", ">10", lambda r: _robust(r, "iae_ms", ".4f", 1e3)),
+    ("RMS [mm]", ">9", lambda r: _robust(r, "rms_m", ".4f", 1e3 if not r.get("chaotic") else 1.0,
+                                         of="C_f_mm")),
     ("max|v| [V]", ">10", lambda r: _num(r["max_abs_voltage_V"], ".3f")),
     ("sat", ">5", lambda r: _num(max(r["saturation_fraction"] or [0.0]), ".2f")),
-    ("final [mm]", ">10", lambda r: _num(r["final_error_mm"], ".4f")),
+    ("final [mm]", ">10", lambda r: _robust(r, "final_error_mm", ".4f")),
     ("feedback", "<15", lambda r: ",".join(r["feedback"])),
     ("wall [s]", ">8", lambda r: _num(r["wall_s"], ".3f")),
     ("sim s/s", ">7", lambda r: _num(r["sim_s_per_wall_s"], ".2f")),
+)
+
+
+#: The ranges of the chaotic cells over their ensembles.
+_RANGE_COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
+    ("terms", ">5", lambda r: f"{r['terms']}"),
+    ("scenario (chaotic)", "<22", lambda r: r["scenario"]),
+    ("C_f range [mm]", ">15", lambda r: _range(r, "C_f_mm", ".4f")),
+    ("IAE range [mm·s]", ">17", lambda r: _range(r, "iae_ms", ".4f", 1e3)),
+    ("final range [mm]", ">17", lambda r: _range(r, "final_error_mm", ".4f")),
+    ("max|v| command range [V]", ">25", lambda r: _range(r, "max_abs_voltage_command_V", ".1f")),
 )
 
 
@@ -153,6 +180,10 @@ def table(rows: Sequence[dict],
         lines += ["", "*  best size of its scenario (lowest C_f = RMS task error in mm)"]
     if any(r.get("shared") for r in rows):
         lines.append("=  scenario uses no basis: one run serves every size")
+    if any(r.get("chaotic") for r in rows):
+        offsets = next(r for r in rows if r.get("chaotic"))["ensemble"]["start_offsets_m"]
+        lines.append(f"~  chaotic cell: median over {len(offsets)} starts moved by "
+                     f"{', '.join(f'{o:g}' for o in offsets)} m; its ranges follow the table")
     return "\n".join(lines)
 
 
@@ -167,6 +198,12 @@ def study_table(result: StudyResult) -> str:
                  ("TV [V/s]", ">9", lambda r: _num(r["voltage_variation_V_per_s"], ".1f")))
         columns = swept + _COLUMNS[:5] + extra + _COLUMNS[5:9]
     lines = [table(result.rows, columns)]
+    chaotic = [r for r in result.rows if r.get("chaotic")]
+    if chaotic:
+        header = "  ".join(f"{h:{fmt}}" for h, fmt, _ in _RANGE_COLUMNS)
+        lines += ["", header, "-" * len(header)]
+        lines += ["  ".join(f"{cell(r):{fmt}}" for _, fmt, cell in _RANGE_COLUMNS)
+                  for r in chaotic]
     best = result.best
     if best is not None:
         lines.append(f"best: {best['terms']} terms ({best['scenario']}, {best['basis']}), "

@@ -69,16 +69,22 @@ WITHIN: dict[str, dict[str, str]] = {
 }
 
 
+def _suffix(key: str) -> str | None:
+    return next((suffix[1:] for suffix in SUFFIXES if key.endswith(suffix)), None)
+
+
 def unit_of(key: str, within: tuple[str, ...] = ()) -> str | None:
-    """The unit of a result key: its suffix's, else its entry in :data:`WITHIN` for the
-    nearest of the enclosing entries ``within`` (outermost first) that has one, else in
-    :data:`UNITS`; None: none of these."""
-    for suffix in SUFFIXES:
-        if key.endswith(suffix):
-            return suffix[1:]
+    """The unit of a result key: its suffix's; else, for the nearest of the enclosing entries
+    ``within`` (outermost first) that says, its entry in :data:`WITHIN` or its own suffix (a
+    number under ``C_f_mm``, such as its median, is in mm); else its entry in :data:`UNITS`;
+    None: none of these."""
+    if (unit := _suffix(key)) is not None:
+        return unit
     for outer in reversed(within):
         if outer in WITHIN:
             return WITHIN[outer].get(key)
+        if (unit := _suffix(outer)) is not None:
+            return unit
     return UNITS.get(key)
 
 
@@ -86,7 +92,8 @@ def units_table() -> dict:
     """The ``"units"`` entry of a result file: the suffix rule and :data:`UNITS`."""
     return {
         "rule": "a key ending in " + ", ".join(SUFFIXES) + " is in that unit (fraction and "
-                "ratio: dimensionless; m2s: m²·s; ms: m·s); every other number's unit is here",
+                "ratio: dimensionless; m2s: m²·s; ms: m·s), and so is every number under it "
+                "(a median of C_f_mm is in mm); every other number's unit is here",
         "keys": dict(UNITS),
         "within": {outer: dict(keys) for outer, keys in WITHIN.items()},
     }

@@ -720,3 +720,22 @@ def test_an_output_folder_that_cannot_be_created_is_one_line(capsys, out, reason
     assert code == 2
     assert err.strip().splitlines() == [
         f"lcp-bench: error: output folder {out!r} cannot be created: {reason}"]
+
+
+def test_ensemble_marks_the_chaotic_cell_with_its_median_and_range(tmp_path, capsys):
+    """The chattering cell moves with its start by ≤ 1e-12 m: its table cell is the median
+    over the ensemble, marked ~, its ranges are printed, and the CSV carries them."""
+    code, out, err = run_cli(capsys, "--duration", "2", "--sizes", "11", "--scenarios",
+                             "nominal", "uncertain-conventional", "--ensemble", "--out", tmp_path)
+    assert code == 0, err
+    rows = {r["scenario"]: r for r in json.loads((tmp_path / "results.json").read_text())["rows"]}
+    assert rows["uncertain-conventional"]["chaotic"] and not rows["nominal"]["chaotic"]
+    span = rows["uncertain-conventional"]["ensemble"]["C_f_mm"]
+    line = next(ln for ln in out.splitlines() if ln.split()[1:2] == ["uncertain-conventional"])
+    assert f"{span['median']:.4f}~" in line
+    assert f"{span['min']:.4f}–{span['max']:.4f}" in out
+    nominal = next(ln for ln in out.splitlines() if ln.split()[1:2] == ["nominal"])
+    assert "~" not in nominal and f"{rows['nominal']['C_f_mm']:.4f}" in nominal
+    table = list(csv.DictReader(io.StringIO((tmp_path / "results.csv").read_text())))
+    cell = next(r for r in table if r["scenario"] == "uncertain-conventional")
+    assert float(cell["C_f_mm_max"]) == span["max"] and cell["chaotic"] == "True"

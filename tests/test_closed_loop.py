@@ -7,7 +7,7 @@ import pytest
 from feedback_probe import Reading  # tests/feedback_probe.py
 
 import lcp_control as lc
-from lcp_control import scenarios
+from lcp_control import scenarios, study
 
 SHORT = scenarios.Setup(duration=2.0)
 
@@ -154,27 +154,42 @@ def test_unknown_scenario_lists_names():
         scenarios.build_run(SHORT, "robust")
 
 
-def test_paper_relations_on_the_full_study():
-    """The relations the paper reports, on the default 10 s study (≈ 10 s of CPU)."""
-    setup = scenarios.Setup()
-    rows = {}
-    for scenario, terms in scenarios.paper_study():
-        run = scenarios.build_run(setup, scenario, terms=terms)
-        rows[run.name] = scenarios.record(run, run.simulate())
+def test_paper_relations_on_the_full_study(tmp_path):
+    """The relations the paper reports, on the default 10 s study, for every member of each
+    cell's start-perturbation ensemble (lcp_control.study.ensemble): a relation must not hang
+    on the digits of one chaotic run (≈ 15 s of CPU)."""
+    plan = study.plan_runs(scenarios.Setup(), scenarios.paper_study())
+    result = study.run_study(plan, tmp_path, ensemble=True)
+    rows = {row["name"]: row for row in result.rows}
+
+    def low(name, key="C_f_mm"):
+        return rows[name]["ensemble"][key]["min"]
+
+    def high(name, key="C_f_mm"):
+        return rows[name]["ensemble"][key]["max"]
+
     sizes = [rows[f"nominal-legendre-{m}"]["C_f_mm"] for m in scenarios.PAPER_TERMS]
-    nominal = rows["nominal-legendre-11"]
     assert (max(sizes) - min(sizes)) / min(sizes) <= 0.01  # flat over 11–19 terms
-    assert rows["uncertain-legendre-11"]["C_f_mm"] > nominal["C_f_mm"]
-    assert rows["no-robust"]["C_f_mm"] > 1.1 * nominal["C_f_mm"]  # u_r = 0 is clearly worse
+    assert low("uncertain-legendre-11") > high("nominal-legendre-11")
+    assert low("no-robust") > 1.1 * high("nominal-legendre-11")  # u_r = 0 is clearly worse
     for name in ("nominal-legendre-11", "uncertain-legendre-11"):
-        assert rows[name]["final_error_mm"] < 1.0
+        assert high(name, "final_error_mm") < 1.0
     # the full grid: under the uncertain model u_r is what keeps the error small, and the
     # conventional bound, which then covers the model error, drives the motors into saturation
-    assert rows["uncertain-no-robust"]["C_f_mm"] > 5 * rows["uncertain-legendre-11"]["C_f_mm"]
+    assert low("uncertain-no-robust") > 5 * high("uncertain-legendre-11")
+    assert low("uncertain-conventional", "max_abs_voltage_command_V") > 200.0
     assert max(rows["uncertain-conventional"]["saturation_fraction"]) > 0.5
+    # only the saturating cell is chaotic; its range holds its own run and brackets the median
+    assert {name for name, row in rows.items() if row["chaotic"]} == {"uncertain-conventional"}
+    chaotic = rows["uncertain-conventional"]["ensemble"]["C_f_mm"]
+    assert chaotic["min"] <= rows["uncertain-conventional"]["C_f_mm"] <= chaotic["max"]
+    assert chaotic["min"] < chaotic["median"] < chaotic["max"]
+    assert chaotic["max"] - chaotic["min"] > 5e-5  # moves by more than its printed digits
     for name, row in rows.items():
         if name != "uncertain-conventional":
             assert row["saturation_fraction"] == [0.0, 0.0, 0.0]  # no command beyond ±40 V
+            spread = row["ensemble"]["C_f_mm"]
+            assert spread["max"] - spread["min"] <= 5e-5  # the printed digits hold
         assert row["max_abs_coefficient_V"] < 100.0
 
 

@@ -12,7 +12,7 @@ from lcp_control.units import UNITS, unit_of
 
 
 @pytest.mark.parametrize("options", [
-    [],  # the six-cell grid
+    ["--ensemble"],  # the six-cell grid, the chaotic cell with its ensemble
     ["--current-noise", "0.01", "--rate", "500", "--disturbance", "step:0.1@0.1",
      "--payload", "0.2", "--payload-time", "0.1", "--scenarios", "conventional", "uncertain"],
     ["--monte-carlo", "2", "--vary", "mass=10%", "--scenarios", "nominal", "conventional"],

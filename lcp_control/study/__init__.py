@@ -44,6 +44,7 @@ Modules, each importing only those listed before it:
 
 from __future__ import annotations
 
+from .ensemble import START_OFFSETS_M, add_ensembles
 from .execution import DEFAULT_BATCH, chunks, execute, simulate_row, simulate_specs
 from .figures import plot_study, write_best_html
 from .folder import StudyFolder, study_parameters, versions
@@ -56,10 +57,12 @@ __all__ = [
     "CSV_COLUMNS",
     "DEFAULT_BATCH",
     "RunSpec",
+    "START_OFFSETS_M",
     "StudyFolder",
     "StudyPlan",
     "StudyResult",
     "TIMING_KEYS",
+    "add_ensembles",
     "chunks",
     "execute",
     "parse_sizes",

@@ -90,12 +90,27 @@ class StudyResult:
             sweeps.fields_of(self.plan.sweep)
         if self.plan.variation is not None:
             columns += ["index", *(s.name for s in self.plan.variation.spreads)]
-        return _csv([{**row, **row.get("draws", {})} for row in self.rows], columns)
+        if any("ensemble" in row for row in self.rows):  # median, min, max of a chaotic cell
+            columns += ["chaotic", *(f"{key}_{stat}" for key in ENSEMBLE_KEYS
+                                     for stat in ("median", "min", "max"))]
+        return _csv([{**row, **row.get("draws", {}), **_ensemble_columns(row)}
+                     for row in self.rows], columns)
 
     def statistics_csv(self) -> str:
         """A Monte-Carlo study's statistics per scenario as CSV text."""
         stats = (self.monte_carlo or {}).get("statistics", [])
         return _csv(stats, ["scenario", *montecarlo.STATISTICS])
+
+
+#: The quantities a start-perturbation ensemble reports (:mod:`lcp_control.study.ensemble`).
+ENSEMBLE_KEYS = ("C_f_mm", "iae_ms", "final_error_mm", "max_abs_voltage_command_V")
+
+
+def _ensemble_columns(row: dict) -> dict:
+    """``C_f_mm_median``, ``…_min``, ``…_max``, … of a row's ensemble (none without one)."""
+    entry = row.get("ensemble") or {}
+    return {f"{key}_{stat}": entry[key][stat] for key in ENSEMBLE_KEYS if key in entry
+            for stat in ("median", "min", "max")}
 
 
 def _csv(rows: Sequence[dict], columns: Sequence[str]) -> str:

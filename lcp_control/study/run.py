@@ -9,6 +9,7 @@ from pathlib import Path
 
 from ..exceptions import ParameterError
 from ..files import write_atomic, write_figure, write_json
+from .ensemble import add_ensembles
 from .execution import DEFAULT_BATCH, execute
 from .figures import results_figure
 from .folder import StudyFolder
@@ -26,6 +27,7 @@ def run_study(
     progress: Callable[[int, int, dict | None], None] | None = None,
     command: Sequence[str] | None = None,
     batch: int = DEFAULT_BATCH,
+    ensemble: bool = False,
 ) -> StudyResult:
     """Run the plan's missing runs into ``out`` and write its results files.
 
@@ -40,6 +42,9 @@ def run_study(
             None, ``done`` the runs found finished) and then after each run, once its file is
             in ``runs/`` (so a callback sees ``done`` whole run files there, the lock held).
         command: The command line, stored in ``results.json``.
+        ensemble: Also run every cell at the perturbed starts of
+            :mod:`~lcp_control.study.ensemble` (not kept in ``runs/``) and report a chaotic
+            cell as its median and range.
     """
     if jobs < 1:
         raise ParameterError(f"jobs={jobs}: expected at least 1 process")
@@ -63,6 +68,8 @@ def run_study(
                 progress(done, len(wanted), row)
         result = StudyResult(plan, table_rows(plan, runs), simulated=len(missing),
                              reused=len(wanted) - len(missing))
+        if ensemble:
+            add_ensembles(result, threads=max(1, jobs))
         result.wall_s = time.perf_counter() - start
         write_results(result, folder.path, command=command)
     return result

@@ -1,0 +1,66 @@
+"""Start-perturbation ensembles: which cells of a study are chaotic, and their ranges.
+
+A run whose voltage chatters (u_r switching outside its boundary layer, drives at ±v_max) is
+sensitive to rounding: its C_f moves in the third or fourth digit when its start moves by
+10⁻¹⁵ m. Printing one such run's digits would claim a precision it does not have. So every cell
+of a study is run again with its start moved by each offset of :data:`START_OFFSETS_M` along
+the path plane's first axis (``Setup.initial_offset``; the path and everything else
+unchanged), and a cell is **chaotic** when one of :data:`PRINTED` moves across the ensemble by
+more than half a unit of the digit the table prints. A chaotic cell is reported as the median
+and the range [min, max] over the ensemble (the unperturbed run is one of its members); the
+other cells print their own run, which every member agrees with to the printed digits.
+
+Each row gains ``ensemble`` (the offsets and, per quantity, its median, min and max over the
+members) and ``chaotic`` (bool).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .execution import simulate_specs
+from .results import ENSEMBLE_KEYS, StudyResult
+
+#: The ensemble's start offsets [m] (Setup.initial_offset is ≥ 0): the run itself and six
+#: perturbations ≤ 10⁻¹² m.
+START_OFFSETS_M = (0.0, 1e-15, 3e-15, 1e-14, 1e-13, 3e-13, 1e-12)
+#: The quantities compared across the ensemble (results.ENSEMBLE_KEYS), and half a unit of the
+#: last digit the tables print of each (C_f, IAE, final error: 4 decimals in mm, mm·s;
+#: command: 1 decimal in V).
+PRINTED = dict(zip(ENSEMBLE_KEYS, (5e-5, 5e-8, 5e-5, 0.05), strict=True))
+
+
+def add_ensembles(result: StudyResult, *, threads: int = 1) -> None:
+    """Run every distinct cell of ``result`` at the perturbed starts and attach ``ensemble``
+    and ``chaotic`` to its rows (in place). Monte-Carlo studies are ensembles already and are
+    left alone."""
+    plan = result.plan
+    if plan.variation is not None:
+        return
+    specs = {spec.key: spec for spec in plan.runs}
+    perturbed = [(key, offset, specs[key].setup.replace(
+                      initial_offset=specs[key].setup.initial_offset + offset))
+                 for key in dict.fromkeys(row["key"] for row in result.rows)
+                 for offset in START_OFFSETS_M[1:]]
+    members = simulate_specs(
+        [type(specs[key])(setup, specs[key].scenario, specs[key].terms, None, specs[key].point)
+         for key, _, setup in perturbed], plan.robot, plan, threads=threads)
+    by_key: dict[str, list[dict]] = {}
+    for (key, _, _), row in zip(perturbed, members, strict=True):
+        by_key.setdefault(key, []).append(row)
+    for row in result.rows:
+        row["ensemble"], row["chaotic"] = summarise([row, *by_key[row["key"]]])
+
+
+def summarise(members: list[dict]) -> tuple[dict, bool]:
+    """The ``ensemble`` entry of a cell from its members' rows (the unperturbed run first),
+    and whether it is chaotic."""
+    entry: dict = {"start_offsets_m": list(START_OFFSETS_M)}
+    chaotic = False
+    for key, half_digit in PRINTED.items():
+        values = np.array([np.nan if m[key] is None else m[key] for m in members], dtype=float)
+        entry[key] = {"median": float(np.median(values)), "min": float(np.min(values)),
+                      "max": float(np.max(values))}
+        spread = float(np.max(values) - np.min(values))
+        chaotic |= not np.isfinite(spread) or spread > half_digit
+    return entry, bool(chaotic)
