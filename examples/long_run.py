@@ -80,7 +80,7 @@ def main() -> None:
         ax.set(xlabel="t [s]", ylabel="‖P̂(t) − P̂(0)‖", yscale="log", ylim=(1e-3, None),
                title=f"{model} model, {DURATION:g} s")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        plotting.legend_outside(ax, fontsize=8)
     write_figure(args.out / "coefficients.png", fig)
 
     fig, axes = plotting.subplots(1, 2, figsize=(11, 4), layout="constrained")
@@ -96,7 +96,7 @@ def main() -> None:
         ax.set(xlabel="t [s]", ylabel="max |v| commanded in each second [V]", yscale="log",
                title=f"{model} model")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
+        plotting.legend_outside(ax, fontsize=8)
     write_figure(args.out / "voltage.png", fig)
 
     columns = (

@@ -104,7 +104,7 @@ def plot_against_noise(runs: list[dict], keys: list[tuple[str, str]], title: str
         ax.set_xticks(list(x), [f"{s:g}" for s in levels])
         ax.set(xlabel="current noise σ_I [A]", ylabel=label, yscale="log")
         ax.grid(alpha=0.3)
-    axes[0][0].legend(fontsize=7, loc="best")
+    plotting.legend_outside(fig, fontsize=7)
     fig.suptitle(f"{title}\nmedian over seeds, bars: min–max", fontsize=10)
     return fig
 

@@ -77,7 +77,7 @@ def plot_boundaries(results: dict[float, study.StudyResult]):
         ax.set_yticks(range(len(vy)), [f"{v:.2g}" for v in vy], fontsize=7)
         ax.set(xlabel="γ", ylabel="λ", xlim=(-0.5, len(vx) - 0.5), ylim=(-0.5, len(vy) - 0.5),
                title=f"{scenario}: saturation starts right of / below each line")
-        ax.legend(fontsize=8, loc="upper left")
+        plotting.legend_outside(ax, fontsize=8)
         ax.grid(alpha=0.2)
     return fig
 

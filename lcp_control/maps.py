@@ -96,7 +96,7 @@ def plot_lines(rows: Sequence[dict], scenarios: Sequence[str],
                sweep: Sequence[tuple[str, tuple]], title: str = ""):
     """C_f and the chattering index against a single swept field, per scenario (median over
     any further swept fields)."""
-    from .plotting import subplots
+    from .plotting import legend_outside, subplots
 
     field, values = sweep[0]
     fig, axes = subplots(1, 2, figsize=(10, 4), layout="constrained")
@@ -110,7 +110,7 @@ def plot_lines(rows: Sequence[dict], scenarios: Sequence[str],
         ax.set_xticks(range(len(values)), [f"{v:.3g}" for v in values])
         ax.set(xlabel=field, ylabel=label, yscale="log")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+    legend_outside(fig, fontsize=7)
     if title:
         fig.suptitle(title)
     return fig

@@ -76,7 +76,7 @@ def statistics(rows: Sequence[dict], scenarios: Sequence[str]) -> list[dict]:
 
 def plot(rows: Sequence[dict], scenarios: Sequence[str], title: str = ""):
     """ECDF (left) and box plot (right) of C_f [mm] per scenario; returns the figure."""
-    from .plotting import subplots
+    from .plotting import legend_outside, subplots
 
     fig, (ax_ecdf, ax_box) = subplots(1, 2, figsize=(10, 4), layout="constrained")
     data, labels = [], []
@@ -91,7 +91,7 @@ def plot(rows: Sequence[dict], scenarios: Sequence[str], title: str = ""):
     ax_ecdf.set(xlabel="$C_f$ [mm]", ylabel="fraction of runs ≤ $C_f$",
                 title="ECDF of the tracking cost")
     ax_ecdf.grid(alpha=0.3)
-    ax_ecdf.legend(loc="lower right")
+    legend_outside(ax_ecdf)
     if data:
         ax_box.boxplot(data, whis=(5, 95), showfliers=True)
         ax_box.set_xticks(range(1, len(labels) + 1), labels)

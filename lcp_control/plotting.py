@@ -23,6 +23,19 @@ def subplots(*args, figsize=None, layout=None, dpi=None, **kwargs):
     return figure, figure.subplots(*args, **kwargs)
 
 
+def legend_outside(target, **kwargs) -> None:
+    """The legend of ``target`` outside its data: to the right of an axes, or, for a figure
+    (a legend shared by its panels), in the figure's right margin. No legend covers data.
+
+    Needs ``layout="constrained"`` (as :func:`subplots` figures here use) to make room."""
+    if isinstance(target, Figure):
+        handles, labels = target.axes[0].get_legend_handles_labels()
+        target.legend(handles, labels, loc="outside right upper", **kwargs)
+    else:
+        target.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
+                      **kwargs)
+
+
 def _axes(ax):
     if ax is None:
         fig, ax = subplots(figsize=(6.4, 4.0), layout="constrained")
@@ -35,7 +48,7 @@ def _finish(ax, ylabel: str, title: str, ncol: int = 2) -> None:
     ax.set_xlabel("t [s]")
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)
-    ax.legend(loc="best", ncol=ncol, fontsize="small" if ncol > 2 else None)
+    legend_outside(ax, ncol=max(1, ncol // 2), fontsize="small" if ncol > 2 else None)
     ax.set_title(title)
 
 
@@ -49,7 +62,7 @@ def plot_plane(result: SimulationResult, plane: str = "xy", ax=None, title: str 
     ax.set_xlabel(f"{plane[0]} [m]")
     ax.set_ylabel(f"{plane[1]} [m]")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.legend(loc="best")
+    legend_outside(ax)
     ax.set_title(title or f"Tracking in the {plane} plane")
     return fig
 
@@ -65,17 +78,58 @@ def plot_error(result: SimulationResult, ax=None, title: str | None = None):
     return fig
 
 
+#: A voltage whose total variation exceeds this [V/s] chatters (a smooth run here: ~9 V/s); its
+#: plot adds a zoomed window of :data:`ZOOM_S` where the switching can be seen.
+CHATTER_V_PER_S = 500.0
+ZOOM_S = 0.05
+
+
+def chattering_window(result: SimulationResult, width: float = ZOOM_S) -> tuple[int, int] | None:
+    """Sample range [start, stop) of the ``width`` [s] window where the applied voltage varies
+    most (total variation summed over the motors), or None when the voltage does not chatter
+    (total variation per second ≤ :data:`CHATTER_V_PER_S`) or the run is shorter."""
+    t, v = result.t, result.voltage
+    if len(t) < 3 or t[-1] - t[0] <= width:
+        return None
+    steps = np.abs(np.diff(v, axis=0)).sum(axis=1)
+    if steps.sum() / (t[-1] - t[0]) <= CHATTER_V_PER_S:
+        return None
+    n = max(2, int(round(width / (t[1] - t[0]))))
+    moving = np.convolve(steps, np.ones(n - 1), mode="valid")  # variation of each window
+    start = int(np.argmax(moving))
+    return start, start + n
+
+
 def plot_voltage(result: SimulationResult, ax=None, names: list[str] | None = None,
                  title: str | None = None):
-    """Applied motor voltages [V] vs time, with ±v_max (Fig. 3, 6)."""
-    fig, ax = _axes(ax)
-    for j in range(result.voltage.shape[1]):
-        label = names[j] if names else f"motor {j + 1}"
-        ax.plot(result.t, result.voltage[:, j], lw=0.9, label=label)
+    """Applied motor voltages [V] vs time, with ±v_max (Fig. 3, 6).
+
+    A chattering voltage (:func:`chattering_window`) on a new figure gets a second panel: the
+    50 ms where it switches most, drawn sample by sample with markers, so that the switching
+    and every motor's trace can be seen (over the whole run they fill a band between ±v_max).
+    """
+    window = chattering_window(result) if ax is None else None
+    if window is not None:
+        fig, (ax, zoom) = subplots(2, 1, figsize=(6.4, 6.4), layout="constrained")
+    else:
+        fig, ax = _axes(ax)
     vmax = float(np.max(result.v_max))
-    ax.axhline(vmax, color="r", ls=":", lw=1.0, label=f"±{vmax:g} V limit")
-    ax.axhline(-vmax, color="r", ls=":", lw=1.0)
+    axes = [ax] if window is None else [ax, zoom]
+    for k, axis in enumerate(axes):
+        cut = slice(None) if k == 0 else slice(*window)
+        for j in range(result.voltage.shape[1]):
+            label = names[j] if names else f"motor {j + 1}"
+            # a thinner line over a wider one, so that no motor's trace hides another's
+            axis.plot(result.t[cut], result.voltage[cut, j], lw=1.6 - 0.5 * j / 2, alpha=0.8,
+                      marker="." if k else None, ms=3, label=label, zorder=3 + j)
+        axis.axhline(vmax, color="r", ls=":", lw=1.0, label=f"±{vmax:g} V limit")
+        axis.axhline(-vmax, color="r", ls=":", lw=1.0)
     _finish(ax, "voltage [V]", title or "Motor voltages")
+    if window is not None:
+        t0, t1 = result.t[window[0]], result.t[window[1] - 1]
+        ax.axvspan(t0, t1, color="0.85", zorder=0)
+        _finish(zoom, "voltage [V]", f"the {1e3 * ZOOM_S:g} ms of most switching "
+                                      f"({t0:.3f}–{t1:.3f} s), every sample")
     return fig
 
 

@@ -72,10 +72,16 @@ def test_scara_example_writes_figures_summary_and_page(tmp_path):
     assert {k: runs["nominal-legendre-11"][k] for k in keys} == {k: direct[k] for k in keys}
 
     # the printed table: one line per run, ending in its mark (* best size, = basis-free)
+    # the chaotic cell (and only it) prints its ensemble's median, marked ~, and its range
     for name, row in runs.items():
         mark = " *" if row["best"] else " =" if row["shared"] else ""
-        line = rf"^\s*{row['terms']}\s+{row['scenario']}\s.*\s{row['C_f_mm']:.4f}\s.*\d"
+        cost = (f"{row['ensemble']['C_f_mm']['median']:.4f}~" if row["chaotic"]
+                else f"{row['C_f_mm']:.4f}")
+        line = rf"^\s*{row['terms']}\s+{row['scenario']}\s.*\s{re.escape(cost)}\s.*\d"
         assert re.search(line + re.escape(mark) + "$", stdout, re.MULTILINE), name
+    assert [name for name, row in runs.items() if row["chaotic"]] == ["uncertain-conventional"]
+    span = runs["uncertain-conventional"]["ensemble"]["C_f_mm"]
+    assert f"{span['min']:.4f}–{span['max']:.4f}" in stdout
     assert [r["name"] for r in summary["runs"] if r["best"]] == [
         "uncertain-legendre-11", min((r for r in runs.values() if r["scenario"] == "nominal"),
                                      key=lambda r: r["C_f_mm"])["name"]]

@@ -30,6 +30,7 @@ LAYERS: dict[str, tuple[str, ...]] = {
     "presentation": ("files", "plotting", "viewer"),
     "composition": ("choices", "run", "stages", "scenarios", "sweeps", "montecarlo"),
     "studies": ("study", "study.plan", "study.execution", "study.folder", "study.results",
+                "study.ensemble",
                 "study.figures", "study.run", "maps", "report", "bench"),
 }
 ORDER = list(LAYERS)

@@ -46,7 +46,7 @@ def plot_study(result: StudyResult):
     """C_f [mm] and wall time [s] against the number of terms, one line per scenario."""
     # Imported here, not at the top: workers that only simulate need no matplotlib. The
     # plotting module selects the non-interactive backend.
-    from ..plotting import subplots
+    from ..plotting import legend_outside, subplots
 
     fig, (ax_cost, ax_wall) = subplots(1, 2, figsize=(10, 4), layout="constrained")
     for scenario in result.plan.scenarios:
@@ -66,5 +66,5 @@ def plot_study(result: StudyResult):
     for ax in (ax_cost, ax_wall):
         ax.grid(alpha=0.3)
         ax.set_xticks(list(result.plan.sizes))
-        ax.legend(loc="best")
+    legend_outside(fig)  # one legend for both panels
     return fig
