@@ -25,6 +25,7 @@ from .controllers.legendre import LEAKAGES
 from .engine import check_step
 from .exceptions import ParameterError
 from .motors import MotorParameters, MotorSet
+from .paths import CURVES, names_center, path_kind
 from .placement import Placement, fit_circle
 from .plant import ElectricPlant
 from .robot import Robot
@@ -65,6 +66,11 @@ class Setup:
     #: Keep every n-th step's sample in the result (the metrics still use every step), so a
     #: long run fits in memory: a day at dt = 2 ms with 1000 keeps 43 200 samples.
     record_every: int = 1
+    #: The desired path X_d(t) in text form (:func:`lcp_control.paths.parse_path`):
+    #: "circle" (the paper's, from center, radius, period, plane and ramp below),
+    #: "figure-eight", "waypoints:X,Y,Z/DWELL;...@v=V,a=A", "csv:FILE" or "module:function";
+    #: every path but a centerless circle or figure-eight is in world coordinates [m].
+    path: str = "circle"
     center: tuple[float, float, float] | None = (0.45, 0.15, 0.37)
     radius: float = 0.10
     period: float = 5.0
@@ -223,6 +229,11 @@ def validate_setup(setup: Setup, robot: Robot) -> None:
         check_number("Setup.basis_horizon", setup.basis_horizon)
     check_whole("Setup.terms", setup.terms, low=1)
     check_whole("Setup.seed", setup.seed)
+    if not isinstance(setup.path, str) or not setup.path.strip():
+        raise ParameterError(f"Setup.path={setup.path!r}: expected a path in text form, e.g. "
+                             f"'circle', 'waypoints:0.5,0.1,0.3;0.4,0.3,0.3@v=0.2,a=1' or "
+                             f"'csv:path.csv'")
+    path_kind(setup.path)  # an unknown kind is named now; the path is built by plan_path
     if setup.center is not None:
         check_vector("Setup.center", setup.center, 3, "a point [m] in the world frame")
     if setup.q_guess is not None:
@@ -239,6 +250,13 @@ def validate_setup(setup: Setup, robot: Robot) -> None:
                 f"Setup.motors[{name!r}] is a {type(motor).__name__}: expected MotorParameters"
             )
     MotorSet.for_robot(robot, overrides=setup.motors)  # names every unknown joint
+
+
+def placed_about_start(setup: Setup) -> bool:
+    """Whether ``setup.path`` is a circle or figure-eight placed about the tip's start (its
+    text gives no center and ``setup.center`` is None), not a path in world coordinates."""
+    return (setup.center is None and path_kind(setup.path) in CURVES
+            and not names_center(setup.path))
 
 
 #: Gear of the arms' motors: the paper's motor behind a 1:100 reduction (harmonic drives of
@@ -260,7 +278,10 @@ def arm_placement(
     :func:`lcp_control.placement.fit_circle` whose path the arm reaches and its motors can
     drive (5 cm in the xy plane from the arm's ready or best-conditioned pose comes first).
     Motors: the paper's, with gear :data:`ARM_GEAR` on revolute joints. Every other field of
-    ``changes`` replaces the default of the setup.
+    ``changes`` replaces the default of the setup. A ``path`` in world coordinates (not a
+    centerless circle or figure-eight, :func:`placed_about_start`) keeps the placement's axes
+    and plane; its start pose is solved from the placement's (``q_guess``), unless ``q0`` is
+    given.
 
     Raises:
         ParameterError: a given value is malformed or does not suit the robot.
@@ -280,8 +301,13 @@ def arm_placement(
         robot, motors, period=base.period, ramp=base.ramp, duration=base.duration, dt=base.dt,
         q0=q0, **explicit,
     )
+    pose = tuple(float(v) for v in placement.q0)
     setup = base.replace(axes=placement.axes, plane=placement.plane, radius=placement.radius,
-                         q0=tuple(float(v) for v in placement.q0))
+                         q0=pose)
+    if not placed_about_start(setup) and q0 is None:
+        # a path in world coordinates: the arm starts where inverse kinematics from the
+        # placement's pose puts the tip at the path's start
+        setup = setup.replace(q0=None, q_guess=pose)
     return setup, placement
 
 

@@ -98,20 +98,27 @@ def required_voltage(
 
 def reach(
     robot: Robot, trajectory: Trajectory, q0: np.ndarray, duration: float, samples: int = 200,
-    stop_above: float | None = None,
+    stop_above: float | None = None, extra_times: np.ndarray | None = None,
+    iterations: int = 50,
 ) -> tuple[float, float]:
     """(largest distance [m] from the path to the arm's reach, time [s] where it occurs).
 
-    Inverse kinematics within the joint limits from each of ``samples`` path points to the next,
-    starting at ``q0``; the distance is on the robot's task axes. With ``stop_above``, the scan
-    ends at the first point farther than that from the reach, and returns that point's distance
-    and time (a search needs only to know that a path fails, and where it starts to).
+    Inverse kinematics within the joint limits (at most ``iterations`` of them) from each of
+    ``samples`` path points to the next, starting at ``q0``; the distance is on the robot's
+    task axes (an upper bound: the closest point found). ``extra_times`` [s] (e.g. a
+    waypoint path's arrivals) are sampled too, in time order with the others. With
+    ``stop_above``, the scan ends at the first point farther than that from the reach, and
+    returns that point's distance and time (a search needs only to know that a path fails, and
+    where it starts to).
     """
     times = np.linspace(0.0, duration, samples)
+    if extra_times is not None and len(extra_times):
+        extra = np.asarray(extra_times, dtype=float)
+        times = np.union1d(times, extra[(extra >= 0.0) & (extra <= duration)])
     xd, _ = trajectory.sample(times)
     q, worst, when = np.asarray(q0, dtype=float), 0.0, 0.0
     for t, target in zip(times, xd, strict=True):
-        q, residual = robot.inverse_kinematics(target, q, iterations=50)
+        q, residual = robot.inverse_kinematics(target, q, iterations=iterations)
         if residual > worst:
             worst, when = residual, float(t)
         if stop_above is not None and worst > stop_above:
@@ -119,16 +126,32 @@ def reach(
     return worst, when
 
 
+#: Inverse-kinematics iterations for the distance of the point a refusal names (the scan of
+#: :func:`reach` uses 50 per sample).
+REFUSAL_ITERATIONS = 2000
+#: δ² [m²] of those iterations (δ = 1 cm; the scan's is 1e-6): at the edge of the workspace
+#: the light damping stalls about 1 mm short of the closest point.
+REFUSAL_DAMPING = 1e-4
+
+
+def point_text(point: np.ndarray) -> str:
+    """A path point [m] as a message shows it: ``(0.71, 0.02, 0.37)``, to 0.1 mm."""
+    texts = [f"{c:.4f}".rstrip("0").rstrip(".") for c in np.asarray(point, dtype=float)]
+    return "(" + ", ".join("0" if text in ("", "-0") else text for text in texts) + ")"
+
+
 def check_reachable(
     robot: Robot, trajectory: Trajectory, q0: np.ndarray, duration: float, samples: int = 200,
-    tolerance: float = 1e-4,
+    tolerance: float = 1e-4, extra_times: np.ndarray | None = None,
 ) -> float:
     """Largest distance [m] from the path to the arm's reach; raises when above ``tolerance``.
 
-    See :func:`reach`: a path that leaves the workspace is reported before any simulation,
-    with the closest reachable distance.
+    See :func:`reach` (``extra_times`` are sampled too): a path that leaves the workspace is
+    reported before any simulation with the time of the worst sample, the path point there and
+    its distance from the reach, e.g. "at t = 3.42 s the path point (0.71, 0.02, 0.37) m is
+    12.0 mm outside it".
     """
-    worst, when = reach(robot, trajectory, q0, duration, samples)
+    worst, when = reach(robot, trajectory, q0, duration, samples, extra_times=extra_times)
     if worst > tolerance:
         hint = ""
         if robot.nv < robot.task_dim:
@@ -136,9 +159,17 @@ def check_reachable(
                 f"; the arm has {robot.nv} degrees of freedom for {robot.task_dim} task axes: "
                 f"control only the axes it moves in (axes=...) and put the path in that plane"
             )
+        point = trajectory.sample(np.array([when]))[0][0]
+        # the scan's few, lightly damped iterations per sample stall near the stretched-out
+        # singularity, an upper bound; the named point's distance is run to convergence with
+        # more damping (from q0, keeping the scan's when that is closer)
+        closest = robot.inverse_kinematics(point, q0, iterations=REFUSAL_ITERATIONS,
+                                           damping=REFUSAL_DAMPING)[1]
+        worst = min(worst, closest)
         raise TrajectoryError(
             f"the desired path leaves the workspace of {robot.name!r}: at t = {when:.2f} s the "
-            f"closest reachable tip position is {worst * 1e3:.1f} mm from it{hint}"
+            f"path point {point_text(point)} m is {worst * 1e3:.1f} mm outside it (the "
+            f"closest reachable tip position){hint}"
         )
     return worst
 
@@ -165,9 +196,11 @@ def check_feasible(
     excess = report.first_excess()
     if excess is not None:
         k, j = excess
+        point = trajectory.sample(report.t[k:k + 1])[0][0]
         raise TrajectoryError(
             f"joint {plant.robot.dof_names[j]!r} would need {report.voltage[k, j]:.1f} V at "
-            f"t = {report.t[k]:.3f} s to follow the path; its limit is ±{plant.v_max[j]:g} V "
-            f"(slow the path down or pick a stronger motor or gear)"
+            f"t = {report.t[k]:.3f} s to follow the path, at the path point {point_text(point)} "
+            f"m; its limit is ±{plant.v_max[j]:g} V (slow the path down or pick a stronger "
+            f"motor or gear)"
         )
     return report

@@ -74,6 +74,8 @@ CSV_BOUNDARIES = ("not-a-knot", "clamped")
 
 _CURVES: dict[str, type[Circle] | type[FigureEight]] = {"circle": Circle,
                                                         "figure-eight": FigureEight}
+#: The kinds that are closed curves about a center (which a setup may place for an arm).
+CURVES = tuple(_CURVES)
 #: The kinds of path, as ``describe()["kind"]`` names them.
 PATH_KINDS = (*_CURVES, "waypoints", "csv", "function")
 _IMPORT_PATH = re.compile(r"[A-Za-z_]\w*(\.[A-Za-z_]\w*)*:[A-Za-z_]\w*(\.[A-Za-z_]\w*)*")
@@ -431,6 +433,63 @@ def parse_path(text: str, **circle_defaults: object) -> TaskPath:
     close = difflib.get_close_matches(head, (*_CURVES, "waypoints", "csv"), n=1)
     hint = f" (did you mean {close[0]!r}?)" if close else ""
     raise ParameterError(f"path {text!r}: unknown kind {head!r}{hint}; expected {_EXPECTED}")
+
+
+def path_kind(text: str) -> str:
+    """The kind (:data:`PATH_KINDS`) of the path ``text`` names, from the text alone: no file
+    is read and nothing imported.
+
+    Raises:
+        ParameterError: an unknown kind, as :func:`parse_path` names it.
+    """
+    text = str(text).strip()
+    head = re.match(r"[^:@]*", text).group().strip()
+    if head in (*_CURVES, "waypoints", "csv"):
+        return head
+    if _IMPORT_PATH.fullmatch(re.sub(r"\s+", "", text)):
+        return "function"
+    close = difflib.get_close_matches(head, (*_CURVES, "waypoints", "csv"), n=1)
+    hint = f" (did you mean {close[0]!r}?)" if close else ""
+    raise ParameterError(f"path {text!r}: unknown kind {head!r}{hint}; expected {_EXPECTED}")
+
+
+def names_center(text: str) -> bool:
+    """Whether ``text``, a circle or a figure-eight, gives its center (``circle:X,Y,Z...``);
+    without one the center is a default (e.g. placed about an arm's start)."""
+    text = re.sub(r"\s+", "", str(text))
+    return path_kind(text) in _CURVES and text[len(path_kind(text)):].startswith(":")
+
+
+#: Options of a path's text form that a sweep may set, by kind (:func:`with_option`).
+SWEEPABLE = {"circle": ("radius", "period", "ramp", "phase"),
+             "figure-eight": ("radius", "period", "ramp"), "waypoints": ("v", "a")}
+
+
+def with_option(text: str, key: str, value: float) -> str:
+    """``text`` with its option ``key`` (after ``@``) set to ``value``, added if absent: the
+    path of one point of a sweep over a path parameter (``circle@radius=0.05``, a waypoint
+    path's speed limit ``v``). The text is not parsed further: :func:`parse_path` checks it.
+
+    Raises:
+        ParameterError: the kind has no such option to sweep (:data:`SWEEPABLE`), or a
+            waypoint path timed by ``T=...`` is given a limit.
+    """
+    compact = re.sub(r"\s+", "", str(text))
+    kind = path_kind(compact)
+    keys = SWEEPABLE.get(kind, ())
+    if key not in keys:
+        offer = (f"options to sweep: {list(keys)}" if keys else
+                 f"only {', '.join(f'{k} {list(v)}' for k, v in SWEEPABLE.items())} have options "
+                 f"to sweep")
+        raise ParameterError(f"path {compact!r}: a {kind} path has no option {key!r} to "
+                             f"sweep; {offer}")
+    body, at, options = compact.partition("@")
+    pairs = dict(_options(compact, options, at))
+    if kind == "waypoints" and "T" in pairs:
+        raise ParameterError(f"path {compact!r}: timed by T=...; give v=SPEED,a=ACCELERATION "
+                             f"to sweep {key!r}")
+    pairs[key] = _number_text(value)
+    return f"{body}@{','.join(f'{k}={v}' for k, v in pairs.items())}"
 
 
 def format_path(path: TaskPath | Mapping) -> str:

@@ -19,7 +19,7 @@ from .plant import ElectricPlant
 from .result import SimulationResult
 from .robot import Robot
 from .sensing import Sampling, Sensing
-from .trajectories import Circle
+from .trajectories import TaskPath
 
 
 @dataclass
@@ -27,7 +27,8 @@ class Run:
     """Everything one simulation needs, built from a :class:`Setup` and a scenario.
 
     ``plant`` is the truth (robot and motors, disturbance φ(t) [V], payload); ``controller``
-    was built from a nominal model of it; ``trajectory`` is X_d(t) [m]; ``q0`` the start
+    was built from a nominal model of it; ``trajectory`` is X_d(t) [m] (world frame; its
+    ``describe()`` goes into the run's row); ``q0`` the start
     configuration (nq: rad per revolute joint, m per prismatic one), at rest with I_a = 0.
     ``basis`` and ``terms`` are the run's basis and size (carried by laws without a basis too,
     so that tables line up); ``sensing`` and ``sampling`` are None for the paper's exact
@@ -40,7 +41,7 @@ class Run:
     robot: Robot
     plant: ElectricPlant
     controller: Controller
-    trajectory: Circle
+    trajectory: TaskPath
     q0: np.ndarray
     basis: str = "legendre"
     terms: int = 11
@@ -75,6 +76,8 @@ def record(run: Run, result: SimulationResult) -> dict:
         "uses_basis": "terms" in params,
         **result.summary(),  # max_abs_voltage applied, max_abs_voltage_command asked for
         "robot": run.robot.name,
+        # the path and its parameters (a CSV file's SHA-256, a function's source hash)
+        "path": run.trajectory.describe(),
         "controller_parameters": params,
         "sensing": result.sensing,
         "disturbance": {

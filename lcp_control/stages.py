@@ -3,9 +3,10 @@
     robot  ─▶  path and start  ─▶  plant  ─▶  controller  ─▶  run (sensing, sampling)
 
 * :func:`setup_robot`       the arm the setup names, checked against the setup, on its axes;
-* :func:`plan_path`         the desired circle X_d(t) and the start configuration q0 (IK),
-  checked against the workspace;
+* :func:`plan_path`         the desired path X_d(t) (``Setup.path``) and the start
+  configuration q0 (IK), checked: the start, the span, the workspace;
 * :func:`build_plant`       the truth: motors, disturbance φ(t), payload, checked against dt;
+  :func:`check_drivable` checks the voltage the path needs against the motors' limits;
 * :func:`build_controller`  the scenario's nominal model and law;
 * :func:`build_sensing`     what the controller receives: sensor chains and digital control;
 * :func:`build_run`         the stages above, in this order, joined into a
@@ -21,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from .bases import make_basis
-from .choices import Setup, validate_setup
+from .choices import Setup, placed_about_start, validate_setup
 from .controllers import (
     Controller,
     ConventionalRobustController,
@@ -32,16 +33,17 @@ from .controllers import (
 from .disturbances import parse_disturbance
 from .engine import CHUNK_STEPS, check_step, disturbance_table
 from .exceptions import ParameterError, TrajectoryError
-from .feasibility import check_reachable
+from .feasibility import check_feasible, check_reachable, point_text
 from .loading import load_robot
 from .motors import MotorSet
+from .paths import parse_path
 from .plant import ElectricPlant, Payload
 from .robot import AXES, Robot
 from .run import Run
 from .scenario_grid import check_scenario, run_name, scenario_parts
 from .sensing import NEEDS_RATE, Sampling, Sensing, SensorModel
 from .time_grid import stage_times
-from .trajectories import Circle
+from .trajectories import TaskPath
 
 
 # --- 1. robot -------------------------------------------------------------------------------------
@@ -64,41 +66,113 @@ def setup_robot(setup: Setup, robot: Robot | None = None) -> Robot:
 
 
 # --- 2. path and start ----------------------------------------------------------------------------
-def plan_path(setup: Setup, robot: Robot, *, check: bool = True) -> tuple[Circle, np.ndarray]:
+#: Farthest [m] the tip at q0 may be from where the setup says the arm starts (the path's
+#: start plus ``initial_offset``), on the task axes.
+START_TOLERANCE = 1e-4
+#: The grid [s] of :func:`check_drivable`, its largest number of samples and how far [s] past
+#: ``repeats_after`` it looks.
+DRIVE_CHECK_DT = 1e-3
+DRIVE_CHECK_SAMPLES = 100_000
+DRIVE_CHECK_MARGIN = 0.5
+
+
+def plan_path(setup: Setup, robot: Robot, *, check: bool = True) -> tuple[TaskPath, np.ndarray]:
     """Stage 2: the desired path X_d(t) [m] and the start configuration q0 of the arm.
 
     Takes the setup and the robot of :func:`setup_robot`. Gives (``trajectory``, ``q0``):
+    ``trajectory`` is ``setup.path`` in text form (:func:`lcp_control.paths.parse_path`; a
+    circle's or figure-eight's center, radius [m], period [s], plane and ramp [s] default to
+    the setup's fields), in world coordinates, and
 
-    * with ``setup.center`` (the SCARA's paper path): the circle of ``radius`` [m] about
-      ``center`` [m] in ``plane``, one turn per ``period`` [s], speed ramped over ``ramp`` [s];
-      q0 puts the tip at the circle's start plus the offset (inverse kinematics from
-      ``q_guess``), or is ``setup.q0`` when given;
-    * without (other arms): q0 is ``setup.q0`` (else ``q_guess``, else the neutral pose), and
-      the circle grows from zero radius about the tip's position at q0 minus the offset.
+    * for a path in world coordinates (every path on the SCARA, whose ``center`` is the paper
+      circle's; waypoints, a CSV file and a function everywhere): q0 puts the tip at the
+      path's start plus the offset (inverse kinematics from ``q_guess``), or is ``setup.q0``
+      when given;
+    * for a circle or figure-eight without a center (the text gives none and ``setup.center``
+      is None, as for the arms of :func:`~lcp_control.choices.arm_setup`): q0 is ``setup.q0``
+      (else ``q_guess``, else the neutral pose), and the curve is placed about the tip's
+      position at q0 minus the offset (a circle grows there from zero radius).
 
     The offset is ``initial_offset`` [m] along the first axis of ``plane``: the arm starts that
-    far from X_d(0). q0 has size nq (rad per revolute joint, m per prismatic one).
+    far from X_d(0), at rest. q0 has size nq (rad per revolute joint, m per prismatic one).
 
-    With ``check`` (default), the path is checked against the workspace
+    Checked always: the path covers the run (a CSV file's times; ``check_span``) and the tip
+    at q0 is where the setup says the arm starts, within :data:`START_TOLERANCE`. With
+    ``check`` (default), also every sample of the path against the workspace
     (:func:`~lcp_control.feasibility.check_reachable`, one inverse kinematics per 50 ms of
-    path); ``check=False`` skips it for a setup already checked (the path and q0 depend on the
-    setup and robot only).
+    path and at every waypoint); ``check=False`` skips it for a setup already checked (the
+    path and q0 depend on the setup and robot only). The voltage the path needs is checked by
+    :func:`check_drivable`, once the plant is built.
 
     Raises:
-        TrajectoryError: the path's start, or a later point, is out of the arm's reach.
+        ParameterError: a malformed ``setup.path`` (:class:`~lcp_control.paths.PathFileError`
+            for a bad file), or a path shorter than the run.
+        TrajectoryError: the path's start, or a later point, is out of the arm's reach (the
+            time and the point named), or q0 is not at the path's start.
     """
-    offset = setup.initial_offset * np.eye(3)[AXES.index(setup.plane[0])]
-    if setup.center is not None:
-        trajectory = Circle(setup.center, setup.radius, setup.period, setup.plane, setup.ramp)
+    offset = path_offset(setup)
+    curve = {"center": setup.center, "radius": setup.radius, "period": setup.period,
+             "plane": setup.plane, "ramp": setup.ramp}
+    if placed_about_start(setup):
+        # the curve is placed about the start, so the path moves off by −offset
+        q0 = start_configuration(setup, robot, None)
+        trajectory = parse_path(setup.path, **(curve | {"center": robot.tip_position(q0) - offset,
+                                                        "grow": True}))
+    else:
+        trajectory = parse_path(setup.path, **curve)
         start = trajectory.sample(np.array([0.0]))[0][0]
         q0 = start_configuration(setup, robot, start + offset)
-    else:  # the circle is placed about the start, so the path moves off by −offset
-        q0 = start_configuration(setup, robot, None)
-        trajectory = Circle(robot.tip_position(q0) - offset, setup.radius, setup.period,
-                            setup.plane, setup.ramp, grow=True)
+    trajectory.check_span(setup.duration)
+    check_start(setup, robot, trajectory, q0)
     if check:
-        check_reachable(robot, trajectory, q0, setup.duration)
+        check_reachable(robot, trajectory, q0, setup.duration,
+                        extra_times=trajectory.knot_times())
     return trajectory, q0
+
+
+def path_offset(setup: Setup) -> np.ndarray:
+    """Where the arm starts relative to X_d(0) [m]: ``initial_offset`` along the first axis of
+    ``plane``."""
+    return setup.initial_offset * np.eye(3)[AXES.index(setup.plane[0])]
+
+
+def check_start(setup: Setup, robot: Robot, trajectory: TaskPath, q0: np.ndarray) -> None:
+    """Raise :class:`TrajectoryError` unless the tip at ``q0`` is at X_d(0) plus the setup's
+    offset, within :data:`START_TOLERANCE` [m] on the task axes (the arm starts at rest)."""
+    start = trajectory.sample(np.array([0.0]))[0][0]
+    expected = start + path_offset(setup)
+    tip = robot.tip_position(q0)
+    rows = list(robot.task_axes)
+    miss = float(np.linalg.norm((tip - expected)[rows]))
+    if miss > START_TOLERANCE:
+        offset = (f" plus the stated offset initial_offset={setup.initial_offset:g} m"
+                  if setup.initial_offset else "")
+        raise TrajectoryError(
+            f"the arm does not start on the path: at t = 0 s its tip at q0 is at "
+            f"{point_text(tip)} m, {miss * 1e3:.1f} mm from the path's start "
+            f"{point_text(start)} m{offset}; give Setup.q0 with the tip there (or q0=None to "
+            f"solve for it), or state the offset with Setup.initial_offset"
+        )
+
+
+def check_drivable(setup: Setup, plant: ElectricPlant, trajectory: TaskPath,
+                   q0: np.ndarray) -> None:
+    """Raise :class:`TrajectoryError` when perfect tracking of ``trajectory`` would need more
+    than a motor's voltage limit (:func:`~lcp_control.feasibility.check_feasible`), naming the
+    joint, the time and the path point.
+
+    Checked from the arm on the path at t = 0 (the inverse kinematics of X_d(0) from ``q0``:
+    an initial offset is the controller's to close, not the path's), on a grid of
+    :data:`DRIVE_CHECK_DT` [s] (coarser when needed to keep it to :data:`DRIVE_CHECK_SAMPLES`
+    samples) over the run or until the path only repeats itself (``repeats_after``, plus
+    :data:`DRIVE_CHECK_MARGIN`).
+    """
+    robot = plant.robot
+    start = trajectory.sample(np.array([0.0]))[0][0]
+    on_path = q0 if not setup.initial_offset else robot.inverse_kinematics(start, q0)[0]
+    horizon = min(setup.duration, trajectory.repeats_after() + DRIVE_CHECK_MARGIN)
+    dt = max(DRIVE_CHECK_DT, horizon / DRIVE_CHECK_SAMPLES)
+    check_feasible(plant, trajectory, on_path, horizon, dt)
 
 
 def start_configuration(setup: Setup, robot: Robot, target: np.ndarray | None) -> np.ndarray:
@@ -117,8 +191,9 @@ def start_configuration(setup: Setup, robot: Robot, target: np.ndarray | None) -
     q0, residual = robot.inverse_kinematics(target, guess)
     if residual > 1e-6:
         raise TrajectoryError(
-            f"the path's start point {np.round(target, 4).tolist()} m is not reachable by "
-            f"{robot.name!r}: closest reachable point is {residual * 1e3:.1f} mm away"
+            f"at t = 0 s the path's start point {np.round(target, 4).tolist()} m is not "
+            f"reachable by {robot.name!r}: closest reachable point is {residual * 1e3:.1f} mm "
+            f"away"
         )
     return q0
 
@@ -291,8 +366,9 @@ def build_run(
     ``robot``, when given, is the arm ``setup.robot`` names (loaded once by the caller); the
     setup's ``axes`` are the controlled ones. ``terms`` and ``basis`` override the setup's
     basis size and name. The setup is checked against the robot first (:func:`setup_robot`),
-    then the path against the workspace (:func:`plan_path`); ``check_path=False`` skips the
-    latter for a setup already checked, as a study does for its runs after the first.
+    then the path against the workspace (:func:`plan_path`) and the motors
+    (:func:`check_drivable`); ``check_path=False`` skips the latter two for a setup already
+    checked, as a study does for its runs after the first.
     """
     check_scenario(scenario)
     terms = setup.terms if terms is None else terms
@@ -300,6 +376,8 @@ def build_run(
     robot = setup_robot(setup, robot)
     trajectory, q0 = plan_path(setup, robot, check=check_path)
     plant = build_plant(setup, robot)
+    if check_path:
+        check_drivable(setup, plant, trajectory, q0)
     disturbance_norm = true_disturbance_bound(setup, plant)
     controller = build_controller(setup, scenario, robot, plant, terms=terms, basis=basis,
                                   disturbance_norm=disturbance_norm)

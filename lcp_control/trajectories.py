@@ -121,6 +121,18 @@ class TaskPath(ABC):
     def describe(self) -> dict:
         """``kind`` and the parameters that rebuild the path, as JSON-ready data (SI units)."""
 
+    def knot_times(self) -> np.ndarray:
+        """Times [s] at which the path passes through the points that define it (a waypoint's
+        arrival and departure), which a check of the path samples besides its even grid; none
+        by default."""
+        return np.empty(0)
+
+    def repeats_after(self) -> float:
+        """A time [s] after which X_d only repeats what it did before (a closed curve one turn
+        after its ramp, waypoints once at rest at the last point): a check of the path need
+        not look further. ``inf`` by default (nothing known)."""
+        return math.inf
+
     def check_span(self, duration: float, start: float = 0.0) -> None:
         """Raise :class:`ParameterError` when the path is not defined on [start, start +
         duration] [s]."""
@@ -161,6 +173,11 @@ class _PlanarCurve(TaskPath):
         self.ramp = float(ramp)
         self.phase = float(phase)
         self.grow = bool(grow)
+
+    def repeats_after(self) -> float:
+        """``ramp + period`` [s]: after the ramp θ advances at the constant rate 2π/period, so
+        X_d and Ẋ_d repeat with the period."""
+        return self.ramp + self.period
 
     @abstractmethod
     def _shape(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -333,6 +350,14 @@ class Waypoints(TaskPath):
         #: When the path comes to rest for good at the last point [s].
         self.end_time = float(self.departure_times[-1])
         self._delta = delta
+
+    def knot_times(self) -> np.ndarray:
+        """The arrival at and departure from every point [s] (ascending, each once)."""
+        return np.unique(np.concatenate([self.arrival_times, self.departure_times]))
+
+    def repeats_after(self) -> float:
+        """:attr:`end_time` [s]: at rest at the last point from then on."""
+        return self.end_time
 
     def _sample(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         # the segment of each time: the last one that has left its start point (the first before)

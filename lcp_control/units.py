@@ -62,6 +62,10 @@ WITHIN: dict[str, dict[str, str]] = {
     "draws": {**{name: "1 (a factor on the nominal value)"
                  for name in ("mass", "R", "L", "k_b", "J_m", "B_m", "r", "v_max")},
               "payload": "kg"},
+    # a run's path (TaskPath.describe: lcp_control.trajectories and lcp_control.paths)
+    "path": {"center": "m", "radius": "m", "period": "s", "ramp": "s", "phase": "rad",
+             "points": "m", "dwell": "s", "durations": "s", "v_max": "m/s", "a_max": "m/s²",
+             "arrival_times": "s", "rows": _COUNT, "start": "s", "end": "s"},
     # the paper's printed C_f of each scenario (examples/reproduction.py): its unit is not
     # stated in the paper
     "paper_C_f": {name: "the paper's own (not stated)"
