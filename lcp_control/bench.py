@@ -17,6 +17,9 @@ Examples::
     lcp-bench --sizes 11 --rate 1000 --dt 5e-4 --estimator dirty \
               --current-noise 0,0.01,0.03,0.1 --noise-seed 0:4:lin:5 --jobs 2
     lcp-bench --sizes 11 --sweep gamma=1e3:1e5:log:3 lam=1e-5:1e-3:log:3
+    lcp-bench --sizes 11 --path 'waypoints:0.55,0.15,0.37/0.5;0.4,0.3,0.3/0.5@v=0.2,a=1' \
+              --duration 4 --sweep path.v=0.1,0.2
+    lcp-bench --sizes 11 --path csv:seam.csv --monte-carlo 20 --vary mass=20%
 
 Writes into ``--out``: ``runs/<run>.json`` (each run as its batch finishes), ``results.csv``,
 ``results.json`` (every parameter and the library versions) and ``results.png``; a Monte-Carlo
@@ -77,6 +80,12 @@ def build_parser() -> argparse.ArgumentParser:
                         "name (a circle about the tip's start)")
     parser.add_argument("--tip", default=None, metavar="FRAME",
                         help="task frame of --robot (default: its end effector)")
+    parser.add_argument("--path", default=_DEFAULT.path, metavar="PATH",
+                        help="desired path: circle, figure-eight, "
+                        "waypoints:X,Y,Z[/DWELL];...@v=SPEED,a=ACCEL (or @T=T1;T2...), "
+                        "csv:FILE (rows t,x,y,z) or MODULE:FUNCTION; world frame [m, s] "
+                        "(a circle or figure-eight on an arm other than the SCARA: about the "
+                        "tip's start)")
     parser.add_argument("--basis", default=_DEFAULT.basis,
                         help="basis of the bound estimate: legendre, chebyshev or fourier")
     parser.add_argument("--duration", type=float, default=_DEFAULT.duration,
@@ -196,11 +205,13 @@ def setup_from_args(args: argparse.Namespace, robot: Robot) -> Setup:
 
     The SCARA keeps the paper's setup; any other arm gets
     :func:`~lcp_control.scenarios.arm_setup` (a circle about the tip's start from a ready
-    pose, geared motors), with ``robot`` kept as given (a name or a URDF path).
+    pose, geared motors; a path in world coordinates starts where inverse kinematics from that
+    pose puts the tip on it), with ``robot`` kept as given (a name or a URDF path).
     """
     if args.jobs < 1:
         raise ParameterError(f"--jobs {args.jobs}: expected at least 1 process")
-    changes: dict = {"basis": args.basis, "duration": args.duration, "dt": args.dt,
+    changes: dict = {"path": args.path, "basis": args.basis, "duration": args.duration,
+                     "dt": args.dt,
                      "record_every": args.record_every,
                      "seed": args.seed, "gamma": args.gamma, "lam": args.lam,
                      "rate": args.rate, "delay": args.delay, "estimator": args.estimator,

@@ -4,6 +4,12 @@
 (N values, both ends included; ``log`` spaces them geometrically). Several fields make a grid
 (every combination), in the order given. ``lcp-bench --sweep gamma=1e3:1e5:log:3 lam=1e-4``,
 and the noise options (``--current-noise 0,0.01``), are sweeps.
+
+A field ``path.KEY`` sweeps an option of the text form of ``Setup.path``
+(:data:`lcp_control.paths.SWEEPABLE`: a waypoint path's speed and acceleration limits
+``path.v``, ``path.a``; a circle's ``path.radius``, ``path.period``, ...): each point sets it in
+the text (:func:`lcp_control.paths.with_option`), e.g. ``--path 'waypoints:...@v=0.2,a=1'
+--sweep path.v=0.1,0.2,0.4``.
 """
 
 from __future__ import annotations
@@ -16,6 +22,7 @@ from collections.abc import Iterable, Sequence
 import numpy as np
 
 from .exceptions import ParameterError
+from .paths import SWEEPABLE, with_option
 from .scenarios import Setup
 from .validation import parse_number
 
@@ -25,8 +32,31 @@ Sweep = tuple[tuple[str, tuple[float | int, ...]], ...]
 #: laws without a basis give the same run at every value of them.
 LEGENDRE_ONLY = frozenset({"gamma", "initial_scale", "seed", "basis_horizon", "leakage_gain",
                            "projection_bound"})
-#: Setup fields that move the desired path or the start: a sweep over them checks the path again.
+#: Setup fields that move the desired path or the start: a sweep over them (or over a
+#: ``path.KEY``) checks the path again.
 PATH_FIELDS = frozenset({"radius", "period", "ramp", "duration", "initial_offset"})
+#: The prefix of a swept option of ``Setup.path``'s text.
+PATH_OPTION = "path."
+#: The options of a path's text that a sweep may set, as ``path.KEY``.
+PATH_OPTIONS = tuple(dict.fromkeys(PATH_OPTION + key for keys in SWEEPABLE.values()
+                                   for key in keys))
+
+
+def moves_path(sweep: Sequence[tuple[str, tuple]]) -> bool:
+    """Whether a point of ``sweep`` moves the desired path or the start."""
+    return any(name in PATH_FIELDS or name.startswith(PATH_OPTION) for name in fields_of(sweep))
+
+
+def apply(setup: Setup, point: dict[str, float | int]) -> Setup:
+    """``setup`` at a point of a sweep: its fields replaced, its path's options set."""
+    if not point:
+        return setup
+    fields = {k: v for k, v in point.items() if not k.startswith(PATH_OPTION)}
+    path = setup.path
+    for name, value in point.items():
+        if name.startswith(PATH_OPTION):
+            path = with_option(path, name.removeprefix(PATH_OPTION), value)
+    return setup.replace(**fields, **({"path": path} if path != setup.path else {}))
 
 
 def numeric_fields() -> dict[str, type]:
@@ -62,6 +92,11 @@ def parse_values(field: str, spec: str, option: str | None = None) -> tuple[floa
     if field == "terms":
         raise ParameterError("--sweep terms: the basis sizes are the study's own dimension; "
                              "give them with --sizes")
+    if field.startswith(PATH_OPTION):
+        if field not in PATH_OPTIONS:
+            raise ParameterError(f"{label}: not an option of a path's text that a sweep sets; "
+                                 f"options: {', '.join(PATH_OPTIONS)}")
+        fields = {field: float}
     if field not in fields:
         names = {f.name for f in dataclasses.fields(Setup)}
         if field in names:

@@ -19,6 +19,7 @@ from filelock import FileLock, Timeout
 from .. import __version__, sweeps
 from ..exceptions import StudyFolderError
 from ..files import TEMPORARY_GLOB, write_json
+from ..paths import parse_path, path_kind
 from ..scenarios import Setup
 from .plan import StudyPlan
 
@@ -27,12 +28,16 @@ _LOCK, _STUDY, _RUNS = ".lock", "study.json", "runs"
 
 def study_parameters(setup: Setup, plan: StudyPlan | None = None) -> dict:
     """What must match for runs to be reused: the setup without ``terms`` (sizes vary per run),
-    and for a Monte-Carlo study the spreads and the seed of the draws (not their number: a
+    for a CSV or function path its description with the content's SHA-256, and for a
+    Monte-Carlo study the spreads and the seed of the draws (not their number: a
     larger N reuses the plants already run), as it reads back from JSON."""
     params = setup.to_dict()
     params.pop("terms")
     for name in sweeps.fields_of(plan.sweep if plan is not None else ()):
-        params.pop(name)  # swept: every run's file name says its value
+        params.pop(name, None)  # swept: every run's file name says its value
+    if path_kind(setup.path) in ("csv", "function"):
+        # the text names a file or a module: its content must match too
+        params["path_content"] = parse_path(setup.path).describe()
     if plan is not None and plan.variation is not None:
         params["monte_carlo"] = {"vary": plan.variation.to_dict(), "seed": plan.draw_seed}
     return json.loads(json.dumps(params))

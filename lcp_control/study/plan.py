@@ -90,7 +90,7 @@ class StudyPlan:
         point = point or {}
         if not self.uses_basis[scenario]:  # the same run at every value of these
             point = {k: v for k, v in point.items() if k not in sweeps.LEGENDRE_ONLY}
-        setup = self.setup.replace(**point) if point else self.setup
+        setup = sweeps.apply(self.setup, point)
         return RunSpec(setup, scenario, size if self.uses_basis[scenario] else None, draw,
                        tuple(point.items()))
 
@@ -166,7 +166,7 @@ def plan_runs(
     for scenario, size in {plan.spec(s, m).key: (s, m) for s, m in cells}.values():
         build_run(setup, scenario, terms=size, robot=robot, check_path=False)  # sizes vs basis
     # every swept value, on each scenario once; the path again where a swept field moves it
-    moves_path = bool(set(sweeps.fields_of(sweep)) & sweeps.PATH_FIELDS)
+    moves_path = sweeps.moves_path(sweep)
     for point in plan.points if sweep else ():
         for k, scenario in enumerate(plan.scenarios):
             spec = plan.spec(scenario, cells[0][1], None, point)
