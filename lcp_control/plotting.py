@@ -39,8 +39,29 @@ def _finish(ax, ylabel: str, title: str, ncol: int = 2) -> None:
     ax.set_title(title)
 
 
-def plot_plane(result: SimulationResult, plane: str = "xy", ax=None, title: str | None = None):
-    """Desired and actual tip paths in a plane of the world frame [m] (Fig. 1)."""
+#: Smallest extent [m] along a world axis for a path to count as moving along it.
+MOVES = 1e-6
+
+
+def path_plane(xd: np.ndarray) -> str | None:
+    """The plane of the world frame that a path X_d (n × 3) [m] lies in, by its axes in xyz
+    order (``"xy"``, ``"xz"``, ``"yz"``): the two of largest extent; None for a spatial path
+    (it moves more than :data:`MOVES` along all three)."""
+    extent = np.ptp(np.asarray(xd, dtype=float), axis=0)
+    if np.all(extent > MOVES):
+        return None
+    i, j = sorted(np.argsort(-extent, kind="stable")[:2])
+    return _AXIS[i] + _AXIS[j]
+
+
+def plot_plane(result: SimulationResult, plane: str | None = None, ax=None,
+               title: str | None = None):
+    """Desired and actual tip paths [m] (Fig. 1): in ``plane`` of the world frame, by default
+    the plane the desired path lies in (:func:`path_plane`), or in 3-D for a spatial path
+    (on 3-D axes, a new figure's or ``ax`` made with ``projection="3d"``)."""
+    plane = plane or path_plane(result.xd)
+    if plane is None:
+        return _plot_space(result, ax, title)
     fig, ax = _axes(ax)
     i, j = _AXIS.index(plane[0]), _AXIS.index(plane[1])
     ax.plot(result.xd[:, i], result.xd[:, j], "k--", lw=1.2, label="desired $X_d$")
@@ -51,6 +72,22 @@ def plot_plane(result: SimulationResult, plane: str = "xy", ax=None, title: str 
     ax.set_aspect("equal", adjustable="datalim")
     ax.legend(loc="best")
     ax.set_title(title or f"Tracking in the {plane} plane")
+    return fig
+
+
+def _plot_space(result: SimulationResult, ax, title: str | None):
+    """:func:`plot_plane` of a spatial path: X_d and X on 3-D axes, equal scales."""
+    if ax is None:
+        fig = Figure(figsize=(6.4, 5.0), layout="constrained")
+        ax = fig.add_subplot(projection="3d")
+    fig = ax.figure
+    ax.plot(*result.xd.T, "k--", lw=1.2, label="desired $X_d$")
+    ax.plot(*result.x.T, color="tab:orange", lw=1.0, label="actual $X$")
+    ax.plot(*result.x[:1].T, "o", color="tab:orange", ms=4)
+    ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]")
+    ax.set_box_aspect(np.maximum(np.ptp(np.vstack([result.xd, result.x]), axis=0), 1e-3))
+    ax.legend(loc="best")
+    ax.set_title(title or "Tracking in 3-D")
     return fig
 
 

@@ -30,9 +30,13 @@ def write_figures(
     uncertain: str | None = None,
     conventional: str | None = None,
     uncertain_others: Mapping[str, str] | None = None,
-    plane: str = "xy",
+    plane: str | None = None,
 ) -> list[Path]:
     """The paper's Fig. 1–6 (plus the bound comparison) as PNG files in ``out``.
+
+    Fig. 1 draws the path in ``plane``, by default the plane the nominal run's desired path
+    lies in (``fig1_xy_tracking.png`` for the paper's circle), or in 3-D for a spatial path
+    (``fig1_3d_tracking.png``); see :func:`lcp_control.plotting.plot_plane`.
 
     ``results`` maps run names (``nominal-legendre-11``, ...) to simulated runs; ``nominal``,
     ``uncertain`` and ``conventional`` name the runs of each figure. ``uncertain_others``
@@ -40,9 +44,11 @@ def write_figures(
     other laws on the uncertain model, beside the paper's.
     """
     nom = results[nominal]
+    plane = plane or plotting.path_plane(nom.xd)
+    where = f"in the {plane} plane" if plane else "in 3-D"
     figures = [
-        (plotting.plot_plane(nom, plane, title=f"Fig. 1 – tracking in the {plane} plane"),
-         "fig1_xy_tracking.png"),
+        (plotting.plot_plane(nom, plane, title=f"Fig. 1 – tracking {where}"),
+         f"fig1_{plane or '3d'}_tracking.png"),
         (plotting.plot_error(nom, title="Fig. 2 – task-space tracking error"), "fig2_error.png"),
         (plotting.plot_voltage(nom, names=dof_names, title="Fig. 3 – motor voltages"),
          "fig3_voltage.png"),
