@@ -5,11 +5,13 @@ They run to completion in a child process; nothing here waits on a clock."""
 from __future__ import annotations
 
 import json
+import math
 import re
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from unit_keys import missing_units  # tests/unit_keys.py
 
@@ -101,6 +103,37 @@ def test_arm_example_runs_on_an_example_robot_data_arm(tmp_path, robot, shown, p
     # one warning per reading of the description, each once (not again per run)
     assert done.stderr.count("RobotDescriptionWarning") == len(warned), done.stderr
     assert all(text in done.stderr for text in warned)
+
+
+def test_pick_and_place_runs_the_grid_on_a_waypoint_cycle(tmp_path):
+    """The cycle's legs are timed by hand (v = 0.2 m/s, a = 1 m/s²: every leg of 0.1 m or more
+    is speed-bound, T = 15/8 · L / v), the payload is picked up halfway through the 0.6 s wait
+    at the pick, and every scenario's row records that path."""
+    out = tmp_path / "pp"
+    stdout = _run("pick_and_place.py", "--out", str(out))
+    summary = json.loads((out / "summary.json").read_text())
+    assert not missing_units(summary)
+    legs = [0.25, 0.1, 0.1, math.hypot(0.1, 0.45), 0.1]
+    arrivals = np.cumsum([0.0] + [15 / 8 * length / 0.2 for length in legs])
+    arrivals[3:] += 0.6  # the wait at the pick
+    pick = arrivals[2] + 0.3
+    assert summary["parameters"]["payload"] == 0.5
+    assert summary["parameters"]["payload_time"] == pytest.approx(pick, rel=1e-12)
+    assert summary["parameters"]["duration"] == math.ceil(arrivals[-1] + 0.6 + 0.5)
+    runs = {r["scenario"]: r for r in summary["runs"]}
+    assert sorted(runs) == sorted(scenarios.SCENARIOS)
+    for row in runs.values():
+        assert row["path"]["kind"] == "waypoints"
+        np.testing.assert_allclose(row["path"]["arrival_times"], arrivals, rtol=1e-12)
+        assert row["disturbance"]["payload_time_s"] == pytest.approx(pick, rel=1e-12)
+        line = rf"^\s*11\s+{row['scenario']}\s.*\s{row['C_f_mm']:.4f}\s"
+        assert re.search(line, stdout, re.MULTILINE), row["scenario"]
+    assert f"picked up at t = {pick:.3f} s" in stdout
+    # the exact model tracks the cycle closer than the uncertain one, and ends within 1 mm
+    assert runs["nominal"]["C_f_mm"] < runs["uncertain"]["C_f_mm"]
+    assert runs["nominal"]["final_error_mm"] < 1.0
+    assert (out / "fig1_3d_tracking.png").stat().st_size > 10_000
+    assert (out / "fig2_error.png").stat().st_size > 10_000
 
 
 def test_noise_study_writes_its_rows_and_figures(tmp_path):

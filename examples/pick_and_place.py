@@ -1,0 +1,94 @@
+"""A pick-and-place cycle on the SCARA: the grid of laws on a waypoint path with a payload.
+
+The tip approaches the pick point from above, descends, waits while a payload the controllers
+do not know is picked up (``Setup.payload`` at ``payload_time``, the middle of the wait), lifts,
+moves over and descends to the place point, where it waits again. Each leg is a straight,
+rest-to-rest segment timed from a speed and an acceleration limit
+(:class:`lcp_control.trajectories.Waypoints`), given to the study as the text of
+``Setup.path``, so the same path runs in ``lcp-bench --path ...``. Runs the six scenarios
+{exact, uncertain model} × {Legendre law, u_r = 0, conventional law} through the study runner
+of ``lcp-bench``; writes the figures (Fig. 1 in 3-D), ``summary.json`` and the study's files,
+and prints the schedule and the table.
+
+    python examples/pick_and_place.py                  # writes to ./out/pick_and_place
+    python examples/pick_and_place.py --payload 1.0 --out DIR
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+from lcp_control import LcpError, report, scenarios, study
+from lcp_control.paths import format_path
+from lcp_control.trajectories import Waypoints
+
+#: The cycle [m, world frame] and the wait at each point [s]; the pick is the third point.
+CYCLE = (
+    ("start", (0.55, 0.15, 0.42), 0.0),
+    ("above pick", (0.40, 0.35, 0.42), 0.0),
+    ("pick", (0.40, 0.35, 0.32), 0.6),
+    ("lifted", (0.40, 0.35, 0.42), 0.0),
+    ("above place", (0.50, -0.10, 0.42), 0.0),
+    ("place", (0.50, -0.10, 0.32), 0.6),
+)
+PICK = 2
+#: Speed [m/s] and acceleration [m/s²] limits of every leg; the run lasts this long [s] after
+#: the cycle ends.
+SPEED, ACCELERATION, HOLD = 0.2, 1.0, 0.5
+NOMINAL, UNCERTAIN, CONVENTIONAL = "nominal-legendre-11", "uncertain-legendre-11", "conventional"
+
+
+def cycle_path() -> Waypoints:
+    """The waypoint path of :data:`CYCLE`."""
+    return Waypoints([point for _, point, _ in CYCLE], v_max=SPEED, a_max=ACCELERATION,
+                     dwell=[wait for _, _, wait in CYCLE])
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--payload", type=float, default=0.5, help="payload picked up [kg]")
+    parser.add_argument("--out", type=Path, default=Path("out/pick_and_place"),
+                        help="output folder")
+    parser.add_argument("--force", action="store_true", help="redo the runs finished in --out")
+    args = parser.parse_args()
+    try:
+        run_cycle(args)
+    except LcpError as exc:  # e.g. --out locked by a running study: a message, no traceback
+        sys.exit(f"{parser.prog}: error: {exc}")
+
+
+def run_cycle(args: argparse.Namespace) -> None:
+    path = cycle_path()
+    pick_time = float(path.arrival_times[PICK] + path.dwell[PICK] / 2)
+    setup = scenarios.Setup(path=format_path(path), duration=math.ceil(path.end_time + HOLD),
+                            payload=args.payload, payload_time=pick_time)
+    plan = study.plan_runs(setup, [(s, setup.terms) for s in scenarios.SCENARIOS])
+    result = study.run_study(plan, args.out, force=args.force,
+                             command=[Path(__file__).name, *sys.argv[1:]])
+
+    # the figures need the runs' arrays, which the study's files do not keep: simulate again
+    rows = {row["name"]: row for row in result.rows}
+    results = {name: study.simulate_row(plan, rows[name])
+               for name in (NOMINAL, UNCERTAIN, CONVENTIONAL)}
+    figures = report.write_figures(results, args.out, dof_names=plan.robot.dof_names,
+                                   nominal=NOMINAL, uncertain=UNCERTAIN,
+                                   conventional=CONVENTIONAL)
+    report.write_json(args.out / "summary.json",
+                      report.summary(setup, result.rows, wall_total_s=result.wall_s))
+
+    print(f"path: {setup.path}")
+    print(f"{'phase':<12} {'point [m]':<20} {'arrives [s]':>11} {'waits [s]':>9}")
+    for (name, point, wait), arrival in zip(CYCLE, path.arrival_times, strict=True):
+        print(f"{name:<12} {str(point):<20} {arrival:>11.3f} {wait:>9.1f}")
+    print(f"payload {setup.payload:g} kg picked up at t = {pick_time:.3f} s; run "
+          f"{setup.duration:g} s\n")
+    print(report.study_table(result))
+    print(f"\nwrote {', '.join(f.name for f in figures)}, summary.json and "
+          f"results.csv/json/png to {args.out}/")
+
+
+if __name__ == "__main__":
+    main()
