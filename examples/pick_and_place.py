@@ -47,36 +47,43 @@ def cycle_path() -> Waypoints:
                      dwell=[wait for _, _, wait in CYCLE])
 
 
-def main() -> None:
+def command_line() -> argparse.ArgumentParser:
+    """The example's options: the payload [kg], the output folder, --force."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--payload", type=float, default=0.5, help="payload picked up [kg]")
     parser.add_argument("--out", type=Path, default=Path("out/pick_and_place"),
                         help="output folder")
     parser.add_argument("--force", action="store_true", help="redo the runs finished in --out")
+    return parser
+
+
+def main() -> None:
+    parser = command_line()
     args = parser.parse_args()
-    try:
-        run_cycle(args)
-    except LcpError as exc:  # e.g. --out locked by a running study: a message, no traceback
-        sys.exit(f"{parser.prog}: error: {exc}")
+    try:  # a bad payload or a locked --out: one line, no traceback
+        run_cycle(args.payload, args.out, force=args.force)
+    except LcpError as exc:
+        parser.exit(1, f"{parser.prog}: error: {exc}\n")
 
 
-def run_cycle(args: argparse.Namespace) -> None:
+def run_cycle(payload: float, out: Path, *, force: bool = False) -> None:
+    """The six scenarios on the cycle with ``payload`` [kg], into the folder ``out``."""
     path = cycle_path()
     pick_time = float(path.arrival_times[PICK] + path.dwell[PICK] / 2)
     setup = scenarios.Setup(path=format_path(path), duration=math.ceil(path.end_time + HOLD),
-                            payload=args.payload, payload_time=pick_time)
+                            payload=payload, payload_time=pick_time)
     plan = study.plan_runs(setup, [(s, setup.terms) for s in scenarios.SCENARIOS])
-    result = study.run_study(plan, args.out, force=args.force,
+    result = study.run_study(plan, out, force=force,
                              command=[Path(__file__).name, *sys.argv[1:]])
 
     # the figures need the runs' arrays, which the study's files do not keep: simulate again
     rows = {row["name"]: row for row in result.rows}
     results = {name: study.simulate_row(plan, rows[name])
                for name in (NOMINAL, UNCERTAIN, CONVENTIONAL)}
-    figures = report.write_figures(results, args.out, dof_names=plan.robot.dof_names,
+    figures = report.write_figures(results, out, dof_names=plan.robot.dof_names,
                                    nominal=NOMINAL, uncertain=UNCERTAIN,
                                    conventional=CONVENTIONAL)
-    report.write_json(args.out / "summary.json",
+    report.write_json(out / "summary.json",
                       report.summary(setup, result.rows, wall_total_s=result.wall_s))
 
     print(f"path: {setup.path}")
@@ -87,7 +94,7 @@ def run_cycle(args: argparse.Namespace) -> None:
           f"{setup.duration:g} s\n")
     print(report.study_table(result))
     print(f"\nwrote {', '.join(f.name for f in figures)}, summary.json and "
-          f"results.csv/json/png to {args.out}/")
+          f"results.csv/json/png to {out}/")
 
 
 if __name__ == "__main__":
