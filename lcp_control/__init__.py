@@ -25,12 +25,13 @@ from .exceptions import (
 )
 from .loading import load_robot
 from .motors import PAPER_MOTOR, PAPER_PRISMATIC_MOTOR, MotorParameters, MotorSet
+from .paths import CsvPath, FunctionPath, PathFileError, format_path, parse_path
 from .plant import ElectricPlant, Payload
 from .result import SimulationResult
 from .robot import Robot
 from .sensing import Sampling, Sensing, SensorModel
 from .simulator import Simulator, simulate
-from .trajectories import Circle, FigureEight, Trajectory
+from .trajectories import Circle, FigureEight, TaskPath, Trajectory, Waypoints
 
 __version__ = "0.1.0"
 
@@ -47,6 +48,13 @@ __all__ = [
     "PAPER_PRISMATIC_MOTOR",
     "ChebyshevBasis",
     "Circle",
+    "CsvPath",
+    "FunctionPath",
+    "PathFileError",
+    "TaskPath",
+    "Waypoints",
+    "format_path",
+    "parse_path",
     "Controller",
     "ConventionalRobustController",
     "ElectricPlant",

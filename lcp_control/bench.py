@@ -32,6 +32,7 @@ Exit status: 0 done, 2 bad arguments or unusable output folder, 130 interrupted.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -43,6 +44,7 @@ from . import report
 from .exceptions import LcpError, ParameterError
 from .files import json_text
 from .loading import load_robot
+from .paths import path_kind
 from .robot import Robot
 from .scenarios import SCENARIOS, Setup, arm_setup
 from .study import (
@@ -277,12 +279,21 @@ class Progress:
             self.bar.close()
 
 
+def _import_from_here(path: str) -> None:
+    """Let ``--path MODULE:FUNCTION`` import a module of the current folder, as ``python -m``
+    would (the ``lcp-bench`` script's own folder is first on ``sys.path`` instead); the folder
+    goes last, so it shadows no installed module. Worker processes inherit ``sys.path``."""
+    if path_kind(path) == "function" and os.getcwd() not in sys.path and "" not in sys.path:
+        sys.path.append(os.getcwd())
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``lcp-bench``; return the exit status (2 on bad arguments, as argparse does)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     progress = Progress(sys.stderr)
     try:
+        _import_from_here(args.path)
         robot = load_robot(args.robot, args.tip)
         setup = setup_from_args(args, robot)
         plan = _plan(args, setup, robot)

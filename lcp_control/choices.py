@@ -53,6 +53,9 @@ class Setup:
     ``plane``, whose radius grows from zero (no jump in X_d); :func:`arm_placement` picks a
     start pose, axes, plane and radius that the arm can follow. :func:`validate_setup` checks
     every field against the robot.
+    Any other path is ``path`` in text form (waypoints, a CSV file, a function, a figure-eight;
+    :mod:`lcp_control.paths`), in world coordinates: the arm starts on it by inverse kinematics,
+    and it is checked before the run (:func:`lcp_control.stages.plan_path`).
     """
 
     robot: str = "scara"

@@ -8,6 +8,8 @@ import hashlib
 import json
 import math
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -289,3 +291,35 @@ def test_figure_one_draws_the_path_in_its_plane_or_in_3d(scara):
     assert plotting.plot_plane(spatial).axes[0].name == "3d"
     circle = build_run(Setup(duration=1.0), "nominal", robot=scara).simulate()
     assert plotting.path_plane(circle.xd) == "xy"
+
+
+LISSAJOUS = '''
+import numpy as np
+
+def figure(t):
+    """A 1 cm Lissajous figure about the paper circle's start, 1:2 in x and y [m, m/s]."""
+    w = 2 * np.pi / 4.0
+    x = np.column_stack([0.55 + 0.01 * np.sin(w * t), 0.15 + 0.01 * np.sin(2 * w * t),
+                         0.37 + 0 * t])
+    v = np.column_stack([0.01 * w * np.cos(w * t), 0.02 * w * np.cos(2 * w * t), 0 * t])
+    return x, v
+'''
+
+
+def test_the_lcp_bench_script_runs_a_function_of_a_module_in_the_current_folder(tmp_path):
+    """The console script (not python -m, whose folder is on sys.path anyway) imports
+    MODULE:FUNCTION from the folder it runs in; the row names the function and hashes its
+    module's source."""
+    script = Path(sys.executable).with_name("lcp-bench")
+    if not script.exists():
+        pytest.skip("the lcp-bench script is not installed beside this interpreter")
+    module = tmp_path / "lissajous.py"
+    module.write_text(LISSAJOUS)
+    done = subprocess.run([str(script), "--path", "lissajous:figure", "--sizes", "11",
+                           "--scenarios", "nominal", "--duration", "1", "--out", "out"],
+                          cwd=tmp_path, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    [row] = json.loads((tmp_path / "out" / "results.json").read_text())["rows"]
+    assert row["path"] == {"kind": "function", "function": "lissajous:figure",
+                           "source_sha256": hashlib.sha256(module.read_bytes()).hexdigest()}
+    assert row["final_error_mm"] < 1.0
