@@ -84,7 +84,8 @@ def _plot_space(result: SimulationResult, ax, title: str | None):
     ax.plot(*result.xd.T, "k--", lw=1.2, label="desired $X_d$")
     ax.plot(*result.x.T, color="tab:orange", lw=1.0, label="actual $X$")
     ax.plot(*result.x[:1].T, "o", color="tab:orange", ms=4)
-    ax.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]")
+    ax.set(xlabel="x [m]", ylabel="y [m]")
+    ax.set_zlabel("z [m]", labelpad=12)  # clear of the tick labels
     ax.locator_params(nbins=4)  # the ticks of a short axis stay apart
     ax.set_box_aspect(np.maximum(np.ptp(np.vstack([result.xd, result.x]), axis=0), 1e-3))
     ax.legend(loc="best")
