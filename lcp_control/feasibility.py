@@ -99,14 +99,15 @@ def required_voltage(
 def reach(
     robot: Robot, trajectory: Trajectory, q0: np.ndarray, duration: float, samples: int = 200,
     stop_above: float | None = None, extra_times: np.ndarray | None = None,
-    iterations: int = 50,
+    iterations: int = 50, damping: float = 1e-6,
 ) -> tuple[float, float]:
     """(largest distance [m] from the path to the arm's reach, time [s] where it occurs).
 
-    Inverse kinematics within the joint limits (at most ``iterations`` of them) from each of
-    ``samples`` path points to the next, starting at ``q0``; the distance is on the robot's
-    task axes (an upper bound: the closest point found). ``extra_times`` [s] (e.g. a
-    waypoint path's arrivals) are sampled too, in time order with the others. With
+    Inverse kinematics within the joint limits (at most ``iterations`` of them, damping δ² =
+    ``damping`` [m²]) from each of ``samples`` path points to the next, starting at ``q0``; the
+    distance is on the robot's task axes (an upper bound: the closest point found).
+    ``extra_times`` [s] (e.g. a waypoint path's arrivals) are sampled too, in time order with
+    the others. With
     ``stop_above``, the scan ends at the first point farther than that from the reach, and
     returns that point's distance and time (a search needs only to know that a path fails, and
     where it starts to).
@@ -118,7 +119,8 @@ def reach(
     xd, _ = trajectory.sample(times)
     q, worst, when = np.asarray(q0, dtype=float), 0.0, 0.0
     for t, target in zip(times, xd, strict=True):
-        q, residual = robot.inverse_kinematics(target, q, iterations=iterations)
+        q, residual = robot.inverse_kinematics(target, q, iterations=iterations,
+                                               damping=damping)
         if residual > worst:
             worst, when = residual, float(t)
         if stop_above is not None and worst > stop_above:
@@ -126,11 +128,9 @@ def reach(
     return worst, when
 
 
-#: Inverse-kinematics iterations for the distance of the point a refusal names (the scan of
-#: :func:`reach` uses 50 per sample).
-REFUSAL_ITERATIONS = 2000
-#: δ² [m²] of those iterations (δ = 1 cm; the scan's is 1e-6): at the edge of the workspace
-#: the light damping stalls about 1 mm short of the closest point.
+#: Inverse-kinematics iterations per sample and their δ² [m²] (δ = 1 cm) when a path fails
+#: and is scanned again for the refusal's time and distance (the first scan: 50, 1e-6).
+REFUSAL_ITERATIONS = 200
 REFUSAL_DAMPING = 1e-4
 
 
@@ -153,6 +153,12 @@ def check_reachable(
     """
     worst, when = reach(robot, trajectory, q0, duration, samples, extra_times=extra_times)
     if worst > tolerance:
+        # the scan's few, lightly damped iterations stall near the stretched-out singularity,
+        # about 1 mm short of the closest point and off by a sample or so: the refusal scans
+        # again with more damping and iterations, for the worst point's own time and distance
+        worst, when = reach(robot, trajectory, q0, duration, samples, extra_times=extra_times,
+                            iterations=REFUSAL_ITERATIONS, damping=REFUSAL_DAMPING)
+    if worst > tolerance:
         hint = ""
         if robot.nv < robot.task_dim:
             hint = (
@@ -160,12 +166,6 @@ def check_reachable(
                 f"control only the axes it moves in (axes=...) and put the path in that plane"
             )
         point = trajectory.sample(np.array([when]))[0][0]
-        # the scan's few, lightly damped iterations per sample stall near the stretched-out
-        # singularity, an upper bound; the named point's distance is run to convergence with
-        # more damping (from q0, keeping the scan's when that is closer)
-        closest = robot.inverse_kinematics(point, q0, iterations=REFUSAL_ITERATIONS,
-                                           damping=REFUSAL_DAMPING)[1]
-        worst = min(worst, closest)
         raise TrajectoryError(
             f"the desired path leaves the workspace of {robot.name!r}: at t = {when:.2f} s the "
             f"path point {point_text(point)} m is {worst * 1e3:.1f} mm outside it (the "

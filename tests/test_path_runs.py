@@ -83,21 +83,18 @@ def test_a_circle_written_as_csv_reproduces_the_circle_run(tmp_path, scara):
 def test_an_unreachable_waypoint_is_refused_with_its_time_and_point(scara):
     """A waypoint at (0.8, 0.15) m, beyond the 0.7 m reach, held for 0.5 s: it is reached after
     the 0.25 m segment, which takes 15/8 · 0.25 / 0.2 = 2.34375 s (speed binds; acceleration
-    alone would need √(10/√3 · 0.25) = 1.20 s). The refusal names a time while the path is at
-    (or within 50 ms of) the waypoint, the path point then, and that point's distance
-    |(x, y)| − 0.7 m from the reach."""
+    alone would need √(10/√3 · 0.25) = 1.20 s). The refusal names the arrival there, the
+    point, and its distance |(0.8, 0.15)| − 0.7 m from the reach."""
     path = "waypoints:0.55,0.15,0.37;0.8,0.15,0.37/0.5;0.55,0.15,0.37@v=0.2,a=1"
     with pytest.raises(lc.TrajectoryError) as refused:
         build_run(Setup(path=path, duration=6.0), "nominal", robot=scara)
     found = re.search(r"leaves the workspace of 'scara': at t = (\d\.\d\d) s the path point "
                       r"\(([^)]*)\) m is (\d+\.\d) mm outside it", str(refused.value))
     assert found, str(refused.value)
-    when, point, outside = float(found.group(1)), found.group(2), float(found.group(3))
-    arrival = 15 / 8 * 0.25 / 0.2
-    assert arrival - 0.05 <= when <= arrival + 0.5
-    assert point == "0.8, 0.15, 0.37"
-    sampled = paths.parse_path(path).sample(when)[0][0]
-    assert outside == pytest.approx((math.hypot(*sampled[:2]) - REACH) * 1e3, abs=0.051)
+    assert found.group(1) == f"{15 / 8 * 0.25 / 0.2:.2f}"
+    assert found.group(2) == "0.8, 0.15, 0.37"
+    assert float(found.group(3)) == pytest.approx((math.hypot(0.8, 0.15) - REACH) * 1e3,
+                                                  abs=0.051)
 
 
 def test_a_path_the_motors_cannot_drive_is_refused_with_joint_time_and_point(scara):
