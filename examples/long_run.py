@@ -28,6 +28,7 @@ import numpy as np
 from lcp_control import load_robot, plotting, report, scenarios
 from lcp_control.engine import simulate_batch
 from lcp_control.files import write_figure, write_json
+from lcp_control.study.ensemble import START_OFFSETS_M, summarise
 
 DURATION = 60.0
 #: label → Setup changes of each adaptation law.
@@ -38,6 +39,10 @@ VARIANTS = {
     "projection": {"leakage": "projection", "projection_bound": 10.0},
 }
 MODELS = ("nominal", "uncertain")
+#: What the table prints, with half a unit of its last digit: a run moving by more across its
+#: start-perturbation ensemble is chaotic and printed as its median (ranges below the table).
+PRINTED = {"C_f_mm": 5e-5, "final_error_mm": 5e-5, "max_abs_coefficient_V": 5e-3,
+           "max_abs_voltage_command_V": 0.05, "voltage_variation_V_per_s": 0.5}
 
 
 def runs() -> list[tuple[str, str, scenarios.Run]]:
@@ -58,13 +63,24 @@ def main() -> None:
     built = runs()
     setup = built[0][2].setup
     results = simulate_batch([run.loop() for _, _, run in built], DURATION, setup.dt, threads=2)
+    # every run again from its start moved by 1e-15 … 1e-12 m (lcp_control.study.ensemble)
+    perturbed = [(k, scenarios.build_run(run.setup.replace(initial_offset=offset), model,
+                                         robot=run.robot))
+                 for k, (_, model, run) in enumerate(built) for offset in START_OFFSETS_M[1:]]
+    members = simulate_batch([run.loop() for _, run in perturbed], DURATION, setup.dt,
+                             threads=2)
+    ensembles: dict[int, list[dict]] = {}
+    for (k, run), result in zip(perturbed, members, strict=True):
+        ensembles.setdefault(k, []).append(scenarios.record(run, result))
     rows = []
-    for (label, _, run), result in zip(built, results, strict=True):
+    for k, ((label, _, run), result) in enumerate(zip(built, results, strict=True)):
         drift = float(np.linalg.norm(result.coefficients[-1] - result.coefficients[0]))
         rows.append({"adaptation": label, **scenarios.record(run, result),
                      "coefficient_drift_V": drift,
                      "sqrt_2_gamma_lambda_T_V": math.sqrt(2 * run.setup.gamma * run.setup.lam
                                                         * DURATION)})
+        rows[-1]["ensemble"], rows[-1]["chaotic"] = summarise([rows[-1], *ensembles[k]],
+                                                              PRINTED)
     write_json(args.out / "long_run.json", {"duration_s": DURATION, "rows": rows})
 
     fig, axes = plotting.subplots(1, 2, figsize=(11, 4), layout="constrained")
@@ -102,15 +118,27 @@ def main() -> None:
     columns = (
         ("adaptation", "<13", lambda r: r["adaptation"]),
         ("model", "<10", lambda r: r["scenario"]),
-        ("C_f [mm]", ">9", lambda r: f"{r['C_f_mm']:.4f}"),
-        ("final [mm]", ">10", lambda r: f"{r['final_error_mm']:.4f}"),
-        ("max|P̂|", ">8", lambda r: f"{r['max_abs_coefficient_V']:.2f}"),
-        ("max|v| cmd [V]", ">14", lambda r: f"{r['max_abs_voltage_command_V']:.1f}"),
+        ("C_f [mm]", ">10", lambda r: report.robust_cell(r, "C_f_mm", ".4f")),
+        ("final [mm]", ">10", lambda r: report.robust_cell(r, "final_error_mm", ".4f")),
+        ("max|P̂|", ">8", lambda r: report.robust_cell(r, "max_abs_coefficient_V", ".2f")),
+        ("max|v| cmd [V]", ">14",
+         lambda r: report.robust_cell(r, "max_abs_voltage_command_V", ".1f")),
         ("saturated", ">9", lambda r: f"{max(r['saturation_fraction']):.3f}"),
-        ("TV [V/s]", ">9", lambda r: f"{r['voltage_variation_V_per_s']:.0f}"),
+        ("TV [V/s]", ">9", lambda r: report.robust_cell(r, "voltage_variation_V_per_s", ".0f")),
         ("‖P̂(T) − P̂(0)‖", ">14", lambda r: f"{r['coefficient_drift_V']:.2f}"),
     )
     print(report.table(rows, columns))
+    chaotic = [r for r in rows if r["chaotic"]]
+    if chaotic:
+        ranges = (("adaptation (range)", "<18", lambda r: r["adaptation"]),
+                  ("model", "<10", lambda r: r["scenario"]),
+                  *((label, ">16", lambda r, key=key, spec=spec: report.range_cell(r, key, spec))
+                    for label, key, spec in (
+                        ("C_f [mm]", "C_f_mm", ".4f"), ("final [mm]", "final_error_mm", ".3f"),
+                        ("max|P̂|", "max_abs_coefficient_V", ".2f"),
+                        ("max|v| cmd [V]", "max_abs_voltage_command_V", ".1f"),
+                        ("TV [V/s]", "voltage_variation_V_per_s", ".0f"))))
+        print("\n" + report.table(chaotic, ranges).split("\n~")[0])
     print(f"√(2γλT) at T = {DURATION:g} s: {math.sqrt(2 * setup.gamma * setup.lam * DURATION):.2f}"
           f"; wrote long_run.json, coefficients.png and voltage.png to {args.out}/")
 

@@ -73,7 +73,9 @@ def run_cycle(payload: float, out: Path, *, force: bool = False) -> None:
     setup = scenarios.Setup(path=format_path(path), duration=math.ceil(path.end_time + HOLD),
                             payload=payload, payload_time=pick_time)
     plan = study.plan_runs(setup, [(s, setup.terms) for s in scenarios.SCENARIOS])
-    result = study.run_study(plan, out, force=force,
+    # ensemble=True: a chattering cell is reported as its median and range over starts moved
+    # by ≤ 1e-12 m (lcp_control.study.ensemble)
+    result = study.run_study(plan, out, force=force, ensemble=True,
                              command=[Path(__file__).name, *sys.argv[1:]])
 
     # the figures need the runs' arrays, which the study's files do not keep: simulate again

@@ -18,6 +18,8 @@ import argparse
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from lcp_control import LcpError, report, scenarios, study, viewer
 
 NOMINAL, UNCERTAIN, CONVENTIONAL = "nominal-legendre-11", "uncertain-legendre-11", "conventional"
@@ -57,6 +59,14 @@ def run_paper_study(args: argparse.Namespace) -> None:
     page = viewer.write_html(plan.robot, results[NOMINAL], args.out / "scara_nominal.html")
 
     print(report.study_table(result))
+    uncertain = results[UNCERTAIN]
+    k = int(np.argmax(uncertain.error))
+    nominal = results[NOMINAL]
+    current_rms = np.sqrt(np.mean(nominal.current**2, axis=0))
+    print(f"\n{UNCERTAIN}: the error peaks at {1e3 * uncertain.error[k]:.2f} mm at "
+          f"t = {uncertain.t[k]:.2f} s")
+    print(f"{NOMINAL}: |I_a| at most {np.max(np.abs(nominal.current)):.3f} A, RMS per motor "
+          + " / ".join(f"{c:.3f}" for c in current_rms) + " A")
     print(f"\n{report.COST_DEFINITION}")
     print(f"wrote figures, summary.json, {page.name} and results.csv/json/png to {args.out}/")
 

@@ -84,8 +84,8 @@ class Setup:
     q0: tuple[float, ...] | None = None
     #: K_p [1/s] on each task axis.
     kp: float = 20.0
-    #: γ. The paper's γ = 1000 is in its own units; in SI with this arm ‖μ‖ ≈ 1e-6, and
-    #: γ = 1000 leaves η̂ near 0.01 V, which changes nothing (see README, "Choices").
+    #: γ [V²/m²]. The paper's γ = 1000 is in its own units; in SI on this arm it leaves η̂ at
+    #: most 0.11 V and the nominal run u_r = 0's (see README, "Choices").
     gamma: float = 3e4
     #: λ of the robust term (units of η‖μ‖) and β [1/s]; β = 0 keeps the boundary layer, so the
     #: voltage stays smooth.

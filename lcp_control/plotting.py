@@ -101,7 +101,7 @@ def _plot_space(result: SimulationResult, ax, title: str | None):
     ax.set_zlabel("z [m]", labelpad=12)  # clear of the tick labels
     ax.locator_params(nbins=4)  # the ticks of a short axis stay apart
     ax.set_box_aspect(np.maximum(np.ptp(np.vstack([result.xd, result.x]), axis=0), 1e-3))
-    ax.legend(loc="best")
+    legend_outside(ax)
     ax.set_title(title or "Tracking in 3-D")
     return fig
 

@@ -95,7 +95,7 @@ def _num(value: float | None, spec: str, scale: float = 1.0) -> str:
     return format(scale * value, spec)
 
 
-def _robust(row: dict, key: str, spec: str, scale: float = 1.0, of: str | None = None) -> str:
+def robust_cell(row: dict, key: str, spec: str, scale: float = 1.0, of: str | None = None) -> str:
     """A row's ``key`` (times ``scale``), or for a chaotic cell
     (:mod:`lcp_control.study.ensemble`) the median over its ensemble of ``of`` (default
     ``key``), marked ``~``."""
@@ -104,7 +104,7 @@ def _robust(row: dict, key: str, spec: str, scale: float = 1.0, of: str | None =
     return _num(row[key], spec, scale)
 
 
-def _range(row: dict, key: str, spec: str, scale: float = 1.0) -> str:
+def range_cell(row: dict, key: str, spec: str, scale: float = 1.0) -> str:
     """min–max of ``key`` over a chaotic cell's ensemble."""
     span = row["ensemble"][key]
     return f"{_num(span['min'], spec, scale)}–{_num(span['max'], spec, scale)}"
@@ -115,13 +115,13 @@ _COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
     ("terms", ">5", lambda r: f"{r['terms']}"),
     ("scenario", "<22", lambda r: r["scenario"]),
     ("basis", "<9", lambda r: r["basis"] if r["uses_basis"] else "-"),
-    ("C_f [mm]", ">9", lambda r: _robust(r, "C_f_mm", ".4f")),
-    ("IAE [mm·s]", ">10", lambda r: _robust(r, "iae_ms", ".4f", 1e3)),
-    ("RMS [mm]", ">9", lambda r: _robust(r, "rms_m", ".4f", 1e3 if not r.get("chaotic") else 1.0,
-                                         of="C_f_mm")),
+    ("C_f [mm]", ">9", lambda r: robust_cell(r, "C_f_mm", ".4f")),
+    ("IAE [mm·s]", ">10", lambda r: robust_cell(r, "iae_ms", ".4f", 1e3)),
+    ("RMS [mm]", ">9", lambda r: robust_cell(r, "rms_m", ".4f", 1.0 if r.get("chaotic") else 1e3,
+                                             of="C_f_mm")),  # a chaotic cell: C_f's median
     ("max|v| [V]", ">10", lambda r: _num(r["max_abs_voltage_V"], ".3f")),
     ("sat", ">5", lambda r: _num(max(r["saturation_fraction"] or [0.0]), ".2f")),
-    ("final [mm]", ">10", lambda r: _robust(r, "final_error_mm", ".4f")),
+    ("final [mm]", ">10", lambda r: robust_cell(r, "final_error_mm", ".4f")),
     ("feedback", "<15", lambda r: ",".join(r["feedback"])),
     ("wall [s]", ">8", lambda r: _num(r["wall_s"], ".3f")),
     ("sim s/s", ">7", lambda r: _num(r["sim_s_per_wall_s"], ".2f")),
@@ -132,10 +132,11 @@ _COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
 _RANGE_COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
     ("terms", ">5", lambda r: f"{r['terms']}"),
     ("scenario (chaotic)", "<22", lambda r: r["scenario"]),
-    ("C_f range [mm]", ">15", lambda r: _range(r, "C_f_mm", ".4f")),
-    ("IAE range [mm·s]", ">17", lambda r: _range(r, "iae_ms", ".4f", 1e3)),
-    ("final range [mm]", ">17", lambda r: _range(r, "final_error_mm", ".4f")),
-    ("max|v| command range [V]", ">25", lambda r: _range(r, "max_abs_voltage_command_V", ".1f")),
+    ("C_f range [mm]", ">15", lambda r: range_cell(r, "C_f_mm", ".4f")),
+    ("IAE range [mm·s]", ">17", lambda r: range_cell(r, "iae_ms", ".4f", 1e3)),
+    ("final range [mm]", ">17", lambda r: range_cell(r, "final_error_mm", ".4f")),
+    ("max|v| command range [V]", ">25",
+     lambda r: range_cell(r, "max_abs_voltage_command_V", ".1f")),
 )
 
 

@@ -132,7 +132,9 @@ def test_pick_and_place_runs_the_grid_on_a_waypoint_cycle(tmp_path):
         assert row["path"]["kind"] == "waypoints"
         np.testing.assert_allclose(row["path"]["arrival_times"], arrivals, rtol=1e-12)
         assert row["disturbance"]["payload_time_s"] == pytest.approx(pick, rel=1e-12)
-        line = rf"^\s*11\s+{row['scenario']}\s.*\s{row['C_f_mm']:.4f}\s"
+        cost = (f"{row['ensemble']['C_f_mm']['median']:.4f}~" if row["chaotic"]
+                else f"{row['C_f_mm']:.4f}")  # a chattering cell: its ensemble's median
+        line = rf"^\s*11\s+{row['scenario']}\s.*\s{re.escape(cost)}\s"
         assert re.search(line, stdout, re.MULTILINE), row["scenario"]
     assert f"picked up at t = {pick:.3f} s" in stdout
     # the exact model tracks the cycle closer than the uncertain one, and ends within 1 mm
@@ -216,3 +218,15 @@ def test_importing_the_toolkit_leaves_the_matplotlib_backend_alone():
         assert done.returncode == 0, done.stderr
         assert done.stdout.strip() == "svg"
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_arm_survey_counts_every_file_once():
+    """Every URDF of example-robot-data is listed once, and the counts add up to the files."""
+    stdout = _run("arm_survey.py")
+    *lines, _, summary = stdout.strip().splitlines()
+    counts = re.findall(r"(\d+) (?:files|load|with|refused|without)", summary)
+    files, runs, fewer, refused, unnamed = map(int, counts)
+    assert len(lines) == files == runs + fewer + refused + unnamed
+    assert sum(" DOF, tip " in line for line in lines) == runs + fewer
+    assert sum(" refused: " in line for line in lines) == refused
+    assert any(line.startswith("quadrotor_base") and "no moving joint" in line for line in lines)

@@ -39,6 +39,10 @@ def test_no_legend_covers_data(runs):
                 plotting.plot_bounds({"η̂": nominal}),
                 plotting.plot_voltage(runs["uncertain-conventional"])):
         _legends_clear_of_data(fig)
+    spatial = scenarios.build_run(SHORT.replace(
+        path="waypoints:0.55,0.15,0.42;0.4,0.35,0.37@v=0.2,a=1"), "nominal").simulate()
+    assert plotting.path_plane(spatial.xd) is None
+    _legends_clear_of_data(plotting.plot_plane(spatial))  # 3-D axes
     rows = [{"scenario": s, "C_f_mm": c} for s in ("a", "b") for c in np.linspace(1, 2, 9)]
     _legends_clear_of_data(montecarlo.plot(rows, ["a", "b"]))
     fig, axes = plotting.subplots(1, 2, layout="constrained")

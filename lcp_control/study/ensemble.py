@@ -52,12 +52,14 @@ def add_ensembles(result: StudyResult, *, threads: int = 1) -> None:
         row["ensemble"], row["chaotic"] = summarise([row, *by_key[row["key"]]])
 
 
-def summarise(members: list[dict]) -> tuple[dict, bool]:
+def summarise(members: list[dict], printed: dict[str, float] | None = None
+              ) -> tuple[dict, bool]:
     """The ``ensemble`` entry of a cell from its members' rows (the unperturbed run first),
-    and whether it is chaotic."""
+    and whether it is chaotic: whether one of ``printed`` (key → half a unit of its printed
+    digit; default :data:`PRINTED`) spreads by more across the members."""
     entry: dict = {"start_offsets_m": list(START_OFFSETS_M)}
     chaotic = False
-    for key, half_digit in PRINTED.items():
+    for key, half_digit in (PRINTED if printed is None else printed).items():
         values = np.array([np.nan if m[key] is None else m[key] for m in members], dtype=float)
         entry[key] = {"median": float(np.median(values)), "min": float(np.min(values)),
                       "max": float(np.max(values))}
