@@ -25,12 +25,13 @@ def subplots(*args, figsize=None, layout=None, dpi=None, **kwargs):
 
 def legend_outside(target, **kwargs) -> None:
     """The legend of ``target`` outside its data: to the right of an axes, or, for a figure
-    (a legend shared by its panels), in the figure's right margin. No legend covers data.
+    (a legend shared by its panels), below them. No legend covers data or a title.
 
     Needs ``layout="constrained"`` (as :func:`subplots` figures here use) to make room."""
-    if isinstance(target, Figure):
+    if isinstance(target, Figure):  # below the panels, clear of their titles and suptitle
         handles, labels = target.axes[0].get_legend_handles_labels()
-        target.legend(handles, labels, loc="outside right upper", **kwargs)
+        kwargs.setdefault("ncols", min(3, len(labels)))
+        target.legend(handles, labels, loc="outside lower center", **kwargs)
     else:
         target.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
                       **kwargs)

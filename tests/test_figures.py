@@ -19,14 +19,16 @@ def runs():
 
 
 def _legends_clear_of_data(fig) -> None:
-    """Every legend's box, drawn, overlaps no axes' data area (axes box)."""
+    """Every legend's box, drawn, overlaps no axes' data area (axes box) and no title."""
     FigureCanvasAgg(fig).draw()
     legends = [ax.get_legend() for ax in fig.axes if ax.get_legend()] + list(fig.legends)
     assert legends, "the figure has no legend"
+    renderer = fig.canvas.get_renderer()
+    titles = [ax.title for ax in fig.axes] + ([fig._suptitle] if fig._suptitle else [])
     for legend in legends:
         box = legend.get_window_extent()
-        for ax in fig.axes:
-            area = ax.get_window_extent()
+        for area in [ax.get_window_extent() for ax in fig.axes] + [
+                t.get_window_extent(renderer) for t in titles if t.get_text()]:
             overlap = (min(box.x1, area.x1) - max(box.x0, area.x0) > 0.5
                        and min(box.y1, area.y1) - max(box.y0, area.y0) > 0.5)
             assert not overlap, f"legend {legend.get_texts()[0].get_text()!r} covers data"
@@ -48,6 +50,7 @@ def test_no_legend_covers_data(runs):
     fig, axes = plotting.subplots(1, 2, layout="constrained")
     for ax in axes:
         ax.plot([0, 1], [0, 1], label="line")
+    fig.suptitle("two panels\nand a second line")
     plotting.legend_outside(fig)  # a legend shared by panels
     _legends_clear_of_data(fig)
 
