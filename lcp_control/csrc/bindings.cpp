@@ -61,7 +61,7 @@ Vec signal(const py::object &value, const char *name, int size) {
 
 py::tuple plant_rates(const Plant &plant, const RowArray &q, const RowArray &qdot,
                       const RowArray &current, const RowArray &volts, const py::object &phi,
-                      double t) {
+                      double t, const py::object &drive) {
   const int nq = plant.nq(), nv = plant.nv();
   const Vec qv = checked_vector(q, "Plant.rates: q", nq);
   const Vec v = checked_vector(qdot, "Plant.rates: qdot", nv);
@@ -69,10 +69,20 @@ py::tuple plant_rates(const Plant &plant, const RowArray &q, const RowArray &qdo
   const Vec u = checked_vector(volts, "Plant.rates: voltage", nv);
   Vec phi_v;
   if (!phi.is_none()) phi_v = checked_vector(RowArray::ensure(phi), "Plant.rates: phi", nv);
+  const int ne = plant.extra_size();
+  Vec extra, extra_rate(ne);
+  if (ne) {
+    if (drive.is_none())
+      throw SpecError("Plant.rates: this plant has " + std::to_string(ne) +
+                      " drive states (θ, θ̇, energies): pass drive=");
+    extra = checked_vector(RowArray::ensure(drive), "Plant.rates: drive", ne);
+  }
   PlantData data = plant.make_data();
   Vec qddot(nv), di(nv);
   plant.rates(t, qv, v.data(), i.data(), u.data(), phi.is_none() ? nullptr : phi_v.data(), data,
-              qddot.data(), di.data());
+              qddot.data(), di.data(), ne ? extra.data() : nullptr,
+              ne ? extra_rate.data() : nullptr);
+  if (ne) return py::make_tuple(qddot, di, extra_rate);
   return py::make_tuple(qddot, di);
 }
 
@@ -201,7 +211,9 @@ PYBIND11_MODULE(_engine, m) {
       .def(py::init(&read_plant), py::arg("spec"))
       .def("rates", &plant_rates, py::arg("q"), py::arg("qdot"), py::arg("current"),
            py::arg("voltage"), py::arg("phi") = py::none(), py::arg("t") = 0.0,
-           "(q̈, İ_a) of eq. (2) and (4) at one state and commanded voltage [V].")
+           py::arg("drive") = py::none(),
+           "(q̈, İ_a) of eq. (2) and (4) at one state and commanded voltage [V]; with drive "
+           "states (drive.hpp), (q̈, İ_a, their rates).")
       .def(
           "floor_seconds",
           [](const Plant &plant, const Mat &q, const Mat &v, const Mat &tau) {
@@ -214,7 +226,8 @@ PYBIND11_MODULE(_engine, m) {
           py::arg("q"), py::arg("v"), py::arg("tau"),
           "Wall time [s] of 4 × (tip J + X + ABA) per row, in C++ (the compiled floor).")
       .def_property_readonly("nq", &Plant::nq)
-      .def_property_readonly("nv", &Plant::nv);
+      .def_property_readonly("nv", &Plant::nv)
+      .def_property_readonly("extra_size", &Plant::extra_size);
 
   py::class_<Law, std::shared_ptr<Law>>(m, "Law")
       .def(py::init(&read_law), py::arg("spec"))

@@ -35,17 +35,21 @@ void record_sample(const Run &run, long k, const Vec &q, const Vec &y, const Vec
   rec.bound[k] = out.bound;
   rec.robust_voltage[k] = out.robust_voltage;
   rec.near_singular[k] = out.near_singular;
+  const int ne = run.plant->extra_size();
+  if (ne) Eigen::Map<Vec>(rec.plant_state + k * ne, ne) = y.segment(2 * nv + m, ne);
 }
 
 // Whether the run must stop at t: a non-finite state, or a joint far outside its limits.
 bool diverged(Run &run, double t, const Vec &q, const Vec &y) {
   const int nv = run.plant->nv(), m = run.law->shape().state_size;
-  const int base = 2 * nv + m, ny = static_cast<int>(y.size());
+  const int ne = run.plant->extra_size();
+  const int base = 2 * nv + m + ne, ny = static_cast<int>(y.size());
   int bad = 0;
   if (!q.allFinite()) bad |= kBadQ;
   if (!y.head(nv).allFinite()) bad |= kBadQDot;
   if (!y.segment(nv, nv).allFinite()) bad |= kBadCurrent;
   if (m && !y.segment(2 * nv, m).allFinite()) bad |= kBadLawState;
+  if (ne && !y.segment(2 * nv + m, ne).allFinite()) bad |= kBadQDot;  // θ, θ̇ or the energies
   if (ny > base && !y.tail(ny - base).allFinite()) bad |= kBadSensorState;
   Outcome &outcome = run.outcome;
   if (bad) {

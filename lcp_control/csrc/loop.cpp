@@ -9,6 +9,9 @@ Loop::Loop(Run &run, double dt)
       plant_data_(plant_.make_data()), law_data_(law_->make_workspace()), nv_(plant_.nv()),
       nq_(plant_.nq()), td_(law_->shape().task_dim()), jac_(6, nv_), di_(Vec::Zero(nv_)),
       qddot_(nv_), di_scratch_(nv_) {
+  drive_ = 2 * nv_ + law_->shape().state_size;
+  drive_size_ = plant_.extra_size();
+  drive_scratch_.resize(drive_size_);
   const unsigned f = law_->shape().feedback;
   signals_.x = Vec::Constant(td_, kNaN);
   signals_.q = Vec::Constant(nq_, kNaN);
@@ -27,7 +30,8 @@ Loop::Loop(Run &run, double dt)
   }
   // the law may reuse the plant's Jacobian only where it measures q exactly
   const Chain &joints = sensing_.chain[kMeasuredQ];
-  share_ = law_->shares_plant_kinematics() && joints.exact && joints.bandwidth == 0.0;
+  share_ = law_->shares_plant_kinematics() && joints.exact && joints.bandwidth == 0.0 &&
+           !sensing_.motor_encoder;
   need_jacobian_ = share_ || ((f & kXDot) && ideal);
   continuous_ = sensing_.sample_every == 0;
   period_ = dt * std::max(sensing_.sample_every, 1);
@@ -94,7 +98,8 @@ LawOutput Loop::stage(int tick, long row, double t, const Vec &q, const double *
     estimated_rates();
   }
   const LawOutput out = evaluate(tick, t, y, dy + 2 * nv_, volts);
-  plant_.rates(t, q, qdot, current, volts, phi(tick), plant_data_, dy, dy + nv_);
+  plant_.rates(t, q, qdot, current, volts, phi(tick), plant_data_, dy, dy + nv_, drive_state(y),
+               drive_rate(dy));
   if ((f & kDI) && sensing_.estimator == kIdeal) di_ = Eigen::Map<const Vec>(dy + nv_, nv_);
   if (record_x) {
     *record_x = x_;
@@ -113,7 +118,8 @@ void Loop::hold(int tick, double t, const Vec &q, const double *y, double *dy,
   }
   const int m = law_->shape().state_size;
   if (m) Eigen::Map<Vec>(dy + 2 * nv_, m).setZero();  // P̂ changes at the samples only
-  plant_.rates(t, q, y, y + nv_, volts, phi(tick), plant_data_, dy, dy + nv_);
+  plant_.rates(t, q, y, y + nv_, volts, phi(tick), plant_data_, dy, dy + nv_, drive_state(y),
+               drive_rate(dy));
   if (record_x) *record_x = x_;
 }
 
@@ -128,7 +134,7 @@ LawOutput Loop::sample(int tick, long row, double t, const Vec &q, const double 
     ideal_rates(y);
     if (f & kDI) {  // İ_a(t⁻): the plant's rate under the voltage held until now
       plant_.rates(t, q, y, y + nv_, held, phi(tick), plant_data_, qddot_.data(),
-                   di_scratch_.data());
+                   di_scratch_.data(), drive_state(y), drive_rate(drive_scratch_.data()));
       signals_.di = di_scratch_;
     }
   } else {
@@ -161,7 +167,10 @@ void Loop::kinematics(const Vec &q, bool jacobian, bool tip) {
 void Loop::true_signals(const Vec &q, const double *y) {
   const std::vector<int> &rows = law_->shape().rows;
   for (int r = 0; r < td_; ++r) true_[kMeasuredX][r] = x_[rows[r]];
-  true_[kMeasuredQ] = q;
+  if (sensing_.motor_encoder && plant_.drive().flexible())  // θ, the motor encoder's angle
+    true_[kMeasuredQ] = Eigen::Map<const Vec>(y + drive_, nq_);
+  else
+    true_[kMeasuredQ] = q;
   true_[kMeasuredCurrent] = Eigen::Map<const Vec>(y + nv_, nv_);
 }
 

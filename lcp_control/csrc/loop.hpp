@@ -3,7 +3,7 @@
 // (integrator.hpp) calls `stage` at every RK4 stage for a continuous-time law, or `sample`
 // once per controller sample and `hold` at the stages between.
 //
-// The integrated state y = (q̇, I_a, law state, sensor states, estimator states).
+// The integrated state y = (q̇, I_a, law state, drive states, sensor states, estimator states).
 #pragma once
 
 #include <array>
@@ -44,6 +44,8 @@ class Loop {
  private:
   bool has_filters() const;
   const double *phi(int tick) const;
+  const double *drive_state(const double *y) const { return drive_size_ ? y + drive_ : nullptr; }
+  double *drive_rate(double *dy) const { return drive_size_ ? dy + drive_ : nullptr; }
   void kinematics(const Vec &q, bool jacobian, bool tip);
   void true_signals(const Vec &q, const double *y);
   void sensor_rates(const double *y, double *dy) const;
@@ -61,9 +63,10 @@ class Loop {
   PlantData plant_data_;
   std::unique_ptr<LawWorkspace> law_data_;
   int nv_, nq_, td_;
+  int drive_ = 0, drive_size_ = 0;  // offset and size of the drive's states in y (plant.hpp)
   Mat6x jac_;
   Vec3 x_ = Vec3::Zero();
-  Vec di_, qddot_, di_scratch_;
+  Vec di_, qddot_, di_scratch_, drive_scratch_;
   Signals signals_;
   // per measured signal (Measured): its true value, its measurement, its estimated rate
   std::array<Vec, 3> true_, measured_, rate_;

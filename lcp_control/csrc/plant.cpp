@@ -15,9 +15,13 @@ void check_size(const char *name, const Vec &v, int nv) {
 }  // namespace
 
 Plant::Plant(const BodyArrays &body, const MotorArrays &motors, const BodyArrays *after,
-             double switch_time)
+             double switch_time, const DriveArrays &drive)
     : body_(body) {
   const int n = body_.nv();
+  drive_ = Drive(drive, n);
+  if (drive_.flexible() && body_.nq() != n)
+    throw SpecError("engine: a flexible drive needs nq = nv (θ − q per joint), the model has nq = " +
+                    std::to_string(body_.nq()) + ", nv = " + std::to_string(n));
   check_size("k_r", motors.k_r, n);
   check_size("damping", motors.damping, n);
   check_size("resistance", motors.resistance, n);
@@ -27,6 +31,7 @@ Plant::Plant(const BodyArrays &body, const MotorArrays &motors, const BodyArrays
   damping_ = motors.damping;
   inv_l_ = motors.inductance.cwiseInverse();
   v_max_ = motors.v_max;
+  resistance_ = motors.resistance;
   kr_over_l_ = k_r_.cwiseProduct(inv_l_);
   r_over_l_ = motors.resistance.cwiseProduct(inv_l_);
   if (after) {
@@ -50,16 +55,62 @@ PlantData Plant::make_data() const {
 
 void Plant::rates(double t, const VecRef &q, const double *qdot, const double *current,
                   const double *volts, const double *phi, PlantData &data, double *qddot,
-                  double *di) const {
-  const int n = nv();
-  Eigen::Map<const Vec> v(qdot, n), i(current, n), cmd(volts, n);
-  data.tau = k_r_.cwiseProduct(i) - damping_.cwiseProduct(v);  // eq. (2) divided by r
-  body_at(t).forward_dynamics(q, v, data.tau, data_at(t, data), qddot);
-  for (int k = 0; k < n; ++k) {  // eq. (4)
-    double u = std::min(std::max(cmd[k], -v_max_[k]), v_max_[k]);
-    if (phi) u -= phi[k];
-    di[k] = u * inv_l_[k] - (kr_over_l_[k] * v[k] + r_over_l_[k] * i[k]);
+                  double *di, const double *extra, double *extra_rate) const {
+  if (drive_.flexible()) {
+    flexible_rates(t, q, qdot, current, volts, phi, data, qddot, di, extra, extra_rate);
+    return;
   }
+  const int n = nv();
+  Eigen::Map<const Vec> v(qdot, n), i(current, n);
+  data.tau = k_r_.cwiseProduct(i) - damping_.cwiseProduct(v);  // eq. (2) divided by r
+  if (drive_.friction())
+    for (int k = 0; k < n; ++k) data.tau[k] -= drive_.friction_torque(k, v[k]);  // τ_f(q̇)
+  body_at(t).forward_dynamics(q, v, data.tau, data_at(t, data), qddot);
+  for (int k = 0; k < n; ++k)  // eq. (4)
+    di[k] = voltage(k, volts, phi) * inv_l_[k] - (kr_over_l_[k] * v[k] + r_over_l_[k] * i[k]);
+  if (!drive_.energy()) return;
+  double *e = extra_rate + drive_.energy_offset();
+  e[0] = e[1] = e[2] = e[3] = 0.0;
+  for (int k = 0; k < n; ++k) {  // the power terms of the energy balance [W]
+    e[0] += voltage(k, volts, phi) * i[k];
+    e[1] += resistance_[k] * i[k] * i[k];
+    e[2] += damping_[k] * v[k] * v[k];
+    if (drive_.friction()) e[3] += drive_.friction_torque(k, v[k]) * v[k];
+  }
+}
+
+void Plant::flexible_rates(double t, const VecRef &q, const double *qdot, const double *current,
+                           const double *volts, const double *phi, PlantData &data,
+                           double *qddot, double *di, const double *extra,
+                           double *extra_rate) const {
+  const int n = nv();
+  const DriveArrays &a = drive_.arrays();
+  Eigen::Map<const Vec> v(qdot, n), i(current, n), theta(extra, n), omega(extra + n, n);
+  double *theta_rate = extra_rate, *omega_rate = extra_rate + n;
+  double *e = drive_.energy() ? extra_rate + drive_.energy_offset() : nullptr;
+  if (e) e[0] = e[1] = e[2] = e[3] = 0.0;
+  for (int k = 0; k < n; ++k) {
+    bool contact = true;
+    const double spring = drive_.spring_torque(k, theta[k] - q[k], omega[k] - v[k], &contact);
+    const double link_friction = drive_.friction() && !drive_.motor_side(k)
+                                     ? drive_.friction_torque(k, v[k]) : 0.0;
+    const double rotor_friction = drive_.friction() && drive_.motor_side(k)
+                                      ? drive_.friction_torque(k, omega[k]) : 0.0;
+    data.tau[k] = spring - damping_[k] * v[k] - link_friction;  // link side
+    theta_rate[k] = omega[k];
+    omega_rate[k] = (k_r_[k] * i[k] - a.rotor_damping[k] * omega[k] - spring - rotor_friction) /
+                    a.rotor_inertia[k];  // rotor side
+    const double u = voltage(k, volts, phi);
+    di[k] = u * inv_l_[k] - (kr_over_l_[k] * omega[k] + r_over_l_[k] * i[k]);  // eq. (4), θ̇
+    if (!e) continue;
+    const double twist_rate = omega[k] - v[k];
+    e[0] += u * i[k];
+    e[1] += resistance_[k] * i[k] * i[k];
+    e[2] += damping_[k] * v[k] * v[k] + a.rotor_damping[k] * omega[k] * omega[k] +
+            (contact ? a.spring_damping[k] * twist_rate * twist_rate : 0.0);
+    e[3] += link_friction * v[k] + rotor_friction * omega[k];
+  }
+  body_at(t).forward_dynamics(q, v, data.tau, data_at(t, data), qddot);
 }
 
 }  // namespace lcp

@@ -5,11 +5,17 @@
 //   (D + J_m r⁻²) q̈ + C q̇ + G = K_b r⁻¹ I_a − (B_m r⁻² + d) q̇          eq. (2) divided by r
 //   L İ_a = sat(v) − φ − R I_a − K_b r⁻¹ q̇                              eq. (4)
 //
+// With a Drive (drive.hpp), the joint friction τ_f(q̇) is subtracted from the right side of
+// eq. (2); a flexible drive replaces the rigid gear by Spong's spring: eq. (2) splits into the
+// link's and the rotor's equation, coupled by τ_s, and the back-EMF of eq. (4) is K_b r⁻¹ θ̇.
+//
 // A Plant holds parameters only, so runs may share it; PlantData is one run's workspace.
 #pragma once
 
+#include <algorithm>
 #include <memory>
 
+#include "drive.hpp"
 #include "rigid_body.hpp"
 
 namespace lcp {
@@ -30,11 +36,15 @@ struct PlantData {
 class Plant {
  public:
   Plant(const BodyArrays &body, const MotorArrays &motors,
-        const BodyArrays *after = nullptr, double switch_time = kInf);
+        const BodyArrays *after = nullptr, double switch_time = kInf,
+        const DriveArrays &drive = DriveArrays());
 
   int nq() const { return body_.nq(); }
   int nv() const { return body_.nv(); }
   const RigidBody &body() const { return body_; }
+  const Drive &drive() const { return drive_; }
+  // Plant states beyond (q, q̇, I_a), stored after the law state (drive.hpp).
+  int extra_size() const { return drive_.extra_size(); }
   PlantData make_data() const;
 
   // The rigid body in force at time t, and its workspace.
@@ -44,15 +54,28 @@ class Plant {
   }
 
   // (q̈, İ_a) at time t for q̇ = qdot, I_a = current and a commanded voltage, saturated at
-  // ±v_max; φ (or nullptr) is subtracted.
+  // ±v_max; φ (or nullptr) is subtracted. `extra` and `extra_rate` are the drive's states and
+  // their rates (extra_size() of them; nullptr when there are none).
   void rates(double t, const VecRef &q, const double *qdot, const double *current,
              const double *volts, const double *phi, PlantData &data, double *qddot,
-             double *di) const;
+             double *di, const double *extra = nullptr, double *extra_rate = nullptr) const;
 
  private:
+  void flexible_rates(double t, const VecRef &q, const double *qdot, const double *current,
+                      const double *volts, const double *phi, PlantData &data, double *qddot,
+                      double *di, const double *extra, double *extra_rate) const;
+  // u_k = sat(v_k) − φ_k [V], the voltage across the armature circuit of eq. (4)
+  double voltage(int k, const double *volts, const double *phi) const {
+    double u = std::min(std::max(volts[k], -v_max_[k]), v_max_[k]);
+    if (phi) u -= phi[k];
+    return u;
+  }
+
   RigidBody body_;
   std::unique_ptr<RigidBody> after_;
   double switch_time_ = kInf;
+  Drive drive_;
+  Vec resistance_;
   Vec k_r_, damping_, inv_l_, v_max_, kr_over_l_, r_over_l_;
 };
 

@@ -162,6 +162,29 @@ BodyArrays read_body(const py::dict &spec, const char *where) {
   return body;
 }
 
+// The drive dict of drive.py: friction (all five or none), flexibility (all five or none).
+DriveArrays read_drive(const py::dict &spec, py::ssize_t nv) {
+  const char *where = "plant['drive']";
+  DriveArrays d;
+  if (spec.contains("coulomb")) {
+    d.coulomb = vector(spec, where, "coulomb", nv);
+    d.stiction = vector(spec, where, "stiction", nv);
+    d.stribeck = vector(spec, where, "stribeck", nv);
+    d.viscous = vector(spec, where, "viscous", nv);
+    d.smoothing = vector(spec, where, "smoothing", nv);
+    d.motor_side = value<std::vector<int>>(spec, where, "motor_side");
+  }
+  if (spec.contains("stiffness")) {
+    d.stiffness = vector(spec, where, "stiffness", nv);
+    d.spring_damping = vector(spec, where, "spring_damping", nv);
+    d.backlash = vector(spec, where, "backlash", nv);
+    d.rotor_inertia = vector(spec, where, "rotor_inertia", nv);
+    d.rotor_damping = vector(spec, where, "rotor_damping", nv);
+  }
+  if (spec.contains("energy")) d.energy = value<bool>(spec, where, "energy");
+  return d;
+}
+
 std::shared_ptr<Plant> read_plant(const py::dict &spec) {
   const BodyArrays body = read_body(entry(spec, "plant", "body").cast<py::dict>(), "plant['body']");
   const auto nv = static_cast<py::ssize_t>(body.armature.size());
@@ -171,12 +194,14 @@ std::shared_ptr<Plant> read_plant(const py::dict &spec) {
   motors.resistance = vector(spec, "plant", "resistance", nv);
   motors.inductance = vector(spec, "plant", "inductance", nv);
   motors.v_max = vector(spec, "plant", "v_max", nv);
+  const DriveArrays drive = spec.contains("drive") && !spec["drive"].is_none()
+                                ? read_drive(spec["drive"].cast<py::dict>(), nv) : DriveArrays();
   if (spec.contains("after") && !spec["after"].is_none()) {
     const BodyArrays after = read_body(spec["after"].cast<py::dict>(), "plant['after']");
     return std::make_shared<Plant>(body, motors, &after,
-                                   value<double>(spec, "plant", "switch_time"));
+                                   value<double>(spec, "plant", "switch_time"), drive);
   }
-  return std::make_shared<Plant>(body, motors);
+  return std::make_shared<Plant>(body, motors, nullptr, kInf, drive);
 }
 
 std::shared_ptr<Law> read_law(const py::dict &spec) {
@@ -262,6 +287,7 @@ void read_sensing(Sensing &sensing, const py::dict &run, int td, int nq, int nv,
   sensing.tau = value<double>(s, "sensing", "tau");
   sensing.sample_every = value<int>(s, "sensing", "sample_every");
   sensing.delay = value<int>(s, "sensing", "delay");
+  if (s.contains("motor_encoder")) sensing.motor_encoder = value<bool>(s, "sensing", "motor_encoder");
   if (sensing.estimator < kIdeal || sensing.estimator > kDifference)
     throw SpecError("engine: sensing['estimator'] = " + std::to_string(sensing.estimator) +
                     ", expected one of lcp_control._engine.ESTIMATORS");
@@ -334,6 +360,8 @@ void read_chunk(Run &run, const std::shared_ptr<const Law> &law, const py::dict 
   rec.bound = buffer<double>(spec, "bound", n);
   rec.robust_voltage = buffer<double>(spec, "robust_voltage", n);
   rec.near_singular = buffer<bool>(spec, "near_singular", n);
+  const int ne = run.plant->extra_size();
+  rec.plant_state = ne ? buffer<double>(spec, "plant_state", n * ne) : nullptr;
   read_sensing_chunk(run.sensing, spec, td, nq, nv, chunk);
 }
 
@@ -350,7 +378,8 @@ Run read_run(const std::shared_ptr<const Plant> &plant, const std::shared_ptr<co
   in.lo = buffer<double>(spec, "lo", nq);
   in.hi = buffer<double>(spec, "hi", nq);
   in.q0 = Eigen::Map<const Vec>(buffer<double>(spec, "q0", nq), nq);
-  in.y0 = Eigen::Map<const Vec>(buffer<double>(spec, "y0", 2 * nv + m), 2 * nv + m);
+  const int ny = 2 * nv + m + plant->extra_size();  // (q̇, I_a, law state, drive states)
+  in.y0 = Eigen::Map<const Vec>(buffer<double>(spec, "y0", ny), ny);
   read_sensing(run.sensing, spec, td, nq, nv, steps, chunk);
   read_chunk(run, law, spec, chunk);
   return run;
