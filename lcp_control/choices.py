@@ -22,6 +22,7 @@ import numpy as np
 
 from .controllers.conventional import MATRIX_NORMS
 from .controllers.legendre import LEAKAGES
+from .drive import SIDES, Drive, Flexibility, Friction
 from .engine import check_step
 from .exceptions import ParameterError
 from .motors import MotorParameters, MotorSet
@@ -142,6 +143,29 @@ class Setup:
     #: A point mass [kg] that the tip picks up at payload_time [s] (0: none).
     payload: float = 0.0
     payload_time: float = 0.0
+    # --- the drive (lcp_control.drive), every value on the motor side of the gear, the same
+    # for every joint; defaults: rigid joints and no friction beyond B_m and the URDF's
+    #: Friction: Coulomb F_c [N·m], static F_s [N·m] (None: F_c), viscous F_v [N·m·s/rad]
+    #: beyond B_m, Stribeck velocity v_s [rad/s], tanh's smoothing v_ε [rad/s] of the sign,
+    #: and the side it acts on ("joint" or "motor"; the same with rigid joints).
+    friction_coulomb: float = 0.0
+    friction_static: float | None = None
+    friction_viscous: float = 0.0
+    stribeck_velocity: float = 1.0
+    friction_smoothing: float = 0.5
+    friction_side: str = "joint"
+    #: Flexible gear (Spong): stiffness K [N·m/rad] (None: rigid joints), its damping D
+    #: [N·m·s/rad] and a backlash b [rad] (the dead zone's whole width).
+    joint_stiffness: float | None = None
+    spring_damping: float = 0.0
+    backlash: float = 0.0
+    #: q measured on the motor side (θ, a motor encoder) of a flexible gear.
+    motor_encoder: bool = False
+    #: Apply the URDF's <dynamics damping friction> (damping: viscous at the joint; friction:
+    #: Coulomb at the joint); False drops both.
+    urdf_dynamics: bool = True
+    #: Integrate the energy balance's power terms as RK4 states (result.plant_state).
+    energy_balance: bool = False
 
     def replace(self, **changes) -> Setup:
         unknown = sorted(set(changes) - {f.name for f in dataclasses.fields(self)})
@@ -163,6 +187,9 @@ _NUMBERS = (
     ("joint_noise", 0.0, False), ("current_noise", 0.0, False), ("adc_range", 0.0, True),
     ("derivative_tau", 0.0, True), ("payload", 0.0, False), ("payload_time", 0.0, False),
     ("initial_offset", 0.0, False), ("leakage_gain", 0.0, False),
+    ("friction_coulomb", 0.0, False), ("friction_viscous", 0.0, False),
+    ("stribeck_velocity", 0.0, True), ("friction_smoothing", 0.0, True),
+    ("spring_damping", 0.0, False), ("backlash", 0.0, False),
 )
 #: Setup fields that are finite numbers of any sign.
 _SIGNED = ("position_bias", "joint_bias", "current_bias")
@@ -239,6 +266,41 @@ def validate_setup(setup: Setup, robot: Robot) -> None:
                 f"Setup.motors[{name!r}] is a {type(motor).__name__}: expected MotorParameters"
             )
     MotorSet.for_robot(robot, overrides=setup.motors)  # names every unknown joint
+    _validate_drive(setup, robot)
+
+
+def _validate_drive(setup: Setup, robot: Robot) -> None:
+    for name in ("friction_static", "joint_stiffness"):
+        if getattr(setup, name) is not None:
+            check_number(f"Setup.{name}", getattr(setup, name), strict=name == "joint_stiffness")
+    if setup.friction_static is not None and setup.friction_static < setup.friction_coulomb:
+        raise ParameterError(f"Setup.friction_static={setup.friction_static!r}: expected F_s ≥ "
+                             f"Setup.friction_coulomb = {setup.friction_coulomb!r}")
+    if setup.friction_side not in SIDES:
+        raise ParameterError(f"Setup.friction_side={setup.friction_side!r}: expected one of "
+                             f"{list(SIDES)}")
+    for name in ("motor_encoder", "urdf_dynamics", "energy_balance"):
+        if not isinstance(getattr(setup, name), bool):
+            raise ParameterError(f"Setup.{name}={getattr(setup, name)!r}: expected True or False")
+    if setup.joint_stiffness is None:
+        for name in ("backlash", "spring_damping", "motor_encoder"):
+            if getattr(setup, name):
+                raise ParameterError(f"Setup.{name}={getattr(setup, name)!r} needs a flexible "
+                                     f"gear: set Setup.joint_stiffness [N·m/rad at the motor]")
+    elif robot.nq != robot.nv:
+        raise ParameterError(f"Setup.joint_stiffness={setup.joint_stiffness!r}: a flexible gear "
+                             f"needs one coordinate per joint; {robot.name!r} has nq = "
+                             f"{robot.nq}, nv = {robot.nv}")
+
+
+def setup_drive(setup: Setup) -> Drive:
+    """The :class:`~lcp_control.drive.Drive` of ``setup``'s drive fields (motor side)."""
+    friction = Friction(setup.friction_coulomb, setup.friction_static, setup.friction_viscous,
+                        setup.stribeck_velocity, setup.friction_smoothing, setup.friction_side)
+    flexibility = (None if setup.joint_stiffness is None else
+                   Flexibility(setup.joint_stiffness, setup.spring_damping, setup.backlash))
+    return Drive(friction if friction.active else None, flexibility, setup.urdf_dynamics,
+                 setup.energy_balance)
 
 
 #: Gear of the arms' motors: the paper's motor behind a 1:100 reduction (harmonic drives of

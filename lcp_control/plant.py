@@ -11,6 +11,11 @@ J_m/r² (Pinocchio adds it to the diagonal of D); d is the joint damping a URDF 
 ``<dynamics damping>`` (zero for the paper's SCARA). q lives on the configuration manifold
 (size nq); q̇, q̈ and I_a have size nv.
 
+A :class:`~lcp_control.drive.Drive` adds what lies between motor and joint: friction τ_f on
+the right side of eq. (2), or Spong's flexible joint, which splits eq. (2) into the link's and
+the rotor's equation and puts θ̇ into eq. (4)'s back-EMF (:mod:`lcp_control.drive`). The
+URDF's ``<dynamics damping friction>`` are applied by default (``Drive.urdf_dynamics``).
+
 A :class:`Payload` makes the rigid body change during the run: from its ``time`` on, the
 dynamics are those of the arm carrying a point mass at the tip frame
 (:meth:`~lcp_control.robot.Robot.with_payload`), a real change of D, C and G, not a voltage.
@@ -25,6 +30,7 @@ import numpy as np
 import pinocchio as pin
 
 from . import _engine
+from .drive import ENERGY_TERMS, Drive, check_drive_step, dead_zone, link_inertia
 from .exceptions import ParameterError
 from .model_spec import model_spec
 from .motors import MotorSet
@@ -55,11 +61,13 @@ class ElectricPlant:
         disturbance: Optional external voltage disturbance φ(t) [V], a function of time [s]
             returning an array of size nv.
         payload: Optional point mass picked up by the tip during the run.
+        drive: Friction, a flexible gear, the URDF's own dynamics (default: rigid joints,
+            the URDF's damping and friction applied).
     """
 
     def __init__(
         self, robot: Robot, motors: MotorSet, disturbance: Disturbance | None = None,
-        payload: Payload | None = None,
+        payload: Payload | None = None, drive: Drive | None = None,
     ) -> None:
         if len(motors) != robot.nv:
             raise ParameterError(
@@ -72,20 +80,38 @@ class ElectricPlant:
         if payload is not None and not isinstance(payload, Payload):
             raise ParameterError(f"payload is a {type(payload).__name__}: expected a Payload")
         self.payload = payload
+        drive = Drive() if drive is None else drive
+        if not isinstance(drive, Drive):
+            raise ParameterError(f"drive is a {type(drive).__name__}: expected a Drive")
+        if drive.flexible and robot.nq != robot.nv:
+            raise ParameterError(f"a flexible drive needs nq = nv (θ − q per joint); "
+                                 f"{robot.name!r} has nq = {robot.nq}, nv = {robot.nv}")
+        self.drive = drive
         self.model = self._with_rotors(robot)
         self.data = self.model.createData()
         self.nq, self.nv = self.model.nq, self.model.nv
         self.v_max = motors.v_max
         # τ = (K_b/r) I_a − (B_m/r² + d) q̇ (eq. 2 divided by r); d is the URDF's <dynamics
-        # damping> (Pinocchio parses it but ABA ignores it); the URDF's Coulomb <friction> is
-        # not modelled.
-        self.damping = motors.joint_damping + np.asarray(robot.model.damping)
+        # damping> (Pinocchio parses it but ABA ignores it), its <friction> a Coulomb
+        # friction at the joint (drive.py); a flexible drive moves B_m/r² to the rotor.
+        urdf = robot.model if drive.urdf_dynamics else None
+        self.urdf_damping = np.zeros(robot.nv) if urdf is None else np.asarray(urdf.damping,
+                                                                               dtype=float)
+        urdf_friction = np.zeros(robot.nv) if urdf is None else np.asarray(urdf.friction,
+                                                                           dtype=float)
+        rotor_damping = 0.0 if drive.flexible else motors.joint_damping
+        self.damping = rotor_damping + self.urdf_damping
+        #: The engine's drive dict, every value on the joint side (Drive.joint_side).
+        self.drive_spec = drive.joint_side(motors.gear, urdf_friction)
+        if drive.flexible:
+            self.drive_spec.update(rotor_inertia=motors.armature,
+                                   rotor_damping=motors.joint_damping)
         #: The true model as arrays (:func:`~lcp_control.model_spec.model_spec`).
         self.spec = model_spec(self.model, robot.tip_id)
         compiled = {
             "body": self.spec,
             "k_r": motors.k_r, "damping": self.damping, "resistance": motors.resistance,
-            "inductance": motors.inductance, "v_max": motors.v_max,
+            "inductance": motors.inductance, "v_max": motors.v_max, "drive": self.drive_spec,
         }
         if payload is not None:
             #: The model from ``payload.time`` on (same kinematics, the tip body heavier).
@@ -93,12 +119,31 @@ class ElectricPlant:
             compiled["after"] = model_spec(self.model_after, robot.tip_id)
             compiled["switch_time"] = float(payload.time)
         self.compiled = _engine.Plant(compiled)
+        #: States beyond (q, q̇, I_a): θ, θ̇ (flexible), then the energy terms (drive.py).
+        self.extra_size = int(self.compiled.extra_size)
 
     def _with_rotors(self, robot: Robot) -> pin.Model:
         model = pin.Model(robot.model)
-        # The rotor inertia adds to whatever armature the model carries (zero from a URDF).
-        model.armature = np.asarray(robot.model.armature) + self.motors.armature
+        # The rotor inertia adds to whatever armature the model carries (zero from a URDF);
+        # a flexible drive gives it to the rotor's own equation instead.
+        rotors = 0.0 if self.drive.flexible else self.motors.armature
+        model.armature = np.asarray(robot.model.armature) + rotors
         return model
+
+    def check_step(self, dt: float, q: np.ndarray | None = None) -> None:
+        """Refuse a friction or stiffness RK4 cannot integrate at ``dt`` [s], with the link
+        inertia at ``q`` (default: the neutral configuration); :func:`~lcp_control.drive.
+        check_drive_step`."""
+        if "coulomb" in self.drive_spec or self.drive.flexible:
+            check_drive_step(self.drive_spec, link_inertia(self.model, q), self.motors.armature,
+                             dt)
+
+    def initial_drive_state(self, q0: np.ndarray, qdot0: np.ndarray) -> np.ndarray:
+        """The drive's states at t = 0: θ = q0, θ̇ = q̇0 (the spring relaxed), energies 0."""
+        theta = [q0, qdot0] if self.drive.flexible else []
+        energy = [np.zeros(len(ENERGY_TERMS))] if self.drive.energy else []
+        return np.concatenate([np.asarray(v, dtype=float) for v in theta + energy] or
+                              [np.zeros(0)])
 
     def derivative(
         self,
@@ -113,21 +158,54 @@ class ElectricPlant:
         Returns (q̇ [size nv, a tangent vector], q̈, İ_a [A/s]). The voltage is saturated at
         ±v_max; φ(t) is subtracted when a disturbance is set; from a payload's time on, the
         loaded arm's dynamics apply. This is the vector field the simulator integrates (the
-        same compiled code).
+        same compiled code). A plant with drive states uses :meth:`drive_derivative`.
         """
+        if self.extra_size:
+            raise ParameterError(f"this plant has {self.extra_size} drive states (θ, θ̇, "
+                                 f"energies): use drive_derivative")
+        return self.drive_derivative(q, qdot, current, voltage, t)[:3]
+
+    def drive_derivative(
+        self,
+        q: np.ndarray,
+        qdot: np.ndarray,
+        current: np.ndarray,
+        voltage: np.ndarray,
+        t: float = 0.0,
+        drive_state: np.ndarray | None = None,
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`derivative` with the drive's states (θ [rad], θ̇ [rad/s], energies [J], as
+        :meth:`initial_drive_state`): (q̇, q̈, İ_a, the drive states' rates)."""
         phi = None
         if self.disturbance is not None:
             phi = np.asarray(self.disturbance(t), dtype=float)
             if phi.shape != (self.nv,):
                 raise ParameterError(f"disturbance φ(t) returned shape {phi.shape}: expected "
                                      f"({self.nv},), one voltage [V] per motor")
-        qddot, di = self.compiled.rates(q, qdot, current, voltage, phi, float(t))
-        return np.array(qdot, dtype=float), np.asarray(qddot), np.asarray(di)
+        if not self.extra_size:
+            qddot, di = self.compiled.rates(q, qdot, current, voltage, phi, float(t))
+            return np.array(qdot, dtype=float), np.asarray(qddot), np.asarray(di), np.zeros(0)
+        qddot, di, rate = self.compiled.rates(q, qdot, current, voltage, phi, float(t),
+                                              drive_state)
+        return (np.array(qdot, dtype=float), np.asarray(qddot), np.asarray(di),
+                np.asarray(rate))
 
-    def energy(self, q: np.ndarray, qdot: np.ndarray, current: np.ndarray) -> float:
-        """Stored energy [J]: kinetic (links + rotors) + gravity potential + ½ L I²."""
+    def energy(self, q: np.ndarray, qdot: np.ndarray, current: np.ndarray,
+               drive_state: np.ndarray | None = None) -> float:
+        """Stored energy [J]: kinetic (links + rotors) + gravity potential + ½ L I², and with
+        a flexible drive (``drive_state`` = (θ, θ̇, ...)) the rotors' ½ J_m r⁻² θ̇² and the
+        springs' ½ K dz(θ − q)²."""
         mass = joint_mass_matrix(self.model, self.data, q)
         kinetic = 0.5 * qdot @ mass @ qdot
         potential = pin.computePotentialEnergy(self.model, self.data, q)
         magnetic = 0.5 * np.sum(self.motors.inductance * current**2)
-        return float(kinetic + potential + magnetic)
+        stored = kinetic + potential + magnetic
+        if self.drive.flexible:
+            if drive_state is None:
+                raise ParameterError("energy of a flexible plant: drive_state (θ, θ̇) expected")
+            nv, s = self.nv, self.drive_spec
+            theta, omega = drive_state[:nv], drive_state[nv:2 * nv]
+            stretch = dead_zone(theta - np.asarray(q), s["backlash"])
+            stored += 0.5 * np.sum(self.motors.armature * omega**2)
+            stored += 0.5 * np.sum(s["stiffness"] * stretch**2)
+        return float(stored)

@@ -58,6 +58,9 @@ class SimulationResult:
     diverged: str | None = None
     measured: dict[str, np.ndarray] | None = None
     t_sample: np.ndarray | None = None
+    #: The drive's states (N, n_e): θ [rad], θ̇ [rad/s] of a flexible drive, then the energy
+    #: terms [J] (lcp_control.drive.ENERGY_TERMS) when integrated; (N, 0) without them.
+    plant_state: np.ndarray | None = None
     sensing: dict | None = None
     record_every: int = 1
     totals: dict | None = None

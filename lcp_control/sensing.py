@@ -159,12 +159,15 @@ class Sensing:
         estimator: ``"dirty"``, ``"difference"`` or ``"ideal"`` (module docstring).
         tau: Time constant τ of the dirty derivative [s].
         seed: Seed of the noise realisation, shared by every controller.
+        motor_encoder: q is measured on the motor side, θ = θ_m · r [rad] (a flexible drive's
+            motor encoder, lcp_control.drive); False: on the link. X is always the link's.
     """
 
     sensors: Mapping[str, SensorModel] = field(default_factory=dict)
     estimator: str = "ideal"
     tau: float = 2e-3
     seed: int = 0
+    motor_encoder: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.sensors, Mapping):
@@ -187,6 +190,8 @@ class Sensing:
                                  f"{sorted(ESTIMATORS)}")
         check_number("tau", self.tau)
         check_whole("noise seed", self.seed)
+        if not isinstance(self.motor_encoder, bool):
+            raise ParameterError(f"motor_encoder={self.motor_encoder!r}: expected True or False")
 
     def model(self, signal: str) -> SensorModel:
         return self.sensors.get(signal, SensorModel())
@@ -194,12 +199,14 @@ class Sensing:
     @property
     def ideal(self) -> bool:
         """Exact sensors and the plant's own rates: today's behaviour, nothing to record."""
-        return self.estimator == "ideal" and all(m.exact for m in self.sensors.values())
+        return (self.estimator == "ideal" and not self.motor_encoder
+                and all(m.exact for m in self.sensors.values()))
 
     def describe(self) -> dict:
         """Every parameter, for result files."""
         return {"sensors": {k: asdict(self.model(k)) for k in MEASURED},
-                "estimator": self.estimator, "tau": self.tau, "noise_seed": self.seed}
+                "estimator": self.estimator, "tau": self.tau, "noise_seed": self.seed,
+                "motor_encoder": self.motor_encoder}
 
     def noise(self, signal: str, rows: int, size: int) -> np.ndarray | None:
         """The noise of ``signal`` at ``rows`` samples (rows × size) [signal unit], or None.
@@ -240,7 +247,7 @@ class Sensing:
             })
         spec = {"chains": chains, "estimator": ESTIMATORS[self.estimator], "tau": self.tau,
                 "sample_every": every, "delay": 0 if sampling is None else sampling.delay,
-                "record": True}
+                "record": True, "motor_encoder": self.motor_encoder}
         recorded_sizes = {"x": robot.task_dim, "q": robot.nq, "x_dot": robot.task_dim,
                           "q_dot": robot.nv, "i": robot.nv, "di": robot.nv}
         for name in RECORDED:

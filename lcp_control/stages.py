@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from .bases import make_basis
-from .choices import Setup, validate_setup
+from .choices import Setup, setup_drive, validate_setup
 from .controllers import (
     Controller,
     ConventionalRobustController,
@@ -130,16 +130,19 @@ def build_plant(setup: Setup, robot: Robot) -> ElectricPlant:
     Gives the :class:`~lcp_control.plant.ElectricPlant` of the robot with its motors (the
     paper's, or ``setup.motors`` per joint), the disturbance φ(t) [V] parsed from
     ``setup.disturbance`` (None without one) and the point mass ``setup.payload`` [kg] picked
-    up at ``setup.payload_time`` [s] (None for 0 kg). ``setup.dt`` and ``setup.duration`` [s]
-    are checked against the motors' electrical time constant
-    (:func:`~lcp_control.engine.check_step`).
+    up at ``setup.payload_time`` [s] (None for 0 kg), and the drive of
+    :func:`~lcp_control.choices.setup_drive` (friction, a flexible gear, the URDF's dynamics).
+    ``setup.dt`` and ``setup.duration`` [s] are checked against the motors' electrical time
+    constant (:func:`~lcp_control.engine.check_step`) and against the drive's friction and
+    stiffness (:func:`~lcp_control.drive.check_drive_step`, link inertia at the neutral pose).
     """
     motors = MotorSet.for_robot(robot, overrides=setup.motors)
     disturbance = (None if setup.disturbance is None
                    else parse_disturbance(setup.disturbance, robot.nv))
     payload = Payload(setup.payload, setup.payload_time) if setup.payload else None
-    plant = ElectricPlant(robot, motors, disturbance, payload)
+    plant = ElectricPlant(robot, motors, disturbance, payload, setup_drive(setup))
     check_step(plant, setup.dt, setup.duration)
+    plant.check_step(setup.dt)  # friction and stiffness against RK4's stability at dt
     return plant
 
 
@@ -259,7 +262,8 @@ def build_sensing(setup: Setup) -> tuple[Sensing | None, Sampling | None]:
                                   bandwidth=setup.current_bandwidth or np.inf)
     sensors = {name: model for name, model in (("x", position), ("q", joints), ("i", current))
                if not model.exact}
-    sensing = Sensing(sensors, setup.estimator, setup.derivative_tau, setup.noise_seed)
+    sensing = Sensing(sensors, setup.estimator, setup.derivative_tau, setup.noise_seed,
+                      motor_encoder=setup.motor_encoder)
     sampling = None if setup.rate is None else Sampling(setup.rate, setup.delay)
     if sampling is None and setup.estimator == "difference":
         raise ParameterError(NEEDS_RATE)

@@ -39,6 +39,11 @@ UNITS: dict[str, str] = {
     "(per metre on a prismatic joint)", "adc_bits": "bits", "adc_range": "A",
     "current_bandwidth": "Hz", "position_bandwidth": "Hz", "derivative_tau": "s",
     "noise_seed": _COUNT, "disturbance_bound": "V", "payload": "kg", "payload_time": "s",
+    # the drive (lcp_control.drive): every value on the motor side of the gear
+    "friction_coulomb": "N·m at the motor", "friction_static": "N·m at the motor",
+    "friction_viscous": "N·m·s/rad at the motor", "stribeck_velocity": "rad/s at the motor",
+    "friction_smoothing": "rad/s at the motor", "joint_stiffness": "N·m/rad at the motor",
+    "spring_damping": "N·m·s/rad at the motor", "backlash": "rad at the motor",
     # a controller's parameters (Controller.describe)
     "posture_gain": "1/s", "jacobian_scale": "1", "k_r_scale": "1", "k_r_hat": "V·s/rad",
     "true_jacobian_scale": "1", "inverse_damping": "m (a singular value of Ĵ)",

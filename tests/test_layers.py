@@ -24,7 +24,7 @@ LAYERS: dict[str, tuple[str, ...]] = {
                    "paths", "result", "scenario_grid", "time_grid", "bases", "bases.*", "urdf",
                    "urdf.*", "robots", "study.sizes", "units", "text_numbers"),
     "physics": ("robot", "validation", "motors", "loading", "variations", "sensing",
-                "disturbances", "plant", "feasibility", "placement"),
+                "disturbances", "drive", "plant", "feasibility", "placement"),
     "control": ("controllers", "controllers.*"),
     "simulation": ("engine", "simulator"),
     "presentation": ("files", "plotting", "viewer"),
