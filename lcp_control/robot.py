@@ -339,7 +339,9 @@ def point_jacobian(
     by its coordinates ``point`` [m] in the joint's frame: J_p = J_v − [R p]× J_ω, in m/rad
     (revolute) or m/m (prismatic) per column."""
     pin.computeJointJacobians(model, data, q)
-    jac = pin.getJointJacobian(model, data, joint, pin.LOCAL_WORLD_ALIGNED)
+    # (6, nv) also for nv = 1, which Pinocchio's binding hands back as a vector of 6
+    jac = np.reshape(pin.getJointJacobian(model, data, joint, pin.LOCAL_WORLD_ALIGNED),
+                     (6, model.nv))
     return jac[:3] - pin.skew(data.oMi[joint].rotation @ point) @ jac[3:]
 
 

@@ -1,0 +1,351 @@
+"""The drive between motor and joint (lcp_control.drive): friction against its closed form and
+against an exact stick–slip integration, a joint held below F_s, the flexible joint's natural
+frequency, the backlash's dead zone, the energy balance of whole closed-loop runs, refusals."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+import lcp_control as lc
+from lcp_control import scenarios
+from lcp_control.controllers import Controller
+from lcp_control.drive import Drive, Flexibility, Friction
+
+ROBOTS = Path(__file__).parent / "robots"
+#: A disk turning about the vertical axis: gravity does no work on it.
+DISK = """<?xml version="1.0"?>
+<robot name="disk">
+  <link name="base"/>
+  <joint name="j" type="revolute">
+    <parent link="base"/><child link="disk"/><origin xyz="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-100" upper="100" effort="50" velocity="30"/>
+  </joint>
+  <link name="disk">
+    <inertial><origin xyz="0.1 0 0"/><mass value="2.0"/>
+      <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.03"/></inertial>
+  </link>
+  <joint name="tip_joint" type="fixed"><parent link="disk"/><child link="tip"/>
+    <origin xyz="0.2 0 0"/></joint>
+  <link name="tip"/>
+</robot>
+"""
+
+
+@pytest.fixture
+def disk(tmp_path):
+    path = tmp_path / "disk.urdf"
+    path.write_text(DISK)
+    return lc.load_robot(path)
+
+
+class Volts(Controller):
+    """An open-loop voltage v(t) [V] (the law sees only the time)."""
+
+    feedback = ()
+
+    def __init__(self, volts):
+        self.volts = volts
+
+    def voltage(self, inputs, state, state_rate):
+        return np.atleast_1d(np.asarray(self.volts(inputs.t), dtype=float))
+
+
+HOLD = lc.Circle((0.2, 0.0, 0.0), 0.01, 5.0)  # a trajectory the open-loop laws ignore
+
+
+def tau_f(v, f_c, f_s, v_s, v_eps, f_v):
+    """τ_f(v) = (F_c + (F_s − F_c) e^{−(v/v_s)²}) tanh(v/v_ε) + F_v v, written out again."""
+    return (f_c + (f_s - f_c) * math.exp(-(v / v_s) ** 2)) * math.tanh(v / v_eps) + f_v * v
+
+
+def test_friction_torque_is_its_closed_form_at_the_joint(rng):
+    robot = lc.load_robot(ROBOTS / "planar2.urdf")
+    motors = lc.MotorSet.for_robot(robot)
+    friction = Friction(coulomb=0.4, static=0.55, viscous=2e-3, stribeck_velocity=1.5,
+                        smoothing=0.3)
+    rough = lc.ElectricPlant(robot, motors, drive=Drive(friction=friction))
+    smooth = lc.ElectricPlant(robot, motors)
+    r = motors.gear
+    for _ in range(5):
+        q, qdot = rng.uniform(-1, 1, 2), rng.normal(scale=0.05, size=2)
+        current = rng.normal(size=2)
+        _, a_rough, di_rough = rough.derivative(q, qdot, current, np.zeros(2))
+        _, a_smooth, di_smooth = smooth.derivative(q, qdot, current, np.zeros(2))
+        mass = robot.mass_matrix(q) + np.diag(motors.armature)
+        # motor-side values reflected through r: torque / r, velocity · r, viscous / r²
+        expected = np.array([tau_f(qdot[k], 0.4 / r[k], 0.55 / r[k], 1.5 * r[k], 0.3 * r[k],
+                                   2e-3 / r[k] ** 2) for k in range(2)])
+        np.testing.assert_allclose(mass @ (a_smooth - a_rough), expected, rtol=1e-9)
+        np.testing.assert_array_equal(di_rough, di_smooth)  # eq. (4) does not see friction
+
+
+def test_urdf_friction_is_coulomb_at_the_joint_and_can_be_dropped(tmp_path):
+    text = (ROBOTS / "planar2.urdf").read_text().replace(
+        '<axis xyz="0 0 1"/>', '<axis xyz="0 0 1"/><dynamics damping="0.7" friction="1.5"/>', 1)
+    path = tmp_path / "rough.urdf"
+    path.write_text(text)
+    robot = lc.load_robot(path)
+    motors = lc.MotorSet.for_robot(robot)
+    plant = lc.ElectricPlant(robot, motors)
+    bare = lc.ElectricPlant(robot, motors, drive=Drive(urdf_dynamics=False))
+    q, qdot, current = np.array([0.3, 0.5]), np.array([0.4, -0.2]), np.array([0.1, 0.2])
+    mass = robot.mass_matrix(q) + np.diag(motors.armature)
+    bias = robot.bias_forces(q, qdot)
+    _, a, _ = plant.derivative(q, qdot, current, np.zeros(2))
+    _, a_bare, _ = bare.derivative(q, qdot, current, np.zeros(2))
+    coulomb = np.array([1.5 * math.tanh(0.4 / 0.01), 0.0])  # F_c = F_s = 1.5, v_ε = 0.01
+    tau = motors.k_r * current - (motors.joint_damping + [0.7, 0.0]) * qdot - coulomb
+    np.testing.assert_allclose(a, np.linalg.solve(mass, tau - bias), rtol=1e-10)
+    tau_bare = motors.k_r * current - motors.joint_damping * qdot
+    np.testing.assert_allclose(a_bare, np.linalg.solve(mass, tau_bare - bias), rtol=1e-10)
+
+
+def _creep(plant, volts):
+    """The steady velocity [rad/s] of a joint at constant voltage: K_b r⁻¹ (v − K_b r⁻¹ ω)/R
+    = τ_f(ω) + B_m r⁻² ω, solved by brentq (an independent root of the closed form)."""
+    m, s = plant.motors, plant.drive_spec
+    k, res = m.k_r[0], m.resistance[0]
+    def balance(w):
+        return (k * (volts - k * w) / res
+                - tau_f(w, s["coulomb"][0], s["stiction"][0], s["stribeck"][0],
+                        s["smoothing"][0], s["viscous"][0]) - plant.damping[0] * w)
+    return brentq(balance, 0.0, volts / k)
+
+
+def test_a_joint_held_below_static_friction_stays_stuck(disk):
+    motors = lc.MotorSet.for_robot(disk)
+    friction = Friction(coulomb=0.3, static=0.45, stribeck_velocity=5.0, smoothing=0.2)
+    plant = lc.ElectricPlant(disk, motors, drive=Drive(friction=friction))
+    stiction = plant.drive_spec["stiction"][0]  # F_s at the joint [N·m]
+    held = 0.8 * stiction * motors.resistance[0] / motors.k_r[0]  # torque 0.8 F_s at rest
+    dt = 2e-4
+    plant.check_step(dt)
+    res = lc.Simulator(plant, Volts(lambda t: held), HOLD).run(1.0, dt, np.zeros(1))
+    creep = _creep(plant, held)
+    v_eps = plant.drive_spec["smoothing"][0]
+    # v ≤ v_ε atanh(τ/F_s): the back-EMF and B_m only slow it (measured 5 % below)
+    assert 0.9 * v_eps * math.atanh(0.8) < creep < v_eps * math.atanh(0.8)
+    assert res.q_dot[-1, 0] == pytest.approx(creep, rel=1e-6)
+    assert abs(res.q[-1, 0]) < 1.01 * creep * 1.0 < 5e-3  # stuck: creeps < 5 mrad in 1 s
+    # above F_s it breaks away: at 1.2 F_s it moves an order of magnitude more (the back-EMF
+    # then holds it near 0.1 rad/s)
+    free = lc.Simulator(plant, Volts(lambda t: 1.5 * held), HOLD).run(1.0, dt, np.zeros(1))
+    assert free.q[-1, 0] > 10 * abs(res.q[-1, 0])
+
+
+def _stick_slip(plant, volts, duration):
+    """The joint with a discontinuous Coulomb friction (F_s = F_c, no regularisation), by
+    solve_ivp from switch to switch: slip J ω̇ = K_r I − B ω − F_c sgn ω, stick ω = 0 while
+    |K_r I| ≤ F_c; events at ω = 0 (slip → stick or reversal) and |K_r I| = F_c (breakaway).
+    State (q, ω, I)."""
+    m = plant.motors
+    k, res, ind = m.k_r[0], m.resistance[0], m.inductance[0]
+    inertia = plant.robot.mass_matrix(np.zeros(1))[0, 0] + m.armature[0]
+    b, f_c = plant.damping[0], plant.drive_spec["coulomb"][0]
+
+    def slip(sign):
+        def f(t, y):
+            return [y[1], (k * y[2] - b * y[1] - f_c * sign) / inertia,
+                    (volts(t) - res * y[2] - k * y[1]) / ind]
+        return f
+
+    def stick(t, y):
+        return [0.0, 0.0, (volts(t) - res * y[2]) / ind]
+
+    t, y = 0.0, np.zeros(3)
+    ts, ys = [], []
+    mode = 0  # 0: stuck, ±1: slipping that way
+    while t < duration:
+        if mode == 0:
+            def breakaway(t, y):
+                return abs(k * y[2]) - f_c
+            breakaway.terminal, breakaway.direction = True, 1
+            sol = solve_ivp(stick, (t, duration), y, events=breakaway, rtol=1e-11,
+                            atol=1e-13, max_step=1e-3, dense_output=True)
+        else:
+            def stop(t, y, sign=mode):
+                return sign * y[1]  # > 0 while slipping; 0 at the start is no crossing
+            stop.terminal, stop.direction = True, -1
+            sol = solve_ivp(slip(mode), (t, duration), y, events=stop, rtol=1e-11,
+                            atol=1e-13, max_step=1e-3, dense_output=True)
+        ts.append(sol.t)
+        ys.append(sol.y)
+        t, y = sol.t[-1], sol.y[:, -1].copy()
+        if sol.status != 1:
+            break
+        if mode == 0:
+            mode = int(np.sign(y[2]))
+            continue
+        y[1] = 0.0  # ω reached 0: stick if the motor cannot overcome F_c, else reverse
+        torque = k * y[2]
+        mode = 0 if abs(torque) <= f_c else int(np.sign(torque))
+    return np.concatenate(ts), np.concatenate(ys, axis=1)
+
+
+def test_coulomb_joint_matches_an_exact_stick_slip_integration(disk):
+    """The regularised joint converges to the exact stick–slip run as v_ε → 0 (dt with it,
+    at RK4's stability limit): its error is the creep of the stuck phases, O(v_ε)."""
+    motors = lc.MotorSet.for_robot(disk)
+    exact_plant = lc.ElectricPlant(disk, motors, drive=Drive(friction=Friction(coulomb=0.3)))
+    f_c = exact_plant.drive_spec["coulomb"][0]
+    amplitude = 2.5 * f_c * motors.resistance[0] / motors.k_r[0]
+
+    def volts(t):
+        return amplitude * math.sin(2 * math.pi * 2.0 * t)
+    t, y = _stick_slip(exact_plant, volts, 1.0)
+    stuck = np.mean(np.abs(y[1]) < 1e-12)
+    assert 0.1 < stuck < 0.9  # the exact run does stick and slip
+    span = np.ptp(y[0])
+    errors = []
+    for dt, smoothing in ((1e-4, 0.1), (5e-5, 0.05)):  # F_s = F_c: pure Coulomb
+        plant = lc.ElectricPlant(disk, motors, drive=Drive(friction=Friction(
+            coulomb=0.3, smoothing=smoothing)))
+        plant.check_step(dt)
+        res = lc.Simulator(plant, Volts(volts), HOLD).run(1.0, dt, np.zeros(1))
+        errors.append(np.max(np.abs(res.q[:, 0] - np.interp(res.t, t, y[0]))))
+    assert errors[0] < 0.01 * span  # measured 0.4 %
+    assert 1.8 < errors[0] / errors[1] < 2.2  # first order in v_ε
+
+
+class TwistedPlant(lc.ElectricPlant):
+    """A plant whose rotor starts ``twist`` [rad at the link] ahead of its link."""
+
+    twist = 1e-3
+
+    def initial_drive_state(self, q0, qdot0):
+        state = super().initial_drive_state(q0, qdot0)
+        state[0] += self.twist
+        return state
+
+
+def test_flexible_joint_natural_frequency(disk):
+    # a high-resistance motor with no rotor damping: the free twist oscillation is undamped
+    # to first order (back-EMF damping K_r²/R ≪ the mode's √(K J))
+    quiet = lc.MotorParameters(resistance=1e3, inductance=1.0, damping=0.0)
+    motors = lc.MotorSet([quiet])
+    k_motor = 40.0  # N·m/rad at the motor
+    plant = TwistedPlant(disk, motors, drive=Drive(flexibility=Flexibility(k_motor)))
+    q0 = np.array([0.3])
+    j_link = disk.mass_matrix(q0)[0, 0]  # D(q) at the configuration
+    j_rotor = quiet.rotor_inertia / quiet.gear ** 2  # J_m reflected: J_m / r²
+    omega = math.sqrt(k_motor / quiet.gear ** 2 * (1 / j_link + 1 / j_rotor))
+    period = 2 * math.pi / omega
+    dt = period / 200
+    plant.check_step(dt, q0)
+    res = lc.Simulator(plant, Volts(lambda t: 0.0), HOLD).run(20 * period, dt, q0)
+    twist = res.plant_state[:, 0] - res.q[:, 0]
+    twist = twist - twist.mean()
+    cross = np.flatnonzero(np.sign(twist[:-1]) != np.sign(twist[1:]))
+    times = res.t[cross] - twist[cross] * dt / (twist[cross + 1] - twist[cross])
+    measured = math.pi * (len(times) - 1) / (times[-1] - times[0])
+    assert len(times) > 30
+    assert measured == pytest.approx(omega, rel=1e-3)
+
+
+def test_backlash_transmits_no_torque_inside_its_dead_zone(disk):
+    motors = lc.MotorSet.for_robot(disk)
+    flex = Flexibility(stiffness=40.0, damping=0.01, backlash=0.1)  # motor side
+    plant = lc.ElectricPlant(disk, motors, drive=Drive(flexibility=flex))
+    s = plant.drive_spec
+    half, k, d = 0.5 * s["backlash"][0], s["stiffness"][0], s["spring_damping"][0]
+    q, qdot = np.array([0.2]), np.array([0.3])
+    j_link = disk.mass_matrix(q)[0, 0]
+    zero = np.zeros(1)
+    for twist, rate in ((0.0, 1.0), (0.9 * half, -2.0), (-0.99 * half, 5.0)):
+        state = np.array([q[0] + twist, qdot[0] + rate])
+        _, qddot, _, drive_rate = plant.drive_derivative(q, qdot, zero, zero, 0.0, state)
+        assert qddot[0] == 0.0  # no spring, no damper: the free link (no damping, no gravity)
+        assert drive_rate[1] == pytest.approx(-plant.motors.joint_damping[0] * state[1]
+                                              / plant.motors.armature[0], rel=1e-12)
+    for twist in (1.5 * half, -3 * half):
+        state = np.array([q[0] + twist, qdot[0] + 0.5])
+        _, qddot, _, _ = plant.drive_derivative(q, qdot, zero, zero, 0.0, state)
+        spring = k * (twist - math.copysign(half, twist)) + d * 0.5
+        assert qddot[0] * j_link == pytest.approx(spring, rel=1e-10)
+
+
+#: Realistic drive levels of the study (examples/actuator_study.py), motor side.
+FRICTION = {"friction_coulomb": 0.46, "friction_static": 0.6, "stribeck_velocity": 1.0,
+            "friction_smoothing": 0.5, "friction_side": "motor"}
+FLEXIBLE = {"joint_stiffness": 43.0, "spring_damping": 0.005}
+
+
+def _energy_residual(run):
+    """(∫ u·I − ∫ R I² − viscous − friction losses − ΔE) / ∫ u·I of a whole run."""
+    res = run.simulate()
+    plant, s = run.plant, res.plant_state
+    stored = [plant.energy(res.q[k], res.q_dot[k], res.current[k], s[k]) for k in (0, -1)]
+    supplied, resistive, viscous, friction = s[-1, -4:]
+    assert supplied > 0.5  # the run does real work [J]
+    return (supplied - resistive - viscous - friction - (stored[1] - stored[0])) / supplied
+
+
+@pytest.mark.parametrize("drive", [{}, FRICTION, FLEXIBLE, {**FRICTION, **FLEXIBLE}],
+                         ids=["rigid", "friction", "flexible", "flexible+friction"])
+def test_energy_balance_of_a_closed_loop_scara_run(drive):
+    setup = scenarios.Setup(duration=2.0, dt=2.5e-4, energy_balance=True, **drive)
+    assert abs(_energy_residual(scenarios.build_run(setup, "uncertain"))) < 1e-6
+
+
+def test_energy_balance_with_backlash_converges_in_dt():
+    """The dead zone's edge is a kink in the vector field that RK4 steps straddle, so the
+    balance closes only as fast as dt shrinks: measured 2.1e-6 at dt = 0.25 ms, 2.2e-7 at
+    0.125 ms."""
+    drive = {**FRICTION, **FLEXIBLE, "backlash": 0.05}
+    residual = [abs(_energy_residual(scenarios.build_run(
+        scenarios.Setup(duration=2.0, dt=dt, energy_balance=True, **drive), "uncertain")))
+        for dt in (2.5e-4, 1.25e-4)]
+    assert residual[0] < 1e-5
+    assert residual[1] < residual[0] / 4
+
+
+@pytest.mark.parametrize("drive", [{}, {"urdf_dynamics": False},
+                                   {"friction_coulomb": 0.05, "friction_side": "motor"},
+                                   {"joint_stiffness": 0.43, "urdf_dynamics": False}],
+                         ids=["urdf dynamics", "none", "friction", "flexible"])
+def test_energy_balance_of_a_closed_loop_arm_run(drive):
+    robot = lc.load_robot("z1")  # its URDF states damping and friction on every joint
+    assert np.all(np.asarray(robot.model.friction) > 0)
+    setup = scenarios.arm_setup(robot, duration=2.0, dt=2.5e-4, energy_balance=True, **drive)
+    run = scenarios.build_run(setup, "nominal", robot=robot)
+    assert abs(_energy_residual(run)) < 1e-6
+
+
+def test_rigid_runs_are_unchanged_by_the_energy_states_and_a_zero_drive():
+    base = scenarios.build_run(scenarios.Setup(duration=0.5), "uncertain").simulate()
+    for changes in ({"energy_balance": True}, {"friction_coulomb": 0.0, "backlash": 0.0}):
+        other = scenarios.build_run(scenarios.Setup(duration=0.5, **changes),
+                                    "uncertain").simulate()
+        for name in ("q", "q_dot", "current", "voltage_command", "coefficients"):
+            np.testing.assert_array_equal(getattr(other, name), getattr(base, name))
+
+
+def test_motor_encoder_hands_the_law_the_motor_angle():
+    setup = scenarios.Setup(duration=0.2, dt=5e-4, joint_stiffness=0.5, backlash=0.02,
+                            motor_encoder=True)
+    res = scenarios.build_run(setup, "nominal").simulate()
+    theta = res.plant_state[:, :3]
+    np.testing.assert_array_equal(res.measured["q"], theta[:len(res.measured["q"])])
+    assert np.max(np.abs(theta - res.q)) > 1e-4  # θ is not q
+
+
+@pytest.mark.parametrize(("changes", "message"), [
+    ({"friction_coulomb": -0.1}, r"Setup.friction_coulomb=-0.1: expected"),
+    ({"friction_coulomb": math.nan}, r"Setup.friction_coulomb=nan"),
+    ({"joint_stiffness": -1.0}, r"Setup.joint_stiffness=-1.0"),
+    ({"joint_stiffness": math.inf}, r"Setup.joint_stiffness=inf"),
+    ({"backlash": 0.01}, r"Setup.backlash=0.01 needs a flexible gear"),
+    ({"friction_coulomb": 0.5, "friction_static": 0.4}, r"Setup.friction_static=0.4"),
+    ({"friction_side": "gear"}, r"Setup.friction_side='gear'"),
+    ({"friction_coulomb": 0.46, "friction_smoothing": 0.01}, r"friction is unstable at dt"),
+    ({"joint_stiffness": 4300.0}, r"joint stiffness is unstable at dt=0.002"),
+])
+def test_bad_drive_is_refused_naming_the_field(changes, message):
+    with pytest.raises(lc.ParameterError, match=message):
+        scenarios.build_run(scenarios.Setup(duration=0.5, **changes), "nominal")
