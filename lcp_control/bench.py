@@ -14,6 +14,8 @@ Examples::
     lcp-bench --sizes 11:31:2 --scenarios nominal uncertain --jobs 2
     lcp-bench --robot ur5 --basis chebyshev --duration 5 --out ur5 --format csv
     lcp-bench --monte-carlo 1000 --vary mass=20% R=10% payload=0:1 --scenarios nominal --jobs 2
+    lcp-bench --dt 2.5e-4 --friction-coulomb 0.46 --friction-static 0.6 --joint-stiffness 43 \
+        --monte-carlo 20 --vary friction=30% stiffness=20%
     lcp-bench --sizes 11 --rate 1000 --dt 5e-4 --estimator dirty \
               --current-noise 0,0.01,0.03,0.1 --noise-seed 0:4:lin:5 --jobs 2
     lcp-bench --sizes 11 --sweep gamma=1e3:1e5:log:3 lam=1e-5:1e-3:log:3
@@ -163,10 +165,38 @@ def build_parser() -> argparse.ArgumentParser:
                        help="point mass the tip picks up at --payload-time")
     sense.add_argument("--payload-time", type=float, default=0.0, metavar="S",
                        help="when the payload is picked up [s]")
+    drive = parser.add_argument_group(
+        "drive", "joint friction and a flexible gear (lcp_control.drive), every value on the "
+        "motor side of the gear, the same for every joint")
+    for flag, field, metavar, text in _DRIVE_OPTIONS:
+        drive.add_argument(flag, type=float, default=getattr(_DEFAULT, field), metavar=metavar,
+                           help=text)
+    drive.add_argument("--friction-side", choices=("joint", "motor"),
+                       default=_DEFAULT.friction_side,
+                       help="the velocity friction acts on with a flexible gear")
+    drive.add_argument("--motor-encoder", action="store_true",
+                       help="measure q on the motor side (θ) of the flexible gear")
+    drive.add_argument("--no-urdf-dynamics", action="store_true",
+                       help="drop the URDF's <dynamics damping friction>")
     parser.add_argument("--sweep", nargs="+", default=None, metavar="FIELD=VALUES",
                         help="run the study at every combination of these Setup fields' "
                         "values: FIELD=v1,v2 or FIELD=LO:HI:lin:N or LO:HI:log:N")
     return parser
+
+
+#: The drive's number options: (flag, Setup field, metavar, help).
+_DRIVE_OPTIONS = (
+    ("--friction-coulomb", "friction_coulomb", "NM", "Coulomb friction F_c [N·m]"),
+    ("--friction-static", "friction_static", "NM", "static friction F_s [N·m] (default F_c)"),
+    ("--friction-viscous", "friction_viscous", "NMS", "viscous friction F_v [N·m·s/rad] "
+     "beyond B_m"),
+    ("--stribeck-velocity", "stribeck_velocity", "RAD_S", "Stribeck velocity v_s [rad/s]"),
+    ("--friction-smoothing", "friction_smoothing", "RAD_S", "tanh's velocity scale v_ε [rad/s]"),
+    ("--joint-stiffness", "joint_stiffness", "NM_RAD", "gear stiffness K [N·m/rad] (default: "
+     "rigid joints)"),
+    ("--spring-damping", "spring_damping", "NMS", "gear damping D [N·m·s/rad]"),
+    ("--backlash", "backlash", "RAD", "backlash b [rad], the dead zone's width"),
+)
 
 
 #: CLI options that take a LIST, and their Setup fields.
@@ -210,6 +240,9 @@ def setup_from_args(args: argparse.Namespace, robot: Robot) -> Setup:
                      "disturbance": args.disturbance, "disturbance_bound": args.disturbance_bound,
                      "bound_norm": args.bound_norm,
                      "payload": args.payload, "payload_time": args.payload_time,
+                     **{field: getattr(args, field) for _, field, _, _ in _DRIVE_OPTIONS},
+                     "friction_side": args.friction_side, "motor_encoder": args.motor_encoder,
+                     "urdf_dynamics": not args.no_urdf_dynamics,
                      **sweep_from_args(args)[0]}
     if args.robot == "scara":
         return _DEFAULT.replace(**changes)

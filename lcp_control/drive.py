@@ -49,6 +49,8 @@ SIDES = ("joint", "motor")
 #: |λ| dt RK4 is allowed on the drive's fastest mode (its stability limit is 2.785 on the real
 #: axis and 2.83 on the imaginary axis).
 RK4_DRIVE_LIMIT = 2.5
+#: The drive values a Monte-Carlo study may scale per joint (Drive.factors).
+FACTORS = ("friction", "stiffness", "backlash")
 #: The energy terms the plant integrates with ``energy=True``, in the order of its states [J].
 ENERGY_TERMS = ("input_J", "resistive_J", "viscous_J", "friction_J")
 
@@ -138,6 +140,9 @@ class Drive:
             (:data:`ENERGY_TERMS`, recorded in the result's ``plant_state``).
         urdf_smoothing: v_ε [rad/s at the joint] of the URDF's Coulomb friction when
             ``friction`` is None.
+        factors: Per-joint factors on the stated values, by name: ``friction`` (F_c, F_s,
+            F_v), ``stiffness`` (K), ``backlash`` (b); a Monte-Carlo draw
+            (:mod:`lcp_control.variations`). Absent: 1.
     """
 
     friction: Friction | None = None
@@ -145,6 +150,7 @@ class Drive:
     urdf_dynamics: bool = True
     energy: bool = False
     urdf_smoothing: float = 0.01
+    factors: tuple[tuple[str, tuple[float, ...]], ...] = ()
 
     def __post_init__(self) -> None:
         if self.friction is not None and not isinstance(self.friction, Friction):
@@ -154,6 +160,22 @@ class Drive:
             raise ParameterError(f"drive flexibility is a {type(self.flexibility).__name__}: "
                                  f"expected a Flexibility or None")
         _check("urdf_smoothing", self.urdf_smoothing, positive=True)
+        for name, values in self.factors:
+            if name not in FACTORS:
+                raise ParameterError(f"drive factor {name!r}: expected one of {list(FACTORS)}")
+            if not all(math.isfinite(v) and v >= 0 for v in values):
+                raise ParameterError(f"drive factors {name}={values!r}: expected finite "
+                                     f"numbers ≥ 0")
+
+    def factor(self, name: str, size: int) -> np.ndarray:
+        """The per-joint factors on ``name`` (ones when none were drawn)."""
+        values = dict(self.factors).get(name)
+        if values is None:
+            return np.ones(size)
+        if len(values) != size:
+            raise ParameterError(f"drive factors {name}: {len(values)} given, expected one per "
+                                 f"joint ({size})")
+        return np.asarray(values, dtype=float)
 
     @property
     def flexible(self) -> bool:
@@ -170,19 +192,22 @@ class Drive:
         f = self.friction
         if f is not None and f.active or np.any(extra > 0):
             f = f if f is not None and f.active else None
-            coulomb = (f.coulomb / r if f else 0.0 * r) + extra     # torque / r
-            stiction = (f.stiction / r if f else 0.0 * r) + extra
+            rough = self.factor("friction", r.size)
+            coulomb = (rough * f.coulomb / r if f else 0.0 * r) + extra     # torque / r
+            stiction = (rough * f.stiction / r if f else 0.0 * r) + extra
             spec.update(
                 coulomb=coulomb, stiction=stiction,
                 stribeck=(f.stribeck_velocity * r if f else np.ones_like(r)),   # velocity · r
-                viscous=(f.viscous / r**2 if f else 0.0 * r),                   # / r²
+                viscous=(rough * f.viscous / r**2 if f else 0.0 * r),           # / r²
                 smoothing=(f.smoothing * r if f else np.full_like(r, self.urdf_smoothing)),
                 motor_side=[int(f is not None and f.side == "motor")] * r.size,
             )
         if self.flexibility is not None:
             k = self.flexibility
-            spec.update(stiffness=k.stiffness / r**2, spring_damping=k.damping / r**2,
-                        backlash=k.backlash * r)
+            stiff = self.factor("stiffness", r.size)
+            spec.update(stiffness=stiff * k.stiffness / r**2,
+                        spring_damping=k.damping / r**2,
+                        backlash=self.factor("backlash", r.size) * k.backlash * r)
         return spec
 
 

@@ -24,7 +24,7 @@ from .engine import ClosedLoop
 from .plant import ElectricPlant
 from .robot import Robot
 from .scenarios import Run
-from .variations import VariationSpec, perturbed_motors, perturbed_robot
+from .variations import VariationSpec, perturbed_drive, perturbed_motors, perturbed_robot
 
 #: Statistics of :func:`statistics`, per scenario, in table order.
 STATISTICS = ("runs", "C_f_median_mm", "C_f_p5_mm", "C_f_p95_mm", "C_f_worst_mm",
@@ -40,7 +40,8 @@ def varied_loop(run: Run, variation: VariationSpec, seed: int, index: int
     true_robot = perturbed_robot(robot, draws.get("mass"), float(draws.get("payload", 0.0)))
     true_motors = perturbed_motors(run.plant.motors, draws)
     plant = ElectricPlant(true_robot, true_motors, disturbance=run.plant.disturbance,
-                          payload=run.plant.payload)
+                          payload=run.plant.payload,
+                          drive=perturbed_drive(run.plant.drive, draws))
     return run.loop(plant), {k: np.asarray(v).tolist() for k, v in draws.items()}
 
 

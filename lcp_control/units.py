@@ -66,7 +66,9 @@ WITHIN: dict[str, dict[str, str]] = {
                "gear": "rad/rad (m/rad on a prismatic joint)", "v_max": "V"},
     "draws": {**{name: "1 (a factor on the nominal value)"
                  for name in ("mass", "R", "L", "k_b", "J_m", "B_m", "r", "v_max")},
-              "payload": "kg"},
+              "payload": "kg",
+              **{name: "1 (a factor on the stated level, per joint)"
+                 for name in ("friction", "stiffness", "backlash")}},
     # the paper's printed C_f of each scenario (examples/reproduction.py): its unit is not
     # stated in the paper
     "paper_C_f": {name: "the paper's own (not stated)"

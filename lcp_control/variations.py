@@ -13,7 +13,14 @@ J_m, B_m   rotor inertia, motor damping                               relative, 
 r          gear ratio                                                 relative, per motor
 v_max      voltage limit                                              relative, per motor
 payload    a point mass at the tip frame's origin [kg]                absolute
+friction   the drive's F_c, F_s, F_v (lcp_control.drive), by one      relative, per joint
+           factor per joint
+stiffness  the flexible gear's K                                      relative, per joint
+backlash   the flexible gear's b                                      relative, per joint
 ========== ========================================================= ====================
+
+The drive's spreads scale the Setup's stated levels (``friction_coulomb``, ...): with none
+stated, there is nothing to scale.
 
 A relative spread ``20%`` is a factor uniform on [0.8, 1.2]; ``normal:20%`` is a factor
 1 + δ with δ normal of σ = 0.2, truncated at ±3σ. Every factor must stay positive, so a spread
@@ -36,6 +43,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from .drive import Drive
 from .exceptions import ParameterError
 from .motors import MotorSet
 from .robot import Robot
@@ -45,7 +53,9 @@ RELATIVE = {
     "mass": None, "R": "resistance", "L": "inductance", "k_b": "k_b", "J_m": "rotor_inertia",
     "B_m": "damping", "r": "gear", "v_max": "v_max",
 }
-NAMES = (*RELATIVE, "payload")
+#: Relative spreads of the drive (lcp_control.drive.FACTORS), per joint.
+DRIVE = ("friction", "stiffness", "backlash")
+NAMES = (*RELATIVE, "payload", *DRIVE)
 _NUMBER = r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?"
 
 
@@ -123,7 +133,8 @@ def parse_spread(name: str, text: str) -> Spread:
         raise ParameterError(f"--vary {name}={text}: negative spread {m[2]}%")
     reach = 3 * spread if m[1] else spread
     if reach >= 1.0:
-        what = "a mass or inertia" if name == "mass" else f"the motors' {name}"
+        what = ("a mass or inertia" if name == "mass" else f"the drive's {name}"
+                if name in DRIVE else f"the motors' {name}")
         raise ParameterError(
             f"--vary {name}={text}: a factor of 1 − {100 * reach:g}% would make {what} ≤ 0; "
             f"expected a spread below {100 / (3 if m[1] else 1):g}%"
@@ -182,7 +193,8 @@ class VariationSpec:
 
     def draw(self, robot: Robot, seed: int, index: int) -> dict[str, np.ndarray | float]:
         """The factors (and payload [kg]) of run ``index``: one value per moving body for
-        ``mass``, per motor for motor parameters. Parameters without a spread are left out."""
+        ``mass``, per motor for motor parameters, per joint for the drive's. Parameters without
+        a spread are left out."""
         rng = np.random.default_rng([int(seed), int(index)])
         draws: dict[str, np.ndarray | float] = {}
         for spread in self.spreads:
@@ -212,6 +224,13 @@ def perturbed_robot(robot: Robot, mass: np.ndarray | None = None, payload: float
     changed = Robot(model, robot.tip, axes=axes, description=robot.description,
                     source=robot.source)
     return changed.with_payload(payload) if payload else changed
+
+
+def perturbed_drive(drive: Drive, draws: Mapping[str, np.ndarray | float]) -> Drive:
+    """A copy of ``drive`` with the drawn per-joint factors on friction, stiffness, backlash."""
+    factors = tuple((n, tuple(float(v) for v in np.asarray(draws[n]))) for n in DRIVE
+                    if n in draws)
+    return replace(drive, factors=factors) if factors else drive
 
 
 def perturbed_motors(motors: MotorSet, draws: Mapping[str, np.ndarray | float]) -> MotorSet:

@@ -349,3 +349,19 @@ def test_motor_encoder_hands_the_law_the_motor_angle():
 def test_bad_drive_is_refused_naming_the_field(changes, message):
     with pytest.raises(lc.ParameterError, match=message):
         scenarios.build_run(scenarios.Setup(duration=0.5, **changes), "nominal")
+
+
+def test_lcp_bench_drive_options_reach_the_setup_and_are_refused_by_name(tmp_path, capsys):
+    from lcp_control import bench
+
+    args = bench.build_parser().parse_args(
+        ["--friction-coulomb", "0.46", "--friction-side", "motor", "--joint-stiffness", "43",
+         "--backlash", "0.05", "--motor-encoder", "--no-urdf-dynamics"])
+    setup = bench.setup_from_args(args, lc.load_robot("scara"))
+    assert (setup.friction_coulomb, setup.friction_side, setup.joint_stiffness,
+            setup.backlash, setup.motor_encoder, setup.urdf_dynamics) == (
+        0.46, "motor", 43.0, 0.05, True, False)
+    code = bench.main(["--friction-coulomb", "-0.1", "--sizes", "11", "--scenarios",
+                       "nominal", "--duration", "0.1", "--out", str(tmp_path / "out")])
+    assert code == 2
+    assert "Setup.friction_coulomb=-0.1" in capsys.readouterr().err

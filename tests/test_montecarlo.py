@@ -11,7 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lcp_control import bench, load_robot
+from lcp_control import bench, load_robot, montecarlo
+from lcp_control.scenarios import Setup, build_run
 from lcp_control.study import TIMING_KEYS
 from lcp_control.variations import VariationSpec
 
@@ -116,7 +117,7 @@ def test_spreads_from_a_toml_file(serial, tmp_path, capsys):
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["--monte-carlo", "3", "--vary", "stiffness=10%"], "unknown parameter 'stiffness'"),
+        (["--monte-carlo", "3", "--vary", "inertia=10%"], "unknown parameter 'inertia'"),
         (["--monte-carlo", "3", "--vary", "R=-10%"], "R=-10%: negative spread"),
         (["--monte-carlo", "3", "--vary", "mass=120%"], "mass=120%: a factor of 1 − 120% would "
                                                         "make a mass or inertia ≤ 0"),
@@ -130,3 +131,19 @@ def test_bad_monte_carlo_arguments_exit_2_naming_the_field(tmp_path, capsys, arg
     code, out, err = run_cli(capsys, *args, "--duration", "0.1", "--out", tmp_path)
     assert code == 2 and out == ""
     assert message in err and len(err.strip().splitlines()) == 1
+
+
+def test_drive_spreads_scale_the_stated_levels_per_joint():
+    """friction=, stiffness=, backlash= draw one factor per joint on the Setup's levels, and
+    the drawn plant carries them (the drive is not dropped from a drawn plant)."""
+    setup = Setup(duration=0.5, dt=2.5e-4, friction_coulomb=0.46, friction_static=0.6,
+                  friction_side="motor", joint_stiffness=43.0, backlash=0.05)
+    run = build_run(setup, "nominal")
+    spec = VariationSpec.parse(["friction=30%", "stiffness=20%", "backlash=50%"])
+    loop, draws = montecarlo.varied_loop(run, spec, 0, 3)
+    drawn, base = loop.plant.drive_spec, run.plant.drive_spec
+    np.testing.assert_allclose(drawn["coulomb"], base["coulomb"] * draws["friction"])
+    np.testing.assert_allclose(drawn["stiction"], base["stiction"] * draws["friction"])
+    np.testing.assert_allclose(drawn["stiffness"], base["stiffness"] * draws["stiffness"])
+    np.testing.assert_allclose(drawn["backlash"], base["backlash"] * draws["backlash"])
+    assert all(0.7 <= f <= 1.3 for f in draws["friction"])
