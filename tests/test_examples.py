@@ -177,3 +177,16 @@ def test_importing_the_toolkit_leaves_the_matplotlib_backend_alone():
         assert done.returncode == 0, done.stderr
         assert done.stdout.strip() == "svg"
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_actuator_study_writes_its_rows_and_figure(tmp_path):
+    out = tmp_path / "actuator"
+    stdout = _run("actuator_study.py", "--duration", "0.05", "--out", str(out))
+    assert (out / "actuator_study.png").stat().st_size > 10_000
+    written = json.loads((out / "actuator_study.json").read_text())
+    assert not missing_units(written)
+    runs = written["runs"]
+    assert len(runs) == 15 * 6  # 3 friction × (rigid + 2 gears × 2 backlash) × 6 laws
+    assert {(r["friction_level"], r["joints"], r["backlash_level"]) for r in runs} >= {
+        ("off", "rigid", "0"), ("2x", "soft", "realistic")}
+    assert "C_f [mm]" in stdout and "total variation of v [V/s]" in stdout
