@@ -20,6 +20,10 @@ Prints, in one process, medians of ``--repeat``:
 3. A single 10 s SCARA run: the integration loop, and build + simulate (target ≤ 0.25 s).
 4. UR5 and Panda (example-robot-data, :func:`~lcp_control.scenarios.arm_setup`): per run-step
    at the same batch size, against their own floors.
+5. The drive (:mod:`lcp_control.drive`): SCARA, nominal, B = ``--batch``, 1 thread, at
+   dt = 0.125 ms (stable for every drive below), per run-step with friction (realistic,
+   examples/actuator_study.py), a flexible gear, and a flexible gear with friction and backlash,
+   each against the rigid, frictionless run (targets: friction ≤ 1.1×, flexible ≤ 1.5×).
 
 Timings only: nothing here is asserted.
 """
@@ -146,6 +150,30 @@ def main() -> None:
         arm_compiled = compiled_floor(arm_plant, result.q, args.repeat)
         print(f"   {name:<6} nv = {robot.nv}{'':24s}{cost * 1e6:7.2f}  {arm_floor * 1e6:12.2f}  "
               f"{cost / arm_floor:7.2f}  {arm_compiled * 1e6:14.2f}  {cost / arm_compiled:7.2f}")
+
+    drive_costs(scara, b, args.repeat)
+
+
+#: The drives of section 5 (motor side, examples/actuator_study.py's realistic levels).
+DRIVES = (
+    ("rigid, no friction", {}),
+    ("friction", {"friction_coulomb": 0.47, "friction_static": 0.61, "friction_side": "motor"}),
+    ("flexible", {"joint_stiffness": 43.0, "spring_damping": 0.005}),
+    ("flexible + friction + backlash", {"joint_stiffness": 43.0, "spring_damping": 0.005,
+                                        "backlash": 0.05, "friction_coulomb": 0.47,
+                                        "friction_static": 0.61, "friction_side": "motor"}),
+)
+
+
+def drive_costs(scara: Robot, batch: int, repeat: int) -> None:
+    print(f"\n5. the drive: SCARA, nominal, B = {batch}, 1 thread, dt = 0.125 ms"
+          f"{'':7s}µs/run-step  × rigid")
+    base = None
+    for name, changes in DRIVES:
+        setup = Setup(duration=0.25, dt=1.25e-4, **changes)
+        cost, _ = per_run_step(setup, scara, batch, 1, repeat)
+        base = cost if base is None else base
+        print(f"   {name:<54s}{cost * 1e6:7.2f}  {cost / base:7.2f}")
 
 
 if __name__ == "__main__":

@@ -157,7 +157,7 @@ def figure(runs: list[dict]):
     return fig
 
 
-def convergence(out: Path, jobs: int, force: bool) -> list[dict]:
+def convergence(out: Path, duration: float, jobs: int, force: bool) -> list[dict]:
     """C_f of realistic friction + realistic joints + backlash at (dt, v_ε), (dt/2, v_ε) and
     (dt/2, v_ε/2), for the uncertain model's three laws."""
     base = {**COMMON, **FRICTION["realistic"], **JOINTS["realistic"],
@@ -165,7 +165,7 @@ def convergence(out: Path, jobs: int, force: bool) -> list[dict]:
     rows = []
     for name, changes in (("dt", {}), ("dt-half", {"dt": DT / 2}),
                           ("dt-half_smoothing-half", {"dt": DT / 2, "friction_smoothing": 0.25})):
-        setup = scenarios.Setup(**{**base, **changes})
+        setup = scenarios.Setup(duration=duration, **{**base, **changes})
         plan = study.plan_study(setup, [11], [s for s, _, m in CONTROLLERS if m == "uncertain"])
         result = study.run_study(plan, out / "convergence" / name, jobs=jobs, force=force)
         for row in result.rows:
@@ -177,17 +177,16 @@ def convergence(out: Path, jobs: int, force: bool) -> list[dict]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path("out/actuator"), help="output folder")
-    parser.add_argument("--jobs", type=int, default=1, help="local processes")
     parser.add_argument("--duration", type=float, default=10.0, help="run length [s]")
     parser.add_argument("--convergence", action="store_true",
                         help="also rerun one condition at dt/2 and v_ε/2")
+    parser.add_argument("--out", type=Path, default=Path("out/actuator"), help="output folder")
+    parser.add_argument("--jobs", type=int, default=1, help="local processes")
     parser.add_argument("--force", action="store_true", help="redo the runs finished in --out")
-    args = parser.parse_args()
     try:
-        run(args)
+        run(parser.parse_args())
     except LcpError as exc:
-        sys.exit(f"{parser.prog}: error: {exc}")
+        parser.exit(1, f"{parser.prog}: error: {exc}\n")
 
 
 def run(args: argparse.Namespace) -> None:
@@ -200,7 +199,8 @@ def run(args: argparse.Namespace) -> None:
         runs += condensed(labels, changes, result.rows)
         wall += result.wall_s
         simulated += result.simulated
-    checks = convergence(args.out, args.jobs, args.force) if args.convergence else []
+    checks = (convergence(args.out, args.duration, args.jobs, args.force) if args.convergence
+              else [])
     write_json(args.out / "actuator_study.json", {
         "setup": scenarios.Setup(duration=args.duration, **COMMON).to_dict(),
         "conditions": {name: changes for name, _, changes in conditions()},

@@ -165,15 +165,9 @@ class ElectricPlant:
                                  f"energies): use drive_derivative")
         return self.drive_derivative(q, qdot, current, voltage, t)[:3]
 
-    def drive_derivative(
-        self,
-        q: np.ndarray,
-        qdot: np.ndarray,
-        current: np.ndarray,
-        voltage: np.ndarray,
-        t: float = 0.0,
-        drive_state: np.ndarray | None = None,
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def drive_derivative(self, q: np.ndarray, qdot: np.ndarray, current: np.ndarray,
+                         voltage: np.ndarray, t: float = 0.0,
+                         drive_state: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
         """:meth:`derivative` with the drive's states (θ [rad], θ̇ [rad/s], energies [J], as
         :meth:`initial_drive_state`): (q̇, q̈, İ_a, the drive states' rates)."""
         phi = None

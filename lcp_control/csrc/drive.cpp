@@ -6,10 +6,12 @@
 namespace lcp {
 namespace {
 
-void check(const char *name, const Vec &v, int nv) {
-  if (v.size() != nv)
-    throw SpecError(std::string("engine: drive field '") + name + "' has " +
-                    std::to_string(v.size()) + " entries, expected nv = " + std::to_string(nv));
+void check(const DriveArrays::Fields &fields, int nv) {
+  for (const auto &[name, v] : fields)
+    if (v->size() != nv)
+      throw SpecError(std::string("engine: drive field '") + name + "' has " +
+                      std::to_string(v->size()) + " entries, expected nv = " +
+                      std::to_string(nv));
 }
 
 }  // namespace
@@ -17,21 +19,9 @@ void check(const char *name, const Vec &v, int nv) {
 Drive::Drive(const DriveArrays &arrays, int nv)
     : arrays_(arrays), nv_(nv), friction_(arrays.coulomb.size() > 0),
       flexible_(arrays.stiffness.size() > 0), energy_(arrays.energy) {
-  if (friction_) {
-    check("coulomb", arrays.coulomb, nv);
-    check("stiction", arrays.stiction, nv);
-    check("stribeck", arrays.stribeck, nv);
-    check("viscous", arrays.viscous, nv);
-    check("smoothing", arrays.smoothing, nv);
-  }
+  if (friction_) check(arrays_.friction_fields(), nv);
+  if (flexible_) check(arrays_.flexible_fields(), nv);
   if (arrays_.motor_side.size() != static_cast<size_t>(nv)) arrays_.motor_side.assign(nv, 0);
-  if (flexible_) {
-    check("stiffness", arrays.stiffness, nv);
-    check("spring_damping", arrays.spring_damping, nv);
-    check("backlash", arrays.backlash, nv);
-    check("rotor_inertia", arrays.rotor_inertia, nv);
-    check("rotor_damping", arrays.rotor_damping, nv);
-  }
 }
 
 double Drive::friction_torque(int k, double v) const {

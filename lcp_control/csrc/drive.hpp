@@ -14,6 +14,8 @@
 //     0 inside the dead zone |δ| ≤ b/2 (no torque passes, the damper included).
 #pragma once
 
+#include <array>
+#include <utility>
 #include <vector>
 
 #include "types.hpp"
@@ -26,6 +28,19 @@ struct DriveArrays {  // per joint, size nv; an empty vector: that part is absen
   Vec stiffness, spring_damping, backlash;  // K [N·m/rad], D_s [N·m·s/rad], b [rad]
   Vec rotor_inertia, rotor_damping;         // J_m r⁻² [kg·m²], B_m r⁻² [N·m·s/rad]
   bool energy = false;  // integrate the power terms as four extra states
+
+  // Each part's per-joint vectors by their names in drive.py's dict (spec.cpp reads them,
+  // Drive checks their sizes).
+  using Fields = std::array<std::pair<const char *, Vec *>, 5>;
+  Fields friction_fields() {
+    return {{{"coulomb", &coulomb}, {"stiction", &stiction}, {"stribeck", &stribeck},
+             {"viscous", &viscous}, {"smoothing", &smoothing}}};
+  }
+  Fields flexible_fields() {
+    return {{{"stiffness", &stiffness}, {"spring_damping", &spring_damping},
+             {"backlash", &backlash}, {"rotor_inertia", &rotor_inertia},
+             {"rotor_damping", &rotor_damping}}};
+  }
 };
 
 class Drive {

@@ -167,20 +167,11 @@ DriveArrays read_drive(const py::dict &spec, py::ssize_t nv) {
   const char *where = "plant['drive']";
   DriveArrays d;
   if (spec.contains("coulomb")) {
-    d.coulomb = vector(spec, where, "coulomb", nv);
-    d.stiction = vector(spec, where, "stiction", nv);
-    d.stribeck = vector(spec, where, "stribeck", nv);
-    d.viscous = vector(spec, where, "viscous", nv);
-    d.smoothing = vector(spec, where, "smoothing", nv);
+    for (auto &[name, v] : d.friction_fields()) *v = vector(spec, where, name, nv);
     d.motor_side = value<std::vector<int>>(spec, where, "motor_side");
   }
-  if (spec.contains("stiffness")) {
-    d.stiffness = vector(spec, where, "stiffness", nv);
-    d.spring_damping = vector(spec, where, "spring_damping", nv);
-    d.backlash = vector(spec, where, "backlash", nv);
-    d.rotor_inertia = vector(spec, where, "rotor_inertia", nv);
-    d.rotor_damping = vector(spec, where, "rotor_damping", nv);
-  }
+  if (spec.contains("stiffness"))
+    for (auto &[name, v] : d.flexible_fields()) *v = vector(spec, where, name, nv);
   if (spec.contains("energy")) d.energy = value<bool>(spec, where, "energy");
   return d;
 }
