@@ -12,6 +12,7 @@ from .controllers import (
     TaskSpaceController,
 )
 from .disturbances import BandLimitedNoise, Sinusoid, Step, parse_disturbance
+from .drive import Drive, Flexibility, Friction
 from .exceptions import (
     FeedbackError,
     FrameNotFoundError,
@@ -37,6 +38,9 @@ __version__ = "0.1.0"
 __all__ = [
     "BandLimitedNoise",
     "Payload",
+    "Drive",
+    "Friction",
+    "Flexibility",
     "Sampling",
     "SensorModel",
     "Sensing",

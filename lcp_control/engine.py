@@ -6,7 +6,8 @@ nominal model, gains, basis kind and size, seeds and initial states. A single ru
 one; :class:`~lcp_control.simulator.Simulator` is that case.
 
 Integrator: classical 4th-order Runge–Kutta with a fixed step ``dt`` on the joint state
-(q, q̇, I_a) together with the controller's own state (P̂ for the Legendre law). By default the
+(q, q̇, I_a) together with the controller's own state (P̂ for the Legendre law) and the drive's
+states (θ, θ̇ of a flexible gear, the energy terms; :mod:`lcp_control.drive`). By default the
 controller is a continuous-time law, evaluated at every RK4 stage, at t, t + dt/2 (twice) and
 t + dt, on the exact signals of the stage's state; configurations advance with
 ``pinocchio::integrate`` (exact on the joint manifold, so joints with nq ≠ nv are handled). İ_a,
@@ -355,7 +356,8 @@ def memory_estimate(loop: ClosedLoop, steps: int, record_every: int = 1,
     """Bytes a run of ``steps`` RK4 steps takes in kept samples and one chunk's tables.
 
     Per kept sample (steps // record_every + 1): q, q̇, I_a, the commanded voltage, the law's
-    state, X, X_d, Ẋ_d, the bound, ‖u_r‖, the near-singular flag and the time. Per sample of a
+    state, the drive's states, X, X_d, Ẋ_d, the bound, ‖u_r‖, the near-singular flag and the
+    time. Per sample of a
     chunk (``chunk`` steps, default the whole run) the same again as the engine's buffers, and
     per stage tick of the chunk (2 chunk + 1): X_d and Ẋ_d (3-D and task rows), their times,
     φ(t) and a tabulated basis ξ(t) (a law's state size stands for its terms); for a run with
