@@ -14,9 +14,12 @@ Conditions (every value on the motor side of the gear, the same for each joint):
   Stribeck data: F_s = 1.3 F_c and v_s = 1 rad/s (0.02 rad/s at the joint) are assumptions,
   and its viscous 1.5e-3 N·m·s/rad is already the motor's own B_m = 1e-3, so F_v = 0;
 * joints rigid, realistic, soft. Realistic is the Manutec r3's gear spring of the Modelica
-  robot library (joint 1: c = 43 N·m/rad, d = 0.005 N·m·s/rad, read as motor-side values)
-  behind this toolkit's gear r = 0.02 instead of 1/105, so K = c/r² = 1.1e5 N·m/rad at the
-  joint; soft is a tenth of it (c = 4.3, d = 0.0005; a belt drive);
+  robot library (RobotR3.Utilities.GearType1, joint 1: c = 43 N·m/rad, d = 0.005 N·m·s/rad;
+  its SpringDamper sits between the motor flange and the IdealGear of ratio 105, so these are
+  motor-side values) behind this toolkit's gear r = 0.02 instead of 1/105, so
+  K = c/r² = 1.1e5 N·m/rad at the joint; soft is a tenth of it (c = 4.3, d = 0.0005; a belt
+  drive). The same model's motor-side Coulomb friction, Rv0 = 0.4 N·m, is close to the
+  PUMA level above;
 * backlash 0 and realistic, b = 0.05 rad at the motor = 1 mrad (3.4 arcmin) at the joint, a
   precision planetary gearhead's (neither literature set states one; with rigid joints there
   is no gear to play, so backlash runs only with a flexible gear).

@@ -184,6 +184,24 @@ class ElectricPlant:
         return (np.array(qdot, dtype=float), np.asarray(qddot), np.asarray(di),
                 np.asarray(rate))
 
+    def energy_balance(self, result) -> dict:
+        """The energy balance of a whole run simulated with ``Drive(energy=True)``
+        (``result.plant_state`` ends in the integrated terms of :data:`ENERGY_TERMS`):
+        ∫ u·I_a = ∫ R I_a² + viscous and damper losses + friction losses + ΔE, with ΔE the
+        change of :meth:`energy`; ``residual_fraction`` is what does not close, over ∫ u·I_a."""
+        if not self.drive.energy:
+            raise ParameterError("energy_balance needs a run with Drive(energy=True) "
+                                 "(Setup.energy_balance=True)")
+        s = result.plant_state
+        stored = [self.energy(result.q[k], result.q_dot[k], result.current[k], s[k])
+                  for k in (0, -1)]
+        terms = dict(zip(ENERGY_TERMS, (float(v) for v in s[-1, -len(ENERGY_TERMS):]),
+                         strict=True))
+        change = stored[1] - stored[0]
+        losses = terms["resistive_J"] + terms["viscous_J"] + terms["friction_J"]
+        return {**terms, "stored_change_J": change,
+                "residual_fraction": (terms["input_J"] - losses - change) / terms["input_J"]}
+
     def energy(self, q: np.ndarray, qdot: np.ndarray, current: np.ndarray,
                drive_state: np.ndarray | None = None) -> float:
         """Stored energy [J]: kinetic (links + rotors) + gravity potential + ½ L I², and with

@@ -293,16 +293,15 @@ def test_energy_balance_of_a_closed_loop_scara_run(drive):
     assert abs(_energy_residual(scenarios.build_run(setup, "uncertain"))) < 1e-6
 
 
-def test_energy_balance_with_backlash_converges_in_dt():
-    """The dead zone's edge is a kink in the vector field that RK4 steps straddle, so the
-    balance closes only as fast as dt shrinks: measured 2.1e-6 at dt = 0.25 ms, 2.2e-7 at
-    0.125 ms."""
+def test_energy_balance_with_backlash_closes_to_1e5():
+    """The dead zone's edge is a kink in the vector field that RK4 steps straddle, so with
+    backlash the balance does not close to 1e-6 in general: measured 2.1e-6 at dt = 0.25 ms and
+    2.2e-7 at 0.125 ms here, 3.9e-8 and 9.1e-8 at F_c = 0.47 N·m (benchmarks/energy_balance.py),
+    not monotone in dt."""
     drive = {**FRICTION, **FLEXIBLE, "backlash": 0.05}
-    residual = [abs(_energy_residual(scenarios.build_run(
-        scenarios.Setup(duration=2.0, dt=dt, energy_balance=True, **drive), "uncertain")))
-        for dt in (2.5e-4, 1.25e-4)]
-    assert residual[0] < 1e-5
-    assert residual[1] < residual[0] / 4
+    for dt in (2.5e-4, 1.25e-4):
+        setup = scenarios.Setup(duration=2.0, dt=dt, energy_balance=True, **drive)
+        assert abs(_energy_residual(scenarios.build_run(setup, "uncertain"))) < 1e-5
 
 
 @pytest.mark.parametrize("drive", [{}, {"urdf_dynamics": False},

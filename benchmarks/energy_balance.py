@@ -1,0 +1,59 @@
+"""The energy balance of whole closed-loop runs, with the drive's friction and flexibility on
+and off (lcp_control.drive; tests/test_drive.py asserts it closes to 1e-6).
+
+    python benchmarks/energy_balance.py
+
+Prints, per run, ∫ u·I_a, the losses, ΔE (kinetic + potential + ½ L I_a² + rotors + springs)
+and the residual ∫ u·I_a − losses − ΔE over ∫ u·I_a: the SCARA (uncertain model, 2 s,
+dt = 0.25 ms; the study's realistic levels, and backlash at dt and dt/2) and the z1 of
+example-robot-data (nominal, 2 s, dt = 0.25 ms; its URDF states damping and friction).
+Numbers only: nothing here is asserted.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+from lcp_control import load_robot
+from lcp_control.scenarios import Setup, arm_setup, build_run
+
+FRICTION = {"friction_coulomb": 0.47, "friction_static": 0.61, "friction_side": "motor"}
+FLEXIBLE = {"joint_stiffness": 43.0, "spring_damping": 0.005}
+SCARA = (
+    ("rigid", {}), ("friction", FRICTION), ("flexible", FLEXIBLE),
+    ("flexible + friction", {**FRICTION, **FLEXIBLE}),
+    ("flexible + friction + backlash", {**FRICTION, **FLEXIBLE, "backlash": 0.05}),
+    ("  the same at dt/2", {**FRICTION, **FLEXIBLE, "backlash": 0.05, "dt": 1.25e-4}),
+)
+Z1 = (
+    ("URDF damping and friction", {}), ("no URDF dynamics", {"urdf_dynamics": False}),
+    ("URDF + motor friction 0.05 N·m", {"friction_coulomb": 0.05, "friction_side": "motor"}),
+    ("flexible (K = 0.43), no URDF dynamics", {"joint_stiffness": 0.43,
+                                                "urdf_dynamics": False}),
+)
+
+
+def line(name: str, run) -> str:
+    b = run.plant.energy_balance(run.simulate())
+    losses = b["resistive_J"] + b["viscous_J"] + b["friction_J"]
+    return (f"   {name:<40s}{b['input_J']:9.4f}  {losses:9.4f}  {b['stored_change_J']:9.4f}  "
+            f"{b['residual_fraction']:10.2e}")
+
+
+def main() -> None:
+    header = f"   {'':40s}{'∫u·I [J]':>9s}  {'losses':>9s}  {'ΔE [J]':>9s}  {'residual':>10s}"
+    print("SCARA, uncertain model, 2 s, dt = 0.25 ms\n" + header)
+    for name, changes in SCARA:
+        setup = Setup(duration=2.0, dt=2.5e-4, energy_balance=True).replace(**changes)
+        print(line(name, build_run(setup, "uncertain")))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        z1 = load_robot("z1")
+    print("\nz1 (example-robot-data), nominal, 2 s, dt = 0.25 ms\n" + header)
+    for name, changes in Z1:
+        setup = arm_setup(z1, duration=2.0, dt=2.5e-4, energy_balance=True, **changes)
+        print(line(name, build_run(setup, "nominal", robot=z1)))
+
+
+if __name__ == "__main__":
+    main()
