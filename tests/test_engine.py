@@ -230,7 +230,7 @@ def test_damped_solve_exact_damped_and_flagged():
 @pytest.mark.parametrize(
     ("words", "message"),
     [
-        (["stiffness=10%"], "unknown parameter 'stiffness'"),
+        (["inertia=10%"], "unknown parameter 'inertia'"),
         (["mass=-5%"], "negative spread"),
         (["mass=100%"], "would make a mass or inertia ≤ 0"),
         (["R=normal:40%"], "would make the motors' R ≤ 0"),
