@@ -212,14 +212,16 @@ class Drive:
 
 
 def check_drive_step(spec: dict, link_inertia: np.ndarray, rotor_inertia: np.ndarray,
-                     dt: float) -> None:
+                     dt: float, names: tuple[str, str] = ("friction", "joint stiffness")
+                     ) -> None:
     """Refuse a drive whose fastest mode RK4 cannot integrate at ``dt`` [s].
 
     ``spec`` is :meth:`Drive.joint_side`'s dict; ``link_inertia`` the diagonal of the link's
     mass matrix (with the rotors when the joints are rigid) [kg·m² or kg], ``rotor_inertia``
     J_m r⁻². Friction: λ = (F_s/v_ε + F_v)/J on the inertia it acts on (tanh's slope at rest);
     flexible joint: λ = max(ω, D_s (1/J_link + 1/J_rotor)), ω = √(K (1/J_link + 1/J_rotor)).
-    Each must keep λ dt ≤ :data:`RK4_DRIVE_LIMIT`.
+    Each must keep λ dt ≤ :data:`RK4_DRIVE_LIMIT`. ``names`` say what the messages call the
+    friction and the stiffness (a Setup names its fields).
     """
     flexible = "stiffness" in spec
     if "coulomb" in spec:
@@ -231,7 +233,7 @@ def check_drive_step(spec: dict, link_inertia: np.ndarray, rotor_inertia: np.nda
         if rate[worst] * dt > RK4_DRIVE_LIMIT:
             fix = rate[worst] * dt / RK4_DRIVE_LIMIT
             raise ParameterError(
-                f"friction is unstable at dt={dt} s: joint {worst}'s friction slope F_s/v_ε + "
+                f"{names[0]} is unstable at dt={dt} s: joint {worst}'s friction slope F_s/v_ε + "
                 f"F_v = {slope[worst]:.4g} over its inertia {inertia[worst]:.4g} gives "
                 f"λ·dt = {rate[worst] * dt:.3g} > {RK4_DRIVE_LIMIT} (RK4); raise the friction "
                 f"smoothing v_ε by {fix:.3g}× or use dt ≤ {dt / fix:.3g} s")
@@ -242,7 +244,7 @@ def check_drive_step(spec: dict, link_inertia: np.ndarray, rotor_inertia: np.nda
         worst = int(np.argmax(rate))
         if rate[worst] * dt > RK4_DRIVE_LIMIT:
             raise ParameterError(
-                f"joint stiffness is unstable at dt={dt} s: joint {worst}'s spring (K = "
+                f"{names[1]} is unstable at dt={dt} s: joint {worst}'s spring (K = "
                 f"{spec['stiffness'][worst]:.4g}, D = {spec['spring_damping'][worst]:.4g} at "
                 f"the joint) has a mode of {rate[worst]:.4g} rad/s, λ·dt = "
                 f"{rate[worst] * dt:.3g} > {RK4_DRIVE_LIMIT} (RK4); use dt ≤ "

@@ -130,13 +130,14 @@ class ElectricPlant:
         model.armature = np.asarray(robot.model.armature) + rotors
         return model
 
-    def check_step(self, dt: float, q: np.ndarray | None = None) -> None:
+    def check_step(self, dt: float, q: np.ndarray | None = None,
+                   names: tuple[str, str] = ("friction", "joint stiffness")) -> None:
         """Refuse a friction or stiffness RK4 cannot integrate at ``dt`` [s], with the link
         inertia at ``q`` (default: the neutral configuration); :func:`~lcp_control.drive.
-        check_drive_step`."""
+        check_drive_step`; ``names`` for its messages."""
         if "coulomb" in self.drive_spec or self.drive.flexible:
             check_drive_step(self.drive_spec, link_inertia(self.model, q), self.motors.armature,
-                             dt)
+                             dt, names)
 
     def initial_drive_state(self, q0: np.ndarray, qdot0: np.ndarray) -> np.ndarray:
         """The drive's states at t = 0: θ = q0, θ̇ = q̇0 (the spring relaxed), energies 0."""

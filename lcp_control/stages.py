@@ -142,7 +142,10 @@ def build_plant(setup: Setup, robot: Robot) -> ElectricPlant:
     payload = Payload(setup.payload, setup.payload_time) if setup.payload else None
     plant = ElectricPlant(robot, motors, disturbance, payload, setup_drive(setup))
     check_step(plant, setup.dt, setup.duration)
-    plant.check_step(setup.dt)  # friction and stiffness against RK4's stability at dt
+    plant.check_step(setup.dt, names=(  # friction and stiffness against RK4's stability at dt
+        f"the friction (Setup.friction_static / friction_smoothing = "
+        f"{setup.friction_static} / {setup.friction_smoothing}, with the URDF's)",
+        f"Setup.joint_stiffness={setup.joint_stiffness}"))
     return plant
 
 

@@ -342,8 +342,9 @@ def test_motor_encoder_hands_the_law_the_motor_angle():
     ({"backlash": 0.01}, r"Setup.backlash=0.01 needs a flexible gear"),
     ({"friction_coulomb": 0.5, "friction_static": 0.4}, r"Setup.friction_static=0.4"),
     ({"friction_side": "gear"}, r"Setup.friction_side='gear'"),
-    ({"friction_coulomb": 0.46, "friction_smoothing": 0.01}, r"friction is unstable at dt"),
-    ({"joint_stiffness": 4300.0}, r"joint stiffness is unstable at dt=0.002"),
+    ({"friction_coulomb": 0.46, "friction_smoothing": 0.01},
+     r"friction_smoothing = None / 0.01, with the URDF's\) is unstable at dt"),
+    ({"joint_stiffness": 4300.0}, r"Setup.joint_stiffness=4300.0 is unstable at dt=0.002"),
 ])
 def test_bad_drive_is_refused_naming_the_field(changes, message):
     with pytest.raises(lc.ParameterError, match=message):
