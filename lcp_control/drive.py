@@ -192,6 +192,11 @@ class Drive:
         f = self.friction
         if f is not None and f.active or np.any(extra > 0):
             f = f if f is not None and f.active else None
+            if (f is not None and f.side == "motor" and self.flexible and np.any(extra > 0)):
+                raise ParameterError(
+                    "friction side='motor' on a flexible gear, and the URDF states a Coulomb "
+                    "friction at the joint: the engine holds one friction per joint, on one "
+                    "side; set urdf_dynamics=False (Setup.urdf_dynamics) or side='joint'")
             rough = self.factor("friction", r.size)
             coulomb = (rough * f.coulomb / r if f else 0.0 * r) + extra     # torque / r
             stiction = (rough * f.stiction / r if f else 0.0 * r) + extra

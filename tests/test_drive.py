@@ -316,6 +316,14 @@ def test_energy_balance_of_a_closed_loop_arm_run(drive):
     assert abs(_energy_residual(run)) < 1e-6
 
 
+def test_urdf_joint_friction_beside_a_motor_side_friction_on_a_gear_is_refused():
+    robot = lc.load_robot("z1")
+    drive = Drive(friction=Friction(coulomb=0.05, side="motor"),
+                  flexibility=Flexibility(stiffness=0.43))
+    with pytest.raises(lc.ParameterError, match=r"set urdf_dynamics=False"):
+        lc.ElectricPlant(robot, lc.MotorSet.for_robot(robot), drive=drive)
+
+
 def test_rigid_runs_are_unchanged_by_the_energy_states_and_a_zero_drive():
     base = scenarios.build_run(scenarios.Setup(duration=0.5), "uncertain").simulate()
     for changes in ({"energy_balance": True}, {"friction_coulomb": 0.0, "backlash": 0.0}):
