@@ -6,7 +6,8 @@ nominal model, gains, basis kind and size, seeds and initial states. A single ru
 one; :class:`~lcp_control.simulator.Simulator` is that case.
 
 Integrator: classical 4th-order Runge–Kutta with a fixed step ``dt`` on the joint state
-(q, q̇, I_a) together with the controller's own state (P̂ for the Legendre law). By default the
+(q, q̇, I_a) together with the controller's own state (P̂ for the Legendre law) and the drive's
+states (θ, θ̇ of a flexible gear, the energy terms; :mod:`lcp_control.drive`). By default the
 controller is a continuous-time law, evaluated at every RK4 stage, at t, t + dt/2 (twice) and
 t + dt, on the exact signals of the stage's state; configurations advance with
 ``pinocchio::integrate`` (exact on the joint manifold, so joints with nq ≠ nv are handled). İ_a,
@@ -240,7 +241,9 @@ class _RunRecord:
         _check_within_limits(robot, self.q0)
         c0 = np.asarray(controller.initial_state(), dtype=float).reshape(-1)
         self.m = m = c0.size
-        self.y0 = np.concatenate([qdot0, current0, c0])
+        drive0 = plant.initial_drive_state(self.q0, qdot0)  # θ, θ̇, energies (drive.py)
+        self.y0 = np.concatenate([qdot0, current0, c0, drive0])
+        ne = drive0.size
         self.lo, self.hi = _divergence_box(robot, limit_margin)
         rows = steps // record_every + 1
         self.kept = {
@@ -249,6 +252,7 @@ class _RunRecord:
             "voltage_command": np.empty((rows, nv)), "x": np.empty((rows, 3)),
             "xd": np.empty((rows, 3)), "xd_dot": np.empty((rows, 3)), "bound": np.empty(rows),
             "robust_voltage": np.empty(rows), "near_singular": np.zeros(rows, dtype=bool),
+            "plant_state": np.empty((rows, ne)),
         }
         self.n_kept = 0
         times = t0 + dt * np.array([0.0, steps])
@@ -275,6 +279,7 @@ class _RunRecord:
             "coefficients": np.empty((n, m)), "voltage_command": np.empty((n, nv)),
             "x": np.empty((n, 3)), "bound": np.empty(n), "robust_voltage": np.empty(n),
             "near_singular": np.zeros(n, dtype=bool),
+            "plant_state": np.empty((n, plant.extra_size)),
         }
         self.sensing = sensing_model.engine_spec(
             loop.sensing, loop.sampling, robot, tuple(loop.controller.feedback), dt,
@@ -351,7 +356,8 @@ def memory_estimate(loop: ClosedLoop, steps: int, record_every: int = 1,
     """Bytes a run of ``steps`` RK4 steps takes in kept samples and one chunk's tables.
 
     Per kept sample (steps // record_every + 1): q, q̇, I_a, the commanded voltage, the law's
-    state, X, X_d, Ẋ_d, the bound, ‖u_r‖, the near-singular flag and the time. Per sample of a
+    state, the drive's states, X, X_d, Ẋ_d, the bound, ‖u_r‖, the near-singular flag and the
+    time. Per sample of a
     chunk (``chunk`` steps, default the whole run) the same again as the engine's buffers, and
     per stage tick of the chunk (2 chunk + 1): X_d and Ẋ_d (3-D and task rows), their times,
     φ(t) and a tabulated basis ξ(t) (a law's state size stands for its terms); for a run with
@@ -360,7 +366,7 @@ def memory_estimate(loop: ClosedLoop, steps: int, record_every: int = 1,
     robot, nv = loop.plant.robot, loop.plant.nv
     chunk = steps if chunk is None else min(chunk, steps)
     m = loop.controller.state_size
-    per_sample = loop.plant.nq + 3 * nv + m + 3 + 3 + 0.125
+    per_sample = loop.plant.nq + 3 * nv + m + 3 + 3 + 0.125 + loop.plant.extra_size
     per_kept = per_sample + 6 + 1
     per_tick = 6 + 2 * robot.task_dim + 2 + nv + m
     if loop.sensing is not None or loop.sampling is not None:

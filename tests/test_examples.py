@@ -230,3 +230,16 @@ def test_arm_survey_counts_every_file_once():
     assert sum(" DOF, tip " in line for line in lines) == runs + fewer
     assert sum(" refused: " in line for line in lines) == refused
     assert any(line.startswith("quadrotor_base") and "no moving joint" in line for line in lines)
+
+
+def test_actuator_study_writes_its_rows_and_figure(tmp_path):
+    out = tmp_path / "actuator"
+    stdout = _run("actuator_study.py", "--duration", "0.05", "--out", str(out))
+    assert (out / "actuator_study.png").stat().st_size > 10_000
+    written = json.loads((out / "actuator_study.json").read_text())
+    assert not missing_units(written)
+    runs = written["runs"]
+    assert len(runs) == 15 * 6  # 3 friction × (rigid + 2 gears × 2 backlash) × 6 laws
+    assert {(r["friction_level"], r["joints"], r["backlash_level"]) for r in runs} >= {
+        ("off", "rigid", "0"), ("2x", "soft", "realistic")}
+    assert "C_f [mm]" in stdout and "total variation of v [V/s]" in stdout
