@@ -48,15 +48,8 @@ import numpy as np
 from lcp_control import LcpError, plotting, report, scenarios, study
 from lcp_control.files import write_figure, write_json
 
-#: (scenario, law, model) of the six controllers.
-CONTROLLERS = (
-    ("nominal", "Legendre", "exact"),
-    ("no-robust", "u_r = 0", "exact"),
-    ("conventional", "conventional", "exact"),
-    ("uncertain", "Legendre", "uncertain"),
-    ("uncertain-no-robust", "u_r = 0", "uncertain"),
-    ("uncertain-conventional", "conventional", "uncertain"),
-)
+#: (scenario, law, model) of the six controllers of the grid.
+CONTROLLERS = tuple((scenario, law, model) for scenario, law, _, model in scenarios.GRID)
 #: PUMA 560 joint 1 (motor side), scaled to the same current: F_c [N·m].
 COULOMB = 0.415 * 0.26 / 0.228
 FRICTION = {

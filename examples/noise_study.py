@@ -33,15 +33,9 @@ from lcp_control import LcpError, plotting, report, scenarios, study
 from lcp_control.files import write_figure, write_json
 
 LEVELS = (0.0, 0.01, 0.03, 0.1, 0.3, 1.0)
-#: (scenario, law, model) of the six controllers.
-CONTROLLERS = (
-    ("nominal", "Legendre (X, q)", "exact"),
-    ("no-robust", "u_r = 0 (X, q)", "exact"),
-    ("conventional", "conventional (X, q, Ẋ, I_a, İ_a)", "exact"),
-    ("uncertain", "Legendre (X, q)", "uncertain"),
-    ("uncertain-no-robust", "u_r = 0 (X, q)", "uncertain"),
-    ("uncertain-conventional", "conventional (X, q, Ẋ, I_a, İ_a)", "uncertain"),
-)
+#: (scenario, law with its feedback, model) of the six controllers of the grid.
+CONTROLLERS = tuple((scenario, f"{law} ({feedback})", model)
+                    for scenario, law, feedback, model in scenarios.GRID)
 
 
 def noise_setup() -> scenarios.Setup:

@@ -36,6 +36,16 @@ LAWS = ("legendre", "no-robust", "conventional")
 #: run, the bare law for the exact model and the bare model for the Legendre law.
 ALL_SCENARIOS = SCENARIOS + ("kinematic", "kinematic-no-robust", "kinematic-conventional",
                              "motor", "motor-no-robust", "motor-conventional")
+#: The six cells of the grid {exact, uncertain model} × {Legendre, u_r = 0, conventional}: the
+#: scenario, its law's label and feedback, and its model.
+GRID = (
+    ("nominal", "Legendre", "X, q", "exact"),
+    ("no-robust", "u_r = 0", "X, q", "exact"),
+    ("conventional", "conventional", "X, q, Ẋ, I_a, İ_a", "exact"),
+    ("uncertain", "Legendre", "X, q", "uncertain"),
+    ("uncertain-no-robust", "u_r = 0", "X, q", "uncertain"),
+    ("uncertain-conventional", "conventional", "X, q, Ẋ, I_a, İ_a", "uncertain"),
+)
 #: The paper's basis-size study.
 PAPER_TERMS = (11, 13, 15, 17, 19)
 

@@ -25,6 +25,7 @@ from .choices import ARM_GEAR, Setup, arm_placement, arm_setup, validate_setup
 from .run import Run, record
 from .scenario_grid import (
     ALL_SCENARIOS,
+    GRID,
     LAWS,
     MODELS,
     PAPER_TERMS,
@@ -48,6 +49,7 @@ from .stages import (
 
 __all__ = [
     "ALL_SCENARIOS",
+    "GRID",
     "ARM_GEAR",
     "LAWS",
     "MODELS",
