@@ -100,6 +100,8 @@ def condensed(labels: dict, changes: dict, rows: list[dict]) -> list[dict]:
             "joint_stiffness": changes.get("joint_stiffness"),
             "backlash": changes.get("backlash", 0.0),
             "C_f_mm": row["C_f_mm"], "final_error_mm": row["final_error_mm"],
+            # a chattering run: the median and range over starts moved by ≤ 1e-12 m
+            "chaotic": row.get("chaotic", False), "ensemble": row.get("ensemble"),
             "saturation_fraction": max(row["saturation_fraction"]),
             "chattering_V_per_s": row["voltage_variation_V_per_s"],
             "voltage_above_50Hz_rms_V": row["voltage_hf_rms_V"],
@@ -122,10 +124,15 @@ def grid_table(runs: list[dict], key: str, fmt: str) -> str:
     def cell(scenario):
         def value(row):
             run = row[scenario]
-            return "diverged" if run["diverged"] else format(run[key], fmt)
+            if run["diverged"]:
+                return "diverged"
+            if run["chaotic"] and key in run["ensemble"]:
+                span = run["ensemble"][key]
+                return (f"{span['median']:{fmt}}~ ({span['min']:{fmt}}–{span['max']:{fmt}})")
+            return format(run[key], fmt)
         return value
     columns = [("friction / joints / backlash", "<32", lambda r: r["condition"])]
-    columns += [(f"{law[:5]}. {model[:3]}.", ">11", cell(s)) for s, law, model in CONTROLLERS]
+    columns += [(f"{law[:5]}. {model[:3]}.", ">26", cell(s)) for s, law, model in CONTROLLERS]
     return report.table(rows, columns)
 
 
@@ -191,7 +198,7 @@ def run(args: argparse.Namespace) -> None:
         setup = scenarios.Setup(duration=args.duration, **changes)
         plan = study.plan_study(setup, [11], [s for s, _, _ in CONTROLLERS])
         result = study.run_study(plan, args.out / name, jobs=args.jobs, force=args.force,
-                                 command=[Path(__file__).name, *sys.argv[1:]])
+                                 ensemble=True, command=[Path(__file__).name, *sys.argv[1:]])
         runs += condensed(labels, changes, result.rows)
         wall += result.wall_s
         simulated += result.simulated
