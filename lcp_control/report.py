@@ -95,12 +95,11 @@ def _num(value: float | None, spec: str, scale: float = 1.0) -> str:
     return format(scale * value, spec)
 
 
-def robust_cell(row: dict, key: str, spec: str, scale: float = 1.0, of: str | None = None) -> str:
+def robust_cell(row: dict, key: str, spec: str, scale: float = 1.0) -> str:
     """A row's ``key`` (times ``scale``), or for a chaotic cell
-    (:mod:`lcp_control.study.ensemble`) the median over its ensemble of ``of`` (default
-    ``key``), marked ``~``."""
+    (:mod:`lcp_control.study.ensemble`) the median over its ensemble, marked ``~``."""
     if row.get("chaotic"):
-        return _num(row["ensemble"][of or key]["median"], spec, scale) + "~"
+        return _num(row["ensemble"][key]["median"], spec, scale) + "~"
     return _num(row[key], spec, scale)
 
 
@@ -117,8 +116,7 @@ _COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
     ("basis", "<9", lambda r: r["basis"] if r["uses_basis"] else "-"),
     ("C_f [mm]", ">9", lambda r: robust_cell(r, "C_f_mm", ".4f")),
     ("IAE [mm·s]", ">10", lambda r: robust_cell(r, "iae_ms", ".4f", 1e3)),
-    ("RMS [mm]", ">9", lambda r: robust_cell(r, "rms_m", ".4f", 1.0 if r.get("chaotic") else 1e3,
-                                             of="C_f_mm")),  # a chaotic cell: C_f's median
+    ("RMS [mm]", ">9", lambda r: robust_cell(r, "C_f_mm", ".4f")),  # C_f is the RMS in mm
     ("max|v| [V]", ">10", lambda r: _num(r["max_abs_voltage_V"], ".3f")),
     ("sat", ">5", lambda r: _num(max(r["saturation_fraction"] or [0.0]), ".2f")),
     ("final [mm]", ">10", lambda r: robust_cell(r, "final_error_mm", ".4f")),

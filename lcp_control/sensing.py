@@ -208,13 +208,6 @@ class Sensing:
                 "estimator": self.estimator, "tau": self.tau, "noise_seed": self.seed,
                 "motor_encoder": self.motor_encoder}
 
-    def noise(self, signal: str, rows: int, size: int) -> np.ndarray | None:
-        """The noise of ``signal`` at ``rows`` samples (rows × size) [signal unit], or None.
-
-        Drawn from the stream (seed, k) of signal k: the same for every controller.
-        """
-        return NoiseStreams(self).draw(signal, rows, size)
-
     def engine_spec(self, robot, feedback: tuple[str, ...], sampling: Sampling | None,
                     dt: float, steps: int, streams: NoiseStreams | None = None,
                     final: bool = True) -> dict:

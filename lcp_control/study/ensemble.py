@@ -16,6 +16,8 @@ members) and ``chaotic`` (bool).
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from .execution import simulate_specs
@@ -38,15 +40,14 @@ def add_ensembles(result: StudyResult, *, threads: int = 1) -> None:
     if plan.variation is not None:
         return
     specs = {spec.key: spec for spec in plan.runs}
-    perturbed = [(key, offset, specs[key].setup.replace(
-                      initial_offset=specs[key].setup.initial_offset + offset))
-                 for key in dict.fromkeys(row["key"] for row in result.rows)
-                 for offset in START_OFFSETS_M[1:]]
-    members = simulate_specs(
-        [type(specs[key])(setup, specs[key].scenario, specs[key].terms, None, specs[key].point)
-         for key, _, setup in perturbed], plan.robot, plan, threads=threads)
+    keys = [key for key in dict.fromkeys(row["key"] for row in result.rows)
+            for _ in START_OFFSETS_M[1:]]
+    moved = [dataclasses.replace(specs[key], setup=specs[key].setup.replace(
+                 initial_offset=specs[key].setup.initial_offset + offset))
+             for key in dict.fromkeys(keys) for offset in START_OFFSETS_M[1:]]
     by_key: dict[str, list[dict]] = {}
-    for (key, _, _), row in zip(perturbed, members, strict=True):
+    for key, row in zip(keys, simulate_specs(moved, plan.robot, plan, threads=threads),
+                        strict=True):
         by_key.setdefault(key, []).append(row)
     for row in result.rows:
         row["ensemble"], row["chaotic"] = summarise([row, *by_key[row["key"]]])
