@@ -320,3 +320,28 @@ def test_the_lcp_bench_script_runs_a_function_of_a_module_in_the_current_folder(
     assert row["path"] == {"kind": "function", "function": "lissajous:figure",
                            "source_sha256": hashlib.sha256(module.read_bytes()).hexdigest()}
     assert row["final_error_mm"] < 1.0
+
+
+@pytest.mark.parametrize("kind", ["csv", "function"])
+def test_lcp_bench_monte_carlo_runs_a_csv_and_a_function_path(tmp_path, capsys, monkeypatch,
+                                                               kind):
+    """--monte-carlo with --path csv:FILE and --path MODULE:FUNCTION: every drawn plant tracks
+    the given path (its rows record it), and the plants give different costs."""
+    monkeypatch.chdir(tmp_path)
+    if kind == "csv":
+        t = np.linspace(0.0, 1.0, 101)
+        file = write_csv(tmp_path / "seam.csv", t,
+                         np.tile(START, (t.size, 1)) + np.outer(t, [0, 0.01, 0]))
+        path = f"csv:{file}"
+    else:
+        (tmp_path / "lissajous_mc.py").write_text(LISSAJOUS)
+        monkeypatch.syspath_prepend(str(tmp_path))
+        path = "lissajous_mc:figure"
+    code, _, err = run_cli(capsys, "--path", path, "--sizes", "11", "--scenarios", "nominal",
+                           "--duration", "1", "--monte-carlo", "3", "--vary", "mass=30%",
+                           "--out", tmp_path / "out")
+    assert code == 0, err
+    rows = json.loads((tmp_path / "out" / "results.json").read_text())["rows"]
+    assert [r["index"] for r in rows] == [0, 1, 2]
+    assert {r["path"]["kind"] for r in rows} == {kind}
+    assert len({r["C_f_mm"] for r in rows}) == 3 and all(r["diverged"] is None for r in rows)
