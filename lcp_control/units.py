@@ -64,19 +64,16 @@ WITHIN: dict[str, dict[str, str]] = {
     "motors": {"resistance": "Ω", "inductance": "H", "k_b": "V·s/rad",
                "rotor_inertia": "kg·m²", "damping": "N·m·s/rad",
                "gear": "rad/rad (m/rad on a prismatic joint)", "v_max": "V"},
-    "draws": {**{name: "1 (a factor on the nominal value)"
-                 for name in ("mass", "R", "L", "k_b", "J_m", "B_m", "r", "v_max")},
-              "payload": "kg",
-              **{name: "1 (a factor on the stated level, per joint)"
-                 for name in ("friction", "stiffness", "backlash")}},
+    # a Monte-Carlo row's draws (lcp_control.variations names them): factors, but the payload
+    "draws": {"*": "1 (a factor on the nominal value, or per joint on the stated drive level)",
+              "payload": "kg"},
     # a run's path (TaskPath.describe: lcp_control.trajectories and lcp_control.paths)
     "path": {"center": "m", "radius": "m", "period": "s", "ramp": "s", "phase": "rad",
              "points": "m", "dwell": "s", "durations": "s", "v_max": "m/s", "a_max": "m/s²",
              "arrival_times": "s", "rows": _COUNT, "start": "s", "end": "s"},
     # the paper's printed C_f of each scenario (examples/reproduction.py): its unit is not
     # stated in the paper
-    "paper_C_f": {name: "the paper's own (not stated)"
-                  for name in ("nominal", "uncertain", "no-robust")},
+    "paper_C_f": {"*": "the paper's own (not stated)"},
 }
 
 
@@ -92,8 +89,8 @@ def unit_of(key: str, within: tuple[str, ...] = ()) -> str | None:
     if (unit := _suffix(key)) is not None:
         return unit
     for outer in reversed(within):
-        if outer in WITHIN:
-            return WITHIN[outer].get(key)
+        if outer in WITHIN:  # "*": every other key within it
+            return WITHIN[outer].get(key, WITHIN[outer].get("*"))
         if (unit := _suffix(outer)) is not None:
             return unit
     return UNITS.get(key)
