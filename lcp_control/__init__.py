@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+__version__ = "0.1.0"  # before the imports: lcp_control.study reads it
+
 from .bases import ChebyshevBasis, FourierBasis, LegendreBasis, make_basis
 from .controllers import (
     BatchInputs,
@@ -30,19 +32,42 @@ from .exceptions import (
     TrajectoryError,
     UnsupportedRobotError,
 )
+from .experiment import (
+    Experiment,
+    LawSpec,
+    NominalSpec,
+    PathSpec,
+    PlantSpec,
+    RobotSpec,
+    SimSpec,
+    StartSpec,
+    json_schema,
+)
 from .loading import load_robot
 from .motors import PAPER_MOTOR, PAPER_PRISMATIC_MOTOR, MotorParameters, MotorSet
 from .paths import CsvPath, FunctionPath, PathFileError, format_path, parse_path
 from .plant import ElectricPlant, Payload
 from .result import SimulationResult
 from .robot import Robot
+from .scenario_grid import Scenario
 from .sensing import Sampling, Sensing, SensorModel
-from .simulator import Simulator, simulate
+from .simulator import Simulator, simulate, simulate_batch
+from .study import run_study  # the study composes everything above
 from .trajectories import Circle, FigureEight, TaskPath, Trajectory, Waypoints
 
-__version__ = "0.1.0"
-
 __all__ = [
+    "Experiment",
+    "LawSpec",
+    "NominalSpec",
+    "PathSpec",
+    "PlantSpec",
+    "RobotSpec",
+    "Scenario",
+    "SimSpec",
+    "StartSpec",
+    "json_schema",
+    "simulate_batch",
+    "run_study",
     "BandLimitedNoise",
     "Payload",
     "Drive",

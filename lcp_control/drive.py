@@ -68,7 +68,8 @@ friction F_c = F_s at the joint (no model is stated with it), both on by default
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Literal
 
 import numpy as np
 import pinocchio as pin
@@ -123,8 +124,8 @@ class Friction:
     viscous: float = 0.0
     stribeck_velocity: float = 1.0
     smoothing: float = 0.5
-    side: str = "joint"
-    model: str = "tanh"
+    side: Literal["joint", "motor"] = "joint"
+    model: Literal["tanh", "lugre"] = "tanh"
     presliding: float = PRESLIDING
     bristle_damping: float = 0.0
 
@@ -210,7 +211,8 @@ class Drive:
     urdf_dynamics: bool = True
     energy: bool = False
     urdf_smoothing: float = 0.01
-    factors: tuple[tuple[str, tuple[float, ...]], ...] = ()
+    factors: tuple[tuple[str, tuple[float, ...]], ...] = field(default=(),
+                                                               metadata={"file": False})
 
     def __post_init__(self) -> None:
         if self.friction is not None and not isinstance(self.friction, Friction):

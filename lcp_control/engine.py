@@ -125,6 +125,9 @@ class ClosedLoop:
         name: Label of the run (for messages).
         sensing: Measurement chains and rate estimator (None: exact signals, plant rates).
         sampling: Digital control (None: the continuous-time law at every RK4 stage).
+        law_state0: The law's state at t₀ (None: its ``initial_state()``).
+        drive_state0: The drive's states at t₀, as ``plant_state`` records them (None: the
+            plant's ``initial_drive_state``, the spring and bristles relaxed).
     """
 
     plant: ElectricPlant
@@ -136,6 +139,8 @@ class ClosedLoop:
     name: str = ""
     sensing: sensing_model.Sensing | None = None
     sampling: sensing_model.Sampling | None = None
+    law_state0: np.ndarray | None = None
+    drive_state0: np.ndarray | None = None
 
 
 def simulate_batch(
@@ -242,8 +247,12 @@ class _RunRecord:
         current0 = np.zeros(nv) if loop.current0 is None else _vector("current0", loop.current0, nv)
         _check_within_limits(robot, self.q0)
         c0 = np.asarray(controller.initial_state(), dtype=float).reshape(-1)
+        if loop.law_state0 is not None:
+            c0 = _vector("law_state0", loop.law_state0, c0.size)
         self.m = m = c0.size
         drive0 = plant.initial_drive_state(self.q0, qdot0)  # θ, θ̇, energies (drive.py)
+        if loop.drive_state0 is not None:
+            drive0 = _vector("drive_state0", loop.drive_state0, drive0.size)
         self.y0 = np.concatenate([qdot0, current0, c0, drive0])
         ne = drive0.size
         self.lo, self.hi = _divergence_box(robot, limit_margin)

@@ -3,8 +3,8 @@
 A scenario names its law (:mod:`lcp_control.scenario_grid`); :func:`resolve_law` turns the
 name into a :class:`Law`, trying in order
 
-1. the built-in laws :data:`LAWS` (``legendre``, ``no-robust``, ``conventional``), which
-   :func:`lcp_control.stages.build_controller` builds from the setup's own fields;
+1. the built-in laws :data:`LAWS` (``legendre``, ``no-robust``, ``conventional``), factories
+   of :mod:`lcp_control.controllers.builtin` like any other;
 2. an import path ``"package.module:Attribute"`` (a name with a colon);
 3. a name registered in the entry-point group :data:`GROUP` by an installed distribution::
 
@@ -16,9 +16,12 @@ A registered law (2 or 3) is a callable with the contract
     factory(nominal: NominalModel, kp: float, **parameters) -> Controller
 
 ``nominal`` is the scenario's nominal model (:class:`~lcp_control.controllers.NominalModel`),
-``kp`` the task-space gain K_p [1/s] of the setup, and ``parameters`` the entries of
-``Setup.law_parameters`` that its signature names (keyword parameters after the first two; a
-``**kwargs`` takes them all). A :class:`~lcp_control.controllers.Controller` subclass whose
+``kp`` the task-space gain K_p [1/s] of the experiment (``law.kp``), and ``parameters`` the
+entries of ``law.parameters`` that its signature names (keyword parameters after the first
+two; a ``**kwargs`` takes them all). A keyword named in :data:`CONTEXT` is no parameter: the
+run supplies it (the run's ``duration`` [s]; the ``true_plant``, for a law with a known bound
+such as the conventional one; the true ``disturbance_norm`` max ‖φ(t)‖ [V]).
+A :class:`~lcp_control.controllers.Controller` subclass whose
 ``__init__(self, nominal, kp, ...)`` has that form qualifies as it is. The law travels between
 processes as its name and is resolved again where it runs, so a worker (``--jobs``, Dask) needs
 the same import path or installed distribution.
@@ -47,6 +50,8 @@ from .import_paths import import_callable, source_sha256
 GROUP = "lcp_control.laws"
 #: The built-in laws: the paper's Legendre law, its u_r = 0 variant, the conventional law.
 LAWS = ("legendre", "no-robust", "conventional")
+#: What a run supplies to a factory that names it (module docstring); no law parameter.
+CONTEXT = ("duration", "true_plant", "disturbance_norm")
 #: What a registered law must be, as the messages say it.
 CONTRACT = "a factory(nominal, kp, **parameters) returning a lcp_control Controller"
 
@@ -59,23 +64,26 @@ class Law:
         name: The name as given (``"no-robust"``, ``"mylaws:fixed_bound"``, ``"fixed-bound"``).
         origin: Where it was found: ``"built-in"``, ``"import path"`` or ``"entry point
             <value> of <distribution>"``.
-        factory: The registered callable; None for a built-in law.
-        parameters: The keyword parameters it accepts beyond ``nominal`` and ``kp``.
+        factory: The callable.
+        parameters: The keyword parameters it accepts beyond ``nominal`` and ``kp`` (and the
+            :data:`CONTEXT` it asks for).
         required: Those of them without a default.
         any_parameters: Whether it takes ``**kwargs`` (then every parameter is accepted).
+        context: The names of :data:`CONTEXT` it asks for.
     """
 
     name: str
     origin: str
-    factory: Callable[..., Controller] | None = None
+    factory: Callable[..., Controller]
     parameters: tuple[str, ...] = ()
     required: tuple[str, ...] = ()
     any_parameters: bool = False
+    context: tuple[str, ...] = ()
 
     @property
     def built_in(self) -> bool:
-        """Whether this is one of :data:`LAWS` (built from the setup's fields)."""
-        return self.factory is None
+        """Whether this is one of :data:`LAWS`."""
+        return self.origin == "built-in"
 
     def accepts(self, parameter: str) -> bool:
         """Whether ``parameter`` reaches this law."""
@@ -88,6 +96,10 @@ class Law:
     def check_parameters(self, parameters: Mapping[str, object]) -> None:
         """Raise :class:`ParameterError` for a parameter this law does not accept, or one it
         needs that ``parameters`` lacks, naming the law and the parameters it accepts."""
+        reserved = sorted(k for k in parameters if k in CONTEXT)
+        if reserved:
+            raise ParameterError(f"law.parameters {reserved}: the run supplies these to a law "
+                                 f"(lcp_control.law_registry.CONTEXT); they are no parameters")
         unknown = sorted(k for k in parameters if not self.accepts(k))
         if unknown:
             raise ParameterError(
@@ -97,30 +109,35 @@ class Law:
         if missing:
             raise ParameterError(
                 f"law {self.name!r} ({self.origin}) needs the parameters {missing}: give them in "
-                f"Setup.law_parameters (lcp-bench --law-parameter NAME=VALUE)")
+                f"law.parameters (lcp-bench --set law.NAME=VALUE)")
 
     def accepted_text(self) -> str:
         """The parameters it accepts, for messages: ``['gain']``, ``none``, ``any``."""
-        if self.built_in:
-            return "none (a built-in law takes its parameters from the Setup's fields)"
         if self.any_parameters:
             return "any (it takes **kwargs)"
         return str(list(self.parameters)) if self.parameters else "none"
 
-    def build(self, nominal: NominalModel, kp: float, **parameters: object) -> Controller:
-        """The controller of this registered law on ``nominal`` with gain ``kp`` [1/s].
+    def build(self, nominal: NominalModel, kp: float, *,
+              context: Callable[[str], object] | None = None,
+              **parameters: object) -> Controller:
+        """The controller of this law on ``nominal`` with gain ``kp`` [1/s].
+
+        ``context(name)`` gives each name of :data:`CONTEXT` the factory asks for.
 
         Raises:
             ParameterError: a parameter the law does not accept, or one it needs is missing.
-            LawError: the law is built in (:func:`lcp_control.stages.build_controller` builds
-                those), or the call returns something that is not a Controller.
+            LawError: the law asks for a context no run gave, or the call returns something
+                that is not a Controller.
         """
-        if self.factory is None:
-            raise LawError(f"law {self.name!r} is built in: build it with "
-                           f"lcp_control.stages.build_controller")
         self.check_parameters(parameters)
+        supplied = {}
+        for name in self.context:
+            if context is None:
+                raise LawError(f"law {self.name!r} ({self.origin}) needs the run's {name!r}: "
+                               f"build it through lcp_control.stages.build_controller")
+            supplied[name] = context(name)
         try:
-            controller = self.factory(nominal, kp, **parameters)
+            controller = self.factory(nominal, kp, **parameters, **supplied)
         except LcpError:
             raise  # the law's own message, naming what it refused
         except Exception as error:  # a parameter of the wrong kind, most likely
@@ -142,8 +159,7 @@ class Law:
         """The law's name, origin, the SHA-256 of its module's source and the ``parameters``
         it received, for result files."""
         return {"name": self.name, "origin": self.origin,
-                "source_sha256": None if self.factory is None else source_sha256(self.factory),
-                "parameters": dict(parameters)}
+                "source_sha256": source_sha256(self.factory), "parameters": dict(parameters)}
 
 
 @functools.cache
@@ -159,7 +175,9 @@ def resolve_law(name: str) -> Law:
         LawError: the path or entry point does not import, or does not name a law factory.
     """
     if name in LAWS:
-        return Law(name, "built-in")
+        from .controllers import builtin
+
+        return _registered(name, "built-in", getattr(builtin, name.replace("-", "_")))
     if ":" in name:
         factory = import_callable(name, "law", expected=CONTRACT,
                                   example="mypackage.laws:fixed_bound",
@@ -193,10 +211,10 @@ def registered_names() -> list[str]:
 
 
 def check_law_parameters(parameters: Mapping[str, object], laws: Iterable[Law],
-                         where: str = "Setup.law_parameters") -> None:
+                         where: str = "law.parameters") -> None:
     """Refuse a parameter that none of ``laws`` accepts, naming each law and what it accepts.
 
-    A study passes one ``Setup.law_parameters`` to all its laws, and each takes the entries
+    A study passes one ``law.parameters`` to all its laws, and each takes the entries
     its signature names (:meth:`Law.select`); an entry no law takes is a typo or a law left out
     of the study.
     """
@@ -220,11 +238,13 @@ def _registered(name: str, origin: str, factory: Callable) -> Law:
     if len(positional) < 2 and not any(p.kind == p.VAR_POSITIONAL for p in listed[:2]):
         raise LawError(f"law {name!r} ({origin}) has the signature {signature}: expected "
                        f"{CONTRACT}")
-    rest = [p for p in listed[2:] if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+    named = [p for p in listed[2:] if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)]
+    rest = [p for p in named if p.name not in CONTEXT]
     return Law(name, origin, factory,
                parameters=tuple(p.name for p in rest),
                required=tuple(p.name for p in rest if p.default is p.empty),
-               any_parameters=any(p.kind == p.VAR_KEYWORD for p in listed))
+               any_parameters=any(p.kind == p.VAR_KEYWORD for p in listed),
+               context=tuple(p.name for p in named if p.name in CONTEXT))
 
 
 def _distribution(point: importlib.metadata.EntryPoint) -> str:

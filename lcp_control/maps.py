@@ -1,9 +1,9 @@
 """Maps of a swept study: heat maps over two swept fields, lines over one.
 
-For a sweep of two :class:`~lcp_control.scenarios.Setup` fields (e.g. γ × λ), one row of heat
+For a sweep of two fields of the experiment (e.g. γ × λ), one row of heat
 maps per scenario: C_f [mm], the largest saturated fraction of samples over the joints, max |P̂|
 and the chattering index (total variation of v per second), each cell one run (the median over
-any further swept fields). The paper's default (the :class:`Setup` value of each field) is
+any further swept fields). The paper's default (the :class:`~lcp_control.experiment.Experiment` default of each field, or the Legendre law's own for a law parameter) is
 marked ★ where it lies inside the grid, and a white contour marks where the drives start to
 saturate (saturated fraction > 0), the boundary a drifting P̂ crosses.
 """
@@ -16,7 +16,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .scenarios import Setup
+from .sweeps import default_value
 
 #: What the maps show: (row key, label, log colour scale).
 METRICS = (
@@ -65,7 +65,6 @@ def plot_map(rows: Sequence[dict], scenarios: Sequence[str],
     from .plotting import subplots
 
     (fx, vx), (fy, vy) = sweep[0], sweep[1]
-    default = Setup()
     fig, axes = subplots(len(scenarios), len(METRICS), squeeze=False,
                              figsize=(4.2 * len(METRICS), 3.4 * len(scenarios)),
                              layout="constrained")
@@ -81,7 +80,7 @@ def plot_map(rows: Sequence[dict], scenarios: Sequence[str],
                     and np.nanmin(saturation) == 0):  # a contour needs a 2 × 2 grid
                 ax.contour((saturation > 0).astype(float), levels=[0.5], colors="white",
                            linewidths=1.5)
-            px, py = position(getattr(default, fx), vx), position(getattr(default, fy), vy)
+            px, py = position(default_value(fx), vx), position(default_value(fy), vy)
             if px is not None and py is not None:
                 ax.plot(px, py, "*", color="red", ms=14, mec="white")
             ax.set_xticks(range(len(vx)), [f"{v:.3g}" for v in vx], rotation=45, fontsize=7)

@@ -41,7 +41,12 @@ Disturbance = Callable[[float], np.ndarray]
 
 @dataclass(frozen=True)
 class Payload:
-    """A point mass ``mass`` [kg] the tip picks up at ``time`` [s] (held from then on)."""
+    """A point mass the tip picks up during the run (held from then on).
+
+    Attributes:
+        mass: The point mass [kg] at the tip frame's origin (0: none).
+        time: When the tip picks it up [s].
+    """
 
     mass: float
     time: float = 0.0

@@ -13,11 +13,11 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 from . import plotting
+from .experiment import Experiment
 from .files import write_figure, write_json  # noqa: F401  (write_json is re-exported for scripts)
 from .law_registry import parameters_text
 from .metrics import COST_DEFINITION
 from .result import SimulationResult
-from .scenarios import Setup
 from .study import StudyResult, versions
 from .units import units_table
 
@@ -82,10 +82,10 @@ def write_figures(
     return [write_figure(out / name, fig) for fig, name in figures]
 
 
-def summary(setup: Setup, rows: Sequence[dict], **extra) -> dict:
+def summary(experiment: Experiment, rows: Sequence[dict], **extra) -> dict:
     """The ``summary.json`` document: cost definition, every parameter, one row per run."""
     return {"cost_definition": COST_DEFINITION, "units": units_table(),
-            "parameters": setup.to_dict(),
+            "experiment": experiment.to_data(),
             "versions": versions(), "runs": list(rows), **extra}
 
 

@@ -33,6 +33,9 @@ turns a name into a controller.
 
 from __future__ import annotations
 
+import functools
+from dataclasses import dataclass
+
 from .exceptions import LawNotFoundError, ScenarioNotFoundError
 from .law_registry import LAWS, Law, registered_names, resolve_law
 
@@ -57,6 +60,34 @@ GRID = (
 )
 #: The paper's basis-size study.
 PAPER_TERMS = (11, 13, 15, 17, 19)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A law on a nominal model: one cell of the grid, parsed once from its text form.
+
+    Attributes:
+        model: The nominal model (:data:`MODELS`).
+        law: The law's name in the registry (:mod:`lcp_control.law_registry`).
+    """
+
+    model: str = "exact"
+    law: str = "legendre"
+
+    @staticmethod
+    @functools.cache
+    def parse(text: str) -> Scenario:
+        """The scenario of its text form (``"uncertain"``, ``"no-robust"``,
+        ``"uncertain-mylaws:pd"``), checked (:func:`check_scenario`)."""
+        return Scenario(*scenario_parts(text))
+
+    @property
+    def name(self) -> str:
+        """The text form (:func:`scenario_name`)."""
+        return scenario_name(self.model, self.law)
+
+    def __str__(self) -> str:
+        return self.name
 
 
 def check_scenario(name: str) -> str:

@@ -1,28 +1,27 @@
-"""The paper's study as data, in one import: the setup, the scenarios and how a run is built.
+"""The paper's study as data, in one import: the experiment, the scenarios and how a run is
+built.
 
 Each part lives in its own module; this one gathers them under the names the study, the bench,
 the examples and the tests use:
 
-* :mod:`lcp_control.choices`: :class:`Setup`, every choice the paper leaves open (the
-  README's table), :func:`validate_setup` and :func:`arm_placement` / :func:`arm_setup` (a
-  setup for any arm);
+* :mod:`lcp_control.experiment`: :class:`Experiment`, every choice of a run (the README's
+  table), read from and written to TOML;
+* :mod:`lcp_control.arms`: :func:`arm_experiment` / :func:`arm_placement` (an experiment for
+  any arm);
 * :mod:`lcp_control.scenario_grid`: the scenario names, the grid {exact, uncertain,
   kinematic, motor nominal model} × {Legendre law, u_r = 0, conventional law}
-  (:data:`SCENARIOS`, :data:`ALL_SCENARIOS`, :func:`scenario_parts`), the paper's runs
+  (:class:`Scenario`, :data:`SCENARIOS`, :data:`ALL_SCENARIOS`), the paper's runs
   (:func:`paper_study`), and any other law on those models by name (:func:`scenario_law`,
   :mod:`lcp_control.law_registry`);
 * :mod:`lcp_control.stages`: robot → path and start → plant → controller → sensing, each a
   function, and :func:`build_run` composing them;
 * :mod:`lcp_control.run`: the :class:`Run` they give and its table row (:func:`record`).
-
-A payload the nominal model does not know and a disturbance whose bound is stated wrongly to
-the conventional law are plant-side fields (``payload``, ``disturbance``,
-``disturbance_bound``) that apply to every scenario.
 """
 
 from __future__ import annotations
 
-from .choices import ARM_GEAR, Setup, arm_placement, arm_setup, validate_setup
+from .arms import ARM_GEAR, arm_experiment, arm_placement
+from .experiment import Experiment
 from .run import Run, record
 from .scenario_grid import (
     ALL_SCENARIOS,
@@ -31,6 +30,7 @@ from .scenario_grid import (
     MODELS,
     PAPER_TERMS,
     SCENARIOS,
+    Scenario,
     check_scenario,
     paper_study,
     run_name,
@@ -43,7 +43,8 @@ from .stages import (
     build_plant,
     build_run,
     build_sensing,
-    law_setup,
+    check_experiment,
+    for_law,
     nominal_model,
     plan_path,
     setup_robot,
@@ -58,17 +59,19 @@ __all__ = [
     "LAWS",
     "MODELS",
     "PAPER_TERMS",
+    "Experiment",
     "Run",
     "SCENARIOS",
-    "Setup",
+    "Scenario",
+    "arm_experiment",
     "arm_placement",
-    "arm_setup",
     "build_controller",
     "build_plant",
     "build_run",
     "build_sensing",
+    "check_experiment",
     "check_scenario",
-    "law_setup",
+    "for_law",
     "nominal_model",
     "paper_study",
     "plan_path",
@@ -80,5 +83,4 @@ __all__ = [
     "setup_robot",
     "start_configuration",
     "true_disturbance_bound",
-    "validate_setup",
 ]

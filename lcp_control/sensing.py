@@ -42,8 +42,8 @@ controller of a study sees the same noise (common random numbers).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import asdict, dataclass, field
+from typing import Literal
 
 import numpy as np
 
@@ -75,6 +75,8 @@ class SensorModel:
         bandwidth: First-order cut-off frequency of the sensor [Hz] (∞: none).
         counts: Encoder counts per revolution (per metre for a prismatic joint); for ``q``
             only, sets the resolution joint by joint (None: ``resolution`` applies).
+        bits: An ADC's bits over ±``range``: sets the resolution 2·range/2^bits (None:
+            ``resolution`` applies). See :meth:`adc`.
     """
 
     noise: float = 0.0
@@ -83,6 +85,7 @@ class SensorModel:
     range: float = math.inf
     bandwidth: float = math.inf
     counts: int | None = None
+    bits: int | None = None
 
     def __post_init__(self) -> None:
         check_number("SensorModel.noise", self.noise, strict=False)
@@ -92,6 +95,14 @@ class SensorModel:
         check_number("SensorModel.bandwidth", self.bandwidth, allow_inf=True)
         if self.counts is not None:
             check_whole("SensorModel encoder counts", self.counts, low=1)
+        if self.bits is not None:
+            check_whole("SensorModel ADC bits", self.bits, low=1)
+            if math.isinf(self.range):
+                raise ParameterError(f"SensorModel bits={self.bits}: an ADC needs its full "
+                                     f"scale, a finite range (±range is clipped and cut into "
+                                     f"2^bits steps)")
+            if self.counts is not None or self.resolution:
+                raise ParameterError("SensorModel: give one of bits, counts and resolution")
 
     @classmethod
     def encoder(cls, counts: int, **others) -> SensorModel:
@@ -103,15 +114,18 @@ class SensorModel:
         """An ADC of ``bits`` over ±``full_scale``: step 2·full_scale / 2^bits, clipped."""
         bits = check_whole("ADC bits", bits, low=1)
         full_scale = check_number("ADC range", full_scale)
-        return cls(resolution=2.0 * full_scale / 2**bits, range=full_scale, **others)
+        return cls(bits=bits, range=full_scale, **others)
 
     @property
     def exact(self) -> bool:
         return (self.noise == 0.0 and self.bias == 0.0 and self.resolution == 0.0
-                and self.counts is None and math.isinf(self.range) and math.isinf(self.bandwidth))
+                and self.counts is None and self.bits is None and math.isinf(self.range)
+                and math.isinf(self.bandwidth))
 
     def steps(self, prismatic: np.ndarray | None, size: int) -> np.ndarray:
         """The quantisation step of each component [signal unit] (0: none)."""
+        if self.bits is not None:
+            return np.full(size, 2.0 * self.range / 2**self.bits)
         if self.counts is None:
             return np.full(size, self.resolution)
         if prismatic is None:
@@ -121,9 +135,12 @@ class SensorModel:
 
 @dataclass(frozen=True)
 class Sampling:
-    """Digital control: sample rate [Hz] and computation delay [samples].
+    """Digital control: the law is sampled at ``rate`` and its voltage held (zero-order hold).
 
-    ``rate`` must make T_s = 1/rate a whole number of RK4 steps (checked by :meth:`every`).
+    Attributes:
+        rate: Sample rate [Hz]; T_s = 1/rate must be a whole number of RK4 steps (checked by
+            :meth:`every`).
+        delay: Computation delay [samples]: each voltage is applied this many samples late.
     """
 
     rate: float
@@ -153,38 +170,35 @@ class Sampling:
 class Sensing:
     """Measurement chains, rate estimator and noise seed of a run.
 
-    Args:
-        sensors: Signal name (``x``, ``q``, ``i``) → :class:`SensorModel`; absent signals are
-            exact.
-        estimator: ``"dirty"``, ``"difference"`` or ``"ideal"`` (module docstring).
-        tau: Time constant τ of the dirty derivative [s].
-        seed: Seed of the noise realisation, shared by every controller.
+    Attributes:
+        x: The task position's sensor chain (X [m]; default: exact).
+        q: The joint positions' (q [rad, m on a prismatic joint]; default: exact).
+        i: The motor currents' (I_a [A]; default: exact).
+        estimator: ``"dirty"``, ``"difference"`` or ``"ideal"`` (module docstring), the
+            estimator of Ẋ, q̇ and İ_a from the measured signals.
+        tau: Time constant τ [s] of the dirty derivative.
+        seed: Seed of the noise realisation, shared by every controller (common random
+            numbers).
         motor_encoder: q is measured on the motor side, θ = θ_m · r [rad] (a flexible drive's
             motor encoder, lcp_control.drive); False: on the link. X is always the link's.
     """
 
-    sensors: Mapping[str, SensorModel] = field(default_factory=dict)
-    estimator: str = "ideal"
+    x: SensorModel = field(default_factory=SensorModel)
+    q: SensorModel = field(default_factory=SensorModel)
+    i: SensorModel = field(default_factory=SensorModel)
+    estimator: Literal["ideal", "dirty", "difference"] = "ideal"
     tau: float = 2e-3
     seed: int = 0
     motor_encoder: bool = False
 
     def __post_init__(self) -> None:
-        if not isinstance(self.sensors, Mapping):
-            raise ParameterError(f"sensors={self.sensors!r}: expected a mapping signal → "
-                                 f"SensorModel")
-        for name, model in self.sensors.items():
-            if name not in MEASURED:
-                raise ParameterError(
-                    f"sensors: unknown signal {name!r}; measured signals are "
-                    + ", ".join(f"{k} [{u}]" for k, u in MEASURED.items())
-                    + " (x_dot, q_dot and di come from the estimator)"
-                )
+        for name in MEASURED:
+            model = getattr(self, name)
             if not isinstance(model, SensorModel):
-                raise ParameterError(f"sensors[{name!r}] is a {type(model).__name__}: expected "
+                raise ParameterError(f"sensing {name} is a {type(model).__name__}: expected "
                                      f"a SensorModel")
             if model.counts is not None and name != "q":
-                raise ParameterError(f"sensors[{name!r}]: encoder counts apply to q only")
+                raise ParameterError(f"sensing {name}: encoder counts apply to q only")
         if self.estimator not in ESTIMATORS:
             raise ParameterError(f"estimator={self.estimator!r}: expected one of "
                                  f"{sorted(ESTIMATORS)}")
@@ -194,13 +208,14 @@ class Sensing:
             raise ParameterError(f"motor_encoder={self.motor_encoder!r}: expected True or False")
 
     def model(self, signal: str) -> SensorModel:
-        return self.sensors.get(signal, SensorModel())
+        """The sensor chain of ``signal`` (``x``, ``q`` or ``i``)."""
+        return getattr(self, signal)
 
     @property
     def ideal(self) -> bool:
         """Exact sensors and the plant's own rates: today's behaviour, nothing to record."""
         return (self.estimator == "ideal" and not self.motor_encoder
-                and all(m.exact for m in self.sensors.values()))
+                and all(self.model(name).exact for name in MEASURED))
 
     def describe(self) -> dict:
         """Every parameter, for result files."""

@@ -1,74 +1,111 @@
-"""A run built in visible stages, from a :class:`~lcp_control.choices.Setup` and a scenario.
+"""A run built in visible stages, from an :class:`~lcp_control.experiment.Experiment`.
 
     robot  ─▶  path and start  ─▶  plant  ─▶  controller  ─▶  run (sensing, sampling)
 
-* :func:`setup_robot`       the arm the setup names, checked against the setup, on its axes;
-* :func:`plan_path`         the desired path X_d(t) (``Setup.path``) and the start
+* :func:`setup_robot`       the arm the experiment names, checked against it, on its axes;
+* :func:`plan_path`         the desired path X_d(t) (``path``) and the start
   configuration q0 (IK), checked: the start, the span, the workspace;
 * :func:`build_plant`       the truth: motors, disturbance φ(t), payload, checked against dt;
   :func:`check_drivable` checks the voltage the path needs against the motors' limits;
-* :func:`build_controller`  the scenario's nominal model and law;
+* :func:`build_controller`  the nominal model and the law, through the law registry;
 * :func:`build_sensing`     what the controller receives: sensor chains and digital control;
 * :func:`build_run`         the stages above, in this order, joined into a
   :class:`~lcp_control.run.Run`.
 
-Each stage takes the setup and what the stages before it gave, and nothing else; none knows
-of studies, tables or figures. A study that builds many runs of one setup can call the
-stages itself (the path, say, once for every scenario).
+Each stage takes the experiment and what the stages before it gave, and nothing else; none
+knows of studies, tables or figures. A study that builds many runs of one experiment can call
+the stages itself (the path, say, once for every scenario).
 """
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Callable
+
 import numpy as np
 
-from .bases import make_basis
-from .choices import Setup, placed_about_start, setup_drive, validate_setup
-from .controllers import (
-    Controller,
-    ConventionalRobustController,
-    LegendreRobustController,
-    NominalModel,
-    TaskSpaceController,
-)
+from .controllers import Controller, NominalModel
 from .disturbances import parse_disturbance
 from .engine import CHUNK_STEPS, check_step, disturbance_table
 from .exceptions import ParameterError, TrajectoryError
+from .experiment import Experiment
 from .feasibility import check_feasible, check_reachable, point_text
-from .law_registry import check_law_parameters
+from .law_registry import Law, check_law_parameters, resolve_law
 from .loading import load_robot
 from .motors import MotorSet
-from .paths import parse_path
-from .plant import ElectricPlant, Payload
+from .paths import CURVES, names_center, parse_path, path_kind
+from .plant import ElectricPlant
 from .robot import AXES, Robot
 from .run import Run
-from .scenario_grid import check_scenario, run_name, scenario_law, scenario_parts
-from .sensing import NEEDS_RATE, Sampling, Sensing, SensorModel
+from .scenario_grid import check_scenario, run_name
+from .sensing import NEEDS_RATE, Sampling, Sensing
 from .time_grid import stage_times
 from .trajectories import TaskPath
+from .validation import check_axes, check_configuration, check_joint_vector, check_plane
 
 
 # --- 1. robot -------------------------------------------------------------------------------------
-def setup_robot(setup: Setup, robot: Robot | None = None) -> Robot:
-    """Stage 1: the arm of ``setup``, checked, controlling ``setup.axes``.
+def setup_robot(experiment: Experiment, robot: Robot | None = None) -> Robot:
+    """Stage 1: the arm of ``experiment``, checked, controlling ``robot.axes``.
 
-    Takes the setup and, optionally, ``robot``: the arm ``setup.robot`` names, loaded once by
-    the caller (with any task axes); else it is loaded by name and ``setup.tip``. Checks every
-    field of the setup against it (:func:`~lcp_control.choices.validate_setup`, raising
-    :class:`~lcp_control.exceptions.ParameterError` by field) and gives a
-    :class:`~lcp_control.robot.Robot` whose task axes are ``setup.axes`` (the given robot
-    itself when they already are, else one sharing its Pinocchio model).
+    Takes the experiment and, optionally, ``robot``: the arm ``robot.source`` names, loaded
+    once by the caller (with any task axes); else it is loaded by name and ``robot.tip``.
+    Checks the experiment's robot-dependent fields against it (:func:`check_experiment`) and
+    gives a :class:`~lcp_control.robot.Robot` whose task axes are ``robot.axes`` (the given
+    robot itself when they already are, else one sharing its Pinocchio model).
     """
-    robot = robot or load_robot(setup.robot, setup.tip)
-    validate_setup(setup, robot)
-    if "".join(AXES[i] for i in robot.task_axes) == setup.axes:
+    spec = experiment.robot
+    robot = robot or load_robot(spec.source, spec.tip)
+    check_experiment(experiment, robot)
+    if "".join(AXES[i] for i in robot.task_axes) == spec.axes:
         return robot
-    return Robot(robot.model, robot.tip, axes=setup.axes, description=robot.description,
+    return Robot(robot.model, robot.tip, axes=spec.axes, description=robot.description,
                  source=robot.source)
 
 
+def check_experiment(experiment: Experiment, robot: Robot) -> None:
+    """Check the fields of ``experiment`` that depend on the arm against ``robot``: the tip,
+    axes and plane, the start pose and guess, the motors' joint names, a flexible gear's
+    coordinates, and the sensing and sampling against the step. Each class checked its own
+    fields when it was made; this adds what only the robot can tell.
+
+    Raises:
+        ParameterError: naming the dotted field, the value and what was expected.
+    """
+    spec = experiment.robot
+    if spec.tip is not None and spec.tip != robot.tip:
+        raise ParameterError(
+            f"robot.tip={spec.tip!r}, but the robot given tracks frame {robot.tip!r}: load the "
+            f"robot with tip={spec.tip!r} or set robot.tip to none")
+    axes = check_axes("robot.axes", spec.axes, robot)
+    check_plane("path.plane", experiment.path.plane, axes)
+    start = experiment.start
+    if start.guess is not None:
+        check_joint_vector("start.guess", start.guess, robot, "an inverse-kinematics guess")
+    if start.q0 is not None:
+        check_configuration("start.q0", start.q0, robot)
+    MotorSet.for_robot(robot, overrides=experiment.plant.motors)  # names every unknown joint
+    drive = experiment.plant.drive
+    if drive.flexibility is not None and robot.nq != robot.nv:
+        raise ParameterError(
+            f"plant.drive.flexibility: a flexible gear needs one coordinate per joint; "
+            f"{robot.name!r} has nq = {robot.nq}, nv = {robot.nv}")
+    if experiment.sensing.motor_encoder and drive.flexibility is None:
+        raise ParameterError("sensing.motor_encoder=true needs a flexible gear: set "
+                             "plant.drive.flexibility.stiffness [N·m/rad at the motor]")
+
+
+def placed_about_start(experiment: Experiment) -> bool:
+    """Whether the path is a circle or figure-eight placed about the tip's start (its text
+    gives no center and ``path.center`` is none), not a path in world coordinates."""
+    path = experiment.path
+    return (path.center is None and path_kind(path.shape) in CURVES
+            and not names_center(path.shape))
+
+
 # --- 2. path and start ----------------------------------------------------------------------------
-#: Farthest [m] the tip at q0 may be from where the setup says the arm starts (the path's
-#: start plus ``initial_offset``), on the task axes.
+#: Farthest [m] the tip at q0 may be from where the experiment says the arm starts (the path's
+#: start plus ``start.offset``), on the task axes.
 START_TOLERANCE = 1e-4
 #: The grid [s] of :func:`check_drivable`, its largest number of samples and how far [s] past
 #: ``repeats_after`` it looks.
@@ -77,86 +114,86 @@ DRIVE_CHECK_SAMPLES = 100_000
 DRIVE_CHECK_MARGIN = 0.5
 
 
-def plan_path(setup: Setup, robot: Robot, *, check: bool = True) -> tuple[TaskPath, np.ndarray]:
+def plan_path(experiment: Experiment, robot: Robot, *, check: bool = True
+              ) -> tuple[TaskPath, np.ndarray]:
     """Stage 2: the desired path X_d(t) [m] and the start configuration q0 of the arm.
 
-    Takes the setup and the robot of :func:`setup_robot`. Gives (``trajectory``, ``q0``):
-    ``trajectory`` is ``setup.path`` in text form (:func:`lcp_control.paths.parse_path`; a
-    circle's or figure-eight's center, radius [m], period [s], plane and ramp [s] default to
-    the setup's fields), in world coordinates, and
+    Takes the experiment and the robot of :func:`setup_robot`. Gives (``trajectory``,
+    ``q0``): ``trajectory`` is ``path.shape`` in text form
+    (:func:`lcp_control.paths.parse_path`; a circle's or figure-eight's center, radius [m],
+    period [s], plane and ramp [s] default to the ``path`` fields), in world coordinates, and
 
-    * for a path in world coordinates (every path on the SCARA, whose ``center`` is the paper
-      circle's; waypoints, a CSV file and a function everywhere): q0 puts the tip at the
-      path's start plus the offset (inverse kinematics from ``q_guess``), or is ``setup.q0``
-      when given;
-    * for a circle or figure-eight without a center (the text gives none and ``setup.center``
-      is None, as for the arms of :func:`~lcp_control.choices.arm_setup`): q0 is ``setup.q0``
-      (else ``q_guess``, else the neutral pose), and the curve is placed about the tip's
+    * for a path in world coordinates (every path on the SCARA, whose ``path.center`` is the
+      paper circle's; waypoints, a CSV file and a function everywhere): q0 puts the tip at the
+      path's start plus the offset (inverse kinematics from ``start.guess``,
+      :meth:`~lcp_control.robot.Robot.inverse_kinematics`), or is ``start.q0`` when given;
+    * for a circle or figure-eight without a center (:func:`placed_about_start`, as for the
+      arms of :func:`~lcp_control.arms.arm_experiment`): q0 is ``start.q0`` (else
+      ``start.guess``, else the neutral pose), and the curve is placed about the tip's
       position at q0 minus the offset (a circle grows there from zero radius).
 
-    The offset is ``initial_offset`` [m] along the first axis of ``plane``: the arm starts that
-    far from X_d(0), at rest. q0 has size nq (rad per revolute joint, m per prismatic one).
+    The offset is ``start.offset`` [m] along the first axis of ``path.plane``: the arm starts
+    that far from X_d(0), at rest. q0 has size nq (rad per revolute joint, m per prismatic one).
 
     Checked always: the path covers the run (a CSV file's times; ``check_span``) and the tip
-    at q0 is where the setup says the arm starts, within :data:`START_TOLERANCE`. With
+    at q0 is where the experiment says the arm starts, within :data:`START_TOLERANCE`. With
     ``check`` (default), also every sample of the path against the workspace
     (:func:`~lcp_control.feasibility.check_reachable`, one inverse kinematics per 50 ms of
-    path and at every waypoint); ``check=False`` skips it for a setup already checked (the
-    path and q0 depend on the setup and robot only). The voltage the path needs is checked by
-    :func:`check_drivable`, once the plant is built.
+    path and at every waypoint); ``check=False`` skips it for an experiment already checked.
+    The voltage the path needs is checked by :func:`check_drivable`, once the plant is built.
 
     Raises:
-        ParameterError: a malformed ``setup.path`` (:class:`~lcp_control.paths.PathFileError`
+        ParameterError: a malformed ``path.shape`` (:class:`~lcp_control.paths.PathFileError`
             for a bad file), or a path shorter than the run.
         TrajectoryError: the path's start, or a later point, is out of the arm's reach (the
             time and the point named), or q0 is not at the path's start.
     """
-    offset = path_offset(setup)
-    curve = {"center": setup.center, "radius": setup.radius, "period": setup.period,
-             "plane": setup.plane, "ramp": setup.ramp}
-    if placed_about_start(setup):
+    path, duration = experiment.path, experiment.sim.duration
+    offset = path_offset(experiment)
+    curve = {"center": path.center, "radius": path.radius, "period": path.period,
+             "plane": path.plane, "ramp": path.ramp}
+    if placed_about_start(experiment):
         # the curve is placed about the start, so the path moves off by −offset
-        q0 = start_configuration(setup, robot, None)
-        trajectory = parse_path(setup.path, **(curve | {"center": robot.tip_position(q0) - offset,
+        q0 = start_configuration(experiment, robot, None)
+        trajectory = parse_path(path.shape, **(curve | {"center": robot.tip_position(q0) - offset,
                                                         "grow": True}))
     else:
-        trajectory = parse_path(setup.path, **curve)
+        trajectory = parse_path(path.shape, **curve)
         start = trajectory.sample(np.array([0.0]))[0][0]
-        q0 = start_configuration(setup, robot, start + offset)
-    trajectory.check_span(setup.duration)
-    check_start(setup, robot, trajectory, q0)
+        q0 = start_configuration(experiment, robot, start + offset)
+    trajectory.check_span(duration)
+    check_start(experiment, robot, trajectory, q0)
     if check:
-        check_reachable(robot, trajectory, q0, setup.duration,
-                        extra_times=trajectory.knot_times())
+        check_reachable(robot, trajectory, q0, duration, extra_times=trajectory.knot_times())
     return trajectory, q0
 
 
-def path_offset(setup: Setup) -> np.ndarray:
-    """Where the arm starts relative to X_d(0) [m]: ``initial_offset`` along the first axis of
-    ``plane``."""
-    return setup.initial_offset * np.eye(3)[AXES.index(setup.plane[0])]
+def path_offset(experiment: Experiment) -> np.ndarray:
+    """Where the arm starts relative to X_d(0) [m]: ``start.offset`` along the first axis of
+    ``path.plane``."""
+    return experiment.start.offset * np.eye(3)[AXES.index(experiment.path.plane[0])]
 
 
-def check_start(setup: Setup, robot: Robot, trajectory: TaskPath, q0: np.ndarray) -> None:
-    """Raise :class:`TrajectoryError` unless the tip at ``q0`` is at X_d(0) plus the setup's
-    offset, within :data:`START_TOLERANCE` [m] on the task axes (the arm starts at rest)."""
+def check_start(experiment: Experiment, robot: Robot, trajectory: TaskPath,
+                q0: np.ndarray) -> None:
+    """Raise :class:`TrajectoryError` unless the tip at ``q0`` is at X_d(0) plus the
+    experiment's offset, within :data:`START_TOLERANCE` [m] on the task axes."""
     start = trajectory.sample(np.array([0.0]))[0][0]
-    expected = start + path_offset(setup)
+    expected = start + path_offset(experiment)
     tip = robot.tip_position(q0)
     rows = list(robot.task_axes)
     miss = float(np.linalg.norm((tip - expected)[rows]))
     if miss > START_TOLERANCE:
-        offset = (f" plus the stated offset initial_offset={setup.initial_offset:g} m"
-                  if setup.initial_offset else "")
+        given = experiment.start.offset
+        offset = f" plus the stated offset start.offset={given:g} m" if given else ""
         raise TrajectoryError(
             f"the arm does not start on the path: at t = 0 s its tip at q0 is at "
             f"{point_text(tip)} m, {miss * 1e3:.1f} mm from the path's start "
-            f"{point_text(start)} m{offset}; give Setup.q0 with the tip there (or q0=None to "
-            f"solve for it), or state the offset with Setup.initial_offset"
-        )
+            f"{point_text(start)} m{offset}; give start.q0 with the tip there (or none to "
+            f"solve for it), or state the offset with start.offset")
 
 
-def check_drivable(setup: Setup, plant: ElectricPlant, trajectory: TaskPath,
+def check_drivable(experiment: Experiment, plant: ElectricPlant, trajectory: TaskPath,
                    q0: np.ndarray) -> None:
     """Raise :class:`TrajectoryError` when perfect tracking of ``trajectory`` would need more
     than a motor's voltage limit (:func:`~lcp_control.feasibility.check_feasible`), naming the
@@ -170,23 +207,25 @@ def check_drivable(setup: Setup, plant: ElectricPlant, trajectory: TaskPath,
     """
     robot = plant.robot
     start = trajectory.sample(np.array([0.0]))[0][0]
-    on_path = q0 if not setup.initial_offset else robot.inverse_kinematics(start, q0)[0]
-    horizon = min(setup.duration, trajectory.repeats_after() + DRIVE_CHECK_MARGIN)
+    on_path = q0 if not experiment.start.offset else robot.inverse_kinematics(start, q0)[0]
+    horizon = min(experiment.sim.duration, trajectory.repeats_after() + DRIVE_CHECK_MARGIN)
     dt = max(DRIVE_CHECK_DT, horizon / DRIVE_CHECK_SAMPLES)
     check_feasible(plant, trajectory, on_path, horizon, dt)
 
 
-def start_configuration(setup: Setup, robot: Robot, target: np.ndarray | None) -> np.ndarray:
-    """q0 (size nq) of ``setup``: ``setup.q0`` when given; else the inverse kinematics of the
-    tip position ``target`` [m] from ``setup.q_guess``; without a target, ``q_guess`` or the
-    robot's neutral pose.
+def start_configuration(experiment: Experiment, robot: Robot,
+                        target: np.ndarray | None) -> np.ndarray:
+    """q0 (size nq): ``start.q0`` when given; else the inverse kinematics of the tip position
+    ``target`` [m] from ``start.guess`` (:meth:`~lcp_control.robot.Robot.inverse_kinematics`);
+    without a target, ``start.guess`` or the robot's neutral pose.
 
     Raises:
         TrajectoryError: ``target`` is farther than 1 µm from what the arm reaches.
     """
-    if setup.q0 is not None:
-        return np.asarray(setup.q0, dtype=float)
-    guess = None if setup.q_guess is None else np.asarray(setup.q_guess, dtype=float)
+    start = experiment.start
+    if start.q0 is not None:
+        return np.asarray(start.q0, dtype=float)
+    guess = None if start.guess is None else np.asarray(start.guess, dtype=float)
     if target is None:
         return robot.neutral() if guess is None else guess
     q0, residual = robot.inverse_kinematics(target, guess)
@@ -194,45 +233,48 @@ def start_configuration(setup: Setup, robot: Robot, target: np.ndarray | None) -
         raise TrajectoryError(
             f"at t = 0 s the path's start point {np.round(target, 4).tolist()} m is not "
             f"reachable by {robot.name!r}: closest reachable point is {residual * 1e3:.1f} mm "
-            f"away"
-        )
+            f"away")
     return q0
 
 
 # --- 3. plant -------------------------------------------------------------------------------------
-def build_plant(setup: Setup, robot: Robot) -> ElectricPlant:
-    """Stage 3: the true plant of ``setup`` on ``robot`` (the arm of :func:`setup_robot`).
+def build_plant(experiment: Experiment, robot: Robot) -> ElectricPlant:
+    """Stage 3: the true plant of ``experiment`` on ``robot`` (the arm of :func:`setup_robot`).
 
     Gives the :class:`~lcp_control.plant.ElectricPlant` of the robot with its motors (the
-    paper's, or ``setup.motors`` per joint), the disturbance φ(t) [V] parsed from
-    ``setup.disturbance`` (None without one) and the point mass ``setup.payload`` [kg] picked
-    up at ``setup.payload_time`` [s] (None for 0 kg), and the drive of
-    :func:`~lcp_control.choices.setup_drive` (friction, a flexible gear, the URDF's dynamics).
-    ``setup.dt`` and ``setup.duration`` [s] are checked against the motors' electrical time
-    constant (:func:`~lcp_control.engine.check_step`) and against the drive's friction and
-    stiffness (:func:`~lcp_control.drive.check_drive_step`, link inertia at the neutral pose).
+    paper's, or ``plant.motors`` per joint), the disturbance φ(t) [V] parsed from
+    ``plant.disturbance``, the payload ``plant.payload`` (none for 0 kg) and the drive
+    ``plant.drive`` (friction, a flexible gear, the URDF's dynamics). ``sim.dt`` and
+    ``sim.duration`` [s] are checked against the motors' electrical time constant
+    (:func:`~lcp_control.engine.check_step`) and against the drive's friction and stiffness
+    (:func:`~lcp_control.drive.check_drive_step`, link inertia at the neutral pose).
     """
-    motors = MotorSet.for_robot(robot, overrides=setup.motors)
-    disturbance = (None if setup.disturbance is None
-                   else parse_disturbance(setup.disturbance, robot.nv))
-    payload = Payload(setup.payload, setup.payload_time) if setup.payload else None
-    plant = ElectricPlant(robot, motors, disturbance, payload, setup_drive(setup))
-    check_step(plant, setup.dt, setup.duration)
-    plant.check_step(setup.dt, names=(  # friction and stiffness against RK4's stability at dt
-        f"the friction (Setup.friction_static / friction_smoothing = "
-        f"{setup.friction_static} / {setup.friction_smoothing}, with the URDF's)",
-        f"Setup.joint_stiffness={setup.joint_stiffness}"))
+    spec, sim = experiment.plant, experiment.sim
+    motors = MotorSet.for_robot(robot, overrides=spec.motors)
+    disturbance = (None if spec.disturbance is None
+                   else parse_disturbance(spec.disturbance, robot.nv))
+    payload = spec.payload if spec.payload is not None and spec.payload.mass else None
+    plant = ElectricPlant(robot, motors, disturbance, payload, spec.drive)
+    check_step(plant, sim.dt, sim.duration)
+    friction, flexibility = spec.drive.friction, spec.drive.flexibility
+    plant.check_step(sim.dt, names=(  # friction and stiffness against RK4's stability at dt
+        f"the friction (plant.drive.friction.static / smoothing = "
+        f"{None if friction is None else friction.static} / "
+        f"{None if friction is None else friction.smoothing}, with the URDF's)",
+        f"plant.drive.flexibility.stiffness="
+        f"{None if flexibility is None else flexibility.stiffness}"))
     return plant
 
 
-def true_disturbance_bound(setup: Setup, plant: ElectricPlant) -> float:
+def true_disturbance_bound(experiment: Experiment, plant: ElectricPlant) -> float:
     """max over the run of ‖φ(t)‖ [V] at the stage times (0 without a disturbance)."""
     if plant.disturbance is None:
         return 0.0
-    steps = int(round(setup.duration / setup.dt))
+    sim = experiment.sim
+    steps = int(round(sim.duration / sim.dt))
     largest = 0.0
     for begin in range(0, steps, CHUNK_STEPS):  # chunk by chunk: a long run fits in memory
-        times = stage_times(0.0, setup.dt, begin, min(begin + CHUNK_STEPS, steps))
+        times = stage_times(0.0, sim.dt, begin, min(begin + CHUNK_STEPS, steps))
         table = disturbance_table(plant.disturbance, times, plant.nv)
         largest = max(largest, float(np.max(np.linalg.norm(table, axis=1))))
     return largest
@@ -240,175 +282,131 @@ def true_disturbance_bound(setup: Setup, plant: ElectricPlant) -> float:
 
 # --- 4. controller --------------------------------------------------------------------------------
 def build_controller(
-    setup: Setup,
-    scenario: str,
+    experiment: Experiment,
     robot: Robot,
     plant: ElectricPlant,
     *,
-    terms: int | None = None,
-    basis: str | None = None,
     disturbance_norm: float | None = None,
 ) -> Controller:
-    """Stage 4: the law of ``scenario`` on its nominal model (:func:`nominal_model`).
-
-    Takes the setup, a scenario (:mod:`lcp_control.scenario_grid`), the robot of
-    :func:`setup_robot` and the plant of :func:`build_plant` (its motors are the ones the
-    nominal model scales). Gives, by the scenario's law:
-
-    * ``legendre``: :class:`~lcp_control.controllers.LegendreRobustController` with the basis
-      ``basis`` of ``terms`` functions (default: the setup's) on the window [0, H] s,
-      H = ``basis_horizon`` or the run's duration, and γ, λ, β, P̂(0), leakage of the setup;
-    * ``no-robust``: :class:`~lcp_control.controllers.TaskSpaceController` (u_r = 0);
-    * ``conventional``: :class:`~lcp_control.controllers.ConventionalRobustController`, whose
-      bound (8) uses the true robot and motors and the disturbance bound [V]
-      ``setup.disturbance_bound``, else the true max ‖φ(t)‖ of the run: ``disturbance_norm``
-      when the caller has it, else :func:`true_disturbance_bound`.
-
-    * a registered law (an import path or an entry point, :mod:`lcp_control.law_registry`):
-      ``factory(nominal, setup.kp, **setup.law_parameters)``, which must give a Controller.
-
-    All use K_p = ``setup.kp`` [1/s] on each task axis.
+    """Stage 4: the law ``law.name`` on its nominal model (:func:`nominal_model`), built
+    through the law registry (:mod:`lcp_control.law_registry`) like every law:
+    ``factory(nominal, law.kp, **law.parameters)``, the run supplying the context the
+    factory asks for (the run's ``duration``, the ``true_plant``, and the true max ‖φ(t)‖
+    ``disturbance_norm`` [V]: the caller's when given, else :func:`true_disturbance_bound`).
 
     Raises:
-        ParameterError: an entry of ``setup.law_parameters`` that the law does not accept (a
-            built-in law accepts none), naming the law and the parameters it accepts.
-        LawError: the registered law does not return a Controller.
+        ParameterError: an entry of ``law.parameters`` that the law does not accept, naming
+            the law and the parameters it accepts.
+        LawError: the law does not return a Controller.
     """
-    registered = scenario_law(scenario)
-    check_law_parameters(setup.law_parameters, [registered])
-    nominal = nominal_model(setup, scenario, robot, plant.motors)
-    if not registered.built_in:
-        return registered.build(nominal, setup.kp, **setup.law_parameters)
-    law = registered.name
-    if law == "no-robust":
-        return TaskSpaceController(nominal, setup.kp)
-    if law == "conventional":
-        if setup.disturbance_bound is not None:
-            bound = float(setup.disturbance_bound)
-        elif disturbance_norm is not None:
-            bound = disturbance_norm
-        else:
-            bound = true_disturbance_bound(setup, plant)
-        return ConventionalRobustController(
-            nominal, plant.motors, setup.kp, lam=setup.lam, beta=setup.beta, true_robot=robot,
-            disturbance_bound=bound, matrix_norm=setup.bound_norm,
-        )
-    window = (0.0, setup.basis_horizon or setup.duration)
-    return LegendreRobustController(
-        nominal,
-        make_basis(setup.basis if basis is None else basis,
-                   setup.terms if terms is None else terms, window),
-        setup.kp,
-        gamma=setup.gamma,
-        lam=setup.lam,
-        beta=setup.beta,
-        initial_scale=setup.initial_scale,
-        seed=setup.seed,
-        leakage=setup.leakage,
-        leakage_gain=setup.leakage_gain,
-        projection_bound=(np.inf if setup.projection_bound is None else setup.projection_bound),
-    )
+    law = resolve_law(experiment.law.name)
+    check_law_parameters(experiment.law.parameters, [law])
+    nominal = nominal_model(experiment, robot, plant.motors)
+
+    def context(name: str) -> object:
+        if name == "duration":
+            return experiment.sim.duration
+        if name == "true_plant":
+            return plant
+        return (disturbance_norm if disturbance_norm is not None
+                else true_disturbance_bound(experiment, plant))
+
+    return law.build(nominal, experiment.law.kp, context=context, **experiment.law.parameters)
 
 
-def law_setup(setup: Setup, scenario: str) -> Setup:
-    """``setup`` as the law of ``scenario`` takes it: ``law_parameters`` narrowed to the
-    entries its factory accepts (none for a built-in law); ``setup`` itself when they all are.
-    A study shares one ``law_parameters`` among its laws and builds each run from this."""
-    given = scenario_law(scenario).select(setup.law_parameters)
-    return setup if given == setup.law_parameters else setup.replace(law_parameters=given)
+def for_law(experiment: Experiment, law: Law | None = None) -> Experiment:
+    """``experiment`` as its law takes it: ``law.parameters`` narrowed to the entries the
+    law's factory accepts; ``experiment`` itself when they all are. A study shares one
+    ``law.parameters`` among its laws and builds each run from this."""
+    law = law or resolve_law(experiment.law.name)
+    given = law.select(experiment.law.parameters)
+    if given == experiment.law.parameters:
+        return experiment
+    return dataclasses.replace(experiment, law=dataclasses.replace(experiment.law,
+                                                                   parameters=given))
 
 
-def nominal_model(setup: Setup, scenario: str, robot: Robot, motors: MotorSet) -> NominalModel:
-    """The controller's model of ``robot`` and ``motors`` in ``scenario``
-    (:data:`~lcp_control.scenario_grid.MODELS`): exact; Ĵ and K̂_r scaled by
-    ``uncertain_jacobian_scale`` and ``uncertain_k_r_scale``; link lengths off by
-    ±``kinematic_error``; or K̂_r off joint by joint by ``k_r_errors``."""
-    model = scenario_parts(scenario)[0]
-    if model == "uncertain":
-        return NominalModel(robot, motors, jacobian_scale=setup.uncertain_jacobian_scale,
-                            k_r_scale=setup.uncertain_k_r_scale)
-    if model == "kinematic":
-        return NominalModel(robot.with_link_errors(setup.kinematic_error), motors)
-    if model == "motor":
-        factors = np.resize(np.asarray(setup.k_r_errors, dtype=float), robot.nv)
+def nominal_model(experiment: Experiment, robot: Robot, motors: MotorSet) -> NominalModel:
+    """The law's model of ``robot`` and ``motors`` (``law.nominal``): exact; Ĵ and K̂_r
+    scaled by ``jacobian_scale`` and ``k_r_scale``; link lengths off by ±``link_error``; or
+    K̂_r off joint by joint by ``k_r_factors``."""
+    spec = experiment.law.nominal
+    if spec.model == "uncertain":
+        return NominalModel(robot, motors, jacobian_scale=spec.jacobian_scale,
+                            k_r_scale=spec.k_r_scale)
+    if spec.model == "kinematic":
+        return NominalModel(robot.with_link_errors(spec.link_error), motors)
+    if spec.model == "motor":
+        factors = np.resize(np.asarray(spec.k_r_factors, dtype=float), robot.nv)
         return NominalModel(robot, motors, k_r_scale=factors)
     return NominalModel(robot, motors)
 
 
 # --- 5. run: what the controller receives, and the record -----------------------------------------
-def build_sensing(setup: Setup) -> tuple[Sensing | None, Sampling | None]:
-    """Stage 5: the measurement chains and the digital control of ``setup``.
+def build_sensing(experiment: Experiment) -> tuple[Sensing | None, Sampling | None]:
+    """Stage 5: the measurement chains and the digital control of ``experiment``.
 
-    Gives (``sensing``, ``sampling``): sensor models of X [m], q [rad] and I_a [A] (noise,
-    bias, encoder counts, ADC bits, bandwidth [Hz]) and the estimator of the derivatives, None
-    when every signal is exact; the sample rate [Hz] and computation delay [samples], None for
-    continuous-time control. (None, None) is the paper's exact continuous-time feedback.
+    Gives (``sensing``, ``sampling``): ``experiment.sensing``, None when every signal is exact
+    and the rates are the plant's own; ``experiment.sampling``, None for continuous-time
+    control. (None, None) is the paper's exact continuous-time feedback.
 
     Raises:
         ParameterError: the "difference" estimator or a delay without a rate, or a rate above
-            1/dt [Hz] or not a whole number of steps ``setup.dt`` per sample.
+            1/dt [Hz] or not a whole number of steps ``sim.dt`` per sample.
     """
-    position = SensorModel(noise=setup.position_noise, bias=setup.position_bias,
-                           bandwidth=setup.position_bandwidth or np.inf)
-    joints = SensorModel(noise=setup.joint_noise, bias=setup.joint_bias,
-                         counts=setup.encoder_counts)
-    if setup.adc_bits is None:
-        current = SensorModel(noise=setup.current_noise, bias=setup.current_bias,
-                              bandwidth=setup.current_bandwidth or np.inf)
-    else:
-        current = SensorModel.adc(setup.adc_bits, setup.adc_range, noise=setup.current_noise,
-                                  bias=setup.current_bias,
-                                  bandwidth=setup.current_bandwidth or np.inf)
-    sensors = {name: model for name, model in (("x", position), ("q", joints), ("i", current))
-               if not model.exact}
-    sensing = Sensing(sensors, setup.estimator, setup.derivative_tau, setup.noise_seed,
-                      motor_encoder=setup.motor_encoder)
-    sampling = None if setup.rate is None else Sampling(setup.rate, setup.delay)
-    if sampling is None and setup.estimator == "difference":
+    sensing, sampling, sim = experiment.sensing, experiment.sampling, experiment.sim
+    if sampling is None and sensing.estimator == "difference":
         raise ParameterError(NEEDS_RATE)
-    if sampling is None and setup.delay:
-        raise ParameterError(f"Setup.delay={setup.delay}: a computation delay needs digital "
-                             f"control (a rate)")
     if sampling is not None:
-        sampling.every(setup.dt)  # refuses a rate above 1/dt or not a whole number of steps
-        if setup.delay >= setup.duration * setup.rate:
+        sampling.every(sim.dt)  # refuses a rate above 1/dt or not a whole number of steps
+        if sampling.delay >= sim.duration * sampling.rate:
             raise ParameterError(
-                f"Setup.delay={setup.delay} samples ({setup.delay / setup.rate:.6g} s at "
-                f"{setup.rate:g} Hz) is as long as the run (duration={setup.duration:g} s) or "
-                f"longer: no voltage would arrive; expected fewer than "
-                f"{setup.duration * setup.rate:.0f} samples")
+                f"sampling.delay={sampling.delay} samples ({sampling.delay / sampling.rate:.6g} "
+                f"s at {sampling.rate:g} Hz) is as long as the run (sim.duration="
+                f"{sim.duration:g} s) or longer: no voltage would arrive; expected fewer than "
+                f"{sim.duration * sampling.rate:.0f} samples")
     return (None if sensing.ideal else sensing), sampling
 
 
 def build_run(
-    setup: Setup,
-    scenario: str,
+    experiment: Experiment,
     *,
-    terms: int | None = None,
-    basis: str | None = None,
     robot: Robot | None = None,
     check_path: bool = True,
+    law: Controller | Callable[..., Controller] | None = None,
 ) -> Run:
-    """One run of ``scenario``: the stages of this module, in order, joined into a :class:`Run`.
+    """One run of ``experiment``: the stages of this module, in order, joined into a
+    :class:`Run`.
 
-    ``robot``, when given, is the arm ``setup.robot`` names (loaded once by the caller); the
-    setup's ``axes`` are the controlled ones. ``terms`` and ``basis`` override the setup's
-    basis size and name. The setup is checked against the robot first (:func:`setup_robot`),
-    then the path against the workspace (:func:`plan_path`) and the motors
-    (:func:`check_drivable`); ``check_path=False`` skips the latter two for a setup already
-    checked, as a study does for its runs after the first.
+    ``robot``, when given, is the arm ``robot.source`` names (loaded once by the caller).
+    The experiment is checked against the robot first (:func:`setup_robot`), then the path
+    against the workspace (:func:`plan_path`) and the motors (:func:`check_drivable`);
+    ``check_path=False`` skips the latter two for an experiment already checked, as a study
+    does for its runs after the first. ``law`` replaces the law the experiment names: a
+    Controller used as it is, or a factory ``factory(nominal, kp, **law.parameters)``
+    (the contract of :mod:`lcp_control.law_registry`).
     """
-    check_scenario(scenario)
-    terms = setup.terms if terms is None else terms
-    basis = setup.basis if basis is None else basis
-    robot = setup_robot(setup, robot)
-    trajectory, q0 = plan_path(setup, robot, check=check_path)
-    plant = build_plant(setup, robot)
+    scenario = check_scenario(experiment.scenario.name) if law is None else "custom"
+    robot = setup_robot(experiment, robot)
+    trajectory, q0 = plan_path(experiment, robot, check=check_path)
+    plant = build_plant(experiment, robot)
     if check_path:
-        check_drivable(setup, plant, trajectory, q0)
-    disturbance_norm = true_disturbance_bound(setup, plant)
-    controller = build_controller(setup, scenario, robot, plant, terms=terms, basis=basis,
-                                  disturbance_norm=disturbance_norm)
-    sensing, sampling = build_sensing(setup)
-    return Run(run_name(scenario, basis, terms), scenario, setup, robot, plant, controller,
-               trajectory, q0, basis, terms, sensing, sampling, disturbance_norm)
+        check_drivable(experiment, plant, trajectory, q0)
+    disturbance_norm = true_disturbance_bound(experiment, plant)
+    if law is None:
+        controller = build_controller(experiment, robot, plant,
+                                      disturbance_norm=disturbance_norm)
+    elif isinstance(law, Controller):
+        controller = law
+    else:
+        controller = law(nominal_model(experiment, robot, plant.motors), experiment.law.kp,
+                         **experiment.law.parameters)
+        if not isinstance(controller, Controller):
+            raise ParameterError(f"law={law!r} returned a {type(controller).__name__}: "
+                                 f"expected a lcp_control Controller")
+    sensing, sampling = build_sensing(experiment)
+    described = controller.describe()  # a law of a basis names it and its size
+    basis, terms = described.get("basis"), described.get("terms")
+    name = run_name(scenario, basis, terms) if law is None else type(controller).__name__
+    return Run(name, scenario, experiment, robot, plant, controller, trajectory, q0, basis,
+               terms, sensing, sampling, disturbance_norm)

@@ -1,96 +1,106 @@
-"""Sweeps: a study over values of numeric :class:`~lcp_control.scenarios.Setup` fields.
+"""Sweeps: a study over values of numeric fields of the experiment, by dotted name.
 
-``FIELD=SPEC`` with SPEC a list ``0,0.01,0.03`` or a range ``LO:HI:lin:N`` / ``LO:HI:log:N``
-(N values, both ends included; ``log`` spaces them geometrically). Several fields make a grid
-(every combination), in the order given. ``lcp-bench --sweep gamma=1e3:1e5:log:3 lam=1e-4``,
-and the noise options (``--current-noise 0,0.01``), are sweeps.
+``FIELD=SPEC`` with FIELD a dotted field (:mod:`lcp_control.experiment`: ``law.gamma``,
+``plant.payload.mass``, ``sensing.i.noise``) and SPEC a list ``0,0.01,0.03`` or a range
+``LO:HI:lin:N`` / ``LO:HI:log:N`` (N values, both ends included; ``log`` spaces them
+geometrically). Several fields make a grid (every combination), in the order given:
+``lcp-bench --sweep law.gamma=1e3:1e5:log:3 --sweep law.lam=1e-4``.
 
-A field ``path.KEY`` sweeps an option of the text form of ``Setup.path``
-(:data:`lcp_control.paths.SWEEPABLE`: a waypoint path's speed and acceleration limits
-``path.v``, ``path.a``; a circle's ``path.radius``, ``path.period``, ...): each point sets it in
-the text (:func:`lcp_control.paths.with_option`), e.g. ``--path 'waypoints:...@v=0.2,a=1'
---sweep path.v=0.1,0.2,0.4``.
+A field ``path.shape.KEY`` sweeps an option of the path's text form
+(:data:`lcp_control.paths.SWEEPABLE`: a waypoint path's speed and acceleration limits ``v``,
+``a``; a circle's ``phase``, ...): each point sets it in the text
+(:func:`lcp_control.paths.with_option`), e.g. ``--set path.shape='waypoints:...@v=0.2,a=1'
+--sweep path.shape.v=0.1,0.2,0.4``.
 
-A field ``law.KEY`` sweeps a parameter of the registered laws (``Setup.law_parameters[KEY]``,
-:mod:`lcp_control.law_registry`), e.g. ``--law mylaws:fixed_bound --sweep law.rho=0.5,1,2``:
-each point sets it; the laws that do not accept KEY (the built-in ones among them) run once and
-their row is repeated at every value. Which laws accept it is checked with the study's
-scenarios (:func:`lcp_control.study.plan_runs`).
+A field ``law.KEY`` that is no field of the law sweeps its parameter
+``law.parameters.KEY``: each point sets it; the laws of a study that do not accept KEY run
+once and their row is repeated at every value (:func:`lcp_control.study.plan_runs`).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 import re
 from collections.abc import Iterable, Sequence
 
 import numpy as np
 
+from . import typed
 from .exceptions import ParameterError
+from .experiment import Experiment, LawSpec, field_type, numeric_fields
 from .paths import SWEEPABLE, with_option
-from .scenarios import Setup
-from .units import LAW_PREFIX
 from .validation import parse_number
 
 #: A sweep: (field, values) pairs in the order given.
 Sweep = tuple[tuple[str, tuple[float | int, ...]], ...]
-#: Setup fields that only the Legendre law reads (its gain, P̂(0), basis window and leakage): the
-#: laws without a basis give the same run at every value of them.
-LEGENDRE_ONLY = frozenset({"gamma", "initial_scale", "seed", "basis_horizon", "leakage_gain",
-                           "projection_bound"})
-#: Setup fields that move the desired path or the start: a sweep over them (or over a
-#: ``path.KEY``) checks the path again.
-PATH_FIELDS = frozenset({"radius", "period", "ramp", "duration", "initial_offset"})
-#: The prefix of a swept option of ``Setup.path``'s text.
-PATH_OPTION = "path."
-#: The prefix of a swept parameter of the registered laws (``Setup.law_parameters``).
-LAW_OPTION = LAW_PREFIX
-#: The options of a path's text that a sweep may set, as ``path.KEY``.
+#: Fields that move the desired path or the start: a sweep over them (or over a
+#: ``path.shape.KEY``) checks the path again.
+PATH_PREFIXES = ("path.", "start.", "sim.duration")
+#: The prefix of a swept option of the path's text.
+PATH_OPTION = "path.shape."
+#: The prefix of a swept parameter of the laws (``law.parameters``).
+LAW_OPTION = "law."
+#: The options of a path's text that a sweep may set, as ``path.shape.KEY``.
 PATH_OPTIONS = tuple(dict.fromkeys(PATH_OPTION + key for keys in SWEEPABLE.values()
                                    for key in keys))
+_LAW_FIELDS = {f.name for f in typed.fields_of(LawSpec)}
 
 
 def moves_path(sweep: Sequence[tuple[str, tuple]]) -> bool:
     """Whether a point of ``sweep`` moves the desired path or the start."""
-    return any(name in PATH_FIELDS or name.startswith(PATH_OPTION) for name in fields_of(sweep))
+    return any(name.startswith(PATH_PREFIXES) for name in fields_of(sweep))
 
 
-def apply(setup: Setup, point: dict[str, float | int]) -> Setup:
-    """``setup`` at a point of a sweep: its fields replaced, its path's options and its laws'
-    parameters set."""
+def law_parameter(name: str) -> str | None:
+    """The law parameter a dotted field sweeps (``law.gamma`` → ``gamma``,
+    ``law.parameters.gamma`` → ``gamma``), None for any other field."""
+    if name.startswith("law.parameters."):
+        return name.removeprefix("law.parameters.")
+    if name.startswith(LAW_OPTION):
+        rest = name.removeprefix(LAW_OPTION)
+        if "." not in rest and rest not in _LAW_FIELDS:
+            return rest
+    return None
+
+
+def apply(experiment: Experiment, point: dict[str, float | int]) -> Experiment:
+    """``experiment`` at a point of a sweep: its fields set by dotted name, its path's text
+    options set in the text."""
     if not point:
-        return setup
-    fields = {k: v for k, v in point.items()
-              if not k.startswith(PATH_OPTION) and not k.startswith(LAW_OPTION)}
-    path = setup.path
+        return experiment
+    shape = experiment.path.shape
     for name, value in point.items():
         if name.startswith(PATH_OPTION):
-            path = with_option(path, name.removeprefix(PATH_OPTION), value)
-    laws = law_parameters(point)
-    if laws:
-        fields["law_parameters"] = {**setup.law_parameters, **laws}
-    return setup.replace(**fields, **({"path": path} if path != setup.path else {}))
+            shape = with_option(shape, name.removeprefix(PATH_OPTION), value)
+    changes = {k: v for k, v in point.items() if not k.startswith(PATH_OPTION)}
+    if shape != experiment.path.shape:
+        changes["path.shape"] = shape
+    return experiment.replace(changes)
+
+
+def default_value(name: str, law: str = "legendre") -> float | int | None:
+    """The default of a swept field: the experiment's, or for a law parameter the default of
+    ``law``'s factory (None where it has none)."""
+    parameter = law_parameter(name)
+    if parameter is None:
+        return None if name.startswith(PATH_OPTION) else Experiment().get(name)
+    import inspect
+
+    from .law_registry import resolve_law
+
+    found = inspect.signature(resolve_law(law).factory).parameters.get(parameter)
+    return None if found is None or found.default is found.empty else found.default
 
 
 def law_parameters(point: dict[str, float | int]) -> dict[str, float | int]:
     """The laws' parameters a point of a sweep sets: ``{"law.k": 2.0}`` → ``{"k": 2.0}``."""
-    return {k.removeprefix(LAW_OPTION): v for k, v in point.items() if k.startswith(LAW_OPTION)}
+    return {law_parameter(k): v for k, v in point.items() if law_parameter(k) is not None}
 
 
-def numeric_fields() -> dict[str, type]:
-    """Setup fields that hold a number (int or float, possibly None by default) → its type;
-    ``terms`` is a study's own dimension (its sizes), not a sweep."""
-    fields = {}
-    for f in dataclasses.fields(Setup):
-        if f.name == "terms":
-            continue
-        kinds = {part.strip() for part in str(f.type).split("|")} - {"None"}
-        if kinds == {"float"}:
-            fields[f.name] = float
-        elif kinds == {"int"}:
-            fields[f.name] = int
-    return fields
+def sweepable_fields() -> dict[str, type]:
+    """Dotted fields that hold a number → its type; ``law.terms`` is a study's own
+    dimension (its sizes, ``--sizes``), not a sweep."""
+    return numeric_fields()
 
 
 def _value(label: str, field: str, text: str, kind: type) -> float | int:
@@ -107,27 +117,25 @@ def parse_values(field: str, spec: str, option: str | None = None) -> tuple[floa
     """The values of one ``FIELD=SPEC`` (module docstring), checked against the field's type;
     messages name ``option`` (default ``--sweep FIELD``)."""
     label = option or f"--sweep {field}"
-    fields = numeric_fields()
-    if field == "terms":
-        raise ParameterError("--sweep terms: the basis sizes are the study's own dimension; "
-                             "give them with --sizes")
+    if field in ("law.terms", "law.parameters.terms"):
+        raise ParameterError(f"{label}: the basis sizes are the study's own dimension; "
+                             f"give them with --sizes")
     if field.startswith(PATH_OPTION):
         if field not in PATH_OPTIONS:
             raise ParameterError(f"{label}: not an option of a path's text that a sweep sets; "
                                  f"options: {', '.join(PATH_OPTIONS)}")
         fields = {field: float}
-    if field.startswith(LAW_OPTION):
-        if not field.removeprefix(LAW_OPTION).isidentifier():
+    elif law_parameter(field) is not None:
+        if not law_parameter(field).isidentifier():
             raise ParameterError(f"{label}: expected law.NAME with NAME a parameter of a "
-                                 f"registered law (a Python identifier)")
+                                 f"law (a Python identifier)")
         fields = {field: float}
-    if field not in fields:
-        names = {f.name for f in dataclasses.fields(Setup)}
-        if field in names:
-            raise ParameterError(f"{label}: not a numeric field of Setup; numeric "
-                                 f"fields: {', '.join(sorted(fields))}")
-        raise ParameterError(f"{label}: unknown field of Setup; numeric fields: "
-                             f"{', '.join(sorted(fields))}")
+    else:
+        fields = sweepable_fields()
+        if field not in fields:
+            field_type(field)  # an unknown field: "did you mean", or where it moved
+            raise ParameterError(f"{label}: {field} holds no number; numeric fields: "
+                                 f"{', '.join(sorted(fields))}")
     kind = fields[field]
     spec = spec.strip()
     parts = spec.split(":")
@@ -168,7 +176,7 @@ def parse_sweep(tokens: Iterable[str]) -> Sweep:
         field, sep, spec = str(token).partition("=")
         if not sep or not field:
             raise ParameterError(f"--sweep {token!r}: expected FIELD=VALUES, e.g. "
-                                 f"gamma=1e3:1e5:log:3 or current_noise=0,0.01")
+                                 f"law.gamma=1e3:1e5:log:3 or sensing.i.noise=0,0.01")
         if field in sweep:
             raise ParameterError(f"--sweep {field}: given twice")
         sweep[field] = parse_values(field, spec)
@@ -184,7 +192,7 @@ def points(sweep: Sweep) -> list[dict[str, float | int]]:
 
 def label(point: dict[str, float | int]) -> str:
     """A file-name-safe label of a point, exact for every value (shortest repr of a float):
-    ``current_noise=0.01-noise_seed=3``."""
+    ``sensing.i.noise=0.01-sensing.seed=3``."""
     return "-".join(f"{k}={v!r}" for k, v in point.items())
 
 

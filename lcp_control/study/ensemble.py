@@ -4,7 +4,7 @@ A run whose voltage chatters (u_r switching outside its boundary layer, drives a
 sensitive to rounding: its C_f moves in the third or fourth digit when its start moves by
 10⁻¹⁵ m. Printing one such run's digits would claim a precision it does not have. So every cell
 of a study is run again with its start moved by each offset of :data:`START_OFFSETS_M` along
-the path plane's first axis (``Setup.initial_offset``; the path and everything else
+the path plane's first axis (``start.offset``; the path and everything else
 unchanged), and a cell is **chaotic** when one of :data:`PRINTED` moves across the ensemble by
 more than half a unit of the digit the table prints. A chaotic cell is reported as the median
 and the range [min, max] over the ensemble (the unperturbed run is one of its members); the
@@ -23,7 +23,7 @@ import numpy as np
 from .execution import simulate_specs
 from .results import ENSEMBLE_KEYS, StudyResult
 
-#: The ensemble's start offsets [m] (Setup.initial_offset is ≥ 0): the run itself and six
+#: The ensemble's start offsets [m] (start.offset is ≥ 0): the run itself and six
 #: perturbations ≤ 10⁻¹² m.
 START_OFFSETS_M = (0.0, 1e-15, 3e-15, 1e-14, 1e-13, 3e-13, 1e-12)
 #: The quantities compared across the ensemble (results.ENSEMBLE_KEYS), and half a unit of the
@@ -42,8 +42,8 @@ def add_ensembles(result: StudyResult, *, threads: int = 1) -> None:
     specs = {spec.key: spec for spec in plan.runs}
     keys = [key for key in dict.fromkeys(row["key"] for row in result.rows)
             for _ in START_OFFSETS_M[1:]]
-    moved = [dataclasses.replace(specs[key], setup=specs[key].setup.replace(
-                 initial_offset=specs[key].setup.initial_offset + offset))
+    moved = [dataclasses.replace(specs[key], experiment=specs[key].experiment.replace(
+                 {"start.offset": specs[key].experiment.start.offset + offset}))
              for key in dict.fromkeys(keys) for offset in START_OFFSETS_M[1:]]
     by_key: dict[str, list[dict]] = {}
     for key, row in zip(keys, simulate_specs(moved, plan.robot, plan, threads=threads),

@@ -26,7 +26,7 @@ DEFAULT_BATCH = 64
 
 def simulate_specs(specs: Sequence[RunSpec], robot: Robot, plan: StudyPlan | None = None,
                    *, threads: int = 1) -> list[dict]:
-    """Simulate ``specs`` on ``robot`` (the one their setup names) as one batch of the engine
+    """Simulate ``specs`` on ``robot`` (the one their experiment names) as one batch of the engine
     and return their result rows (see :func:`lcp_control.scenarios.record`), in order.
 
     Each distinct (scenario, terms) is built once; a Monte-Carlo spec (``draw`` set) runs that
@@ -40,8 +40,8 @@ def simulate_specs(specs: Sequence[RunSpec], robot: Robot, plan: StudyPlan | Non
     loops = [_loop(spec, robot, plan, built) for spec in specs]
     grid = {}  # one engine batch per (duration, dt, record_every): a sweep may change them
     for k, spec in enumerate(specs):
-        grid.setdefault((spec.setup.duration, spec.setup.dt, spec.setup.record_every),
-                        []).append(k)
+        sim = spec.experiment.sim
+        grid.setdefault((sim.duration, sim.dt, sim.record_every), []).append(k)
     results: list = [None] * len(specs)
     for (duration, dt, every), members in grid.items():
         batch = simulate_batch([loops[k][0] for k in members], duration, dt, threads=threads,
@@ -60,11 +60,10 @@ def simulate_specs(specs: Sequence[RunSpec], robot: Robot, plan: StudyPlan | Non
 def _loop(spec: RunSpec, robot: Robot, plan: StudyPlan | None, built: dict
           ) -> tuple[ClosedLoop, Run, dict]:
     """The closed loop of ``spec``, the run it was built from, and the row fields it adds."""
-    cell = (id(spec.setup), spec.scenario, spec.terms)
+    cell = id(spec.experiment)
     if cell not in built:
         # the plan checked the path (plan_runs); the run's own checks stay
-        built[cell] = build_run(spec.setup, spec.scenario, terms=spec.terms, robot=robot,
-                                check_path=False)
+        built[cell] = build_run(spec.experiment, robot=robot, check_path=False)
     run = built[cell]
     if spec.draw is None:
         return run.loop(), run, {}
@@ -159,7 +158,7 @@ def simulate_row(plan: StudyPlan, row: dict) -> SimulationResult:
     point = {name: row[name] for name in sweeps.fields_of(plan.sweep)}
     spec = plan.spec(row["scenario"], row["terms"], row.get("index"), point)
     loop, _, _ = _loop(spec, plan.robot, plan, {})
-    [result] = simulate_batch([loop], spec.setup.duration, spec.setup.dt,
-                              record_every=spec.setup.record_every)
+    sim = spec.experiment.sim
+    [result] = simulate_batch([loop], sim.duration, sim.dt, record_every=sim.record_every)
     return result
 

@@ -27,7 +27,7 @@ def results_figure(result: StudyResult):
 
         plot = maps.plot_map if len(result.plan.sweep) >= 2 else maps.plot_lines
         return plot(result.rows, result.plan.scenarios, result.plan.sweep,
-                    title=f"{result.plan.setup.duration:g} s runs")
+                    title=f"{result.plan.experiment.sim.duration:g} s runs")
     return plot_study(result)
 
 def write_best_html(result: StudyResult, path: str | Path) -> Path | None:
@@ -59,10 +59,10 @@ def plot_study(result: StudyResult):
         best = [r for r in rows if r["best"]]
         if best:
             ax_cost.plot(best[0]["terms"], best[0]["C_f_mm"], "k*", ms=12)
-    basis = result.plan.setup.basis
+    basis = result.plan.experiment.law.parameters.get("basis", "legendre")
     ax_cost.set(xlabel=f"terms m ({basis})", ylabel="$C_f$ [mm]", title="Tracking cost (★ best)")
     ax_wall.set(xlabel=f"terms m ({basis})", ylabel="wall time [s]",
-                title=f"Wall time of a {result.plan.setup.duration:g} s run")
+                title=f"Wall time of a {result.plan.experiment.sim.duration:g} s run")
     for ax in (ax_cost, ax_wall):
         ax.grid(alpha=0.3)
         ax.set_xticks(list(result.plan.sizes))

@@ -18,30 +18,32 @@ from filelock import FileLock, Timeout
 
 from .. import __version__, sweeps
 from ..exceptions import StudyFolderError
+from ..experiment import Experiment
 from ..files import TEMPORARY_GLOB, write_json
 from ..paths import parse_path, path_kind
-from ..scenarios import Setup, scenario_law
+from ..scenarios import scenario_law
+from ..typed import flatten
 from .plan import StudyPlan
 
 _LOCK, _STUDY, _RUNS = ".lock", "study.json", "runs"
 
 
-def study_parameters(setup: Setup, plan: StudyPlan | None = None) -> dict:
-    """What must match for runs to be reused: the setup without ``terms`` (sizes vary per run)
-    and without ``law_parameters`` (each run's file name says those its law receives:
-    :attr:`RunSpec.key`), for a CSV or function path its description with the content's
+def study_parameters(experiment: Experiment, plan: StudyPlan | None = None) -> dict:
+    """What must match for runs to be reused: the experiment's fields by dotted name, without
+    its law and nominal model (the scenarios vary per run) and ``law.parameters`` (each run's
+    file name says those its law receives: :attr:`RunSpec.key`), without the swept fields, for a CSV or function path its description with the content's
     SHA-256, for each registered law of the study the SHA-256 of its module's source (a law
     whose code changed is a different law), and for a Monte-Carlo study the spreads and the
     seed of the draws (not their number: a larger N reuses the plants already run), as it
     reads back from JSON."""
-    params = setup.to_dict()
-    params.pop("terms")
-    params.pop("law_parameters")
+    params = flatten(experiment.to_data())
+    params = {k: v for k, v in params.items()
+              if not k.startswith("law.parameters") and k not in ("law.name", "law.nominal.model")}
     for name in sweeps.fields_of(plan.sweep if plan is not None else ()):
         params.pop(name, None)  # swept: every run's file name says its value
-    if path_kind(setup.path) in ("csv", "function"):
+    if path_kind(experiment.path.shape) in ("csv", "function"):
         # the text names a file or a module: its content must match too
-        params["path_content"] = parse_path(setup.path).describe()
+        params["path_content"] = parse_path(experiment.path.shape).describe()
     if plan is not None:
         laws = {law.name: law.describe({})["source_sha256"]
                 for law in map(scenario_law, plan.scenarios) if not law.built_in}
@@ -112,13 +114,14 @@ class StudyFolder:
         finally:
             lock.release()
 
-    def claim(self, setup: Setup, *, force: bool = False, plan: StudyPlan | None = None) -> None:
-        """Make the folder hold runs of ``setup``'s parameters (and ``plan``'s draws).
+    def claim(self, experiment: Experiment, *, force: bool = False,
+              plan: StudyPlan | None = None) -> None:
+        """Make the folder hold runs of ``experiment``'s parameters (and ``plan``'s draws).
 
         A folder with runs of other parameters is refused (the differences are listed) unless
         ``force``; ``force`` also drops every finished run, so all are simulated again.
         """
-        params = study_parameters(setup, plan)
+        params = study_parameters(experiment, plan)
         previous = self._read(self.path / _STUDY)
         if previous is not None and not force and previous.get("parameters") != params:
             old = previous.get("parameters") or {}

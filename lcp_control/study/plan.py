@@ -14,31 +14,35 @@ from dataclasses import dataclass, field
 from .. import sweeps
 from ..engine import check_step
 from ..exceptions import ParameterError
+from ..experiment import Experiment
 from ..files import file_stem
 from ..law_registry import check_law_parameters
 from ..loading import load_robot
 from ..motors import MotorSet
 from ..plant import ElectricPlant
 from ..robot import Robot
-from ..scenarios import SCENARIOS, Setup, build_run, check_scenario, law_setup, scenario_law
+from ..scenarios import SCENARIOS, build_run, check_scenario, for_law, scenario_law
 from ..variations import VariationSpec
+
+#: The basis size of a study that names none (the Legendre law's default, m = 11).
+DEFAULT_TERMS = 11
 
 
 @dataclass(frozen=True)
 class RunSpec:
-    """One simulation of the study: a setup, a scenario and a basis size.
+    """One simulation of the study: an experiment (its scenario and basis size set).
 
     ``terms`` is None for a scenario whose controller uses no basis; that run is shared by
-    every size of the study. ``setup.law_parameters`` holds only the entries the scenario's
-    law accepts (:func:`lcp_control.stages.law_setup`).
+    every size of the study. ``experiment.law.parameters`` holds only the entries the
+    scenario's law accepts (:func:`lcp_control.stages.for_law`).
     """
 
-    setup: Setup
+    experiment: Experiment
     scenario: str
     terms: int | None
     #: Index of the true plant drawn for a Monte-Carlo run (None: the nominal plant).
     draw: int | None = None
-    #: The values of the swept Setup fields in this run (already in ``setup``).
+    #: The values of the swept fields in this run (already in ``experiment``).
     point: tuple[tuple[str, float | int], ...] = ()
 
     @property
@@ -51,11 +55,12 @@ class RunSpec:
 
         So a run is found again exactly when its law's parameters are the same: changing one
         of them redoes that law's runs and reuses every other."""
+        parameters = self.experiment.law.parameters
         stem = self.scenario if self.terms is None else (
-            f"{self.scenario}-{self.setup.basis}-{self.terms}")
+            f"{self.scenario}-{parameters.get('basis', 'legendre')}-{self.terms}")
         swept = dict(self.point)
-        fixed = {k: v for k, v in self.setup.law_parameters.items()
-                 if sweeps.LAW_OPTION + k not in swept}
+        named = {sweeps.law_parameter(k) for k in swept}
+        fixed = {k: v for k, v in parameters.items() if k not in named and k != "terms"}
         if fixed:
             stem = f"{stem}[{sweeps.label(fixed)}]"
         if self.draw is not None:
@@ -67,7 +72,7 @@ class RunSpec:
 class StudyPlan:
     """The runs of a study and how they fill its table: one row per (size, scenario) cell."""
 
-    setup: Setup
+    experiment: Experiment
     #: (scenario, terms) of every table row, sizes ascending, scenarios in the order given.
     cells: tuple[tuple[str, int], ...]
     #: scenario → whether its controller uses the basis.
@@ -79,11 +84,11 @@ class StudyPlan:
     variation: VariationSpec | None = None
     draws: int = 0
     draw_seed: int = 0
-    #: Swept Setup fields and their values (:mod:`lcp_control.sweeps`); every cell runs at
-    #: every point of their grid.
+    #: Swept fields and their values (:mod:`lcp_control.sweeps`); every cell runs at every
+    #: point of their grid.
     sweep: sweeps.Sweep = ()
-    #: The setups of :meth:`spec`, one per (law, point), so the runs of a point share one.
-    _setups: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+    #: The experiments of :meth:`spec`, one per (scenario, terms, point).
+    _experiments: dict = field(default_factory=dict, init=False, repr=False, compare=False)
 
     @property
     def sizes(self) -> tuple[int, ...]:
@@ -103,23 +108,22 @@ class StudyPlan:
     def spec(self, scenario: str, size: int, draw: int | None = None,
              point: dict | None = None) -> RunSpec:
         point = point or {}
-        if not self.uses_basis[scenario]:  # the same run at every value of these
-            point = {k: v for k, v in point.items() if k not in sweeps.LEGENDRE_ONLY}
-        law = scenario_law(scenario)  # and at every value of a parameter its law ignores
-        point = {k: v for k, v in point.items() if not k.startswith(sweeps.LAW_OPTION)
-                 or law.accepts(k.removeprefix(sweeps.LAW_OPTION))}
-        memo = (law.name, sweeps.label(point))
-        if memo not in self._setups:
-            self._setups[memo] = law_setup(sweeps.apply(self.setup, point), scenario)
-        return RunSpec(self._setups[memo], scenario, size if self.uses_basis[scenario] else None,
-                       draw, tuple(point.items()))
+        law = scenario_law(scenario)  # the same run at every value of a parameter it ignores
+        point = {k: v for k, v in point.items() if sweeps.law_parameter(k) is None
+                 or law.accepts(sweeps.law_parameter(k))}
+        terms = size if self.uses_basis[scenario] else None
+        memo = (scenario, terms, sweeps.label(point))
+        if memo not in self._experiments:
+            self._experiments[memo] = run_experiment(
+                sweeps.apply(self.experiment, point), scenario, terms)
+        return RunSpec(self._experiments[memo], scenario, terms, draw, tuple(point.items()))
 
     @property
     def runs(self) -> list[RunSpec]:
         """Distinct runs, point by point of the sweep: shared (basis-free) ones first, as they
         tend to be the longest; in a Monte-Carlo study every cell on every drawn plant, plant
-        by plant. A basis-free run is the same at every value of the swept fields only the
-        Legendre law reads (:data:`lcp_control.sweeps.LEGENDRE_ONLY`), so it appears once."""
+        by plant. A run is the same at every value of a swept parameter its law does not
+        take, so it appears once."""
         runs: dict[str, RunSpec] = {}
         for point in self.points:
             if self.variation is not None:
@@ -134,8 +138,17 @@ class StudyPlan:
         return list(runs.values())
 
 
+def run_experiment(experiment: Experiment, scenario: str, terms: int | None) -> Experiment:
+    """``experiment`` with the law and nominal model of ``scenario`` and, for a law of a
+    basis, ``terms`` functions; its parameters narrowed to those the law takes."""
+    experiment = experiment.with_scenario(scenario)
+    if terms is not None:
+        experiment = experiment.replace({"law.terms": int(terms)})
+    return for_law(experiment, scenario_law(scenario))
+
+
 def plan_study(
-    setup: Setup, sizes: Sequence[int], scenarios: Sequence[str], *, robot: Robot | None = None,
+    experiment: Experiment, sizes: Sequence[int], scenarios: Sequence[str], *, robot: Robot | None = None,
     sweep: sweeps.Sweep = (),
 ) -> StudyPlan:
     """The full table of a study, every size × every scenario (see :func:`plan_runs`), at
@@ -144,26 +157,26 @@ def plan_study(
         raise ParameterError(f"no scenarios given; available scenarios: {list(SCENARIOS)}")
     if not sizes:
         raise ParameterError("no basis sizes given")
-    return plan_runs(setup, [(s, m) for m in sizes for s in scenarios], robot=robot,
+    return plan_runs(experiment, [(s, m) for m in sizes for s in scenarios], robot=robot,
                      sweep=sweep)
 
 
 def plan_runs(
-    setup: Setup, cells: Iterable[tuple[str, int]], *, robot: Robot | None = None,
+    experiment: Experiment, cells: Iterable[tuple[str, int]], *, robot: Robot | None = None,
     sweep: sweeps.Sweep = (),
 ) -> StudyPlan:
     """Check every choice of a study of the given (scenario, terms) rows before anything runs;
-    return its plan (e.g. ``plan_runs(Setup(), scenarios.paper_study())``, the paper's runs).
+    return its plan (e.g. ``plan_runs(Experiment(), scenarios.paper_study())``, the paper's
+    runs). The experiment's own law and nominal model are replaced by each cell's scenario.
 
-    ``robot`` is the robot ``setup`` names, if already loaded (else it is loaded here).
+    ``robot`` is the robot ``experiment`` names, if already loaded (else it is loaded here).
     Repeated cells count once; rows are ordered by size, then by the scenarios' first
     appearance.
 
     Checks ``dt``/``duration`` against the motors and builds every run once (robot, initial
     IK, basis, controller) without simulating it, so a bad argument fails in a second with
     an :class:`~lcp_control.exceptions.LcpError`, not after minutes of runs. Every entry of
-    ``setup.law_parameters`` and every swept ``law.KEY`` must be accepted by a law of the
-    study (:func:`lcp_control.law_registry.check_law_parameters`).
+    ``law.parameters`` and every swept ``law.KEY`` must be accepted by a law of the study (:func:`lcp_control.law_registry.check_law_parameters`).
     """
     pairs = []
     for scenario, size in cells:
@@ -176,30 +189,31 @@ def plan_runs(
         raise ParameterError(f"no runs given; available scenarios: {list(SCENARIOS)}")
     order = {scenario: i for i, scenario in enumerate(dict.fromkeys(s for s, _ in pairs))}
     laws = [scenario_law(scenario) for scenario in order]
-    check_law_parameters(setup.law_parameters, laws)
+    given = {k: v for k, v in experiment.law.parameters.items() if k != "terms"}
+    check_law_parameters(given, laws)
     check_law_parameters(sweeps.law_parameters(dict.fromkeys(sweeps.fields_of(sweep))), laws,
                          where="--sweep law.NAME")
-    robot = robot or load_robot(setup.robot, setup.tip, axes=setup.axes)
-    check_step(ElectricPlant(robot, MotorSet.for_robot(robot, overrides=setup.motors)),
-               setup.dt, setup.duration)
+    spec = experiment.robot
+    robot = robot or load_robot(spec.source, spec.tip, axes=spec.axes)
+    check_step(ElectricPlant(robot, MotorSet.for_robot(robot, overrides=experiment.plant.motors)),
+               experiment.sim.dt, experiment.sim.duration)
     uses_basis: dict[str, bool] = {}
     for scenario, size in pairs:  # the first build checks the path, shared by every run
         if scenario not in uses_basis:
-            run = build_run(law_setup(setup, scenario), scenario, terms=size, robot=robot,
-                            check_path=not uses_basis)
+            takes = scenario_law(scenario).accepts("terms")
+            run = build_run(run_experiment(experiment, scenario, size if takes else None),
+                            robot=robot, check_path=not uses_basis)
             uses_basis[scenario] = "terms" in run.controller.describe()
     cells = tuple(sorted(pairs, key=lambda cell: (cell[1], order[cell[0]])))
-    plan = StudyPlan(setup, cells, uses_basis, robot, sweep=tuple(sweep))
-    for spec, size in {plan.spec(s, m).key: (plan.spec(s, m), m) for s, m in cells}.values():
-        build_run(spec.setup, spec.scenario, terms=size, robot=robot,
-                  check_path=False)  # sizes vs basis
+    plan = StudyPlan(experiment, cells, uses_basis, robot, sweep=tuple(sweep))
+    for spec in {plan.spec(s, m).key: plan.spec(s, m) for s, m in cells}.values():
+        build_run(spec.experiment, robot=robot, check_path=False)  # sizes vs basis
     # every swept value, on each scenario once; the path again where a swept field moves it
     moves_path = sweeps.moves_path(sweep)
     for point in plan.points if sweep else ():
         for k, scenario in enumerate(plan.scenarios):
             spec = plan.spec(scenario, cells[0][1], None, point)
-            build_run(spec.setup, scenario, terms=spec.terms, robot=robot,
-                      check_path=moves_path and k == 0)
+            build_run(spec.experiment, robot=robot, check_path=moves_path and k == 0)
     labels = [sweeps.label(point) for point in plan.points]
     if len(set(labels)) != len(labels):
         twice = sorted({k for k in labels if labels.count(k) > 1})
@@ -208,7 +222,7 @@ def plan_runs(
 
 
 def plan_monte_carlo(
-    setup: Setup,
+    experiment: Experiment,
     scenarios: Sequence[str],
     runs: int,
     variation: VariationSpec,
@@ -216,7 +230,8 @@ def plan_monte_carlo(
     seed: int = 0,
     robot: Robot | None = None,
 ) -> StudyPlan:
-    """A Monte-Carlo study: every scenario (basis size ``setup.terms``) on ``runs`` true plants
+    """A Monte-Carlo study: every scenario (basis size ``law.terms``, default 11) on ``runs``
+    true plants
     drawn by ``variation`` from ``seed`` (:mod:`lcp_control.montecarlo`), one row per run.
 
     Raises:
@@ -226,5 +241,6 @@ def plan_monte_carlo(
         raise ParameterError(f"--monte-carlo {runs!r}: expected a whole number of runs N ≥ 1")
     if not scenarios:
         raise ParameterError(f"no scenarios given; available scenarios: {list(SCENARIOS)}")
-    plan = plan_runs(setup, [(s, setup.terms) for s in scenarios], robot=robot)
+    terms = int(experiment.law.parameters.get("terms", DEFAULT_TERMS))
+    plan = plan_runs(experiment, [(s, terms) for s in scenarios], robot=robot)
     return dataclasses.replace(plan, variation=variation, draws=int(runs), draw_seed=int(seed))

@@ -50,16 +50,16 @@ class StudyResult:
             "tool": "lcp-bench",
             "command": list(command) if command is not None else None,
             "versions": versions(),
-            "setup": self.plan.setup.to_dict(),
+            "experiment": self.plan.experiment.to_data(),
             "sizes": list(self.plan.sizes),
             "scenarios": list(self.plan.scenarios),
             "sweep": {name: list(values) for name, values in self.plan.sweep},
-            "basis": self.plan.setup.basis,
+            "basis": self.plan.experiment.law.parameters.get("basis", "legendre"),
             "cost_definition": metrics.COST_DEFINITION,
             "units": units_table(),
             "notes": (
-                "One row per (terms, scenario); 'setup' is the base Setup, each row replaces "
-                "its 'terms'. Rows with shared=true come from one run of a scenario that uses "
+                "One row per (terms, scenario); 'experiment' is the base experiment, each row "
+                "replaces its law, nominal model and 'law.terms'. Rows with shared=true come from one run of a scenario that uses "
                 "no basis, repeated on every size. best=true marks the size of lowest C_f of "
                 "each scenario that uses the basis. In rows, only wall_s and sim_s_per_wall_s "
                 "vary between repeated studies."

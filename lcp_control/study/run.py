@@ -9,6 +9,7 @@ from pathlib import Path
 
 from ..exceptions import ParameterError
 from ..files import write_atomic, write_figure, write_json
+from .design import write_design
 from .ensemble import add_ensembles
 from .execution import DEFAULT_BATCH, execute
 from .figures import results_figure
@@ -51,7 +52,8 @@ def run_study(
     folder = StudyFolder(Path(out))
     start = time.perf_counter()
     with folder.locked():
-        folder.claim(plan.setup, force=force, plan=plan)
+        folder.claim(plan.experiment, force=force, plan=plan)
+        write_design(plan, folder.path, ensemble=ensemble)  # `lcp-bench run` runs it again
         finished = folder.finished()
         wanted = plan.runs
         missing = [spec for spec in wanted if spec.key not in finished]
