@@ -168,6 +168,7 @@ class PlantSpec:
     disturbance: str | None = None
 
     def __post_init__(self) -> None:
+        typed.check_parts(self)
         if not isinstance(self.motors, Mapping):
             raise ParameterError(f"plant.motors={self.motors!r}: expected a table joint name "
                                  f"→ MotorParameters")
@@ -237,6 +238,7 @@ class LawSpec:
     parameters: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        typed.check_parts(self)
         check_number("law.kp", self.kp)
         for key in self.parameters:
             if not (isinstance(key, str) and key.isidentifier()):
@@ -291,6 +293,9 @@ class Experiment:
     sampling: Sampling | None = None
     sim: SimSpec = field(default_factory=SimSpec)
 
+    def __post_init__(self) -> None:
+        typed.check_parts(self)
+
     # --- dotted fields --------------------------------------------------------------------
     def replace(self, changes: Mapping[str, Any] | None = None, /, **parts: Any) -> Experiment:
         """A copy with fields replaced: ``changes`` by dotted name
@@ -301,14 +306,14 @@ class Experiment:
             ParameterError: an unknown field (with the closest name, or where a field of the
                 former flat setup moved), a value of the wrong type, or one its class refuses.
         """
-        out = self
-        if parts:
-            out = typed.build(Experiment, {**{f.name: getattr(self, f.name)
-                                              for f in dataclasses.fields(self)}, **parts},
-                              where=_WHERE)
+        if not changes and not parts:
+            return self
+        data = self.to_data()
+        for name, part in parts.items():
+            data[name] = typed.to_data(part) if typed.is_node(type(part)) else part
         for dotted, value in (changes or {}).items():
-            out = typed.assign(out, dotted, value, extra=_spill, where=_WHERE)
-        return out
+            typed.set_dotted(data, Experiment, dotted, value, extra=_spill, where=_WHERE)
+        return typed.build(Experiment, data, where=_WHERE)
 
     def get(self, dotted: str) -> Any:
         """The value of the dotted field (None where an optional part is absent)."""
@@ -475,3 +480,6 @@ RENAMED: dict[str, str] = {
     "urdf_dynamics": "plant.drive.urdf_dynamics", "energy_balance": "plant.drive.energy",
 }
 _WHERE = typed.Where(renamed=RENAMED)
+for _part in (Experiment, RobotSpec, PathSpec, StartSpec, PlantSpec, NominalSpec, LawSpec,
+              SimSpec):
+    typed.refuse_unknown_keywords(_part, RENAMED if _part is Experiment else None)

@@ -3,7 +3,8 @@
 For a sweep of two fields of the experiment (e.g. γ × λ), one row of heat
 maps per scenario: C_f [mm], the largest saturated fraction of samples over the joints, max |P̂|
 and the chattering index (total variation of v per second), each cell one run (the median over
-any further swept fields). The paper's default (the :class:`~lcp_control.experiment.Experiment` default of each field, or the Legendre law's own for a law parameter) is
+any further swept fields). The paper's default (its default: the experiment's,
+or the Legendre law's for a law parameter) is
 marked ★ where it lies inside the grid, and a white contour marks where the drives start to
 saturate (saturated fraction > 0), the boundary a drifting P̂ crosses.
 """

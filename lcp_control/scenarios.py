@@ -20,8 +20,10 @@ the examples and the tests use:
 
 from __future__ import annotations
 
+import warnings
+
 from .arms import ARM_GEAR, arm_experiment, arm_placement
-from .experiment import Experiment
+from .experiment import RENAMED, Experiment
 from .run import Run, record
 from .scenario_grid import (
     ALL_SCENARIOS,
@@ -52,6 +54,18 @@ from .stages import (
     true_disturbance_bound,
 )
 
+
+def Setup(**fields: object) -> Experiment:  # noqa: N802  (the former class's name)
+    """The former flat setup, deprecated: the :class:`Experiment` of its fields, each moved to
+    its dotted name (:data:`lcp_control.experiment.RENAMED`), with a DeprecationWarning that
+    names the new spelling. It goes in the next release."""
+    moved = {"robot": "robot.source", "path": "path.shape", **RENAMED}
+    changes = {moved.get(name, name): value for name, value in fields.items()}
+    warnings.warn(f"Setup is now Experiment: write Experiment().replace({changes!r})",
+                  DeprecationWarning, stacklevel=2)
+    return Experiment().replace(changes)
+
+
 __all__ = [
     "ALL_SCENARIOS",
     "GRID",
@@ -63,6 +77,7 @@ __all__ = [
     "Run",
     "SCENARIOS",
     "Scenario",
+    "Setup",
     "arm_experiment",
     "arm_placement",
     "build_controller",

@@ -256,6 +256,11 @@ def unknown_key(cls: type, key: str, path: str, where: Where) -> ParameterError:
         return ParameterError(f"{where.at(full)}: this field is now {moved!r}")
     close = difflib.get_close_matches(key, names, 1)
     hint = f"did you mean {close[0]!r}? " if close else ""
+    if not close and not path:
+        moved_close = difflib.get_close_matches(key, list(where.renamed), 1)
+        if moved_close:
+            hint = (f"did you mean {moved_close[0]!r} (now "
+                    f"{where.renamed[moved_close[0]]!r})? ")
     return ParameterError(f"{where.at(full)}: unknown field of {cls.__name__}; {hint}"
                           f"fields: {', '.join(names)}")
 
@@ -279,7 +284,47 @@ def build(cls: type, data: Mapping[str, Any], path: str = "", where: Where | Non
     try:
         return cls(**values)
     except ParameterError as error:
-        raise ParameterError(f"{where.at(path or cls.__name__)}: {error}") from None
+        raise ParameterError(f"{where.at(_culprit(path, values, error) or cls.__name__)}: "
+                             f"{error}") from None
+
+
+def _culprit(path: str, values: Mapping[str, Any], error: Exception) -> str:
+    """The dotted field a class's refusal names (its message says ``name=value`` or
+    ``name value``), else the class's own path."""
+    text = str(error)
+    for key in values:
+        if re.search(rf"(^|[ .]){re.escape(key)}[ =]", text):
+            return f"{path}.{key}" if path else key
+    return path
+
+
+def check_parts(obj: Any) -> None:
+    """Refuse a field of a typed class that holds another type than its typed part (a
+    ``Experiment(sim="x")``), naming the field and what it should be."""
+    for info in fields_of(type(obj)):
+        optional, inner = _optional(info.type)
+        value = getattr(obj, info.name)
+        if is_node(inner) and not isinstance(value, inner) and not (optional and value is None):
+            raise ParameterError(f"{type(obj).__name__}.{info.name} is a "
+                                 f"{type(value).__name__}: expected a {inner.__name__}")
+
+
+def refuse_unknown_keywords(cls: type, renamed: Mapping[str, str] | None = None) -> type:
+    """Make ``cls(...)`` refuse an unknown keyword with the toolkit's message (the closest
+    field, or where a renamed one moved) instead of Python's bare ``TypeError``."""
+    init = cls.__init__
+    names = {f.name for f in dataclasses.fields(cls)}
+    where = Where(renamed=renamed)
+
+    @functools.wraps(init)
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        unknown = sorted(set(kwargs) - names)
+        if unknown:
+            raise unknown_key(cls, unknown[0], "", where)
+        init(self, *args, **kwargs)
+
+    cls.__init__ = __init__
+    return cls
 
 
 # --- writing --------------------------------------------------------------------------------------
@@ -330,11 +375,32 @@ def flatten(data: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
     return out
 
 
+#: The longest repr of :func:`short_repr` [characters].
+REPR_LIMIT = 480
+
+
 def short_repr(obj: Any, default: Any) -> str:
-    """``Cls(a.b=1, c='x')``: the dotted fields of ``obj`` that differ from ``default``."""
-    changed = flatten(to_data(obj, defaults=False))
-    inner = ", ".join(f"{k}={_show(v)}" for k, v in changed.items())
-    return f"{type(obj).__name__}({inner})"
+    """``Cls(a.b=1, c='x')``: the dotted fields of ``obj`` that differ from ``default``; when
+    that is longer than :data:`REPR_LIMIT`, groups of more than two fields (a table of motors)
+    are counted instead of listed, the deepest groups first."""
+    items = [(k, _show(v)) for k, v in flatten(to_data(obj, defaults=False)).items()]
+    for depth in (3, 2, 1):
+        if len(_joined(items)) <= REPR_LIMIT:
+            break
+        groups: dict[str, list[tuple[str, str]]] = {}
+        for key, value in items:
+            groups.setdefault(".".join(key.split(".")[:depth]), []).append((key, value))
+        items = [item for head, group in groups.items()
+                 for item in ([(f"{head}.*", f"<{len(group)} fields>")] if len(group) > 2
+                              else group)]
+    text = _joined(items)
+    if len(text) > REPR_LIMIT:
+        text = text[:REPR_LIMIT - 3] + "..."
+    return f"{type(obj).__name__}({text})"
+
+
+def _joined(items: list[tuple[str, str]]) -> str:
+    return ", ".join(f"{k}={v}" for k, v in items)
 
 
 def _show(value: Any) -> str:
@@ -389,81 +455,50 @@ def get(obj: Any, dotted: str, *, extra: Callable[[type], str | None] | None = N
     return obj
 
 
-def assign(obj: Any, dotted: str, value: Any, *, path: str = "",
-           extra: Callable[[type], str | None] | None = None, where: Where | None = None) -> Any:
-    """A copy of the typed ``obj`` with the field ``dotted`` set to ``value`` (plain data or
-    typed, converted by the field's type). An absent optional part on the way is created
-    from its class's defaults, so ``plant.payload.mass = 0.5`` makes a payload."""
-    where = where or Where()
-    key, _, rest = dotted.partition(".")
-    here = f"{path}.{key}" if path else key
-    cls = type(obj)
-    info = _field(cls, key)
-    if info is None:
-        spill = extra(cls) if extra else None
-        if spill is None:
-            raise unknown_key(cls, key, path, where)
-        table = dict(getattr(obj, spill))
-        value_type = typing.get_args(_field(cls, spill).type)[1]
-        if rest:
-            raise ParameterError(f"{where.at(here)}: {describe_type(value_type)}, not a table")
-        table[key] = convert(value_type, value, f"{path}.{spill}.{key}" if path else key, where)
-        return _replace(obj, {spill: table}, path, where)
-    if not rest:
-        return _replace(obj, {key: convert(info.type, value, here, where)}, path, where)
-    current = getattr(obj, key)
-    optional, inner = _optional(info.type)
-    origin = typing.get_origin(inner)
-    if origin in (dict, Mapping) or inner is dict:
-        table = dict(current or {})
-        name, _, deeper = rest.partition(".")
-        value_type = (typing.get_args(inner) or (str, Any))[1]
-        if deeper:
-            entry = table.get(name)
-            if entry is None:
-                if not is_node(_optional(value_type)[1]):
-                    raise ParameterError(f"{where.at(here + '.' + name)}: "
-                                         f"{describe_type(value_type)}, not a table")
-                entry = _fresh(_optional(value_type)[1], deeper, value, here + "." + name, where)
-                if entry is not None:
-                    table[name] = entry
-                    return _replace(obj, {key: table}, path, where)
-            table[name] = assign(entry, deeper, value, path=f"{here}.{name}", extra=extra,
-                                 where=where)
+def set_dotted(data: dict, cls: type, dotted: str, value: Any, *,
+               extra: Callable[[type], str | None] | None = None,
+               where: Where | None = None) -> None:
+    """Set ``dotted`` in the plain tables ``data`` of the typed class ``cls``, in place: an
+    absent or none part on the way becomes a table, a key that is no field of a class goes to
+    its catch-all table (``extra``); unknown fields are left for :func:`build` to refuse with
+    their path (or where they moved)."""
+    keys = dotted.split(".")
+    tp: Any = cls
+    table = data
+    for k, key in enumerate(keys):
+        _, tp = _optional(tp)
+        last = k == len(keys) - 1
+        if is_node(tp):
+            info = _field(tp, key)
+            if info is None and extra is not None and extra(tp) is not None:
+                spill = extra(tp)
+                if not isinstance(table.get(spill), dict):
+                    table[spill] = {}
+                table, key = table[spill], key
+                info = FieldInfo(key, Any, dataclasses.MISSING, "", None)
+            if info is None:  # unknown: build() names it
+                table[key] = value if last else _nested(keys[k + 1:], value)
+                return
+            tp = info.type
+        elif typing.get_origin(tp) in (dict, Mapping) or tp is dict:
+            tp = (typing.get_args(tp) or (str, Any))[1]
         else:
-            table[name] = convert(value_type, value, f"{here}.{name}", where)
-        return _replace(obj, {key: table}, path, where)
-    if not is_node(inner):
-        raise ParameterError(f"{where.at(here)} is {describe_type(info.type)}: it has no "
-                             f"field {rest.split('.')[0]!r}")
-    if current is None:
-        made = _fresh(inner, rest, value, here, where)
-        if made is not None:
-            return _replace(obj, {key: made}, path, where)
-        current = inner()
-    return _replace(obj, {key: assign(current, rest, value, path=here, extra=extra,
-                                      where=where)}, path, where)
+            where = where or Where()
+            raise ParameterError(f"{where.at('.'.join(keys[:k]))} is {describe_type(tp)}: it "
+                                 f"has no field {key!r}")
+        if last:
+            table[key] = to_data(value) if is_node(type(value)) else value
+            return
+        if not isinstance(table.get(key), dict):
+            table[key] = {}
+        table = table[key]
 
 
-def _fresh(cls: type, dotted: str, value: Any, path: str, where: Where) -> Any | None:
-    """A new ``cls`` for setting ``dotted`` on an absent part: from its defaults, or, when
-    ``cls`` has a required field that ``dotted`` names directly, from that value alone (None:
-    build it from the defaults, then set)."""
-    required = [f for f in fields_of(cls) if f.required]
-    if not required:
-        return None
-    if "." not in dotted and len(required) == 1 and required[0].name == dotted:
-        return build(cls, {dotted: value}, path, where)
-    name = f"{path}.{required[0].name}"
-    raise ParameterError(f"{where.at(name)}: required before {path}.{dotted} can be set "
-                         f"({describe_type(required[0].type)})")
-
-
-def _replace(obj: Any, changes: dict[str, Any], path: str, where: Where) -> Any:
-    try:
-        return dataclasses.replace(obj, **changes)
-    except ParameterError as error:
-        raise ParameterError(f"{where.at(path or type(obj).__name__)}: {error}") from None
+def _nested(keys: list[str], value: Any) -> dict:
+    out: Any = value
+    for key in reversed(keys):
+        out = {key: out}
+    return out
 
 
 def leaves(cls: type, prefix: str = "") -> list[tuple[str, FieldInfo]]:
