@@ -77,6 +77,8 @@ WITHIN: dict[str, dict[str, str]] = {
     # a Monte-Carlo row's draws (lcp_control.variations names them): factors, but the payload
     "draws": {"*": "1 (a factor on the nominal value, or per joint on the stated drive level)",
               "payload": "kg"},
+    # a Monte-Carlo row's varied fields of the experiment (their dotted names): their values
+    "varied": {"*": "the field's own (lcp-bench keys lists each field's unit)"},
     # a run's path (TaskPath.describe: lcp_control.trajectories and lcp_control.paths)
     "path": {"center": "m", "radius": "m", "period": "s", "ramp": "s", "phase": "rad",
              "points": "m", "dwell": "s", "durations": "s", "v_max": "m/s", "a_max": "m/s²",

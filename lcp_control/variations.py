@@ -19,8 +19,14 @@ stiffness  the flexible gear's K                                      relative, 
 backlash   the flexible gear's b                                      relative, per joint
 ========== ========================================================= ====================
 
-The drive's spreads scale the Setup's stated levels (``friction_coulomb``, ...): with none
-stated, there is nothing to scale.
+The drive's spreads scale the experiment's stated levels (``plant.drive.friction.coulomb``,
+...): with none stated, there is nothing to scale.
+
+Any other number of the experiment varies by its dotted name (:mod:`lcp_control.experiment`):
+``law.nominal.jacobian_scale=20%`` scales its value by a drawn factor (the field must hold a
+number), ``plant.disturbance_bound=0:1`` or ``start.offset=normal:0:1e-3`` draws the value
+itself, in the field's own unit. Each such field draws from its own stream
+``default_rng([s, i, crc32(name)])``, so adding one changes no other draw.
 
 A relative spread ``20%`` is a factor uniform on [0.8, 1.2]; ``normal:20%`` is a factor
 1 + δ with δ normal of σ = 0.2, truncated at ±3σ. Every factor must stay positive, so a spread
@@ -36,6 +42,9 @@ from __future__ import annotations
 
 import re
 import tomllib
+import types
+import typing
+import zlib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -68,6 +77,8 @@ class Spread:
     kind: str
     a: float
     b: float
+    #: Whether it draws the value itself (the payload [kg], a field's ``LO:HI``), not a factor.
+    absolute: bool = False
 
     def draw(self, rng: np.random.Generator, size: int) -> np.ndarray:
         if self.kind == "uniform":
@@ -79,7 +90,7 @@ class Spread:
         return self.a + self.b * draws
 
     def text(self) -> str:
-        if self.name == "payload":
+        if self.absolute:
             if self.kind == "uniform":
                 return f"{self.a:g}:{self.b:g}"
             return f"normal:{self.a:g}:{self.b:g}"
@@ -96,9 +107,12 @@ def parse_spread(name: str, text: str) -> Spread:
             spread that could make a mass, a motor constant or the payload ≤ 0 (< 0).
     """
     text = str(text).strip()
+    if "." in name:
+        return _field_spread(name, text)
     if name not in NAMES:
         raise ParameterError(
-            f"--vary {name}={text}: unknown parameter {name!r}; expected one of {list(NAMES)}"
+            f"--vary {name}={text}: unknown parameter {name!r}; expected one of {list(NAMES)} "
+            f"or a numeric field of the experiment by its dotted name (lcp-bench keys)"
         )
     if name == "payload":
         m = re.fullmatch(rf"({_NUMBER}):({_NUMBER})", text)
@@ -109,7 +123,7 @@ def parse_spread(name: str, text: str) -> Spread:
                 raise ParameterError(
                     f"--vary payload={text}: expected 0 ≤ LO ≤ HI kilograms at the tip"
                 )
-            return Spread(name, "uniform", low, high)
+            return Spread(name, "uniform", low, high, absolute=True)
         if n:
             mean, sd = float(n[1]), float(n[2])
             if sd < 0:
@@ -119,7 +133,7 @@ def parse_spread(name: str, text: str) -> Spread:
                     f"--vary payload={text}: MEAN − 3 SD = {mean - 3 * sd:g} kg would draw a "
                     f"negative payload"
                 )
-            return Spread(name, "normal", mean, sd)
+            return Spread(name, "normal", mean, sd, absolute=True)
         raise ParameterError(
             f"--vary payload={text}: expected LO:HI or normal:MEAN:SD in kilograms (e.g. 0:1)"
         )
@@ -142,6 +156,41 @@ def parse_spread(name: str, text: str) -> Spread:
     if m[1]:
         return Spread(name, "normal", 1.0, spread)
     return Spread(name, "uniform", 1.0 - spread, 1.0 + spread)
+
+
+def _field_spread(name: str, text: str) -> Spread:
+    """The spread of a numeric field of the experiment: a relative ``20%`` /
+    ``normal:20%`` (a factor on its value) or an absolute ``LO:HI`` / ``normal:MEAN:SD`` (the
+    value itself, in the field's unit)."""
+    from .experiment import field_type
+
+    kind = field_type(name)  # an unknown field: "did you mean", or where it moved
+    if typing.get_origin(kind) in (typing.Union, types.UnionType):
+        kind = next((a for a in typing.get_args(kind) if a is not type(None)), kind)
+    if kind is not float:
+        raise ParameterError(f"--vary {name}={text}: {name} does not hold a real number; "
+                             f"a spread draws real numbers")
+    m = re.fullmatch(rf"(normal:)?({_NUMBER})%", text)
+    if m:
+        spread = float(m[2]) / 100.0
+        if spread < 0:
+            raise ParameterError(f"--vary {name}={text}: negative spread {m[2]}%")
+        reach = 3 * spread if m[1] else spread
+        if reach >= 1.0:
+            raise ParameterError(f"--vary {name}={text}: a factor of 1 − {100 * reach:g}% "
+                                 f"would change the sign of {name}; expected a spread below "
+                                 f"{100 / (3 if m[1] else 1):g}%, or values LO:HI")
+        if m[1]:
+            return Spread(name, "normal", 1.0, spread)
+        return Spread(name, "uniform", 1.0 - spread, 1.0 + spread)
+    m = re.fullmatch(rf"({_NUMBER}):({_NUMBER})", text)
+    if m and float(m[1]) <= float(m[2]):
+        return Spread(name, "uniform", float(m[1]), float(m[2]), absolute=True)
+    n = re.fullmatch(rf"normal:({_NUMBER}):({_NUMBER})", text)
+    if n and float(n[2]) >= 0:
+        return Spread(name, "normal", float(n[1]), float(n[2]), absolute=True)
+    raise ParameterError(f"--vary {name}={text}: expected a relative spread (20% or "
+                         f"normal:20%) or values LO:HI or normal:MEAN:SD (LO ≤ HI, SD ≥ 0)")
 
 
 @dataclass(frozen=True)
@@ -169,7 +218,8 @@ class VariationSpec:
         if twice:
             raise ParameterError(f"--vary names {twice} more than once")
         spreads = {n: parse_spread(n, t) for n, t in pairs}
-        return cls(tuple(spreads[n] for n in NAMES if n in spreads))
+        fields = sorted(n for n in spreads if "." in n)
+        return cls(tuple(spreads[n] for n in (*NAMES, *fields) if n in spreads))
 
     @classmethod
     def from_toml(cls, path: str | Path) -> VariationSpec:
@@ -198,6 +248,8 @@ class VariationSpec:
         rng = np.random.default_rng([int(seed), int(index)])
         draws: dict[str, np.ndarray | float] = {}
         for spread in self.spreads:
+            if "." in spread.name:
+                continue  # a field of the experiment: draw_fields
             if spread.name == "payload":
                 draws["payload"] = float(spread.draw(rng, 1)[0])
             elif spread.name == "mass":
@@ -205,6 +257,36 @@ class VariationSpec:
             else:
                 draws[spread.name] = spread.draw(rng, robot.nv)
         return draws
+
+
+    @property
+    def fields(self) -> tuple[Spread, ...]:
+        """The spreads of fields of the experiment (dotted names)."""
+        return tuple(s for s in self.spreads if "." in s.name)
+
+    def draw_fields(self, seed: int, index: int) -> dict[str, float]:
+        """Run ``index``'s draw of each field spread: a factor (relative) or the value
+        (absolute), each from its own stream ``(seed, index, crc32(name))``."""
+        return {s.name: float(s.draw(np.random.default_rng(
+            [int(seed), int(index), zlib.crc32(s.name.encode())]), 1)[0]) for s in self.fields}
+
+    def vary_experiment(self, experiment, seed: int, index: int):
+        """(the experiment of run ``index`` with its field spreads drawn, the drawn values)."""
+        if not self.fields:
+            return experiment, {}
+        drawn = self.draw_fields(seed, index)
+        values = {}
+        for spread in self.fields:
+            if spread.absolute:
+                values[spread.name] = drawn[spread.name]
+                continue
+            base = experiment.get(spread.name)
+            if base is None:
+                raise ParameterError(f"--vary {spread.name}={spread.text()}: the field is none, "
+                                     f"so there is nothing to scale; set it (--set) or give "
+                                     f"values LO:HI")
+            values[spread.name] = float(base) * drawn[spread.name]
+        return experiment.replace(values), values
 
 
 def perturbed_robot(robot: Robot, mass: np.ndarray | None = None, payload: float = 0.0) -> Robot:

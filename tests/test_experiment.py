@@ -254,3 +254,35 @@ def test_lcp_bench_prints_the_schema_and_the_keys(tmp_path):
     assert json.loads(schema.stdout)["properties"]["plant"]["additionalProperties"] is False
     keys = _bench("keys", cwd=tmp_path).stdout
     assert "plant.drive.friction.coulomb [N·m at the motor]: a number" in keys
+
+
+def test_monte_carlo_varies_any_numeric_field_by_its_dotted_name(tmp_path):
+    done = _bench("--scenarios", "uncertain", "--duration", "0.3", "--monte-carlo", "3",
+                  "--vary", "law.nominal.jacobian_scale=20%", "start.offset=0:1e-3",
+                  "--out", "mc", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    rows = [json.loads(p.read_text()) for p in sorted((tmp_path / "mc" / "runs").glob("*.json"))]
+    assert len(rows) == 3
+    scales = set()
+    for row in rows:
+        varied = row["varied"]
+        scale = varied["law.nominal.jacobian_scale"]
+        assert 0.4 <= scale <= 0.6 and 0.0 <= varied["start.offset"] <= 1e-3
+        assert row["controller_parameters"]["jacobian_scale"] == scale  # it reached the law
+        again = lc.simulate(lc.Experiment().with_scenario("uncertain").replace({
+            "sim.duration": 0.3, "law.nominal.jacobian_scale": scale,
+            "start.offset": varied["start.offset"]}))
+        assert row["C_f_mm"] == again.metrics()["C_f_mm"]
+        scales.add(scale)
+    assert len(scales) == 3
+
+
+def test_a_spread_of_a_field_that_is_no_number_is_refused():
+    from lcp_control.variations import VariationSpec
+
+    with pytest.raises(lc.ParameterError, match="does not hold a real number"):
+        VariationSpec.parse(["law.name=20%"])
+    with pytest.raises(lc.ParameterError, match="did you mean 'jacobian_scale'"):
+        VariationSpec.parse(["law.nominal.jacobian_scal=20%"])
+    with pytest.raises(lc.ParameterError, match="change the sign"):
+        VariationSpec.parse(["sim.dt=100%"])

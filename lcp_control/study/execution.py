@@ -70,7 +70,11 @@ def _loop(spec: RunSpec, robot: Robot, plan: StudyPlan | None, built: dict
     if plan is None or plan.variation is None:
         raise ParameterError(f"run {spec.key!r} needs the Monte-Carlo plan it belongs to")
     loop, draws = montecarlo.varied_loop(run, plan.variation, plan.draw_seed, spec.draw)
-    return loop, run, {"index": spec.draw, "draws": draws}
+    extra = {"index": spec.draw, "draws": draws}
+    if plan.variation.fields:  # the values its experiment's varied fields were drawn to
+        extra["varied"] = {name: spec.experiment.get(name)
+                           for name in (s.name for s in plan.variation.fields)}
+    return loop, run, extra
 
 
 def chunks(specs: Sequence[RunSpec], batch: int, jobs: int) -> list[list[RunSpec]]:

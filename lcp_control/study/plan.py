@@ -112,10 +112,14 @@ class StudyPlan:
         point = {k: v for k, v in point.items() if sweeps.law_parameter(k) is None
                  or law.accepts(sweeps.law_parameter(k))}
         terms = size if self.uses_basis[scenario] else None
-        memo = (scenario, terms, sweeps.label(point))
+        varied = draw is not None and self.variation is not None and self.variation.fields
+        memo = (scenario, terms, sweeps.label(point), draw if varied else None)
         if memo not in self._experiments:
-            self._experiments[memo] = run_experiment(
-                sweeps.apply(self.experiment, point), scenario, terms)
+            experiment = sweeps.apply(self.experiment, point)
+            if varied:  # the drawn fields of the experiment (variations.draw_fields)
+                experiment = self.variation.vary_experiment(experiment, self.draw_seed,
+                                                            draw)[0]
+            self._experiments[memo] = run_experiment(experiment, scenario, terms)
         return RunSpec(self._experiments[memo], scenario, terms, draw, tuple(point.items()))
 
     @property
@@ -148,7 +152,8 @@ def run_experiment(experiment: Experiment, scenario: str, terms: int | None) -> 
 
 
 def plan_study(
-    experiment: Experiment, sizes: Sequence[int], scenarios: Sequence[str], *, robot: Robot | None = None,
+    experiment: Experiment, sizes: Sequence[int], scenarios: Sequence[str], *,
+    robot: Robot | None = None,
     sweep: sweeps.Sweep = (),
 ) -> StudyPlan:
     """The full table of a study, every size × every scenario (see :func:`plan_runs`), at
@@ -176,7 +181,8 @@ def plan_runs(
     Checks ``dt``/``duration`` against the motors and builds every run once (robot, initial
     IK, basis, controller) without simulating it, so a bad argument fails in a second with
     an :class:`~lcp_control.exceptions.LcpError`, not after minutes of runs. Every entry of
-    ``law.parameters`` and every swept ``law.KEY`` must be accepted by a law of the study (:func:`lcp_control.law_registry.check_law_parameters`).
+    ``law.parameters`` and every swept ``law.KEY`` must be accepted by a law of the
+    study (:func:`lcp_control.law_registry.check_law_parameters`).
     """
     pairs = []
     for scenario, size in cells:
@@ -243,4 +249,9 @@ def plan_monte_carlo(
         raise ParameterError(f"no scenarios given; available scenarios: {list(SCENARIOS)}")
     terms = int(experiment.law.parameters.get("terms", DEFAULT_TERMS))
     plan = plan_runs(experiment, [(s, terms) for s in scenarios], robot=robot)
-    return dataclasses.replace(plan, variation=variation, draws=int(runs), draw_seed=int(seed))
+    plan = dataclasses.replace(plan, variation=variation, draws=int(runs), draw_seed=int(seed))
+    if variation.fields:  # the first draw of every scenario, built now: its fields are checked
+        for scenario in plan.scenarios:
+            build_run(plan.spec(scenario, terms, 0).experiment, robot=plan.robot,
+                      check_path=False)
+    return plan
