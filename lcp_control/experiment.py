@@ -138,7 +138,7 @@ class StartSpec:
     guess: tuple[float, ...] | None = (0.3, 1.2, 0.1)
     offset: float = 0.0
     current: Literal["zero", "hold"] = "zero"
-    settle: float = 0.5
+    settle: float = 1.0
 
     def __post_init__(self) -> None:
         check_number("start.offset", self.offset, strict=False)

@@ -104,10 +104,13 @@ def settled_start(run: Run, plant: ElectricPlant | None = None) -> dict:
     """The state a ``start.current = "hold"`` run begins from.
 
     The closed loop (a copy of the run's law, its own sensing and sampling) first runs for
-    ``start.settle`` seconds on the constant X_d(0), from q0 at rest with I_a(0) the holding
-    current (:func:`holding_current`); the run then begins from where that ends: q, q̇, I_a,
-    the law's state and the drive's (its energy terms reset to 0, so the run's energy
-    balance starts at its own start). Computed once per run and plant, and kept in
+    ``start.settle`` seconds, over t ∈ [−settle, 0), on the constant X_d(0), from q0 at rest
+    with I_a(0) the holding current (:func:`holding_current`); the run then begins from where
+    that ends: q, q̇, I_a, the law's state and the drive's (its energy terms reset to 0, so
+    the run's energy balance starts at its own start). A law of a polynomial basis on
+    [0, H] holds ξ(0) while it settles (τ is clamped before the window), so it starts the
+    run with the bound it learned there; a disturbance φ(t) and a payload see the negative
+    times too. Computed once per run and plant, and kept in
     ``run.settled`` with the settling's last task error [m] and tip speed [m/s].
     """
     plant = plant or run.plant
@@ -121,7 +124,10 @@ def settled_start(run: Run, plant: ElectricPlant | None = None) -> dict:
     loop = ClosedLoop(plant, copy.deepcopy(run.controller), _HeldPath(run.trajectory),
                       run.q0, None, holding_current(plant, run.q0), name=f"{run.name} (settle)",
                       sensing=run.sensing, sampling=run.sampling)
-    [settling] = simulate_batch([loop], steps * sim.dt, sim.dt)
+    # the settling's clock runs up to the run's t = 0, so a law of a basis on the window
+    # [0, H] holds ξ(0) throughout (a polynomial basis clamps τ to −1 before its window) and
+    # the run begins with the bound its law has learned at ξ(0)
+    [settling] = simulate_batch([loop], steps * sim.dt, sim.dt, t0=-steps * sim.dt)
     if settling.diverged:
         raise SimulationDivergedError(f"the hold start of {run.name!r} did not settle: "
                                       f"{settling.diverged}", settling)

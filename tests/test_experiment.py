@@ -286,3 +286,16 @@ def test_a_spread_of_a_field_that_is_no_number_is_refused():
         VariationSpec.parse(["law.nominal.jacobian_scal=20%"])
     with pytest.raises(lc.ParameterError, match="change the sign"):
         VariationSpec.parse(["sim.dt=100%"])
+
+
+def test_a_hold_start_cuts_the_ur5s_early_sag_at_least_fivefold():
+    """The goal of the settled start: the UR5's peak task error over the first 0.1 s falls at
+    least 5× (zero current: the arm sags under gravity until the law catches it)."""
+    robot = lc.load_robot("ur5")
+    zero = lc.arms.arm_experiment(robot, changes={"sim.duration": 0.5})
+    runs = lc.simulate_batch([zero, zero.replace({"start.current": "hold"})], robot=robot)
+    peaks = []
+    for result in runs:
+        error = np.linalg.norm(result.xd - result.x, axis=1)
+        peaks.append(error[result.t <= 0.1].max())
+    assert peaks[0] > 5 * peaks[1]
