@@ -77,7 +77,8 @@ def main() -> None:
               f"{cost[0]:15.3f} {cost[1]:8.3f}")
     if ratios:
         print(f"\n{len(ratios)} arms; early peak zero/hold: median "
-              f"{statistics.median(ratios):.1f}, range {min(ratios):.2f}–{max(ratios):.1f}; C_f zero/hold: median "
+              f"{statistics.median(ratios):.1f}, range {min(ratios):.2f}–{max(ratios):.1f}; "
+              f"C_f zero/hold: median "
               f"{statistics.median(costs):.2f}, range {min(costs):.2f}–{max(costs):.2f}")
 
 

@@ -292,7 +292,9 @@ def test_a_hold_start_cuts_the_ur5s_early_sag_at_least_fivefold():
     """The goal of the settled start: the UR5's peak task error over the first 0.1 s falls at
     least 5× (zero current: the arm sags under gravity until the law catches it)."""
     robot = lc.load_robot("ur5")
-    zero = lc.arms.arm_experiment(robot, changes={"sim.duration": 0.5})
+    # the arm table's 10 s run, cut to its first 0.5 s: the basis keeps its 10 s window
+    zero = lc.arms.arm_experiment(robot, changes={"sim.duration": 0.5,
+                                                  "law.basis_horizon": 10.0})
     runs = lc.simulate_batch([zero, zero.replace({"start.current": "hold"})], robot=robot)
     peaks = []
     for result in runs:
