@@ -170,7 +170,8 @@ class Flexibility:
         stiffness: K [N·m/rad at the motor], > 0.
         damping: D [N·m·s/rad at the motor] of the spring.
         backlash: b [rad at the motor], the dead zone's whole width.
-        corner: The width w of its rounded corners as a fraction of b, in [0, 1] (0: sharp).
+        corner: The width w of its rounded corners as a fraction of b [1], from 0 to 1 (0:
+            sharp).
     """
 
     stiffness: float

@@ -128,6 +128,9 @@ class ClosedLoop:
         law_state0: The law's state at t₀ (None: its ``initial_state()``).
         drive_state0: The drive's states at t₀, as ``plant_state`` records them (None: the
             plant's ``initial_drive_state``, the spring and bristles relaxed).
+        settled: The initial state is one a loop reached itself (a settled start,
+            :func:`lcp_control.run.settled_start`): q0 is not refused for lying outside the
+            joint limits, where the arm may have sagged to.
     """
 
     plant: ElectricPlant
@@ -141,6 +144,7 @@ class ClosedLoop:
     sampling: sensing_model.Sampling | None = None
     law_state0: np.ndarray | None = None
     drive_state0: np.ndarray | None = None
+    settled: bool = False
 
 
 def simulate_batch(
@@ -245,7 +249,8 @@ class _RunRecord:
         self.q0 = _vector("q0", loop.q0, nq)
         qdot0 = np.zeros(nv) if loop.qdot0 is None else _vector("qdot0", loop.qdot0, nv)
         current0 = np.zeros(nv) if loop.current0 is None else _vector("current0", loop.current0, nv)
-        _check_within_limits(robot, self.q0)
+        if not loop.settled:
+            _check_within_limits(robot, self.q0)
         c0 = np.asarray(controller.initial_state(), dtype=float).reshape(-1)
         if loop.law_state0 is not None:
             c0 = _vector("law_state0", loop.law_state0, c0.size)

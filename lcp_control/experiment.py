@@ -427,7 +427,17 @@ def field_unit(dotted: str) -> str | None:
             return None
     info = next((f for f in typed.fields_of(cls) if f.name == name), None) \
         if typed.is_node(cls) else None
+    if info is not None and info.unit == "signal unit":  # a sensor chain's: its signal's
+        from .sensing import MEASURED
+
+        return MEASURED[head.rpartition(".")[2]]
     return info.unit if info else None
+
+
+def field_units() -> dict[str, str]:
+    """The unit of every numeric field by its dotted name, for result files."""
+    return {name: unit for name, info in typed.leaves(Experiment)
+            if typed._numeric(info.type) and (unit := field_unit(name)) is not None}
 
 
 def numeric_fields() -> dict[str, Any]:

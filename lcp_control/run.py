@@ -69,7 +69,7 @@ class Run:
                           start.get("qdot0"), start.get("current0"), name=self.name,
                           sensing=self.sensing, sampling=self.sampling,
                           law_state0=start.get("law_state0"),
-                          drive_state0=start.get("drive_state0"))
+                          drive_state0=start.get("drive_state0"), settled=bool(start))
 
     def simulate(self) -> SimulationResult:
         """This run over ``sim.duration`` [s] with RK4 step ``sim.dt`` [s]."""

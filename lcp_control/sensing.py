@@ -68,14 +68,16 @@ class SensorModel:
     """The measurement chain of one signal (units: the signal's own, see :data:`MEASURED`).
 
     Attributes:
-        noise: σ of the additive white Gaussian noise, per component (≥ 0).
-        bias: Constant offset added to every component.
-        resolution: Quantisation step (0: none). See :meth:`encoder` and :meth:`adc`.
-        range: Full scale: the reading is clipped to ±range (∞: none).
+        noise: σ of the additive white Gaussian noise, per component (≥ 0) [signal unit].
+        bias: Constant offset added to every component [signal unit].
+        resolution: Quantisation step (0: none) [signal unit]. See :meth:`encoder` and
+            :meth:`adc`.
+        range: Full scale: the reading is clipped to ±range (∞: none) [signal unit].
         bandwidth: First-order cut-off frequency of the sensor [Hz] (∞: none).
-        counts: Encoder counts per revolution (per metre for a prismatic joint); for ``q``
-            only, sets the resolution joint by joint (None: ``resolution`` applies).
-        bits: An ADC's bits over ±``range``: sets the resolution 2·range/2^bits (None:
+        counts: Encoder counts per revolution (per metre for a prismatic joint) [counts per
+            revolution]; for ``q`` only, sets the resolution joint by joint (None:
+            ``resolution`` applies).
+        bits: An ADC's bits over ±``range`` [bits]: sets the resolution 2·range/2^bits (None:
             ``resolution`` applies). See :meth:`adc`.
     """
 
@@ -177,7 +179,7 @@ class Sensing:
         estimator: ``"dirty"``, ``"difference"`` or ``"ideal"`` (module docstring), the
             estimator of Ẋ, q̇ and İ_a from the measured signals.
         tau: Time constant τ [s] of the dirty derivative.
-        seed: Seed of the noise realisation, shared by every controller (common random
+        seed: Seed of the noise realisation [1], shared by every controller (common random
             numbers).
         motor_encoder: q is measured on the motor side, θ = θ_m · r [rad] (a flexible drive's
             motor encoder, lcp_control.drive); False: on the link. X is always the link's.

@@ -9,9 +9,20 @@ from lcp_control.units import unit_of
 
 def missing_units(document) -> set[str]:
     """Paths of the numbers (or lists of numbers) in a JSON document whose key has no unit:
-    neither a unit suffix nor an entry of :data:`lcp_control.units.UNITS` (or ``WITHIN``)."""
+    neither a unit suffix nor an entry of :data:`lcp_control.units.UNITS` (or ``WITHIN``),
+    nor, for a field of the experiment, an entry of the document's ``units.experiment`` (the
+    field's unit from its class's docstring, :func:`lcp_control.experiment.field_units`)."""
+    fields = document.get("units", {}).get("experiment", {}) if isinstance(document, dict) \
+        else {}
     return {"/".join(path) for key, path in _numeric_keys(document)
-            if unit_of(key, path[:-1]) is None}
+            if unit_of(key, path[:-1]) is None and _field(path) not in fields}
+
+
+def _field(path: tuple[str, ...]) -> str | None:
+    """The dotted field of a path under ``experiment``, else None."""
+    if "experiment" not in path:
+        return None
+    return ".".join(path[path.index("experiment") + 1:])
 
 
 def _numeric_keys(document, path=()):

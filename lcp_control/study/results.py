@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from .. import metrics, montecarlo, sweeps
+from ..experiment import field_units
 from ..units import units_table
 from .folder import versions
 from .plan import StudyPlan
@@ -56,10 +57,11 @@ class StudyResult:
             "sweep": {name: list(values) for name, values in self.plan.sweep},
             "basis": self.plan.experiment.law.parameters.get("basis", "legendre"),
             "cost_definition": metrics.COST_DEFINITION,
-            "units": units_table(),
+            "units": {**units_table(), "experiment": field_units()},
             "notes": (
                 "One row per (terms, scenario); 'experiment' is the base experiment, each row "
-                "replaces its law, nominal model and 'law.terms'. Rows with shared=true come from one run of a scenario that uses "
+                "replaces its law, nominal model and 'law.terms'. Rows with shared=true come "
+                "from one run of a scenario that uses "
                 "no basis, repeated on every size. best=true marks the size of lowest C_f of "
                 "each scenario that uses the basis. In rows, only wall_s and sim_s_per_wall_s "
                 "vary between repeated studies."
