@@ -15,7 +15,7 @@ lists them with their units, ``lcp-bench schema`` prints the file's JSON Schema.
 Examples::
 
     lcp-bench                                 # the paper's table, into ./lcp-bench-results
-    lcp-bench run experiment.toml             # the experiment (and [study]) of a file
+    lcp-bench run experiment.toml             # the experiment of a file (or its [study])
     lcp-bench run results/experiment.toml     # a study again, from its folder
     lcp-bench --sizes 11:31:2 --scenarios nominal uncertain --jobs 2
     lcp-bench --robot ur5 --set law.basis=chebyshev --duration 5 --out ur5 --format csv
@@ -78,6 +78,7 @@ from .study import (
     write_best_html,
 )
 from .study.design import StudyDesign, read_design
+from .study.plan import DEFAULT_TERMS
 from .sweeps import Sweep, parse_sweep
 from .variations import VariationSpec
 
@@ -344,6 +345,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     progress = Progress(sys.stderr)
     try:
         base, design = read_design(source) if source is not None else (None, None)
+        if base is not None and design is None:  # a file without [study]: its own run
+            design = StudyDesign(scenarios=(base.scenario.name,),
+                                 sizes=(int(base.law.parameters.get("terms", DEFAULT_TERMS)),))
         if args.robot is not None or args.tip is not None:
             if base is not None:
                 base = base.replace({"robot.source": args.robot or base.robot.source,

@@ -301,3 +301,15 @@ def test_a_hold_start_cuts_the_ur5s_early_sag_at_least_fivefold():
         error = np.linalg.norm(result.xd - result.x, axis=1)
         peaks.append(error[result.t <= 0.1].max())
     assert peaks[0] > 5 * peaks[1]
+
+
+def test_a_file_without_a_study_runs_its_own_law(tmp_path):
+    path = tmp_path / "mine.toml"
+    path.write_text('[law]\nname = "fixed-bound"\n\n[law.parameters]\nrho = 2.0\n\n'
+                    '[sim]\nduration = 0.3\n')
+    done = _bench("run", str(path), "--out", "mine", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    rows = _rows(tmp_path / "mine")
+    assert [row["scenario"] for row in rows] == ["fixed-bound"]
+    alone = lc.simulate(lc.Experiment.load(path))
+    assert float(rows[0]["C_f_mm"]) == alone.metrics()["C_f_mm"]
