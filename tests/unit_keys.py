@@ -15,7 +15,8 @@ def missing_units(document) -> set[str]:
     fields = document.get("units", {}).get("experiment", {}) if isinstance(document, dict) \
         else {}
     return {"/".join(path) for key, path in _numeric_keys(document)
-            if unit_of(key, path[:-1]) is None and _field(path) not in fields}
+            if unit_of(key, path[:-1]) is None and _field(path) not in fields
+            and key not in fields}  # a swept field's column, by its dotted name
 
 
 def _field(path: tuple[str, ...]) -> str | None:
