@@ -72,10 +72,10 @@ class FunctionApproximationLaw(PythonLaw):
         nominal, kp: The nominal model (K̂_r, Ĵ) and K_p [1/s] of eq. (9).
         fourier_terms: m, the basis size (odd: the constant and (m−1)/2 harmonics). Default
             11, the paper's Legendre size, so the two estimators have the same terms per series.
-        fundamental_period: T₀ [s]. Default 5 s, the period of the paper's circle (Setup.period):
+        fundamental_period: T₀ [s]. Default 5 s, the period of the paper's circle (path.period):
             in the periodic steady state F(t) repeats with the path, so its harmonics are
             exactly the basis' (five of them here); a longer T₀ spends terms on sub-harmonics.
-        gamma: γ [V²/m²], the adaptation gain. Default 3·10⁴, the Setup's γ of the Legendre
+        gamma: γ [V²/m²], the adaptation gain. Default 3·10⁴, the default γ of the Legendre
             law (the same units: P̂ and Ŵ are volts, ξ and z dimensionless). Linearised, the
             constant term closes s² + k_p s + γb² with b ≈ ‖ĴK̂_r⁻¹‖: Ŵ is an integral action,
             and γ sets its loop gain. On the SCARA γ = 10⁵ already goes unstable with the
@@ -147,9 +147,10 @@ class FixedBoundLaw(PythonLaw):
     the layer μ(F − u_r) ≤ ‖μ‖(‖F‖ − ρ) ≤ 0 whenever ρ ≥ η ≥ ‖F‖ (eq. 8). ε has the units of μ,
     m²/(V·s); inside the layer u_r = (ρ/ε) μᵀ, a linear gain ρ/ε [V²·s/m²].
 
-    The default ε = λ/ρ (λ = 10⁻⁴ m²/s, the Setup's λ) makes this exactly the paper's u_r with
-    η̂ frozen at ρ in both limits: ŷη̂/(‖ŷ‖ + λ) → ρ²μᵀ/λ inside and ρ μᵀ/‖μ‖ outside. So the
-    law asks one question: does adapting η̂ beat a well-tuned constant? Feedback X and q only.
+    The default ε = λ/ρ (λ = 10⁻⁴ m²/s, the Legendre law's default λ) makes this exactly the
+    paper's u_r with η̂ frozen at ρ in both limits: ŷη̂/(‖ŷ‖ + λ) → ρ²μᵀ/λ inside
+    and ρ μᵀ/‖μ‖ outside. So the law asks one question: does adapting η̂ beat a well-tuned
+    constant? Feedback X and q only.
 
     Args:
         nominal, kp: The nominal model (K̂_r, Ĵ) and K_p [1/s] of eq. (9).
@@ -216,7 +217,7 @@ class ComputedTorqueLaw(PythonLaw):
     L ë + (R + K_P,i) ė + K_I,i e = 0 (exact R̂): e → 0.
 
     Gains (defaults): the current loop's fast pole is (R + K_P,i)/L = 500 rad/s with K_P,i =
-    0.8 Ω (ω·dt = 1 at the Setup's dt = 2 ms, inside RK4's stability limit of 2.8 and accurate);
+    0.8 Ω (ω·dt = 1 at the default dt = 2 ms, inside RK4's stability limit of 2.8 and accurate);
     K_I,i = 100 Ω/s puts the integral's slow pole at ≈ K_I,i/(R + K_P,i) = 42 rad/s, enough to
     remove a steady offset within a fraction of the 5 s period; K_v = 100 rad/s keeps the speed
     loop 5× below the current loop, so the current loop is seen as a unit gain, and matches the

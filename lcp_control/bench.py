@@ -361,6 +361,9 @@ def main(argv: Sequence[str] | None = None) -> int:
             ":" in word for word in (*design.scenarios, *map(str, args.changes))))
         robot = load_robot(name, tip)
         experiment = experiment_from_args(args, robot, base)
+        both = sorted(set(parse_changes(args.changes)) & set(design.sweep))
+        if both:
+            raise ParameterError(f"{', '.join(both)}: given by --set and swept too; give one")
         _import_from_here(path_kind(experiment.path.shape) == "function")
         plan = _plan(design, experiment, robot)
         command = [PROG, *argv] if source is None else [PROG, "run", source, *argv]

@@ -259,7 +259,7 @@ class Drive:
                 raise ParameterError(
                     "friction side='motor' on a flexible gear, and the URDF states a Coulomb "
                     "friction at the joint: the engine holds one friction per joint, on one "
-                    "side; set urdf_dynamics=False (Setup.urdf_dynamics) or side='joint'")
+                    "side; set plant.drive.urdf_dynamics=false or side='joint'")
             rough = self.factor("friction", r.size)
             coulomb = (rough * f.coulomb / r if f else 0.0 * r) + extra     # torque / r
             stiction = (rough * f.stiction / r if f else 0.0 * r) + extra
@@ -299,7 +299,7 @@ def check_drive_step(spec: dict, link_inertia: np.ndarray, rotor_inertia: np.nda
     rest); LuGre: λ = max(√(σ0/J), (σ1 + F_v)/J) at rest and σ0 v_top/g(v_top) sliding;
     flexible joint: λ = max(ω, D_s (1/J_link + 1/J_rotor)), ω = √(K (1/J_link + 1/J_rotor)).
     Each must keep λ dt ≤ :data:`RK4_DRIVE_LIMIT`. ``names`` say what the messages call the
-    friction and the stiffness (a Setup names its fields).
+    friction and the stiffness (the experiment names its fields).
     """
     flexible = "stiffness" in spec
     if "coulomb" in spec:
@@ -357,11 +357,11 @@ def _check_bristle(spec: dict, inertia: np.ndarray, dt: float,
              f"{presliding[worst]:.4g}, (σ1 + F_v)/J = {damped[worst]:.4g}")
     z_s = float(spec["presliding"])
     raise ParameterError(
-        f"the LuGre friction (Setup.friction_presliding / bristle_damping) is unstable at "
-        f"dt={dt} s: joint {worst}'s bristle σ0 = {sigma0[worst]:.4g} at the joint, {which} "
+        f"the LuGre friction (plant.drive.friction.presliding / bristle_damping) is unstable "
+        f"at dt={dt} s: joint {worst}'s bristle σ0 = {sigma0[worst]:.4g} at the joint, {which} "
         f"[1/s], λ·dt = {rate[worst] * dt:.3g} > {RK4_DRIVE_LIMIT} (RK4); use "
-        f"Setup.friction_presliding z_s ≥ {z_s * fix:.4g} rad at the motor (now {z_s:.4g}; "
-        f"σ0 = F_s/z_s) or dt ≤ {dt / excess:.3g} s")
+        f"plant.drive.friction.presliding z_s ≥ {z_s * fix:.4g} rad at the motor (now "
+        f"{z_s:.4g}; σ0 = F_s/z_s) or dt ≤ {dt / excess:.3g} s")
 
 
 def link_inertia(model: pin.Model, q: np.ndarray | None = None) -> np.ndarray:

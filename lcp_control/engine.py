@@ -399,7 +399,7 @@ def _check_memory(loops: Sequence[ClosedLoop], steps: int, budget_gib: float,
             f"{len(loops)} run{'s' if len(loops) > 1 else ''} of {steps} steps would take about "
             f"{total:.3g} GiB of samples and tables, more than the budget of {budget_gib:g} GiB "
             f"(memory_budget_gib): keep every n-th sample (record_every, "
-            f"Setup.record_every, lcp-bench --record-every), or split the batch"
+            f"sim.record_every, lcp-bench --set sim.record_every=N), or split the batch"
         )
 
 

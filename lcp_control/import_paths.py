@@ -1,6 +1,6 @@
 """Objects named by an import path ``"package.module:Attribute"``: a path function, a law.
 
-One reader of the form for every place that takes one (``Setup.path = "mypaths:spiral"``,
+One reader of the form for every place that takes one (``path.shape = "mypaths:spiral"``,
 ``lcp-bench --law mylaws:fixed_bound``), so each failure reads the same wherever it happens: a
 malformed name, a module that is not on the import path, a module that fails while importing,
 a missing attribute (listing the module's public callables), an attribute that is not callable.

@@ -29,7 +29,7 @@ Text form (:func:`parse_path` reads it, :func:`format_path` writes it)::
 ``;`` separates the items of a sequence along the path (points, segment times), ``,`` the
 fields of one item (coordinates, options); white space is ignored except in a file name. A
 circle's or figure-eight's center and keys that the text leaves out come from the defaults given
-to :func:`parse_path` (e.g. a Setup's ``center``, ``radius``, ...). Examples::
+to :func:`parse_path` (e.g. the experiment's ``path.center``, ``path.radius``, ...). Examples::
 
     circle                                               the defaults' circle
     circle:0.45,0.15,0.37@radius=0.05,period=4
@@ -372,8 +372,9 @@ def parse_path(text: str, **circle_defaults: object) -> TaskPath:
     ``circle_defaults`` are the keywords of :class:`~lcp_control.trajectories.Circle`
     (``center`` [m], ``radius`` [m], ``period`` [s], ``plane``, ``ramp`` [s], ``phase`` [rad],
     ``grow``) used by ``circle`` and ``figure-eight`` where the text gives none; a default of
-    None counts as not given (a Setup's ``center=None``), a kind ignores the defaults it does
-    not take (a figure-eight takes no phase or grow), and the other kinds ignore them all.
+    None counts as not given (an experiment's ``path.center = none``), a kind ignores the
+    defaults it does not take (a figure-eight takes no phase or grow), and the other kinds
+    ignore them all.
 
     Raises:
         ParameterError: naming the text and what was expected (an unknown kind, a malformed

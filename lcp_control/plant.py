@@ -205,7 +205,7 @@ class ElectricPlant:
         change of :meth:`energy`; ``residual_fraction`` is what does not close, over ∫ u·I_a."""
         if not self.drive.energy:
             raise ParameterError("energy_balance needs a run with Drive(energy=True) "
-                                 "(Setup.energy_balance=True)")
+                                 "(plant.drive.energy = true)")
         s = result.plant_state
         stored = [self.energy(result.q[k], result.q_dot[k], result.current[k], s[k])
                   for k in (0, -1)]

@@ -26,9 +26,9 @@ or a name registered in the entry-point group ``lcp_control.laws``) makes the sc
 law whose own name starts with a model and a dash is named ``"exact-<law>"`` on the exact
 model. The built-in laws keep exactly the names of :data:`ALL_SCENARIOS`.
 
-The numbers behind each model (``uncertain_jacobian_scale``, ``kinematic_error``, ...) are
-fields of :class:`~lcp_control.choices.Setup`; :func:`lcp_control.stages.build_controller`
-turns a name into a controller.
+The numbers behind each model (``jacobian_scale``, ``link_error``, ...) are fields of the
+experiment's ``law.nominal`` (:class:`~lcp_control.experiment.NominalSpec`);
+:func:`lcp_control.stages.build_controller` turns a name into a controller.
 """
 
 from __future__ import annotations

@@ -92,6 +92,20 @@ def default_value(name: str, law: str = "legendre") -> float | int | None:
     return None if found is None or found.default is found.empty else found.default
 
 
+def law_parameter_kind(name: str) -> type:
+    """The type a swept law parameter takes: ``int`` where a built-in law's factory annotates
+    it so (the Legendre law's ``seed``), else ``float``."""
+    import typing
+
+    from .law_registry import LAWS, resolve_law
+
+    for law in LAWS:
+        hints = typing.get_type_hints(resolve_law(law).factory)
+        if hints.get(name) is int:
+            return int
+    return float
+
+
 def law_parameters(point: dict[str, float | int]) -> dict[str, float | int]:
     """The laws' parameters a point of a sweep sets: ``{"law.k": 2.0}`` → ``{"k": 2.0}``."""
     return {law_parameter(k): v for k, v in point.items() if law_parameter(k) is not None}
@@ -129,7 +143,7 @@ def parse_values(field: str, spec: str, option: str | None = None) -> tuple[floa
         if not law_parameter(field).isidentifier():
             raise ParameterError(f"{label}: expected law.NAME with NAME a parameter of a "
                                  f"law (a Python identifier)")
-        fields = {field: float}
+        fields = {field: law_parameter_kind(law_parameter(field))}
     else:
         fields = sweepable_fields()
         if field not in fields:

@@ -293,7 +293,7 @@ def _culprit(path: str, values: Mapping[str, Any], error: Exception) -> str:
     ``name value``), else the class's own path."""
     text = str(error)
     for key in values:
-        if re.search(rf"(^|[ .]){re.escape(key)}[ =]", text):
+        if re.search(rf"(^|[ .]){re.escape(key)}[=:]", text):
             return f"{path}.{key}" if path else key
     return path
 

@@ -2,7 +2,7 @@
 
 A result key that ends in a unit suffix is in that unit: ``_mm``, ``_m``, ``_m2s`` (m²·s),
 ``_ms`` (m·s), ``_V``, ``_V_per_s``, ``_s``, ``_Hz``, ``_A``, ``_rad``, ``_kg``; ``_fraction``
-and ``_ratio`` are dimensionless. The inputs a file repeats (the ``Setup`` fields, a
+and ``_ratio`` are dimensionless. The inputs a file repeats (a law's parameters, a
 controller's and a sensor's parameters) keep their Python names; their units are
 :data:`UNITS`, written into every ``results.json`` and ``summary.json`` as ``"units"``.
 
@@ -28,7 +28,7 @@ LAW_PREFIX = "law."
 
 #: The unit of every numeric input a result file repeats, by its key.
 UNITS: dict[str, str] = {
-    # Setup (lcp_control.choices.Setup) and lcp-bench
+    # the former flat setup's names, which law parameters and descriptions share, and lcp-bench
     "duration": "s", "dt": "s", "record_every": "steps", "center": "m", "radius": "m",
     "period": "s", "ramp": "s", "q_guess": "rad (m on a prismatic joint)",
     "q0": "rad (m on a prismatic joint)", "kp": "1/s", "gamma": "V²/m²", "lam": "m²/s",
@@ -83,7 +83,7 @@ WITHIN: dict[str, dict[str, str]] = {
     "path": {"center": "m", "radius": "m", "period": "s", "ramp": "s", "phase": "rad",
              "points": "m", "dwell": "s", "durations": "s", "v_max": "m/s", "a_max": "m/s²",
              "arrival_times": "s", "rows": _COUNT, "start": "s", "end": "s"},
-    # a registered law's parameters (Setup.law_parameters; a row's controller_parameters →
+    # a registered law's parameters (law.parameters; a row's controller_parameters →
     # law → parameters): their units are the law's own
     "law_parameters": {"*": _LAW},
     "law": {"*": _LAW},

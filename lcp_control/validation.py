@@ -2,7 +2,7 @@
 and what was expected.
 
 One definition per kind of value, shared by :mod:`lcp_control.choices` (a whole
-:class:`~lcp_control.choices.Setup`), :mod:`lcp_control.placement` (the explicit start pose,
+:class:`~lcp_control.experiment.Experiment`), :mod:`lcp_control.placement` (the explicit start pose,
 axes, plane and radius of an arm's circle), :mod:`lcp_control.sensing` (sensor models,
 sampling) and the controllers (gains, λ, β, bounds): a number in a range, a whole number, a
 vector of joint values, a configuration inside the joint limits, task axes the arm can serve, a

@@ -31,7 +31,8 @@ _LOCK, _STUDY, _RUNS = ".lock", "study.json", "runs"
 def study_parameters(experiment: Experiment, plan: StudyPlan | None = None) -> dict:
     """What must match for runs to be reused: the experiment's fields by dotted name, without
     its law and nominal model (the scenarios vary per run) and ``law.parameters`` (each run's
-    file name says those its law receives: :attr:`RunSpec.key`), without the swept fields, for a CSV or function path its description with the content's
+    file name says those its law receives: :attr:`RunSpec.key`), without the swept fields,
+    for a CSV or function path its description with the content's
     SHA-256, for each registered law of the study the SHA-256 of its module's source (a law
     whose code changed is a different law), and for a Monte-Carlo study the spreads and the
     seed of the draws (not their number: a larger N reuses the plants already run), as it

@@ -15,6 +15,7 @@ from .. import sweeps
 from ..engine import check_step
 from ..exceptions import ParameterError
 from ..experiment import Experiment
+from ..paths import CURVES, path_kind
 from ..files import file_stem
 from ..law_registry import check_law_parameters
 from ..loading import load_robot
@@ -24,6 +25,8 @@ from ..robot import Robot
 from ..scenarios import SCENARIOS, build_run, check_scenario, for_law, scenario_law
 from ..variations import VariationSpec
 
+#: The fields of the path that only a circle or figure-eight uses.
+CURVE_FIELDS = ("path.center", "path.radius", "path.period", "path.ramp")
 #: The basis size of a study that names none (the Legendre law's default, m = 11).
 DEFAULT_TERMS = 11
 
@@ -214,6 +217,11 @@ def plan_runs(
     plan = StudyPlan(experiment, cells, uses_basis, robot, sweep=tuple(sweep))
     for spec in {plan.spec(s, m).key: plan.spec(s, m) for s, m in cells}.values():
         build_run(spec.experiment, robot=robot, check_path=False)  # sizes vs basis
+    curve = path_kind(experiment.path.shape) in CURVES
+    unused = [name for name in sweeps.fields_of(sweep) if name in CURVE_FIELDS and not curve]
+    if unused:
+        raise ParameterError(f"--sweep {unused[0]}: a {path_kind(experiment.path.shape)} path "
+                             f"does not use it (a circle's or figure-eight's field)")
     # every swept value, on each scenario once; the path again where a swept field moves it
     moves_path = sweeps.moves_path(sweep)
     for point in plan.points if sweep else ():
