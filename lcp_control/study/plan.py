@@ -15,11 +15,11 @@ from .. import sweeps
 from ..engine import check_step
 from ..exceptions import ParameterError
 from ..experiment import Experiment
-from ..paths import CURVES, path_kind
 from ..files import file_stem
 from ..law_registry import check_law_parameters
 from ..loading import load_robot
 from ..motors import MotorSet
+from ..paths import CURVES, path_kind
 from ..plant import ElectricPlant
 from ..robot import Robot
 from ..scenarios import SCENARIOS, build_run, check_scenario, for_law, scenario_law
