@@ -61,9 +61,9 @@ def test_branch_is_reduced_to_the_tip_chain_and_others_locked():
         lc.load_robot(path, tip="right_tip", locked={"r2": 0.1})
 
 
-def _track(robot, q0, duration=4.0, **changes):
-    setup = scenarios.arm_setup(robot, q0=q0, duration=duration, **changes)
-    run = scenarios.build_run(setup, "nominal", robot=robot)
+def _track(robot, q0, duration=4.0):
+    experiment = scenarios.arm_experiment(robot, q0, changes={"sim.duration": duration})
+    run = scenarios.build_run(experiment, robot=robot)
     return run, run.simulate()
 
 
@@ -106,11 +106,12 @@ def test_six_and_seven_dof_arms_track_a_5cm_circle(name):
 
 def test_redundant_arm_posture_term_keeps_task_and_pulls_posture():
     robot = lc.load_robot("panda")
-    setup = scenarios.arm_setup(robot, duration=3.0)
-    run = scenarios.build_run(setup, "no-robust", robot=robot)
-    rest = np.asarray(setup.q0) + 0.3
-    ctrl = lc.TaskSpaceController(run.controller.nominal, setup.kp, posture_gain=2.0, posture=rest)
-    res = lc.Simulator(run.plant, ctrl, run.trajectory).run(3.0, setup.dt, run.q0)
+    experiment = scenarios.arm_experiment(robot, changes={"sim.duration": 3.0})
+    run = scenarios.build_run(experiment.with_scenario("no-robust"), robot=robot)
+    rest = np.asarray(experiment.start.q0) + 0.3
+    ctrl = lc.TaskSpaceController(run.controller.nominal, experiment.law.kp, posture_gain=2.0,
+                                  posture=rest)
+    res = lc.Simulator(run.plant, ctrl, run.trajectory).run(3.0, experiment.sim.dt, run.q0)
     plain = run.simulate()
     assert res.metrics()["final_error_mm"] < 2 * plain.metrics()["final_error_mm"] + 0.1
     assert np.linalg.norm(res.q[-1] - rest) < np.linalg.norm(plain.q[-1] - rest)
@@ -118,7 +119,7 @@ def test_redundant_arm_posture_term_keeps_task_and_pulls_posture():
 
 def test_needed_voltage_matches_the_closed_loop_voltage():
     """Inverse dynamics of the motor model (feasibility) vs the simulated nominal law."""
-    run = scenarios.build_run(scenarios.Setup(duration=4.0), "nominal")
+    run = scenarios.build_run(lc.Experiment().replace({"sim.duration": 4.0}))
     needed = required_voltage(run.plant, run.trajectory, run.q0, 4.0, dt=1e-3)
     res = run.simulate()
     k = res.t.searchsorted([1.0, 2.0, 3.0])
@@ -127,7 +128,7 @@ def test_needed_voltage_matches_the_closed_loop_voltage():
 
 
 def test_infeasible_path_names_joint_and_time():
-    run = scenarios.build_run(scenarios.Setup(duration=1.0), "nominal")
+    run = scenarios.build_run(lc.Experiment().replace({"sim.duration": 1.0}))
     fast = lc.Circle((0.45, 0.15, 0.37), 0.1, 0.5, ramp=0.2)
     with pytest.raises(lc.TrajectoryError, match=r"joint '\w+' would need -?\d+\.\d V at t = "):
         check_feasible(run.plant, fast, run.q0, 1.0)
@@ -141,8 +142,8 @@ def test_default_configuration_of_continuous_joints_is_a_configuration():
     middle = robot.middle()
     assert pin.isNormalized(robot.model, middle)  # (cos, sin) = (1, 0), not the limits' (0, 0)
     np.testing.assert_allclose(middle, [1.0, 0.0, 0.0, 0.0])
-    setup = scenarios.arm_setup(robot)
-    assert pin.isNormalized(robot.model, np.asarray(setup.q0))
+    experiment = scenarios.arm_experiment(robot)
+    assert pin.isNormalized(robot.model, np.asarray(experiment.start.q0))
 
 
 def test_unnormalised_initial_configuration_is_refused():
@@ -191,10 +192,11 @@ def test_arm_with_fewer_dof_than_task_axes_gets_axes_and_plane_from_its_jacobian
     # joints turning about one axis a move the tip orthogonally to a: the controlled axes must
     # be the other two, and the circle lies in their plane
     robot = lc.load_robot(_planar_urdf(tmp_path / "planar.urdf", axis))  # default axes 'xyz'
-    setup, placement = scenarios.arm_placement(robot, duration=3.0)
-    assert (placement.axes, placement.plane, setup.axes, setup.plane) == (plane,) * 4
+    experiment, placement = scenarios.arm_placement(robot, changes={"sim.duration": 3.0})
+    assert (placement.axes, placement.plane, experiment.robot.axes,
+            experiment.path.plane) == (plane,) * 4
     assert placement.robot.task_dim == 2 and placement.robot.model is robot.model
-    run = scenarios.build_run(setup, "nominal", robot=robot)
+    run = scenarios.build_run(experiment, robot=robot)
     res = run.simulate()
     assert res.metrics()["final_error_mm"] < 1.0
     _commanded_within_limits(res)
@@ -206,7 +208,7 @@ def test_planar_arm_with_three_joints_controls_the_two_axes_it_moves_in(tmp_path
     # nv = 3 = task axes, but J has rank 2 everywhere: its z row is zero
     robot = lc.load_robot(_planar_urdf(tmp_path / "planar3.urdf", "0 0 1", (0.3, 0.25, 0.1)))
     assert robot.nv == 3
-    setup, placement = scenarios.arm_placement(robot, duration=1.0)
+    _, placement = scenarios.arm_placement(robot, changes={"sim.duration": 1.0})
     assert placement.axes == "xy" and placement.plane == "xy"
     np.testing.assert_allclose(robot.task_jacobian(placement.q0)[2], 0.0, atol=1e-12)
 
@@ -214,16 +216,17 @@ def test_planar_arm_with_three_joints_controls_the_two_axes_it_moves_in(tmp_path
 def test_search_moves_on_when_the_default_circle_leaves_the_workspace():
     """finger_edu: the default pose cannot hold a 5 cm xy circle; another candidate can."""
     robot = lc.load_robot("finger_edu")
-    setup, placement = scenarios.arm_placement(robot)
+    experiment, placement = scenarios.arm_placement(robot)
     first, chosen = placement.attempts[0], placement.attempts[-1]
     assert placement.searched and "out of reach" in first.failure
     assert chosen.failure is None and placement.describe()["rejected"][0].startswith(first.pose)
     # the rejected candidate, asked for explicitly, is refused for the same reason
     with pytest.raises(lc.TrajectoryError, match=r"1 candidate tried") as info:
-        scenarios.arm_placement(robot, np.array(first.q0), radius=first.radius, plane=first.plane)
+        scenarios.arm_placement(robot, np.array(first.q0), changes={
+            "path.radius": first.radius, "path.plane": first.plane})
     assert first.failure in str(info.value)
     # the chosen one is tracked: the closed loop follows it within the voltage limits
-    res = scenarios.build_run(setup, "nominal", robot=placement.robot).simulate()
+    res = scenarios.build_run(experiment, robot=placement.robot).simulate()
     assert res.metrics()["final_error_mm"] < 1.0
     _commanded_within_limits(res)
 
@@ -231,31 +234,34 @@ def test_search_moves_on_when_the_default_circle_leaves_the_workspace():
 def test_explicit_start_pose_radius_and_plane_are_honoured():
     robot = lc.load_robot("ur5")
     q0 = np.array(READY_POSES["ur5"]) + 0.1
-    setup, placement = scenarios.arm_placement(robot, q0, radius=0.03, plane="xz")
+    experiment, placement = scenarios.arm_placement(robot, q0, changes={"path.radius": 0.03,
+                                                                        "path.plane": "xz"})
     assert (placement.pose, placement.radius, placement.plane) == ("given", 0.03, "xz")
     assert not placement.searched
-    np.testing.assert_array_equal(setup.q0, q0)
-    assert (setup.radius, setup.plane, setup.axes) == (0.03, "xz", "xyz")
+    np.testing.assert_array_equal(experiment.start.q0, q0)
+    assert (experiment.path.radius, experiment.path.plane, experiment.robot.axes) == (
+        0.03, "xz", "xyz")
 
 
-@pytest.mark.parametrize(("changes", "message"), [
-    ({"q0": np.array([0.1])}, r"q0=.*expected 2 numbers \(1 given\)"),
-    ({"q0": np.array([0.1, 2.9])}, r"q0\[1\] = 2\.9 is outside the limits \[-2\.8, 2\.8\] of "
-                                   r"joint 'j2'"),
-    ({"radius": -0.01}, r"radius=-0\.01: expected a finite number > 0"),
-    ({"axes": "xyz"}, r"axes='xyz' asks for 3 task coordinates.*2 degrees of freedom"),
-    ({"axes": "xy", "plane": "yz"}, r"plane='yz' moves the tip along \['z'\]"),
+@pytest.mark.parametrize(("q0", "changes", "message"), [
+    (np.array([0.1]), {}, r"q0=.*expected 2 numbers \(1 given\)"),
+    (np.array([0.1, 2.9]), {}, r"q0\[1\] = 2\.9 is outside the limits \[-2\.8, 2\.8\] of "
+                               r"joint 'j2'"),
+    (None, {"path.radius": -0.01}, r"radius=-0\.01: expected a finite number > 0"),
+    (None, {"robot.axes": "xyz"}, r"axes='xyz' asks for 3 task coordinates.*2 degrees of "
+                                  r"freedom"),
+    (None, {"robot.axes": "xy", "path.plane": "yz"}, r"plane='yz' moves the tip along \['z'\]"),
 ])
-def test_explicit_values_that_do_not_suit_the_arm_are_refused(changes, message):
+def test_explicit_values_that_do_not_suit_the_arm_are_refused(q0, changes, message):
     robot = lc.load_robot(ROBOTS / "planar2.urdf")
     with pytest.raises(lc.ParameterError, match=message):
-        scenarios.arm_placement(robot, duration=1.0, **changes)
+        scenarios.arm_placement(robot, q0, changes={"sim.duration": 1.0, **changes})
 
 
 def test_when_nothing_fits_the_message_lists_each_candidate_and_its_failure():
     robot = lc.load_robot(ROBOTS / "planar2.urdf")  # reach 0.55 m: a 1 m circle cannot fit
     with pytest.raises(lc.TrajectoryError) as info:
-        scenarios.arm_placement(robot, radius=1.0, duration=2.0)
+        scenarios.arm_placement(robot, changes={"path.radius": 1.0, "sim.duration": 2.0})
     lines = str(info.value).splitlines()
     assert lines[0].startswith("no circle fits 'planar2': ")
     tried = [line for line in lines if line.startswith("  ")]
@@ -265,7 +271,8 @@ def test_when_nothing_fits_the_message_lists_each_candidate_and_its_failure():
                for t in tried)
     # too fast for the motors: every candidate names the joint and the voltage it would need
     with pytest.raises(lc.TrajectoryError) as info:
-        scenarios.arm_placement(robot, period=0.3, radius=0.05, duration=2.0)
+        scenarios.arm_placement(robot, changes={"path.period": 0.3, "path.radius": 0.05,
+                                                "sim.duration": 2.0})
     tried = [line for line in str(info.value).splitlines() if line.startswith("  ")]
     peaks = [float(re.search(r"would need up to (\d+\.\d) V \(limit ±40 V\)", t).group(1))
              for t in tried]
@@ -285,7 +292,7 @@ def test_arm_example_runs_a_planar_arm_with_no_option_and_records_its_placement(
     summary = json.loads((tmp_path / "summary.json").read_text())
     placement = summary["placement"]
     assert (placement["axes"], placement["plane"], placement["radius"]) == ("xy", "xy", 0.05)
-    assert summary["parameters"]["q0"] == placement["q0"] and not placement["searched"]
+    assert summary["experiment"]["start"]["q0"] == placement["q0"] and not placement["searched"]
     nominal = next(r for r in summary["runs"] if r["scenario"] == "nominal")
     assert nominal["max_abs_voltage_command_V"] <= 40.0 and nominal["final_error_mm"] < 1.0
 
@@ -346,7 +353,7 @@ def _load_recording(*args, **kwargs) -> tuple[lc.Robot, list[str]]:
 def _task_rank_at_start(robot: lc.Robot, duration: float = 2.0) -> tuple[int, Placement]:
     """Rank of the tip's Jacobian on the controlled axes at the chosen start pose, and the
     placement (its circle)."""
-    _, placement = scenarios.arm_placement(robot, duration=duration)
+    _, placement = scenarios.arm_placement(robot, changes={"sim.duration": duration})
     jac = placement.robot.task_jacobian(placement.q0)[placement.robot.task_axes]
     values = np.linalg.svd(jac, compute_uv=False)
     return int(np.sum(values > 1e-3 * values[0])), placement
@@ -424,7 +431,7 @@ def test_default_tip_on_the_last_joints_axis_moves_to_a_frame_of_its_body(tmp_pa
     # a robot built by hand on that frame: no circle, and the message names the tips that work
     with pytest.raises(lc.TrajectoryError, match=r"tip frame 'tool' .* fewer than 2 directions.*"
                                                  r"tips that do: \['marker', 'l2_com'\]"):
-        scenarios.arm_placement(lc.Robot(robot.model, "tool"), duration=1.0)
+        scenarios.arm_placement(lc.Robot(robot.model, "tool"), changes={"sim.duration": 1.0})
 
 
 def test_double_pendulum_continuous_tracks_the_centre_of_mass_of_its_last_link():
@@ -464,7 +471,7 @@ def test_a_tip_on_the_axis_with_no_frame_off_it_is_kept_and_its_circle_refused(t
                                                  r"than 2 directions.*no link or operational "
                                                  r"frame of its chain does, nor any body's centre "
                                                  r"of mass"):
-        scenarios.arm_placement(robot, duration=1.0)
+        scenarios.arm_placement(robot, changes={"sim.duration": 1.0})
 
 
 def test_a_tip_on_the_last_axis_that_loses_no_direction_is_kept():

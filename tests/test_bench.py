@@ -26,8 +26,9 @@ import pytest
 
 import lcp_control
 from lcp_control import bench, files, load_robot, report
-from lcp_control.scenarios import PAPER_TERMS, SCENARIOS, Setup, build_run, paper_study
+from lcp_control.scenarios import PAPER_TERMS, SCENARIOS, Experiment, build_run, paper_study
 from lcp_control.study import TIMING_KEYS, StudyFolder, parse_sizes, plan_runs, plan_study
+from lcp_control.study.design import StudyDesign, read_design
 
 SHORT = ["--duration", "0.3", "--sizes", "11", "13"]
 EXAMPLES = Path(__file__).parent.parent / "examples"
@@ -55,6 +56,16 @@ def results(out: Path) -> dict:
     return json.loads((out / "results.json").read_text())
 
 
+def short(changes: dict | None = None) -> Experiment:
+    """The paper's experiment for 0.3 s, with ``changes`` (dotted fields)."""
+    return Experiment().replace({"sim.duration": 0.3, **(changes or {})})
+
+
+def experiment_of(out: Path) -> Experiment:
+    """The experiment a study's results.json records, read back."""
+    return Experiment.from_data(results(out)["experiment"])
+
+
 @pytest.fixture(scope="module")
 def serial(tmp_path_factory) -> Path:
     """The short study of every scenario, run serially once for the whole module."""
@@ -80,12 +91,16 @@ def test_sizes_lists_and_inclusive_ranges(tokens, sizes):
 
 def test_defaults_are_the_papers_study():
     args = bench.build_parser().parse_args([])
-    setup = bench.setup_from_args(args, load_robot("scara"))
-    assert setup == Setup()
-    plan = plan_study(setup, parse_sizes(args.sizes), args.scenarios)
+    experiment = bench.experiment_from_args(args, load_robot("scara"))
+    assert experiment == Experiment() and experiment.law.parameters == {}
+    assert args.sizes is None and args.scenarios is None  # the design's defaults, then
+    design = StudyDesign()
+    plan = plan_study(experiment, design.sizes, design.scenarios)
     assert plan.sizes == PAPER_TERMS
     assert plan.scenarios == SCENARIOS
-    assert args.jobs == 1 and args.format == "table" and args.basis == "legendre"
+    assert args.jobs == 1 and args.format == "table"
+    assert {build_run(spec.experiment).basis for spec in plan.runs
+            if spec.scenario == "nominal"} == {"legendre"}
     # 5 sizes × 6 scenarios in the table; the basis-free scenarios are simulated once each.
     assert plan.uses_basis == {"nominal": True, "uncertain": True, "no-robust": False,
                                "conventional": False, "uncertain-no-robust": False,
@@ -106,7 +121,12 @@ def test_study_writes_runs_csv_json_and_plot(serial):
         "lcp_control": lcp_control.__version__, "pinocchio": pin.__version__,
         "numpy": np.__version__, "python": doc["versions"]["python"],
     }
-    assert doc["setup"] == json.loads(json.dumps(Setup(duration=0.3).to_dict()))
+    assert doc["experiment"] == json.loads(json.dumps(short().to_data()))
+    assert experiment_of(serial) == short()
+    # experiment.toml: the same experiment and the study's design, to run it again
+    experiment, design = read_design(serial / "experiment.toml")
+    assert experiment == short()
+    assert (design.sizes, design.scenarios, design.sweep) == ((11, 13), SCENARIOS, {})
     assert doc["sizes"] == [11, 13] and doc["scenarios"] == list(SCENARIOS)
     rows = doc["rows"]
     assert [(r["terms"], r["scenario"]) for r in rows] == [
@@ -197,7 +217,7 @@ def test_one_table_for_study_rows_and_plain_runs(serial):
 @pytest.mark.parametrize("basis", ["chebyshev", "fourier"])
 def test_other_bases(tmp_path, capsys, basis):
     code, _, _ = run_cli(capsys, "--duration", "0.2", "--sizes", "11", "--scenarios", "nominal",
-                         "--basis", basis, "--out", tmp_path)
+                         "--set", f"law.basis={basis}", "--out", tmp_path)
     assert code == 0
     [row] = results(tmp_path)["rows"]
     assert row["basis"] == basis and row["name"] == f"nominal-{basis}-11"
@@ -208,14 +228,14 @@ def test_duration_dt_and_seed(tmp_path, capsys, serial):
     base = ["--sizes", "11", "--scenarios", "nominal", "--duration", "0.3"]
     assert run_cli(capsys, *base, "--dt", "5e-4", "--out", tmp_path / "dt")[0] == 0
     doc = results(tmp_path / "dt")
-    assert doc["setup"]["dt"] == 5e-4 and doc["setup"]["duration"] == 0.3
-    # each option reaches the run: the CLI's row is the direct run of that setup
-    direct = build_run(Setup(duration=0.3, dt=5e-4), "nominal").simulate().metrics()
+    assert doc["experiment"]["sim"]["dt"] == 5e-4 and doc["experiment"]["sim"]["duration"] == 0.3
+    # each option reaches the run: the CLI's row is the direct run of that experiment
+    direct = build_run(short({"sim.dt": 5e-4})).simulate().metrics()
     assert doc["rows"][0]["C_f_mm"] == pytest.approx(direct["C_f_mm"], rel=1e-12)
-    assert run_cli(capsys, *base, "--seed", "7", "--out", tmp_path / "seed")[0] == 0
+    assert run_cli(capsys, *base, "--set", "law.seed=7", "--out", tmp_path / "seed")[0] == 0
     seeded = results(tmp_path / "seed")
-    assert seeded["setup"]["seed"] == 7
-    direct = build_run(Setup(duration=0.3, seed=7), "nominal").simulate().metrics()
+    assert seeded["experiment"]["law"]["parameters"]["seed"] == 7
+    direct = build_run(short({"law.seed": 7})).simulate().metrics()
     assert seeded["rows"][0]["C_f_mm"] == pytest.approx(direct["C_f_mm"], rel=1e-12)
     # and the defaults would have given another number
     assert results(serial)["rows"][0]["C_f_mm"] != pytest.approx(direct["C_f_mm"], rel=1e-6)
@@ -226,7 +246,8 @@ def test_robot_by_example_robot_data_name(tmp_path, capsys):
                            "--scenarios", "nominal", "--out", tmp_path)
     assert code == 0, err
     doc = results(tmp_path)
-    assert doc["setup"]["robot"] == "ur5" and doc["setup"]["center"] is None
+    experiment = experiment_of(tmp_path)
+    assert experiment.robot.source == "ur5" and experiment.path.center is None
     assert doc["rows"][0]["robot"] == "ur5" and not doc["rows"][0]["diverged"]
 
 
@@ -234,7 +255,7 @@ def test_robot_tip_frame_option(tmp_path, capsys):
     code, _, err = run_cli(capsys, "--robot", "ur5", "--tip", "wrist_3_link", "--duration", "0.2",
                            "--sizes", "11", "--scenarios", "nominal", "--out", tmp_path)
     assert code == 0, err
-    assert results(tmp_path)["setup"]["tip"] == "wrist_3_link"
+    assert results(tmp_path)["experiment"]["robot"]["tip"] == "wrist_3_link"
 
 
 def test_robot_from_a_urdf_path(tmp_path, capsys):
@@ -247,7 +268,8 @@ def test_robot_from_a_urdf_path(tmp_path, capsys):
     assert code == 0, err
     doc = results(tmp_path)
     assert doc["rows"][0]["robot"] == "ur5"
-    assert doc["setup"]["robot"] == str(urdf) and doc["setup"]["center"] is None
+    experiment = experiment_of(tmp_path)
+    assert experiment.robot.source == str(urdf) and experiment.path.center is None
 
 
 def test_html_page_of_the_best_run(tmp_path, capsys):
@@ -298,13 +320,22 @@ def test_folder_of_other_parameters_is_refused_unless_forced(serial, tmp_path, c
     base = ["--duration", "0.3", "--sizes", "11", "--scenarios", "nominal", "--out", out]
     assert run_cli(capsys, *base)[0] == 0
     before = (out / "results.json").read_bytes()
-    code, _, err = run_cli(capsys, *base, "--seed", "3")
+    code, _, err = run_cli(capsys, *base, "--set", "sensing.seed=3")
     assert code == 2
     assert "lcp-bench: error:" in err and "different parameters" in err
-    assert "seed: 0 -> 3" in err and "--force" in err
+    assert "sensing.seed: 0 -> 3" in err and "--force" in err
     assert (out / "results.json").read_bytes() == before
-    assert run_cli(capsys, *base, "--seed", "3", "--force")[0] == 0
-    assert results(out)["setup"]["seed"] == 3
+    assert run_cli(capsys, *base, "--set", "sensing.seed=3", "--force")[0] == 0
+    assert results(out)["experiment"]["sensing"]["seed"] == 3
+    # a law's parameter is no parameter of the folder: the run's file name carries it, so
+    # another value is another run beside the first, which stays
+    first = identity(out / "runs" / "nominal-legendre-11.json")
+    code, out_text, err = run_cli(capsys, *base, "--set", "sensing.seed=3", "--set", "law.seed=3")
+    assert code == 0, err
+    assert "1 runs simulated, 0 reused" in out_text
+    assert identity(out / "runs" / "nominal-legendre-11.json") == first
+    assert (out / "runs" / "nominal-legendre-11[seed=3].json").exists()
+    assert results(out)["experiment"]["law"]["parameters"]["seed"] == 3
 
 
 def test_concurrent_study_is_refused(tmp_path, capsys):
@@ -499,7 +530,7 @@ with StudyFolder(folder).locked():
 
 def test_paper_runs_as_a_study():
     """The example's study: the paper's runs and the full grid, rows by size, one run per row."""
-    plan = plan_runs(Setup(duration=0.3), paper_study())
+    plan = plan_runs(short(), paper_study())
     assert plan.cells == (("nominal", 11), ("uncertain", 11), ("no-robust", 11),
                           ("conventional", 11), ("uncertain-no-robust", 11),
                           ("uncertain-conventional", 11), ("nominal", 13), ("nominal", 15),
@@ -517,7 +548,7 @@ def test_paper_runs_as_a_study():
 )
 def test_bad_runs_are_refused_before_any_simulation(cells, message):
     with pytest.raises(lcp_control.LcpError, match=re.escape(message)):
-        plan_runs(Setup(duration=0.3), cells)
+        plan_runs(short(), cells)
 
 
 # --- bad arguments: exit 2 with a message, never a traceback --------------------------------------
@@ -530,34 +561,38 @@ def test_bad_runs_are_refused_before_any_simulation(cells, message):
         (["--sizes", "11:19:0"], "step must be"),
         (["--sizes", "2000"], "terms=2000"),
         (["--scenarios", "nominal", "robust"], "Scenario 'robust' does not exist"),
-        (["--basis", "hermite"], "basis 'hermite' is not known"),
-        (["--dt", "0"], "dt=0.0"),
-        (["--dt", "-0.001"], "dt=-0.001"),
-        (["--duration", "0"], "duration=0.0"),
-        (["--duration", "-2"], "duration=-2.0"),
+        (["--set", "law.basis=hermite"], "basis 'hermite' is not known"),
+        (["--dt", "0"], "sim.dt=0.0"),
+        (["--dt", "-0.001"], "sim.dt=-0.001"),
+        (["--duration", "0"], "sim.duration=0.0"),
+        (["--duration", "-2"], "sim.duration=-2.0"),
         (["--robot", "no-such-robot"], "no-such-robot"),
         (["--jobs", "0"], "--jobs 0"),
         (["--robot", "ur5", "--tip", "tool00"], "Did you mean 'tool0'?"),
-        (["--current-noise", "-0.1"], "current_noise=-0.1"),
-        (["--position-noise", "x"], "'x' is not a number"),
-        (["--rate", "1000"], "above the simulation's 1/dt = 500 Hz"),
-        (["--rate", "300"], "not a whole multiple of dt"),
-        (["--encoder-counts", "0"], "encoder_counts=0"),
-        (["--adc-bits", "0"], "adc_bits=0"),
-        (["--disturbance-bound", "-1"], "disturbance_bound=-1"),
-        (["--estimator", "difference"], "needs digital control"),
-        (["--delay", "1"], "delay=1"),
-        (["--disturbance", "ramp:1"], "unknown kind 'ramp'"),
-        (["--disturbance", "step:1"], "expected step:AMPLITUDE@TIME"),
+        (["--set", "sensing.i.noise=-0.1"], "sensing.i.noise: SensorModel.noise=-0.1"),
+        (["--set", "sensing.x.noise=x"], "sensing.x.noise = 'x': expected a number"),
+        (["--set", "sampling.rate=1000"], "above the simulation's 1/dt = 500 Hz"),
+        (["--set", "sampling.rate=300"], "not a whole multiple of dt"),
+        (["--set", "sensing.q.counts=0"], "sensing.q.counts: SensorModel encoder counts=0"),
+        (["--set", "sensing.i.bits=0"], "sensing.i.bits: SensorModel ADC bits=0"),
+        (["--set", "law.disturbance_bound=-1"], "disturbance_bound=-1"),
+        (["--set", "sensing.estimator=difference"], "needs digital control"),
+        # a delay is digital control's: without a rate there is none
+        (["--set", "sampling.delay=1"], "sampling.rate: required"),
+        (["--set", "plant.disturbance=ramp:1"], "unknown kind 'ramp'"),
+        (["--set", "plant.disturbance=step:1"], "expected step:AMPLITUDE@TIME"),
+        (["--set", "nosuch.field=1"], "nosuch: unknown field"),
         (["--sweep", "nosuch=1,2"], "nosuch: unknown field"),
-        (["--sweep", "robot=1,2"], "robot: not a numeric field"),
-        (["--sweep", "terms=11,13"], "give them with --sizes"),
-        (["--sweep", "gamma=1e5:1e3:log:3"], "empty range"),
-        (["--sweep", "gamma=1:2:lin:0"], "empty range"),
-        (["--sweep", "gamma=0:1e3:log:3"], "log range needs bounds > 0"),
-        (["--sweep", "gamma"], "expected FIELD=VALUES"),
-        (["--sweep", "seed=0.5,1"], "not a whole number"),
-        (["--current-noise", "0,0.1", "--sweep", "current_noise=0,1"], "swept twice"),
+        (["--sweep", "gamma=1,2"], "gamma: this field is now 'law.gamma'"),
+        (["--sweep", "robot.source=1,2"], "robot.source holds no number"),
+        (["--sweep", "law.terms=11,13"], "give them with --sizes"),
+        (["--sweep", "law.gamma=1e5:1e3:log:3"], "empty range"),
+        (["--sweep", "law.gamma=1:2:lin:0"], "empty range"),
+        (["--sweep", "law.gamma=0:1e3:log:3"], "log range needs bounds > 0"),
+        (["--sweep", "law.gamma"], "expected FIELD=VALUES"),
+        (["--sweep", "law.seed=0.5,1"], "not a whole number"),
+        (["--sweep", "sensing.seed=0.5,1"], "not a whole number"),
+        (["--sweep", "sensing.i.noise=0,0.1", "--sweep", "sensing.i.noise=0,1"], "given twice"),
     ],
 )
 def test_bad_arguments_exit_2_with_a_message(tmp_path, capsys, args, message):
@@ -586,71 +621,76 @@ def test_console_entry_point_exit_code(tmp_path):
 
 def test_gamma_and_lambda_reach_the_law(tmp_path, capsys):
     base = ["--sizes", "11", "--scenarios", "nominal", "--duration", "0.3"]
-    assert run_cli(capsys, *base, "--gamma", "1e4", "--lam", "1e-3", "--out", tmp_path)[0] == 0
+    assert run_cli(capsys, *base, "--set", "law.gamma=1e4", "--set", "law.lam=1e-3",
+                   "--out", tmp_path)[0] == 0
     doc = results(tmp_path)
-    assert (doc["setup"]["gamma"], doc["setup"]["lam"]) == (1e4, 1e-3)
+    given = doc["experiment"]["law"]["parameters"]
+    assert (given["gamma"], given["lam"]) == (1e4, 1e-3)
     row = doc["rows"][0]
     assert (row["controller_parameters"]["gamma"], row["controller_parameters"]["lambda"]) == (
         1e4, 1e-3)
-    direct = build_run(Setup(duration=0.3, gamma=1e4, lam=1e-3), "nominal").simulate().metrics()
+    direct = build_run(short({"law.gamma": 1e4, "law.lam": 1e-3})).simulate().metrics()
     assert row["C_f_mm"] == pytest.approx(direct["C_f_mm"], rel=1e-12)
 
 
 def test_bound_norm_reaches_the_conventional_law(tmp_path, capsys):
     base = ["--sizes", "11", "--scenarios", "uncertain-conventional", "--duration", "0.3"]
-    assert run_cli(capsys, *base, "--bound-norm", "spectral", "--out", tmp_path)[0] == 0
+    assert run_cli(capsys, *base, "--set", "law.bound_norm=spectral", "--out", tmp_path)[0] == 0
     row = results(tmp_path)["rows"][0]
     assert row["controller_parameters"]["matrix_norm"] == "spectral"
-    direct = build_run(Setup(duration=0.3, bound_norm="spectral"),
-                       "uncertain-conventional").simulate().metrics()
-    frobenius = build_run(Setup(duration=0.3), "uncertain-conventional").simulate().metrics()
+    conventional = short().with_scenario("uncertain-conventional")
+    direct = build_run(conventional.replace({"law.bound_norm": "spectral"})).simulate().metrics()
+    frobenius = build_run(conventional).simulate().metrics()
     assert row["C_f_mm"] == pytest.approx(direct["C_f_mm"], rel=1e-12)
     assert direct["C_f_mm"] != frobenius["C_f_mm"]
-    with pytest.raises(lcp_control.ParameterError, match=r"Setup.bound_norm='max'"):
-        build_run(Setup(duration=0.3, bound_norm="max"), "conventional")
+    with pytest.raises(lcp_control.ParameterError, match=r"matrix_norm='max': expected one of"):
+        build_run(short({"law.bound_norm": "max"}).with_scenario("conventional"))
 
 
 # --- sweeps and the sensing options ---------------------------------------------------------------
 def test_sweep_parsing():
     from lcp_control.sweeps import parse_sweep, points
 
-    sweep = parse_sweep(["gamma=1e3:1e5:log:3", "current_noise=0,0.01", "noise_seed=0:4:lin:5"])
-    assert sweep[0] == ("gamma", (1e3, 1e4, 1e5))
-    assert sweep[1] == ("current_noise", (0.0, 0.01))
-    assert sweep[2] == ("noise_seed", (0, 1, 2, 3, 4))
+    sweep = parse_sweep(["law.gamma=1e3:1e5:log:3", "sensing.i.noise=0,0.01",
+                         "sensing.seed=0:4:lin:5"])
+    assert sweep[0] == ("law.gamma", (1e3, 1e4, 1e5))
+    assert sweep[1] == ("sensing.i.noise", (0.0, 0.01))
+    assert sweep[2] == ("sensing.seed", (0, 1, 2, 3, 4))
     assert all(isinstance(v, int) for v in sweep[2][1])
     grid = points(sweep)
-    assert len(grid) == 3 * 2 * 5 and grid[0] == {"gamma": 1e3, "current_noise": 0.0,
-                                                  "noise_seed": 0}
-    assert parse_sweep(["lam=1e-5:1e-3:lin:3"])[0][1] == pytest.approx((1e-5, 5.05e-4, 1e-3))
+    assert len(grid) == 3 * 2 * 5 and grid[0] == {"law.gamma": 1e3, "sensing.i.noise": 0.0,
+                                                  "sensing.seed": 0}
+    assert parse_sweep(["law.lam=1e-5:1e-3:lin:3"])[0][1] == pytest.approx(
+        (1e-5, 5.05e-4, 1e-3))
     assert points(()) == [{}]
 
 
 def test_sweep_study_runs_every_point_and_resumes(tmp_path, capsys):
     """A sweep of two noise levels × two seeds: one row per point and scenario, carrying its
     values; the same command again reuses every run; the rows equal direct runs."""
+    noise, seed = "sensing.i.noise", "sensing.seed"
     args = ["--sizes", "11", "--scenarios", "nominal", "conventional", "--duration", "0.3",
-            "--rate", "500", "--estimator", "dirty", "--current-noise", "0,0.05",
-            "--noise-seed", "0,1", "--out", tmp_path]
+            "--set", "sampling.rate=500", "--set", "sensing.estimator=dirty",
+            "--sweep", f"{noise}=0,0.05", "--sweep", f"{seed}=0,1", "--out", tmp_path]
     code, out, _ = run_cli(capsys, *args)
-    assert code == 0 and "current_noise" in out.splitlines()[0]
+    assert code == 0 and noise in out.splitlines()[0]
     rows = results(tmp_path)["rows"]
     assert len(rows) == 2 * 2 * 2
-    assert {(r["current_noise"], r["noise_seed"], r["scenario"]) for r in rows} == {
+    assert {(r[noise], r[seed], r["scenario"]) for r in rows} == {
         (n, s, c) for n in (0.0, 0.05) for s in (0, 1) for c in ("nominal", "conventional")}
     assert len({r["key"] for r in rows}) == 8
     for row in rows:
-        direct = build_run(Setup(duration=0.3, rate=500.0, estimator="dirty",
-                                 current_noise=row["current_noise"],
-                                 noise_seed=row["noise_seed"]), row["scenario"]).simulate()
+        direct = build_run(short({"sampling.rate": 500.0, "sensing.estimator": "dirty",
+                                  noise: row[noise], seed: row[seed]}
+                                 ).with_scenario(row["scenario"])).simulate()
         assert row["C_f_mm"] == pytest.approx(direct.metrics()["C_f_mm"], rel=1e-12)
-        assert row["sensing"]["sensors"]["i"]["noise"] == row["current_noise"]
-    noisy = {r["noise_seed"]: r["C_f_mm"] for r in rows
-             if r["scenario"] == "conventional" and r["current_noise"] > 0}
+        assert row["sensing"]["sensors"]["i"]["noise"] == row[noise]
+    noisy = {r[seed]: r["C_f_mm"] for r in rows
+             if r["scenario"] == "conventional" and r[noise] > 0}
     assert noisy[0] != noisy[1]  # the seed reaches the noise
     with open(tmp_path / "results.csv", newline="") as handle:
         header = next(csv.reader(handle))
-    assert "current_noise" in header and "noise_seed" in header
+    assert noise in header and seed in header
     assert (tmp_path / "results.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"  # the maps
     code, out, _ = run_cli(capsys, *args)
     assert code == 0 and "0 runs simulated, 8 reused" in out
@@ -659,13 +699,13 @@ def test_sweep_study_runs_every_point_and_resumes(tmp_path, capsys):
 def test_map_grid_and_default_position():
     from lcp_control import maps
 
-    rows = [{"scenario": "nominal", "gamma": g, "lam": lam, "C_f_mm": g * lam,
+    axes = ("law.gamma", "law.lam")
+    rows = [{"scenario": "nominal", axes[0]: g, axes[1]: lam, "C_f_mm": g * lam,
              "saturation_fraction": [0.0, float(g > 2)]}
             for g in (1.0, 2.0, 4.0) for lam in (0.1, 0.2)]
-    cost = maps.grid(rows, "nominal", ("gamma", "lam"), ((1.0, 2.0, 4.0), (0.1, 0.2)), "C_f_mm")
+    cost = maps.grid(rows, "nominal", axes, ((1.0, 2.0, 4.0), (0.1, 0.2)), "C_f_mm")
     np.testing.assert_allclose(cost, [[0.1, 0.2, 0.4], [0.2, 0.4, 0.8]])
-    saturated = maps.grid(rows, "nominal", ("gamma", "lam"), ((1.0, 2.0, 4.0), (0.1, 0.2)),
-                          "saturation")
+    saturated = maps.grid(rows, "nominal", axes, ((1.0, 2.0, 4.0), (0.1, 0.2)), "saturation")
     np.testing.assert_array_equal(saturated, [[0, 0, 1], [0, 0, 1]])
     assert maps.position(2.0 * 2**0.5, (1.0, 2.0, 4.0)) == pytest.approx(1.5)  # log axis
     assert maps.position(1.5, (1.0, 2.0, 3.0)) == pytest.approx(0.5)  # linear axis
@@ -675,36 +715,38 @@ def test_map_grid_and_default_position():
 def test_sweep_plans_check_every_size_and_the_moved_path():
     """Planning a sweep checks what a plan without one checks: every basis size, and the path
     again at every point of a field that moves it."""
-    gamma = (("gamma", (1e3, 1e4)),)
+    gamma = (("law.gamma", (1e3, 1e4)),)
     with pytest.raises(lcp_control.ParameterError, match="terms=2000"):
-        plan_study(Setup(duration=0.3), [5, 2000], ["nominal"], sweep=gamma)
-    setup = Setup(center=(0.3, 0.15, 0.37), radius=0.05)  # 10 s: two whole turns
-    plan_study(setup, [11], ["nominal"])  # the base path fits
+        plan_study(short(), [5, 2000], ["nominal"], sweep=gamma)
+    # 10 s: two whole turns
+    experiment = Experiment().replace({"path.center": (0.3, 0.15, 0.37), "path.radius": 0.05})
+    plan_study(experiment, [11], ["nominal"])  # the base path fits
     with pytest.raises(lcp_control.TrajectoryError, match="leaves the workspace"):
-        plan_study(setup, [11], ["nominal"], sweep=(("radius", (0.05, 0.15)),))
+        plan_study(experiment, [11], ["nominal"], sweep=(("path.radius", (0.05, 0.15)),))
 
 
 def test_sweep_file_names_keep_every_value_apart():
     from lcp_control.sweeps import label, parse_sweep, points
 
-    sweep = parse_sweep(["gamma=1e5:1.00001e5:lin:3"])
+    sweep = parse_sweep(["law.gamma=1e5:1.00001e5:lin:3"])
     labels = [label(p) for p in points(sweep)]
-    assert len(set(labels)) == 3 and labels[0] == "gamma=100000.0"
+    assert len(set(labels)) == 3 and labels[0] == "law.gamma=100000.0"
     assert float(labels[1].split("=")[1]) == sweep[0][1][1]  # exact, read back
 
 
 def test_sweep_over_a_legendre_only_field_runs_basis_free_laws_once(tmp_path, capsys):
     """γ is read by the Legendre law only: the conventional law's run is the same at every γ,
     so it is simulated once and its row repeated; the Legendre rows differ."""
-    plan = plan_study(Setup(duration=0.3), [11], ["nominal", "conventional"],
-                      sweep=(("gamma", (1e3, 1e4, 1e5)),))
+    plan = plan_study(short(), [11], ["nominal", "conventional"],
+                      sweep=(("law.gamma", (1e3, 1e4, 1e5)),))
     assert sorted(r.key for r in plan.runs) == sorted(
-        ["conventional"] + [f"nominal-legendre-11@gamma={g!r}" for g in (1e3, 1e4, 1e5)])
+        ["conventional"] + [f"nominal-legendre-11@law.gamma={g!r}" for g in (1e3, 1e4, 1e5)])
     code, out, _ = run_cli(capsys, "--sizes", "11", "--scenarios", "nominal", "conventional",
-                           "--duration", "0.3", "--sweep", "gamma=1e3,1e4,1e5", "--out", tmp_path)
+                           "--duration", "0.3", "--sweep", "law.gamma=1e3,1e4,1e5",
+                           "--out", tmp_path)
     assert code == 0 and "4 runs simulated" in out
     rows = results(tmp_path)["rows"]
-    assert [r["gamma"] for r in rows if r["scenario"] == "conventional"] == [1e3, 1e4, 1e5]
+    assert [r["law.gamma"] for r in rows if r["scenario"] == "conventional"] == [1e3, 1e4, 1e5]
     assert len({r["C_f_mm"] for r in rows if r["scenario"] == "conventional"}) == 1
     assert len({r["C_f_mm"] for r in rows if r["scenario"] == "nominal"}) == 3
 

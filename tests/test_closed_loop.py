@@ -1,4 +1,4 @@
-"""Closed-loop behaviour of the paper's setup (short runs) and the integrator's convergence."""
+"""Closed-loop behaviour of the paper's experiment (short runs) and the integrator's convergence."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from feedback_probe import Reading  # tests/feedback_probe.py
 import lcp_control as lc
 from lcp_control import scenarios, study
 
-SHORT = scenarios.Setup(duration=2.0)
+SHORT = lc.Experiment().replace({"sim.duration": 2.0})
 
 
 @pytest.fixture(scope="module")
@@ -17,10 +17,10 @@ def recorded_runs():
     """Each scenario's 2 s run, and the feedback signals its law read while running."""
     out = {}
     for scenario in scenarios.SCENARIOS:
-        run = scenarios.build_run(SHORT, scenario)
+        run = scenarios.build_run(SHORT.with_scenario(scenario))
         law = Reading(run.controller)
-        result = lc.Simulator(run.plant, law, run.trajectory).run(SHORT.duration, SHORT.dt,
-                                                                   run.q0)
+        result = lc.Simulator(run.plant, law, run.trajectory).run(SHORT.sim.duration,
+                                                                   SHORT.sim.dt, run.q0)
         out[scenario] = (result, law.read)
     return out
 
@@ -57,7 +57,8 @@ def test_each_law_reads_the_feedback_the_paper_gives_it(recorded_runs, scenario)
     test_controllers by poisoning each with NaN."""
     _, read = recorded_runs[scenario]
     assert read == PAPER_FEEDBACK[scenario]
-    run = scenarios.build_run(SHORT.replace(duration=0.1, position_bias=1e-9), scenario)
+    short = SHORT.replace({"sim.duration": 0.1, "sensing.x.bias": 1e-9})
+    run = scenarios.build_run(short.with_scenario(scenario))
     seen = run.simulate().measured  # signals that were NaN at every sample are left out
     assert set(seen) == PAPER_FEEDBACK[scenario]
     assert all(np.all(np.isfinite(values)) for values in seen.values())
@@ -81,8 +82,8 @@ def test_conventional_bound_is_recorded_at_every_sample(short_runs):
 
 def test_rk4_step_is_converged():
     """C_f at the default dt agrees with dt/4 within 1 % (the issue's convergence criterion)."""
-    coarse = scenarios.build_run(SHORT, "nominal").simulate()
-    fine = scenarios.build_run(SHORT.replace(dt=SHORT.dt / 4), "nominal").simulate()
+    coarse = lc.simulate(SHORT)
+    fine = lc.simulate(SHORT.replace({"sim.dt": SHORT.sim.dt / 4}))
     assert coarse.metrics()["C_f_mm"] == pytest.approx(fine.metrics()["C_f_mm"], rel=1e-2)
 
 
@@ -106,9 +107,9 @@ def test_rk4_is_fourth_order_on_the_plant():
 
 
 def test_same_seed_is_bit_identical_and_seed_matters():
-    a = scenarios.build_run(SHORT.replace(duration=0.5), "nominal").simulate()
-    b = scenarios.build_run(SHORT.replace(duration=0.5), "nominal").simulate()
-    c = scenarios.build_run(SHORT.replace(duration=0.5, seed=7), "nominal").simulate()
+    a = lc.simulate(SHORT.replace({"sim.duration": 0.5}))
+    b = lc.simulate(SHORT.replace({"sim.duration": 0.5}))
+    c = lc.simulate(SHORT.replace({"sim.duration": 0.5, "law.seed": 7}))
     np.testing.assert_array_equal(a.voltage, b.voltage)
     np.testing.assert_array_equal(a.coefficients, b.coefficients)
     assert not np.array_equal(a.coefficients[0], c.coefficients[0])
@@ -156,21 +157,21 @@ def test_bad_step_and_duration(scara_plant, dt, duration, message):
 
 
 def test_unreachable_path_is_reported_before_simulating():
-    bad = scenarios.Setup(center=(1.2, 0.0, 0.37))
+    bad = lc.Experiment().replace({"path.center": (1.2, 0.0, 0.37)})
     with pytest.raises(lc.TrajectoryError, match=r"not reachable by 'scara'.*mm away"):
-        scenarios.build_run(bad, "nominal")
+        scenarios.build_run(bad)
 
 
 def test_unknown_scenario_lists_names():
     with pytest.raises(lc.LcpError, match=r"Scenario 'robust' does not exist.*'no-robust'"):
-        scenarios.build_run(SHORT, "robust")
+        scenarios.build_run(SHORT.with_scenario("robust"))
 
 
 def test_paper_relations_on_the_full_study(tmp_path):
     """The relations the paper reports, on the default 10 s study, for every member of each
     cell's start-perturbation ensemble (lcp_control.study.ensemble): a relation must not hang
     on the digits of one chaotic run (≈ 15 s of CPU)."""
-    plan = study.plan_runs(scenarios.Setup(), scenarios.paper_study())
+    plan = study.plan_runs(lc.Experiment(), scenarios.paper_study())
     result = study.run_study(plan, tmp_path, ensemble=True)
     rows = {row["name"]: row for row in result.rows}
 
@@ -214,9 +215,10 @@ def test_initial_configuration_outside_limits_is_refused(scara_plant):
 
 def test_path_leaving_the_workspace_is_reported_before_simulating():
     # starts 0.67 m from the axis (reachable), swings out to 0.78 m > 0.7 m reach
-    bad = scenarios.Setup(center=(0.2, 0.45, 0.37), radius=0.3, q_guess=(0.5, 0.5, 0.1))
+    bad = lc.Experiment().replace({"path.center": (0.2, 0.45, 0.37), "path.radius": 0.3,
+                                   "start.guess": (0.5, 0.5, 0.1)})
     with pytest.raises(lc.TrajectoryError, match=r"leaves the workspace of 'scara': at t = .* mm"):
-        scenarios.build_run(bad, "nominal")
+        scenarios.build_run(bad)
 
 
 def test_coarse_step_warns_with_the_reason(scara_plant):
@@ -228,7 +230,7 @@ def test_coarse_step_warns_with_the_reason(scara_plant):
         lc.Simulator(scara_plant, ctrl, traj).run(0.1, 4e-3, np.array([0.1, 1.0, 0.1]))
     assert seen[0].filename == __file__
     with pytest.warns(UserWarning, match=match) as seen:
-        scenarios.build_run(SHORT.replace(dt=4e-3), "nominal")
+        scenarios.build_run(SHORT.replace({"sim.dt": 4e-3}))
     assert seen[0].filename == __file__
 
 

@@ -418,9 +418,12 @@ def test_backlash_transmits_no_torque_inside_its_dead_zone(disk):
 
 
 #: Realistic drive levels of the study (examples/actuator_study.py), motor side.
-FRICTION = {"friction_coulomb": 0.46, "friction_static": 0.6, "stribeck_velocity": 1.0,
-            "friction_smoothing": 0.5, "friction_side": "motor"}
-FLEXIBLE = {"joint_stiffness": 43.0, "spring_damping": 0.005}
+FRICTION = {"plant.drive.friction.coulomb": 0.46, "plant.drive.friction.static": 0.6,
+            "plant.drive.friction.stribeck_velocity": 1.0,
+            "plant.drive.friction.smoothing": 0.5, "plant.drive.friction.side": "motor"}
+FLEXIBLE = {"plant.drive.flexibility.stiffness": 43.0, "plant.drive.flexibility.damping": 0.005}
+#: A 2 s run at dt = 0.25 ms that integrates the energy terms.
+ENERGY = {"sim.duration": 2.0, "sim.dt": 2.5e-4, "plant.drive.energy": True}
 
 
 def _energy_residual(run):
@@ -433,7 +436,7 @@ def _energy_residual(run):
     return (supplied - resistive - viscous - friction - (stored[1] - stored[0])) / supplied
 
 
-LUGRE = {**FRICTION, "friction_model": "lugre"}
+LUGRE = {**FRICTION, "plant.drive.friction.model": "lugre"}
 
 
 @pytest.mark.parametrize("drive", [{}, FRICTION, LUGRE, FLEXIBLE, {**FRICTION, **FLEXIBLE},
@@ -441,8 +444,8 @@ LUGRE = {**FRICTION, "friction_model": "lugre"}
                          ids=["rigid", "friction", "lugre", "flexible", "flexible+friction",
                               "flexible+lugre"])
 def test_energy_balance_of_a_closed_loop_scara_run(drive):
-    setup = scenarios.Setup(duration=2.0, dt=2.5e-4, energy_balance=True, **drive)
-    assert abs(_energy_residual(scenarios.build_run(setup, "uncertain"))) < 1e-6
+    experiment = lc.Experiment().replace({**ENERGY, **drive}).with_scenario("uncertain")
+    assert abs(_energy_residual(scenarios.build_run(experiment))) < 1e-6
 
 
 @pytest.mark.parametrize("friction", [FRICTION, LUGRE], ids=["tanh", "lugre"])
@@ -450,27 +453,31 @@ def test_energy_balance_with_backlash_closes_to_1e6_and_converges(friction):
     """The dead zone's corners are rounded (C³ over 0.1 b), so RK4 keeps its order across
     them: the balance closes below 1e-6 and falls when dt halves (measured 2.7e-7 → 2.3e-8
     with tanh, 1.1e-7 → 1.7e-8 with LuGre, whose |v| is a kink at each reversal). With the
-    sharp corner (backlash_corner=0) it missed: 2.1e-6 → 2.2e-7 here, and 3.9e-8 → 9.1e-8
-    → 1.8e-7 at dt = 0.25, 0.125, 0.0625 ms at F_c = 0.47 N·m, not monotone in dt."""
-    drive = {**friction, **FLEXIBLE, "backlash": 0.05}
+    sharp corner (plant.drive.flexibility.corner=0) it missed: 2.1e-6 → 2.2e-7 here, and
+    3.9e-8 → 9.1e-8 → 1.8e-7 at dt = 0.25, 0.125, 0.0625 ms at F_c = 0.47 N·m, not monotone
+    in dt."""
+    drive = {**friction, **FLEXIBLE, "plant.drive.flexibility.backlash": 0.05}
     residuals = []
     for dt in (2.5e-4, 1.25e-4):
-        setup = scenarios.Setup(duration=2.0, dt=dt, energy_balance=True, **drive)
-        residuals.append(abs(_energy_residual(scenarios.build_run(setup, "uncertain"))))
+        experiment = lc.Experiment().replace({**ENERGY, **drive, "sim.dt": dt})
+        residuals.append(abs(_energy_residual(
+            scenarios.build_run(experiment.with_scenario("uncertain")))))
     assert max(residuals) < 1e-6
     assert residuals[0] > 4 * residuals[1]
 
 
-@pytest.mark.parametrize("drive", [{}, {"urdf_dynamics": False},
-                                   {"friction_coulomb": 0.05, "friction_side": "motor"},
-                                   {"friction_model": "lugre"},
-                                   {"joint_stiffness": 0.43, "urdf_dynamics": False}],
+@pytest.mark.parametrize("drive", [{}, {"plant.drive.urdf_dynamics": False},
+                                   {"plant.drive.friction.coulomb": 0.05,
+                                    "plant.drive.friction.side": "motor"},
+                                   {"plant.drive.friction.model": "lugre"},
+                                   {"plant.drive.flexibility.stiffness": 0.43,
+                                    "plant.drive.urdf_dynamics": False}],
                          ids=["urdf dynamics", "none", "friction", "lugre", "flexible"])
 def test_energy_balance_of_a_closed_loop_arm_run(drive):
     robot = lc.load_robot("z1")  # its URDF states damping and friction on every joint
     assert np.all(np.asarray(robot.model.friction) > 0)
-    setup = scenarios.arm_setup(robot, duration=2.0, dt=2.5e-4, energy_balance=True, **drive)
-    run = scenarios.build_run(setup, "nominal", robot=robot)
+    experiment = scenarios.arm_experiment(robot, changes={**ENERGY, **drive})
+    run = scenarios.build_run(experiment, robot=robot)
     assert abs(_energy_residual(run)) < 1e-6
 
 
@@ -483,62 +490,75 @@ def test_urdf_joint_friction_beside_a_motor_side_friction_on_a_gear_is_refused()
 
 
 def test_rigid_runs_are_unchanged_by_the_energy_states_and_a_zero_drive():
-    base = scenarios.build_run(scenarios.Setup(duration=0.5), "uncertain").simulate()
-    for changes in ({"energy_balance": True}, {"friction_coulomb": 0.0, "backlash": 0.0}):
-        other = scenarios.build_run(scenarios.Setup(duration=0.5, **changes),
-                                    "uncertain").simulate()
+    short = lc.Experiment().replace({"sim.duration": 0.5}).with_scenario("uncertain")
+    base = lc.simulate(short)
+    for changes in ({"plant.drive.energy": True},
+                    {"plant.drive.friction.coulomb": 0.0}):
+        other = lc.simulate(short.replace(changes))
         for name in ("q", "q_dot", "current", "voltage_command", "coefficients"):
             np.testing.assert_array_equal(getattr(other, name), getattr(base, name))
 
 
 def test_motor_encoder_hands_the_law_the_motor_angle():
-    setup = scenarios.Setup(duration=0.2, dt=5e-4, joint_stiffness=0.5, backlash=0.02,
-                            motor_encoder=True)
-    res = scenarios.build_run(setup, "nominal").simulate()
+    experiment = lc.Experiment().replace({
+        "sim.duration": 0.2, "sim.dt": 5e-4, "plant.drive.flexibility.stiffness": 0.5,
+        "plant.drive.flexibility.backlash": 0.02, "sensing.motor_encoder": True})
+    res = lc.simulate(experiment)
     theta = res.plant_state[:, :3]
     np.testing.assert_array_equal(res.measured["q"], theta[:len(res.measured["q"])])
     assert np.max(np.abs(theta - res.q)) > 1e-4  # θ is not q
 
 
 @pytest.mark.parametrize(("changes", "message"), [
-    ({"friction_coulomb": -0.1}, r"Setup.friction_coulomb=-0.1: expected"),
-    ({"friction_coulomb": math.nan}, r"Setup.friction_coulomb=nan"),
-    ({"joint_stiffness": -1.0}, r"Setup.joint_stiffness=-1.0"),
-    ({"joint_stiffness": math.inf}, r"Setup.joint_stiffness=inf"),
-    ({"backlash": 0.01}, r"Setup.backlash=0.01 needs a flexible gear"),
-    ({"friction_coulomb": 0.5, "friction_static": 0.4}, r"Setup.friction_static=0.4"),
-    ({"friction_side": "gear"}, r"Setup.friction_side='gear'"),
-    ({"friction_coulomb": 0.46, "friction_smoothing": 0.01},
-     r"friction_smoothing = None / 0.01, with the URDF's\) is unstable at dt"),
-    ({"joint_stiffness": 4300.0}, r"Setup.joint_stiffness=4300.0 is unstable at dt=0.002"),
-    ({"friction_model": "karnopp"}, r"Setup.friction_model='karnopp': expected one of"),
-    ({"friction_presliding": 0.0}, r"Setup.friction_presliding=0.0: expected"),
-    ({"bristle_damping": -1.0}, r"Setup.bristle_damping=-1.0"),
-    ({"joint_stiffness": 43.0, "backlash_corner": 1.5}, r"Setup.backlash_corner=1.5"),
+    ({"friction.coulomb": -0.1}, r"friction.coulomb: friction coulomb=-0.1: expected"),
+    ({"friction.coulomb": math.nan}, r"friction.coulomb: friction coulomb=nan"),
+    ({"flexibility.stiffness": -1.0}, r"flexibility.stiffness: joint stiffness=-1.0"),
+    ({"flexibility.stiffness": math.inf}, r"flexibility.stiffness: joint stiffness=inf"),
+    # a backlash is a flexible gear's: without a stiffness there is none
+    ({"flexibility.backlash": 0.01}, r"plant.drive.flexibility.stiffness: required"),
+    ({"friction.coulomb": 0.5, "friction.static": 0.4},
+     r"friction.static: friction static=0.4"),
+    ({"friction.side": "gear"}, r"plant.drive.friction.side = 'gear'"),
+    ({"friction.coulomb": 0.46, "friction.smoothing": 0.01},
+     r"smoothing = None / 0.01, with the URDF's\) is unstable at dt"),
+    ({"flexibility.stiffness": 4300.0},
+     r"plant.drive.flexibility.stiffness=4300.0 is unstable at dt=0.002"),
+    ({"friction.model": "karnopp"}, r"plant.drive.friction.model = 'karnopp': expected one of"),
+    ({"friction.presliding": 0.0}, r"friction.presliding: friction presliding=0.0: expected"),
+    ({"friction.bristle_damping": -1.0}, r"friction.bristle_damping: friction bristle_damping="
+                                         r"-1.0"),
+    ({"flexibility.stiffness": 43.0, "flexibility.corner": 1.5},
+     r"flexibility.corner: backlash corner=1.5"),
     # the sliding bristle's rate ω0/z_s = (40/0.26)/0.025 = 6154 /s; 2.5/6154 s = 0.406 ms
-    ({"friction_coulomb": 0.46, "friction_model": "lugre"},
-     r"unstable at dt=0.002 s.*use Setup.friction_presliding z_s ≥ 0.1231 rad.*"
+    ({"friction.coulomb": 0.46, "friction.model": "lugre"},
+     r"unstable at dt=0.002 s.*use plant.drive.friction.presliding z_s ≥ 0.1231 rad.*"
      r"dt ≤ 0.000406 s"),
 ])
 def test_bad_drive_is_refused_naming_the_field(changes, message):
+    """Each change is a field of plant.drive; the message names it by its dotted name."""
+    changes = {f"plant.drive.{name}": value for name, value in changes.items()}
     with pytest.raises(lc.ParameterError, match=message):
-        scenarios.build_run(scenarios.Setup(duration=0.5, **changes), "nominal")
+        scenarios.build_run(lc.Experiment().replace({"sim.duration": 0.5, **changes}))
 
 
-def test_lcp_bench_drive_options_reach_the_setup_and_are_refused_by_name(tmp_path, capsys):
+def test_lcp_bench_drive_fields_reach_the_experiment_and_are_refused_by_name(tmp_path,
+                                                                            capsys):
     from lcp_control import bench
 
+    given = {"plant.drive.friction.coulomb": "0.46", "plant.drive.friction.side": "motor",
+             "plant.drive.flexibility.stiffness": "43",
+             "plant.drive.flexibility.backlash": "0.05", "sensing.motor_encoder": "true",
+             "plant.drive.urdf_dynamics": "false", "plant.drive.friction.model": "lugre",
+             "plant.drive.friction.presliding": "0.03",
+             "plant.drive.friction.bristle_damping": "0.01",
+             "plant.drive.flexibility.corner": "0.2"}
     args = bench.build_parser().parse_args(
-        ["--friction-coulomb", "0.46", "--friction-side", "motor", "--joint-stiffness", "43",
-         "--backlash", "0.05", "--motor-encoder", "--no-urdf-dynamics", "--friction-model",
-         "lugre", "--friction-presliding", "0.03", "--bristle-damping", "0.01",
-         "--backlash-corner", "0.2"])
-    setup = bench.setup_from_args(args, lc.load_robot("scara"))
-    assert (setup.friction_coulomb, setup.friction_side, setup.joint_stiffness,
-            setup.backlash, setup.motor_encoder, setup.urdf_dynamics, setup.friction_model,
-            setup.friction_presliding, setup.bristle_damping, setup.backlash_corner) == (
+        [word for name, value in given.items() for word in ("--set", f"{name}={value}")])
+    experiment = bench.experiment_from_args(args, lc.load_robot("scara"))
+    assert tuple(experiment.get(name) for name in given) == (
         0.46, "motor", 43.0, 0.05, True, False, "lugre", 0.03, 0.01, 0.2)
-    code = bench.main(["--friction-coulomb", "-0.1", "--sizes", "11", "--scenarios",
-                       "nominal", "--duration", "0.1", "--out", str(tmp_path / "out")])
+    code = bench.main(["--set", "plant.drive.friction.coulomb=-0.1", "--sizes", "11",
+                       "--scenarios", "nominal", "--duration", "0.1",
+                       "--out", str(tmp_path / "out")])
     assert code == 2
-    assert "Setup.friction_coulomb=-0.1" in capsys.readouterr().err
+    assert "plant.drive.friction.coulomb: friction coulomb=-0.1" in capsys.readouterr().err

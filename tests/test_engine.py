@@ -56,20 +56,21 @@ def _recorded_tip(plant, q):
     return result.x[0]
 
 
-def _loops(setup, robot, cases):
+def _loops(experiment, robot, cases):
     loops = []
     for scenario, changes in cases:
-        run = scenarios.build_run(setup.replace(**changes), scenario, robot=robot)
+        run = scenarios.build_run(experiment.replace(changes).with_scenario(scenario),
+                                  robot=robot)
         loops.append(ClosedLoop(run.plant, run.controller, run.trajectory, run.q0))
     return loops
 
 
 CASES = [
-    ("nominal", {"seed": 3}),
-    ("uncertain", {"terms": 5, "basis": "chebyshev"}),
-    ("conventional", {"kp": 15.0}),
+    ("nominal", {"law.seed": 3}),
+    ("uncertain", {"law.terms": 5, "law.basis": "chebyshev"}),
+    ("conventional", {"law.kp": 15.0}),
     ("no-robust", {}),
-    ("nominal", {"basis": "fourier", "gamma": 1e4}),
+    ("nominal", {"law.basis": "fourier", "law.gamma": 1e4}),
 ]
 
 
@@ -81,10 +82,11 @@ def scara_robot():
 def test_each_run_of_a_batch_equals_the_same_run_alone(scara_robot):
     """Runs differing in scenario, basis kind and size, gains and seeds share one batch (and
     two threads) without touching each other's state."""
-    setup = scenarios.Setup(duration=0.4)
-    batch = simulate_batch(_loops(setup, scara_robot, CASES), 0.4, setup.dt, threads=2)
-    for loop, together in zip(_loops(setup, scara_robot, CASES), batch, strict=True):
-        [alone] = simulate_batch([loop], 0.4, setup.dt)
+    experiment = lc.Experiment().replace({"sim.duration": 0.4})
+    dt = experiment.sim.dt
+    batch = simulate_batch(_loops(experiment, scara_robot, CASES), 0.4, dt, threads=2)
+    for loop, together in zip(_loops(experiment, scara_robot, CASES), batch, strict=True):
+        [alone] = simulate_batch([loop], 0.4, dt)
         for name in ARRAYS:
             np.testing.assert_allclose(getattr(together, name), getattr(alone, name),
                                        rtol=1e-12, atol=0, err_msg=name)
@@ -94,7 +96,7 @@ def test_each_run_of_a_batch_equals_the_same_run_alone(scara_robot):
 
 
 def test_recorded_x_is_the_forward_kinematics_of_recorded_q(scara_robot):
-    run = scenarios.build_run(scenarios.Setup(duration=0.2), "nominal", robot=scara_robot)
+    run = scenarios.build_run(lc.Experiment().replace({"sim.duration": 0.2}), robot=scara_robot)
     result = run.simulate()
     for k in (0, 37, len(result.t) - 1):
         np.testing.assert_allclose(result.x[k], scara_robot.tip_position(result.q[k]), atol=1e-15)
@@ -115,22 +117,23 @@ class _NaNAfter(lc.OneRunLaw):
 
 
 def test_a_diverged_run_keeps_its_samples_and_the_batch_goes_on(scara_robot):
-    setup = scenarios.Setup(duration=0.5)
-    good = _loops(setup, scara_robot, [("nominal", {})])[0]
+    experiment = lc.Experiment().replace({"sim.duration": 0.5})
+    dt = experiment.sim.dt
+    good = _loops(experiment, scara_robot, [("nominal", {})])[0]
     bad = ClosedLoop(good.plant, _NaNAfter(0.1005), good.trajectory, good.q0)
-    [r_good, r_bad] = simulate_batch([good, bad], 0.5, setup.dt)
+    [r_good, r_bad] = simulate_batch([good, bad], 0.5, dt)
     assert r_good.diverged is None and len(r_good.t) == 251
     # the first NaN voltage is returned at the stage t = 0.101 s of the step from 0.100 s: the
     # run stops there, at once, naming the law; its samples up to 0.100 s are kept, all finite
     assert r_bad.diverged == ("simulation diverged at t = 0.101 s: non-finite voltage of the "
                               "law 'NaN after t_bad'")
-    np.testing.assert_allclose(r_bad.t, np.arange(51) * setup.dt, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(r_bad.t, np.arange(51) * dt, rtol=0, atol=1e-15)
     assert np.all(np.isfinite(r_bad.q)) and np.all(np.isfinite(r_bad.current))
-    [alone] = simulate_batch([good], 0.5, setup.dt)
+    [alone] = simulate_batch([good], 0.5, dt)
     np.testing.assert_array_equal(r_good.q, alone.q)
     match = "t = 0.101 s: non-finite voltage of the law 'NaN after t_bad'"
     with pytest.raises(lc.SimulationDivergedError, match=match) as info:
-        lc.Simulator(bad.plant, bad.controller, bad.trajectory).run(0.5, setup.dt, good.q0)
+        lc.Simulator(bad.plant, bad.controller, bad.trajectory).run(0.5, dt, good.q0)
     assert len(info.value.result.t) == len(r_bad.t)
 
 
@@ -165,11 +168,12 @@ def test_adapter_plumbing_gives_a_wrapped_compiled_law_its_own_run(scara_robot, 
     and its own state, takes back the state rate the law returns, and uses the
     same integrator. The controller here wraps the compiled law, so the runs agree; the laws'
     arithmetic is checked against hand computations in test_controllers."""
-    setup = scenarios.Setup(duration=0.2)
-    run = scenarios.build_run(setup, scenario, robot=scara_robot)
+    experiment = lc.Experiment().replace({"sim.duration": 0.2}).with_scenario(scenario)
+    run = scenarios.build_run(experiment, robot=scara_robot)
     compiled = run.simulate()
     wrapped = _Wrapped(run.controller)
-    python = lc.Simulator(run.plant, wrapped, run.trajectory).run(0.2, setup.dt, run.q0)
+    python = lc.Simulator(run.plant, wrapped, run.trajectory).run(0.2, experiment.sim.dt,
+                                                                  run.q0)
     assert wrapped.calls == 4 * 100 + 1  # every RK4 stage of 100 steps, and the last sample
     for name in ARRAYS:
         np.testing.assert_allclose(getattr(python, name), getattr(compiled, name), rtol=1e-12,
@@ -272,7 +276,7 @@ def test_draws_are_per_run_streams(scara_robot):
     ],
 )
 def test_a_bad_disturbance_is_named_before_the_run(scara_robot, phi, message):
-    run = scenarios.build_run(scenarios.Setup(duration=0.1), "nominal", robot=scara_robot)
+    run = scenarios.build_run(lc.Experiment().replace({"sim.duration": 0.1}), robot=scara_robot)
     plant = lc.ElectricPlant(scara_robot, run.plant.motors, disturbance=phi)
     with pytest.raises(lc.ParameterError, match=message):
         lc.Simulator(plant, run.controller, run.trajectory).run(0.1, 2e-3, run.q0)

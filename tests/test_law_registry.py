@@ -1,5 +1,5 @@
 """Laws named by the user (:mod:`lcp_control.law_registry`): by import path and by entry point,
-in ``Setup``/``build_run``, ``lcp-bench`` (table and files), ``--monte-carlo``, ``--sweep
+in ``Experiment``/``build_run``, ``lcp-bench`` (table and files), ``--monte-carlo``, ``--sweep
 law.KEY``, ``--jobs``, Dask and resume; and every message of a name that gives no law.
 
 The laws are those of ``tests/custom_laws.py``: compiled built-in laws in disguise, so the runs
@@ -20,10 +20,11 @@ from unit_keys import missing_units  # tests/unit_keys.py
 
 import lcp_control
 from lcp_control import bench, law_registry
+from lcp_control.controllers import builtin
 from lcp_control.exceptions import LawError, LawNotFoundError, ParameterError
 from lcp_control.scenarios import (
     ALL_SCENARIOS,
-    Setup,
+    Experiment,
     build_run,
     check_scenario,
     scenario_name,
@@ -34,6 +35,8 @@ from lcp_control.study import TIMING_KEYS, plan_study
 LAW = "custom_laws:scaled_gain"
 SHORT = ["--duration", "0.3", "--sizes", "11"]
 HERE = Path(__file__).parent
+#: A 0.1 s run of the paper's experiment.
+BRIEF = Experiment().replace({"sim.duration": 0.1})
 
 
 def run_cli(capsys, *args: object) -> tuple[int, str, str]:
@@ -70,10 +73,31 @@ def fake_distribution(tmp_path, monkeypatch) -> str:
 
 
 # --- resolving a name -----------------------------------------------------------------------------
+#: The built-in laws' own parameters (their factories' keywords in
+#: lcp_control/controllers/builtin.py) and what the run supplies them.
+BUILT_IN = {
+    "legendre": (builtin.legendre,
+                 ("gamma", "lam", "beta", "terms", "basis", "basis_horizon", "initial_scale",
+                  "seed", "leakage", "leakage_gain", "projection_bound"), ("duration",)),
+    "no-robust": (builtin.no_robust, (), ()),
+    "conventional": (builtin.conventional, ("lam", "beta", "disturbance_bound", "bound_norm"),
+                     ("true_plant", "disturbance_norm")),
+}
+
+
 def test_built_in_names_resolve_to_built_in_laws():
-    for name in law_registry.LAWS:
+    """Each built-in law is its factory of controllers/builtin.py with its own parameters
+    (every one with a default) and the run's context; a parameter of another law is not
+    selected for it."""
+    assert set(BUILT_IN) == set(law_registry.LAWS)
+    for name, (factory, parameters, context) in BUILT_IN.items():
         law = law_registry.resolve_law(name)
-        assert law.built_in and law.parameters == () and law.select({"gain": 2}) == {}
+        assert law.built_in and law.origin == "built-in" and law.factory is factory
+        assert (law.parameters, law.required, law.any_parameters, law.context) == (
+            parameters, (), False, context)
+        assert law.select({"gain": 2}) == {}
+        assert law.select({"lam": 1e-3, "gain": 2}) == ({"lam": 1e-3} if "lam" in parameters
+                                                        else {})
 
 
 def test_an_import_path_resolves_with_the_parameters_of_its_signature():
@@ -180,28 +204,27 @@ def test_a_law_that_returns_no_controller_is_refused(scara):
     with pytest.raises(LawError, match=r"^law 'custom_laws:returns_voltage' \(import path\) "
                                        r"returned a float: expected a factory\(nominal, kp, "
                                        r"\*\*parameters\) returning a lcp_control Controller$"):
-        build_run(Setup(duration=0.1), "custom_laws:returns_voltage", robot=scara)
+        build_run(BRIEF.with_scenario("custom_laws:returns_voltage"), robot=scara)
 
 
 def test_a_parameter_the_law_cannot_use_is_one_line_naming_the_law_and_the_value(scara):
     """A parameter of the wrong kind (a string gain) makes the factory raise inside the law:
     one line naming the law, the parameters it was given and the law's own error."""
-    setup = Setup(duration=0.1, law_parameters={"gain": "abc"})
+    experiment = BRIEF.replace({"law.gain": "abc"}).with_scenario("custom_laws:scaled_gain")
     message = (r"^law 'custom_laws:scaled_gain' \(import path\) could not be built with "
                r"\{'gain': 'abc'\}: TypeError: ")
     with pytest.raises(LawError, match=message) as caught:
-        build_run(setup, "custom_laws:scaled_gain", robot=scara)
+        build_run(experiment, robot=scara)
     assert "\n" not in str(caught.value)
 
 
 @pytest.mark.parametrize(
     ("scenario", "parameters", "message"),
     [
-        (LAW, {"gian": 2.0}, r"Setup\.law_parameters: no law of the study accepts \['gian'\] "
+        (LAW, {"gian": 2.0}, r"law\.parameters: no law of the study accepts \['gian'\] "
                              r"\('custom_laws:scaled_gain' accepts \['gain'\]\)"),
         ("nominal", {"gain": 2.0}, r"no law of the study accepts \['gain'\] \('legendre' "
-                                   r"accepts none \(a built-in law takes its parameters from "
-                                   r"the Setup's fields\)\)"),
+                                   r"accepts \['gamma', 'lam', 'beta', 'terms', 'basis', "),
         ("custom_laws:posture", {}, r"law 'custom_laws:posture' \(import path\) needs the "
                                     r"parameters \['posture_gain'\]"),
     ],
@@ -209,7 +232,8 @@ def test_a_parameter_the_law_cannot_use_is_one_line_naming_the_law_and_the_value
 def test_parameters_a_law_does_not_take_are_refused_naming_what_it_takes(
         scara, scenario, parameters, message):
     with pytest.raises(ParameterError, match=message):
-        build_run(Setup(duration=0.1, law_parameters=parameters), scenario, robot=scara)
+        build_run(BRIEF.replace({"law.parameters": parameters}).with_scenario(scenario),
+                  robot=scara)
 
 
 def test_factory_call_refuses_unknown_parameters_naming_the_accepted_ones(scara, scara_motors):
@@ -223,9 +247,9 @@ def test_factory_call_refuses_unknown_parameters_naming_the_accepted_ones(scara,
 
 
 @pytest.mark.parametrize("parameters", [{"1x": 1}, {"k": object()}, [("k", 1)]])
-def test_malformed_law_parameters_are_refused_by_the_setup_check(scara, parameters):
-    with pytest.raises(ParameterError, match=r"Setup\.law_parameters"):
-        build_run(Setup(duration=0.1, law_parameters=parameters), LAW, robot=scara)
+def test_malformed_law_parameters_are_refused_by_the_experiment(parameters):
+    with pytest.raises(ParameterError, match=r"law\.parameters"):
+        BRIEF.replace({"law.parameters": parameters})
 
 
 # --- scenario names -------------------------------------------------------------------------------
@@ -257,29 +281,30 @@ def test_an_unknown_scenario_lists_the_scenarios_and_the_registered_laws(fake_di
 
 # --- physics: the disguised law is the built-in one -----------------------------------------------
 def test_unit_gain_is_the_built_in_law_bit_for_bit_and_gain_two_is_not(scara):
-    setup = Setup(duration=1.0)
-    built_in = build_run(setup, "no-robust", robot=scara).simulate()
-    same = build_run(setup, LAW, robot=scara).simulate()
+    experiment = Experiment().replace({"sim.duration": 1.0})
+    built_in = build_run(experiment.with_scenario("no-robust"), robot=scara).simulate()
+    same = build_run(experiment.with_scenario(LAW), robot=scara).simulate()
     assert same.metrics()["C_f_mm"] == built_in.metrics()["C_f_mm"]
     assert np.array_equal(same.voltage, built_in.voltage) and np.array_equal(same.x, built_in.x)
-    doubled = build_run(setup.replace(law_parameters={"gain": 2.0}), LAW, robot=scara).simulate()
+    gain_two = experiment.replace({"law.gain": 2.0})
+    doubled = build_run(gain_two.with_scenario(LAW), robot=scara).simulate()
     assert doubled.metrics()["C_f_mm"] < 0.7 * built_in.metrics()["C_f_mm"]  # K_p doubled
-    subclass = build_run(setup.replace(law_parameters={"gain": 2.0}),
-                         "custom_laws:ScaledController", robot=scara).simulate()
+    subclass = build_run(gain_two.with_scenario("custom_laws:ScaledController"),
+                         robot=scara).simulate()
     assert subclass.metrics()["C_f_mm"] == doubled.metrics()["C_f_mm"]
 
 
 def test_the_uncertain_model_reaches_a_registered_law(scara):
-    setup = Setup(duration=1.0)
-    assert (build_run(setup, f"uncertain-{LAW}", robot=scara).simulate().metrics()["C_f_mm"]
-            == build_run(setup, "uncertain-no-robust", robot=scara).simulate().metrics()[
-                "C_f_mm"])
+    experiment = Experiment().replace({"sim.duration": 1.0})
+    mine = build_run(experiment.with_scenario(f"uncertain-{LAW}"), robot=scara).simulate()
+    built_in = build_run(experiment.with_scenario("uncertain-no-robust"), robot=scara).simulate()
+    assert mine.metrics()["C_f_mm"] == built_in.metrics()["C_f_mm"]
 
 
 # --- lcp-bench ------------------------------------------------------------------------------------
 def test_bench_law_adds_its_two_scenarios_with_name_and_parameters(tmp_path, capsys):
     code, out, err = run_cli(capsys, *SHORT, "--scenarios", "no-robust", "--law", LAW,
-                             "--law-parameter", "gain=2.0", "--out", tmp_path)
+                             "--set", "law.gain=2.0", "--out", tmp_path)
     assert code == 0, err
     rows = {r["scenario"]: r for r in rows_of(tmp_path)}
     assert list(rows) == ["no-robust", LAW, f"uncertain-{LAW}"]
@@ -314,13 +339,13 @@ def test_bench_scenarios_take_a_law_by_name_directly(tmp_path, capsys, fake_dist
         (["--law", "custom_laws:returns_voltage"], "returned a float: expected a factory"),
         (["--law", "custom_laws:NOT_CALLABLE"], "is a float, not a factory"),
         (["--law", "fixd-bound"], "Scenario 'fixd-bound' does not exist"),
-        (["--law", LAW, "--law-parameter", "gian=2"], "no law of the study accepts ['gian']"),
-        (["--law-parameter", "gain=2"], "no law of the study accepts ['gain']"),
+        (["--law", LAW, "--set", "law.gian=2"], "no law of the study accepts ['gian']"),
+        (["--set", "law.gain=2"], "no law of the study accepts ['gain']"),
         (["--law", LAW, "--sweep", "law.gian=1,2"],
          "--sweep law.NAME: no law of the study accepts ['gian']"),
         (["--law", LAW, "--sweep", "law.1=1,2"], "expected law.NAME"),
-        (["--law-parameter", "gain"], "expected KEY=VALUE"),
-        (["--law-parameter", "gain=1", "gain=2"], "--law-parameter gain: given twice"),
+        (["--set", "law.gain"], "--set 'law.gain': expected FIELD=VALUE"),
+        (["--set", "law.gain=1", "--set", "law.gain=2"], "--set law.gain: given twice"),
     ],
 )
 def test_bench_exits_2_with_one_line(tmp_path, capsys, args, message):
@@ -332,9 +357,10 @@ def test_bench_exits_2_with_one_line(tmp_path, capsys, args, message):
     assert not (tmp_path / "out").exists()
 
 
-def test_law_parameter_values_are_json_or_text():
-    assert bench.parse_law_parameters(["a=2", "b=2.0", "c=true", "d=[1, 2]", "e=sat"]) == {
-        "a": 2, "b": 2.0, "c": True, "d": [1, 2], "e": "sat"}
+def test_law_parameter_values_are_toml_or_text():
+    assert bench.parse_changes(["law.a=2", "law.b=2.0", "law.c=true", "law.d=[1, 2]",
+                                "law.e=sat"]) == {
+        "law.a": 2, "law.b": 2.0, "law.c": True, "law.d": [1, 2], "law.e": "sat"}
 
 
 def test_bench_script_imports_a_law_from_the_current_folder(tmp_path):
@@ -359,22 +385,22 @@ def test_bench_script_imports_a_law_from_the_current_folder(tmp_path):
 @pytest.fixture(scope="module")
 def serial(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("serial")
-    assert bench.main([*SHORT, "--scenarios", "nominal", "--law", LAW, "--law-parameter",
-                       "gain=2.0", "--out", str(out)]) == 0
+    assert bench.main([*SHORT, "--scenarios", "nominal", "--law", LAW, "--set",
+                       "law.gain=2.0", "--out", str(out)]) == 0
     return out
 
 
 def test_jobs_2_equals_jobs_1(serial, tmp_path, capsys):
     """The law travels to the worker processes as its name and is resolved there again."""
     code, _, err = run_cli(capsys, *SHORT, "--scenarios", "nominal", "--law", LAW,
-                           "--law-parameter", "gain=2.0", "--jobs", "2", "--out", tmp_path)
+                           "--set", "law.gain=2.0", "--jobs", "2", "--out", tmp_path)
     assert code == 0, err
     assert rows_of(tmp_path) == rows_of(serial)
 
 
 def test_dask_equals_serial(serial, tmp_path, capsys, dask_scheduler):
     code, _, err = run_cli(capsys, *SHORT, "--scenarios", "nominal", "--law", LAW,
-                           "--law-parameter", "gain=2.0", "--scheduler", dask_scheduler,
+                           "--set", "law.gain=2.0", "--scheduler", dask_scheduler,
                            "--out", tmp_path)
     assert code == 0, err
     assert rows_of(tmp_path) == rows_of(serial)
@@ -392,7 +418,7 @@ def test_an_entry_point_law_in_worker_processes(tmp_path, capsys, fake_distribut
 
 def test_monte_carlo_runs_a_registered_law_on_every_plant(tmp_path, capsys):
     code, out, err = run_cli(capsys, *SHORT, "--scenarios", "no-robust", "--law", LAW,
-                             "--law-parameter", "gain=1.0", "--monte-carlo", "3", "--vary",
+                             "--set", "law.gain=1.0", "--monte-carlo", "3", "--vary",
                              "mass=30%", "--jobs", "2", "--out", tmp_path)
     assert code == 0, err
     rows = rows_of(tmp_path)
@@ -423,12 +449,12 @@ def test_sweep_of_a_law_parameter_gives_a_row_per_value(tmp_path, capsys):
 
 def test_resume_skips_a_finished_law_and_a_new_parameter_redoes_it_only(tmp_path, capsys):
     base = [*SHORT, "--scenarios", "no-robust", "--law", LAW, "--out", tmp_path]
-    assert run_cli(capsys, *base, "--law-parameter", "gain=2.0")[0] == 0
+    assert run_cli(capsys, *base, "--set", "law.gain=2.0")[0] == 0
     first = rows_of(tmp_path)
-    code, out, _ = run_cli(capsys, *base, "--law-parameter", "gain=2.0")
+    code, out, _ = run_cli(capsys, *base, "--set", "law.gain=2.0")
     assert code == 0 and "0 runs simulated, 3 reused" in out
     assert rows_of(tmp_path) == first
-    code, out, _ = run_cli(capsys, *base, "--law-parameter", "gain=3.0")
+    code, out, _ = run_cli(capsys, *base, "--set", "law.gain=3.0")
     assert code == 0 and "2 runs simulated, 1 reused" in out
     again = {r["scenario"]: r for r in rows_of(tmp_path)}
     assert again["no-robust"] == first[0]
@@ -456,8 +482,8 @@ def test_a_changed_law_module_is_a_different_study(tmp_path, capsys, monkeypatch
 
 
 def test_plan_of_a_study_checks_the_shared_law_parameters(scara):
-    plan = plan_study(Setup(duration=0.3, law_parameters={"gain": 2.0}), [11],
+    plan = plan_study(Experiment().replace({"sim.duration": 0.3, "law.gain": 2.0}), [11],
                       ["nominal", LAW, "custom_laws:ScaledController"], robot=scara)
-    setups = {spec.scenario: spec.setup.law_parameters for spec in plan.runs}
-    assert setups == {"nominal": {}, LAW: {"gain": 2.0},
-                      "custom_laws:ScaledController": {"gain": 2.0}}
+    given = {spec.scenario: spec.experiment.law.parameters for spec in plan.runs}
+    assert given == {"nominal": {"terms": 11}, LAW: {"gain": 2.0},
+                     "custom_laws:ScaledController": {"gain": 2.0}}

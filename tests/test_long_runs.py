@@ -12,15 +12,16 @@ from lcp_control.engine import CHUNK_STEPS, ClosedLoop, memory_estimate, simulat
 
 ARRAYS = ("t", "q", "q_dot", "current", "voltage_command", "coefficients", "bound",
           "robust_voltage", "near_singular", "x", "xd", "xd_dot")
-SHORT = scenarios.Setup(duration=0.6)
+SHORT = lc.Experiment().replace({"sim.duration": 0.6})
 
 
-def _both(setup, scenario, **options):
+def _both(experiment, scenario, **options):
     """The run in one piece, and the same run with ``options`` (chunks, decimation)."""
-    whole = scenarios.build_run(setup, scenario).loop()
-    [a] = simulate_batch([whole], setup.duration, setup.dt)
-    cut = scenarios.build_run(setup, scenario).loop()
-    [b] = simulate_batch([cut], setup.duration, setup.dt, **options)
+    sim = experiment.sim
+    whole = scenarios.build_run(experiment.with_scenario(scenario)).loop()
+    [a] = simulate_batch([whole], sim.duration, sim.dt)
+    cut = scenarios.build_run(experiment.with_scenario(scenario)).loop()
+    [b] = simulate_batch([cut], sim.duration, sim.dt, **options)
     return a, b
 
 
@@ -31,21 +32,24 @@ def _both(setup, scenario, **options):
 CASES = {
     "nominal": (SHORT, "nominal"),
     "chattering": (SHORT, "uncertain-conventional"),
-    "digital": (SHORT.replace(rate=500, dt=5e-4, delay=2, estimator="dirty",
-                              current_noise=0.1, position_noise=1e-4), "conventional"),
-    "difference": (SHORT.replace(rate=500, dt=5e-4, estimator="difference",
-                                 current_noise=0.1), "conventional"),
-    "filters": (SHORT.replace(estimator="dirty", current_noise=0.1, current_bandwidth=200),
-                "conventional"),
-    "disturbance": (SHORT.replace(disturbance="step:0.5@0.3+noise:0.2:20", payload=0.5,
-                                  payload_time=0.4), "uncertain"),
+    "digital": (SHORT.replace({"sampling.rate": 500, "sim.dt": 5e-4, "sampling.delay": 2,
+                               "sensing.estimator": "dirty", "sensing.i.noise": 0.1,
+                               "sensing.x.noise": 1e-4}), "conventional"),
+    "difference": (SHORT.replace({"sampling.rate": 500, "sim.dt": 5e-4,
+                                  "sensing.estimator": "difference", "sensing.i.noise": 0.1}),
+                   "conventional"),
+    "filters": (SHORT.replace({"sensing.estimator": "dirty", "sensing.i.noise": 0.1,
+                               "sensing.i.bandwidth": 200}), "conventional"),
+    "disturbance": (SHORT.replace({"plant.disturbance": "step:0.5@0.3+noise:0.2:20",
+                                   "plant.payload.mass": 0.5, "plant.payload.time": 0.4}),
+                    "uncertain"),
 }
 
 
 @pytest.mark.parametrize("case", list(CASES))
 def test_a_run_in_chunks_is_the_run_in_one_piece(case):
-    setup, scenario = CASES[case]
-    a, b = _both(setup, scenario, chunk_steps=40)  # 300 or 1200 steps: 8 or 30 chunks
+    experiment, scenario = CASES[case]
+    a, b = _both(experiment, scenario, chunk_steps=40)  # 300 or 1200 steps: 8 or 30 chunks
     for name in ARRAYS:
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
     assert (a.measured is None) == (b.measured is None)
@@ -60,7 +64,8 @@ def test_a_run_in_chunks_is_the_run_in_one_piece(case):
 
 
 def test_decimated_recording_keeps_every_nth_sample_and_the_metrics_of_every_step():
-    a, b = _both(SHORT.replace(duration=1.0), "uncertain", record_every=7, chunk_steps=64)
+    a, b = _both(SHORT.replace({"sim.duration": 1.0}), "uncertain", record_every=7,
+                 chunk_steps=64)
     for name in ARRAYS:
         np.testing.assert_array_equal(getattr(a, name)[::7], getattr(b, name), err_msg=name)
     ma, mb = a.metrics(), b.metrics()
@@ -88,9 +93,9 @@ def test_a_run_that_diverges_in_a_later_chunk_keeps_its_samples_before():
         def voltage(self, inputs, state):
             return np.array([1e9, 0.0, np.nan]) if inputs.t > 0.25 else np.zeros(3)
 
-    run = scenarios.build_run(SHORT, "nominal")
+    run = scenarios.build_run(SHORT)
     results = [simulate_batch([ClosedLoop(run.plant, Runaway(), run.trajectory, run.q0)], 0.6,
-                              SHORT.dt, **options)[0]
+                              SHORT.sim.dt, **options)[0]
                for options in ({}, {"chunk_steps": 32, "record_every": 3})]
     whole, cut = results
     assert whole.diverged == ("simulation diverged at t = 0.251 s: non-finite voltage of the "
@@ -113,9 +118,9 @@ def test_a_run_that_diverges_in_a_later_chunk_keeps_its_samples_before():
 
 
 def test_a_day_long_run_is_refused_with_the_fix_and_fits_with_record_every():
-    day = scenarios.Setup(duration=86400.0)
-    run = scenarios.build_run(day, "nominal")
-    steps = int(round(day.duration / day.dt))
+    day = lc.Experiment().replace({"sim.duration": 86400.0})
+    run = scenarios.build_run(day)
+    steps = int(round(day.sim.duration / day.sim.dt))
     with pytest.raises(lc.ParameterError, match=r"record_every"):
         run.simulate()
     # the same day keeping every 1000th sample: kept samples and one chunk's tables
@@ -125,13 +130,13 @@ def test_a_day_long_run_is_refused_with_the_fix_and_fits_with_record_every():
 
 
 def test_chunk_and_record_options_are_checked_by_name():
-    run = scenarios.build_run(SHORT, "nominal")
+    run = scenarios.build_run(SHORT)
     for name, value in (("record_every", 0), ("chunk_steps", 2.5), ("record_every", True)):
         with pytest.raises(lc.ParameterError, match=rf"{name}={value!r}: expected a whole "):
-            simulate_batch([run.loop()], 0.6, SHORT.dt, **{name: value})
-    digital = scenarios.build_run(SHORT.replace(rate=100, dt=5e-4), "nominal")
+            simulate_batch([run.loop()], 0.6, SHORT.sim.dt, **{name: value})
+    digital = scenarios.build_run(SHORT.replace({"sampling.rate": 100, "sim.dt": 5e-4}))
     with pytest.raises(lc.ParameterError, match=r"chunk_steps=33: expected a multiple of the "
                                                 r"controller's sample period, 20 steps"):
         simulate_batch([digital.loop()], 0.6, 5e-4, chunk_steps=33)
-    with pytest.raises(lc.ParameterError, match=r"Setup.record_every=0"):
-        scenarios.build_run(SHORT.replace(record_every=0), "nominal")
+    with pytest.raises(lc.ParameterError, match=r"sim.record_every=0"):
+        SHORT.replace({"sim.record_every": 0})
