@@ -422,7 +422,7 @@ def field_unit(dotted: str) -> str | None:
         info = next((f for f in typed.fields_of(cls) if f.name == key), None)
         if info is None:
             return None
-        cls = typed._optional(info.type)[1]
+        cls = typed.split_optional(info.type)[1]
         if not typed.is_node(cls):
             return None
     info = next((f for f in typed.fields_of(cls) if f.name == name), None) \
@@ -437,14 +437,14 @@ def field_unit(dotted: str) -> str | None:
 def field_units() -> dict[str, str]:
     """The unit of every numeric field by its dotted name, for result files."""
     return {name: unit for name, info in typed.leaves(Experiment)
-            if typed._numeric(info.type) and (unit := field_unit(name)) is not None}
+            if typed.holds_numbers(info.type) and (unit := field_unit(name)) is not None}
 
 
 def numeric_fields() -> dict[str, Any]:
     """Every dotted field that holds a number (int or float, possibly none) → its type."""
     out = {}
     for name, info in typed.leaves(Experiment):
-        optional, inner = typed._optional(info.type)
+        optional, inner = typed.split_optional(info.type)
         if inner in (int, float):
             out[name] = inner
     return out

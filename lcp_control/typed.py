@@ -69,7 +69,7 @@ def fields_of(cls: type) -> tuple[FieldInfo, ...]:
         else:
             default = dataclasses.MISSING
         doc = docs.get(f.name, "")
-        unit = re.search(r"\[([^\]]+)\]", doc) if _numeric(hints[f.name]) else None
+        unit = re.search(r"\[([^\]]+)\]", doc) if holds_numbers(hints[f.name]) else None
         out.append(FieldInfo(f.name, hints[f.name], default, doc,
                              unit.group(1) if unit else None))
     return tuple(out)
@@ -103,9 +103,9 @@ def attribute_docs(cls: type) -> dict[str, str]:
     return docs
 
 
-def _numeric(tp: Any) -> bool:
+def holds_numbers(tp: Any) -> bool:
     """Whether ``tp`` holds numbers (a unit applies)."""
-    inner = _optional(tp)[1]
+    inner = split_optional(tp)[1]
     return inner in (int, float) or typing.get_origin(inner) is tuple
 
 def _field(cls: type, name: str) -> FieldInfo | None:
@@ -113,7 +113,7 @@ def _field(cls: type, name: str) -> FieldInfo | None:
 
 
 # --- types ----------------------------------------------------------------------------------------
-def _optional(tp: Any) -> tuple[bool, Any]:
+def split_optional(tp: Any) -> tuple[bool, Any]:
     """(whether ``tp`` admits None, ``tp`` without None)."""
     if typing.get_origin(tp) in (typing.Union, types.UnionType):
         args = [a for a in typing.get_args(tp) if a is not type(None)]
@@ -129,7 +129,7 @@ def is_node(tp: Any) -> bool:
 
 def describe_type(tp: Any) -> str:
     """The type as messages say it: ``a number``, ``one of ['tanh', 'lugre']``, ..."""
-    optional, tp = _optional(tp)
+    optional, tp = split_optional(tp)
     suffix = " or none" if optional else ""
     origin = typing.get_origin(tp)
     if tp is bool:
@@ -181,7 +181,7 @@ def _is_number(value: Any) -> bool:
 def convert(tp: Any, value: Any, path: str, where: Where) -> Any:
     """``value`` (plain data, or already typed) as the type ``tp``, checked; messages name
     ``path``."""
-    optional, inner = _optional(tp)
+    optional, inner = split_optional(tp)
     if value is None or (optional and value == NONE):
         if optional:
             return None
@@ -302,7 +302,7 @@ def check_parts(obj: Any) -> None:
     """Refuse a field of a typed class that holds another type than its typed part (a
     ``Experiment(sim="x")``), naming the field and what it should be."""
     for info in fields_of(type(obj)):
-        optional, inner = _optional(info.type)
+        optional, inner = split_optional(info.type)
         value = getattr(obj, info.name)
         if is_node(inner) and not isinstance(value, inner) and not (optional and value is None):
             raise ParameterError(f"{type(obj).__name__}.{info.name} is a "
@@ -418,7 +418,7 @@ def leaf_type(cls: type, dotted: str, *, extra: Callable[[type], str | None] | N
     tp: Any = cls
     walked = []
     for key in dotted.split("."):
-        _, tp = _optional(tp)
+        _, tp = split_optional(tp)
         origin = typing.get_origin(tp)
         if is_node(tp):
             info = _field(tp, key)
@@ -466,7 +466,7 @@ def set_dotted(data: dict, cls: type, dotted: str, value: Any, *,
     tp: Any = cls
     table = data
     for k, key in enumerate(keys):
-        _, tp = _optional(tp)
+        _, tp = split_optional(tp)
         last = k == len(keys) - 1
         if is_node(tp):
             info = _field(tp, key)
@@ -506,7 +506,7 @@ def leaves(cls: type, prefix: str = "") -> list[tuple[str, FieldInfo]]:
     out = []
     for info in fields_of(cls):
         name = f"{prefix}{info.name}"
-        _, inner = _optional(info.type)
+        _, inner = split_optional(info.type)
         if is_node(inner):
             out.extend(leaves(inner, name + "."))
         else:
@@ -525,7 +525,7 @@ def schema(cls: type, title: str | None = None) -> dict:
 
 
 def _schema(tp: Any, info: FieldInfo | None = None) -> dict:
-    optional, tp = _optional(tp)
+    optional, tp = split_optional(tp)
     origin = typing.get_origin(tp)
     if is_node(tp):
         properties = {f.name: _schema(f.type, f) for f in fields_of(tp)}
@@ -560,7 +560,7 @@ def _schema(tp: Any, info: FieldInfo | None = None) -> dict:
             out["description"] = info.doc
         if info.unit:
             out["x-unit"] = info.unit
-        if not info.required and not is_node(_optional(info.type)[1]):
+        if not info.required and not is_node(split_optional(info.type)[1]):
             default = to_data(info.default)
             if not (isinstance(default, float) and not math.isfinite(default)):
                 out["default"] = default
