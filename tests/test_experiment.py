@@ -313,3 +313,21 @@ def test_a_file_without_a_study_runs_its_own_law(tmp_path):
     assert [row["scenario"] for row in rows] == ["fixed-bound"]
     alone = lc.simulate(lc.Experiment.load(path))
     assert float(rows[0]["C_f_mm"]) == alone.metrics()["C_f_mm"]
+
+
+def test_the_line_of_each_key_survives_comments_quotes_and_long_arrays():
+    from lcp_control.toml_text import key_lines
+
+    text = ('# a comment with [brackets] = "and quotes"\n'
+            '[path]\n'
+            'shape = "waypoints:0.5,0.1,0.3#not a comment"  # but this is\n'
+            'center = [\n  0.45,\n  0.15,\n  0.37,\n]\n'
+            'radius = 0.1\n'
+            '\n[plant.motors."joint one"]\n'
+            'gear = 0.01\n'
+            '[sim]\nduration.extra = 1\n')
+    lines = key_lines(text)
+    assert lines["path"] == 2 and lines["path.shape"] == 3 and lines["path.center"] == 4
+    assert lines["path.radius"] == 9  # after the array's own lines
+    assert lines["plant.motors.joint one.gear"] == 12
+    assert lines["sim.duration.extra"] == 14
