@@ -41,11 +41,16 @@ def main() -> None:
     parser.add_argument("--settle", type=float, default=None,
                         help="start.settle [s] of the hold start (default: the experiment's)")
     args = parser.parse_args()
-    names = args.robots or sorted({name: None for name in example_robots()})
+    if args.robots:
+        names = args.robots
+    else:  # one name per file, the shortest (as examples/arm_survey.py lists them)
+        by_file: dict = {}
+        for name, path in sorted(example_robots().items(), key=lambda item: -len(item[0])):
+            by_file[path.resolve()] = name
+        names = sorted(by_file.values())
     print(f"{'arm':32s} {'peak 0-0.1 s [mm]: zero':>24s} {'hold':>8s} {'ratio':>7s}   "
           f"{'C_f [mm]: zero':>15s} {'hold':>8s}")
     ratios, costs = [], []
-    seen = set()
     for name in names:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -53,9 +58,8 @@ def main() -> None:
                 robot = load_robot(name)
             except LcpError:
                 continue
-        if robot.nv < 2 or robot.source in seen:
+        if robot.nv < 2:
             continue
-        seen.add(robot.source)
         try:
             zero = arm_experiment(robot, changes={"sim.duration": args.duration})
         except LcpError as error:

@@ -51,7 +51,8 @@ from .result import SimulationResult
 from .robot import Robot
 from .scenario_grid import Scenario
 from .sensing import Sampling, Sensing, SensorModel
-from .simulator import Simulator, simulate, simulate_batch
+from .simulator import Simulator
+from .stages import simulate, simulate_batch
 from .study import run_study  # the study composes everything above
 from .trajectories import Circle, FigureEight, TaskPath, Trajectory, Waypoints
 

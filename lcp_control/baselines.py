@@ -39,8 +39,8 @@ def _nv(nominal: NominalModel | None, law: str) -> int:
 class FunctionApproximationLaw(PythonLaw):
     r"""Uncertainty compensation by function approximation: F̂(t) = Ŵᵀz(t), Fourier series.
 
-    The earlier, Fourier-series form of this line of work (Khorashadizadeh & Fateh, cited as
-    issue 17 does: the paper's bibliography does not list it; its ref. [8], the regression
+    The earlier, Fourier-series form of this line of work (Khorashadizadeh & Fateh; the
+    paper's bibliography does not list it; its ref. [8], the regression
     paper its introduction credits with the Fourier series, is Han et al.'s support-vector
     regression). Where the Legendre law estimates the scalar bound η ≥ ‖F‖ (eq. 11), this law
     estimates the lumped uncertainty F(t) ∈ Rⁿ of eq. (7) itself, one series per joint j, and

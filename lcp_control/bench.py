@@ -79,7 +79,7 @@ from .study import (
 )
 from .study.design import StudyDesign, read_design
 from .study.plan import DEFAULT_TERMS
-from .sweeps import Sweep, parse_sweep
+from .sweeps import Sweep, check_varied_fields, parse_sweep
 from .variations import VariationSpec
 
 PROG = "lcp-bench"
@@ -247,6 +247,9 @@ def _design(args: argparse.Namespace, design: StudyDesign | None) -> StudyDesign
     if args.sweep:
         changes["sweep"] = {**design.sweep, **dict(parse_sweep(args.sweep))}
     if args.monte_carlo is not None:
+        if isinstance(args.monte_carlo, bool) or args.monte_carlo < 1:
+            raise ParameterError(f"--monte-carlo {args.monte_carlo!r}: expected a whole number "
+                                 f"of runs N ≥ 1")
         changes["plants"] = args.monte_carlo
     if args.vary is not None or args.vary_file is not None:
         if (args.vary is None) == (args.vary_file is None):
@@ -254,6 +257,7 @@ def _design(args: argparse.Namespace, design: StudyDesign | None) -> StudyDesign
                                  "--vary-file FILE")
         spec = (VariationSpec.parse(args.vary) if args.vary is not None
                 else VariationSpec.from_toml(args.vary_file))
+        check_varied_fields(spec)
         changes["vary"] = spec.to_dict()
     if args.draw_seed is not None:
         changes["draw_seed"] = args.draw_seed

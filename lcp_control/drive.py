@@ -75,6 +75,7 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import ParameterError
+from .typed import refuse_unknown_keywords
 
 #: The sides friction may sit on.
 SIDES = ("joint", "motor")
@@ -101,6 +102,7 @@ def _check(name: str, value: float, *, positive: bool = False) -> float:
     return float(value)
 
 
+@refuse_unknown_keywords
 @dataclass(frozen=True)
 class Friction:
     """Joint friction, motor side (the same for every joint).
@@ -162,6 +164,7 @@ class Friction:
         return self.stiction / self.presliding
 
 
+@refuse_unknown_keywords
 @dataclass(frozen=True)
 class Flexibility:
     """A flexible gear, motor side (the same for every joint).
@@ -188,6 +191,7 @@ class Flexibility:
                                  f"backlash in [0, 1] (0: the sharp corner)")
 
 
+@refuse_unknown_keywords
 @dataclass(frozen=True)
 class Drive:
     """What lies between the motors and the joints. The default is the rigid, ideal gear of

@@ -490,6 +490,6 @@ RENAMED: dict[str, str] = {
     "urdf_dynamics": "plant.drive.urdf_dynamics", "energy_balance": "plant.drive.energy",
 }
 _WHERE = typed.Where(renamed=RENAMED)
-for _part in (Experiment, RobotSpec, PathSpec, StartSpec, PlantSpec, NominalSpec, LawSpec,
-              SimSpec):
-    typed.refuse_unknown_keywords(_part, RENAMED if _part is Experiment else None)
+typed.refuse_unknown_keywords(Experiment, RENAMED)  # Setup's keywords say where they moved
+for _part in (RobotSpec, PathSpec, StartSpec, PlantSpec, NominalSpec, LawSpec, SimSpec):
+    typed.refuse_unknown_keywords(_part)

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .exceptions import ParameterError
+from .typed import refuse_unknown_keywords
 
 if TYPE_CHECKING:
     from .robot import Robot
@@ -33,6 +34,7 @@ if TYPE_CHECKING:
 PRISMATIC_GEAR = 0.01 / (2.0 * math.pi)
 
 
+@refuse_unknown_keywords
 @dataclass(frozen=True)
 class MotorParameters:
     """One permanent-magnet DC motor and its gear.

@@ -35,10 +35,12 @@ from .exceptions import ParameterError
 from .model_spec import model_spec
 from .motors import MotorSet
 from .robot import Robot, joint_mass_matrix
+from .typed import refuse_unknown_keywords
 
 Disturbance = Callable[[float], np.ndarray]
 
 
+@refuse_unknown_keywords
 @dataclass(frozen=True)
 class Payload:
     """A point mass the tip picks up during the run (held from then on).

@@ -49,6 +49,7 @@ import numpy as np
 
 from . import _engine
 from .exceptions import ParameterError
+from .typed import refuse_unknown_keywords
 from .validation import check_number, check_whole
 
 #: Measured signals, in the engine's order, with their units.
@@ -58,11 +59,12 @@ DERIVED = {"x": "x_dot", "q": "q_dot", "i": "di"}
 #: Estimators of Ẋ, q̇ and İ_a, and their codes in the engine.
 ESTIMATORS: dict[str, int] = dict(_engine.ESTIMATORS)
 NEEDS_RATE = ("estimator='difference' is a finite difference at the controller's rate: it "
-              "needs digital control (a sample rate, e.g. Sampling(rate=1000) or --rate 1000)")
+              "needs digital control (a sample rate, e.g. sampling.rate = 1000)")
 #: Every feedback signal the engine can record, in its order.
 RECORDED = ("x", "q", "x_dot", "q_dot", "i", "di")
 
 
+@refuse_unknown_keywords
 @dataclass(frozen=True)
 class SensorModel:
     """The measurement chain of one signal (units: the signal's own, see :data:`MEASURED`).
@@ -135,6 +137,7 @@ class SensorModel:
         return np.where(prismatic, 1.0 / self.counts, 2.0 * math.pi / self.counts)
 
 
+@refuse_unknown_keywords
 @dataclass(frozen=True)
 class Sampling:
     """Digital control: the law is sampled at ``rate`` and its voltage held (zero-order hold).
@@ -168,6 +171,7 @@ class Sampling:
         return int(round(steps))
 
 
+@refuse_unknown_keywords
 @dataclass(frozen=True)
 class Sensing:
     """Measurement chains, rate estimator and noise seed of a run.

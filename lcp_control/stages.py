@@ -10,7 +10,9 @@
 * :func:`build_controller`  the nominal model and the law, through the law registry;
 * :func:`build_sensing`     what the controller receives: sensor chains and digital control;
 * :func:`build_run`         the stages above, in this order, joined into a
-  :class:`~lcp_control.run.Run`.
+  :class:`~lcp_control.run.Run`;
+* :func:`simulate`, :func:`simulate_batch`  the one way to run experiments: their runs
+  built as above, on the batched compiled engine (``lcp_control.simulate``).
 
 Each stage takes the experiment and what the stages before it gave, and nothing else; none
 knows of studies, tables or figures. A study that builds many runs of one experiment can call
@@ -20,13 +22,14 @@ the stages itself (the path, say, once for every scenario).
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
 from .controllers import Controller, NominalModel
 from .disturbances import parse_disturbance
 from .engine import CHUNK_STEPS, check_step, disturbance_table
+from .engine import simulate_batch as engine_batch
 from .exceptions import ParameterError, TrajectoryError
 from .experiment import Experiment
 from .feasibility import check_feasible, check_reachable, point_text
@@ -35,6 +38,7 @@ from .loading import load_robot
 from .motors import MotorSet
 from .paths import CURVES, names_center, parse_path, path_kind
 from .plant import ElectricPlant
+from .result import SimulationResult
 from .robot import AXES, Robot
 from .run import Run
 from .scenario_grid import check_scenario, run_name
@@ -410,3 +414,63 @@ def build_run(
     name = run_name(scenario, basis, terms) if law is None else type(controller).__name__
     return Run(name, scenario, experiment, robot, plant, controller, trajectory, q0, basis,
                terms, sensing, sampling, disturbance_norm)
+
+
+# --- 6. the one way to run an experiment ------------------------------------------------------
+#: A law given in place of the experiment's: a Controller, or a factory
+#: ``factory(nominal, kp, **law.parameters)``.
+LawLike = Controller | Callable[..., Controller]
+
+
+def simulate(experiment: Experiment, *, law: LawLike | None = None,
+             robot: Robot | None = None) -> SimulationResult:
+    """Run ``experiment`` once and return its result.
+
+    Args:
+        experiment: What to run (:class:`~lcp_control.experiment.Experiment`).
+        law: A law in place of ``experiment.law.name``: a Controller used as it is, or a
+            factory called with the experiment's nominal model, ``law.kp`` and
+            ``law.parameters``.
+        robot: The arm ``robot.source`` names, already loaded (else it is loaded).
+
+    Raises:
+        ParameterError, TrajectoryError, LawError: the experiment does not suit the arm,
+            naming the field.
+    """
+    return simulate_batch([experiment], laws=None if law is None else [law], robot=robot)[0]
+
+
+def simulate_batch(experiments: Sequence[Experiment], *,
+                   laws: Sequence[LawLike | None] | None = None, robot: Robot | None = None,
+                   threads: int = 1) -> list[SimulationResult]:
+    """Run every experiment as one batch of the compiled engine; results in order.
+
+    Runs that share their duration, step and recording advance together (a Python law's
+    runs in lock-step); ``threads`` workers share the batch (results do not depend on it).
+    ``laws``, when given, has one entry per experiment (None: the experiment's own law).
+    ``robot`` is the arm they all name, if already loaded; else each arm is loaded once.
+    A run that diverges keeps its samples up to the failure and says so in ``diverged``;
+    the other runs go on.
+    """
+    laws = list(laws) if laws is not None else [None] * len(experiments)
+    if len(laws) != len(experiments):
+        raise ParameterError(f"laws: {len(laws)} given for {len(experiments)} experiments; "
+                             f"expected one per experiment (None: its own law)")
+    robots: dict[tuple, Robot] = {}
+    loops, groups = [], {}
+    for k, (experiment, law) in enumerate(zip(experiments, laws, strict=True)):
+        spec = experiment.robot
+        key = (spec.source, spec.tip)
+        if key not in robots:
+            robots[key] = robot if robot is not None else load_robot(spec.source, spec.tip)
+        run = build_run(experiment, robot=robots[key], law=law)
+        loops.append(run.loop())
+        sim = experiment.sim
+        groups.setdefault((sim.duration, sim.dt, sim.record_every), []).append(k)
+    results: list[SimulationResult | None] = [None] * len(experiments)
+    for (duration, dt, every), members in groups.items():
+        done = engine_batch([loops[k] for k in members], duration, dt, record_every=every,
+                            threads=threads)
+        for k, result in zip(members, done, strict=True):
+            results[k] = result
+    return results  # type: ignore[return-value]

@@ -92,6 +92,17 @@ def default_value(name: str, law: str = "legendre") -> float | int | None:
     return None if found is None or found.default is found.empty else found.default
 
 
+def check_varied_fields(variation) -> None:
+    """Refuse a Monte-Carlo spread (:class:`~lcp_control.variations.VariationSpec`) of a
+    dotted name that is no field of the experiment (with the closest name, or where it moved)
+    or that holds no real number."""
+    for spread in variation.fields:
+        kind = typed.split_optional(field_type(spread.name))[1]
+        if kind is not float:
+            raise ParameterError(f"--vary {spread.name}={spread.text()}: {spread.name} does "
+                                 f"not hold a real number; a spread draws real numbers")
+
+
 def law_parameter_kind(name: str) -> type:
     """The type a swept law parameter takes: ``int`` where a built-in law's factory annotates
     it so (the Legendre law's ``seed``), else ``float``."""

@@ -311,7 +311,8 @@ def check_parts(obj: Any) -> None:
 
 def refuse_unknown_keywords(cls: type, renamed: Mapping[str, str] | None = None) -> type:
     """Make ``cls(...)`` refuse an unknown keyword with the toolkit's message (the closest
-    field, or where a renamed one moved) instead of Python's bare ``TypeError``."""
+    field, or where a renamed one moved) instead of Python's bare ``TypeError``; a class
+    decorator (above ``@dataclass``)."""
     init = cls.__init__
     names = {f.name for f in dataclasses.fields(cls)}
     where = Where(renamed=renamed)

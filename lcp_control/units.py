@@ -28,27 +28,13 @@ LAW_PREFIX = "law."
 
 #: The unit of every numeric input a result file repeats, by its key.
 UNITS: dict[str, str] = {
-    # the former flat setup's names, which law parameters and descriptions share, and lcp-bench
-    "duration": "s", "dt": "s", "record_every": "steps", "center": "m", "radius": "m",
-    "period": "s", "ramp": "s", "q_guess": "rad (m on a prismatic joint)",
+    # a law's parameters (law.parameters, its factory's keywords) and lcp-bench's study
+    "record_every": "steps", "center": "m", "radius": "m", "period": "s", "ramp": "s",
     "q0": "rad (m on a prismatic joint)", "kp": "1/s", "gamma": "V²/m²", "lam": "m²/s",
     "lambda": "m²/s", "beta": "1/s", "initial_scale": "V", "seed": _COUNT, "terms": _COUNT,
-    "sizes": _COUNT, "basis_horizon": "s", "uncertain_jacobian_scale": "1",
-    "uncertain_k_r_scale": "1", "kinematic_error": "1 (relative)", "k_r_errors": "1",
-    "initial_offset": "m", "leakage_gain": "1/s (sigma) or V·s/m² (e-mod)",
+    "sizes": _COUNT, "basis_horizon": "s", "leakage_gain": "1/s (sigma) or V·s/m² (e-mod)",
     "projection_bound": "V", "rate": "Hz", "delay": "controller samples",
-    "position_noise": "m", "position_bias": "m", "joint_noise": "rad", "joint_bias": "rad",
-    "current_noise": "A", "current_bias": "A", "encoder_counts": "counts per revolution "
-    "(per metre on a prismatic joint)", "adc_bits": "bits", "adc_range": "A",
-    "current_bandwidth": "Hz", "position_bandwidth": "Hz", "derivative_tau": "s",
-    "noise_seed": _COUNT, "disturbance_bound": "V", "payload": "kg", "payload_time": "s",
-    # the drive (lcp_control.drive): every value on the motor side of the gear
-    "friction_coulomb": "N·m at the motor", "friction_static": "N·m at the motor",
-    "friction_viscous": "N·m·s/rad at the motor", "stribeck_velocity": "rad/s at the motor",
-    "friction_smoothing": "rad/s at the motor", "joint_stiffness": "N·m/rad at the motor",
-    "spring_damping": "N·m·s/rad at the motor", "backlash": "rad at the motor",
-    "backlash_corner": "1 (a fraction of the backlash)",
-    "friction_presliding": "rad at the motor", "bristle_damping": "N·m·s/rad at the motor",
+    "noise_seed": _COUNT, "disturbance_bound": "V",
     # a controller's parameters (Controller.describe)
     "posture_gain": "1/s", "jacobian_scale": "1", "k_r_scale": "1", "k_r_hat": "V·s/rad",
     "true_jacobian_scale": "1", "inverse_damping": "m (a singular value of Ĵ)",

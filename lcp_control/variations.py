@@ -42,8 +42,6 @@ from __future__ import annotations
 
 import re
 import tomllib
-import types
-import typing
 import zlib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, replace
@@ -161,15 +159,8 @@ def parse_spread(name: str, text: str) -> Spread:
 def _field_spread(name: str, text: str) -> Spread:
     """The spread of a numeric field of the experiment: a relative ``20%`` /
     ``normal:20%`` (a factor on its value) or an absolute ``LO:HI`` / ``normal:MEAN:SD`` (the
-    value itself, in the field's unit)."""
-    from .experiment import field_type
-
-    kind = field_type(name)  # an unknown field: "did you mean", or where it moved
-    if typing.get_origin(kind) in (typing.Union, types.UnionType):
-        kind = next((a for a in typing.get_args(kind) if a is not type(None)), kind)
-    if kind is not float:
-        raise ParameterError(f"--vary {name}={text}: {name} does not hold a real number; "
-                             f"a spread draws real numbers")
+    value itself, in the field's unit). Whether the field exists and holds a real number is
+    the experiment's to say (:func:`lcp_control.sweeps.check_varied_fields`)."""
     m = re.fullmatch(rf"(normal:)?({_NUMBER})%", text)
     if m:
         spread = float(m[2]) / 100.0

@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..bases import make_basis
+from ..validation import check_number, check_whole
 from .conventional import ConventionalRobustController
 from .legendre import LegendreRobustController
 from .nominal import NominalModel
@@ -54,7 +55,10 @@ def legendre(
         projection_bound: The bound of ``projection`` [V].
         duration: The run's length [s] (supplied by the run).
     """
-    window = (0.0, basis_horizon or duration)
+    if basis_horizon is not None:
+        check_number("law.basis_horizon", basis_horizon)
+    check_whole("law.seed", seed)
+    window = (0.0, duration if basis_horizon is None else basis_horizon)
     return LegendreRobustController(
         nominal, make_basis(basis, terms, window), kp, gamma=gamma, lam=lam, beta=beta,
         initial_scale=initial_scale, seed=seed, leakage=leakage, leakage_gain=leakage_gain,

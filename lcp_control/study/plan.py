@@ -255,6 +255,7 @@ def plan_monte_carlo(
         raise ParameterError(f"--monte-carlo {runs!r}: expected a whole number of runs N ≥ 1")
     if not scenarios:
         raise ParameterError(f"no scenarios given; available scenarios: {list(SCENARIOS)}")
+    sweeps.check_varied_fields(variation)
     terms = int(experiment.law.parameters.get("terms", DEFAULT_TERMS))
     plan = plan_runs(experiment, [(s, terms) for s in scenarios], robot=robot)
     plan = dataclasses.replace(plan, variation=variation, draws=int(runs), draw_seed=int(seed))
