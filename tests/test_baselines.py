@@ -15,17 +15,18 @@ import pytest
 from scipy.integrate import solve_ivp
 from unit_keys import missing_units  # tests/unit_keys.py
 
+import lcp_control as lc
 from lcp_control import scenarios
 from lcp_control.baselines import ComputedTorqueLaw, FixedBoundLaw, FunctionApproximationLaw
 from lcp_control.controllers import BatchInputs
-from lcp_control.engine import simulate_batch
 
-SETUP = scenarios.Setup()
+NO_ROBUST = lc.Experiment().with_scenario("no-robust")
+KP = NO_ROBUST.law.kp  # K_p [1/s]
 
 
 @pytest.fixture(scope="module")
 def nominal():
-    return scenarios.build_run(SETUP, "no-robust").controller.nominal
+    return scenarios.build_run(NO_ROBUST).controller.nominal
 
 
 def inputs(law, **arrays) -> BatchInputs:
@@ -38,7 +39,7 @@ def inputs(law, **arrays) -> BatchInputs:
 # --- computed torque --------------------------------------------------------------------------
 def test_computed_torque_is_crba_times_acceleration_plus_nonlinear_effects(nominal):
     """τ = M̂ q̈ + ĥ with M̂ = D̂ + J_m/r², ĥ = C q̇ + G + B_m/r² q̇, from CRBA and NLE."""
-    law = ComputedTorqueLaw(nominal, SETUP.kp)
+    law = ComputedTorqueLaw(nominal, KP)
     model = nominal.robot.model
     data = model.createData()
     rng = np.random.default_rng(3)
@@ -58,7 +59,7 @@ def test_computed_torque_is_crba_times_acceleration_plus_nonlinear_effects(nomin
 def test_computed_torque_voltages_follow_the_cascade_by_hand(nominal):
     """q̈_ref = K_v(q̇_r − q̇), I_ref = τ/K̂_r (K_r = K_b/r: the joint torque per ampere),
     v = R̂ I_ref + K̂_r q̇ + K_P e + K_I ζ, dζ/dt = e, for a batch of two runs."""
-    law = ComputedTorqueLaw(nominal, SETUP.kp, speed_gain=80.0, current_kp=0.5, current_ki=30.0)
+    law = ComputedTorqueLaw(nominal, KP, speed_gain=80.0, current_kp=0.5, current_ki=30.0)
     model, rng = nominal.robot.model, np.random.default_rng(5)
     q = np.array([pin.randomConfiguration(model) for _ in range(2)])
     q_dot, rate, current, state = (rng.normal(size=(2, model.nv)) for _ in range(4))
@@ -80,7 +81,7 @@ def test_pi_current_loop_reaches_its_reference_in_closed_form(nominal, resistanc
     L ë + (R + K_P) ė + K_I e = 0 with e(0) = I_ref, ė(0) = −(R̂ + K_P) I_ref / L, and e → 0;
     with the true R = R̂·f the integral ends at ζ = (R − R̂) I_ref / K_I."""
     kp_i, ki_i = 0.8, 100.0
-    law = ComputedTorqueLaw(nominal, SETUP.kp, current_kp=kp_i, current_ki=ki_i)
+    law = ComputedTorqueLaw(nominal, KP, current_kp=kp_i, current_ki=ki_i)
     model, motors = nominal.robot.model, nominal.motors
     q = pin.neutral(model) + 0.3
     zero = np.zeros((1, model.nv))
@@ -115,8 +116,8 @@ def test_pi_current_loop_reaches_its_reference_in_closed_form(nominal, resistanc
 
 # --- fixed bound ------------------------------------------------------------------------------
 def test_fixed_bound_is_rho_times_the_vector_saturation_of_mu(nominal):
-    law = FixedBoundLaw(nominal, SETUP.kp, rho=2.0, epsilon=1e-5)
-    assert FixedBoundLaw(nominal, SETUP.kp, rho=4.0, lam=2e-4).epsilon == pytest.approx(5e-5)
+    law = FixedBoundLaw(nominal, KP, rho=2.0, epsilon=1e-5)
+    assert FixedBoundLaw(nominal, KP, rho=4.0, lam=2e-4).epsilon == pytest.approx(5e-5)
     direction = np.array([3.0, -4.0, 12.0]) / 13.0
     inside, outside = 0.3e-5 * direction, 7e-5 * direction
     # every component inside ε, the norm outside: per-component saturation would not clip it
@@ -135,7 +136,7 @@ def test_fixed_bound_is_rho_times_the_vector_saturation_of_mu(nominal):
 
 # --- function approximation -------------------------------------------------------------------
 def test_fourier_weights_adapt_as_gamma_z_mu_and_compensate(nominal):
-    law = FunctionApproximationLaw(nominal, SETUP.kp, fourier_terms=5, fundamental_period=4.0,
+    law = FunctionApproximationLaw(nominal, KP, fourier_terms=5, fundamental_period=4.0,
                                    gamma=123.0)
     t, w = 1.3, 2.0 * np.pi / 4.0
     z = np.array([1.0, np.cos(w * t), np.sin(w * t), np.cos(2 * w * t), np.sin(2 * w * t)])
@@ -158,17 +159,12 @@ def test_each_baseline_beats_the_uncompensated_law_on_the_exact_model():
     (q̇_r = Ĵ⁻¹(Ẋ_d + K_p X̃)), so each must track the circle better than the u_r = 0 law
     (0.174 mm) and within 0.15 mm, below the Legendre law's 0.151 mm; a wrong sign, current
     convention or gain blows that up by orders of magnitude."""
-    run = scenarios.build_run(SETUP, "no-robust")
-    laws = [FunctionApproximationLaw(run.controller.nominal, SETUP.kp,
-                                     fundamental_period=SETUP.period),
-            ComputedTorqueLaw(run.controller.nominal, SETUP.kp),
-            FixedBoundLaw(run.controller.nominal, SETUP.kp, rho=1.0)]
-    loops = [run.loop()]
-    for law in laws:
-        loop = run.loop()
-        loop.controller = law
-        loops.append(loop)
-    reference, *rows = (r.summary() for r in simulate_batch(loops, SETUP.duration, SETUP.dt))
+    nominal, kp = scenarios.build_run(NO_ROBUST).controller.nominal, KP
+    laws = [FunctionApproximationLaw(nominal, kp, fundamental_period=NO_ROBUST.path.period),
+            ComputedTorqueLaw(nominal, kp),
+            FixedBoundLaw(nominal, kp, rho=1.0)]
+    results = lc.simulate_batch([NO_ROBUST] * (1 + len(laws)), laws=[None, *laws])
+    reference, *rows = (r.summary() for r in results)
     for law, row in zip(laws, rows, strict=True):
         assert row["diverged"] is None, law.label
         assert row["C_f_mm"] < min(reference["C_f_mm"], 0.15), (law.label, row["C_f_mm"])

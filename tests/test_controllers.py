@@ -223,7 +223,7 @@ def test_conventional_bound_bounds_the_lumped_uncertainty(jacobian_scale, k_r_sc
     """
     from lcp_control import scenarios
 
-    run = scenarios.build_run(scenarios.Setup(duration=2.0), "nominal")
+    run = scenarios.build_run(lc.Experiment().replace({"sim.duration": 2.0}))
     robot, motors = run.robot, run.plant.motors
     nominal = lc.NominalModel(robot, motors, jacobian_scale=jacobian_scale, k_r_scale=k_r_scale)
     ctrl = lc.ConventionalRobustController(nominal, motors, 20.0)
@@ -245,7 +245,7 @@ def test_a_bad_singular_threshold_is_refused_by_name(value):
 
 
 def test_the_singular_threshold_is_recorded_with_the_controller():
-    run = scenarios.build_run(scenarios.Setup(duration=0.1), "nominal")
+    run = scenarios.build_run(lc.Experiment().replace({"sim.duration": 0.1}))
     assert scenarios.record(run, run.simulate())["controller_parameters"][
         "singular_threshold"] == run.controller.nominal.singular_threshold == 1e-2
 

@@ -10,11 +10,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import lcp_control as lc
 from lcp_control import scenarios
-from lcp_control.engine import simulate_batch
 
 EXAMPLE = Path(__file__).parent.parent / "examples" / "custom_law.py"
-SHORT = scenarios.Setup(duration=1.0)
+SHORT = lc.Experiment().replace({"sim.duration": 1.0})
 
 
 def _example():
@@ -37,7 +37,7 @@ def test_public_api_law_is_the_compiled_law(cell):
 
 
 def test_the_legendre_law_declares_x_and_q_only():
-    run = scenarios.build_run(SHORT, "nominal")
+    run = scenarios.build_run(SHORT.with_scenario("nominal"))
     law = custom_law.public_law(run)
     assert isinstance(law, custom_law.LegendreLaw)
     assert law.feedback == ("x", "q") and law.state_size == 11
@@ -46,13 +46,11 @@ def test_the_legendre_law_declares_x_and_q_only():
 
 def test_a_wrong_gamma_is_seen():
     """γ halved: the check of the example would fail on C_f and on the voltages."""
-    run = scenarios.build_run(SHORT, "uncertain")
-    compiled, = simulate_batch([run.loop()], SHORT.duration, SHORT.dt)
-    law = custom_law.public_law(run)
+    uncertain = SHORT.with_scenario("uncertain")
+    compiled = lc.simulate(uncertain)
+    law = custom_law.public_law(scenarios.build_run(uncertain))
     law.gamma *= 0.5
-    loop = run.loop()
-    loop.controller = law
-    wrong, = simulate_batch([loop], SHORT.duration, SHORT.dt)
+    wrong = lc.simulate(uncertain, law=law)
     difference = abs(compiled.metrics()["C_f_mm"] - wrong.metrics()["C_f_mm"])
     assert difference > 1e-6
     assert np.max(np.abs(compiled.voltage_command - wrong.voltage_command)) > 1e-3

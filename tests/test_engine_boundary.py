@@ -11,7 +11,7 @@ import lcp_control as lc
 from lcp_control import _engine, scenarios
 from lcp_control.engine import ClosedLoop, simulate_batch
 
-SHORT = scenarios.Setup(duration=0.2)
+SHORT = lc.Experiment().replace({"sim.duration": 0.2})
 
 
 @pytest.fixture(scope="module")
@@ -21,7 +21,7 @@ def scara():
 
 @pytest.fixture(scope="module")
 def runs(scara):
-    return {name: scenarios.build_run(SHORT, name, robot=scara)
+    return {name: scenarios.build_run(SHORT.with_scenario(name), robot=scara)
             for name in ("nominal", "no-robust", "conventional", "uncertain")}
 
 
@@ -141,20 +141,23 @@ def test_python_laws_and_a_shared_plant_on_two_threads_change_no_number(runs):
 
 
 def test_a_delay_as_long_as_the_run_is_refused_by_name(scara):
-    with pytest.raises(lc.ParameterError, match=r"Setup.delay=20 samples \(0.2 s at 100 Hz\) is "
-                                                r"as long as the run"):
-        scenarios.build_run(SHORT.replace(rate=100, delay=20), "nominal", robot=scara)
-    run = scenarios.build_run(SHORT.replace(rate=100, delay=19), "nominal", robot=scara)
-    run.sampling = lc.Sampling(100, 20)  # past the Setup's check, the engine refuses it too
+    with pytest.raises(lc.ParameterError, match=r"sampling\.delay=20 samples \(0\.2 s at 100 Hz\) "
+                                                r"is as long as the run"):
+        scenarios.build_run(SHORT.replace({"sampling.rate": 100, "sampling.delay": 20}),
+                            robot=scara)
+    run = scenarios.build_run(SHORT.replace({"sampling.rate": 100, "sampling.delay": 19}),
+                              robot=scara)
+    run.sampling = lc.Sampling(100, 20)  # past the experiment's check, the engine refuses it
     with pytest.raises(lc.ParameterError, match=r"delay'\] = 20 samples is as long as the run"):
         run.simulate()
 
 
-@pytest.mark.parametrize("changes", [{"duration": 1e5}, {"duration": 10.0, "dt": 1e-7}])
+@pytest.mark.parametrize("changes", [{"sim.duration": 1e5},
+                                     {"sim.duration": 10.0, "sim.dt": 1e-7}])
 def test_a_run_too_long_for_memory_is_refused_before_it_starts(scara, changes):
     """A day of operation at 2 ms (5·10⁷ steps) or 10 s at 0.1 µs: a ParameterError with the
     estimate in GiB and what to do, not NumPy's allocation error."""
-    run = scenarios.build_run(SHORT.replace(**changes), "nominal", robot=scara)
+    run = scenarios.build_run(SHORT.replace(changes), robot=scara)
     with pytest.raises(lc.ParameterError, match=r"would take about \d+(\.\d+)? GiB of samples "
                                                 r"and tables, more than the budget of 4 GiB"):
         run.simulate()
@@ -171,7 +174,7 @@ def test_the_memory_estimate_covers_what_a_run_records(runs):
         held = sum(np.asarray(getattr(result, k)).nbytes for k in (
             "t", "q", "q_dot", "current", "voltage_command", "coefficients", "bound",
             "robust_voltage", "near_singular", "x", "xd", "xd_dot"))
-        estimate = memory_estimate(run.loop(), int(round(SHORT.duration / SHORT.dt)))
+        estimate = memory_estimate(run.loop(), int(round(SHORT.sim.duration / SHORT.sim.dt)))
         assert 2 * held <= estimate <= 4 * held
 
 

@@ -121,7 +121,8 @@ def test_a_built_in_law_at_a_prepared_time_gives_the_recorded_command(monkeypatc
         return real(spec)
 
     for scenario in ("nominal", "uncertain"):  # the Legendre law: ξ(t) is tabulated
-        run = scenarios.build_run(scenarios.Setup(duration=0.2), scenario)
+        run = scenarios.build_run(
+            lc.Experiment().replace({"sim.duration": 0.2}).with_scenario(scenario))
         result = run.simulate()
         law, axes = run.controller, result.task_axes
         assert law.feedback == ("x", "q")
@@ -172,10 +173,10 @@ def test_closed_loop_with_a_controller_state_is_fourth_order(scara_plant):
 
 def test_legendre_law_with_its_coefficient_state_is_fourth_order():
     """The paper's law, P̂ included in the error: ≈ 16× per halving of dt (0.2 s run)."""
-    setup = scenarios.Setup(duration=0.2)
+    experiment = lc.Experiment().replace({"sim.duration": 0.2})
 
     def run(dt: float) -> lc.SimulationResult:
-        result = scenarios.build_run(setup.replace(dt=dt), "nominal").simulate()
+        result = lc.simulate(experiment.replace({"sim.dt": dt}))
         assert not np.any(result.saturation)  # a smooth closed loop
         return result
 

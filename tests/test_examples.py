@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 from unit_keys import missing_units  # tests/unit_keys.py
 
-from lcp_control import scenarios
+from lcp_control import Experiment, scenarios
 from lcp_control.study import TIMING_KEYS
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
@@ -48,7 +48,8 @@ def test_scara_example_writes_figures_summary_and_page(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert not missing_units(summary)
     assert summary["cost_definition"].startswith("C_f = sqrt")
-    assert summary["parameters"]["gamma"] == 3e4 and "versions" in summary
+    # the paper's experiment, every field, and the γ its Legendre law ran with
+    assert Experiment.from_data(summary["experiment"]) == Experiment() and "versions" in summary
     runs = {r["name"]: r for r in summary["runs"]}
     assert sorted(runs) == sorted(
         [f"nominal-legendre-{m}" for m in scenarios.PAPER_TERMS]
@@ -57,6 +58,7 @@ def test_scara_example_writes_figures_summary_and_page(tmp_path):
     for row in runs.values():
         assert RUN_KEYS <= set(row)
         assert row["scenario"] in scenarios.SCENARIOS
+    assert runs["nominal-legendre-11"]["controller_parameters"]["gamma"] == 3e4
     assert runs["conventional"]["feedback"] == ["x", "q", "x_dot", "i", "di"]
     assert runs["nominal-legendre-11"]["feedback"] == ["x", "q"]
     page = (out / "scara_nominal.html").read_text()
@@ -68,7 +70,7 @@ def test_scara_example_writes_figures_summary_and_page(tmp_path):
     assert not missing_units(json.loads((out / "results.json").read_text()))
     assert [{k: v for k, v in r.items() if k not in TIMING_KEYS} for r in summary["runs"]] == [
         {k: v for k, v in r.items() if k not in TIMING_KEYS} for r in study_rows]
-    run = scenarios.build_run(scenarios.Setup(), "nominal", terms=11)
+    run = scenarios.build_run(Experiment().replace({"law.terms": 11}))
     direct = json.loads(json.dumps(scenarios.record(run, run.simulate())))
     keys = ("C_f_mm", "iae_ms", "rms_m", "final_error_mm")
     assert {k: runs["nominal-legendre-11"][k] for k in keys} == {k: direct[k] for k in keys}
@@ -123,9 +125,10 @@ def test_pick_and_place_runs_the_grid_on_a_waypoint_cycle(tmp_path):
     arrivals = np.cumsum([0.0] + [15 / 8 * length / 0.2 for length in legs])
     arrivals[3:] += 0.6  # the wait at the pick
     pick = arrivals[2] + 0.3
-    assert summary["parameters"]["payload"] == 0.5
-    assert summary["parameters"]["payload_time"] == pytest.approx(pick, rel=1e-12)
-    assert summary["parameters"]["duration"] == math.ceil(arrivals[-1] + 0.6 + 0.5)
+    experiment = summary["experiment"]
+    assert experiment["plant"]["payload"]["mass"] == 0.5
+    assert experiment["plant"]["payload"]["time"] == pytest.approx(pick, rel=1e-12)
+    assert experiment["sim"]["duration"] == math.ceil(arrivals[-1] + 0.6 + 0.5)
     runs = {r["scenario"]: r for r in summary["runs"]}
     assert sorted(runs) == sorted(scenarios.SCENARIOS)
     for row in runs.values():
@@ -174,11 +177,11 @@ def test_reproduction_costs_and_its_ratio_table(tmp_path):
     assert not missing_units(document)
     rows = document["rows"]
     assert len(rows) == 2 * len(scenarios.SCENARIOS)
-    nominal = {r["initial_offset"]: r for r in rows if r["scenario"] == "nominal"}
+    nominal = {r["start.offset"]: r for r in rows if r["scenario"] == "nominal"}
     assert nominal[0.02]["C_f_mm"] > 2 * nominal[0.0]["C_f_mm"]  # the offset's transient counts
     for entry in document["ratios"]:
         here = {r["scenario"]: r for r in rows
-                if r["initial_offset"] == entry["offset_mm"] / 1e3}
+                if r["start.offset"] == entry["offset_mm"] / 1e3}
         key = {"RMS (C_f)": "rms_m", "ISE": "ise_m2s", "IAE": "iae_ms",
                "final error": "final_error_mm"}[entry["definition"]]
         assert entry["uncertain_ratio"] == here["uncertain"][key] / here["nominal"][key]

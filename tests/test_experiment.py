@@ -278,12 +278,13 @@ def test_monte_carlo_varies_any_numeric_field_by_its_dotted_name(tmp_path):
 
 
 def test_a_spread_of_a_field_that_is_no_number_is_refused():
+    from lcp_control.sweeps import check_varied_fields
     from lcp_control.variations import VariationSpec
 
     with pytest.raises(lc.ParameterError, match="does not hold a real number"):
-        VariationSpec.parse(["law.name=20%"])
+        check_varied_fields(VariationSpec.parse(["sim.record_every=20%"]))
     with pytest.raises(lc.ParameterError, match="did you mean 'jacobian_scale'"):
-        VariationSpec.parse(["law.nominal.jacobian_scal=20%"])
+        check_varied_fields(VariationSpec.parse(["law.nominal.jacobian_scal=20%"]))
     with pytest.raises(lc.ParameterError, match="change the sign"):
         VariationSpec.parse(["sim.dt=100%"])
 

@@ -7,14 +7,15 @@ import numpy as np
 import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
-from lcp_control import montecarlo, plotting, scenarios
+import lcp_control as lc
+from lcp_control import montecarlo, plotting
 
-SHORT = scenarios.Setup(duration=1.0)
+SHORT = lc.Experiment().replace({"sim.duration": 1.0})
 
 
 @pytest.fixture(scope="module")
 def runs():
-    return {name: scenarios.build_run(SHORT, name).simulate()
+    return {name: lc.simulate(SHORT.with_scenario(name))
             for name in ("nominal", "uncertain-conventional")}
 
 
@@ -41,8 +42,8 @@ def test_no_legend_covers_data(runs):
                 plotting.plot_bounds({"η̂": nominal}),
                 plotting.plot_voltage(runs["uncertain-conventional"])):
         _legends_clear_of_data(fig)
-    spatial = scenarios.build_run(SHORT.replace(
-        path="waypoints:0.55,0.15,0.42;0.4,0.35,0.37@v=0.2,a=1"), "nominal").simulate()
+    spatial = lc.simulate(SHORT.replace(
+        {"path.shape": "waypoints:0.55,0.15,0.42;0.4,0.35,0.37@v=0.2,a=1"}))
     assert plotting.path_plane(spatial.xd) is None
     _legends_clear_of_data(plotting.plot_plane(spatial))  # 3-D axes
     rows = [{"scenario": s, "C_f_mm": c} for s in ("a", "b") for c in np.linspace(1, 2, 9)]
@@ -61,7 +62,7 @@ def test_a_chattering_voltage_gets_a_zoom_on_its_most_switching_window(runs):
     assert len(plotting.plot_voltage(smooth).axes) == 1
     start, stop = plotting.chattering_window(chattering)
     t, v = chattering.t, chattering.voltage
-    assert t[stop - 1] - t[start] == pytest.approx(plotting.ZOOM_S - SHORT.dt, abs=1e-12)
+    assert t[stop - 1] - t[start] == pytest.approx(plotting.ZOOM_S - SHORT.sim.dt, abs=1e-12)
     # the window is the one of largest total variation, by brute force over every start
     n = stop - start
     variation = [np.abs(np.diff(v[k:k + n], axis=0)).sum() for k in range(len(t) - n + 1)]
@@ -77,5 +78,5 @@ def test_a_chattering_voltage_gets_a_zoom_on_its_most_switching_window(runs):
 
 
 def test_the_zoom_needs_a_run_longer_than_its_window():
-    short = scenarios.build_run(SHORT.replace(duration=0.04), "uncertain-conventional")
-    assert plotting.chattering_window(short.simulate()) is None
+    short = SHORT.replace({"sim.duration": 0.04}).with_scenario("uncertain-conventional")
+    assert plotting.chattering_window(lc.simulate(short)) is None

@@ -22,15 +22,16 @@ PACKAGE = Path(lcp_control.__file__).parent
 LAYERS: dict[str, tuple[str, ...]] = {
     "foundation": ("exceptions", "metrics", "_engine", "linalg", "model_spec", "trajectories",
                    "import_paths", "paths", "result", "time_grid", "bases", "bases.*", "urdf",
-                   "urdf.*", "robots", "study.sizes", "units", "text_numbers"),
+                   "urdf.*", "robots", "study.sizes", "units", "text_numbers", "typed",
+                   "toml_text"),
     "physics": ("robot", "validation", "motors", "loading", "variations", "sensing",
                 "disturbances", "drive", "plant", "feasibility", "placement"),
     "control": ("controllers", "controllers.*", "baselines", "law_registry", "scenario_grid"),
     "simulation": ("engine", "simulator"),
     "presentation": ("files", "plotting", "viewer"),
-    "composition": ("choices", "run", "stages", "scenarios", "sweeps", "montecarlo"),
-    "studies": ("study", "study.plan", "study.execution", "study.folder", "study.results",
-                "study.ensemble",
+    "composition": ("experiment", "run", "stages", "arms", "scenarios", "sweeps", "montecarlo"),
+    "studies": ("study", "study.design", "study.plan", "study.execution", "study.folder",
+                "study.results", "study.ensemble",
                 "study.figures", "study.run", "maps", "report", "bench"),
 }
 ORDER = list(LAYERS)

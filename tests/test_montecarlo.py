@@ -11,8 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lcp_control import bench, load_robot, montecarlo
-from lcp_control.scenarios import Setup, build_run
+from lcp_control import Experiment, bench, load_robot, montecarlo
+from lcp_control.scenarios import build_run
 from lcp_control.study import TIMING_KEYS
 from lcp_control.variations import VariationSpec
 
@@ -134,11 +134,13 @@ def test_bad_monte_carlo_arguments_exit_2_naming_the_field(tmp_path, capsys, arg
 
 
 def test_drive_spreads_scale_the_stated_levels_per_joint():
-    """friction=, stiffness=, backlash= draw one factor per joint on the Setup's levels, and
-    the drawn plant carries them (the drive is not dropped from a drawn plant)."""
-    setup = Setup(duration=0.5, dt=2.5e-4, friction_coulomb=0.46, friction_static=0.6,
-                  friction_side="motor", joint_stiffness=43.0, backlash=0.05)
-    run = build_run(setup, "nominal")
+    """friction=, stiffness=, backlash= draw one factor per joint on the experiment's levels,
+    and the drawn plant carries them (the drive is not dropped from a drawn plant)."""
+    experiment = Experiment().replace({
+        "sim.duration": 0.5, "sim.dt": 2.5e-4, "plant.drive.friction.coulomb": 0.46,
+        "plant.drive.friction.static": 0.6, "plant.drive.friction.side": "motor",
+        "plant.drive.flexibility.stiffness": 43.0, "plant.drive.flexibility.backlash": 0.05})
+    run = build_run(experiment)
     spec = VariationSpec.parse(["friction=30%", "stiffness=20%", "backlash=50%"])
     loop, draws = montecarlo.varied_loop(run, spec, 0, 3)
     drawn, base = loop.plant.drive_spec, run.plant.drive_spec

@@ -23,7 +23,8 @@ from lcp_control.trajectories import Circle, FigureEight, Waypoints
 
 PICK_AND_PLACE = np.array([[0.50, 0.10, 0.30], [0.40, 0.30, 0.30], [0.40, 0.30, 0.25],
                            [0.55, 0.05, 0.35], [0.50, 0.10, 0.30]])
-SETUP_CIRCLE = {"center": (0.45, 0.15, 0.37), "radius": 0.10, "period": 5.0, "plane": "xy",
+#: The circle of the experiment's path fields (lcp_control.experiment.PathSpec defaults).
+PAPER_CIRCLE = {"center": (0.45, 0.15, 0.37), "radius": 0.10, "period": 5.0, "plane": "xy",
                 "ramp": 0.5}
 
 
@@ -165,7 +166,7 @@ def test_csv_of_a_circle_reproduces_the_circle(tmp_path, step, position_tol, vel
     """The Circle sampled every ``step`` seconds over 10 s, read back with the not-a-knot
     spline, at 100 003 times between the rows. Measured: 1.7e-12 m and 1.1e-8 m/s at 1 ms,
     1.5e-8 m and 9.6e-6 m/s at 10 ms (the velocity's largest error is at the two ends)."""
-    circle = Circle(SETUP_CIRCLE["center"], 0.1, 5.0, ramp=0.5)
+    circle = Circle(PAPER_CIRCLE["center"], 0.1, 5.0, ramp=0.5)
     t = np.arange(0.0, 10.0 + step / 2, step)
     path = CsvPath(_write_csv(tmp_path / "circle.csv", t, circle.sample(t)[0]))
     grid = np.linspace(0.0, 10.0, 100003)
@@ -378,7 +379,7 @@ TEXTS = [
 def test_text_round_trips(text):
     """parse → format → parse gives the same description and the same samples, and the
     description survives JSON."""
-    path = parse_path(text, **SETUP_CIRCLE)
+    path = parse_path(text, **PAPER_CIRCLE)
     again = parse_path(format_path(path))
     assert again.describe() == path.describe() == json.loads(json.dumps(path.describe()))
     assert format_path(path.describe()) == format_path(again)
@@ -398,14 +399,14 @@ def test_csv_and_function_texts_round_trip(tmp_path, user_module):
 
 
 def test_circle_text_takes_the_defaults_and_the_text_wins():
-    circle = parse_path("circle", **SETUP_CIRCLE, grow=True)
-    assert circle.describe() == Circle(**SETUP_CIRCLE, grow=True).describe()
-    assert parse_path("circle@radius=0.05", **SETUP_CIRCLE).radius == 0.05
-    eight = parse_path("figure-eight", **SETUP_CIRCLE, grow=True, phase=1.0)  # it takes neither
-    assert eight.describe() == FigureEight(**SETUP_CIRCLE).describe()
+    circle = parse_path("circle", **PAPER_CIRCLE, grow=True)
+    assert circle.describe() == Circle(**PAPER_CIRCLE, grow=True).describe()
+    assert parse_path("circle@radius=0.05", **PAPER_CIRCLE).radius == 0.05
+    eight = parse_path("figure-eight", **PAPER_CIRCLE, grow=True, phase=1.0)  # it takes neither
+    assert eight.describe() == FigureEight(**PAPER_CIRCLE).describe()
     t = np.linspace(0, 6, 50)
-    np.testing.assert_array_equal(parse_path("circle", **SETUP_CIRCLE).sample(t)[0],
-                                  Circle(**SETUP_CIRCLE).sample(t)[0])
+    np.testing.assert_array_equal(parse_path("circle", **PAPER_CIRCLE).sample(t)[0],
+                                  Circle(**PAPER_CIRCLE).sample(t)[0])
 
 
 @pytest.mark.parametrize(
@@ -452,7 +453,7 @@ def test_parser_refuses_missing_and_unknown_defaults():
     with pytest.raises(ParameterError, match=r"path 'circle': no center, radius, period given"):
         parse_path("circle")
     with pytest.raises(ParameterError, match=r"path 'circle': no center given, in the text or"):
-        parse_path("circle", **SETUP_CIRCLE | {"center": None})
+        parse_path("circle", **PAPER_CIRCLE | {"center": None})
     with pytest.raises(ParameterError, match=r"unknown circle defaults \['radiu'\]"):
         parse_path("circle", radiu=0.1)
 
@@ -469,9 +470,10 @@ def test_the_engine_runs_a_pick_and_place_on_the_scara():
     place (dwell 0.2 s at pick and place) that starts at the paper circle's start point."""
     import dataclasses
 
-    from lcp_control.scenarios import Setup, build_run
+    from lcp_control import Experiment
+    from lcp_control.scenarios import build_run
 
-    run = build_run(Setup(duration=2.0), "nominal")
+    run = build_run(Experiment().replace({"sim.duration": 2.0}))
     start = run.trajectory.sample(0.0)[0][0]
     pick = ",".join(repr(float(c)) for c in start)
     path = parse_path(f"waypoints:{pick}/0.2;0.5,0.2,0.37/0.2;{pick}@v=0.2,a=1")

@@ -1,4 +1,4 @@
-"""Laws written in Python (issue 17): batched laws against the compiled law they reproduce, one
+"""Laws written in Python: batched laws against the compiled law they reproduce, one
 call per stage for all the runs sharing a law, lock-step runs that drop out, the time a law
 sees, and the errors that name the law, the input or the output."""
 
@@ -9,11 +9,12 @@ import pytest
 
 import lcp_control as lc
 from lcp_control.engine import ClosedLoop, simulate_batch
-from lcp_control.scenarios import Setup, build_run
+from lcp_control.scenarios import build_run
 from lcp_control.time_grid import tick_times
 
-SETUP = Setup(duration=0.5)
-STEPS = int(round(SETUP.duration / SETUP.dt))  # 250
+EXPERIMENT = lc.Experiment().replace({"sim.duration": 0.5})
+DURATION, DT = EXPERIMENT.sim.duration, EXPERIMENT.sim.dt
+STEPS = int(round(DURATION / DT))  # 250
 ARRAYS = ("q", "q_dot", "current", "voltage_command", "coefficients", "x")
 
 
@@ -72,8 +73,8 @@ class MuLaw(RateCommandLaw):
         return super().voltages(t, inputs, state)
 
 
-def _run(scenario="no-robust", setup=SETUP):
-    return build_run(setup, scenario)
+def _run(scenario="no-robust", experiment=EXPERIMENT):
+    return build_run(experiment.with_scenario(scenario))
 
 
 def _loop(run, law=None, q_shift=0.0) -> ClosedLoop:
@@ -99,20 +100,20 @@ def test_a_batched_law_on_the_provided_inputs_is_the_compiled_u_r_0_law(scenario
     provided μ is X̃ᵀ Ĵ K̂_r⁻¹ of the recorded q and X at every sample."""
     run = _run(scenario)
     nominal, kp = run.controller.nominal, run.controller.kp
-    [compiled] = simulate_batch([_loop(run)], SETUP.duration, SETUP.dt)
+    [compiled] = simulate_batch([_loop(run)], DURATION, DT)
     assert compiled.diverged is None and not np.any(compiled.near_singular)
 
-    [provided] = simulate_batch([_loop(run, RateCommandLaw(nominal, kp))], SETUP.duration,
-                                SETUP.dt)
+    [provided] = simulate_batch([_loop(run, RateCommandLaw(nominal, kp))], DURATION,
+                                DT)
     _same(provided, compiled)
 
-    [numpy] = simulate_batch([_loop(run, JacobianErrorLaw(nominal, kp))], SETUP.duration,
-                             SETUP.dt)
+    [numpy] = simulate_batch([_loop(run, JacobianErrorLaw(nominal, kp))], DURATION,
+                             DT)
     np.testing.assert_allclose(numpy.voltage_command, compiled.voltage_command, rtol=1e-12,
                                atol=1e-12)
 
     law = MuLaw(nominal, kp)
-    [result] = simulate_batch([_loop(run, law)], SETUP.duration, SETUP.dt)
+    [result] = simulate_batch([_loop(run, law)], DURATION, DT)
     _same(result, compiled)
     # call 4k is the first stage of step k, at sample k's state; call 4N the last sample
     assert len(law.mu) == 4 * STEPS + 1
@@ -133,17 +134,17 @@ def test_one_call_per_stage_for_the_runs_sharing_a_law():
     run = _run()
     law = RateCommandLaw(run.controller.nominal, run.controller.kp)
     loops = [_loop(run, law, 1e-7 * k) for k in range(5)]
-    results = simulate_batch(loops, SETUP.duration, SETUP.dt)
+    results = simulate_batch(loops, DURATION, DT)
     assert all(r.diverged is None for r in results)
     assert len(law.calls) == 4 * STEPS + 1
     assert {rows for _, rows in law.calls} == {5}
 
-    digital = _run(setup=SETUP.replace(rate=250.0))
+    digital = _run(experiment=EXPERIMENT.replace({"sampling.rate": 250.0}))
     law = RateCommandLaw(digital.controller.nominal, digital.controller.kp)
     loops = [_loop(digital, law, 1e-7 * k) for k in range(5)]
     every = 2
     assert loops[0].sampling is not None
-    results = simulate_batch(loops, SETUP.duration, SETUP.dt)
+    results = simulate_batch(loops, DURATION, DT)
     assert all(r.diverged is None for r in results)
     assert len(law.calls) == STEPS // every + 1
     assert {rows for _, rows in law.calls} == {5}
@@ -169,14 +170,14 @@ def test_a_shared_law_gives_the_same_runs_on_any_threads_and_in_any_company():
                 + [_loop(run, OneRunRateCommandLaw(nominal, kp), 3e-7 * k) for k in range(2)]
                 + [_loop(_run("nominal"), None, 1e-7 * k) for k in range(2)])
 
-    one = simulate_batch(ours(), SETUP.duration, SETUP.dt, threads=1)
-    two = simulate_batch(ours(), SETUP.duration, SETUP.dt, threads=2)
+    one = simulate_batch(ours(), DURATION, DT, threads=1)
+    two = simulate_batch(ours(), DURATION, DT, threads=2)
     mixed_loops = others()[:3] + ours() + others()[3:]
-    mixed = simulate_batch(mixed_loops, SETUP.duration, SETUP.dt, threads=2)
+    mixed = simulate_batch(mixed_loops, DURATION, DT, threads=2)
     for k in range(5):
         _same(two[k], one[k])
         _same(mixed[3 + k], one[k])
-    alone = simulate_batch(others(), SETUP.duration, SETUP.dt, threads=1)
+    alone = simulate_batch(others(), DURATION, DT, threads=1)
     for got, want in zip(mixed[:3] + mixed[8:], alone, strict=True):
         _same(got, want)
     # the five runs differ (different starts): the batch is not one run five times
@@ -198,7 +199,7 @@ class _BreaksOffCentre(RateCommandLaw):
 
 def _group_with_a_bad_run():
     """5 runs of one law; run 2 follows the circle 1 cm lower (its own start)."""
-    run, low = _run(), _run(setup=SETUP.replace(center=(0.45, 0.15, 0.36)))
+    run, low = _run(), _run(experiment=EXPERIMENT.replace({"path.center": (0.45, 0.15, 0.36)}))
     law = _BreaksOffCentre(run.controller.nominal, run.controller.kp)
     good = [_loop(run, law, 1e-7 * k) for k in range(4)]
     return good[:2] + [_loop(low, law)] + good[2:], law
@@ -206,13 +207,13 @@ def _group_with_a_bad_run():
 
 def test_a_run_that_diverges_in_a_lock_step_group_drops_out_and_the_others_go_on():
     loops, law = _group_with_a_bad_run()
-    results = simulate_batch(loops, SETUP.duration, SETUP.dt)
+    results = simulate_batch(loops, DURATION, DT)
     bad = results[2]
     # stops at the first stage whose voltage is NaN (t = 0.101 s, in the step from 0.100 s),
     # names the law, and keeps its samples until then, all finite
     assert bad.diverged == ("simulation diverged at t = 0.101 s: non-finite voltage of the "
                             "law 'breaks below z = 0.365'")
-    np.testing.assert_allclose(bad.t, np.arange(51) * SETUP.dt, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(bad.t, np.arange(51) * DT, rtol=0, atol=1e-15)
     for name in ARRAYS:
         assert np.all(np.isfinite(getattr(bad, name))), name
     # the law went on with 4 rows once run 2 dropped out
@@ -220,12 +221,12 @@ def test_a_run_that_diverges_in_a_lock_step_group_drops_out_and_the_others_go_on
     assert rows[0] == 5 and rows[-1] == 4 and set(rows) == {4, 5}
     # the other four finish, exactly as without the bad run
     good_loops, _ = _group_with_a_bad_run()
-    without = simulate_batch(good_loops[:2] + good_loops[3:], SETUP.duration, SETUP.dt)
+    without = simulate_batch(good_loops[:2] + good_loops[3:], DURATION, DT)
     for got, want in zip(results[:2] + results[3:], without, strict=True):
         assert got.diverged is None and len(got.t) == STEPS + 1
         _same(got, want)
     # and the bad run's kept samples are those of the run alone
-    [alone] = simulate_batch([good_loops[2]], SETUP.duration, SETUP.dt)
+    [alone] = simulate_batch([good_loops[2]], DURATION, DT)
     _same(bad, alone)
 
 
@@ -234,7 +235,7 @@ def test_the_law_sees_one_time_for_all_rows_and_it_is_its_ticks_time():
     """``t`` and ``inputs.t`` are one number for the batch, the time of the stage's tick
     t₀ + tick·h/2 to the last bit (ticks 2k, 2k + 1, 2k + 1, 2k + 2 of step k: the grid X_d is
     sampled on); every row's X_d is its own path's at that t."""
-    run, low = _run(), _run(setup=SETUP.replace(center=(0.45, 0.15, 0.36)))
+    run, low = _run(), _run(experiment=EXPERIMENT.replace({"path.center": (0.45, 0.15, 0.36)}))
     seen: list[tuple[float, float, np.ndarray]] = []
 
     class Seeing(RateCommandLaw):
@@ -245,10 +246,10 @@ def test_the_law_sees_one_time_for_all_rows_and_it_is_its_ticks_time():
     law = Seeing(run.controller.nominal, run.controller.kp)
     duration, steps = 0.02, 10
     loops = [_loop(run, law), _loop(low, law), _loop(run, law, 1e-7)]
-    simulate_batch(loops, duration, SETUP.dt)
+    simulate_batch(loops, duration, DT)
     t = np.array([c[0] for c in seen])
     assert all(isinstance(c[1], float) and c[1] == c[0] for c in seen)
-    grid = tick_times(0.0, SETUP.dt, 0, steps)
+    grid = tick_times(0.0, DT, 0, steps)
     ticks = [2 * k + offset for k in range(steps) for offset in (0, 1, 1, 2)] + [2 * steps]
     assert t.shape == (4 * steps + 1,)
     np.testing.assert_array_equal(t, grid[ticks])
@@ -277,11 +278,11 @@ def test_a_law_reading_an_undeclared_input_is_refused_by_name():
     with pytest.raises(lc.FeedbackError, match=r"the controller reads 'i' but declares only "
                                                r"\('x', 'q', 'rate_command'\); add 'i' to its "
                                                r"`feedback`"):
-        simulate_batch([_loop(run, law)], 0.01, SETUP.dt)
+        simulate_batch([_loop(run, law)], 0.01, DT)
     law = ReadsMu(run.controller.nominal)
     with pytest.raises(lc.FeedbackError, match=r"reads 'mu' but declares only .*; add 'mu' to "
                                                r"its `provided`"):
-        simulate_batch([_loop(run, law)], 0.01, SETUP.dt)
+        simulate_batch([_loop(run, law)], 0.01, DT)
 
 
 def test_wrong_output_shapes_name_the_law_the_output_and_both_shapes():
@@ -312,7 +313,7 @@ def test_wrong_output_shapes_name_the_law_the_output_and_both_shapes():
     ):
         loops = [_loop(run, law, 1e-7 * k) for k in range(5)]
         with pytest.raises(lc.LawOutputError, match=message):
-            simulate_batch(loops, 0.01, SETUP.dt)
+            simulate_batch(loops, 0.01, DT)
 
 
 def test_a_non_finite_voltage_of_a_one_run_law_stops_that_run_only():
@@ -335,12 +336,12 @@ def test_a_non_finite_voltage_of_a_one_run_law_stops_that_run_only():
 
     loops = [_loop(run), _loop(run, OneRun(nominal, kp, t_bad=0.2005)),
              _loop(run, OneRun(nominal, kp)), _loop(_run("nominal"))]
-    results = simulate_batch(loops, SETUP.duration, SETUP.dt, threads=2)
+    results = simulate_batch(loops, DURATION, DT, threads=2)
     bad = results[1]
     assert bad.diverged == ("simulation diverged at t = 0.201 s: non-finite voltage of the "
                             "law 'one run, NaN from 0.2005 s'")
     # the NaN is the midpoint stage of the step from 0.200 s: the samples up to it are kept
-    np.testing.assert_allclose(bad.t, np.arange(101) * SETUP.dt, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(bad.t, np.arange(101) * DT, rtol=0, atol=1e-15)
     fine = results[2]
     assert fine.diverged is None
     for name in ARRAYS:
@@ -348,7 +349,7 @@ def test_a_non_finite_voltage_of_a_one_run_law_stops_that_run_only():
     for result, loop in zip(results, loops, strict=True):
         if result is not bad:
             assert result.diverged is None and len(result.t) == STEPS + 1
-            [alone] = simulate_batch([loop], SETUP.duration, SETUP.dt)
+            [alone] = simulate_batch([loop], DURATION, DT)
             _same(result, alone)
 
 
@@ -409,19 +410,19 @@ def test_laws_differing_in_per_run_parameters_share_one_batch_each_with_its_own_
     """Three gains in one engine batch: one call per stage with three rows (not three calls),
     and every run's voltages those of its own law evaluated alone; gain 1 is the compiled
     u_r = 0 law. A row given another law's gain would fail the comparison."""
-    run = build_run(SETUP, "uncertain-no-robust")
+    run = build_run(EXPERIMENT.with_scenario("uncertain-no-robust"))
     nominal, gains = run.controller.nominal, (1.0, 2.0, 0.5)
 
     def loops(cls):
-        return [ClosedLoop(run.plant, cls(nominal, SETUP.kp, gain=g), run.trajectory, run.q0)
-                for g in gains]
+        return [ClosedLoop(run.plant, cls(nominal, EXPERIMENT.law.kp, gain=g), run.trajectory,
+                           run.q0) for g in gains]
 
     ScaledLaw.calls.clear()
-    shared = simulate_batch(loops(ScaledLaw), SETUP.duration, SETUP.dt)
+    shared = simulate_batch(loops(ScaledLaw), DURATION, DT)
     assert ScaledLaw.calls == [3] * (4 * STEPS + 1)
-    alone = simulate_batch(loops(AloneScaledLaw), SETUP.duration, SETUP.dt)
+    alone = simulate_batch(loops(AloneScaledLaw), DURATION, DT)
     for a, b in zip(shared, alone, strict=True):
         np.testing.assert_array_equal(a.voltage_command, b.voltage_command)
-    [compiled] = simulate_batch([run.loop()], SETUP.duration, SETUP.dt)
+    [compiled] = simulate_batch([run.loop()], DURATION, DT)
     np.testing.assert_array_equal(shared[0].voltage_command, compiled.voltage_command)
     assert shared[1].metrics()["C_f_mm"] != shared[2].metrics()["C_f_mm"]

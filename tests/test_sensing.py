@@ -20,12 +20,17 @@ import lcp_control as lc
 from lcp_control import _engine, scenarios
 from lcp_control.sensing import ESTIMATORS
 
-SHORT = dict(duration=1.0, dt=5e-4)
+SHORT = {"sim.duration": 1.0, "sim.dt": 5e-4}
 
 
-def _run(scenario: str = "conventional", **changes) -> tuple[scenarios.Run, lc.SimulationResult]:
-    run = scenarios.build_run(scenarios.Setup(**{**SHORT, **changes}), scenario,
-                              check_path=False)
+def _experiment(scenario: str, changes: dict | None) -> lc.Experiment:
+    """The paper's experiment, shortened, with the dotted ``changes``, on ``scenario``."""
+    return lc.Experiment().replace({**SHORT, **(changes or {})}).with_scenario(scenario)
+
+
+def _run(scenario: str = "conventional", changes: dict | None = None
+         ) -> tuple[scenarios.Run, lc.SimulationResult]:
+    run = scenarios.build_run(_experiment(scenario, changes), check_path=False)
     return run, run.simulate()
 
 
@@ -39,11 +44,11 @@ def test_exact_sensors_through_the_chains_give_todays_run(scenario):
     """Exact chains on every signal and the ideal estimator, passed to the engine explicitly
     (so its sensing path runs and records), give the run without sensing, sample for sample."""
     run, plain = _run(scenario)
-    sensing = lc.Sensing({name: lc.SensorModel(range=1e9) for name in ("x", "q", "i")})
+    sensing = lc.Sensing(**{name: lc.SensorModel(range=1e9) for name in ("x", "q", "i")})
     assert not sensing.ideal  # a finite range is a chain, so the engine takes the sensing path
     loop = run.loop()
     loop.sensing = sensing
-    [chained] = lc.engine.simulate_batch([loop], SHORT["duration"], SHORT["dt"])
+    [chained] = lc.engine.simulate_batch([loop], SHORT["sim.duration"], SHORT["sim.dt"])
     assert chained.measured is not None
     for name in ("q", "voltage_command", "coefficients", "current"):
         np.testing.assert_array_equal(getattr(chained, name), getattr(plain, name))
@@ -53,7 +58,8 @@ def test_exact_sensors_through_the_chains_give_todays_run(scenario):
 # --- the measurement chain -------------------------------------------------------------------
 def test_recorded_noise_has_its_sigma_and_no_bias():
     sigma_i, sigma_x = 0.05, 2e-5
-    _, result = _run(rate=1000, current_noise=sigma_i, position_noise=sigma_x)
+    _, result = _run(changes={"sampling.rate": 1000, "sensing.i.noise": sigma_i,
+                              "sensing.x.noise": sigma_x})
     every = _every(result)
     for name, truth, sigma in (("i", result.current[::every], sigma_i),
                                ("x", result.x[::every][:, result.task_axes], sigma_x)):
@@ -67,7 +73,8 @@ def test_recorded_noise_has_its_sigma_and_no_bias():
 
 
 def test_bias_is_added_exactly():
-    _, result = _run(rate=1000, current_bias=0.3, joint_bias=-0.01)
+    _, result = _run(changes={"sampling.rate": 1000, "sensing.i.bias": 0.3,
+                              "sensing.q.bias": -0.01})
     every = _every(result)
     np.testing.assert_allclose(result.measured["i"] - result.current[::every], 0.3,
                                rtol=0, atol=1e-12)
@@ -77,7 +84,7 @@ def test_bias_is_added_exactly():
 
 def test_encoder_quantisation_step_is_exact(scara):
     counts = 1000
-    _, result = _run(rate=1000, encoder_counts=counts)
+    _, result = _run(changes={"sampling.rate": 1000, "sensing.q.counts": counts})
     # per revolution on the revolute joints, per metre on the SCARA's prismatic z joint
     step = np.where(scara.prismatic, 1.0 / counts, 2 * math.pi / counts)
     assert scara.prismatic.tolist() == [False, False, True]
@@ -90,7 +97,8 @@ def test_encoder_quantisation_step_is_exact(scara):
 
 def test_adc_quantises_and_clips():
     bits, full_scale = 8, 0.05  # a small range, so the run's currents clip
-    _, result = _run(rate=1000, adc_bits=bits, adc_range=full_scale)
+    _, result = _run(changes={"sampling.rate": 1000, "sensing.i.bits": bits,
+                              "sensing.i.range": full_scale})
     step = 2 * full_scale / 2**bits
     measured, truth = result.measured["i"], result.current[::_every(result)]
     np.testing.assert_allclose(measured / step, np.round(measured / step), rtol=0, atol=1e-9)
@@ -104,7 +112,7 @@ def test_sensor_bandwidth_is_a_first_order_lag():
     """The measured current is the first-order response of the true one: compare with SciPy's
     own simulation of 1/(s/ω_c + 1) driven by the recorded true current."""
     bandwidth = 200.0
-    _, result = _run(rate=2000, current_bandwidth=bandwidth)
+    _, result = _run(changes={"sampling.rate": 2000, "sensing.i.bandwidth": bandwidth})
     omega = 2 * math.pi * bandwidth
     system = signal.lti([omega], [1.0, omega])
     for j in range(3):
@@ -151,7 +159,8 @@ def test_continuous_dirty_derivative_in_the_loop():
     """Continuous-time law, estimator 'dirty': the İ_a the conventional law saw is SciPy's
     response of s/(τs + 1) to the recorded (exact) current, from rest."""
     tau = 2e-3
-    _, result = _run(estimator="dirty", derivative_tau=tau, dt=1e-4)
+    _, result = _run(changes={"sensing.estimator": "dirty", "sensing.tau": tau,
+                              "sim.dt": 1e-4})
     system = signal.lti([1.0, 0.0], [tau, 1.0])
     for j in range(3):
         _, response, _ = signal.lsim(system, result.current[:, j] - result.current[0, j],
@@ -165,8 +174,9 @@ def test_sampled_dirty_derivative_in_the_loop():
     """Digital control: the İ_a and Ẋ the law saw are the Tustin dirty derivative of the
     measured I_a and X it saw, sample by sample."""
     tau, rate = 3e-3, 1000.0
-    _, result = _run(estimator="dirty", derivative_tau=tau, rate=rate, current_noise=0.02,
-                     position_noise=1e-5)
+    _, result = _run(changes={"sensing.estimator": "dirty", "sensing.tau": tau,
+                              "sampling.rate": rate, "sensing.i.noise": 0.02,
+                              "sensing.x.noise": 1e-5})
     for base, derived in (("i", "di"), ("x", "x_dot")):
         expected = _engine.differentiate(ESTIMATORS["dirty"], tau, 1 / rate,
                                          result.measured[base])
@@ -202,8 +212,8 @@ def _law_at_samples(run: scenarios.Run, result: lc.SimulationResult
 def test_zero_order_hold(scenario):
     """v is constant within a sample and is the law of what it measured (an encoder on q, so a
     law reading the true q instead, e.g. through the plant's Jacobian, would differ)."""
-    run, result = _run(scenario, rate=500, current_noise=0.01, estimator="dirty",
-                       encoder_counts=4096)
+    run, result = _run(scenario, {"sampling.rate": 500, "sensing.i.noise": 0.01,
+                                    "sensing.estimator": "dirty", "sensing.q.counts": 4096})
     every = _every(result)
     assert every == 4
     v = result.voltage_command
@@ -215,7 +225,8 @@ def test_zero_order_hold(scenario):
 
 
 def test_delay_shifts_by_exactly_one_sample():
-    run, result = _run("nominal", rate=500, delay=1, position_noise=1e-5)
+    run, result = _run("nominal", {"sampling.rate": 500, "sampling.delay": 1,
+                                     "sensing.x.noise": 1e-5})
     every = _every(result)
     computed = _law_at_samples(run, result)[0]
     applied = result.voltage_command[::every]
@@ -224,7 +235,7 @@ def test_delay_shifts_by_exactly_one_sample():
 
 
 def test_controller_state_advances_by_euler_at_the_samples():
-    run, result = _run("uncertain", rate=500)
+    run, result = _run("uncertain", {"sampling.rate": 500})
     every = _every(result)
     p = result.coefficients[::every]
     rates = _law_at_samples(run, result)[1]
@@ -237,19 +248,22 @@ def test_controller_state_advances_by_euler_at_the_samples():
 def test_same_seed_same_noise_across_controllers():
     noises = {}
     for scenario in ("nominal", "conventional", "uncertain"):
-        _, result = _run(scenario, rate=1000, position_noise=1e-5, noise_seed=7)
+        _, result = _run(scenario, {"sampling.rate": 1000, "sensing.x.noise": 1e-5,
+                                     "sensing.seed": 7})
         truth = result.x[::_every(result)][:, result.task_axes]
         noises[scenario] = result.measured["x"] - truth
     np.testing.assert_allclose(noises["nominal"], noises["conventional"], rtol=0, atol=1e-14)
     np.testing.assert_allclose(noises["nominal"], noises["uncertain"], rtol=0, atol=1e-14)
-    _, other = _run("nominal", rate=1000, position_noise=1e-5, noise_seed=8)
+    _, other = _run("nominal", {"sampling.rate": 1000, "sensing.x.noise": 1e-5,
+                                 "sensing.seed": 8})
     other_noise = other.measured["x"] - other.x[::_every(other)][:, other.task_axes]
     assert np.max(np.abs(other_noise - noises["nominal"])) > 1e-6
 
 
 def test_results_record_every_sensor_parameter():
-    run, result = _run(rate=1000, current_noise=0.03, encoder_counts=2048, noise_seed=5,
-                       estimator="difference")
+    run, result = _run(changes={"sampling.rate": 1000, "sensing.i.noise": 0.03,
+                                 "sensing.q.counts": 2048, "sensing.seed": 5,
+                                 "sensing.estimator": "difference"})
     row = scenarios.record(run, result)
     assert row["sensing"]["noise_seed"] == 5
     assert row["sensing"]["rate"] == 1000
@@ -283,9 +297,9 @@ def test_payload_change_is_pinocchios_model_with_the_added_mass(scara, scara_mot
 
 def test_payload_after_the_run_changes_nothing():
     _, plain = _run("nominal")
-    _, late = _run("nominal", payload=2.0, payload_time=5.0)
+    _, late = _run("nominal", {"plant.payload.mass": 2.0, "plant.payload.time": 5.0})
     np.testing.assert_array_equal(plain.q, late.q)
-    _, early = _run("nominal", payload=2.0, payload_time=0.5)
+    _, early = _run("nominal", {"plant.payload.mass": 2.0, "plant.payload.time": 0.5})
     assert np.max(np.abs(early.q - plain.q)) > 1e-6
 
 
@@ -309,30 +323,30 @@ def test_disturbance_text_forms():
 
 
 def test_conventional_law_states_the_bound_and_results_record_both():
-    run, result = _run("conventional", disturbance="step:0.5@0.5", disturbance_bound=0.1)
+    run, result = _run("conventional", {"plant.disturbance": "step:0.5@0.5",
+                                          "law.disturbance_bound": 0.1})
     row = scenarios.record(run, result)
     assert row["disturbance"]["stated_bound_V"] == 0.1
     assert row["disturbance"]["max_norm_V"] == pytest.approx(0.5 * math.sqrt(3))
-    run, _ = _run("conventional", disturbance="step:0.5@0.5")
+    run, _ = _run("conventional", {"plant.disturbance": "step:0.5@0.5"})
     assert run.controller.disturbance_bound == pytest.approx(0.5 * math.sqrt(3))
 
 
 # --- bad parameters --------------------------------------------------------------------------
 @pytest.mark.parametrize(("changes", "words"), [
-    (dict(current_noise=-0.1), "current_noise"),
-    (dict(rate=3000.0), "above"),
-    (dict(rate=1500.0), "whole multiple"),
-    (dict(encoder_counts=0), "encoder_counts"),
-    (dict(disturbance_bound=-1.0), "disturbance_bound"),
-    (dict(estimator="kalman"), "estimator"),
-    (dict(estimator="difference"), "controller's rate"),
-    (dict(delay=1), "delay"),
-    (dict(disturbance="ramp:1"), "unknown kind"),
+    ({"sensing.i.noise": -0.1}, r"sensing\.i\.noise"),
+    ({"sampling.rate": 3000.0}, "above"),
+    ({"sampling.rate": 1500.0}, "whole multiple"),
+    ({"sensing.q.counts": 0}, r"sensing\.q\.counts"),
+    ({"law.disturbance_bound": -1.0}, "disturbance_bound"),
+    ({"sensing.estimator": "kalman"}, r"sensing\.estimator"),
+    ({"sensing.estimator": "difference"}, "controller's rate"),
+    ({"sampling.delay": 1}, r"sampling\.rate: required"),  # a delay needs digital control
+    ({"plant.disturbance": "ramp:1"}, "unknown kind"),
 ])
 def test_bad_parameters_are_named(changes, words):
     with pytest.raises(lc.ParameterError, match=words):
-        scenarios.build_run(scenarios.Setup(**{**SHORT, **changes}), "conventional",
-                            check_path=False)
+        scenarios.build_run(_experiment("conventional", changes), check_path=False)
 
 
 def test_divergence_of_a_sensor_state_is_named():
@@ -343,8 +357,10 @@ def test_divergence_of_a_sensor_state_is_named():
 
 
 def test_unknown_signal_and_bad_sensor_values_are_named():
-    with pytest.raises(lc.ParameterError, match="unknown signal 'current'"):
-        lc.Sensing({"current": lc.SensorModel(noise=0.1)})
+    with pytest.raises(lc.ParameterError, match=r"sensing\.current: unknown field of Sensing"):
+        lc.Experiment().replace({"sensing.current.noise": 0.1})
+    with pytest.raises(lc.ParameterError, match="current"):
+        lc.Sensing(current=lc.SensorModel(noise=0.1))
     with pytest.raises(lc.ParameterError, match="noise"):
         lc.SensorModel(noise=-1.0)
     with pytest.raises(lc.ParameterError, match="encoder counts"):

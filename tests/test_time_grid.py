@@ -86,11 +86,11 @@ class _Recorded(Disturbance):
 def test_the_true_disturbance_bound_is_taken_on_the_grid_the_plant_is_driven_on(scara):
     """The conventional law's true max ‖φ(t)‖ (stages.true_disturbance_bound) and the φ(t)
     table the engine drives the plant with are tabulated on one grid, bit for bit."""
-    setup = scenarios.Setup(duration=STEPS * DT, dt=DT)
-    run = scenarios.build_run(setup, "conventional", check_path=False)
+    experiment = lc.Experiment().replace({"sim.duration": STEPS * DT, "sim.dt": DT})
+    run = scenarios.build_run(experiment.with_scenario("conventional"), check_path=False)
     disturbance = _Recorded(scara.nv)
     run.plant.disturbance = disturbance
-    bound = stages.true_disturbance_bound(setup, run.plant)
+    bound = stages.true_disturbance_bound(run.experiment, run.plant)
     run.simulate()
     [before, driven] = disturbance.grids  # the run is one chunk of the engine
     np.testing.assert_array_equal(before, driven)

@@ -118,8 +118,8 @@ def test_jacobian_scales_reach_the_bound_whenever_they_can_apply(scara, scara_mo
 # --- the grid ------------------------------------------------------------------------------------
 @pytest.mark.parametrize("scenario", scenarios.ALL_SCENARIOS)
 def test_grid_builds_each_model_and_law(scenario):
-    setup = scenarios.Setup(duration=0.2)
-    run = scenarios.build_run(setup, scenario, check_path=False)
+    experiment = lc.Experiment().replace({"sim.duration": 0.2}).with_scenario(scenario)
+    run = scenarios.build_run(experiment, check_path=False)
     model, law = scenarios.scenario_parts(scenario)
     controller = run.controller
     kind = {"legendre": lc.LegendreRobustController, "no-robust": lc.TaskSpaceController,
@@ -146,7 +146,8 @@ def test_default_study_is_the_full_grid():
 
 
 def test_initial_offset_starts_the_arm_off_the_path():
-    run = scenarios.build_run(scenarios.Setup(duration=0.2, initial_offset=0.02), "nominal")
+    run = scenarios.build_run(lc.Experiment().replace({"sim.duration": 0.2,
+                                                       "start.offset": 0.02}))
     start = run.trajectory.sample(np.array([0.0]))[0][0]
     np.testing.assert_allclose(run.robot.tip_position(run.q0) - start, [0.02, 0, 0], atol=1e-9)
     result = run.simulate()
@@ -231,7 +232,7 @@ def test_leakage_parameters_are_checked():
     with pytest.raises(lc.ParameterError, match="outside the set"):
         lc.LegendreRobustController(nominal, basis, leakage="projection", projection_bound=1e-4)
     with pytest.raises(lc.ParameterError, match="projection_bound"):
-        scenarios.build_run(scenarios.Setup(leakage="projection"), "nominal")
+        scenarios.build_run(lc.Experiment().replace({"law.leakage": "projection"}))
     assert math.isinf(lc.LegendreRobustController(nominal, basis).projection_bound)
 
 
@@ -239,9 +240,10 @@ def test_leakage_parameters_are_checked():
 def test_projection_keeps_the_coefficients_on_the_ball_in_a_run(rate):
     """A run whose P̂ reaches the bound (uncertain model, γ = 10⁵): ‖P̂‖ never exceeds P_max,
     continuous-time or sampled (a step along the sphere would otherwise leave it by O(step²))."""
-    setup = scenarios.Setup(duration=3.0, gamma=1e5, leakage="projection", projection_bound=3.0,
-                            rate=rate)
-    result = scenarios.build_run(setup, "uncertain").simulate()
+    experiment = lc.Experiment(sampling=None if rate is None else lc.Sampling(rate)).replace({
+        "sim.duration": 3.0, "law.gamma": 1e5, "law.leakage": "projection",
+        "law.projection_bound": 3.0})
+    result = lc.simulate(experiment.with_scenario("uncertain"))
     norms = np.linalg.norm(result.coefficients, axis=1)
     assert norms.max() <= 3.0 * (1 + 1e-12)
     assert norms.max() > 3.0 * (1 - 1e-6)  # the bound was reached

@@ -13,8 +13,9 @@ from lcp_control.units import UNITS, unit_of
 
 @pytest.mark.parametrize("options", [
     ["--ensemble"],  # the six-cell grid, the chaotic cell with its ensemble
-    ["--current-noise", "0.01", "--rate", "500", "--disturbance", "step:0.1@0.1",
-     "--payload", "0.2", "--payload-time", "0.1", "--scenarios", "conventional", "uncertain"],
+    ["--set", "sensing.i.noise=0.01", "--set", "sampling.rate=500",
+     "--set", "plant.disturbance=step:0.1@0.1", "--set", "plant.payload.mass=0.2",
+     "--set", "plant.payload.time=0.1", "--scenarios", "conventional", "uncertain"],
     ["--monte-carlo", "2", "--vary", "mass=10%", "--scenarios", "nominal", "conventional"],
 ])
 def test_every_number_of_results_json_has_a_unit(tmp_path, capsys, options):

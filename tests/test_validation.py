@@ -1,5 +1,6 @@
 """One check per kind of value (lcp_control.validation), used by every module that takes one:
-numbers in a range (setup, sensing, controllers) and the planes of a circle (setup, paths)."""
+numbers in a range (experiment, sensing, controllers) and the planes of a circle (experiment,
+paths)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,6 @@ import pytest
 
 import lcp_control as lc
 from lcp_control import trajectories, validation
-from lcp_control.scenarios import Setup, validate_setup
 
 
 # --- numbers --------------------------------------------------------------------------------------
@@ -43,10 +43,13 @@ def test_check_number_gives_floats_and_lets_infinity_through_only_when_asked():
 
 
 @pytest.mark.parametrize(("build", "message"), [
-    # a Setup field, a sensor model, a sampling rate, a controller gain, λ, a law's bound:
-    # the same check, so the same words, whichever module takes the number
-    (lambda n: validate_setup(Setup(gamma=-1.0), lc.load_robot("scara")),
-     "Setup.gamma=-1.0: expected a finite number > 0"),
+    # an experiment field, a sensor model, a sampling rate, a controller gain, λ, a law's
+    # bound: the same check, so the same words, whichever module takes the number (an
+    # experiment's message may lead with where the value came from)
+    (lambda n: lc.Experiment().replace({"sim.duration": -1.0}),
+     r"(.*: )?sim\.duration=-1\.0: expected a finite number > 0"),
+    (lambda n: lc.Experiment().replace({"law.kp": -1.0}),
+     r"(.*: )?law\.kp=-1\.0: expected a finite number > 0"),
     (lambda n: lc.SensorModel(noise=-1.0), "SensorModel.noise=-1.0: expected a finite number ≥ 0"),
     (lambda n: lc.SensorModel(bias=math.nan), "SensorModel.bias=nan: expected a finite number"),
     (lambda n: lc.SensorModel(range=0.0),
@@ -75,8 +78,8 @@ def test_sensing_keeps_infinite_range_and_bandwidth_as_none():
 
 
 # --- planes ---------------------------------------------------------------------------------------
-def test_the_setup_and_the_paths_take_the_same_planes():
-    """check_plane (Setup.plane, an arm's placement) and Circle accept exactly the planes of
+def test_the_experiment_and_the_paths_take_the_same_planes():
+    """check_plane (path.plane, an arm's placement) and Circle accept exactly the planes of
     trajectories.PLANES, and a circle in each moves along that plane's two axes only."""
     assert validation.PLANES is trajectories.PLANES
     for plane in ("xy", "yx", "xz", "zx", "yz", "zy", "xx", "zz", "xw"):
@@ -102,7 +105,7 @@ def test_the_setup_and_the_paths_take_the_same_planes():
 
 
 def test_a_plane_that_is_not_a_string_is_refused_by_name():
-    with pytest.raises(lc.ParameterError, match=r"Setup.plane=\['x', 'y'\]: expected one of"):
-        validation.check_plane("Setup.plane", ["x", "y"], "xyz")
+    with pytest.raises(lc.ParameterError, match=r"path\.plane=\['x', 'y'\]: expected one of"):
+        validation.check_plane("path.plane", ["x", "y"], "xyz")
     with pytest.raises(lc.ParameterError, match=r"plane=\['x', 'y'\]: expected one of"):
         lc.Circle((0.0, 0.0, 0.0), 0.1, 1.0, plane=["x", "y"])

@@ -26,10 +26,10 @@ import pytest
 from browser import Browser, require_chromium  # tests/browser.py
 from lxml import etree
 
-from lcp_control import load_robot
+from lcp_control import Experiment, load_robot
 from lcp_control.exceptions import ParameterError, RobotDescriptionError
 from lcp_control.robot import Robot
-from lcp_control.scenarios import Setup, build_run
+from lcp_control.scenarios import build_run
 from lcp_control.viewer import (
     _Scene,
     check_assets,
@@ -126,7 +126,7 @@ def _ur5() -> Robot:
 
 @pytest.fixture(scope="module")
 def scara_run():
-    run = build_run(Setup(duration=2.0), "nominal")
+    run = build_run(Experiment().replace({"sim.duration": 2.0}))
     return run.robot, run.simulate()
 
 
