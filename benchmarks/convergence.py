@@ -15,36 +15,37 @@ import argparse
 import statistics
 import time
 
-from lcp_control import load_robot
-from lcp_control.scenarios import Setup, build_run, record
+from lcp_control import Experiment, load_robot
+from lcp_control.scenarios import build_run, record
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=5, help="timed runs (median)")
     args = parser.parse_args()
-    setup = Setup()
-    robot = load_robot(setup.robot, setup.tip, axes=setup.axes)
+    experiment = Experiment()  # the nominal scenario: the Legendre law on the exact model
+    spec, sim = experiment.robot, experiment.sim
+    robot = load_robot(spec.source, spec.tip, axes=spec.axes)
 
-    loop, whole, row = [], [], None
+    loop, whole, row, run = [], [], None, None
     for _ in range(args.repeat):
-        run = build_run(setup, "nominal", robot=robot)
+        run = build_run(experiment, robot=robot)
         start = time.perf_counter()
         result = run.simulate()
         whole.append(time.perf_counter() - start)
         loop.append(result.wall_time)
         row = record(run, result)
-    print(f"SCARA nominal, {setup.terms} terms, {setup.duration:g} s simulated at "
-          f"dt = {setup.dt:g} s (median of {args.repeat})")
+    print(f"SCARA nominal, {run.terms} terms, {sim.duration:g} s simulated at "
+          f"dt = {sim.dt:g} s (median of {args.repeat})")
     print(f"  integration loop   {statistics.median(loop):7.3f} s   "
-          f"({setup.duration / statistics.median(loop):6.1f} simulated s per wall s)")
+          f"({sim.duration / statistics.median(loop):6.1f} simulated s per wall s)")
     print(f"  Run.simulate()     {statistics.median(whole):7.3f} s   (target ≤ 0.25 s)")
     print(f"  C_f                {row['C_f_mm']:.6f} mm\n")
 
     costs = {}
     for divisor in (1, 2, 4):
-        dt = setup.dt / divisor
-        run = build_run(setup.replace(dt=dt), "nominal", robot=robot)
+        dt = sim.dt / divisor
+        run = build_run(experiment.replace({"sim.dt": dt}), robot=robot)
         costs[divisor] = (dt, record(run, run.simulate())["C_f_mm"])
     reference = costs[4][1]
     print(f"  {'dt [s]':>9}  {'C_f [mm]':>10}  {'vs dt/4':>9}")

@@ -19,33 +19,37 @@ import warnings
 
 import numpy as np
 
-from lcp_control import load_robot
-from lcp_control.scenarios import Setup, arm_setup, build_run
+from lcp_control import Experiment, load_robot
+from lcp_control.scenarios import arm_experiment, build_run
 
-FRICTION = {"friction_coulomb": 0.47, "friction_static": 0.61, "friction_side": "motor"}
-LUGRE = {**FRICTION, "friction_model": "lugre"}
-FLEXIBLE = {"joint_stiffness": 43.0, "spring_damping": 0.005}
-BACKLASH = {**FRICTION, **FLEXIBLE, "backlash": 0.05}
-SHARP = {**BACKLASH, "backlash_corner": 0.0}
+#: The dotted fields of the drive (motor side).
+FR, GEAR = "plant.drive.friction.", "plant.drive.flexibility."
+FRICTION = {FR + "coulomb": 0.47, FR + "static": 0.61, FR + "side": "motor"}
+LUGRE = {**FRICTION, FR + "model": "lugre"}
+FLEXIBLE = {GEAR + "stiffness": 43.0, GEAR + "damping": 0.005}
+BACKLASH = {**FRICTION, **FLEXIBLE, GEAR + "backlash": 0.05}
+SHARP = {**BACKLASH, GEAR + "corner": 0.0}
+#: Every run: 2 s at dt = 0.25 ms, with the energy balance's power terms integrated.
+RUN = {"sim.duration": 2.0, "sim.dt": 2.5e-4, "plant.drive.energy": True}
 SCARA = (
     ("rigid", {}), ("friction", FRICTION), ("LuGre friction", LUGRE), ("flexible", FLEXIBLE),
     ("flexible + friction", {**FRICTION, **FLEXIBLE}),
     ("flexible + LuGre friction", {**LUGRE, **FLEXIBLE}),
     ("flexible + friction + backlash", BACKLASH),
-    ("  the same at dt/2", {**BACKLASH, "dt": 1.25e-4}),
-    ("  the same at dt/4", {**BACKLASH, "dt": 6.25e-5}),
+    ("  the same at dt/2", {**BACKLASH, "sim.dt": 1.25e-4}),
+    ("  the same at dt/4", {**BACKLASH, "sim.dt": 6.25e-5}),
     ("  with LuGre friction", {**BACKLASH, **LUGRE}),
-    ("  with LuGre friction at dt/2", {**BACKLASH, **LUGRE, "dt": 1.25e-4}),
-    ("  sharp corner (backlash_corner=0)", SHARP),
-    ("  sharp corner at dt/2", {**SHARP, "dt": 1.25e-4}),
-    ("  sharp corner at dt/4", {**SHARP, "dt": 6.25e-5}),
+    ("  with LuGre friction at dt/2", {**BACKLASH, **LUGRE, "sim.dt": 1.25e-4}),
+    ("  sharp corner (flexibility.corner=0)", SHARP),
+    ("  sharp corner at dt/2", {**SHARP, "sim.dt": 1.25e-4}),
+    ("  sharp corner at dt/4", {**SHARP, "sim.dt": 6.25e-5}),
 )
+NO_URDF = {"plant.drive.urdf_dynamics": False}
 Z1 = (
-    ("URDF damping and friction", {}), ("no URDF dynamics", {"urdf_dynamics": False}),
-    ("URDF + motor friction 0.05 N·m", {"friction_coulomb": 0.05, "friction_side": "motor"}),
-    ("URDF friction as LuGre", {"friction_model": "lugre"}),
-    ("flexible (K = 0.43), no URDF dynamics", {"joint_stiffness": 0.43,
-                                                "urdf_dynamics": False}),
+    ("URDF damping and friction", {}), ("no URDF dynamics", NO_URDF),
+    ("URDF + motor friction 0.05 N·m", {FR + "coulomb": 0.05, FR + "side": "motor"}),
+    ("URDF friction as LuGre", {FR + "model": "lugre"}),
+    ("flexible (K = 0.43), no URDF dynamics", {GEAR + "stiffness": 0.43, **NO_URDF}),
 )
 
 
@@ -79,15 +83,15 @@ def main() -> None:
               f"  {'at contact changes':>18s}")
     print("SCARA, uncertain model, 2 s, dt = 0.25 ms\n" + header)
     for name, changes in SCARA:
-        setup = Setup(duration=2.0, dt=2.5e-4, energy_balance=True).replace(**changes)
-        print(line(name, build_run(setup, "uncertain")))
+        experiment = Experiment().replace({**RUN, **changes}).with_scenario("uncertain")
+        print(line(name, build_run(experiment)))
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         z1 = load_robot("z1")
     print("\nz1 (example-robot-data), nominal, 2 s, dt = 0.25 ms\n" + header)
     for name, changes in Z1:
-        setup = arm_setup(z1, duration=2.0, dt=2.5e-4, energy_balance=True, **changes)
-        print(line(name, build_run(setup, "nominal", robot=z1)))
+        experiment = arm_experiment(z1, changes={**RUN, **changes})  # the nominal scenario
+        print(line(name, build_run(experiment, robot=z1)))
 
 
 if __name__ == "__main__":

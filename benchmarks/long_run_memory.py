@@ -2,7 +2,7 @@
 
     python benchmarks/long_run_memory.py [--duration 86400] [--record-every 1000]
 
-Runs the SCARA's nominal scenario (the paper's Setup; Legendre law, 11 terms, dt = 2 ms) for
+Runs the SCARA's nominal scenario (the paper's experiment; Legendre law, 11 terms, dt = 2 ms) for
 ``--duration`` seconds, the engine advancing it in chunks of ``CHUNK_STEPS`` steps, and prints:
 
 * what the same run would need with every sample kept (:func:`memory_estimate`, with the
@@ -23,9 +23,9 @@ import time
 
 import numpy as np
 
-from lcp_control import ParameterError
+from lcp_control import Experiment, ParameterError
 from lcp_control.engine import CHUNK_STEPS, memory_estimate
-from lcp_control.scenarios import Setup, build_run
+from lcp_control.scenarios import build_run
 
 ARRAYS = ("t", "q", "q_dot", "current", "voltage_command", "coefficients", "bound",
           "robust_voltage", "near_singular", "x", "xd", "xd_dot")
@@ -40,19 +40,21 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=86400.0, help="run length [s]")
     parser.add_argument("--record-every", type=int, default=1000, help="keep every n-th sample")
     args = parser.parse_args()
-    setup = Setup(duration=args.duration, record_every=args.record_every)
-    run = build_run(setup, "nominal")
-    steps = int(round(setup.duration / setup.dt))
+    experiment = Experiment().replace({"sim.duration": args.duration,
+                                       "sim.record_every": args.record_every})
+    sim = experiment.sim
+    run = build_run(experiment)  # the nominal scenario
+    steps = int(round(sim.duration / sim.dt))
     full = memory_estimate(run.loop(), steps, 1, CHUNK_STEPS) / 2**30
-    kept = memory_estimate(run.loop(), steps, setup.record_every, CHUNK_STEPS) / 2**20
-    print(f"{setup.duration:g} s at dt = {setup.dt:g} s: {steps} steps")
+    kept = memory_estimate(run.loop(), steps, sim.record_every, CHUNK_STEPS) / 2**20
+    print(f"{sim.duration:g} s at dt = {sim.dt:g} s: {steps} steps")
     print(f"  every sample kept: {full:.2f} GiB estimated", end="")
     try:
-        build_run(setup.replace(record_every=1), "nominal").simulate()
+        build_run(experiment.replace({"sim.record_every": 1})).simulate()
         print(" (ran)")
     except ParameterError:
         print(" (refused before the run: above the 4 GiB budget)")
-    print(f"  record_every = {setup.record_every}: {kept:.1f} MiB estimated "
+    print(f"  record_every = {sim.record_every}: {kept:.1f} MiB estimated "
           f"(chunks of {CHUNK_STEPS} steps)")
     before = _peak_mib()
     start = time.perf_counter()

@@ -37,7 +37,8 @@ def main() -> None:
         timing = time_command(command, out, args.repeat)
     wall, study, document, printed = (timing.command, timing.study, timing.document,
                                       timing.printed)
-    steps = args.runs * int(round(document["setup"]["duration"] / document["setup"]["dt"]))
+    sim = document["experiment"]["sim"]
+    steps = args.runs * int(round(sim["duration"] / sim["dt"]))
     print(f"lcp-bench --monte-carlo {args.runs} --vary {' '.join(SPREADS)} --scenarios nominal "
           f"--jobs {args.jobs} --batch {args.batch}")
     per_step = args.jobs * 1e6 * study / steps

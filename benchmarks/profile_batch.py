@@ -11,18 +11,18 @@ Prints nothing; nothing here is asserted.
 
 from __future__ import annotations
 
-from lcp_control import load_robot
+from lcp_control import Experiment, load_robot
 from lcp_control.engine import ClosedLoop, simulate_batch
-from lcp_control.scenarios import Setup, build_run
+from lcp_control.scenarios import build_run
 
 
 def main() -> None:
-    setup, robot = Setup(duration=2.0), load_robot("scara")
+    experiment, robot = Experiment().replace({"sim.duration": 2.0}), load_robot("scara")
     loops = []
-    for seed in range(16):
-        run = build_run(setup.replace(seed=seed), "nominal", robot=robot)
+    for seed in range(16):  # the nominal scenario, P̂(0) from each seed
+        run = build_run(experiment.replace({"law.seed": seed}), robot=robot)
         loops.append(ClosedLoop(run.plant, run.controller, run.trajectory, run.q0))
-    simulate_batch(loops, setup.duration, setup.dt, threads=1)
+    simulate_batch(loops, experiment.sim.duration, experiment.sim.dt, threads=1)
 
 
 if __name__ == "__main__":

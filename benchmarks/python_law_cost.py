@@ -29,7 +29,7 @@ import numpy as np
 
 import lcp_control as lc
 from lcp_control.engine import ClosedLoop, simulate_batch
-from lcp_control.scenarios import Setup, build_run
+from lcp_control.scenarios import build_run
 
 
 class NumpyNoRobust(lc.PythonLaw):
@@ -67,20 +67,22 @@ class PinocchioNoRobust(lc.OneRunLaw):
         return self.nominal.k_r * np.linalg.solve(jac, w)
 
 
-def per_run_step(loops: list[ClosedLoop], setup: Setup, threads: int, repeat: int):
-    steps = int(round(setup.duration / setup.dt))
+def per_run_step(loops: list[ClosedLoop], experiment: lc.Experiment, threads: int, repeat: int):
+    sim = experiment.sim
+    steps = int(round(sim.duration / sim.dt))
     times, results = [], None
     for _ in range(repeat):
         start = time.perf_counter()
-        results = simulate_batch(loops, setup.duration, setup.dt, threads=threads)
+        results = simulate_batch(loops, sim.duration, sim.dt, threads=threads)
         times.append((time.perf_counter() - start) / (len(loops) * steps))
     return statistics.median(times), results
 
 
-def batch_of(setup: Setup, count: int, law=None) -> list[ClosedLoop]:
+def batch_of(experiment: lc.Experiment, count: int, law=None) -> list[ClosedLoop]:
     """``count`` no-robust SCARA runs, from starts 0.1 µm apart (different runs, one law)."""
-    run = build_run(setup, "no-robust")
-    controller = run.controller if law is None else law(run.controller.nominal, setup.kp)
+    run = build_run(experiment.with_scenario("no-robust"))
+    controller = (run.controller if law is None
+                  else law(run.controller.nominal, experiment.law.kp))
     loops = []
     for k in range(count):
         q0 = run.q0 + 1e-7 * k
@@ -99,28 +101,28 @@ def main() -> None:
     parser.add_argument("--batch", type=int, default=256)
     parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
-    setup = Setup(duration=args.duration)
+    base = lc.Experiment().replace({"sim.duration": args.duration})
     us = 1e6
     B = args.batch
 
-    compiled, ref = per_run_step(batch_of(setup, B), setup, 1, args.repeat)
-    batched, got = per_run_step(batch_of(setup, B, NumpyNoRobust), setup, 1, args.repeat)
+    compiled, ref = per_run_step(batch_of(base, B), base, 1, args.repeat)
+    batched, got = per_run_step(batch_of(base, B, NumpyNoRobust), base, 1, args.repeat)
     print(f"1. batched NumPy law, B = {B}, 1 thread: {batched * us:.3f} µs per run-step, "
           f"compiled {compiled * us:.3f} µs: ratio {batched / compiled:.2f} (target ≤ 2); "
           f"max |Δv| = {max_difference(ref, got):.1e} V")
 
-    compiled1, ref1 = per_run_step(batch_of(setup, 1), setup, 1, args.repeat)
-    one, got1 = per_run_step(batch_of(setup, 1, OneRunNoRobust), setup, 1, args.repeat)
-    heavy, got2 = per_run_step(batch_of(setup, 1, PinocchioNoRobust), setup, 1, args.repeat)
+    compiled1, ref1 = per_run_step(batch_of(base, 1), base, 1, args.repeat)
+    one, got1 = per_run_step(batch_of(base, 1, OneRunNoRobust), base, 1, args.repeat)
+    heavy, got2 = per_run_step(batch_of(base, 1, PinocchioNoRobust), base, 1, args.repeat)
     print(f"2. one run: compiled {compiled1 * us:.3f} µs per step; one-run law on the provided "
           f"input {one * us:.3f} µs: ratio {one / compiled1:.2f} (target ≤ 3), max |Δv| = "
           f"{max_difference(ref1, got1):.1e} V; own Ĵ with Pinocchio + NumPy solve "
           f"{heavy * us:.3f} µs: ratio {heavy / compiled1:.2f}, max |Δv| = "
           f"{max_difference(ref1, got2):.1e} V")
 
-    mixed = batch_of(setup, B // 2, NumpyNoRobust) + batch_of(setup, B - B // 2)
-    t1, _ = per_run_step(mixed, setup, 1, args.repeat)
-    t2, _ = per_run_step(mixed, setup, 2, args.repeat)
+    mixed = batch_of(base, B // 2, NumpyNoRobust) + batch_of(base, B - B // 2)
+    t1, _ = per_run_step(mixed, base, 1, args.repeat)
+    t2, _ = per_run_step(mixed, base, 2, args.repeat)
     print(f"3. {B // 2} Python + {B - B // 2} compiled runs: {t1 * us:.3f} µs per run-step on 1 "
           f"thread, {t2 * us:.3f} µs on 2: speed-up {t1 / t2:.2f}")
 

@@ -18,7 +18,7 @@ Prints, in one process, medians of ``--repeat``:
    threads, and for a single run; ratios to the Python floor and to the compiled floor
    (targets at B = 64: ≤ 1.5 and ≤ 1.2).
 3. A single 10 s SCARA run: the integration loop, and build + simulate (target ≤ 0.25 s).
-4. UR5 and Panda (example-robot-data, :func:`~lcp_control.scenarios.arm_setup`): per run-step
+4. UR5 and Panda (example-robot-data, :func:`~lcp_control.scenarios.arm_experiment`): per run-step
    at the same batch size, against their own floors.
 5. The drive (:mod:`lcp_control.drive`): SCARA, nominal, B = ``--batch``, 1 thread, at
    dt = 0.125 ms (stable for every drive below), per run-step with friction (realistic,
@@ -39,29 +39,30 @@ import warnings
 import numpy as np
 import pinocchio as pin
 
-from lcp_control import load_robot
+from lcp_control import Experiment, load_robot
 from lcp_control.engine import ClosedLoop, simulate_batch
 from lcp_control.robot import Robot
-from lcp_control.scenarios import Setup, arm_setup, build_run
+from lcp_control.scenarios import arm_experiment, build_run
 
 
-def loops(setup: Setup, robot: Robot, count: int) -> list[ClosedLoop]:
+def loops(experiment: Experiment, robot: Robot, count: int) -> list[ClosedLoop]:
     """``count`` nominal runs that differ in the seed of P̂(0)."""
     out = []
     for seed in range(count):
-        run = build_run(setup.replace(seed=seed), "nominal", robot=robot)
+        run = build_run(experiment.replace({"law.seed": seed}), robot=robot)
         out.append(ClosedLoop(run.plant, run.controller, run.trajectory, run.q0))
     return out
 
 
-def per_run_step(setup: Setup, robot: Robot, batch: int, threads: int, repeat: int):
+def per_run_step(experiment: Experiment, robot: Robot, batch: int, threads: int, repeat: int):
     """Median wall time [s] per run and RK4 step of a batch, and the first run's samples."""
-    runs = loops(setup, robot, batch)
-    steps = int(round(setup.duration / setup.dt))
+    runs = loops(experiment, robot, batch)
+    sim = experiment.sim
+    steps = int(round(sim.duration / sim.dt))
     times, result = [], None
     for _ in range(repeat):
         start = time.perf_counter()
-        results = simulate_batch(runs, setup.duration, setup.dt, threads=threads)
+        results = simulate_batch(runs, sim.duration, sim.dt, threads=threads)
         times.append((time.perf_counter() - start) / (batch * steps))
         result = results[0]
     return statistics.median(times), result
@@ -106,14 +107,14 @@ def main() -> None:
     parser.add_argument("--batch", type=int, default=64, help="runs per batch")
     parser.add_argument("--repeat", type=int, default=5, help="measurements per figure (median)")
     args = parser.parse_args()
-    setup = Setup(duration=args.duration)
+    experiment = Experiment().replace({"sim.duration": args.duration})  # the nominal scenario
     scara = load_robot("scara")
     b = args.batch
     print(f"pinocchio {pin.__version__}, numpy {np.__version__}; {args.duration:g} s runs at "
-          f"dt = {setup.dt:g} s; medians of {args.repeat}")
+          f"dt = {experiment.sim.dt:g} s; medians of {args.repeat}")
 
-    single, result = per_run_step(setup, scara, 1, 1, args.repeat)
-    plant = build_run(setup, "nominal", robot=scara).plant.compiled
+    single, result = per_run_step(experiment, scara, 1, 1, args.repeat)
+    plant = build_run(experiment, robot=scara).plant.compiled
     floor = floor_cost(scara, result.q, args.repeat)
     compiled = compiled_floor(plant, result.q, args.repeat)
     print("\n1.-2. SCARA, nominal, 11 Legendre terms, law at every stage")
@@ -121,17 +122,17 @@ def main() -> None:
     print(f"   floor: 4 × (J + X + ABA) from Python{'':19s}{floor * 1e6:7.2f}")
     print(f"   floor: the same calls in C++, in the extension{'':9s}{compiled * 1e6:7.2f}")
     for threads in (1, 2):
-        cost, _ = per_run_step(setup, scara, b, threads, args.repeat)
+        cost, _ = per_run_step(experiment, scara, b, threads, args.repeat)
         print(f"   engine, B = {b}, {threads} thread{'s' if threads > 1 else ' '}"
               f"{'':34s}{cost * 1e6:7.2f}  {cost / floor:8.2f}  {cost / compiled:9.2f}")
     print(f"   engine, B = 1{'':45s}{single * 1e6:7.2f}  {single / floor:8.2f}  "
           f"{single / compiled:9.2f}")
 
-    ten = Setup()
+    ten = Experiment()
     walls, totals = [], []
     for _ in range(args.repeat):
         start = time.perf_counter()
-        run = build_run(ten, "nominal", robot=scara)
+        run = build_run(ten, robot=scara)
         result = run.simulate()
         totals.append(time.perf_counter() - start)
         walls.append(result.wall_time)
@@ -144,10 +145,10 @@ def main() -> None:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # Panda's mimic fingers are frozen, and says so
             robot = load_robot(name)
-        arm = arm_setup(robot, duration=args.duration)
+        arm = arm_experiment(robot, changes={"sim.duration": args.duration})
         cost, result = per_run_step(arm, robot, b, 1, args.repeat)
         arm_floor = floor_cost(robot, result.q, args.repeat)
-        arm_plant = build_run(arm, "nominal", robot=robot).plant.compiled
+        arm_plant = build_run(arm, robot=robot).plant.compiled
         arm_compiled = compiled_floor(arm_plant, result.q, args.repeat)
         print(f"   {name:<6} nv = {robot.nv}{'':24s}{cost * 1e6:7.2f}  {arm_floor * 1e6:12.2f}  "
               f"{cost / arm_floor:7.2f}  {arm_compiled * 1e6:14.2f}  {cost / arm_compiled:7.2f}")
@@ -156,16 +157,18 @@ def main() -> None:
 
 
 #: The drives of section 5 (motor side, examples/actuator_study.py's realistic levels).
-_FRICTION = {"friction_coulomb": 0.47, "friction_static": 0.61, "friction_side": "motor"}
-_GEAR = {"joint_stiffness": 43.0, "spring_damping": 0.005, "backlash": 0.05}
+_FR, _FLEX = "plant.drive.friction.", "plant.drive.flexibility."
+_FRICTION = {_FR + "coulomb": 0.47, _FR + "static": 0.61, _FR + "side": "motor"}
+_SPRING = {_FLEX + "stiffness": 43.0, _FLEX + "damping": 0.005}
+_GEAR = {**_SPRING, _FLEX + "backlash": 0.05}
+_LUGRE = {_FR + "model": "lugre"}
 DRIVES = (
     ("rigid, no friction", {}),
     ("friction (tanh)", _FRICTION),
-    ("friction (LuGre)", {**_FRICTION, "friction_model": "lugre"}),
-    ("flexible", {"joint_stiffness": 43.0, "spring_damping": 0.005}),
+    ("friction (LuGre)", {**_FRICTION, **_LUGRE}),
+    ("flexible", _SPRING),
     ("flexible + friction (tanh) + backlash", {**_GEAR, **_FRICTION}),
-    ("flexible + friction (LuGre) + backlash", {**_GEAR, **_FRICTION,
-                                                "friction_model": "lugre"}),
+    ("flexible + friction (LuGre) + backlash", {**_GEAR, **_FRICTION, **_LUGRE}),
 )
 
 
@@ -174,8 +177,8 @@ def drive_costs(scara: Robot, batch: int, repeat: int) -> None:
           f"{'':7s}µs/run-step  × rigid")
     base = None
     for name, changes in DRIVES:
-        setup = Setup(duration=0.25, dt=1.25e-4, **changes)
-        cost, _ = per_run_step(setup, scara, batch, 1, repeat)
+        experiment = Experiment().replace({"sim.duration": 0.25, "sim.dt": 1.25e-4, **changes})
+        cost, _ = per_run_step(experiment, scara, batch, 1, repeat)
         base = cost if base is None else base
         print(f"   {name:<54s}{cost * 1e6:7.2f}  {cost / base:7.2f}")
 

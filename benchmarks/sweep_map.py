@@ -4,10 +4,10 @@ of 10 s of the SCARA (the maps of examples/stability_maps.py at T = 10 s).
     python benchmarks/sweep_map.py [--jobs 2] [--repeat 1]
 
 Runs ``python -m lcp_control.bench --sizes 11 --scenarios nominal uncertain --sweep
-gamma=1e3:1e6:log:13 lam=1e-6:1e-2:log:9 --jobs J --force`` into a temporary folder and prints
-the wall time of the command (interpreter start, planning, workers, runs, files and the heat
-maps) and of the study itself. Target with ``--jobs 2``: ≤ 90 s. Timings only: nothing here is
-asserted.
+law.gamma=1e3:1e6:log:13 law.lam=1e-6:1e-2:log:9 --jobs J --force`` into a temporary folder
+and prints the wall time of the command (interpreter start, planning, workers, runs, files and
+the heat maps) and of the study itself. Target with ``--jobs 2``: ≤ 90 s. Timings only: nothing
+here is asserted.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from pathlib import Path
 
 from timing import time_command
 
-SWEEP = ["gamma=1e3:1e6:log:13", "lam=1e-6:1e-2:log:9"]
+SWEEP = ["law.gamma=1e3:1e6:log:13", "law.lam=1e-6:1e-2:log:9"]
 
 
 def main() -> None:

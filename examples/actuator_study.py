@@ -29,7 +29,8 @@ RK4 at dt = 0.125 ms (the stability check of :func:`lcp_control.drive.check_driv
 continuous-time feedback. ``--convergence`` also reruns the realistic friction + flexible +
 backlash condition at dt/2, at dt/2 with v_ε/2 and at dt/2 with the backlash's rounded corner
 w/2: C_f's change is the step's and the two regularisations' error; and with LuGre's sticking
-friction (``friction_model="lugre"``) in place of tanh, the model's own difference.
+friction (``plant.drive.friction.model = "lugre"``) in place of tanh, the model's own
+difference.
 
 Writes into ``--out``: each condition's study files (``<condition>/runs``, ``results.*``),
 ``actuator_study.json`` (one row per run), ``actuator_study.png`` (C_f, final error and the
@@ -46,33 +47,37 @@ from pathlib import Path
 
 import numpy as np
 
-from lcp_control import LcpError, plotting, report, scenarios, study
+from lcp_control import Experiment, LcpError, plotting, report, scenarios, study
+from lcp_control.experiment import result_units
 from lcp_control.files import write_figure, write_json
 
 #: (scenario, law, model) of the six controllers of the grid.
 CONTROLLERS = tuple((scenario, law, model) for scenario, law, _, model in scenarios.GRID)
 #: PUMA 560 joint 1 (motor side), scaled to the same current: F_c [N·m].
 COULOMB = 0.415 * 0.26 / 0.228
+#: The dotted fields of the drive (motor side) that the conditions set.
+FR, GEAR = "plant.drive.friction.", "plant.drive.flexibility."
 FRICTION = {
     "off": {},
-    "realistic": {"friction_coulomb": COULOMB, "friction_static": 1.3 * COULOMB},
-    "2x": {"friction_coulomb": 2 * COULOMB, "friction_static": 2 * 1.3 * COULOMB},
+    "realistic": {FR + "coulomb": COULOMB, FR + "static": 1.3 * COULOMB},
+    "2x": {FR + "coulomb": 2 * COULOMB, FR + "static": 2 * 1.3 * COULOMB},
 }
 #: Manutec r3 joint 1 gear spring (motor side) [N·m/rad], [N·m·s/rad].
 SPRING, DAMPER = 43.0, 0.005
 JOINTS = {
     "rigid": {},
-    "realistic": {"joint_stiffness": SPRING, "spring_damping": DAMPER},
-    "soft": {"joint_stiffness": SPRING / 10, "spring_damping": DAMPER / 10},
+    "realistic": {GEAR + "stiffness": SPRING, GEAR + "damping": DAMPER},
+    "soft": {GEAR + "stiffness": SPRING / 10, GEAR + "damping": DAMPER / 10},
 }
 BACKLASH = {"0": 0.0, "realistic": 0.05}
 DT = 1.25e-4
-COMMON = {"dt": DT, "stribeck_velocity": 1.0, "friction_smoothing": 0.5,
-          "friction_side": "motor"}
+COMMON = {"sim.dt": DT, FR + "stribeck_velocity": 1.0, FR + "smoothing": 0.5,
+          FR + "side": "motor"}
 
 
 def conditions() -> list[tuple[str, dict, dict]]:
-    """(name, labels, Setup changes) of every condition; backlash only with a gear spring."""
+    """(name, labels, experiment changes) of every condition; backlash only with a gear
+    spring."""
     out = []
     for f_name, friction in FRICTION.items():
         for j_name, joints in JOINTS.items():
@@ -81,7 +86,7 @@ def conditions() -> list[tuple[str, dict, dict]]:
                     continue
                 changes = {**COMMON, **friction, **joints}
                 if backlash:
-                    changes["backlash"] = backlash
+                    changes[GEAR + "backlash"] = backlash
                 name = f"friction-{f_name}_joints-{j_name}_backlash-{b_name}"
                 out.append((name, {"friction_level": f_name, "joints": j_name,
                                    "backlash_level": b_name},
@@ -97,9 +102,9 @@ def condensed(labels: dict, changes: dict, rows: list[dict]) -> list[dict]:
         law, model = names[row["scenario"]]
         out.append({
             **labels, "law": law, "model": model, "scenario": row["scenario"],
-            "friction_coulomb": changes.get("friction_coulomb", 0.0),
-            "joint_stiffness": changes.get("joint_stiffness"),
-            "backlash": changes.get("backlash", 0.0),
+            FR + "coulomb": changes.get(FR + "coulomb", 0.0),
+            GEAR + "stiffness": changes.get(GEAR + "stiffness"),
+            GEAR + "backlash": changes.get(GEAR + "backlash", 0.0),
             "C_f_mm": row["C_f_mm"], "final_error_mm": row["final_error_mm"],
             # a chattering run: the median and range over starts moved by ≤ 1e-12 m
             "chaotic": row.get("chaotic", False), "ensemble": row.get("ensemble"),
@@ -166,20 +171,22 @@ def convergence(out: Path, duration: float, jobs: int, force: bool) -> list[dict
     (dt/2, v_ε/2, w) and (dt/2, v_ε, w/2) (w the backlash's rounded corner), and with LuGre's
     sticking friction in place of tanh at dt, for the uncertain model's three laws."""
     base = {**COMMON, **FRICTION["realistic"], **JOINTS["realistic"],
-            "backlash": BACKLASH["realistic"]}
+            GEAR + "backlash": BACKLASH["realistic"]}
     rows = []
-    for name, changes in (("dt", {}), ("dt-half", {"dt": DT / 2}),
-                          ("dt-half_smoothing-half", {"dt": DT / 2, "friction_smoothing": 0.25}),
-                          ("dt-half_corner-half", {"dt": DT / 2, "backlash_corner": 0.05}),
-                          ("lugre", {"friction_model": "lugre"})):
-        setup = scenarios.Setup(duration=duration, **{**base, **changes})
-        plan = study.plan_study(setup, [11], [s for s, _, m in CONTROLLERS if m == "uncertain"])
+    for name, changes in (("dt", {}), ("dt-half", {"sim.dt": DT / 2}),
+                          ("dt-half_smoothing-half", {"sim.dt": DT / 2, FR + "smoothing": 0.25}),
+                          ("dt-half_corner-half", {"sim.dt": DT / 2, GEAR + "corner": 0.05}),
+                          ("lugre", {FR + "model": "lugre"})):
+        experiment = Experiment().replace({"sim.duration": duration, **base, **changes})
+        plan = study.plan_study(experiment, [11],
+                                [s for s, _, m in CONTROLLERS if m == "uncertain"])
         result = study.run_study(plan, out / "convergence" / name, jobs=jobs, force=force)
+        drive = experiment.plant.drive
         for row in result.rows:
-            rows.append({"case": name, "scenario": row["scenario"], "dt_s": setup.dt,
-                         "friction_smoothing": setup.friction_smoothing,
-                         "backlash_corner": setup.backlash_corner,
-                         "friction_model": setup.friction_model, "C_f_mm": row["C_f_mm"]})
+            rows.append({"case": name, "scenario": row["scenario"], "sim.dt": experiment.sim.dt,
+                         FR + "smoothing": drive.friction.smoothing,
+                         GEAR + "corner": drive.flexibility.corner,
+                         FR + "model": drive.friction.model, "C_f_mm": row["C_f_mm"]})
     return rows
 
 
@@ -200,8 +207,8 @@ def main() -> None:
 def run(args: argparse.Namespace) -> None:
     runs, wall, simulated = [], 0.0, 0
     for name, labels, changes in conditions():
-        setup = scenarios.Setup(duration=args.duration, **changes)
-        plan = study.plan_study(setup, [11], [s for s, _, _ in CONTROLLERS])
+        experiment = Experiment().replace({"sim.duration": args.duration, **changes})
+        plan = study.plan_study(experiment, [11], [s for s, _, _ in CONTROLLERS])
         result = study.run_study(plan, args.out / name, jobs=args.jobs, force=args.force,
                                  ensemble=True, command=[Path(__file__).name, *sys.argv[1:]])
         runs += condensed(labels, changes, result.rows)
@@ -210,7 +217,9 @@ def run(args: argparse.Namespace) -> None:
     checks = (convergence(args.out, args.duration, args.jobs, args.force) if args.convergence
               else [])
     write_json(args.out / "actuator_study.json", {
-        "setup": scenarios.Setup(duration=args.duration, **COMMON).to_dict(),
+        "units": result_units(),
+        "experiment": Experiment().replace({"sim.duration": args.duration,
+                                            **COMMON}).to_data(),
         "conditions": {name: changes for name, _, changes in conditions()},
         "runs": runs, "convergence": checks})
     write_figure(args.out / "actuator_study.png", figure(runs))
@@ -223,10 +232,10 @@ def run(args: argparse.Namespace) -> None:
         print("\nconvergence (friction realistic, joints realistic, backlash realistic)")
         print(report.table(checks, (
             ("case", "<24", lambda r: r["case"]), ("scenario", "<24", lambda r: r["scenario"]),
-            ("dt [s]", ">9", lambda r: f"{r['dt_s']:.4g}"),
-            ("model", ">6", lambda r: r["friction_model"]),
-            ("v_ε [rad/s]", ">11", lambda r: f"{r['friction_smoothing']:g}"),
-            ("w / b", ">6", lambda r: f"{r['backlash_corner']:g}"),
+            ("dt [s]", ">9", lambda r: f"{r['sim.dt']:.4g}"),
+            ("model", ">6", lambda r: r[FR + "model"]),
+            ("v_ε [rad/s]", ">11", lambda r: f"{r[FR + 'smoothing']:g}"),
+            ("w / b", ">6", lambda r: f"{r[GEAR + 'corner']:g}"),
             ("C_f [mm]", ">10", lambda r: f"{r['C_f_mm']:.4f}"))))
     print(f"\n{simulated} runs simulated, {wall:.1f} s; wrote actuator_study.json and "
           f"actuator_study.png to {args.out}/")

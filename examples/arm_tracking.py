@@ -33,6 +33,10 @@ from lcp_control import (
     study,
     viewer,
 )
+from lcp_control.study.plan import DEFAULT_TERMS
+
+#: The option of each placed field (:func:`lcp_control.arms.arm_placement`).
+PLACED = {"axes": "robot.axes", "plane": "path.plane", "radius": "path.radius"}
 
 
 def main() -> None:
@@ -57,15 +61,17 @@ def main() -> None:
 
 
 def run_arm(args: argparse.Namespace) -> None:
-    explicit = {k: v for k in ("axes", "plane", "radius") if (v := getattr(args, k)) is not None}
-    setup, placement = scenarios.arm_placement(load_robot(args.robot, args.tip), args.q0,
-                                               **explicit)
+    explicit = {field: v for option, field in PLACED.items()
+                if (v := getattr(args, option)) is not None}
+    experiment, placement = scenarios.arm_placement(load_robot(args.robot, args.tip), args.q0,
+                                                    changes=explicit)
     robot = placement.robot
     print(f"{robot}: {placement}")
     out = args.out or Path("out") / Path(str(args.robot)).stem
     # the study runner of lcp-bench: resumable runs, the same rows and table
-    cells = [(scenario, setup.terms) for scenario in ("nominal", "uncertain", "no-robust")]
-    plan = study.plan_runs(setup, cells, robot=robot)
+    terms = experiment.law.parameters.get("terms", DEFAULT_TERMS)
+    cells = [(scenario, terms) for scenario in ("nominal", "uncertain", "no-robust")]
+    plan = study.plan_runs(experiment, cells, robot=robot)
     result = study.run_study(plan, out, force=args.force,
                              command=[Path(__file__).name, *sys.argv[1:]])
     # the figures need arrays, which the study's files do not keep: simulate those two again
@@ -73,9 +79,9 @@ def run_arm(args: argparse.Namespace) -> None:
     nominal, uncertain = "nominal-legendre-11", "uncertain-legendre-11"
     results = {name: study.simulate_row(plan, by_name[name]) for name in (nominal, uncertain)}
     report.write_figures(results, out, dof_names=robot.dof_names, nominal=nominal,
-                         uncertain=uncertain, plane=setup.plane)
+                         uncertain=uncertain, plane=experiment.path.plane)
     report.write_json(out / "summary.json", report.summary(
-        setup, result.rows, wall_total_s=result.wall_s, placement=placement.describe()))
+        experiment, result.rows, wall_total_s=result.wall_s, placement=placement.describe()))
     try:
         page = viewer.write_html(robot, results[nominal], out / f"{robot.name}_nominal.html")
         wrote = f"figures, summary.json and {page.name}"

@@ -3,7 +3,7 @@
 Runs the grid {exact, uncertain nominal model (Ĵ = 0.5 J, K̂_r = 0.25 K_r)} × {Legendre law,
 u_r = 0, conventional law with the known bound of eq. (8), Fourier function approximation of
 F, computed torque with a PI current loop, the fixed bound ρ at each of RHO_V} on the default
-Setup (10 s, dt = 2 ms), every cell at the start ensemble of
+experiment (10 s, dt = 2 ms), every cell at the start ensemble of
 :data:`lcp_control.study.ensemble.START_OFFSETS_M`: a cell whose printed digits move across
 its starts is chaotic and is printed as its median (marked ``~``) and its range. The ρ grid is
 set around the Legendre law's η̂, which the script measures first and prints. Writes
@@ -20,11 +20,11 @@ from pathlib import Path
 
 import numpy as np
 
-from lcp_control import baselines, report, scenarios
-from lcp_control.engine import simulate_batch
+import lcp_control as lc
+from lcp_control import baselines, report, scenarios, sweeps
+from lcp_control.experiment import result_units
 from lcp_control.metrics import COST_DEFINITION
 from lcp_control.study.ensemble import START_OFFSETS_M, summarise
-from lcp_control.units import units_table
 
 #: The fixed bounds [V]: around the Legendre law's η̂ (≈ 0.7 V exact, ≈ 5 V uncertain model).
 RHO_V = (0.5, 1.0, 2.0, 5.0, 10.0)
@@ -53,44 +53,51 @@ RANGES = (
 )
 
 
-def baseline_laws(setup: scenarios.Setup) -> list[tuple[str, type, dict]]:
-    """(label, class, parameters) of every baseline cell of a model."""
+def baseline_laws(experiment: lc.Experiment) -> list[tuple[str, type, dict]]:
+    """(label, class, parameters) of every baseline cell of a model: the function
+    approximation with the circle's period and the Legendre law's γ, the fixed bounds with its
+    λ (the experiment's, else the defaults of its factory, lcp_control/controllers/builtin.py)."""
+    gamma, lam = (experiment.law.parameters.get(name, sweeps.default_value(f"law.{name}"))
+                  for name in ("gamma", "lam"))
     laws = [("function approximation", baselines.FunctionApproximationLaw,
-             {"fundamental_period": setup.period, "gamma": setup.gamma}),
+             {"fundamental_period": experiment.path.period, "gamma": gamma}),
             ("computed torque + PI", baselines.ComputedTorqueLaw, {})]
     return laws + [(f"fixed bound ρ = {rho:g} V", baselines.FixedBoundLaw,
-                    {"rho": rho, "lam": setup.lam}) for rho in RHO_V]
+                    {"rho": rho, "lam": lam}) for rho in RHO_V]
 
 
-def ensemble(setup: scenarios.Setup, scenario: str, law=None):
+def ensemble(experiment: lc.Experiment, scenario: str, law=None, *, robot: lc.Robot):
     """The cell's runs at every start of START_OFFSETS_M, in one batch: the scenario's own law,
-    or ``law(nominal, kp, **parameters)`` = (class, parameters) on the scenario's nominal model."""
-    runs = [scenarios.build_run(setup.replace(initial_offset=setup.initial_offset + offset),
-                                scenario) for offset in START_OFFSETS_M]
-    loops = [run.loop() for run in runs]
+    or ``law(nominal, kp, **parameters)`` = (class, parameters) on the scenario's nominal model,
+    one law object shared by the batch (``lc.simulate_batch(..., laws=...)``). Returns each
+    run's law parameters (``describe()``) and results."""
+    base = experiment.with_scenario(scenario)
+    members = [base.replace({"start.offset": base.start.offset + offset})
+               for offset in START_OFFSETS_M]
+    laws = None
     if law is not None:
         cls, parameters = law
-        controller = cls(runs[0].controller.nominal, setup.kp, **parameters)  # shared: one batch
-        for loop in loops:
-            loop.controller = controller
-    return loops, simulate_batch(loops, setup.duration, setup.dt)
+        nominal = scenarios.build_run(base, robot=robot).controller.nominal
+        laws = [cls(nominal, base.law.kp, **parameters)] * len(members)  # shared: one batch
+    results = lc.simulate_batch(members, laws=laws, robot=robot)
+    return [r.controller for r in results], results
 
 
-def cell(label: str, model: str, loops, results) -> dict:
+def cell(label: str, model: str, described, results) -> dict:
     """One row: the unperturbed run's summary, its ensemble and the law's parameters."""
     members = [r.summary() for r in results]
     row = {"law": label, "model": model, **members[0],
            "feedback_needed": ", ".join(SIGNALS[s] for s in members[0]["feedback"]),
-           "controller_parameters": loops[0].controller.describe()}
+           "controller_parameters": described[0]}
     row["ensemble"], row["chaotic"] = summarise(members)
     return row
 
 
-def measure_bound(setup: scenarios.Setup) -> dict:
+def measure_bound(experiment: lc.Experiment, robot: lc.Robot) -> dict:
     """The Legendre law's η̂ [V] over each model's run: median and max."""
     out = {}
     for model, scenario in zip(MODELS, PAPER["Legendre"], strict=True):
-        bound = scenarios.build_run(setup, scenario).simulate().bound
+        bound = lc.simulate(experiment.with_scenario(scenario), robot=robot).bound
         out[model] = {"median_V": float(np.median(bound)), "max_V": float(np.max(bound))}
     return out
 
@@ -99,9 +106,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("out/baselines"), help="output folder")
     args = parser.parse_args()
-    setup = scenarios.Setup()
+    experiment = lc.Experiment()
+    robot = lc.load_robot(experiment.robot.source, experiment.robot.tip)
 
-    eta = measure_bound(setup)
+    eta = measure_bound(experiment, robot)
     print("Legendre law's η̂: " + "; ".join(
         f"{m} model median {e['median_V']:.2f} V, max {e['max_V']:.2f} V" for m, e in eta.items())
         + f"  →  ρ = {', '.join(f'{r:g}' for r in RHO_V)} V")
@@ -109,10 +117,11 @@ def main() -> None:
     rows = []
     for index, model in enumerate(MODELS):
         for label, scenario in PAPER.items():
-            rows.append(cell(label, model, *ensemble(setup, scenario[index])))
+            rows.append(cell(label, model, *ensemble(experiment, scenario[index], robot=robot)))
         reference = PAPER["u_r = 0"][index]  # the scenario whose nominal model the law gets
-        for label, cls, parameters in baseline_laws(setup):
-            rows.append(cell(label, model, *ensemble(setup, reference, (cls, parameters))))
+        for label, cls, parameters in baseline_laws(experiment):
+            rows.append(cell(label, model, *ensemble(experiment, reference, (cls, parameters),
+                                                     robot=robot)))
 
     print()
     print(report.table(rows, COLUMNS))
@@ -126,8 +135,8 @@ def main() -> None:
           f"samples over the limit, per joint\n{COST_DEFINITION}")
     args.out.mkdir(parents=True, exist_ok=True)
     path = report.write_json(args.out / "baselines.json", {
-        "cost_definition": COST_DEFINITION, "units": units_table(),
-        "parameters": setup.to_dict(), "legendre_bound": eta,
+        "cost_definition": COST_DEFINITION, "units": result_units(),
+        "experiment": experiment.to_data(), "legendre_bound": eta,
         "rho_grid_V": list(RHO_V), "runs": rows})
     print(f"wrote {path}")
 

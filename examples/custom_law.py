@@ -13,8 +13,9 @@ script writes the paper's laws that way, in NumPy:
   law *with the known bound*: it is given the true motors' R, L and K_r and the true Jacobian's
   scale as constructor parameters, and needs X, q, Ẋ, I_a and İ_a.
 
-It runs each cell of :data:`lcp_control.scenario_grid.GRID` (the paper's default Setup on the
-SCARA) with the compiled law and with the law written here, one batch per law kind and side,
+It runs each cell of :data:`lcp_control.scenario_grid.GRID` (the paper's default experiment on
+the SCARA) with the compiled law and with the law written here (``lc.simulate_batch(...,
+laws=...)``), one batch per law kind and side,
 prints C_f and the largest voltage difference, writes ``custom_law.json`` into ``--out``, and
 exits with a message unless C_f and every voltage sample agree to 1e-12.
 
@@ -39,9 +40,9 @@ from pathlib import Path
 import numpy as np
 
 import lcp_control as lc
-from lcp_control import LcpError, scenarios
-from lcp_control.engine import simulate_batch
+from lcp_control import LcpError, scenarios, sweeps
 from lcp_control.files import write_json
+from lcp_control.law_registry import resolve_law
 from lcp_control.scenario_grid import GRID
 
 #: Largest |ΔC_f| [mm] and |Δv| [V] accepted between a compiled law and its public-API twin.
@@ -175,39 +176,50 @@ class ConventionalLaw(RobustLaw):
         return eta, None
 
 
+def law_parameters(experiment: lc.Experiment) -> dict:
+    """The parameters of the experiment's law: ``law.parameters``, and every other parameter
+    its factory takes at the factory's default (lcp_control/controllers/builtin.py)."""
+    name = experiment.law.name
+    return {**{key: sweeps.default_value(f"law.{key}", name)
+               for key in resolve_law(name).parameters}, **experiment.law.parameters}
+
+
 def public_law(run: scenarios.Run) -> lc.PythonLaw:
     """The law of ``run``'s scenario written here, on the scenario's nominal model and the
-    setup's parameters (the conventional law: also the true motors and disturbance bound)."""
-    setup, law = run.setup, scenarios.scenario_parts(run.scenario)[1]
-    nominal = scenarios.nominal_model(setup, run.scenario, run.robot, run.plant.motors)
+    experiment's law parameters (the conventional law: also the true motors and disturbance
+    bound)."""
+    experiment = run.experiment
+    kp, law, p = experiment.law.kp, experiment.law.name, law_parameters(experiment)
+    nominal = scenarios.nominal_model(experiment, run.robot, run.plant.motors)
     if law == "no-robust":
-        return NoRobustLaw(nominal, setup.kp)
+        return NoRobustLaw(nominal, kp)
     if law == "conventional":
-        bound = (run.disturbance_norm if setup.disturbance_bound is None
-                 else setup.disturbance_bound)
-        return ConventionalLaw(nominal, setup.kp, true_motors=run.plant.motors,
-                               disturbance_bound=bound, lam=setup.lam, beta=setup.beta)
-    window = (0.0, setup.basis_horizon or setup.duration)
-    return LegendreLaw(nominal, setup.kp, basis=lc.make_basis(setup.basis, setup.terms, window),
-                       gamma=setup.gamma, lam=setup.lam, beta=setup.beta,
-                       initial_scale=setup.initial_scale, seed=setup.seed)
+        bound = run.disturbance_norm if p["disturbance_bound"] is None else p["disturbance_bound"]
+        return ConventionalLaw(nominal, kp, true_motors=run.plant.motors,
+                               disturbance_bound=bound, lam=p["lam"], beta=p["beta"])
+    window = (0.0, p["basis_horizon"] or experiment.sim.duration)
+    return LegendreLaw(nominal, kp, basis=lc.make_basis(p["basis"], p["terms"], window),
+                       gamma=p["gamma"], lam=p["lam"], beta=p["beta"],
+                       initial_scale=p["initial_scale"], seed=p["seed"])
 
 
 # --- the comparison ---------------------------------------------------------------------------
-def compare(setup: scenarios.Setup, cells: list[str]) -> list[dict]:
-    """Each cell run with its compiled law and with :func:`public_law`'s, one batch per law
-    kind and side; one row per cell."""
-    runs = {cell: scenarios.build_run(setup, cell) for cell in cells}
+def compare(experiment: lc.Experiment, cells: list[str]) -> list[dict]:
+    """Each cell of ``experiment`` run with its compiled law and with :func:`public_law`'s
+    (``lc.simulate_batch(..., laws=...)``), one batch per law kind and side; one row per
+    cell."""
+    robot = lc.load_robot(experiment.robot.source, experiment.robot.tip)
+    cases = {cell: experiment.with_scenario(cell) for cell in cells}
     kinds: dict[str, list[str]] = {}
     for cell in cells:
-        kinds.setdefault(scenarios.scenario_parts(cell)[1], []).append(cell)
+        kinds.setdefault(cases[cell].law.name, []).append(cell)
     compiled, public = {}, {}
     for group in kinds.values():
-        loops = [runs[cell].loop() for cell in group]
-        compiled.update(zip(group, simulate_batch(loops, setup.duration, setup.dt), strict=True))
-        for loop, cell in zip(loops, group, strict=True):
-            loop.controller = public_law(runs[cell])
-        public.update(zip(group, simulate_batch(loops, setup.duration, setup.dt), strict=True))
+        members = [cases[cell] for cell in group]
+        compiled.update(zip(group, lc.simulate_batch(members, robot=robot), strict=True))
+        laws = [public_law(scenarios.build_run(case, robot=robot)) for case in members]
+        public.update(zip(group, lc.simulate_batch(members, laws=laws, robot=robot),
+                          strict=True))
     rows = []
     for cell in cells:
         a, b = compiled[cell], public[cell]
@@ -240,22 +252,23 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("out/custom_law"), help="output folder")
     parser.add_argument("--duration", type=float, default=None,
-                        help="run length [s] (default: the paper's Setup, 10 s)")
+                        help="run length [s] (default: the paper's experiment, 10 s)")
     args = parser.parse_args()
-    setup = scenarios.Setup() if args.duration is None else scenarios.Setup(
-        duration=args.duration)
     try:
+        experiment = lc.Experiment() if args.duration is None else lc.Experiment().replace(
+            {"sim.duration": args.duration})
         start = time.perf_counter()
-        rows = compare(setup, [cell for cell, *_ in GRID])
+        rows = compare(experiment, [cell for cell, *_ in GRID])
         wall = time.perf_counter() - start
     except LcpError as exc:
         sys.exit(f"{parser.prog}: error: {exc}")
     print(table(rows))
     args.out.mkdir(parents=True, exist_ok=True)
-    print(f"\n{setup.duration:g} s runs, dt = {setup.dt:g} s; wall: the engine's time per run "
+    sim = experiment.sim
+    print(f"\n{sim.duration:g} s runs, dt = {sim.dt:g} s; wall: the engine's time per run "
           f"(its batch's share); {wall:.1f} s in all")
     path = write_json(args.out / "custom_law.json", {
-        "duration_s": setup.duration, "dt_s": setup.dt, "tolerance_mm": TOLERANCE,
+        "duration_s": sim.duration, "dt_s": sim.dt, "tolerance_mm": TOLERANCE,
         "tolerance_V": TOLERANCE, "wall_total_s": wall, "cells": rows})
     print(f"wrote {path}")
     bad = [r["cell"] for r in rows if r["diverged"] or r["C_f_difference_mm"] > TOLERANCE

@@ -25,18 +25,18 @@ from pathlib import Path
 
 import numpy as np
 
-from lcp_control import load_robot, plotting, report, scenarios
+from lcp_control import Experiment, load_robot, plotting, report, scenarios
 from lcp_control.engine import simulate_batch
 from lcp_control.files import write_figure, write_json
 from lcp_control.study.ensemble import START_OFFSETS_M, summarise
 
 DURATION = 60.0
-#: label → Setup changes of each adaptation law.
+#: label → experiment changes of each adaptation law (parameters of the Legendre law).
 VARIANTS = {
     "none (paper)": {},
-    "sigma": {"leakage": "sigma", "leakage_gain": 0.5},
-    "e-mod": {"leakage": "e-mod", "leakage_gain": 3000.0},
-    "projection": {"leakage": "projection", "projection_bound": 10.0},
+    "sigma": {"law.leakage": "sigma", "law.leakage_gain": 0.5},
+    "e-mod": {"law.leakage": "e-mod", "law.leakage_gain": 3000.0},
+    "projection": {"law.leakage": "projection", "law.projection_bound": 10.0},
 }
 MODELS = ("nominal", "uncertain")
 #: What the table prints, with half a unit of its last digit: a run moving by more across its
@@ -49,10 +49,17 @@ def runs() -> list[tuple[str, str, scenarios.Run]]:
     robot = load_robot("scara")
     out = []
     for label, changes in VARIANTS.items():
-        setup = scenarios.Setup(duration=DURATION, **changes)
+        experiment = Experiment().replace({"sim.duration": DURATION, **changes})
         for model in MODELS:
-            out.append((label, model, scenarios.build_run(setup, model, robot=robot)))
+            out.append((label, model, scenarios.build_run(experiment.with_scenario(model),
+                                                          robot=robot)))
     return out
+
+
+def gamma_lambda(run: scenarios.Run) -> tuple[float, float]:
+    """γ [V²/m²] and λ [m²/s] of the run's Legendre law, as the law was built."""
+    described = run.controller.describe()
+    return described["gamma"], described["lambda"]
 
 
 def main() -> None:
@@ -61,14 +68,16 @@ def main() -> None:
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     built = runs()
-    setup = built[0][2].setup
-    results = simulate_batch([run.loop() for _, _, run in built], DURATION, setup.dt, threads=2)
+    dt = built[0][2].experiment.sim.dt
+    gamma, lam = gamma_lambda(built[0][2])
+    # the rows need each Run (scenarios.record), so the runs are built here and their loops
+    # simulated as one batch of the engine
+    results = simulate_batch([run.loop() for _, _, run in built], DURATION, dt, threads=2)
     # every run again from its start moved by 1e-15 … 1e-12 m (lcp_control.study.ensemble)
-    perturbed = [(k, scenarios.build_run(run.setup.replace(initial_offset=offset), model,
+    perturbed = [(k, scenarios.build_run(run.experiment.replace({"start.offset": offset}),
                                          robot=run.robot))
-                 for k, (_, model, run) in enumerate(built) for offset in START_OFFSETS_M[1:]]
-    members = simulate_batch([run.loop() for _, run in perturbed], DURATION, setup.dt,
-                             threads=2)
+                 for k, (_, _, run) in enumerate(built) for offset in START_OFFSETS_M[1:]]
+    members = simulate_batch([run.loop() for _, run in perturbed], DURATION, dt, threads=2)
     ensembles: dict[int, list[dict]] = {}
     for (k, run), result in zip(perturbed, members, strict=True):
         ensembles.setdefault(k, []).append(scenarios.record(run, result))
@@ -77,7 +86,7 @@ def main() -> None:
         drift = float(np.linalg.norm(result.coefficients[-1] - result.coefficients[0]))
         rows.append({"adaptation": label, **scenarios.record(run, result),
                      "coefficient_drift_V": drift,
-                     "sqrt_2_gamma_lambda_T_V": math.sqrt(2 * run.setup.gamma * run.setup.lam
+                     "sqrt_2_gamma_lambda_T_V": math.sqrt(2 * math.prod(gamma_lambda(run))
                                                         * DURATION)})
         rows[-1]["ensemble"], rows[-1]["chaotic"] = summarise([rows[-1], *ensembles[k]],
                                                               PRINTED)
@@ -90,7 +99,6 @@ def main() -> None:
                 continue
             drift = np.linalg.norm(result.coefficients - result.coefficients[0], axis=1)
             ax.plot(result.t, drift, label=label)
-        gamma, lam = setup.gamma, setup.lam
         t = results[0].t
         ax.plot(t, np.sqrt(2 * gamma * lam * t), "k:", label="√(2γλt)")
         ax.set(xlabel="t [s]", ylabel="‖P̂(t) − P̂(0)‖", yscale="log", ylim=(1e-3, None),
@@ -104,7 +112,7 @@ def main() -> None:
         for (label, m, _), result in zip(built, results, strict=True):
             if m != model:
                 continue
-            per_second = int(round(1.0 / setup.dt))
+            per_second = int(round(1.0 / dt))
             windows = np.abs(result.voltage_command[:-1]).max(axis=1).reshape(-1, per_second)
             ax.plot(np.arange(windows.shape[0]) + 0.5, windows.max(axis=1), "-o", ms=3,
                     label=label)
@@ -139,7 +147,7 @@ def main() -> None:
                         ("max|v| cmd [V]", "max_abs_voltage_command_V", ".1f"),
                         ("TV [V/s]", "voltage_variation_V_per_s", ".0f"))))
         print("\n" + report.table(chaotic, ranges).split("\n~")[0])
-    print(f"√(2γλT) at T = {DURATION:g} s: {math.sqrt(2 * setup.gamma * setup.lam * DURATION):.2f}"
+    print(f"√(2γλT) at T = {DURATION:g} s: {math.sqrt(2 * gamma * lam * DURATION):.2f}"
           f"; wrote long_run.json, coefficients.png and voltage.png to {args.out}/")
 
 

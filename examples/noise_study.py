@@ -29,23 +29,29 @@ import statistics
 import sys
 from pathlib import Path
 
-from lcp_control import LcpError, plotting, report, scenarios, study
+from lcp_control import Experiment, LcpError, plotting, report, scenarios, study
+from lcp_control.experiment import result_units
 from lcp_control.files import write_figure, write_json
 
 LEVELS = (0.0, 0.01, 0.03, 0.1, 0.3, 1.0)
 #: (scenario, law with its feedback, model) of the six controllers of the grid.
 CONTROLLERS = tuple((scenario, f"{law} ({feedback})", model)
                     for scenario, law, feedback, model in scenarios.GRID)
+#: The swept fields: σ_I [A] of the measured currents, and the seed of the noise.
+NOISE, SEED = "sensing.i.noise", "sensing.seed"
 
 
-def noise_setup() -> scenarios.Setup:
-    """The paper's setup, made digital: 1 kHz, dt = 0.5 ms, dirty-derivative estimates."""
-    return scenarios.Setup(rate=1000.0, dt=5e-4, estimator="dirty", derivative_tau=2e-3)
+def noise_experiment() -> Experiment:
+    """The paper's experiment, made digital: 1 kHz, dt = 0.5 ms, dirty-derivative
+    estimates."""
+    return Experiment().replace({"sampling.rate": 1000.0, "sim.dt": 5e-4,
+                                 "sensing.estimator": "dirty", "sensing.tau": 2e-3})
 
 
 def plan(levels=LEVELS, seeds: int = 5) -> study.StudyPlan:
-    sweep = (("current_noise", tuple(levels)), ("noise_seed", tuple(range(seeds))))
-    return study.plan_study(noise_setup(), [11], [c for c, _, _ in CONTROLLERS], sweep=sweep)
+    sweep = ((NOISE, tuple(levels)), (SEED, tuple(range(seeds))))
+    return study.plan_study(noise_experiment(), [11], [c for c, _, _ in CONTROLLERS],
+                            sweep=sweep)
 
 
 def condensed(rows: list[dict]) -> list[dict]:
@@ -58,11 +64,11 @@ def condensed(rows: list[dict]) -> list[dict]:
         out.append({
             "controller": law, "model": model, "scenario": row["scenario"],
             "feedback": row["feedback"],
-            "current_noise_A": row["current_noise"],
+            "current_noise_A": row[NOISE],
             "position_noise_m": sensing["sensors"]["x"]["noise"],
             "joint_noise_rad": sensing["sensors"]["q"]["noise"],
             "rate_Hz": sensing["rate"], "estimator": sensing["estimator"],
-            "tau_s": sensing["tau"], "seed": row["noise_seed"],
+            "tau_s": sensing["tau"], "seed": row[SEED],
             "C_f_mm": row["C_f_mm"], "max_abs_voltage_V": row["max_abs_voltage_V"],
             "max_abs_voltage_command_V": row["max_abs_voltage_command_V"],
             "rms_voltage_V": row["rms_voltage_V"],
@@ -122,7 +128,8 @@ def run(args: argparse.Namespace) -> None:
                              command=[Path(__file__).name, *sys.argv[1:]])
     runs = condensed(result.rows)
     write_json(args.out / "noise_study.json", {
-        "setup": the_plan.setup.to_dict(), "levels_A": list(LEVELS), "runs": runs})
+        "units": result_units(),
+        "experiment": the_plan.experiment.to_data(), "levels_A": list(LEVELS), "runs": runs})
     write_figure(args.out / "cost_vs_noise.png", plot_against_noise(
         runs, [("C_f_mm", "C_f [mm]")], "C_f against current noise, 1 kHz"))
     write_figure(args.out / "voltage_vs_noise.png", plot_against_noise(
@@ -133,8 +140,8 @@ def run(args: argparse.Namespace) -> None:
     worst_run = study.simulate_row(the_plan, worst)
     write_figure(args.out / "worst_voltage.png", plotting.plot_voltage(
         worst_run, names=the_plan.robot.dof_names,
-        title=f"Worst case: {worst['scenario']}, σ_I = {worst['current_noise']:g} A, "
-              f"seed {worst['noise_seed']} (C_f = {worst['C_f_mm']:.3f} mm)"))
+        title=f"Worst case: {worst['scenario']}, σ_I = {worst[NOISE]:g} A, "
+              f"seed {worst[SEED]} (C_f = {worst['C_f_mm']:.3f} mm)"))
     print(table_of_medians(runs))
     print(f"{result.simulated} runs simulated, {result.reused} reused, {result.wall_s:.1f} s; "
           f"wrote noise_study.json and three figures to {args.out}/")
@@ -142,8 +149,8 @@ def run(args: argparse.Namespace) -> None:
 
 def worst_case(rows: list[dict]) -> dict:
     """The noisy run whose C_f grew most against the same controller without noise."""
-    clean = {row["scenario"]: row["C_f_mm"] for row in rows if row["current_noise"] == 0}
-    noisy = [row for row in rows if row["current_noise"] > 0]
+    clean = {row["scenario"]: row["C_f_mm"] for row in rows if row[NOISE] == 0}
+    noisy = [row for row in rows if row[NOISE] > 0]
     return max(noisy, key=lambda row: row["C_f_mm"] / clean[row["scenario"]])
 
 

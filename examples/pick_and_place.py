@@ -1,14 +1,14 @@
 """A pick-and-place cycle on the SCARA: the grid of laws on a waypoint path with a payload.
 
 The tip approaches the pick point from above, descends, waits while a payload the controllers
-do not know is picked up (``Setup.payload`` at ``payload_time``, the middle of the wait), lifts,
-moves over and descends to the place point, where it waits again. Each leg is a straight,
-rest-to-rest segment timed from a speed and an acceleration limit
+do not know is picked up (``plant.payload.mass`` at ``plant.payload.time``, the middle of the
+wait), lifts, moves over and descends to the place point, where it waits again. Each leg is a
+straight, rest-to-rest segment timed from a speed and an acceleration limit
 (:class:`lcp_control.trajectories.Waypoints`), given to the study as the text of
-``Setup.path``, so the same path runs in ``lcp-bench --path ...``. Runs the six scenarios
-{exact, uncertain model} × {Legendre law, u_r = 0, conventional law} through the study runner
-of ``lcp-bench``; writes the figures (Fig. 1 in 3-D), ``summary.json`` and the study's files,
-and prints the schedule and the table.
+``path.shape``, so the same path runs in ``lcp-bench --set path.shape='...'``. Runs the six
+scenarios {exact, uncertain model} × {Legendre law, u_r = 0, conventional law} through the study
+runner of ``lcp-bench``; writes the figures (Fig. 1 in 3-D), ``summary.json`` and the study's
+files, and prints the schedule and the table.
 
     python examples/pick_and_place.py                  # writes to ./out/pick_and_place
     python examples/pick_and_place.py --payload 1.0 --out DIR
@@ -21,8 +21,9 @@ import math
 import sys
 from pathlib import Path
 
-from lcp_control import LcpError, report, scenarios, study
+from lcp_control import Experiment, LcpError, report, scenarios, study
 from lcp_control.paths import format_path
+from lcp_control.study.plan import DEFAULT_TERMS
 from lcp_control.trajectories import Waypoints
 
 #: The cycle [m, world frame] and the wait at each point [s]; the pick is the third point.
@@ -70,9 +71,10 @@ def run_cycle(payload: float, out: Path, *, force: bool = False) -> None:
     """The six scenarios on the cycle with ``payload`` [kg], into the folder ``out``."""
     path = cycle_path()
     pick_time = float(path.arrival_times[PICK] + path.dwell[PICK] / 2)
-    setup = scenarios.Setup(path=format_path(path), duration=math.ceil(path.end_time + HOLD),
-                            payload=payload, payload_time=pick_time)
-    plan = study.plan_runs(setup, [(s, setup.terms) for s in scenarios.SCENARIOS])
+    experiment = Experiment().replace({
+        "path.shape": format_path(path), "sim.duration": math.ceil(path.end_time + HOLD),
+        "plant.payload.mass": payload, "plant.payload.time": pick_time})
+    plan = study.plan_runs(experiment, [(s, DEFAULT_TERMS) for s in scenarios.SCENARIOS])
     # ensemble=True: a chattering cell is reported as its median and range over starts moved
     # by ≤ 1e-12 m (lcp_control.study.ensemble)
     result = study.run_study(plan, out, force=force, ensemble=True,
@@ -86,14 +88,14 @@ def run_cycle(payload: float, out: Path, *, force: bool = False) -> None:
                                    nominal=NOMINAL, uncertain=UNCERTAIN,
                                    conventional=CONVENTIONAL)
     report.write_json(out / "summary.json",
-                      report.summary(setup, result.rows, wall_total_s=result.wall_s))
+                      report.summary(experiment, result.rows, wall_total_s=result.wall_s))
 
-    print(f"path: {setup.path}")
+    print(f"path: {experiment.path.shape}")
     print(f"{'phase':<12} {'point [m]':<20} {'arrives [s]':>11} {'waits [s]':>9}")
     for (name, point, wait), arrival in zip(CYCLE, path.arrival_times, strict=True):
         print(f"{name:<12} {str(point):<20} {arrival:>11.3f} {wait:>9.1f}")
-    print(f"payload {setup.payload:g} kg picked up at t = {pick_time:.3f} s; run "
-          f"{setup.duration:g} s\n")
+    print(f"payload {payload:g} kg picked up at t = {pick_time:.3f} s; run "
+          f"{experiment.sim.duration:g} s\n")
     print(report.study_table(result))
     print(f"\nwrote {', '.join(f.name for f in figures)}, summary.json and "
           f"results.csv/json/png to {out}/")

@@ -29,22 +29,27 @@ import math
 import sys
 from pathlib import Path
 
-from lcp_control import LcpError, load_robot, report, study
+from lcp_control import Experiment, LcpError, report, study
+from lcp_control.experiment import result_units
 from lcp_control.files import write_json
-from lcp_control.scenarios import ALL_SCENARIOS, SCENARIOS, Setup
+from lcp_control.scenarios import ALL_SCENARIOS, SCENARIOS
 
 #: The paper's C_f: nominal, uncertain, u_r = 0.
 PAPER = {"nominal": 0.03709, "uncertain": 0.06892, "no-robust": 0.06941}
 #: A ratio counts as reproduced within this factor of the paper's.
 TOLERANCE = 1.25
-PAYLOAD = {"payload": 1.0, "payload_time": 2.0}
-PHI = {"disturbance": "step:0.5@2+noise:0.3:20"}
-WRONG_BOUND = {**PHI, "disturbance_bound": 0.1}
+PAYLOAD = {"plant.payload.mass": 1.0, "plant.payload.time": 2.0}
+PHI = {"plant.disturbance": "step:0.5@2+noise:0.3:20"}
+WRONG_BOUND = {**PHI, "law.disturbance_bound": 0.1}
+#: The swept start offset [m] of ``costs`` (a dotted field of the experiment).
+OFFSET = "start.offset"
+#: The swept basis window [s] of ``basis``.
+HORIZON = "law.basis_horizon"
 
 
-def _run(setup: Setup, sizes, scenarios, out: Path, args, sweep=()) -> study.StudyResult:
-    plan = study.plan_study(setup, sizes, scenarios, robot=load_robot(setup.robot),
-                            sweep=sweep)
+def _run(experiment: Experiment, sizes, scenarios, out: Path, args,
+         sweep=()) -> study.StudyResult:
+    plan = study.plan_study(experiment, sizes, scenarios, sweep=sweep)
     return study.run_study(plan, out, jobs=args.jobs, force=args.force,
                            command=[Path(__file__).name, *sys.argv[1:]])
 
@@ -66,13 +71,13 @@ ROW_COLUMNS = (
 def grid(args) -> None:
     out = args.out / "grid"
     rows = []
-    result = _run(Setup(), [11], ALL_SCENARIOS, out / "models", args)
+    result = _run(Experiment(), [11], ALL_SCENARIOS, out / "models", args)
     rows += [{**r, "case": r["scenario"]} for r in result.rows]
     for label, folder, changes, scenarios in (
             ("payload 1 kg at 2 s", "payload", PAYLOAD, ("nominal", "no-robust", "conventional")),
             ("φ, true bound", "phi", PHI, ("nominal", "no-robust", "conventional")),
             ("φ, bound stated 0.1 V", "phi-wrong-bound", WRONG_BOUND, ("conventional",))):
-        result = _run(Setup(**changes), [11], scenarios, out / folder, args)
+        result = _run(Experiment().replace(changes), [11], scenarios, out / folder, args)
         for r in result.rows:
             bound = r["controller_parameters"].get("disturbance_bound")
             extra = "" if bound is None or not r["disturbance"]["phi"] else f" ({bound:.2f} V)"
@@ -86,8 +91,9 @@ def basis(args) -> None:
     out = args.out / "basis"
     rows = []
     for name in ("legendre", "chebyshev", "fourier"):
-        result = _run(Setup(basis=name), [1, 3, 5, 11, 19], ("nominal", "uncertain"),
-                      out / name, args, sweep=(("basis_horizon", (5.0, 10.0, 20.0)),))
+        result = _run(Experiment().replace({"law.basis": name}), [1, 3, 5, 11, 19],
+                      ("nominal", "uncertain"), out / name, args,
+                      sweep=((HORIZON, (5.0, 10.0, 20.0)),))
         rows += [{**r, "best": False, "shared": False} for r in result.rows]
     write_json(out / "basis.json", {"rows": rows})
     table = []
@@ -95,7 +101,7 @@ def basis(args) -> None:
         for name in ("legendre", "chebyshev", "fourier"):
             for horizon in (5.0, 10.0, 20.0):
                 cells = {r["terms"]: r for r in rows if r["scenario"] == model
-                         and r["basis"] == name and r["basis_horizon"] == horizon}
+                         and r["basis"] == name and r[HORIZON] == horizon}
                 table.append({"model": model, "basis": name, "H": horizon,
                               **{f"m{m}": cells[m]["C_f_mm"] for m in (1, 3, 5, 11, 19)},
                               "sat": max(_saturated(c) for c in cells.values())})
@@ -110,7 +116,7 @@ def basis(args) -> None:
 def _ratio_rows(rows: list[dict]) -> list[dict]:
     out = []
     for offset in (0.0, 0.02):
-        here = {r["scenario"]: r for r in rows if r["initial_offset"] == offset}
+        here = {r["scenario"]: r for r in rows if r[OFFSET] == offset}
         for key, label in (("rms_m", "RMS (C_f)"), ("ise_m2s", "ISE"), ("iae_ms", "IAE"),
                            ("final_error_mm", "final error")):
             entry = {"offset_mm": 1e3 * offset, "definition": label}
@@ -125,14 +131,14 @@ def _ratio_rows(rows: list[dict]) -> list[dict]:
 
 def costs(args) -> None:
     out = args.out / "costs"
-    result = _run(Setup(), [11], SCENARIOS, out, args,
-                  sweep=(("initial_offset", (0.0, 0.02)),))
+    result = _run(Experiment(), [11], SCENARIOS, out, args, sweep=((OFFSET, (0.0, 0.02)),))
     rows = [{**r, "best": False, "shared": False} for r in result.rows]
     ratios = _ratio_rows(rows)
-    write_json(out / "costs.json", {"rows": rows, "ratios": ratios,
+    write_json(out / "costs.json", {"units": result_units(),
+                                    "rows": rows, "ratios": ratios,
                                     "paper_C_f": PAPER, "tolerance_ratio": TOLERANCE})
     columns = (
-        ("offset", ">6", lambda r: f"{1e3 * r['initial_offset']:g} mm"),
+        ("offset", ">6", lambda r: f"{1e3 * r[OFFSET]:g} mm"),
         ("scenario", "<22", lambda r: r["scenario"]),
         ("RMS = C_f [mm]", ">14", lambda r: f"{r['C_f_mm']:.4f}"),
         ("ISE [mm²·s]", ">11", lambda r: f"{1e6 * r['ise_m2s']:.4f}"),

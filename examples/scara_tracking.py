@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from lcp_control import LcpError, report, scenarios, study, viewer
+from lcp_control import Experiment, LcpError, report, scenarios, study, viewer
 
 NOMINAL, UNCERTAIN, CONVENTIONAL = "nominal-legendre-11", "uncertain-legendre-11", "conventional"
 UNCERTAIN_OTHERS = {"uncertain_no_robust": "uncertain-no-robust",
@@ -39,8 +39,8 @@ def main() -> None:
 
 
 def run_paper_study(args: argparse.Namespace) -> None:
-    setup = scenarios.Setup()
-    plan = study.plan_runs(setup, scenarios.paper_study())
+    experiment = Experiment()
+    plan = study.plan_runs(experiment, scenarios.paper_study())
     # ensemble=True: the chaotic cell (uncertain model, conventional law) is reported as the
     # median and range over starts moved by ≤ 1e-12 m, not as one run's digits
     result = study.run_study(plan, args.out, force=args.force, ensemble=True,
@@ -55,7 +55,7 @@ def run_paper_study(args: argparse.Namespace) -> None:
                          uncertain=UNCERTAIN, conventional=CONVENTIONAL,
                          uncertain_others=UNCERTAIN_OTHERS)
     report.write_json(args.out / "summary.json",
-                      report.summary(setup, result.rows, wall_total_s=result.wall_s))
+                      report.summary(experiment, result.rows, wall_total_s=result.wall_s))
     page = viewer.write_html(plan.robot, results[NOMINAL], args.out / "scara_nominal.html")
 
     print(report.study_table(result))

@@ -6,8 +6,8 @@ sweeps γ over 3·10⁴ × 10^(k/4), k = −6…6 (13 values, 950 to 9.5·10⁵)
 10⁻⁴ × 10^(k/2), k = −4…4 (9 values, 10⁻⁶ to 10⁻²), so the default (γ = 3·10⁴, λ = 10⁻⁴) is a
 grid point, for the nominal and the uncertain model of the SCARA, at three run lengths (the
 basis window follows the run, as in the paper), through the study runner of ``lcp-bench``
-(``lcp-bench --sizes 11 --scenarios nominal uncertain --duration T --sweep gamma=... lam=...``
-with these values).
+(``lcp-bench --sizes 11 --scenarios nominal uncertain --duration T --sweep law.gamma=...
+law.lam=...`` with these values).
 
 Writes into ``--out``: ``T10/``, ``T20/``, ``T60/`` (each a study folder whose ``results.png``
 holds the heat maps of C_f, saturated fraction, max |P̂| and chattering), ``boundary.png`` (the
@@ -24,29 +24,30 @@ import argparse
 import sys
 from pathlib import Path
 
-from lcp_control import LcpError, maps, plotting, report, study
+from lcp_control import Experiment, LcpError, maps, plotting, report, study, sweeps
 from lcp_control.files import write_figure, write_json
-from lcp_control.scenarios import Setup
 
-SWEEP = (("gamma", tuple(3e4 * 10 ** (k / 4) for k in range(-6, 7))),
-         ("lam", tuple(1e-4 * 10 ** (k / 2) for k in range(-4, 5))))
+SWEEP = (("law.gamma", tuple(3e4 * 10 ** (k / 4) for k in range(-6, 7))),
+         ("law.lam", tuple(1e-4 * 10 ** (k / 2) for k in range(-4, 5))))
+#: The default of each swept field: the Legendre law's own γ [V²/m²] and λ [m²/s].
+DEFAULT = {name: sweeps.default_value(name) for name, _ in SWEEP}
 SCENARIOS = ("nominal", "uncertain")
 DURATIONS = (10.0, 20.0, 60.0)
 
 
 def run_map(duration: float, out: Path, jobs: int, force: bool) -> study.StudyResult:
-    plan = study.plan_study(Setup(duration=duration), [11], SCENARIOS, sweep=SWEEP)
+    plan = study.plan_study(Experiment().replace({"sim.duration": duration}), [11], SCENARIOS,
+                            sweep=SWEEP)
     return study.run_study(plan, out, jobs=jobs, force=force,
                            command=[Path(__file__).name, *sys.argv[1:]])
 
 
 def summary(results: dict[float, study.StudyResult]) -> list[dict]:
-    default = Setup()
     out = []
     for duration, result in results.items():
         for scenario in SCENARIOS:
             rows = [r for r in result.rows if r["scenario"] == scenario]
-            [here] = [r for r in rows if (r["gamma"], r["lam"]) == (default.gamma, default.lam)]
+            [here] = [r for r in rows if all(r[k] == v for k, v in DEFAULT.items())]
             saturated = [max(r["saturation_fraction"]) > 0 for r in rows]
             out.append({
                 "duration_s": duration, "scenario": scenario,
@@ -70,8 +71,8 @@ def plot_boundaries(results: dict[float, study.StudyResult]):
             if saturated.any() and not saturated.all():
                 ax.contour(saturated.astype(float), levels=[0.5], colors=colors[duration])
             ax.plot([], [], color=colors[duration], label=f"T = {duration:g} s")
-        px = maps.position(Setup().gamma, vx)
-        py = maps.position(Setup().lam, vy)
+        px = maps.position(DEFAULT[fx], vx)
+        py = maps.position(DEFAULT[fy], vy)
         ax.plot(px, py, "*", color="black", ms=14, label="default")
         ax.set_xticks(range(len(vx)), [f"{v:.2g}" for v in vx], rotation=45, fontsize=7)
         ax.set_yticks(range(len(vy)), [f"{v:.2g}" for v in vy], fontsize=7)

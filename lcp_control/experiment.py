@@ -46,6 +46,7 @@ from .motors import MotorParameters
 from .plant import Payload
 from .scenario_grid import Scenario
 from .sensing import Sampling, Sensing
+from .units import units_table
 from .validation import check_number, check_vector, check_whole
 
 #: The nominal models a law may be built on (:class:`NominalSpec`).
@@ -438,6 +439,13 @@ def field_units() -> dict[str, str]:
     """The unit of every numeric field by its dotted name, for result files."""
     return {name: unit for name, info in typed.leaves(Experiment)
             if typed.holds_numbers(info.type) and (unit := field_unit(name)) is not None}
+
+
+def result_units() -> dict:
+    """The ``"units"`` entry of a result file: the suffix rule and the keys' units
+    (:func:`lcp_control.units.units_table`), and every numeric field of the experiment by
+    its dotted name (``"experiment"``, :func:`field_units`)."""
+    return {**units_table(), "experiment": field_units()}
 
 
 def numeric_fields() -> dict[str, Any]:

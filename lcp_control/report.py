@@ -13,13 +13,12 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 from . import plotting
-from .experiment import Experiment, field_units
+from .experiment import Experiment, result_units
 from .files import write_figure, write_json  # noqa: F401  (write_json is re-exported for scripts)
 from .law_registry import parameters_text
 from .metrics import COST_DEFINITION
 from .result import SimulationResult
 from .study import StudyResult, versions
-from .units import units_table
 
 
 def write_figures(
@@ -85,7 +84,7 @@ def write_figures(
 def summary(experiment: Experiment, rows: Sequence[dict], **extra) -> dict:
     """The ``summary.json`` document: cost definition, every parameter, one row per run."""
     return {"cost_definition": COST_DEFINITION,
-            "units": {**units_table(), "experiment": field_units()},
+            "units": result_units(),
             "experiment": experiment.to_data(),
             "versions": versions(), "runs": list(rows), **extra}
 

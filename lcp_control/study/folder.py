@@ -40,6 +40,8 @@ def study_parameters(experiment: Experiment, plan: StudyPlan | None = None) -> d
     params = flatten(experiment.to_data())
     params = {k: v for k, v in params.items()
               if not k.startswith("law.parameters") and k not in ("law.name", "law.nominal.model")}
+    if experiment.start.current == "zero":
+        params.pop("start.settle", None)  # a hold start's alone
     for name in sweeps.fields_of(plan.sweep if plan is not None else ()):
         params.pop(name, None)  # swept: every run's file name says its value
     if path_kind(experiment.path.shape) in ("csv", "function"):

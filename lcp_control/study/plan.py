@@ -51,7 +51,8 @@ class RunSpec:
     @property
     def key(self) -> str:
         """File name stem in ``runs/``: ``nominal-legendre-11``, ``conventional``, with
-        ``[name=value-...]`` for the parameters a registered law receives (those not swept),
+        ``[name=value-...]`` for the parameters its law receives (but the swept ones and the
+        basis size),
         ``-draw00042`` for the 43rd plant of a Monte-Carlo study, and ``@field=value-...`` for
         a point of a sweep; percent-encoded where a character is no file name's
         (:func:`lcp_control.files.file_stem`: ``mylaws%3Apd`` for ``mylaws:pd``).

@@ -9,8 +9,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from .. import metrics, montecarlo, sweeps
-from ..experiment import field_units
-from ..units import units_table
+from ..experiment import result_units
 from .folder import versions
 from .plan import StudyPlan
 
@@ -57,7 +56,7 @@ class StudyResult:
             "sweep": {name: list(values) for name, values in self.plan.sweep},
             "basis": self.plan.experiment.law.parameters.get("basis", "legendre"),
             "cost_definition": metrics.COST_DEFINITION,
-            "units": {**units_table(), "experiment": field_units()},
+            "units": result_units(),
             "notes": (
                 "One row per (terms, scenario); 'experiment' is the base experiment, each row "
                 "replaces its law, nominal model and 'law.terms'. Rows with shared=true come "
