@@ -3,9 +3,12 @@
     python examples/reproduction.py grid  --jobs 2   # uncertainty models × laws, payload, bound
     python examples/reproduction.py basis --jobs 2   # sizes from 1, three bases, three windows
     python examples/reproduction.py costs --jobs 2   # RMS / ISE / IAE, with and without offset
+    python examples/reproduction.py choices          # the inverse of Ĵ, the start pose, u_r / η̂
 
 Each runs through the study runner of ``lcp-bench`` into ``--out``/<study>/ (resumable), writes
-``<study>.json`` there and prints its table.
+``<study>.json`` there and prints its table. With ``--ensemble`` every cell is run again from
+its start moved by 1e-15 … 1e-12 m (:mod:`lcp_control.study.ensemble`): a chaotic cell prints
+its median, marked ``~``, and its ranges follow the table.
 
 * ``grid``: the nominal models exact, uncertain (Ĵ = 0.5 J, K̂_r = 0.25 K_r), kinematic (link
   lengths ±10 %, which rotates Ĵ) and motor (K̂_r × 0.6, 1.4, 1.0 joint by joint) × the Legendre
@@ -20,6 +23,10 @@ Each runs through the study runner of ``lcp-bench`` into ``--out``/<study>/ (res
   definition (RMS = C_f, ISE, IAE, final error), and which definition reproduces the paper's
   ratios nominal → uncertain (0.06892 / 0.03709 = ×1.86) and nominal → u_r = 0
   (0.06941 / 0.03709 = ×1.87), counted as reproduced when within a factor 1.25.
+* ``choices``: what the README's choices table states of the paper's study, measured on its
+  runs (``scenarios.paper_study()``): the smallest singular value of Ĵ over every step of each
+  run against the threshold of the damped inverse, the start pose's inverse kinematics and the
+  other elbow branch, and how large u_r gets against η̂ (at the same instant, and peak to peak).
 """
 
 from __future__ import annotations
@@ -29,9 +36,19 @@ import math
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from lcp_control import LcpError, load_robot, report, study
 from lcp_control.files import write_json
-from lcp_control.scenarios import ALL_SCENARIOS, SCENARIOS, Setup
+from lcp_control.scenarios import (
+    ALL_SCENARIOS,
+    SCENARIOS,
+    Run,
+    Setup,
+    build_run,
+    law_setup,
+    paper_study,
+)
 
 #: The paper's C_f: nominal, uncertain, u_r = 0.
 PAPER = {"nominal": 0.03709, "uncertain": 0.06892, "no-robust": 0.06941}
@@ -45,7 +62,7 @@ WRONG_BOUND = {**PHI, "disturbance_bound": 0.1}
 def _run(setup: Setup, sizes, scenarios, out: Path, args, sweep=()) -> study.StudyResult:
     plan = study.plan_study(setup, sizes, scenarios, robot=load_robot(setup.robot),
                             sweep=sweep)
-    return study.run_study(plan, out, jobs=args.jobs, force=args.force,
+    return study.run_study(plan, out, jobs=args.jobs, force=args.force, ensemble=args.ensemble,
                            command=[Path(__file__).name, *sys.argv[1:]])
 
 
@@ -55,12 +72,30 @@ def _saturated(row: dict) -> float:
 
 ROW_COLUMNS = (
     ("case", "<44", lambda r: r["case"]),
-    ("C_f [mm]", ">9", lambda r: f"{r['C_f_mm']:.4f}"),
-    ("final [mm]", ">10", lambda r: f"{r['final_error_mm']:.3f}"),
-    ("max|v| cmd [V]", ">14", lambda r: f"{r['max_abs_voltage_command_V']:.1f}"),
+    ("C_f [mm]", ">9", lambda r: report.robust_cell(r, "C_f_mm", ".4f")),
+    ("final [mm]", ">10", lambda r: report.robust_cell(r, "final_error_mm", ".3f")),
+    ("max|v| cmd [V]", ">14", lambda r: report.robust_cell(r, "max_abs_voltage_command_V", ".1f")),
     ("saturated", ">9", lambda r: f"{_saturated(r):.3f}"),
     ("TV [V/s]", ">9", lambda r: f"{r['voltage_variation_V_per_s']:.0f}"),
 )
+#: With --ensemble: the ranges of the chaotic cells over their start ensembles.
+RANGE_COLUMNS = (
+    ("case (chaotic)", "<44", lambda r: r["case"]),
+    ("C_f range [mm]", ">15", lambda r: report.range_cell(r, "C_f_mm", ".4f")),
+    ("final range [mm]", ">16", lambda r: report.range_cell(r, "final_error_mm", ".3f")),
+    ("max|v| cmd range [V]", ">20",
+     lambda r: report.range_cell(r, "max_abs_voltage_command_V", ".1f")),
+)
+
+
+def _print_ranges(rows: list[dict]) -> None:
+    """The chaotic rows' ranges (rows with ``case``), after a table; nothing without them."""
+    chaotic = [r for r in rows if r.get("chaotic")]
+    if chaotic:  # table() would repeat its legend
+        header = "  ".join(f"{h:{fmt}}" for h, fmt, _ in RANGE_COLUMNS)
+        print("\n" + header + "\n" + "-" * len(header))
+        for row in chaotic:
+            print("  ".join(f"{cell(row):{fmt}}" for _, fmt, cell in RANGE_COLUMNS))
 
 
 def grid(args) -> None:
@@ -80,6 +115,7 @@ def grid(args) -> None:
     rows = [{**r, "best": False, "shared": False} for r in rows]  # no marks of size studies
     write_json(out / "grid.json", {"rows": rows})
     print(report.table(rows, ROW_COLUMNS))
+    _print_ranges(rows)
 
 
 def basis(args) -> None:
@@ -97,14 +133,17 @@ def basis(args) -> None:
                 cells = {r["terms"]: r for r in rows if r["scenario"] == model
                          and r["basis"] == name and r["basis_horizon"] == horizon}
                 table.append({"model": model, "basis": name, "H": horizon,
-                              **{f"m{m}": cells[m]["C_f_mm"] for m in (1, 3, 5, 11, 19)},
+                              **{f"m{m}": report.robust_cell(cells[m], "C_f_mm", ".4f")
+                                 for m in (1, 3, 5, 11, 19)},
                               "sat": max(_saturated(c) for c in cells.values())})
     columns = (("model", "<10", lambda r: r["model"]), ("basis", "<10", lambda r: r["basis"]),
                ("H [s]", ">5", lambda r: f"{r['H']:g}"),
-               *((f"m = {m}", ">8", lambda r, m=m: f"{r[f'm{m}']:.4f}") for m in (1, 3, 5, 11, 19)),
+               *((f"m = {m}", ">9", lambda r, m=m: r[f"m{m}"]) for m in (1, 3, 5, 11, 19)),
                ("saturated", ">9", lambda r: f"{r['sat']:.3f}"))
     print(report.table(table, columns))
     print("C_f [mm] of 10 s runs; m = 1 is one constant coefficient (a plain adaptive gain)")
+    _print_ranges([{**r, "case": f"{r['scenario']}, {r['basis']}, H = {r['basis_horizon']:g} s, "
+                                 f"m = {r['terms']}"} for r in rows])
 
 
 def _ratio_rows(rows: list[dict]) -> list[dict]:
@@ -154,15 +193,74 @@ def costs(args) -> None:
     print(f"'yes': within a factor {TOLERANCE} of the paper's ratio")
 
 
+def _smallest_singular_values(run: Run, q: np.ndarray) -> np.ndarray:
+    """σ_min(Ĵ(q)) [m/rad or m/m] of the run's nominal model at every row of ``q``."""
+    nominal = run.controller.nominal
+    return np.array([np.linalg.svd(nominal.jacobian(qk), compute_uv=False)[-1] for qk in q])
+
+
+def choices(args) -> None:
+    setup = Setup()
+    robot = load_robot(setup.robot)
+    rows = []
+    for scenario, terms in paper_study():
+        run = build_run(law_setup(setup, scenario), scenario, terms=terms, robot=robot)
+        result = run.simulate()
+        summary = result.summary()
+        sigma = _smallest_singular_values(run, result.q)
+        k = int(np.argmin(sigma))
+        nominal = run.controller.nominal
+        rows.append({"run": f"{scenario}, {terms} terms", "sigma_min": float(sigma[k]),
+                     "at_s": float(result.t[k]), "threshold": nominal.singular_threshold,
+                     "damping": nominal.damping, "near_singular_fraction":
+                     float(np.mean(result.near_singular)),
+                     "max_robust_V": summary["max_robust_voltage_V"],
+                     "max_bound_V": summary["max_bound_V"],
+                     "same_instant": summary["max_robust_to_bound_ratio"]})
+    (args.out / "choices").mkdir(parents=True, exist_ok=True)
+    write_json(args.out / "choices" / "choices.json", {"runs": rows})
+
+    def ratio(r: dict, key: str) -> str:
+        return "-" if r[key] is None else f"{100 * r[key]:.2f} %"
+
+    print(report.table(rows, (
+        ("run", "<34", lambda r: r["run"]),
+        ("min σ(Ĵ) [m]", ">12", lambda r: f"{r['sigma_min']:.4f}"),
+        ("at t [s]", ">8", lambda r: f"{r['at_s']:.3f}"),
+        ("threshold [m]", ">13", lambda r: f"{r['threshold']:g}"),
+        ("δ [m]", ">6", lambda r: f"{r['damping']:g}"),
+        ("damped", ">6", lambda r: f"{r['near_singular_fraction']:.3f}"),
+        ("max ‖u_r‖ [V]", ">13", lambda r: report.robust_cell(r, "max_robust_V", ".4f")),
+        ("max |η| [V]", ">11", lambda r: report.robust_cell(r, "max_bound_V", ".4f")),
+        ("peak/peak", ">9", lambda r: "-" if r["max_robust_V"] is None
+         else f"{100 * r['max_robust_V'] / r['max_bound_V']:.2f} %"),
+        ("same instant", ">12", lambda r: ratio(r, "same_instant")))))
+    print("min σ(Ĵ): smallest singular value of the nominal Ĵ over every step; damped: fraction "
+          "of samples below the threshold (the damped inverse); peak/peak: max ‖u_r‖ / max |η|; "
+          "same instant: max over t of ‖u_r(t)‖ / |η(t)|")
+
+    q0 = build_run(setup, "nominal", robot=robot).q0
+    target = robot.tip_position(q0)
+    other = np.array(setup.q_guess) * np.array([1.0, -1.0, 1.0])  # the elbow's other side
+    q1, residual = robot.inverse_kinematics(target, other)
+    print(f"\nstart: q0 = {np.round(q0, 6).tolist()} (from q_guess = {list(setup.q_guess)}), "
+          f"tip {np.round(target, 6).tolist()} m; from {other.tolist()} the other branch "
+          f"q = {np.round(q1, 6).tolist()} (residual {residual:.1e} m)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("study", choices=("grid", "basis", "costs"))
+    parser.add_argument("study", choices=("grid", "basis", "costs", "choices"))
     parser.add_argument("--out", type=Path, default=Path("out/reproduction"))
     parser.add_argument("--jobs", type=int, default=1, help="local processes")
     parser.add_argument("--force", action="store_true", help="redo the runs finished in --out")
+    parser.add_argument("--ensemble", action="store_true",
+                        help="run every cell again from starts moved by 1e-15 … 1e-12 m and "
+                             "report a chaotic cell as its median (~) and range "
+                             "(lcp_control.study.ensemble)")
     args = parser.parse_args()
     try:
-        {"grid": grid, "basis": basis, "costs": costs}[args.study](args)
+        {"grid": grid, "basis": basis, "costs": costs, "choices": choices}[args.study](args)
     except LcpError as exc:
         sys.exit(f"{parser.prog}: error: {exc}")
 
