@@ -173,12 +173,14 @@ def costs(args) -> None:
     columns = (
         ("offset", ">6", lambda r: f"{1e3 * r['initial_offset']:g} mm"),
         ("scenario", "<22", lambda r: r["scenario"]),
-        ("RMS = C_f [mm]", ">14", lambda r: f"{r['C_f_mm']:.4f}"),
+        ("RMS = C_f [mm]", ">14", lambda r: report.robust_cell(r, "C_f_mm", ".4f")),
         ("ISE [mm²·s]", ">11", lambda r: f"{1e6 * r['ise_m2s']:.4f}"),
-        ("IAE [mm·s]", ">10", lambda r: f"{1e3 * r['iae_ms']:.3f}"),
-        ("final [mm]", ">10", lambda r: f"{r['final_error_mm']:.3f}"),
+        ("IAE [mm·s]", ">10", lambda r: report.robust_cell(r, "iae_ms", ".3f", 1e3)),
+        ("final [mm]", ">10", lambda r: report.robust_cell(r, "final_error_mm", ".3f")),
     )
     print(report.table(rows, columns))
+    _print_ranges([{**r, "case": f"{1e3 * r['initial_offset']:g} mm, {r['scenario']}"}
+                   for r in rows])
     mark = {True: "yes", False: "no"}
     columns = (
         ("offset", ">6", lambda r: f"{r['offset_mm']:g} mm"),

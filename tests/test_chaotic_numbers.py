@@ -1,0 +1,167 @@
+"""No number the README prints from a chaotic run is printed as exact.
+
+Each claim below names where a number stands in the README (a pattern matching it once), the
+cells it comes from and the quantity. The test runs those cells with their start ensemble
+(:mod:`lcp_control.study.ensemble`: the run and six starts moved by 10⁻¹⁵ … 10⁻¹² m) and
+decides from the printed digits themselves: a number whose cell spreads across its starts by
+more than half a unit of its last printed digit is chaotic there and must be printed as a range
+a–b, whose ends are the ensemble's min and max at those digits; an exact number must be the
+run's own value at its digits. Every chaotic value is then looked for anywhere else in the
+README, printed bare with its unit.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+from readme_text import printed, text
+
+from lcp_control import load_robot, study
+from lcp_control.scenarios import Setup
+
+#: The cells the claims come from: name → (Setup changes, scenario, basis terms).
+CELLS = {
+    "m1": ({}, "uncertain", 1),
+    "uncertain": ({}, "uncertain", 11),
+    "uncertain-conventional": ({}, "uncertain-conventional", 11),
+    "motor-conventional": ({}, "motor-conventional", 11),
+    "lam1e-6": ({"lam": 1e-6}, "uncertain", 11),
+    "lam1e-5": ({"lam": 1e-5}, "uncertain", 11),
+    **{f"H20-m{m}": ({"basis_horizon": 20.0}, "uncertain", m) for m in (3, 5, 11, 19)},
+}
+UNITS = {"C_f_mm": "mm", "final_error_mm": "mm", "max_abs_voltage_command_V": "V"}
+RANGE = r"[\d.]+–[\d.]+"
+MEDIAN_RANGE = r"[\d.]+ \([\d.]+–[\d.]+\)"
+#: The conventional law's feedback as the results table prints it.
+FEEDBACK = r"x, q, ẋ, I_a, İ_a"
+
+
+@dataclass(frozen=True)
+class Claim:
+    where: str             # regex with a group ``v``: the printed number, matched once
+    cells: tuple[str, ...]
+    key: str
+
+
+def lam_row(lam: str, part: int, unit: str) -> str:
+    """Part ``part`` (0 C_f, 1 final error, 2 command) of the uncertain cell of the λ table."""
+    before = r"[^/|]+/\s*" * part
+    return rf"\| {lam} \|(?:[^|]+\|){{3}} ~ {before}(?P<v>{MEDIAN_RANGE})" + (
+        f" {unit}" if unit else r" /")
+
+
+CLAIMS = (
+    Claim(r"m = 1 is worse \(C_f (?P<v>[\d.–]+) mm", ("m1",), "C_f_mm"),
+    Claim(r"m = 1 is worse \(C_f [\d.–]+ mm, final error\s+(?P<v>[\d.–]+) mm", ("m1",),
+          "final_error_mm"),
+    Claim(r"final error\s+[\d.–]+ mm, (?P<v>[\d.–]+) V peak command", ("m1",),
+          "max_abs_voltage_command_V"),
+    Claim(r"H = T = 10 s: m = 1 gives (?P<v>[\d.–]+) mm", ("m1",), "C_f_mm"),
+    Claim(r"\| uncertain \(Ĵ = 0\.5 J, K̂_r = 0\.25 K_r\) \| x, q \| (?P<v>[\d.]+) \|",
+          ("uncertain",), "C_f_mm"),
+    Claim(r"\| \*\*10⁻⁴\*\* \(default\) \|(?:[^|]+\|){3} (?P<v>[\d.]+) /", ("uncertain",),
+          "C_f_mm"),
+    Claim(rf"\| uncertain, conventional ~ \| {FEEDBACK} \| (?P<v>{MEDIAN_RANGE}) \|",
+          ("uncertain-conventional",), "C_f_mm"),
+    Claim(rf"\| uncertain, conventional ~ \| {FEEDBACK} \|(?:[^|]+\|){{3}} "
+          rf"(?P<v>{MEDIAN_RANGE}) \|",
+          ("uncertain-conventional",), "final_error_mm"),
+    Claim(rf"with C_f (?P<v>{RANGE}) mm over its seven starts\. This is",
+          ("uncertain-conventional",), "C_f_mm"),
+    Claim(rf"95 % of samples at ±40 V, C_f (?P<v>{RANGE}) mm", ("uncertain-conventional",),
+          "C_f_mm"),
+    Claim(rf"model \((?P<v>{RANGE}) mm over its seven starts, the drives saturated",
+          ("uncertain-conventional",), "C_f_mm"),
+    Claim(rf"over its seven starts\): C_f (?P<v>{MEDIAN_RANGE}) /", ("uncertain-conventional",),
+          "C_f_mm"),
+    Claim(r"per-joint K̂_r errors: [\d.–]+ V, 93 %, (?P<v>[\d.–]+) mm", ("motor-conventional",),
+          "C_f_mm"),
+    Claim(r"per-joint K̂_r errors: (?P<v>[\d.–]+) V, 93 %", ("motor-conventional",),
+          "max_abs_voltage_command_V"),
+    *(Claim(lam_row(lam, part, unit), (f"lam{name}",), key)
+      for lam, name in (("10⁻⁶", "1e-6"), ("10⁻⁵", "1e-5"))
+      for part, (key, unit) in enumerate((("C_f_mm", ""), ("final_error_mm", "mm"),
+                                          ("max_abs_voltage_command_V", "V")))),
+    Claim(rf"at H = 20 s Legendre gives (?P<v>{RANGE}) mm",
+          tuple(f"H20-m{m}" for m in (3, 5, 11, 19)), "C_f_mm"),
+)
+
+
+@pytest.fixture(scope="module")
+def ensembles(tmp_path_factory) -> dict[str, dict]:
+    """Each cell's row with its start ensemble, one study per Setup."""
+    robot = load_robot("scara")
+    by_setup: dict[tuple, list[str]] = {}
+    for name, (changes, _, _) in CELLS.items():
+        by_setup.setdefault(tuple(sorted(changes.items())), []).append(name)
+    rows = {}
+    for k, (changes, names) in enumerate(by_setup.items()):
+        cells = [CELLS[name][1:] for name in names]
+        plan = study.plan_runs(Setup(**dict(changes)), cells, robot=robot)
+        result = study.run_study(plan, tmp_path_factory.mktemp(f"study{k}"), ensemble=True)
+        found = {(row["scenario"], row["terms"]): row for row in result.rows}
+        for name in names:
+            _, scenario, terms = CELLS[name]
+            # a scenario without a basis runs once, whatever its terms
+            rows[name] = found.get((scenario, terms)) or next(
+                row for (s, _), row in found.items() if s == scenario)
+    return rows
+
+
+def located(claim: Claim) -> str:
+    found = [m.group("v") for m in re.finditer(claim.where, text())]
+    assert len(found) == 1, f"README: {claim.where!r} matches {len(found)} times, expected once"
+    return found[0]
+
+
+def spread(rows: list[dict], key: str) -> tuple[float, float]:
+    return (min(r["ensemble"][key]["min"] for r in rows),
+            max(r["ensemble"][key]["max"] for r in rows))
+
+
+@pytest.mark.parametrize("claim", CLAIMS, ids=lambda c: c.where[:48])
+def test_a_chaotic_number_is_printed_as_its_range(claim, ensembles):
+    cell = located(claim)
+    number = printed(cell)
+    rows = [ensembles[name] for name in claim.cells]
+    low, high = spread(rows, claim.key)
+    tolerance = number.half_digit * (1 + 1e-9)
+    if not number.is_range:
+        assert len(rows) == 1, f"{cell!r} stands for several cells: expected a range"
+        assert high - low <= tolerance, (
+            f"README prints {cell!r} as exact, but its start ensemble spreads over "
+            f"{low:.6g}–{high:.6g}: print it as a range")
+        assert abs(rows[0][claim.key] - number.low) <= tolerance
+    else:
+        assert abs(number.low - low) <= tolerance and abs(number.high - high) <= tolerance, (
+            f"README prints {cell!r}; the start ensemble gives {low:.6g}–{high:.6g}")
+
+
+#: The README's sections on the paper's study, where the claims' values may recur.
+STUDY_SECTIONS = ("Choices the paper leaves open", "Results (SCARA", "What reproduces",
+                  "Baselines from the literature")
+
+
+def test_no_chaotic_value_is_printed_bare_elsewhere(ensembles):
+    """Each chaotic cell's own value and median, at the digits the README prints of it, with
+    its unit and no range: nowhere in the sections on the paper's study."""
+    parts = text().split("\n## ")
+    body = "\n".join(part for part in parts if part.startswith(STUDY_SECTIONS))
+    assert body.count("\n|") > 50  # the sections were found
+    for claim in CLAIMS:
+        rows = [ensembles[name] for name in claim.cells]
+        number = printed(located(claim))
+        low, high = spread(rows, claim.key)
+        if high - low <= number.half_digit * (1 + 1e-9):
+            continue
+        decimals = int(round(-np.log10(2 * number.half_digit)))
+        for row in rows:
+            for value in (row[claim.key], row["ensemble"][claim.key]["median"]):
+                bare = re.escape(f"{value:.{decimals}f}")
+                unit = UNITS[claim.key]
+                hits = re.findall(rf"(?<![\d.–(]){bare}(?![\d–])(?!\s*\()\s*{unit}\b", body)
+                assert not hits, (f"README prints {value:.{decimals}f} {unit} bare, a value of a "
+                                  f"chaotic cell ({claim.cells}): print its range")
