@@ -12,7 +12,7 @@ import re
 import numpy as np
 import pytest
 from numpy.polynomial import legendre as numpy_legendre
-from readme_text import NUMBER, choices_table, number, stated
+from readme_text import NUMBER, choices_table, number, section, stated
 
 import lcp_control as lc
 from lcp_control import scenarios
@@ -168,3 +168,21 @@ def test_every_joint_has_the_documented_motor(paper_runs):
         np.testing.assert_array_equal(motors.gear, [revolute_gear, revolute_gear, PRISMATIC_GEAR])
         assert PRISMATIC_GEAR == pytest.approx(lead / (2 * math.pi), rel=1e-15)
         np.testing.assert_array_equal(run.robot.prismatic, [False, False, True])
+
+
+# --- the ratios of the robust term ----------------------------------------------------------------
+def test_robust_term_ratios_are_what_the_readme_says_they_compare(paper_runs):
+    """"‖u_r‖ never exceeds 0.042 V …, 3.7 % of η̂'s peak of 1.14 V, and at every instant it is
+    at most 7.0 % of that instant's η̂": the first against max |η̂|, the second the largest
+    ‖u_r(t)‖/|η̂(t)|, from the nominal run's own samples."""
+    body = " ".join(section("Results (SCARA, `python examples/scara_tracking.py`)").split())
+    result = paper_runs["nominal"].simulate()
+    peak_robust, peak_bound = np.max(result.robust_voltage), np.max(np.abs(result.bound))
+    assert peak_robust == pytest.approx(stated(body, "‖u_r‖ never exceeds {n} V"), abs=5e-4)
+    assert peak_bound == pytest.approx(stated(body, "of η̂'s peak of {n} V"), abs=5e-3)
+    assert 100 * peak_robust / peak_bound == pytest.approx(
+        stated(body, "{n} % of η̂'s peak"), abs=0.05)
+    same_instant = np.max(result.robust_voltage / np.abs(result.bound))
+    assert 100 * same_instant == pytest.approx(
+        stated(body, "at most {n} % of that instant's η̂"), abs=0.05)
+    assert same_instant == pytest.approx(result.summary()["max_robust_to_bound_ratio"])
