@@ -15,6 +15,7 @@ Writes into ``--out``: ``long_run.json`` (one row per run, the study runner's ro
 largest commanded |v| in each 1 s window), and prints the table.
 
     python examples/long_run.py
+    python examples/long_run.py --duration 20 --out out/long_run_20   # the same at 20 s
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ import numpy as np
 from lcp_control import load_robot, plotting, report, scenarios
 from lcp_control.engine import simulate_batch
 from lcp_control.files import write_figure, write_json
+from lcp_control.result import SimulationResult
 from lcp_control.study.ensemble import START_OFFSETS_M, summarise
 
 DURATION = 60.0
@@ -42,14 +44,22 @@ MODELS = ("nominal", "uncertain")
 #: What the table prints, with half a unit of its last digit: a run moving by more across its
 #: start-perturbation ensemble is chaotic and printed as its median (ranges below the table).
 PRINTED = {"C_f_mm": 5e-5, "final_error_mm": 5e-5, "max_abs_coefficient_V": 5e-3,
-           "max_abs_voltage_command_V": 0.05, "voltage_variation_V_per_s": 0.5}
+           "max_abs_voltage_command_V": 0.05, "voltage_variation_V_per_s": 0.5,
+           "max_saturation_fraction": 5e-4}
 
 
-def runs() -> list[tuple[str, str, scenarios.Run]]:
+def record(run: scenarios.Run, result: SimulationResult) -> dict:
+    """The run's row (:func:`lcp_control.scenarios.record`), with the saturated fraction of
+    its worst joint, ``max_saturation_fraction`` [1]."""
+    row = scenarios.record(run, result)
+    return {**row, "max_saturation_fraction": max(row["saturation_fraction"])}
+
+
+def runs(duration: float = DURATION) -> list[tuple[str, str, scenarios.Run]]:
     robot = load_robot("scara")
     out = []
     for label, changes in VARIANTS.items():
-        setup = scenarios.Setup(duration=DURATION, **changes)
+        setup = scenarios.Setup(duration=duration, **changes)
         for model in MODELS:
             out.append((label, model, scenarios.build_run(setup, model, robot=robot)))
     return out
@@ -58,30 +68,33 @@ def runs() -> list[tuple[str, str, scenarios.Run]]:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("out/long_run"), help="output folder")
+    parser.add_argument("--duration", type=float, default=DURATION,
+                        help=f"run length [s] (default {DURATION:g}); the basis window is the run")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
-    built = runs()
+    duration = args.duration
+    built = runs(duration)
     setup = built[0][2].setup
-    results = simulate_batch([run.loop() for _, _, run in built], DURATION, setup.dt, threads=2)
+    results = simulate_batch([run.loop() for _, _, run in built], duration, setup.dt, threads=2)
     # every run again from its start moved by 1e-15 … 1e-12 m (lcp_control.study.ensemble)
     perturbed = [(k, scenarios.build_run(run.setup.replace(initial_offset=offset), model,
                                          robot=run.robot))
                  for k, (_, model, run) in enumerate(built) for offset in START_OFFSETS_M[1:]]
-    members = simulate_batch([run.loop() for _, run in perturbed], DURATION, setup.dt,
+    members = simulate_batch([run.loop() for _, run in perturbed], duration, setup.dt,
                              threads=2)
     ensembles: dict[int, list[dict]] = {}
     for (k, run), result in zip(perturbed, members, strict=True):
-        ensembles.setdefault(k, []).append(scenarios.record(run, result))
+        ensembles.setdefault(k, []).append(record(run, result))
     rows = []
     for k, ((label, _, run), result) in enumerate(zip(built, results, strict=True)):
         drift = float(np.linalg.norm(result.coefficients[-1] - result.coefficients[0]))
-        rows.append({"adaptation": label, **scenarios.record(run, result),
+        rows.append({"adaptation": label, **record(run, result),
                      "coefficient_drift_V": drift,
                      "sqrt_2_gamma_lambda_T_V": math.sqrt(2 * run.setup.gamma * run.setup.lam
-                                                        * DURATION)})
+                                                        * duration)})
         rows[-1]["ensemble"], rows[-1]["chaotic"] = summarise([rows[-1], *ensembles[k]],
                                                               PRINTED)
-    write_json(args.out / "long_run.json", {"duration_s": DURATION, "rows": rows})
+    write_json(args.out / "long_run.json", {"duration_s": duration, "rows": rows})
 
     fig, axes = plotting.subplots(1, 2, figsize=(11, 4), layout="constrained")
     for ax, model in zip(axes, MODELS, strict=True):
@@ -94,7 +107,7 @@ def main() -> None:
         t = results[0].t
         ax.plot(t, np.sqrt(2 * gamma * lam * t), "k:", label="√(2γλt)")
         ax.set(xlabel="t [s]", ylabel="‖P̂(t) − P̂(0)‖", yscale="log", ylim=(1e-3, None),
-               title=f"{model} model, {DURATION:g} s")
+               title=f"{model} model, {duration:g} s")
         ax.grid(alpha=0.3)
         plotting.legend_outside(ax, fontsize=8)
     write_figure(args.out / "coefficients.png", fig)
@@ -123,7 +136,7 @@ def main() -> None:
         ("max|P̂|", ">8", lambda r: report.robust_cell(r, "max_abs_coefficient_V", ".2f")),
         ("max|v| cmd [V]", ">14",
          lambda r: report.robust_cell(r, "max_abs_voltage_command_V", ".1f")),
-        ("saturated", ">9", lambda r: f"{max(r['saturation_fraction']):.3f}"),
+        ("saturated", ">9", lambda r: report.robust_cell(r, "max_saturation_fraction", ".3f")),
         ("TV [V/s]", ">9", lambda r: report.robust_cell(r, "voltage_variation_V_per_s", ".0f")),
         ("‖P̂(T) − P̂(0)‖", ">14", lambda r: f"{r['coefficient_drift_V']:.2f}"),
     )
@@ -137,9 +150,10 @@ def main() -> None:
                         ("C_f [mm]", "C_f_mm", ".4f"), ("final [mm]", "final_error_mm", ".3f"),
                         ("max|P̂|", "max_abs_coefficient_V", ".2f"),
                         ("max|v| cmd [V]", "max_abs_voltage_command_V", ".1f"),
+                        ("saturated", "max_saturation_fraction", ".3f"),
                         ("TV [V/s]", "voltage_variation_V_per_s", ".0f"))))
         print("\n" + report.table(chaotic, ranges).split("\n~")[0])
-    print(f"√(2γλT) at T = {DURATION:g} s: {math.sqrt(2 * setup.gamma * setup.lam * DURATION):.2f}"
+    print(f"√(2γλT) at T = {duration:g} s: {math.sqrt(2 * setup.gamma * setup.lam * duration):.2f}"
           f"; wrote long_run.json, coefficients.png and voltage.png to {args.out}/")
 
 

@@ -212,13 +212,13 @@ def choices(args) -> None:
         sigma = _smallest_singular_values(run, result.q)
         k = int(np.argmin(sigma))
         nominal = run.controller.nominal
-        rows.append({"run": f"{scenario}, {terms} terms", "sigma_min": float(sigma[k]),
-                     "at_s": float(result.t[k]), "threshold": nominal.singular_threshold,
-                     "damping": nominal.damping, "near_singular_fraction":
-                     float(np.mean(result.near_singular)),
-                     "max_robust_V": summary["max_robust_voltage_V"],
-                     "max_bound_V": summary["max_bound_V"],
-                     "same_instant": summary["max_robust_to_bound_ratio"]})
+        rows.append({"run": f"{scenario}, {terms} terms", "sigma_min_m": float(sigma[k]),
+                     "at_s": float(result.t[k]),
+                     "singular_threshold_m": nominal.singular_threshold,
+                     "inverse_damping_m": nominal.damping,
+                     "near_singular_fraction": float(np.mean(result.near_singular)),
+                     **{key: summary[key] for key in ("max_robust_voltage_V", "max_bound_V",
+                                                      "max_robust_to_bound_ratio")}})
     (args.out / "choices").mkdir(parents=True, exist_ok=True)
     write_json(args.out / "choices" / "choices.json", {"runs": rows})
 
@@ -227,16 +227,16 @@ def choices(args) -> None:
 
     print(report.table(rows, (
         ("run", "<34", lambda r: r["run"]),
-        ("min σ(Ĵ) [m]", ">12", lambda r: f"{r['sigma_min']:.4f}"),
+        ("min σ(Ĵ) [m]", ">12", lambda r: f"{r['sigma_min_m']:.4f}"),
         ("at t [s]", ">8", lambda r: f"{r['at_s']:.3f}"),
-        ("threshold [m]", ">13", lambda r: f"{r['threshold']:g}"),
-        ("δ [m]", ">6", lambda r: f"{r['damping']:g}"),
+        ("threshold [m]", ">13", lambda r: f"{r['singular_threshold_m']:g}"),
+        ("δ [m]", ">6", lambda r: f"{r['inverse_damping_m']:g}"),
         ("damped", ">6", lambda r: f"{r['near_singular_fraction']:.3f}"),
-        ("max ‖u_r‖ [V]", ">13", lambda r: report.robust_cell(r, "max_robust_V", ".4f")),
+        ("max ‖u_r‖ [V]", ">13", lambda r: report.robust_cell(r, "max_robust_voltage_V", ".4f")),
         ("max |η| [V]", ">11", lambda r: report.robust_cell(r, "max_bound_V", ".4f")),
-        ("peak/peak", ">9", lambda r: "-" if r["max_robust_V"] is None
-         else f"{100 * r['max_robust_V'] / r['max_bound_V']:.2f} %"),
-        ("same instant", ">12", lambda r: ratio(r, "same_instant")))))
+        ("peak/peak", ">9", lambda r: "-" if r["max_robust_voltage_V"] is None
+         else f"{100 * r['max_robust_voltage_V'] / r['max_bound_V']:.2f} %"),
+        ("same instant", ">12", lambda r: ratio(r, "max_robust_to_bound_ratio")))))
     print("min σ(Ĵ): smallest singular value of the nominal Ĵ over every step; damped: fraction "
           "of samples below the threshold (the damped inverse); peak/peak: max ‖u_r‖ / max |η|; "
           "same instant: max over t of ‖u_r(t)‖ / |η(t)|")

@@ -185,6 +185,23 @@ def test_reproduction_costs_and_its_ratio_table(tmp_path):
     assert "paper ×1.86" in stdout
 
 
+def test_reproduction_choices_measures_every_run_of_the_paper_study(tmp_path):
+    """σ_min(Ĵ) of every run against the damped inverse's threshold, and the two ratios of
+    u_r to its bound: the largest same-instant ratio is never below the ratio of the peaks."""
+    stdout = _run("reproduction.py", "choices", "--out", str(tmp_path))
+    document = json.loads((tmp_path / "choices" / "choices.json").read_text())
+    assert not missing_units(document)
+    rows = document["runs"]
+    assert len(rows) == len(scenarios.paper_study())
+    for row in rows:
+        assert row["sigma_min_m"] > row["singular_threshold_m"]
+        assert row["near_singular_fraction"] == 0.0
+        if row["max_bound_V"] is not None:
+            peaks = row["max_robust_voltage_V"] / row["max_bound_V"]
+            assert peaks <= row["max_robust_to_bound_ratio"] <= 1.0
+    assert "other branch" in stdout
+
+
 def test_long_run_leakage_bounds_the_coefficients(tmp_path):
     stdout = _run("long_run.py", "--out", str(tmp_path))
     rows = json.loads((tmp_path / "long_run.json").read_text())["rows"]
