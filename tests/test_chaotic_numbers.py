@@ -20,17 +20,18 @@ import pytest
 from readme_text import printed, text
 
 from lcp_control import load_robot, study
-from lcp_control.scenarios import Setup
+from lcp_control.experiment import Experiment
 
-#: The cells the claims come from: name → (Setup changes, scenario, basis terms).
+#: The cells the claims come from: name → (dotted changes of the experiment, scenario, basis
+#: terms).
 CELLS = {
     "m1": ({}, "uncertain", 1),
     "uncertain": ({}, "uncertain", 11),
     "uncertain-conventional": ({}, "uncertain-conventional", 11),
     "motor-conventional": ({}, "motor-conventional", 11),
-    "lam1e-6": ({"lam": 1e-6}, "uncertain", 11),
-    "lam1e-5": ({"lam": 1e-5}, "uncertain", 11),
-    **{f"H20-m{m}": ({"basis_horizon": 20.0}, "uncertain", m) for m in (3, 5, 11, 19)},
+    "lam1e-6": ({"law.lam": 1e-6}, "uncertain", 11),
+    "lam1e-5": ({"law.lam": 1e-5}, "uncertain", 11),
+    **{f"H20-m{m}": ({"law.basis_horizon": 20.0}, "uncertain", m) for m in (3, 5, 11, 19)},
 }
 UNITS = {"C_f_mm": "mm", "final_error_mm": "mm", "max_abs_voltage_command_V": "V"}
 RANGE = r"[\d.]+–[\d.]+"
@@ -92,7 +93,7 @@ CLAIMS = (
 
 @pytest.fixture(scope="module")
 def ensembles(tmp_path_factory) -> dict[str, dict]:
-    """Each cell's row with its start ensemble, one study per Setup."""
+    """Each cell's row with its start ensemble, one study per experiment."""
     robot = load_robot("scara")
     by_setup: dict[tuple, list[str]] = {}
     for name, (changes, _, _) in CELLS.items():
@@ -100,7 +101,7 @@ def ensembles(tmp_path_factory) -> dict[str, dict]:
     rows = {}
     for k, (changes, names) in enumerate(by_setup.items()):
         cells = [CELLS[name][1:] for name in names]
-        plan = study.plan_runs(Setup(**dict(changes)), cells, robot=robot)
+        plan = study.plan_runs(Experiment().replace(dict(changes)), cells, robot=robot)
         result = study.run_study(plan, tmp_path_factory.mktemp(f"study{k}"), ensemble=True)
         found = {(row["scenario"], row["terms"]): row for row in result.rows}
         for name in names:

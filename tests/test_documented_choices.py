@@ -30,9 +30,9 @@ def row(name: str) -> str:
 
 @pytest.fixture(scope="module")
 def paper_runs() -> dict[str, scenarios.Run]:
-    setup = scenarios.Setup()
-    robot = lc.load_robot(setup.robot)
-    return {scenario: scenarios.build_run(setup, scenario, robot=robot)
+    experiment = lc.Experiment()
+    robot = lc.load_robot(experiment.robot.source)
+    return {scenario: scenarios.build_run(experiment.with_scenario(scenario), robot=robot)
             for scenario in ("nominal", "uncertain")}
 
 
@@ -113,9 +113,8 @@ def test_start_pose_is_the_documented_inverse_kinematics(paper_runs):
     assert defaults["tolerance"].default == stated(text, "‖e‖ < {n} m")
     assert defaults["damping"].default == stated(text, "δ² = {n} m²")
     assert defaults["iterations"].default == stated(text, "after {n} iterations")
-    setup = scenarios.Setup()
     guess = [number(v) for v in stated_vector(text, "from the guess q = ")]
-    assert tuple(guess) == setup.q_guess
+    assert tuple(guess) == lc.Experiment().start.guess
     run = paper_runs["nominal"]
     q0 = run.q0
     np.testing.assert_allclose(q0, stated_vector_values(text, "q0 = "), atol=5e-5)
