@@ -20,7 +20,9 @@ import pytest
 from readme_text import printed, text
 
 from lcp_control import load_robot, study
-from lcp_control.scenarios import Setup
+from lcp_control.engine import simulate_batch
+from lcp_control.scenarios import Setup, build_run, record
+from lcp_control.study.ensemble import START_OFFSETS_M, summarise
 
 #: The cells the claims come from: name → (Setup changes, scenario, basis terms).
 CELLS = {
@@ -32,8 +34,14 @@ CELLS = {
     "lam1e-5": ({"lam": 1e-5}, "uncertain", 11),
     **{f"H20-m{m}": ({"basis_horizon": 20.0}, "uncertain", m) for m in (3, 5, 11, 19)},
 }
-UNITS = {"C_f_mm": "mm", "final_error_mm": "mm", "max_abs_voltage_command_V": "V"}
-RANGE = r"[\d.]+–[\d.]+"
+#: The uncertain runs of the long-run study (`examples/long_run.py [--duration 20]`), by name:
+#: their length [s]; their saturated fraction and max |P̂| are not kept by study ensembles.
+LONG_CELLS = {"T20": 20.0, "T60": 60.0}
+LONG_KEYS = {"max_saturation_fraction": 5e-4, "max_abs_coefficient_V": 5e-3}
+UNITS = {"C_f_mm": "mm", "final_error_mm": "mm", "max_abs_voltage_command_V": "V",
+         "max_saturation_fraction": "%"}
+#: A printed value: one number or a range a–b.
+VALUE = r"[\d.]+(?:–[\d.]+)?"
 MEDIAN_RANGE = r"[\d.]+ \([\d.]+–[\d.]+\)"
 #: The conventional law's feedback as the results table prints it.
 FEEDBACK = r"x, q, ẋ, I_a, İ_a"
@@ -44,6 +52,7 @@ class Claim:
     where: str             # regex with a group ``v``: the printed number, matched once
     cells: tuple[str, ...]
     key: str
+    scale: float = 1.0     # printed = scale × the row's value (100 for a percentage)
 
 
 def lam_row(lam: str, part: int, unit: str) -> str:
@@ -69,11 +78,11 @@ CLAIMS = (
     Claim(rf"\| uncertain, conventional ~ \| {FEEDBACK} \|(?:[^|]+\|){{3}} "
           rf"(?P<v>{MEDIAN_RANGE}) \|",
           ("uncertain-conventional",), "final_error_mm"),
-    Claim(rf"with C_f (?P<v>{RANGE}) mm over its seven starts\. This is",
+    Claim(rf"with C_f (?P<v>{VALUE}) mm over its seven starts\. This is",
           ("uncertain-conventional",), "C_f_mm"),
-    Claim(rf"95 % of samples at ±40 V, C_f (?P<v>{RANGE}) mm", ("uncertain-conventional",),
+    Claim(rf"95 % of samples at ±40 V, C_f (?P<v>{VALUE}) mm", ("uncertain-conventional",),
           "C_f_mm"),
-    Claim(rf"model \((?P<v>{RANGE}) mm over its seven starts, the drives saturated",
+    Claim(rf"model \((?P<v>{VALUE}) mm over its seven starts, the drives saturated",
           ("uncertain-conventional",), "C_f_mm"),
     Claim(rf"over its seven starts\): C_f (?P<v>{MEDIAN_RANGE}) /", ("uncertain-conventional",),
           "C_f_mm"),
@@ -85,19 +94,41 @@ CLAIMS = (
       for lam, name in (("10⁻⁶", "1e-6"), ("10⁻⁵", "1e-5"))
       for part, (key, unit) in enumerate((("C_f_mm", ""), ("final_error_mm", "mm"),
                                           ("max_abs_voltage_command_V", "V")))),
-    Claim(rf"at H = 20 s Legendre gives (?P<v>{RANGE}) mm",
+    Claim(rf"at H = 20 s Legendre gives (?P<v>{VALUE}) mm",
           tuple(f"H20-m{m}" for m in (3, 5, 11, 19)), "C_f_mm"),
+    Claim(rf"saturates (?P<v>{VALUE}) % of its samples at T = 20 s", ("T20",),
+          "max_saturation_fraction", 100.0),
+    Claim(r"of its samples at T = 20 s and (?P<v>\d+) % at 60 s", ("T60",),
+          "max_saturation_fraction", 100.0),
+    Claim(rf"\(max \\\|P̂\\\| (?P<v>{VALUE}) and", ("T20",), "max_abs_coefficient_V"),
+    Claim(rf"\(max \\\|P̂\\\| {VALUE} and (?P<v>{VALUE}); ranges", ("T60",),
+          "max_abs_coefficient_V"),
+    Claim(rf"the paper's law lets it reach (?P<v>{VALUE});", ("T60",), "max_abs_coefficient_V"),
+    Claim(r"chatters \((?P<v>[\d–]+) % of the\s+samples saturated at 20 s", ("T20",),
+          "max_saturation_fraction", 100.0),
 )
 
 
 @pytest.fixture(scope="module")
 def ensembles(tmp_path_factory) -> dict[str, dict]:
-    """Each cell's row with its start ensemble, one study per Setup."""
+    """Each cell's row with its start ensemble: one study per Setup for :data:`CELLS`, and
+    the long runs of :data:`LONG_CELLS` as ``examples/long_run.py`` runs them."""
     robot = load_robot("scara")
+    rows = {}
+    for name, duration in LONG_CELLS.items():
+        setup = Setup(duration=duration)
+        runs = [build_run(setup.replace(initial_offset=offset), "uncertain", robot=robot)
+                for offset in START_OFFSETS_M]
+        members = []
+        for run, result in zip(runs, simulate_batch([run.loop() for run in runs], duration,
+                                                    setup.dt), strict=True):
+            row = record(run, result)
+            members.append({**row, "max_saturation_fraction": max(row["saturation_fraction"])})
+        members[0]["ensemble"], _ = summarise(members, LONG_KEYS)
+        rows[name] = members[0]
     by_setup: dict[tuple, list[str]] = {}
     for name, (changes, _, _) in CELLS.items():
         by_setup.setdefault(tuple(sorted(changes.items())), []).append(name)
-    rows = {}
     for k, (changes, names) in enumerate(by_setup.items()):
         cells = [CELLS[name][1:] for name in names]
         plan = study.plan_runs(Setup(**dict(changes)), cells, robot=robot)
@@ -117,9 +148,10 @@ def located(claim: Claim) -> str:
     return found[0]
 
 
-def spread(rows: list[dict], key: str) -> tuple[float, float]:
-    return (min(r["ensemble"][key]["min"] for r in rows),
-            max(r["ensemble"][key]["max"] for r in rows))
+def spread(rows: list[dict], key: str, scale: float = 1.0) -> tuple[float, float]:
+    """The smallest and the largest of ``key`` × ``scale`` over the rows' ensembles."""
+    return (scale * min(r["ensemble"][key]["min"] for r in rows),
+            scale * max(r["ensemble"][key]["max"] for r in rows))
 
 
 @pytest.mark.parametrize("claim", CLAIMS, ids=lambda c: c.where[:48])
@@ -127,14 +159,14 @@ def test_a_chaotic_number_is_printed_as_its_range(claim, ensembles):
     cell = located(claim)
     number = printed(cell)
     rows = [ensembles[name] for name in claim.cells]
-    low, high = spread(rows, claim.key)
+    low, high = spread(rows, claim.key, claim.scale)
     tolerance = number.half_digit * (1 + 1e-9)
     if not number.is_range:
         assert len(rows) == 1, f"{cell!r} stands for several cells: expected a range"
         assert high - low <= tolerance, (
             f"README prints {cell!r} as exact, but its start ensemble spreads over "
             f"{low:.6g}–{high:.6g}: print it as a range")
-        assert abs(rows[0][claim.key] - number.low) <= tolerance
+        assert abs(claim.scale * rows[0][claim.key] - number.low) <= tolerance
     else:
         assert abs(number.low - low) <= tolerance and abs(number.high - high) <= tolerance, (
             f"README prints {cell!r}; the start ensemble gives {low:.6g}–{high:.6g}")
@@ -146,22 +178,27 @@ STUDY_SECTIONS = ("Choices the paper leaves open", "Results (SCARA", "What repro
 
 
 def test_no_chaotic_value_is_printed_bare_elsewhere(ensembles):
-    """Each chaotic cell's own value and median, at the digits the README prints of it, with
-    its unit and no range: nowhere in the sections on the paper's study."""
+    """Each chaotic cell's own value and median, at the digits the README prints of it (three
+    significant digits or more), with its unit and no range: nowhere in the sections on the
+    paper's study."""
     parts = text().split("\n## ")
     body = "\n".join(part for part in parts if part.startswith(STUDY_SECTIONS))
     assert body.count("\n|") > 50  # the sections were found
     for claim in CLAIMS:
         rows = [ensembles[name] for name in claim.cells]
         number = printed(located(claim))
-        low, high = spread(rows, claim.key)
-        if high - low <= number.half_digit * (1 + 1e-9):
+        low, high = spread(rows, claim.key, claim.scale)
+        if high - low <= number.half_digit * (1 + 1e-9) or claim.key not in UNITS:
             continue
         decimals = int(round(-np.log10(2 * number.half_digit)))
         for row in rows:
-            for value in (row[claim.key], row["ensemble"][claim.key]["median"]):
-                bare = re.escape(f"{value:.{decimals}f}")
-                unit = UNITS[claim.key]
-                hits = re.findall(rf"(?<![\d.–(]){bare}(?![\d–])(?!\s*\()\s*{unit}\b", body)
+            for value in (claim.scale * row[claim.key],
+                          claim.scale * row["ensemble"][claim.key]["median"]):
+                digits = f"{value:.{decimals}f}"
+                if len(digits.replace(".", "").lstrip("0")) < 3:
+                    continue  # "14 %", "2.8 mm": too common to tell this cell's from others
+                bare = re.escape(digits)
+                unit = re.escape(UNITS[claim.key])
+                hits = re.findall(rf"(?<![\d.–(]){bare}(?![\d–])(?!\s*\()\s*{unit}(?!\w)", body)
                 assert not hits, (f"README prints {value:.{decimals}f} {unit} bare, a value of a "
                                   f"chaotic cell ({claim.cells}): print its range")
