@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+import lcp_control as lc
 from lcp_control import load_robot, plotting, report, scenarios
 from lcp_control.engine import simulate_batch
 from lcp_control.files import write_figure, write_json
@@ -33,12 +34,12 @@ from lcp_control.result import SimulationResult
 from lcp_control.study.ensemble import START_OFFSETS_M, summarise
 
 DURATION = 60.0
-#: label → Setup changes of each adaptation law.
+#: label → the dotted changes of each adaptation law (the Legendre law's parameters).
 VARIANTS = {
     "none (paper)": {},
-    "sigma": {"leakage": "sigma", "leakage_gain": 0.5},
-    "e-mod": {"leakage": "e-mod", "leakage_gain": 3000.0},
-    "projection": {"leakage": "projection", "projection_bound": 10.0},
+    "sigma": {"law.leakage": "sigma", "law.leakage_gain": 0.5},
+    "e-mod": {"law.leakage": "e-mod", "law.leakage_gain": 3000.0},
+    "projection": {"law.leakage": "projection", "law.projection_bound": 10.0},
 }
 MODELS = ("nominal", "uncertain")
 #: What the table prints, with half a unit of its last digit: a run moving by more across its
@@ -59,9 +60,10 @@ def runs(duration: float = DURATION) -> list[tuple[str, str, scenarios.Run]]:
     robot = load_robot("scara")
     out = []
     for label, changes in VARIANTS.items():
-        setup = scenarios.Setup(duration=duration, **changes)
+        experiment = lc.Experiment().replace({"sim.duration": duration, **changes})
         for model in MODELS:
-            out.append((label, model, scenarios.build_run(setup, model, robot=robot)))
+            out.append((label, model,
+                        scenarios.build_run(experiment.with_scenario(model), robot=robot)))
     return out
 
 
@@ -74,14 +76,14 @@ def main() -> None:
     args.out.mkdir(parents=True, exist_ok=True)
     duration = args.duration
     built = runs(duration)
-    setup = built[0][2].setup
-    results = simulate_batch([run.loop() for _, _, run in built], duration, setup.dt, threads=2)
+    dt = built[0][2].experiment.sim.dt
+    law = built[0][2].controller  # the paper's Legendre law: its γ [V²/m²] and λ [m²/s]
+    results = simulate_batch([run.loop() for _, _, run in built], duration, dt, threads=2)
     # every run again from its start moved by 1e-15 … 1e-12 m (lcp_control.study.ensemble)
-    perturbed = [(k, scenarios.build_run(run.setup.replace(initial_offset=offset), model,
+    perturbed = [(k, scenarios.build_run(run.experiment.replace({"start.offset": offset}),
                                          robot=run.robot))
                  for k, (_, model, run) in enumerate(built) for offset in START_OFFSETS_M[1:]]
-    members = simulate_batch([run.loop() for _, run in perturbed], duration, setup.dt,
-                             threads=2)
+    members = simulate_batch([run.loop() for _, run in perturbed], duration, dt, threads=2)
     ensembles: dict[int, list[dict]] = {}
     for (k, run), result in zip(perturbed, members, strict=True):
         ensembles.setdefault(k, []).append(record(run, result))
@@ -90,8 +92,8 @@ def main() -> None:
         drift = float(np.linalg.norm(result.coefficients[-1] - result.coefficients[0]))
         rows.append({"adaptation": label, **record(run, result),
                      "coefficient_drift_V": drift,
-                     "sqrt_2_gamma_lambda_T_V": math.sqrt(2 * run.setup.gamma * run.setup.lam
-                                                        * duration)})
+                     "sqrt_2_gamma_lambda_T_V": math.sqrt(2 * run.controller.gamma
+                                                        * run.controller.lam * duration)})
         rows[-1]["ensemble"], rows[-1]["chaotic"] = summarise([rows[-1], *ensembles[k]],
                                                               PRINTED)
     write_json(args.out / "long_run.json", {"duration_s": duration, "rows": rows})
@@ -103,7 +105,7 @@ def main() -> None:
                 continue
             drift = np.linalg.norm(result.coefficients - result.coefficients[0], axis=1)
             ax.plot(result.t, drift, label=label)
-        gamma, lam = setup.gamma, setup.lam
+        gamma, lam = law.gamma, law.lam
         t = results[0].t
         ax.plot(t, np.sqrt(2 * gamma * lam * t), "k:", label="√(2γλt)")
         ax.set(xlabel="t [s]", ylabel="‖P̂(t) − P̂(0)‖", yscale="log", ylim=(1e-3, None),
@@ -117,7 +119,7 @@ def main() -> None:
         for (label, m, _), result in zip(built, results, strict=True):
             if m != model:
                 continue
-            per_second = int(round(1.0 / setup.dt))
+            per_second = int(round(1.0 / dt))
             windows = np.abs(result.voltage_command[:-1]).max(axis=1).reshape(-1, per_second)
             ax.plot(np.arange(windows.shape[0]) + 0.5, windows.max(axis=1), "-o", ms=3,
                     label=label)
@@ -153,7 +155,7 @@ def main() -> None:
                         ("saturated", "max_saturation_fraction", ".3f"),
                         ("TV [V/s]", "voltage_variation_V_per_s", ".0f"))))
         print("\n" + report.table(chaotic, ranges).split("\n~")[0])
-    print(f"√(2γλT) at T = {duration:g} s: {math.sqrt(2 * setup.gamma * setup.lam * duration):.2f}"
+    print(f"√(2γλT) at T = {duration:g} s: {math.sqrt(2 * law.gamma * law.lam * duration):.2f}"
           f"; wrote long_run.json, coefficients.png and voltage.png to {args.out}/")
 
 

@@ -39,29 +39,24 @@ from pathlib import Path
 import numpy as np
 
 from lcp_control import LcpError, load_robot, report, study
+from lcp_control.experiment import Experiment
 from lcp_control.files import write_json
-from lcp_control.scenarios import (
-    ALL_SCENARIOS,
-    SCENARIOS,
-    Run,
-    Setup,
-    build_run,
-    law_setup,
-    paper_study,
-)
+from lcp_control.scenarios import ALL_SCENARIOS, SCENARIOS, Run, build_run, paper_study
+from lcp_control.study.plan import run_experiment
 
 #: The paper's C_f: nominal, uncertain, u_r = 0.
 PAPER = {"nominal": 0.03709, "uncertain": 0.06892, "no-robust": 0.06941}
 #: A ratio counts as reproduced within this factor of the paper's.
 TOLERANCE = 1.25
-PAYLOAD = {"payload": 1.0, "payload_time": 2.0}
-PHI = {"disturbance": "step:0.5@2+noise:0.3:20"}
-WRONG_BOUND = {**PHI, "disturbance_bound": 0.1}
+PAYLOAD = {"plant.payload.mass": 1.0, "plant.payload.time": 2.0}
+PHI = {"plant.disturbance": "step:0.5@2+noise:0.3:20"}
+WRONG_BOUND = {**PHI, "law.disturbance_bound": 0.1}
 
 
-def _run(setup: Setup, sizes, scenarios, out: Path, args, sweep=()) -> study.StudyResult:
-    plan = study.plan_study(setup, sizes, scenarios, robot=load_robot(setup.robot),
-                            sweep=sweep)
+def _run(experiment: Experiment, sizes, scenarios, out: Path, args,
+         sweep=()) -> study.StudyResult:
+    plan = study.plan_study(experiment, sizes, scenarios,
+                            robot=load_robot(experiment.robot.source), sweep=sweep)
     return study.run_study(plan, out, jobs=args.jobs, force=args.force, ensemble=args.ensemble,
                            command=[Path(__file__).name, *sys.argv[1:]])
 
@@ -101,13 +96,13 @@ def _print_ranges(rows: list[dict]) -> None:
 def grid(args) -> None:
     out = args.out / "grid"
     rows = []
-    result = _run(Setup(), [11], ALL_SCENARIOS, out / "models", args)
+    result = _run(Experiment(), [11], ALL_SCENARIOS, out / "models", args)
     rows += [{**r, "case": r["scenario"]} for r in result.rows]
     for label, folder, changes, scenarios in (
             ("payload 1 kg at 2 s", "payload", PAYLOAD, ("nominal", "no-robust", "conventional")),
             ("φ, true bound", "phi", PHI, ("nominal", "no-robust", "conventional")),
             ("φ, bound stated 0.1 V", "phi-wrong-bound", WRONG_BOUND, ("conventional",))):
-        result = _run(Setup(**changes), [11], scenarios, out / folder, args)
+        result = _run(Experiment().replace(changes), [11], scenarios, out / folder, args)
         for r in result.rows:
             bound = r["controller_parameters"].get("disturbance_bound")
             extra = "" if bound is None or not r["disturbance"]["phi"] else f" ({bound:.2f} V)"
@@ -122,8 +117,9 @@ def basis(args) -> None:
     out = args.out / "basis"
     rows = []
     for name in ("legendre", "chebyshev", "fourier"):
-        result = _run(Setup(basis=name), [1, 3, 5, 11, 19], ("nominal", "uncertain"),
-                      out / name, args, sweep=(("basis_horizon", (5.0, 10.0, 20.0)),))
+        result = _run(Experiment().replace({"law.basis": name}), [1, 3, 5, 11, 19],
+                      ("nominal", "uncertain"), out / name, args,
+                      sweep=(("law.basis_horizon", (5.0, 10.0, 20.0)),))
         rows += [{**r, "best": False, "shared": False} for r in result.rows]
     write_json(out / "basis.json", {"rows": rows})
     table = []
@@ -131,7 +127,7 @@ def basis(args) -> None:
         for name in ("legendre", "chebyshev", "fourier"):
             for horizon in (5.0, 10.0, 20.0):
                 cells = {r["terms"]: r for r in rows if r["scenario"] == model
-                         and r["basis"] == name and r["basis_horizon"] == horizon}
+                         and r["basis"] == name and r["law.basis_horizon"] == horizon}
                 table.append({"model": model, "basis": name, "H": horizon,
                               **{f"m{m}": report.robust_cell(cells[m], "C_f_mm", ".4f")
                                  for m in (1, 3, 5, 11, 19)},
@@ -142,14 +138,15 @@ def basis(args) -> None:
                ("saturated", ">9", lambda r: f"{r['sat']:.3f}"))
     print(report.table(table, columns))
     print("C_f [mm] of 10 s runs; m = 1 is one constant coefficient (a plain adaptive gain)")
-    _print_ranges([{**r, "case": f"{r['scenario']}, {r['basis']}, H = {r['basis_horizon']:g} s, "
-                                 f"m = {r['terms']}"} for r in rows])
+    _print_ranges([{**r, "case": f"{r['scenario']}, {r['basis']}, "
+                                 f"H = {r['law.basis_horizon']:g} s, m = {r['terms']}"}
+                   for r in rows])
 
 
 def _ratio_rows(rows: list[dict]) -> list[dict]:
     out = []
     for offset in (0.0, 0.02):
-        here = {r["scenario"]: r for r in rows if r["initial_offset"] == offset}
+        here = {r["scenario"]: r for r in rows if r["start.offset"] == offset}
         for key, label in (("rms_m", "RMS (C_f)"), ("ise_m2s", "ISE"), ("iae_ms", "IAE"),
                            ("final_error_mm", "final error")):
             entry = {"offset_mm": 1e3 * offset, "definition": label}
@@ -164,14 +161,14 @@ def _ratio_rows(rows: list[dict]) -> list[dict]:
 
 def costs(args) -> None:
     out = args.out / "costs"
-    result = _run(Setup(), [11], SCENARIOS, out, args,
-                  sweep=(("initial_offset", (0.0, 0.02)),))
+    result = _run(Experiment(), [11], SCENARIOS, out, args,
+                  sweep=(("start.offset", (0.0, 0.02)),))
     rows = [{**r, "best": False, "shared": False} for r in result.rows]
     ratios = _ratio_rows(rows)
     write_json(out / "costs.json", {"rows": rows, "ratios": ratios,
                                     "paper_C_f": PAPER, "tolerance_ratio": TOLERANCE})
     columns = (
-        ("offset", ">6", lambda r: f"{1e3 * r['initial_offset']:g} mm"),
+        ("offset", ">6", lambda r: f"{1e3 * r['start.offset']:g} mm"),
         ("scenario", "<22", lambda r: r["scenario"]),
         ("RMS = C_f [mm]", ">14", lambda r: report.robust_cell(r, "C_f_mm", ".4f")),
         ("ISE [mm²·s]", ">11", lambda r: f"{1e6 * r['ise_m2s']:.4f}"),
@@ -179,7 +176,7 @@ def costs(args) -> None:
         ("final [mm]", ">10", lambda r: report.robust_cell(r, "final_error_mm", ".3f")),
     )
     print(report.table(rows, columns))
-    _print_ranges([{**r, "case": f"{1e3 * r['initial_offset']:g} mm, {r['scenario']}"}
+    _print_ranges([{**r, "case": f"{1e3 * r['start.offset']:g} mm, {r['scenario']}"}
                    for r in rows])
     mark = {True: "yes", False: "no"}
     columns = (
@@ -202,11 +199,11 @@ def _smallest_singular_values(run: Run, q: np.ndarray) -> np.ndarray:
 
 
 def choices(args) -> None:
-    setup = Setup()
-    robot = load_robot(setup.robot)
+    experiment = Experiment()
+    robot = load_robot(experiment.robot.source)
     rows = []
     for scenario, terms in paper_study():
-        run = build_run(law_setup(setup, scenario), scenario, terms=terms, robot=robot)
+        run = build_run(run_experiment(experiment, scenario, terms), robot=robot)
         result = run.simulate()
         summary = result.summary()
         sigma = _smallest_singular_values(run, result.q)
@@ -241,11 +238,12 @@ def choices(args) -> None:
           "of samples below the threshold (the damped inverse); peak/peak: max ‖u_r‖ / max |η|; "
           "same instant: max over t of ‖u_r(t)‖ / |η(t)|")
 
-    q0 = build_run(setup, "nominal", robot=robot).q0
+    q0 = build_run(experiment, robot=robot).q0
     target = robot.tip_position(q0)
-    other = np.array(setup.q_guess) * np.array([1.0, -1.0, 1.0])  # the elbow's other side
+    guess = experiment.start.guess
+    other = np.array(guess) * np.array([1.0, -1.0, 1.0])  # the elbow's other side
     q1, residual = robot.inverse_kinematics(target, other)
-    print(f"\nstart: q0 = {np.round(q0, 6).tolist()} (from q_guess = {list(setup.q_guess)}), "
+    print(f"\nstart: q0 = {np.round(q0, 6).tolist()} (from start.guess = {list(guess)}), "
           f"tip {np.round(target, 6).tolist()} m; from {other.tolist()} the other branch "
           f"q = {np.round(q1, 6).tolist()} (residual {residual:.1e} m)")
 
