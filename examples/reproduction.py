@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from lcp_control import LcpError, load_robot, report, study
-from lcp_control.experiment import Experiment
+from lcp_control.experiment import Experiment, result_units
 from lcp_control.files import write_json
 from lcp_control.scenarios import ALL_SCENARIOS, SCENARIOS, Run, build_run, paper_study
 from lcp_control.study.plan import run_experiment
@@ -165,7 +165,8 @@ def costs(args) -> None:
                   sweep=(("start.offset", (0.0, 0.02)),))
     rows = [{**r, "best": False, "shared": False} for r in result.rows]
     ratios = _ratio_rows(rows)
-    write_json(out / "costs.json", {"rows": rows, "ratios": ratios,
+    write_json(out / "costs.json", {"units": result_units(),
+                                    "rows": rows, "ratios": ratios,
                                     "paper_C_f": PAPER, "tolerance_ratio": TOLERANCE})
     columns = (
         ("offset", ">6", lambda r: f"{1e3 * r['start.offset']:g} mm"),

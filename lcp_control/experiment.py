@@ -46,6 +46,7 @@ from .motors import MotorParameters
 from .plant import Payload
 from .scenario_grid import Scenario
 from .sensing import Sampling, Sensing
+from .units import units_table
 from .validation import check_number, check_vector, check_whole
 
 #: The nominal models a law may be built on (:class:`NominalSpec`).
@@ -422,7 +423,7 @@ def field_unit(dotted: str) -> str | None:
         info = next((f for f in typed.fields_of(cls) if f.name == key), None)
         if info is None:
             return None
-        cls = typed._optional(info.type)[1]
+        cls = typed.split_optional(info.type)[1]
         if not typed.is_node(cls):
             return None
     info = next((f for f in typed.fields_of(cls) if f.name == name), None) \
@@ -437,14 +438,21 @@ def field_unit(dotted: str) -> str | None:
 def field_units() -> dict[str, str]:
     """The unit of every numeric field by its dotted name, for result files."""
     return {name: unit for name, info in typed.leaves(Experiment)
-            if typed._numeric(info.type) and (unit := field_unit(name)) is not None}
+            if typed.holds_numbers(info.type) and (unit := field_unit(name)) is not None}
+
+
+def result_units() -> dict:
+    """The ``"units"`` entry of a result file: the suffix rule and the keys' units
+    (:func:`lcp_control.units.units_table`), and every numeric field of the experiment by
+    its dotted name (``"experiment"``, :func:`field_units`)."""
+    return {**units_table(), "experiment": field_units()}
 
 
 def numeric_fields() -> dict[str, Any]:
     """Every dotted field that holds a number (int or float, possibly none) → its type."""
     out = {}
     for name, info in typed.leaves(Experiment):
-        optional, inner = typed._optional(info.type)
+        optional, inner = typed.split_optional(info.type)
         if inner in (int, float):
             out[name] = inner
     return out
@@ -490,6 +498,6 @@ RENAMED: dict[str, str] = {
     "urdf_dynamics": "plant.drive.urdf_dynamics", "energy_balance": "plant.drive.energy",
 }
 _WHERE = typed.Where(renamed=RENAMED)
-for _part in (Experiment, RobotSpec, PathSpec, StartSpec, PlantSpec, NominalSpec, LawSpec,
-              SimSpec):
-    typed.refuse_unknown_keywords(_part, RENAMED if _part is Experiment else None)
+typed.refuse_unknown_keywords(Experiment, RENAMED)  # Setup's keywords say where they moved
+for _part in (RobotSpec, PathSpec, StartSpec, PlantSpec, NominalSpec, LawSpec, SimSpec):
+    typed.refuse_unknown_keywords(_part)

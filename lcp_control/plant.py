@@ -35,10 +35,12 @@ from .exceptions import ParameterError
 from .model_spec import model_spec
 from .motors import MotorSet
 from .robot import Robot, joint_mass_matrix
+from .typed import refuse_unknown_keywords
 
 Disturbance = Callable[[float], np.ndarray]
 
 
+@refuse_unknown_keywords
 @dataclass(frozen=True)
 class Payload:
     """A point mass the tip picks up during the run (held from then on).
@@ -205,7 +207,7 @@ class ElectricPlant:
         change of :meth:`energy`; ``residual_fraction`` is what does not close, over ∫ u·I_a."""
         if not self.drive.energy:
             raise ParameterError("energy_balance needs a run with Drive(energy=True) "
-                                 "(Setup.energy_balance=True)")
+                                 "(plant.drive.energy = true)")
         s = result.plant_state
         stored = [self.energy(result.q[k], result.q_dot[k], result.current[k], s[k])
                   for k in (0, -1)]

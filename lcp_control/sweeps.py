@@ -92,6 +92,31 @@ def default_value(name: str, law: str = "legendre") -> float | int | None:
     return None if found is None or found.default is found.empty else found.default
 
 
+def check_varied_fields(variation) -> None:
+    """Refuse a Monte-Carlo spread (:class:`~lcp_control.variations.VariationSpec`) of a
+    dotted name that is no field of the experiment (with the closest name, or where it moved)
+    or that holds no real number."""
+    for spread in variation.fields:
+        kind = typed.split_optional(field_type(spread.name))[1]
+        if kind is not float:
+            raise ParameterError(f"--vary {spread.name}={spread.text()}: {spread.name} does "
+                                 f"not hold a real number; a spread draws real numbers")
+
+
+def law_parameter_kind(name: str) -> type:
+    """The type a swept law parameter takes: ``int`` where a built-in law's factory annotates
+    it so (the Legendre law's ``seed``), else ``float``."""
+    import typing
+
+    from .law_registry import LAWS, resolve_law
+
+    for law in LAWS:
+        hints = typing.get_type_hints(resolve_law(law).factory)
+        if hints.get(name) is int:
+            return int
+    return float
+
+
 def law_parameters(point: dict[str, float | int]) -> dict[str, float | int]:
     """The laws' parameters a point of a sweep sets: ``{"law.k": 2.0}`` → ``{"k": 2.0}``."""
     return {law_parameter(k): v for k, v in point.items() if law_parameter(k) is not None}
@@ -129,7 +154,7 @@ def parse_values(field: str, spec: str, option: str | None = None) -> tuple[floa
         if not law_parameter(field).isidentifier():
             raise ParameterError(f"{label}: expected law.NAME with NAME a parameter of a "
                                  f"law (a Python identifier)")
-        fields = {field: float}
+        fields = {field: law_parameter_kind(law_parameter(field))}
     else:
         fields = sweepable_fields()
         if field not in fields:

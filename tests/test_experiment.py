@@ -278,12 +278,13 @@ def test_monte_carlo_varies_any_numeric_field_by_its_dotted_name(tmp_path):
 
 
 def test_a_spread_of_a_field_that_is_no_number_is_refused():
+    from lcp_control.sweeps import check_varied_fields
     from lcp_control.variations import VariationSpec
 
     with pytest.raises(lc.ParameterError, match="does not hold a real number"):
-        VariationSpec.parse(["law.name=20%"])
+        check_varied_fields(VariationSpec.parse(["sim.record_every=20%"]))
     with pytest.raises(lc.ParameterError, match="did you mean 'jacobian_scale'"):
-        VariationSpec.parse(["law.nominal.jacobian_scal=20%"])
+        check_varied_fields(VariationSpec.parse(["law.nominal.jacobian_scal=20%"]))
     with pytest.raises(lc.ParameterError, match="change the sign"):
         VariationSpec.parse(["sim.dt=100%"])
 
@@ -313,3 +314,21 @@ def test_a_file_without_a_study_runs_its_own_law(tmp_path):
     assert [row["scenario"] for row in rows] == ["fixed-bound"]
     alone = lc.simulate(lc.Experiment.load(path))
     assert float(rows[0]["C_f_mm"]) == alone.metrics()["C_f_mm"]
+
+
+def test_the_line_of_each_key_survives_comments_quotes_and_long_arrays():
+    from lcp_control.toml_text import key_lines
+
+    text = ('# a comment with [brackets] = "and quotes"\n'
+            '[path]\n'
+            'shape = "waypoints:0.5,0.1,0.3#not a comment"  # but this is\n'
+            'center = [\n  0.45,\n  0.15,\n  0.37,\n]\n'
+            'radius = 0.1\n'
+            '\n[plant.motors."joint one"]\n'
+            'gear = 0.01\n'
+            '[sim]\nduration.extra = 1\n')
+    lines = key_lines(text)
+    assert lines["path"] == 2 and lines["path.shape"] == 3 and lines["path.center"] == 4
+    assert lines["path.radius"] == 9  # after the array's own lines
+    assert lines["plant.motors.joint one.gear"] == 12
+    assert lines["sim.duration.extra"] == 14

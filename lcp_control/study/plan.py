@@ -19,11 +19,14 @@ from ..files import file_stem
 from ..law_registry import check_law_parameters
 from ..loading import load_robot
 from ..motors import MotorSet
+from ..paths import CURVES, path_kind
 from ..plant import ElectricPlant
 from ..robot import Robot
 from ..scenarios import SCENARIOS, build_run, check_scenario, for_law, scenario_law
 from ..variations import VariationSpec
 
+#: The fields of the path that only a circle or figure-eight uses.
+CURVE_FIELDS = ("path.center", "path.radius", "path.period", "path.ramp")
 #: The basis size of a study that names none (the Legendre law's default, m = 11).
 DEFAULT_TERMS = 11
 
@@ -48,7 +51,8 @@ class RunSpec:
     @property
     def key(self) -> str:
         """File name stem in ``runs/``: ``nominal-legendre-11``, ``conventional``, with
-        ``[name=value-...]`` for the parameters a registered law receives (those not swept),
+        ``[name=value-...]`` for the parameters its law receives (but the swept ones and the
+        basis size),
         ``-draw00042`` for the 43rd plant of a Monte-Carlo study, and ``@field=value-...`` for
         a point of a sweep; percent-encoded where a character is no file name's
         (:func:`lcp_control.files.file_stem`: ``mylaws%3Apd`` for ``mylaws:pd``).
@@ -214,6 +218,11 @@ def plan_runs(
     plan = StudyPlan(experiment, cells, uses_basis, robot, sweep=tuple(sweep))
     for spec in {plan.spec(s, m).key: plan.spec(s, m) for s, m in cells}.values():
         build_run(spec.experiment, robot=robot, check_path=False)  # sizes vs basis
+    curve = path_kind(experiment.path.shape) in CURVES
+    unused = [name for name in sweeps.fields_of(sweep) if name in CURVE_FIELDS and not curve]
+    if unused:
+        raise ParameterError(f"--sweep {unused[0]}: a {path_kind(experiment.path.shape)} path "
+                             f"does not use it (a circle's or figure-eight's field)")
     # every swept value, on each scenario once; the path again where a swept field moves it
     moves_path = sweeps.moves_path(sweep)
     for point in plan.points if sweep else ():
@@ -247,6 +256,7 @@ def plan_monte_carlo(
         raise ParameterError(f"--monte-carlo {runs!r}: expected a whole number of runs N ≥ 1")
     if not scenarios:
         raise ParameterError(f"no scenarios given; available scenarios: {list(SCENARIOS)}")
+    sweeps.check_varied_fields(variation)
     terms = int(experiment.law.parameters.get("terms", DEFAULT_TERMS))
     plan = plan_runs(experiment, [(s, terms) for s in scenarios], robot=robot)
     plan = dataclasses.replace(plan, variation=variation, draws=int(runs), draw_seed=int(seed))
