@@ -40,7 +40,9 @@ Writes into ``--out``: ``runs/<run>.json`` (each run as its batch finishes), ``r
 study (:mod:`lcp_control.montecarlo`) one row per drawn plant and ``statistics.csv``.
 Re-running with the same ``--out`` skips the runs already finished there (``--force`` redoes
 them).
-Exit status: 0 done, 2 bad arguments or unusable output folder, 130 interrupted.
+Exit status: 0 done, 2 bad arguments, unusable output folder or a law that failed (one line
+per law naming its run and error; every finished run is written and reused by a rerun, the
+tracebacks are in ``--out``/failures.log), 130 interrupted.
 """
 
 from __future__ import annotations
@@ -405,9 +407,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             page = write_best_html(result, Path(args.out) / "best.html")
             print(f"{PROG}: wrote {page}" if page else f"{PROG}: no finite run, no best.html",
                   file=sys.stderr)
-    except LcpError as exc:
+    except LcpError as exc:  # one line each: a LawFailedError has one per failed law
         progress.close()
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        for line in str(exc).splitlines() or [""]:
+            print(f"{PROG}: error: {line}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         progress.close()

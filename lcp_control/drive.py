@@ -88,6 +88,13 @@ MODELS = ("tanh", "lugre")
 PRESLIDING = 0.025
 #: Default width of the backlash's rounded corners, as a fraction of b.
 CORNER = 0.1
+#: The largest backlash b, at the joint, as a fraction of the joint's travel (upper − lower
+#: limit). A gear's play is arc-minutes (the 0.05 rad at the motor of the studies is 1 mrad at
+#: a 1:50 joint, 2·10⁻⁴ of a 5 rad travel); inside the dead zone the link is not driven at
+#: all, so a b of a tenth of the travel is no longer a gear's play but a free joint over a
+#: tenth of its range, past anything this model of a gear (or the divergence box of the
+#: limits ± one range) stands for. :class:`~lcp_control.plant.ElectricPlant` refuses more.
+BACKLASH_TRAVEL_FRACTION = 0.1
 #: The energy terms the plant integrates with ``energy=True``, in the order of its states [J].
 ENERGY_TERMS = ("input_J", "resistive_J", "viscous_J", "friction_J")
 
@@ -284,8 +291,16 @@ class Drive:
         return spec
 
 
+#: What the messages of :func:`check_drive_step` call the friction, the gear stiffness and
+#: LuGre's presliding displacement (and bristle damping) by default: the fields of the
+#: :class:`Friction` and :class:`Flexibility` that set them.
+DRIVE_FIELDS = ("the friction (Friction.static / Friction.smoothing, with the URDF's)",
+                "the gear stiffness Flexibility.stiffness",
+                "Friction.presliding")
+
+
 def check_drive_step(spec: dict, link_inertia: np.ndarray, rotor_inertia: np.ndarray,
-                     dt: float, names: tuple[str, str] = ("friction", "joint stiffness"),
+                     dt: float, names: tuple[str, ...] = DRIVE_FIELDS,
                      top_speed: np.ndarray | None = None) -> None:
     """Refuse a drive whose fastest mode RK4 cannot integrate at ``dt`` [s].
 
@@ -296,14 +311,16 @@ def check_drive_step(spec: dict, link_inertia: np.ndarray, rotor_inertia: np.nda
     rest); LuGre: λ = max(√(σ0/J), (σ1 + F_v)/J) at rest and σ0 v_top/g(v_top) sliding;
     flexible joint: λ = max(ω, D_s (1/J_link + 1/J_rotor)), ω = √(K (1/J_link + 1/J_rotor)).
     Each must keep λ dt ≤ :data:`RK4_DRIVE_LIMIT`. ``names`` say what the messages call the
-    friction and the stiffness (a Setup names its fields).
+    friction, the stiffness and LuGre's z_s (:data:`DRIVE_FIELDS`; a Setup names its fields,
+    and its z_s is ``Setup.friction_presliding`` when only two names are given).
     """
     flexible = "stiffness" in spec
     if "coulomb" in spec:
         on_rotor = np.asarray(spec["motor_side"], dtype=bool) & flexible
         inertia = np.where(on_rotor, rotor_inertia, link_inertia)
         if "bristle_stiffness" in spec:
-            _check_bristle(spec, inertia, dt, top_speed)
+            presliding = names[2] if len(names) > 2 else "Setup.friction_presliding"
+            _check_bristle(spec, inertia, dt, top_speed, presliding)
         else:
             slope = spec["stiction"] / spec["smoothing"] + spec["viscous"]
             rate = slope / inertia
@@ -330,8 +347,9 @@ def check_drive_step(spec: dict, link_inertia: np.ndarray, rotor_inertia: np.nda
 
 
 def _check_bristle(spec: dict, inertia: np.ndarray, dt: float,
-                   top_speed: np.ndarray | None) -> None:
-    """check_drive_step's LuGre part: the presliding mode and the sliding bristle."""
+                   top_speed: np.ndarray | None, field: str) -> None:
+    """check_drive_step's LuGre part: the presliding mode and the sliding bristle; ``field``
+    names z_s in the message."""
     if top_speed is None:
         raise ParameterError("check_drive_step: LuGre friction needs top_speed, the joints' "
                              "no-load speeds [rad/s]")
@@ -354,10 +372,10 @@ def _check_bristle(spec: dict, inertia: np.ndarray, dt: float,
              f"{presliding[worst]:.4g}, (σ1 + F_v)/J = {damped[worst]:.4g}")
     z_s = float(spec["presliding"])
     raise ParameterError(
-        f"the LuGre friction (Setup.friction_presliding / bristle_damping) is unstable at "
+        f"the LuGre friction ({field} / bristle_damping) is unstable at "
         f"dt={dt} s: joint {worst}'s bristle σ0 = {sigma0[worst]:.4g} at the joint, {which} "
         f"[1/s], λ·dt = {rate[worst] * dt:.3g} > {RK4_DRIVE_LIMIT} (RK4); use "
-        f"Setup.friction_presliding z_s ≥ {z_s * fix:.4g} rad at the motor (now {z_s:.4g}; "
+        f"{field} z_s ≥ {z_s * fix:.4g} rad at the motor (now {z_s:.4g}; "
         f"σ0 = F_s/z_s) or dt ≤ {dt / excess:.3g} s")
 
 

@@ -23,7 +23,14 @@ recorded at its samples (``SimulationResult.measured``).
 
 The step must resolve the electrical time constant L/R (3 ms for the paper's motors):
 :func:`check_step` refuses steps that make RK4 unstable on it (dt > 2.785 L/R) and warns
-above L/R, where RK4 still is stable but its damping of the current loses accuracy.
+above L/R, where RK4 still is stable but its damping of the current loses accuracy. Every run
+that enters :func:`simulate_batch` (so every :class:`~lcp_control.simulator.Simulator` run and
+every study) is checked by :func:`check_loop`: that, and the drive's friction, LuGre bristle
+and gear spring against RK4's stability at dt, named by their field with the dt that would do.
+
+A law that raises in its step, or returns a wrong shape, stops its own runs; the other runs of
+the batch go to their end and are returned with the failures
+(:class:`~lcp_control.exceptions.RunsFailedError`).
 
 The loop itself is C++ (``lcp_control/csrc/``): Pinocchio's ABA and frame Jacobian on a
 model rebuilt from the Python one by :func:`~lcp_control.model_spec.model_spec`, the
@@ -54,7 +61,7 @@ import pinocchio as pin
 from . import _engine, metrics
 from . import sensing as sensing_model
 from .controllers.controller import Controller
-from .exceptions import ParameterError, SimulationDivergedError
+from .exceptions import ParameterError, RunsFailedError, SimulationDivergedError
 from .plant import ElectricPlant
 from .result import SimulationResult
 from .time_grid import stage_times, tick_times
@@ -101,6 +108,19 @@ def check_step(plant: ElectricPlant, dt: float, duration: float) -> None:
             f"results may not be converged (check with dt/4)",
             stacklevel=_outside_package(),
         )
+
+
+def check_loop(loop: ClosedLoop, duration: float, dt: float) -> None:
+    """Refuse a run the engine cannot integrate: ``dt`` and ``duration`` against the run and
+    the motors' L/R (:func:`check_step`), and the drive's friction, LuGre bristle and gear
+    spring against RK4's stability at ``dt`` with the link inertia at the run's q0
+    (:meth:`~lcp_control.plant.ElectricPlant.check_step`; the message names the
+    :class:`~lcp_control.drive.Friction` or :class:`~lcp_control.drive.Flexibility` field
+    and the dt that would do). Every way into the engine (a :class:`ClosedLoop` batch,
+    :class:`~lcp_control.simulator.Simulator`, a study) passes here."""
+    check_step(loop.plant, dt, duration)
+    q0 = _vector("q0", loop.q0, loop.plant.nq)
+    loop.plant.check_step(dt, q0)
 
 
 def _outside_package() -> int:
@@ -174,6 +194,15 @@ def simulate_batch(
     Returns:
         One :class:`SimulationResult` per loop, in order. A run that diverged keeps the samples
         before its failure and the message in ``diverged``; the other runs go on.
+
+    Raises:
+        ParameterError: a run the engine cannot integrate (:func:`check_loop`, naming the run
+            of a batch), before anything runs.
+        RunsFailedError: a law raised in its step, or returned a wrong shape
+            (:class:`~lcp_control.exceptions.LawOutputError`): that law's runs stopped and
+            every other run went to its end; ``.results`` holds theirs (None for the failed
+            runs), ``.errors`` each failed run's exception by index. A batch of one raises the
+            law's own exception instead, with a note naming the run.
     """
     if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
         raise ParameterError(f"threads={threads!r}: expected a whole number ≥ 1")
@@ -183,8 +212,13 @@ def simulate_batch(
             raise ParameterError(f"{name}={value!r}: expected a whole number ≥ 1")
     if not loops:
         return []
-    for loop in loops:
-        check_step(loop.plant, dt, duration)
+    for k, loop in enumerate(loops):
+        try:
+            check_loop(loop, duration, dt)
+        except ParameterError as exc:
+            if len(loops) == 1:
+                raise
+            raise ParameterError(f"{_label(loops, k)}: {exc}") from None
     steps = int(round(duration / dt))
     chunk = _chunk_length(loops, steps, dt, chunk_steps)
     _check_memory(loops, steps, memory_budget_gib, record_every, chunk)
@@ -202,11 +236,15 @@ def simulate_batch(
         start = time.perf_counter()
         outcome = batch.advance(laws, specs, end)
         wall += time.perf_counter() - start
-        _raise_failures(loops, [error for *_, error in outcome])
-        for run, (rows, kind, index, t_fail, value, _) in zip(runs, outcome, strict=True):
-            if run.running:
+        for run, (rows, kind, index, t_fail, value, error) in zip(runs, outcome, strict=True):
+            if error is not None and run.error is None:
+                run.stop(error)  # its law raised: this run is over, the others go on
+            elif run.running:
                 run.take(begin, rows, end, kind, index, t_fail, value)
-    return [run.result(wall / len(loops)) for run in runs]
+    results = [None if run.error is not None else run.result(wall / len(loops))
+               for run in runs]
+    _raise_failures(loops, [run.error for run in runs], results)
+    return results
 
 
 #: Steps per call of the compiled engine in a long run (its tables are built per chunk).
@@ -264,6 +302,12 @@ class _RunRecord:
         self.measured: dict[str, list[np.ndarray]] = {}
         self.t_sample: list[np.ndarray] = []
         self.running, self.failure = True, None
+        #: The exception that stopped the run (its law raised or returned a wrong shape).
+        self.error: BaseException | None = None
+
+    def stop(self, error: BaseException) -> None:
+        """End the run on ``error`` (raised by its law); its samples are dropped."""
+        self.running, self.error = False, error
 
     def chunk_spec(self, begin: int, end: int) -> dict:
         """The engine's run dict of steps begin..end: tables on the chunk's stage ticks,
@@ -397,19 +441,6 @@ def simulate_one(loop: ClosedLoop, duration: float, dt: float, **options) -> Sim
     return result
 
 
-def _measurements(spec: dict | None, times: np.ndarray, samples: int
-                  ) -> tuple[dict[str, np.ndarray] | None, np.ndarray | None]:
-    """The signals the law saw at its samples (declared ones; NaN rows past a divergence cut)
-    and the sample times [s]; (None, None) for exact continuous-time feedback."""
-    if spec is None:
-        return None, None
-    every = spec["sample_every"] or 1
-    t_sample = times[:samples:every].copy()
-    rows = t_sample.size
-    measured = {name: spec[f"measured_{name}"][:rows] for name in sensing_model.RECORDED}
-    return {k: v for k, v in measured.items() if not np.all(np.isnan(v))}, t_sample
-
-
 def _sensing_parameters(loop: ClosedLoop) -> dict:
     """Sensor, estimator and sampling parameters of a run, for its result."""
     sensing = loop.sensing or sensing_model.Sensing()
@@ -440,19 +471,33 @@ def _disturbance_table(plant, stage_t: np.ndarray) -> np.ndarray | None:
     return disturbance_table(plant.disturbance, stage_t, plant.nv)
 
 
-def _raise_failures(loops: Sequence[ClosedLoop], errors: Sequence[BaseException | None]) -> None:
-    """Raise the first run's exception (a law that raised, a malformed input), with a note
-    naming its run and one for every other run that failed; the others ran to the end."""
-    failed = [(k, error) for k, error in enumerate(errors) if error is not None]
+def _label(loops: Sequence[ClosedLoop], k: int) -> str:
+    return f"run {k}" + (f" ({loops[k].name!r})" if loops[k].name else "")
+
+
+def _raise_failures(loops: Sequence[ClosedLoop], errors: Sequence[BaseException | None],
+                    results: list[SimulationResult | None]) -> None:
+    """After every other run has finished: a single run's own exception, with a note naming
+    it; for a batch, :class:`~lcp_control.exceptions.RunsFailedError` holding the finished
+    runs' results and each failed run's exception (the first as its cause)."""
+    failed = {k: error for k, error in enumerate(errors) if error is not None}
     if not failed:
         return
-    def label(k: int) -> str:
-        return f"run {k}" + (f" ({loops[k].name!r})" if loops[k].name else "")
-    first, error = failed[0]
-    error.add_note(f"in {label(first)} of a batch of {len(loops)}")
-    for k, other in failed[1:]:
-        error.add_note(f"{label(k)} failed too: {type(other).__name__}: {other}")
-    raise error
+    first = next(iter(failed))
+    failed[first].add_note(f"in {_label(loops, first)} of a batch of {len(loops)}")
+    if len(loops) == 1:
+        raise failed[first]
+    lines = [f"{_label(loops, k)}: {type(error).__name__}: {error}"
+             for k, error in list(failed.items())[:_NAMED_FAILURES]]
+    if len(failed) > _NAMED_FAILURES:
+        lines.append(f"and {len(failed) - _NAMED_FAILURES} more")
+    raise RunsFailedError(
+        f"{len(failed)} of {len(loops)} runs failed (every other run finished): "
+        + "; ".join(lines), results, failed) from failed[first]
+
+
+#: The failed runs a RunsFailedError's message names (``.errors`` holds every one).
+_NAMED_FAILURES = 3
 
 
 def _failure(kind: int, index: int, t: float, value: float, law: str) -> str | None:

@@ -127,6 +127,30 @@ class SimulationDivergedError(LcpError, RuntimeError):
         self.result = result
 
 
+class RunsFailedError(LcpError, RuntimeError):
+    """Runs of a batch whose law raised in its step or returned a wrong shape; every other run
+    of the batch finished.
+
+    ``results`` holds one entry per run of the batch: its result, or None for a failed run;
+    ``errors`` maps a failed run's index to its exception (the first is the ``__cause__``).
+    """
+
+    def __init__(self, message: str, results: list, errors: dict[int, BaseException]) -> None:
+        super().__init__(message)
+        self.results = results
+        self.errors = errors
+
+
+class LawFailedError(LcpError, RuntimeError):
+    """A study's law raised in its step or returned a wrong shape in some of its runs; every
+    other run was written. The message has one line per failed law; ``failures`` holds each
+    failed run (:class:`~lcp_control.study.execution.RunFailure`)."""
+
+    def __init__(self, message: str, failures: list) -> None:
+        super().__init__(message)
+        self.failures = failures
+
+
 class LcpWarning(UserWarning):
     """Base class of every warning issued by lcp-control."""
 

@@ -30,7 +30,14 @@ import numpy as np
 import pinocchio as pin
 
 from . import _engine
-from .drive import ENERGY_TERMS, Drive, check_drive_step, link_inertia, spring_potential
+from .drive import (
+    BACKLASH_TRAVEL_FRACTION,
+    ENERGY_TERMS,
+    Drive,
+    check_drive_step,
+    link_inertia,
+    spring_potential,
+)
 from .exceptions import ParameterError
 from .model_spec import model_spec
 from .motors import MotorSet
@@ -106,6 +113,7 @@ class ElectricPlant:
         if drive.flexible:
             self.drive_spec.update(rotor_inertia=motors.armature,
                                    rotor_damping=motors.joint_damping)
+            self._check_backlash(motors.gear)
         #: The true model as arrays (:func:`~lcp_control.model_spec.model_spec`).
         self.spec = model_spec(self.model, robot.tip_id)
         compiled = {
@@ -131,14 +139,51 @@ class ElectricPlant:
         model.armature = np.asarray(robot.model.armature) + rotors
         return model
 
+    def _check_backlash(self, gear: np.ndarray) -> None:
+        """Refuse a backlash wider than :data:`~lcp_control.drive.BACKLASH_TRAVEL_FRACTION` of
+        a joint's travel (joints with finite limits), naming the joint that allows the least."""
+        robot, stated = self.robot, self.drive.flexibility.backlash  # rad at the motor
+        backlash = np.asarray(self.drive_spec["backlash"], dtype=float)  # at the joint
+        travel = robot.upper_limits - robot.lower_limits
+        if stated <= 0 or not np.any(np.isfinite(travel)):
+            return
+        # the b at the motor that reaches the fraction of each joint's travel (b reflects
+        # through r and a drawn factor, both in backlash / stated)
+        allowed = np.where(np.isfinite(travel), BACKLASH_TRAVEL_FRACTION * travel * stated
+                           / np.maximum(backlash, 1e-300), np.inf)
+        k = int(np.argmin(allowed))
+        if stated <= allowed[k]:
+            return
+        unit = "m" if robot.prismatic[k] else "rad"
+        raise ParameterError(
+            f"backlash={stated!r} rad at the motor (Flexibility.backlash, Setup.backlash) is "
+            f"{backlash[k]:.3g} {unit} at joint {robot.dof_names[k]!r}, more than "
+            f"{BACKLASH_TRAVEL_FRACTION:g} of its travel {travel[k]:.3g} {unit} (a gear's play "
+            f"is a small part of it): expected backlash ≤ {allowed[k]:.3g} rad at the motor")
+
     def check_step(self, dt: float, q: np.ndarray | None = None,
-                   names: tuple[str, str] = ("friction", "joint stiffness")) -> None:
-        """Refuse a friction or stiffness RK4 cannot integrate at ``dt`` [s], with the link
-        inertia at ``q`` (default: the neutral configuration); :func:`~lcp_control.drive.
-        check_drive_step`; ``names`` for its messages."""
+                   names: tuple[str, ...] | None = None) -> None:
+        """Refuse a friction, LuGre bristle or gear stiffness RK4 cannot integrate at ``dt``
+        [s], with the link inertia at ``q`` (default: the neutral configuration);
+        :func:`~lcp_control.drive.check_drive_step`. ``names`` say what its messages call the
+        friction, the stiffness and LuGre's z_s (default: the fields of this plant's
+        :class:`~lcp_control.drive.Friction` and :class:`~lcp_control.drive.Flexibility`,
+        with their values)."""
         if "coulomb" in self.drive_spec or self.drive.flexible:
             check_drive_step(self.drive_spec, link_inertia(self.model, q), self.motors.armature,
-                             dt, names, top_speed=self.motors.v_max / self.motors.k_r)
+                             dt, self._drive_fields() if names is None else names,
+                             top_speed=self.motors.v_max / self.motors.k_r)
+
+    def _drive_fields(self) -> tuple[str, str, str]:
+        """check_drive_step's names: this drive's fields and their values."""
+        f, k = self.drive.friction, self.drive.flexibility
+        friction = (f"the friction (Friction.static / Friction.smoothing = {f.static} / "
+                    f"{f.smoothing} rad/s at the motor, with the URDF's)" if f is not None else
+                    f"the URDF's friction (Drive.urdf_smoothing = {self.drive.urdf_smoothing} "
+                    f"rad/s at the joint)")
+        stiffness = ("the gear stiffness Flexibility.stiffness" if k is None
+                     else f"the gear stiffness Flexibility.stiffness={k.stiffness}")
+        return friction, stiffness, "Friction.presliding"
 
     def initial_drive_state(self, q0: np.ndarray, qdot0: np.ndarray) -> np.ndarray:
         """The drive's states at t = 0: θ = q0, θ̇ = q̇0 (the spring relaxed), the LuGre

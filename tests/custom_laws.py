@@ -2,12 +2,15 @@
 
 Each is a compiled built-in law in disguise, so the tests run at compiled speed and can check
 physics-level facts: ``scaled_gain`` at ``gain = 1`` is the built-in ``no-robust`` law exactly.
-The others are the wrong shapes a user may write, one per message of the law registry.
+The others are the wrong shapes a user may write, one per message of the law registry, and
+two laws that fail while they run: one raises in its step, one returns a wrong shape.
 """
 
 from __future__ import annotations
 
-from lcp_control.controllers import NominalModel, TaskSpaceController
+import numpy as np
+
+from lcp_control.controllers import NominalModel, OneRunLaw, TaskSpaceController
 
 
 def scaled_gain(nominal: NominalModel, kp: float, gain: float = 1.0) -> TaskSpaceController:
@@ -39,3 +42,28 @@ def no_gain(nominal: NominalModel) -> TaskSpaceController:
 
 
 NOT_CALLABLE = 3.0
+
+
+class RaisesInStep(OneRunLaw):
+    """A law with a bug: zero volts until ``at`` [s], then its step raises a RuntimeError."""
+
+    feedback = ("x", "q")
+    label = "raises in step"
+
+    def __init__(self, nominal: NominalModel, kp: float, at: float = 0.05) -> None:
+        super().__init__(nominal, kp)
+        self.at = at
+
+    def voltage(self, inputs, state):
+        if inputs.t >= self.at:
+            raise RuntimeError(f"the law broke at t = {inputs.t:.4g} s")
+        return np.zeros(self.nominal.robot.nv)
+
+
+class WrongShapeInStep(RaisesInStep):
+    """A law with a bug: zero volts until ``at`` [s], then one voltage too many."""
+
+    label = "wrong shape in step"
+
+    def voltage(self, inputs, state):
+        return np.zeros(self.nominal.robot.nv + (inputs.t >= self.at))

@@ -93,9 +93,10 @@ def test_a_python_law_returning_the_wrong_sizes_is_named(runs):
         simulate_batch([ClosedLoop(run.plant, Short(), run.trajectory, run.q0)], 0.01, 1e-3)
 
 
-def test_every_failing_run_of_a_batch_is_named(runs):
-    """Two runs whose law raises: the first's exception is raised, with notes naming its run
-    and the other failed run; the compiled run between them does not fail."""
+def test_every_failing_run_of_a_batch_is_named_and_the_others_finish(runs):
+    """Two runs whose law raises (at different times, on two threads, over two chunks): the
+    batch raises RunsFailedError naming both runs, with the first's exception as its cause;
+    the compiled run between them ran to its end, sample for sample as alone."""
 
     class Breaks(lc.OneRunLaw):
         def __init__(self, when: float) -> None:
@@ -111,12 +112,30 @@ def test_every_failing_run_of_a_batch_is_named(runs):
     loops = [ClosedLoop(run.plant, Breaks(0.05), run.trajectory, run.q0, name="first"),
              ClosedLoop(run.plant, run.controller, run.trajectory, run.q0, name="fine"),
              ClosedLoop(run.plant, Breaks(0.1), run.trajectory, run.q0, name="second")]
-    with pytest.raises(lc.FeedbackError, match="broken at 0.05") as info:
-        simulate_batch(loops, 0.2, 1e-3, threads=2)
-    notes = info.value.__notes__
-    assert notes[0] == "in run 0 ('first') of a batch of 3"
-    assert notes[1] == "run 2 ('second') failed too: FeedbackError: broken at 0.1"
-    assert len(notes) == 2
+    with pytest.raises(lc.RunsFailedError) as info:
+        simulate_batch(loops, 0.2, 1e-3, threads=2, chunk_steps=64)
+    error = info.value
+    assert str(error) == ("2 of 3 runs failed (every other run finished): run 0 ('first'): "
+                          "FeedbackError: broken at 0.05; run 2 ('second'): FeedbackError: "
+                          "broken at 0.1")
+    assert isinstance(error.__cause__, lc.FeedbackError)
+    assert error.__cause__.__notes__ == ["in run 0 ('first') of a batch of 3"]
+    assert sorted(error.errors) == [0, 2] and error.results[0] is error.results[2] is None
+    [alone] = simulate_batch([loops[1]], 0.2, 1e-3)
+    assert error.results[1].t[-1] == pytest.approx(0.2)
+    np.testing.assert_array_equal(error.results[1].q, alone.q)
+
+
+def test_a_single_failing_run_raises_its_law_s_own_exception(runs):
+    class Breaks(lc.OneRunLaw):
+        def voltage(self, inputs, state):
+            raise lc.FeedbackError("broken")
+
+    run = runs["nominal"]
+    with pytest.raises(lc.FeedbackError, match="broken") as info:
+        simulate_batch([ClosedLoop(run.plant, Breaks(), run.trajectory, run.q0, name="one")],
+                       0.2, 1e-3)
+    assert info.value.__notes__ == ["in run 0 ('one') of a batch of 1"]
 
 
 def test_python_laws_and_a_shared_plant_on_two_threads_change_no_number(runs):

@@ -436,23 +436,26 @@ def test_resume_skips_a_finished_law_and_a_new_parameter_redoes_it_only(tmp_path
     assert again[LAW]["C_f_mm"] != first[1]["C_f_mm"]
 
 
-def test_a_changed_law_module_is_a_different_study(tmp_path, capsys, monkeypatch):
-    """The study's parameters hold each registered law's module SHA-256: once the law's code
-    changes, the folder refuses to mix the old runs with the new (exit 2, --force to replace)."""
+def test_a_changed_law_module_redoes_that_law_s_runs_only(tmp_path, capsys, monkeypatch):
+    """Each run file of a registered law holds its module's SHA-256: once the law's code
+    changes, its runs are simulated again and the built-in law's run is reused."""
     module = tmp_path / "edited_laws.py"
     module.write_text("from lcp_control.controllers import TaskSpaceController\n\n\n"
                       "def law(nominal, kp, gain=1.0):\n"
                       "    return TaskSpaceController(nominal, kp * gain)\n")
     monkeypatch.syspath_prepend(str(tmp_path))
     out = tmp_path / "out"
-    base = [*SHORT, "--scenarios", "edited_laws:law", "--out", out]
+    base = [*SHORT, "--scenarios", "no-robust", "edited_laws:law", "--out", out]
     assert run_cli(capsys, *base)[0] == 0
-    stored = json.loads((out / "study.json").read_text())
-    assert set(stored["parameters"]["law_sources"]) == {"edited_laws:law"}
+    stored = json.loads((out / "runs" / "edited_laws%3Alaw.json").read_text())
+    sha = stored["controller_parameters"]["law"]["source_sha256"]
+    code, out_text, _ = run_cli(capsys, *base)
+    assert code == 0 and "0 runs simulated, 2 reused" in out_text
     module.write_text(module.read_text() + "# the law's code changed\n")
-    code, _, err = run_cli(capsys, *base)
-    assert code == 2 and "law_sources" in err and "--force" in err
-    assert run_cli(capsys, *base, "--force")[0] == 0
+    code, out_text, _ = run_cli(capsys, *base)
+    assert code == 0 and "1 runs simulated, 1 reused" in out_text
+    again = json.loads((out / "runs" / "edited_laws%3Alaw.json").read_text())
+    assert again["controller_parameters"]["law"]["source_sha256"] != sha
 
 
 def test_plan_of_a_study_checks_the_shared_law_parameters(scara):

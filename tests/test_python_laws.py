@@ -4,6 +4,8 @@ sees, and the errors that name the law, the input or the output."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -311,8 +313,15 @@ def test_wrong_output_shapes_name_the_law_the_output_and_both_shapes():
          r"^long rate: state_rate at t = 0 s has shape \(5, 3\), expected \(5, 2\)"),
     ):
         loops = [_loop(run, law, 1e-7 * k) for k in range(5)]
-        with pytest.raises(lc.LawOutputError, match=message):
+        with pytest.raises(lc.RunsFailedError, match=r"^5 of 5 runs failed .*; and 2 more$"
+                           ) as info:
             simulate_batch(loops, 0.01, SETUP.dt)
+        assert isinstance(info.value.__cause__, lc.LawOutputError)
+        assert re.match(message, str(info.value.__cause__))
+        assert sorted(info.value.errors) == list(range(5))
+        alone = message.replace(r"\(5,", r"\(1,")  # one run: the law's own error, 1 row
+        with pytest.raises(lc.LawOutputError, match=alone):
+            simulate_batch(loops[:1], 0.01, SETUP.dt)
 
 
 def test_a_non_finite_voltage_of_a_one_run_law_stops_that_run_only():

@@ -17,6 +17,9 @@ Output folder::
       study.json     the parameters of the runs in runs/ (Setup without ``terms``)
       runs/<key>.json  one finished run each, written as soon as it completes
       results.csv, results.json, results.png   the study's table, written at the end
+      failures.log   the traceback of every run whose law raised or returned a wrong shape
+                     (then no results files: the study raises LawFailedError, and a rerun
+                     reuses every run in runs/)
 
 Every file is written by :func:`lcp_control.files.write_atomic`, so a killed study leaves only
 whole files; a re-run with the same folder and parameters skips the runs
@@ -32,7 +35,8 @@ Modules, each importing only those listed before it:
 * :mod:`.plan` — the runs and the table they fill (:class:`RunSpec`, :class:`StudyPlan`,
   :func:`plan_study`, :func:`plan_runs`, :func:`plan_monte_carlo`);
 * :mod:`.execution` — simulating runs in engine batches, here, in a process pool or on Dask
-  (:func:`execute`, :func:`simulate_specs`, :func:`simulate_row`);
+  (:func:`execute`, :func:`simulate_specs`, :func:`simulate_row`; a run whose law failed is a
+  :class:`RunFailure`);
 * :mod:`.folder` — the output folder and its lock (:class:`StudyFolder`,
   :func:`study_parameters`, :func:`versions`);
 * :mod:`.results` — the filled table and its CSV (:class:`StudyResult`, :func:`table_rows`,
@@ -45,7 +49,7 @@ Modules, each importing only those listed before it:
 from __future__ import annotations
 
 from .ensemble import START_OFFSETS_M, add_ensembles
-from .execution import DEFAULT_BATCH, chunks, execute, simulate_row, simulate_specs
+from .execution import DEFAULT_BATCH, RunFailure, chunks, execute, simulate_row, simulate_specs
 from .figures import plot_study, write_best_html
 from .folder import StudyFolder, study_parameters, versions
 from .plan import RunSpec, StudyPlan, plan_monte_carlo, plan_runs, plan_study
@@ -56,6 +60,7 @@ from .sizes import parse_sizes
 __all__ = [
     "CSV_COLUMNS",
     "DEFAULT_BATCH",
+    "RunFailure",
     "RunSpec",
     "START_OFFSETS_M",
     "StudyFolder",

@@ -9,23 +9,47 @@ from __future__ import annotations
 import math
 import multiprocessing
 import numbers
+import traceback
 from collections.abc import Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
 
 from .. import montecarlo, sweeps
-from ..engine import ClosedLoop, simulate_batch
-from ..exceptions import ParameterError
+from ..engine import ClosedLoop, check_loop, simulate_batch
+from ..exceptions import LcpError, ParameterError, RunsFailedError
 from ..result import SimulationResult
 from ..robot import Robot
-from ..scenarios import Run, build_run, record
+from ..scenarios import Run, build_run, record, scenario_law
 from .plan import RunSpec, StudyPlan
 
 #: Runs per engine call by default.
 DEFAULT_BATCH = 64
 
 
+@dataclass(frozen=True)
+class RunFailure:
+    """A run of a study that did not finish: its law raised in its step or returned a wrong
+    shape, or its drawn plant was refused. Plain text, so it crosses to and from worker
+    processes whatever the exception was."""
+
+    key: str
+    scenario: str
+    #: The name of the run's law (:func:`lcp_control.scenarios.scenario_law`).
+    law: str
+    #: ``"Type: message"`` of the exception.
+    error: str
+    #: The formatted traceback, notes and causes included.
+    traceback: str
+
+    @classmethod
+    def of(cls, spec: RunSpec, error: BaseException) -> RunFailure:
+        return cls(spec.key, spec.scenario, scenario_law(spec.scenario).name,
+                   f"{type(error).__name__}: {error}",
+                   "".join(traceback.format_exception(error)))
+
+
 def simulate_specs(specs: Sequence[RunSpec], robot: Robot, plan: StudyPlan | None = None,
-                   *, threads: int = 1) -> list[dict]:
+                   *, threads: int = 1) -> list[dict | RunFailure]:
     """Simulate ``specs`` on ``robot`` (the one their setup names) as one batch of the engine
     and return their result rows (see :func:`lcp_control.scenarios.record`), in order.
 
@@ -33,28 +57,50 @@ def simulate_specs(specs: Sequence[RunSpec], robot: Robot, plan: StudyPlan | Non
     controller on the true plant drawn by ``plan.variation`` (:func:`montecarlo.varied_loop`),
     and its row adds ``index`` and ``draws``. A run that diverges is a finished run too: its
     row holds the metrics of the samples before the failure and the message in ``diverged``.
+    A run whose law raised in its step (or returned a wrong shape), or whose drawn plant the
+    engine refuses (:func:`~lcp_control.engine.check_loop`), gives a :class:`RunFailure` in
+    its place; every other run of the batch finishes and gives its row.
     """
     if not specs:
         return []
     built: dict[tuple, Run] = {}
-    loops = [_loop(spec, robot, plan, built) for spec in specs]
+    loops: list = [None] * len(specs)
+    out: list = [None] * len(specs)
+    for k, spec in enumerate(specs):
+        try:
+            loops[k] = _loop(spec, robot, plan, built)
+            check_loop(loops[k][0], spec.setup.duration, spec.setup.dt)
+        except LcpError as exc:  # a drawn plant the engine refuses: this run alone
+            out[k] = RunFailure.of(spec, exc)
     grid = {}  # one engine batch per (duration, dt, record_every): a sweep may change them
     for k, spec in enumerate(specs):
-        grid.setdefault((spec.setup.duration, spec.setup.dt, spec.setup.record_every),
-                        []).append(k)
+        if out[k] is None:
+            grid.setdefault((spec.setup.duration, spec.setup.dt, spec.setup.record_every),
+                            []).append(k)
     results: list = [None] * len(specs)
     for (duration, dt, every), members in grid.items():
-        batch = simulate_batch([loops[k][0] for k in members], duration, dt, threads=threads,
-                               record_every=every)
+        try:
+            batch = simulate_batch([loops[k][0] for k in members], duration, dt,
+                                   threads=threads, record_every=every)
+        except RunsFailedError as exc:
+            batch = exc.results
+            for index, error in exc.errors.items():
+                out[members[index]] = RunFailure.of(specs[members[index]], error)
+        except Exception as exc:  # noqa: BLE001 - a batch of one: the law's own exception
+            if len(members) > 1:
+                raise
+            batch = [None]
+            out[members[0]] = RunFailure.of(specs[members[0]], exc)
         for k, result in zip(members, batch, strict=True):
             results[k] = result
-    rows = []
-    for spec, (_, run, extra), result in zip(specs, loops, results, strict=True):
-        row = record(run, result)
-        row["key"] = spec.key
-        row.update(extra)
-        rows.append(row)
-    return rows
+    for k, spec in enumerate(specs):
+        if out[k] is None:
+            _, run, extra = loops[k]
+            row = record(run, results[k])
+            row["key"] = spec.key
+            row.update(extra)
+            out[k] = row
+    return out
 
 
 def _loop(spec: RunSpec, robot: Robot, plan: StudyPlan | None, built: dict
@@ -91,9 +137,10 @@ def execute(
     scheduler: str | None = None,
     batch: int = DEFAULT_BATCH,
     plan: StudyPlan | None = None,
-) -> Iterator[dict]:
+) -> Iterator[dict | RunFailure]:
     """Simulate ``specs`` on ``robot`` in batches of the engine, yielding each row once its
-    batch finishes (batches in finishing order, rows in batch order).
+    batch finishes (batches in finishing order, rows in batch order), or a
+    :class:`RunFailure` for a run whose law failed (:func:`simulate_specs`).
 
     Args:
         robot: Sent to the workers pickled (0.1 MB for the SCARA, exact: Pinocchio serialises
@@ -128,7 +175,7 @@ def execute(
 
 
 def _execute_dask(groups: Sequence[list[RunSpec]], robot: Robot, plan: StudyPlan | None,
-                  scheduler: str) -> Iterator[dict]:
+                  scheduler: str) -> Iterator[dict | RunFailure]:
     try:
         from distributed import Client
         from distributed import as_completed as dask_completed

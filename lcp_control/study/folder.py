@@ -18,22 +18,22 @@ from filelock import FileLock, Timeout
 
 from .. import __version__, sweeps
 from ..exceptions import StudyFolderError
-from ..files import TEMPORARY_GLOB, write_json
+from ..files import TEMPORARY_GLOB, write_atomic, write_json
 from ..paths import parse_path, path_kind
 from ..scenarios import Setup, scenario_law
 from .plan import StudyPlan
 
-_LOCK, _STUDY, _RUNS = ".lock", "study.json", "runs"
+_LOCK, _STUDY, _RUNS, _FAILURES = ".lock", "study.json", "runs", "failures.log"
 
 
 def study_parameters(setup: Setup, plan: StudyPlan | None = None) -> dict:
     """What must match for runs to be reused: the setup without ``terms`` (sizes vary per run)
     and without ``law_parameters`` (each run's file name says those its law receives:
     :attr:`RunSpec.key`), for a CSV or function path its description with the content's
-    SHA-256, for each registered law of the study the SHA-256 of its module's source (a law
-    whose code changed is a different law), and for a Monte-Carlo study the spreads and the
-    seed of the draws (not their number: a larger N reuses the plants already run), as it
-    reads back from JSON."""
+    SHA-256, and for a Monte-Carlo study the spreads and the seed of the draws (not their
+    number: a larger N reuses the plants already run), as it reads back from JSON. A
+    registered law's module SHA-256 is in each of its run files instead
+    (:func:`reusable`): a law whose code changed redoes its own runs and reuses every other."""
     params = setup.to_dict()
     params.pop("terms")
     params.pop("law_parameters")
@@ -42,14 +42,20 @@ def study_parameters(setup: Setup, plan: StudyPlan | None = None) -> dict:
     if path_kind(setup.path) in ("csv", "function"):
         # the text names a file or a module: its content must match too
         params["path_content"] = parse_path(setup.path).describe()
-    if plan is not None:
-        laws = {law.name: law.describe({})["source_sha256"]
-                for law in map(scenario_law, plan.scenarios) if not law.built_in}
-        if laws:
-            params["law_sources"] = laws
     if plan is not None and plan.variation is not None:
         params["monte_carlo"] = {"vary": plan.variation.to_dict(), "seed": plan.draw_seed}
     return json.loads(json.dumps(params))
+
+
+def reusable(row: dict, scenario: str) -> bool:
+    """Whether a finished run's row may stand for a run of ``scenario`` now: always for a
+    built-in law; for a registered law, when the SHA-256 of its module's source is the one its
+    row was simulated with (a law whose code changed is a different law)."""
+    law = scenario_law(scenario)
+    if law.built_in:
+        return True
+    stored = (row.get("controller_parameters") or {}).get("law") or {}
+    return stored.get("source_sha256") == law.describe({})["source_sha256"]
 
 
 def versions() -> dict[str, str]:
@@ -149,6 +155,18 @@ class StudyFolder:
             if row is not None and row.get("key") == path.stem:
                 rows[path.stem] = row
         return rows
+
+    def write_failures(self, failures) -> Path:
+        """Write every failed run's key, law and traceback (each a
+        :class:`~lcp_control.study.execution.RunFailure`) to ``failures.log``; return its
+        path."""
+        text = "".join(f"=== run {f.key!r}, law {f.law!r}: {f.error}\n{f.traceback}\n"
+                       for f in failures)
+        return write_atomic(self.path / _FAILURES, text)
+
+    def clear_failures(self) -> None:
+        """Remove the ``failures.log`` of an earlier study (this one had none)."""
+        (self.path / _FAILURES).unlink(missing_ok=True)
 
     def save_run(self, row: dict) -> Path:
         """Write a finished run's row to ``runs/<key>.json`` (atomically); return the path."""

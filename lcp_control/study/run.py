@@ -7,13 +7,14 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from ..exceptions import ParameterError
+from ..exceptions import LawFailedError, ParameterError
 from ..files import write_atomic, write_figure, write_json
+from ..scenarios import scenario_law
 from .ensemble import add_ensembles
-from .execution import DEFAULT_BATCH, execute
+from .execution import DEFAULT_BATCH, RunFailure, execute
 from .figures import results_figure
-from .folder import StudyFolder
-from .plan import StudyPlan
+from .folder import StudyFolder, reusable
+from .plan import RunSpec, StudyPlan
 from .results import StudyResult, table_rows
 
 
@@ -31,13 +32,19 @@ def run_study(
 ) -> StudyResult:
     """Run the plan's missing runs into ``out`` and write its results files.
 
+    A run whose law raised in its step or returned a wrong shape stops that run alone: every
+    other run is written to ``runs/`` as it finishes (a rerun reuses them), each failed run's
+    traceback goes to ``failures.log`` in ``out``, and :class:`~lcp_control.exceptions.
+    LawFailedError` is raised, one line per failed law, instead of writing the results files.
+
     Args:
         plan: From :func:`~lcp_control.study.plan_study`, :func:`~lcp_control.study.plan_runs`
             or :func:`~lcp_control.study.plan_monte_carlo`.
         out: Output folder (created).
         jobs, scheduler, batch: Where the runs go and how many per engine call (see
             :func:`execute`); results do not depend on them.
-        force: Redo every run, and replace runs of other parameters.
+        force: Redo every run, and replace runs of other parameters. (A registered law
+            whose module changed redoes its own runs without it: :func:`.folder.reusable`.)
         progress: Called as ``progress(done, total, row)`` once before the first run (``row``
             None, ``done`` the runs found finished) and then after each run, once its file is
             in ``runs/`` (so a callback sees ``done`` whole run files there, the lock held).
@@ -54,18 +61,27 @@ def run_study(
         folder.claim(plan.setup, force=force, plan=plan)
         finished = folder.finished()
         wanted = plan.runs
-        missing = [spec for spec in wanted if spec.key not in finished]
-        runs = {spec.key: finished[spec.key] for spec in wanted if spec.key in finished}
+        runs = {spec.key: finished[spec.key] for spec in wanted
+                if spec.key in finished and reusable(finished[spec.key], spec.scenario)}
+        missing = [spec for spec in wanted if spec.key not in runs]
         done = len(runs)
         if progress:
             progress(done, len(wanted), None)
+        failures: list[RunFailure] = []
         for row in execute(missing, plan.robot, jobs=jobs, scheduler=scheduler, batch=batch,
                            plan=plan):
+            if isinstance(row, RunFailure):
+                failures.append(row)
+                continue
             folder.save_run(row)
             runs[row["key"]] = row
             done += 1
             if progress:
                 progress(done, len(wanted), row)
+        if failures:
+            raise _failed(failures, wanted, len(runs), folder.write_failures(failures),
+                          folder.runs_dir)
+        folder.clear_failures()
         result = StudyResult(plan, table_rows(plan, runs), simulated=len(missing),
                              reused=len(wanted) - len(missing))
         if ensemble:
@@ -84,3 +100,20 @@ def write_results(result: StudyResult, out: Path, command: Sequence[str] | None 
     if result.plan.variation is not None:
         write_atomic(out / "statistics.csv", result.statistics_csv())
     write_figure(out / "results.png", results_figure(result), dpi=120)
+
+
+def _failed(failures: Sequence[RunFailure], wanted: Sequence[RunSpec], written: int,
+            log: Path, runs_dir: Path) -> LawFailedError:
+    """One line per failed law: its first failed run (in the plan's order) and its error, how
+    many of its runs failed, where the finished runs and the tracebacks are."""
+    order = {spec.key: k for k, spec in enumerate(wanted)}
+    by_law: dict[str, list[RunFailure]] = {}
+    for failure in sorted(failures, key=lambda f: order[f.key]):
+        by_law.setdefault(failure.law, []).append(failure)
+    lines = []
+    for law, failed in by_law.items():
+        runs = sum(1 for spec in wanted if scenario_law(spec.scenario).name == law)
+        lines.append(f"law {law!r} failed in run {failed[0].key!r}: {failed[0].error} "
+                     f"({len(failed)} of its {runs} runs failed; the {written} finished runs "
+                     f"are in {runs_dir}, the tracebacks in {log})")
+    return LawFailedError("\n".join(lines), list(failures))
