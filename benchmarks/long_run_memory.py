@@ -27,7 +27,7 @@ from lcp_control import ParameterError
 from lcp_control.engine import CHUNK_STEPS, memory_estimate
 from lcp_control.scenarios import Setup, build_run
 
-ARRAYS = ("t", "q", "q_dot", "current", "voltage_command", "coefficients", "bound",
+ARRAYS = ("t", "q", "q_dot", "current", "voltage_command", "law_state", "bound",
           "robust_voltage", "near_singular", "x", "xd", "xd_dot")
 
 

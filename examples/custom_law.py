@@ -105,6 +105,8 @@ class LegendreLaw(RobustLaw):
     """
 
     label = "Legendre (public API)"
+    #: P̂ [V], as the compiled law names it: ``result.coefficients``, ``max_abs_coefficient_V``
+    state = lc.controllers.LawState("coefficients", "V", component="coefficient")
 
     def __init__(self, nominal: lc.NominalModel, kp=20.0, *, basis, gamma: float,
                  lam: float = 1e-4, beta: float = 0.0, initial_scale: float = 0.01,

@@ -25,6 +25,7 @@ import pinocchio as pin
 
 from .controllers import BatchOutput, NominalModel, PythonLaw
 from .exceptions import ParameterError
+from .result import LawState
 from .validation import check_number, check_whole
 
 _NAN = float("nan")
@@ -87,6 +88,8 @@ class FunctionApproximationLaw(PythonLaw):
     feedback = ("x", "q")
     provided = ("mu", "rate_command")
     label = "function approximation (Fourier)"
+    #: Ŵ [V], one weight per term and joint.
+    state = LawState("weights", "V", component="weight")
 
     def __init__(self, nominal: NominalModel, kp=20.0, *, fourier_terms: int = 11,
                  fundamental_period: float = 5.0, gamma: float = 3e4,
@@ -236,6 +239,8 @@ class ComputedTorqueLaw(PythonLaw):
     feedback = ("x", "q", "q_dot", "i")
     provided = ("rate_command",)
     label = "computed torque + PI current"
+    #: ζ = ∫(I_ref − I_a) dt [A·s], per joint.
+    state = LawState("current_integral", "A_s")
 
     def __init__(self, nominal: NominalModel, kp=20.0, *, speed_gain: float = 100.0,
                  current_kp: float = 0.8, current_ki: float = 100.0,

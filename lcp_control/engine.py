@@ -288,7 +288,7 @@ class _RunRecord:
         rows = steps // record_every + 1
         self.kept = {
             "t": np.empty(rows), "q": np.empty((rows, nq)), "q_dot": np.empty((rows, nv)),
-            "current": np.empty((rows, nv)), "coefficients": np.empty((rows, m)),
+            "current": np.empty((rows, nv)), "law_state": np.empty((rows, m)),
             "voltage_command": np.empty((rows, nv)), "x": np.empty((rows, 3)),
             "xd": np.empty((rows, 3)), "xd_dot": np.empty((rows, 3)), "bound": np.empty(rows),
             "robust_voltage": np.empty(rows), "near_singular": np.zeros(rows, dtype=bool),
@@ -297,7 +297,8 @@ class _RunRecord:
         self.n_kept = 0
         times = t0 + dt * np.array([0.0, steps])
         settled = times[0] + (1.0 - metrics.SETTLED_FRACTION) * (times[-1] - times[0])
-        self.metrics = metrics.RunMetrics(settled, plant.v_max)
+        self.metrics = metrics.RunMetrics(settled, plant.v_max,
+                                          state_key=controller.state.max_key)
         self.noise = sensing_model.NoiseStreams(loop.sensing)
         self.measured: dict[str, list[np.ndarray]] = {}
         self.t_sample: list[np.ndarray] = []
@@ -320,7 +321,7 @@ class _RunRecord:
         loop.controller.prepare(ticks)
         n, nq, nv, m = end - begin + 1, plant.nq, plant.nv, self.m
         axes = robot.task_index
-        self.buffers = {
+        self.buffers = {  # the engine's names (csrc/spec.cpp): the law's state is "coefficients"
             "q": np.empty((n, nq)), "q_dot": np.empty((n, nv)), "current": np.empty((n, nv)),
             "coefficients": np.empty((n, m)), "voltage_command": np.empty((n, nv)),
             "x": np.empty((n, 3)), "bound": np.empty(n), "robust_voltage": np.empty(n),
@@ -351,14 +352,14 @@ class _RunRecord:
         error = metrics.error_norm(xd[:, axes], b["x"][cut][:, axes])
         self.metrics.update(t, error, b["voltage_command"][cut],
                             near_singular=b["near_singular"][cut],
-                            coefficients=b["coefficients"][cut], bound=b["bound"][cut],
+                            law_state=b["coefficients"][cut], bound=b["bound"][cut],
                             robust_voltage=b["robust_voltage"][cut])
         keep = np.flatnonzero(k % self.every == 0)
         dest = slice(self.n_kept, self.n_kept + keep.size)
         self.kept["t"][dest] = t[keep]
         self.kept["xd"][dest], self.kept["xd_dot"][dest] = xd[keep], xd_dot[keep]
         for name, buffer in b.items():
-            self.kept[name][dest] = buffer[keep]
+            self.kept["law_state" if name == "coefficients" else name][dest] = buffer[keep]
         self.n_kept += keep.size
         self._take_measured(begin, rows)
         if kind != 0 or end == self.steps:
@@ -390,7 +391,7 @@ class _RunRecord:
             feedback=tuple(loop.controller.feedback), controller=loop.controller.describe(),
             task_axes=loop.plant.robot.task_axes.copy(), wall_time=wall, diverged=self.failure,
             measured=measured, t_sample=t_sample, sensing=_sensing_parameters(loop),
-            record_every=self.every,
+            record_every=self.every, law_state_kind=loop.controller.state,
             totals={"metrics": self.metrics.summary(),
                     "span_s": self.metrics.t_last - self.metrics.t_first
                     if self.metrics.samples else 0.0},

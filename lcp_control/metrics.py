@@ -20,7 +20,9 @@ when the run records only every ``record_every``-th sample). With X̃ = X_d − 
   (so only when every sample is recorded; None otherwise)  [V]
 * ``saturation_fraction``: per joint, the fraction of samples whose |command| > v_max  [1]
 * ``near_singular_fraction``: the fraction of samples where σ_min(Ĵ) < the threshold  [1]
-* ``max_abs_coefficient_V`` = max |P̂_i| over the run (P̂ weighs a dimensionless basis)  [V]
+* ``max_abs_<component>_<unit>`` = max |entry| of the law's state over the run, named by the
+  law (:class:`~lcp_control.result.LawState`): ``max_abs_coefficient_V`` = max |P̂_i| for the
+  Legendre law (P̂ weighs a dimensionless basis) [V], ``max_abs_state_1`` by default [1]
 * ``max_bound_V`` = max |η̂| or |η| the robust term used; ``max_robust_voltage_V`` = max ‖u_r‖;
   ``max_robust_to_bound_ratio`` = max ‖u_r‖ / |η| (None without a robust term)  [V], [V], [1]
 """
@@ -77,9 +79,11 @@ class RunMetrics:
     Args:
         settled_from: Start of the ``final_error_mm`` window [s] (the planned run's last 20 %).
         v_max: The drives' voltage limits [V] (nv).
+        state_key: The key of the law state's largest magnitude (``LawState.max_key``).
     """
 
-    def __init__(self, settled_from: float, v_max: np.ndarray) -> None:
+    def __init__(self, settled_from: float, v_max: np.ndarray, *, state_key: str) -> None:
+        self.state_key = state_key
         self.settled_from = float(settled_from)
         self.v_max = np.asarray(v_max, dtype=float)
         nv = self.v_max.size
@@ -87,17 +91,18 @@ class RunMetrics:
         self.t_first = self.t_last = np.nan
         self.ise = self.iae = self.voltage_squares = self.variation = 0.0
         self.final = -np.inf
-        self.max_voltage = self.max_command = self.max_coefficient = 0.0
+        self.max_voltage = self.max_command = self.max_state = 0.0
         self.max_bound = self.max_robust = self.max_ratio = -np.inf
         self.saturated = np.zeros(nv)
         self.singular = 0
         self._last: tuple[float, float, np.ndarray] | None = None  # t, e, v of the last sample
 
     def update(self, t: np.ndarray, error: np.ndarray, command: np.ndarray, *,
-               near_singular: np.ndarray, coefficients: np.ndarray, bound: np.ndarray,
+               near_singular: np.ndarray, law_state: np.ndarray, bound: np.ndarray,
                robust_voltage: np.ndarray) -> None:
         """Add the samples of one chunk: times [s], e [m], commanded voltage [V] (n × nv), and
-        the law's diagnostics (n,), P̂ (n × m), η [V] (n,), ‖u_r‖ [V] (n,)."""
+        the law's diagnostics (n,), its state (n × m; P̂ [V] for the Legendre law), η [V] (n,),
+        ‖u_r‖ [V] (n,)."""
         n = len(t)
         if n == 0:
             return
@@ -120,8 +125,8 @@ class RunMetrics:
         if voltage.size:
             self.max_voltage = max(self.max_voltage, float(np.max(np.abs(voltage))))
             self.max_command = max(self.max_command, float(np.max(np.abs(command))))
-        if coefficients.size:
-            self.max_coefficient = max(self.max_coefficient, float(np.max(np.abs(coefficients))))
+        if law_state.size:
+            self.max_state = max(self.max_state, float(np.max(np.abs(law_state))))
         self.saturated += np.sum(np.abs(command) > self.v_max, axis=0)
         self.singular += int(np.sum(near_singular))
         self.max_bound = max(self.max_bound, _max_finite(np.abs(bound)))
@@ -154,7 +159,7 @@ class RunMetrics:
             "saturation_fraction": (self.saturated / self.samples).tolist()
             if self.samples else [0.0] * nv,
             "near_singular_fraction": self.singular / self.samples if self.samples else 0.0,
-            "max_abs_coefficient_V": self.max_coefficient,
+            self.state_key: self.max_state,
             "max_bound_V": _finite_or_none(self.max_bound),
             "max_robust_voltage_V": _finite_or_none(self.max_robust),
             "max_robust_to_bound_ratio": _finite_or_none(self.max_ratio),

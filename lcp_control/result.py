@@ -2,11 +2,54 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from . import metrics
+from .exceptions import ParameterError
+from .units import unit_of
+
+
+@dataclass(frozen=True)
+class LawState:
+    """What a law's continuous state is called in its results, and its unit.
+
+    A law declares it (:attr:`~lcp_control.controllers.Controller.state`); the result records
+    the state as ``result.<name>`` (also ``result.law_state``) and reports its largest
+    magnitude as :attr:`max_key`, ``max_abs_<component>_<unit>``.
+
+    Attributes:
+        name: The result's array of the state, (N, m): ``coefficients`` for the Legendre
+            law's P̂; by default ``state``.
+        unit: The state's unit as a result-key suffix (:mod:`lcp_control.units`): ``V``,
+            ``m_per_s``, ``rad_per_s``, ``A_s``, ...; ``1`` (the default) for a unitless state.
+        component: What one entry is called in :attr:`max_key` (default: ``name``):
+            ``coefficient`` for the Legendre law.
+    """
+
+    name: str = "state"
+    unit: str = "1"
+    component: str | None = None
+
+    def __post_init__(self) -> None:
+        for what, value in (("name", self.name), ("component", self.component)):
+            if value is not None and not (isinstance(value, str) and value.isidentifier()):
+                raise ParameterError(f"LawState {what}={value!r}: expected a Python identifier")
+        taken = {f.name for f in dataclasses.fields(SimulationResult)} | set(dir(SimulationResult))
+        if self.name in taken:
+            raise ParameterError(f"LawState name={self.name!r} is already an attribute of "
+                                 f"SimulationResult: choose another")
+        if not isinstance(self.unit, str) or unit_of(self.max_key) != self.unit:
+            raise ParameterError(
+                f"LawState unit={self.unit!r}: expected a result-key unit of "
+                f"lcp_control.units.SUFFIXES (without the underscore; '1' for unitless)")
+
+    @property
+    def max_key(self) -> str:
+        """The metric key of the state's largest magnitude, ``max_abs_<component>_<unit>``."""
+        return f"max_abs_{self.component or self.name}_{self.unit}"
 
 
 @dataclass
@@ -18,7 +61,9 @@ class SimulationResult:
         voltage_command [V] (N, nv) as the controller asked; voltage [V] (N, nv) as applied
         after saturation; x, xd, xd_dot [m, m/s] (N, 3) tip position, desired position and
         velocity in the world frame (all three axes; ``task_axes`` says which are controlled);
-        coefficients P̂ (N, m) (empty for controllers without state); bound [V] (N,) the η̂ or η
+        law_state (N, m) the law's continuous state (empty for controllers without one), also
+        under the name the law declares (``law_state_kind``, a :class:`LawState`:
+        ``coefficients`` P̂ [V] for the Legendre law); bound [V] (N,) the η̂ or η
         the robust term used (NaN without one); robust_voltage [V] (N,) ‖u_r‖, at most |η|: it
         reaches |η| only outside the boundary layer, |η|‖μ‖ ≫ λe^{−βt}; near_singular (N,) bool.
     Other attributes: ``dt``, ``wall_time`` [s] of the integration loop (a batch's share per
@@ -42,7 +87,7 @@ class SimulationResult:
     q_dot: np.ndarray
     current: np.ndarray
     voltage_command: np.ndarray
-    coefficients: np.ndarray
+    law_state: np.ndarray
     bound: np.ndarray
     robust_voltage: np.ndarray
     near_singular: np.ndarray
@@ -64,11 +109,21 @@ class SimulationResult:
     sensing: dict | None = None
     record_every: int = 1
     totals: dict | None = None
+    #: What the law calls its state and its unit (the keys of ``law_state``).
+    law_state_kind: LawState = field(default_factory=LawState)
     voltage: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
         # the voltage the drives delivered: the command clipped to ±v_max
         self.voltage = np.clip(self.voltage_command, -self.v_max, self.v_max)
+
+    def __getattr__(self, name: str):
+        # only reached for a missing attribute: the law state under the name its law declared
+        kind = self.__dict__.get("law_state_kind")
+        if kind is not None and name == kind.name:
+            return self.__dict__["law_state"]
+        where = f" (this run's law state is {kind.name!r}, also law_state)" if kind else ""
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}{where}")
 
     # --- summaries ------------------------------------------------------------------------------
     @property
@@ -98,9 +153,10 @@ class SimulationResult:
         else:
             t = self.t
             settled = t[0] + (1.0 - metrics.SETTLED_FRACTION) * (t[-1] - t[0]) if len(t) else 0.0
-            running = metrics.RunMetrics(settled, self.v_max)
+            running = metrics.RunMetrics(settled, self.v_max,
+                                         state_key=self.law_state_kind.max_key)
             running.update(t, self.error, self.voltage_command, near_singular=self.near_singular,
-                           coefficients=self.coefficients, bound=self.bound,
+                           law_state=self.law_state, bound=self.bound,
                            robust_voltage=self.robust_voltage)
             out = running.summary()
         out["voltage_hf_rms_V"] = (metrics.voltage_hf_rms(self.t, self.voltage)

@@ -1,10 +1,11 @@
 """The unit of every number in a result file.
 
 A result key that ends in a unit suffix is in that unit: ``_mm``, ``_m``, ``_m2s`` (m²·s),
-``_ms`` (m·s), ``_V``, ``_V_per_s``, ``_s``, ``_Hz``, ``_A``, ``_rad``, ``_kg``; ``_fraction``
-and ``_ratio`` are dimensionless. The inputs a file repeats (the ``Setup`` fields, a
-controller's and a sensor's parameters) keep their Python names; their units are
-:data:`UNITS`, written into every ``results.json`` and ``summary.json`` as ``"units"``.
+``_ms`` (m·s), ``_V``, ``_V_per_s``, ``_m_per_s``, ``_rad_per_s``, ``_A_s`` (A·s), ``_s``,
+``_Hz``, ``_A``, ``_rad``, ``_kg``; ``_fraction``, ``_ratio`` and ``_1`` are dimensionless
+(``_1`` for a law's unitless state, ``max_abs_state_1``). The inputs a file repeats (the
+``Setup`` fields, a controller's and a sensor's parameters) keep their Python names; their
+units are :data:`UNITS`, written into every ``results.json`` and ``summary.json`` as ``"units"``.
 
 In the SI units of this toolkit: Ĵ maps q̇ [rad/s] to Ẋ [m/s], so Ĵ is in m/rad (m/m on a
 prismatic joint); K̂_r = K̂_b r̂⁻¹ is in V·s/rad; μ = X̃ᵀĴK̂_r⁻¹ of eq. (15) in m²/(V·s); P̂ and
@@ -17,8 +18,8 @@ A leaf module: it imports nothing.
 from __future__ import annotations
 
 #: Unit suffixes of result keys, longest first (a key ends in one of them or is in UNITS).
-SUFFIXES = ("_V_per_s", "_m2s", "_fraction", "_ratio", "_mm", "_ms", "_Hz", "_rad", "_kg",
-            "_m", "_V", "_s", "_A")
+SUFFIXES = ("_rad_per_s", "_V_per_s", "_m_per_s", "_m2s", "_fraction", "_ratio", "_A_s",
+            "_mm", "_ms", "_Hz", "_rad", "_kg", "_m", "_V", "_s", "_A", "_1")
 
 _SIGNAL = "the measured signal's: m for x, rad (m on a prismatic joint) for q, A for i"
 _COUNT = "1 (a count)"
@@ -115,8 +116,9 @@ def unit_of(key: str, within: tuple[str, ...] = ()) -> str | None:
 def units_table() -> dict:
     """The ``"units"`` entry of a result file: the suffix rule and :data:`UNITS`."""
     return {
-        "rule": "a key ending in " + ", ".join(SUFFIXES) + " is in that unit (fraction and "
-                "ratio: dimensionless; m2s: m²·s; ms: m·s), and so is every number under it "
+        "rule": "a key ending in " + ", ".join(SUFFIXES) + " is in that unit (fraction, "
+                "ratio and 1: dimensionless; m2s: m²·s; ms: m·s; A_s: A·s), and so is every "
+                "number under it "
                 "(a median of C_f_mm is in mm); every other number's unit is here",
         "keys": dict(UNITS),
         "within": {outer: dict(keys) for outer, keys in WITHIN.items()},

@@ -46,6 +46,7 @@ class Reading(lc.OneRunLaw):
         self.inner = inner  # first: __getattr__ below reads it
         super().__init__()
         self.feedback = tuple(inner.feedback)
+        self.state = inner.state  # its results name the state as the inner law does
         self.read: set[str] = set()
 
     @property

@@ -202,7 +202,9 @@ def test_paper_relations_on_the_full_study(tmp_path):
             assert row["saturation_fraction"] == [0.0, 0.0, 0.0]  # no command beyond ±40 V
             spread = row["ensemble"]["C_f_mm"]
             assert spread["max"] - spread["min"] <= 5e-5  # the printed digits hold
-        assert row["max_abs_coefficient_V"] < 100.0
+        # P̂ [V] of the Legendre laws; the laws without a state report an empty one, unitless
+        key = "max_abs_coefficient_V" if row["uses_basis"] else "max_abs_state_1"
+        assert row[key] < 100.0 and (row["uses_basis"] or row[key] == 0.0)
 
 
 def test_initial_configuration_outside_limits_is_refused(scara_plant):

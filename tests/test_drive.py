@@ -487,7 +487,7 @@ def test_rigid_runs_are_unchanged_by_the_energy_states_and_a_zero_drive():
     for changes in ({"energy_balance": True}, {"friction_coulomb": 0.0, "backlash": 0.0}):
         other = scenarios.build_run(scenarios.Setup(duration=0.5, **changes),
                                     "uncertain").simulate()
-        for name in ("q", "q_dot", "current", "voltage_command", "coefficients"):
+        for name in ("q", "q_dot", "current", "voltage_command", "law_state"):
             np.testing.assert_array_equal(getattr(other, name), getattr(base, name))
 
 

@@ -13,7 +13,7 @@ from lcp_control.engine import ClosedLoop, simulate_batch
 from lcp_control.linalg import damped_solve
 from lcp_control.variations import VariationSpec, perturbed_motors, perturbed_robot
 
-ARRAYS = ("q", "q_dot", "current", "voltage_command", "coefficients", "x", "bound",
+ARRAYS = ("q", "q_dot", "current", "voltage_command", "law_state", "x", "bound",
           "robust_voltage", "near_singular")
 
 

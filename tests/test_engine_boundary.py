@@ -188,7 +188,7 @@ def test_the_memory_estimate_covers_what_a_run_records(runs):
         run = runs[name]
         result = run.simulate()
         held = sum(np.asarray(getattr(result, k)).nbytes for k in (
-            "t", "q", "q_dot", "current", "voltage_command", "coefficients", "bound",
+            "t", "q", "q_dot", "current", "voltage_command", "law_state", "bound",
             "robust_voltage", "near_singular", "x", "xd", "xd_dot"))
         estimate = memory_estimate(run.loop(), int(round(SHORT.duration / SHORT.dt)))
         assert 2 * held <= estimate <= 4 * held

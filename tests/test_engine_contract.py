@@ -33,7 +33,7 @@ Q_REF = np.array([0.4, 0.7, 0.15])
 def _final_state(result: lc.SimulationResult) -> np.ndarray:
     """(q, q̇, I_a, controller state) at the last sample, as one vector."""
     return np.concatenate([result.q[-1], result.q_dot[-1], result.current[-1],
-                           result.coefficients[-1]])
+                           result.law_state[-1]])
 
 
 def _halving_ratios(errors: list[float]) -> list[float]:
@@ -132,7 +132,7 @@ def test_a_built_in_law_at_a_prepared_time_gives_the_recorded_command(monkeypatc
             inputs.t = float(result.t[k])
             inputs.xd, inputs.xd_dot = result.xd[k, axes], result.xd_dot[k, axes]
             inputs.x, inputs.q = result.x[k, axes], result.q[k]
-            out = law.voltage(inputs, result.coefficients[k])
+            out = law.voltage(inputs, result.law_state[k])
             np.testing.assert_array_equal(out.voltage, result.voltage_command[k])
             assert out.state_rate.shape == (law.state_size,)
         monkeypatch.undo()

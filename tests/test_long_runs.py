@@ -10,7 +10,7 @@ import lcp_control as lc
 from lcp_control import scenarios
 from lcp_control.engine import CHUNK_STEPS, ClosedLoop, memory_estimate, simulate_batch
 
-ARRAYS = ("t", "q", "q_dot", "current", "voltage_command", "coefficients", "bound",
+ARRAYS = ("t", "q", "q_dot", "current", "voltage_command", "law_state", "bound",
           "robust_voltage", "near_singular", "x", "xd", "xd_dot")
 SHORT = scenarios.Setup(duration=0.6)
 

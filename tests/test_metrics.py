@@ -11,13 +11,13 @@ from lcp_control.metrics import RunMetrics
 def _metrics(t, error, command, v_max, *, chunks=1, settled_from=None, bound=None):
     n = len(t)
     running = RunMetrics(t[0] + 0.8 * (t[-1] - t[0]) if settled_from is None else settled_from,
-                         v_max)
+                         v_max, state_key="max_abs_coefficient_V")
     bound = np.full(n, np.nan) if bound is None else bound
     robust = np.abs(bound) * 0.5
     coefficients = np.outer(np.sin(t), [1.0, -3.0])
     for part in np.array_split(np.arange(n), chunks):
         running.update(t[part], error[part], command[part],
-                       near_singular=(t[part] > 0.5 * t[-1]), coefficients=coefficients[part],
+                       near_singular=(t[part] > 0.5 * t[-1]), law_state=coefficients[part],
                        bound=bound[part], robust_voltage=robust[part])
     return running.summary()
 

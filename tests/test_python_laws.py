@@ -16,7 +16,7 @@ from lcp_control.time_grid import tick_times
 
 SETUP = Setup(duration=0.5)
 STEPS = int(round(SETUP.duration / SETUP.dt))  # 250
-ARRAYS = ("q", "q_dot", "current", "voltage_command", "coefficients", "x")
+ARRAYS = ("q", "q_dot", "current", "voltage_command", "law_state", "x")
 
 
 class RateCommandLaw(lc.PythonLaw):

@@ -45,7 +45,7 @@ def test_exact_sensors_through_the_chains_give_todays_run(scenario):
     loop.sensing = sensing
     [chained] = lc.engine.simulate_batch([loop], SHORT["duration"], SHORT["dt"])
     assert chained.measured is not None
-    for name in ("q", "voltage_command", "coefficients", "current"):
+    for name in ("q", "voltage_command", "law_state", "current"):
         np.testing.assert_array_equal(getattr(chained, name), getattr(plain, name))
     assert chained.metrics()["C_f_mm"] == pytest.approx(plain.metrics()["C_f_mm"], rel=1e-9)
 
@@ -192,7 +192,7 @@ def _law_at_samples(run: scenarios.Run, result: lc.SimulationResult
     controller, every = run.controller, _every(result)
     volts, rates = [], []
     for s in range(len(result.t_sample)):
-        out = controller.voltage(_inputs(controller, result, s), result.coefficients[s * every])
+        out = controller.voltage(_inputs(controller, result, s), result.law_state[s * every])
         volts.append(out.voltage)
         rates.append(out.state_rate)
     return np.array(volts), np.array(rates)

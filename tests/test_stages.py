@@ -215,7 +215,7 @@ def test_build_run_is_the_composition_of_the_stages(scara, scenario, setup):
     assert run.disturbance_norm == composed.disturbance_norm
     assert run.controller.describe() == controller.describe()
     built, stacked = run.simulate(), composed.simulate()
-    for name in ("q", "q_dot", "current", "voltage_command", "x", "xd", "coefficients"):
+    for name in ("q", "q_dot", "current", "voltage_command", "x", "xd", "law_state"):
         np.testing.assert_allclose(getattr(built, name), getattr(stacked, name), rtol=0,
                                    atol=1e-15, err_msg=name)
     assert np.ptp(built.voltage_command) > 0  # the loop ran

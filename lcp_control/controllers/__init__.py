@@ -3,6 +3,7 @@ the bases of laws written in Python."""
 
 from __future__ import annotations
 
+from ..result import LawState
 from .controller import FEEDBACK_SIGNALS, PROVIDED_INPUTS, Controller, Inputs, LawOutput
 from .conventional import ConventionalRobustController
 from .legendre import LegendreRobustController
@@ -19,6 +20,7 @@ __all__ = [
     "Controller",
     "Inputs",
     "LawOutput",
+    "LawState",
     "LegendreRobustController",
     "NominalModel",
     "OneRunLaw",

@@ -32,7 +32,11 @@ rate_command Ĵ⁻¹(Ẋ_d + K_p X̃), the shared damped solve of eq. (9)      n
 ============ ========================================================= =================
 
 A controller may carry a continuous state (the Legendre law's coefficients P̂); the engine
-integrates it with the plant, from the rate the controller returns.
+integrates it with the plant, from the rate the controller returns. The controller declares
+what the state is called and its unit (``state``, a :class:`~lcp_control.result.LawState`;
+default ``state``, unitless), and its results use them: ``result.coefficients`` and
+``max_abs_coefficient_V`` for the Legendre law's P̂ [V], ``result.state`` and
+``max_abs_state_1`` by default.
 
 The built-in laws are compiled (:mod:`lcp_control.engine`). A law of one's own is written in
 Python on :class:`~lcp_control.controllers.python_law.PythonLaw` (arrays over the runs of a
@@ -49,6 +53,7 @@ import numpy as np
 
 from .. import _engine
 from ..exceptions import FeedbackError, ParameterError
+from ..result import LawState
 
 FEEDBACK_SIGNALS = ("x", "q", "x_dot", "q_dot", "i", "di")
 #: Inputs the engine computes for a Python law that declares them (the extension's table).
@@ -129,7 +134,8 @@ class Controller(ABC):
 
     Subclasses set ``feedback`` (names from :data:`FEEDBACK_SIGNALS`) and, for a Python law,
     ``provided`` (names from :data:`PROVIDED_INPUTS`), and implement :meth:`law`. Controllers
-    with a continuous state also override ``state_size`` and :meth:`initial_state`.
+    with a continuous state also override ``state_size`` and :meth:`initial_state`, and say
+    what the state is in ``state`` (its name and unit in the results).
     """
 
     #: Feedback signals this controller reads.
@@ -138,6 +144,8 @@ class Controller(ABC):
     provided: tuple[str, ...] = ()
     #: Human-readable name used in tables.
     label: str = "controller"
+    #: The name and unit of the controller's continuous state in its results.
+    state: LawState = LawState()
 
     def __init_subclass__(cls, **kwargs) -> None:
         super().__init_subclass__(**kwargs)
@@ -148,6 +156,10 @@ class Controller(ABC):
                     f"{cls.__name__}.{attribute} names unknown inputs {sorted(unknown)}; "
                     f"available: {list(known)}"
                 )
+        if not isinstance(cls.state, LawState):
+            raise ParameterError(f"{cls.__name__}.state is a {type(cls.state).__name__}: "
+                                 f"expected a LawState(name, unit), e.g. LawState('integral', "
+                                 f"'m_per_s')")
         if cls.provided and not {"x", "q"} <= set(cls.feedback):
             raise ParameterError(
                 f"{cls.__name__}.provided = {cls.provided} is computed from X and q: add 'x' "

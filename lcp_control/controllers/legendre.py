@@ -21,6 +21,7 @@ import numpy as np
 from .. import _engine
 from ..bases import Basis
 from ..exceptions import ParameterError
+from ..result import LawState
 from ..validation import check_number
 from .controller import LAW_SERIES
 from .nominal import NominalModel
@@ -49,6 +50,8 @@ class LegendreRobustController(TaskSpaceController):
 
     feedback = ("x", "q")
     label = "legendre"
+    #: P̂ [V]: ``result.coefficients``, ``max_abs_coefficient_V``.
+    state = LawState("coefficients", "V", component="coefficient")
     _kind = LAW_SERIES
 
     def __init__(
