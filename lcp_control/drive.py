@@ -63,6 +63,14 @@ for |δ| ≤ (b − w)/2, the damper included. The spring stores K S(δ), S' = s
 The URDF's ``<dynamics damping>`` is the viscous d of the link, its ``friction`` a Coulomb
 friction F_c = F_s at the joint (no model is stated with it), both on by default
 (``urdf_dynamics``); Pinocchio parses both but none of its algorithms uses them.
+
+The smoothing of a joint's tanh, one rule: the engine holds one friction per joint, so the
+URDF's Coulomb friction and a stated :class:`Friction` add into one g(v) with **one** v_ε per
+joint, the stated Friction's ``smoothing`` · r when a (non-zero) Friction is given, else
+:attr:`Drive.urdf_smoothing` at the joint (0.01 rad/s, which is the default Friction's
+0.5 rad/s at the motor behind the paper's r = 0.02). Stating any friction therefore moves the
+URDF's own friction to v_ε · r (2× sharper on the arms' r = 0.01 at the default v_ε); state
+``Friction(smoothing=Drive.urdf_smoothing / r)`` to keep it (tests/test_drive.py checks both).
 """
 
 from __future__ import annotations
@@ -205,8 +213,9 @@ class Drive:
             ``model.damping``, ``model.friction``); False: drop them.
         energy: Integrate the energy balance's power terms as extra RK4 states
             (:data:`ENERGY_TERMS`, recorded in the result's ``plant_state``).
-        urdf_smoothing: v_ε [rad/s at the joint] of the URDF's Coulomb friction when
-            ``friction`` is None.
+        urdf_smoothing: v_ε [rad/s at the joint] of a joint's tanh when ``friction`` is None
+            (or all zero): the URDF's Coulomb friction alone. With a Friction, its
+            ``smoothing`` · r regularises the URDF's friction too (the module's rule).
         factors: Per-joint factors on the stated values, by name: ``friction`` (F_c, F_s,
             F_v), ``stiffness`` (K), ``backlash`` (b); a Monte-Carlo draw
             (:mod:`lcp_control.variations`). Absent: 1.
@@ -430,6 +439,7 @@ def stribeck_level(spec: dict, velocity: np.ndarray) -> np.ndarray:
 
 def friction_torque(spec: dict, velocity: np.ndarray) -> np.ndarray:
     """The tanh model's τ_f [N·m or N] per joint of the engine's drive dict at joint-side
-    ``velocity``; the closed form the compiled plant evaluates (the tests compare the two)."""
+    ``velocity``: the closed form the compiled plant evaluates (tests/test_drive.py compares
+    the two, and this with the formula written out again)."""
     v = np.asarray(velocity, dtype=float)
     return stribeck_level(spec, v) * np.tanh(v / spec["smoothing"]) + spec["viscous"] * v

@@ -7,9 +7,10 @@ one; :class:`~lcp_control.simulator.Simulator` is that case.
 
 Integrator: classical 4th-order Runge–Kutta with a fixed step ``dt`` on the joint state
 (q, q̇, I_a) together with the controller's own state (P̂ for the Legendre law) and the drive's
-states (θ, θ̇ of a flexible gear, the energy terms; :mod:`lcp_control.drive`). By default the
-controller is a continuous-time law, evaluated at every RK4 stage, at t, t + dt/2 (twice) and
-t + dt, on the exact signals of the stage's state; configurations advance with
+states (θ, θ̇ of a flexible gear, LuGre's bristles z, the energy terms; :mod:`lcp_control.drive`,
+``SimulationResult.plant_state``). By default the controller is a continuous-time law,
+evaluated at every RK4 stage, at t, t + dt/2 (twice) and t + dt, on the exact signals of the
+stage's state; configurations advance with
 ``pinocchio::integrate`` (exact on the joint manifold, so joints with nq ≠ nv are handled). İ_a,
 for a controller that declares ``di``, is the plant's İ_a at the previous stage (an ideal
 differentiator cannot see the voltage it is about to produce: the algebraic loop is broken by
@@ -281,7 +282,7 @@ class _RunRecord:
         _check_within_limits(robot, self.q0)
         c0 = np.asarray(controller.initial_state(), dtype=float).reshape(-1)
         self.m = m = c0.size
-        drive0 = plant.initial_drive_state(self.q0, qdot0)  # θ, θ̇, energies (drive.py)
+        drive0 = plant.initial_drive_state(self.q0, qdot0)  # θ, θ̇, z, energies (drive.py)
         self.y0 = np.concatenate([qdot0, current0, c0, drive0])
         ne = drive0.size
         self.lo, self.hi = _divergence_box(robot, limit_margin)

@@ -127,8 +127,8 @@ class ElectricPlant:
             compiled["after"] = model_spec(self.model_after, robot.tip_id)
             compiled["switch_time"] = float(payload.time)
         self.compiled = _engine.Plant(compiled)
-        #: States beyond (q, q̇, I_a): θ, θ̇ (flexible), z (LuGre), then the energy terms
-        #: (drive.py).
+        #: States beyond (q, q̇, I_a), nv each but the energies: θ, θ̇ (flexible), z (LuGre),
+        #: then the energy terms (drive.py); ``result.plant_state``'s columns.
         self.extra_size = int(self.compiled.extra_size)
 
     def _with_rotors(self, robot: Robot) -> pin.Model:
@@ -215,15 +215,16 @@ class ElectricPlant:
         same compiled code). A plant with drive states uses :meth:`drive_derivative`.
         """
         if self.extra_size:
-            raise ParameterError(f"this plant has {self.extra_size} drive states (θ, θ̇, "
+            raise ParameterError(f"this plant has {self.extra_size} drive states (θ, θ̇, z, "
                                  f"energies): use drive_derivative")
         return self.drive_derivative(q, qdot, current, voltage, t)[:3]
 
     def drive_derivative(self, q: np.ndarray, qdot: np.ndarray, current: np.ndarray,
                          voltage: np.ndarray, t: float = 0.0,
                          drive_state: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
-        """:meth:`derivative` with the drive's states (θ [rad], θ̇ [rad/s], energies [J], as
-        :meth:`initial_drive_state`): (q̇, q̈, İ_a, the drive states' rates)."""
+        """:meth:`derivative` with the drive's states (θ [rad], θ̇ [rad/s] of a flexible drive,
+        the LuGre bristles' z [rad at the joint, m on a prismatic joint], energies [J], in this
+        order, as :meth:`initial_drive_state`): (q̇, q̈, İ_a, the drive states' rates)."""
         phi = None
         if self.disturbance is not None:
             phi = np.asarray(self.disturbance(t), dtype=float)

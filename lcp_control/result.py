@@ -103,8 +103,10 @@ class SimulationResult:
     diverged: str | None = None
     measured: dict[str, np.ndarray] | None = None
     t_sample: np.ndarray | None = None
-    #: The drive's states (N, n_e): θ [rad], θ̇ [rad/s] of a flexible drive, then the energy
-    #: terms [J] (lcp_control.drive.ENERGY_TERMS) when integrated; (N, 0) without them.
+    #: The drive's states (N, n_e), in this order: θ [rad] then θ̇ [rad/s] of a flexible drive
+    #: (nv columns each), the LuGre bristles' deflections z [rad at the joint, m on a prismatic
+    #: joint] (nv columns), then the energy terms [J] (lcp_control.drive.ENERGY_TERMS) when
+    #: integrated; (N, 0) without any.
     plant_state: np.ndarray | None = None
     sensing: dict | None = None
     record_every: int = 1

@@ -15,7 +15,7 @@ from scipy.optimize import brentq
 import lcp_control as lc
 from lcp_control import scenarios
 from lcp_control.controllers import OneRunLaw
-from lcp_control.drive import Drive, Flexibility, Friction
+from lcp_control.drive import Drive, Flexibility, Friction, friction_torque
 
 ROBOTS = Path(__file__).parent / "robots"
 #: A disk turning about the vertical axis: gravity does no work on it.
@@ -84,6 +84,37 @@ def test_friction_torque_is_its_closed_form_at_the_joint(rng):
                                    2e-3 / r[k] ** 2) for k in range(2)])
         np.testing.assert_allclose(mass @ (a_smooth - a_rough), expected, rtol=1e-9)
         np.testing.assert_array_equal(di_rough, di_smooth)  # eq. (4) does not see friction
+        # drive.friction_torque, the closed form on the engine's dict, is the same torque
+        np.testing.assert_allclose(friction_torque(rough.drive_spec, qdot), expected,
+                                   rtol=1e-12)
+
+
+def test_the_urdf_friction_smoothing_is_one_rule(tmp_path):
+    """One v_ε per joint: Drive.urdf_smoothing at the joint for the URDF's friction alone; the
+    stated Friction's v_ε · r once one is given, for the URDF's friction too (2× sharper at
+    r = 0.01 with the default v_ε; unchanged at the paper's r = 0.02, where 0.5 · 0.02 =
+    0.01); a Friction(smoothing=urdf_smoothing / r) keeps it. The compiled torque follows."""
+    text = (ROBOTS / "planar2.urdf").read_text().replace(
+        '<axis xyz="0 0 1"/>', '<axis xyz="0 0 1"/><dynamics friction="1.5"/>', 1)
+    path = tmp_path / "rough.urdf"
+    path.write_text(text)
+    robot = lc.load_robot(path)
+    for gear, given, v_eps in (
+            (0.02, None, 0.01), (0.02, Friction(coulomb=0.1), 0.5 * 0.02),
+            (0.01, None, 0.01), (0.01, Friction(coulomb=0.1), 0.5 * 0.01),
+            (0.01, Friction(coulomb=0.1, smoothing=0.01 / 0.01), 0.01)):
+        motors = lc.MotorSet.for_robot(robot, overrides={
+            name: lc.MotorParameters(gear=gear) for name in robot.dof_names})
+        plant = lc.ElectricPlant(robot, motors, drive=Drive(friction=given))
+        np.testing.assert_allclose(plant.drive_spec["smoothing"], [v_eps, v_eps], rtol=1e-15)
+        bare = lc.ElectricPlant(robot, motors, drive=Drive(urdf_dynamics=False))
+        q, qdot = np.array([0.3, 0.5]), np.array([0.004, -0.002])
+        _, a, _ = plant.derivative(q, qdot, np.zeros(2), np.zeros(2))
+        _, a_bare, _ = bare.derivative(q, qdot, np.zeros(2), np.zeros(2))
+        level = np.array([1.5, 0.0]) + (0.0 if given is None else 0.1 / gear)
+        mass = robot.mass_matrix(q) + np.diag(motors.armature)
+        np.testing.assert_allclose(mass @ (a_bare - a), level * np.tanh(qdot / v_eps),
+                                   rtol=1e-9, atol=1e-12)
 
 
 def test_lugre_friction_and_bristle_rate_are_their_closed_form_at_the_joint(rng):
