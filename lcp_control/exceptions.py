@@ -142,9 +142,10 @@ class RunsFailedError(LcpError, RuntimeError):
 
 
 class LawFailedError(LcpError, RuntimeError):
-    """A study's law raised in its step or returned a wrong shape in some of its runs; every
-    other run was written. The message has one line per failed law; ``failures`` holds each
-    failed run (:class:`~lcp_control.study.execution.RunFailure`)."""
+    """A study's law raised in its step or returned a wrong shape in some of its runs (or the
+    engine refused some of its runs' drawn plants); every other run was written. The message
+    has one line per failed law; ``failures`` holds each failed run
+    (:class:`~lcp_control.study.execution.RunFailure`)."""
 
     def __init__(self, message: str, failures: list) -> None:
         super().__init__(message)

@@ -122,6 +122,7 @@ def test_a_monte_carlo_draw_too_stiff_for_dt_is_refused_alone(scara):
     rows = [item for item in out if not isinstance(item, RunFailure)]
     assert refused and rows
     for failure in refused:
+        assert failure.refused
         assert failure.error.startswith("ParameterError: the gear stiffness "
                                         "Flexibility.stiffness=4.5 is unstable at dt=0.002 s: "
                                         "joint 2's spring")

@@ -1,7 +1,8 @@
 """A law that fails while it runs (raises in its step, or returns a wrong shape) stops its own
 runs, not the study: ``lcp-bench`` prints one line naming the law, the run and the error,
 writes every run that finished, puts the tracebacks in ``failures.log`` and exits 2; a rerun
-reuses the written runs. Serial, with ``--jobs 2``, in a Monte-Carlo study and in a sweep.
+reuses the written runs. Serial, with ``--jobs 2``, on Dask, in a Monte-Carlo study and in a
+sweep.
 
 The failing laws are ``tests/custom_laws.py``'s ``RaisesInStep`` and ``WrongShapeInStep``
 (zero volts until t = 0.05 s, then the bug).
@@ -57,7 +58,7 @@ def test_a_batch_keeps_the_compiled_runs_and_the_other_laws_runs():
     failures = [item for item in out if isinstance(item, RunFailure)]
     assert {f.law for f in failures} == {RAISES, WRONG}
     raised = by_key["custom_laws%3ARaisesInStep"]
-    assert raised.error == "RuntimeError: the law broke at t = 0.05 s"
+    assert raised.error == "RuntimeError: the law broke at t = 0.05 s" and not raised.refused
     assert "RuntimeError" in raised.traceback
     wrong = by_key["custom_laws%3AWrongShapeInStep"]
     assert wrong.error.startswith("LawOutputError: wrong shape in step: voltage at t = 0.05 s "
@@ -95,10 +96,10 @@ def test_bench_exits_2_with_one_line_keeps_the_other_runs_and_a_rerun_reuses_the
     code, stdout, err = run_cli(capsys, *args)
     assert code == 2 and stdout == ""
     [line] = err.strip().splitlines()
-    assert line == (f"lcp-bench: error: law {RAISES!r} failed in run 'custom_laws%3ARaisesInStep'"
-                    f": RuntimeError: the law broke at t = 0.05 s (2 of its 2 runs failed; the "
-                    f"2 finished runs are in {out / 'runs'}, the tracebacks in "
-                    f"{out / 'failures.log'})")
+    assert line == (f"lcp-bench: error: law {RAISES!r}: failed in run "
+                    f"'custom_laws%3ARaisesInStep': RuntimeError: the law broke at t = 0.05 s "
+                    f"(2 of its 2 runs failed; the 2 finished runs are in {out / 'runs'}, "
+                    f"the tracebacks in {out / 'failures.log'})")
     runs = written(out)
     assert sorted(runs) == ["no-robust", "nominal-legendre-11"]
     log = (out / "failures.log").read_text()
@@ -118,6 +119,17 @@ def test_bench_exits_2_with_one_line_keeps_the_other_runs_and_a_rerun_reuses_the
     assert not (out / "failures.log").exists()
 
 
+def test_bench_on_dask_keeps_the_other_runs(tmp_path, capsys, dask_scheduler):
+    out = tmp_path / "dask"
+    code, _, err = run_cli(capsys, *SHORT, "--scenarios", "no-robust", "--law", RAISES,
+                           "--scheduler", dask_scheduler, "--batch", "1", "--out", out)
+    assert code == 2
+    [line] = err.strip().splitlines()
+    assert "failed in run 'custom_laws%3ARaisesInStep': RuntimeError: the law broke" in line
+    assert sorted(written(out)) == ["no-robust"]
+    assert (out / "failures.log").read_text().count("=== run ") == 2
+
+
 def test_bench_wrong_shape_in_a_monte_carlo_study(tmp_path, capsys):
     out = tmp_path / "mc"
     code, _, err = run_cli(capsys, "--duration", "0.2", "--sizes", "11", "--scenarios",
@@ -125,7 +137,7 @@ def test_bench_wrong_shape_in_a_monte_carlo_study(tmp_path, capsys):
                            "--jobs", "2", "--batch", "2", "--out", out)
     assert code == 2
     [line] = err.strip().splitlines()
-    assert line.startswith(f"lcp-bench: error: law {WRONG!r} failed in run "
+    assert line.startswith(f"lcp-bench: error: law {WRONG!r}: failed in run "
                            f"'custom_laws%3AWrongShapeInStep-draw00000': LawOutputError: wrong "
                            f"shape in step: voltage at t = 0.05 s has shape (4,), expected (3,)")
     assert "(3 of its 3 runs failed; the 3 finished runs are in" in line
@@ -142,7 +154,8 @@ def test_run_study_in_a_sweep_keeps_every_point_of_the_other_laws(tmp_path):
     with pytest.raises(lc.LawFailedError) as info:
         run_study(plan, tmp_path / "sweep")
     [line] = str(info.value).splitlines()
-    assert line.startswith(f"law {RAISES!r} failed in run 'custom_laws%3ARaisesInStep@law.at=0.05'")
+    assert line.startswith(f"law {RAISES!r}: failed in run "
+                           f"'custom_laws%3ARaisesInStep@law.at=0.05'")
     assert "(1 of its 2 runs failed; the 2 finished runs" in line
     assert [f.key for f in info.value.failures] == ["custom_laws%3ARaisesInStep@law.at=0.05"]
     assert sorted(written(tmp_path / "sweep")) == ["custom_laws%3ARaisesInStep@law.at=1.0",

@@ -40,12 +40,15 @@ class RunFailure:
     error: str
     #: The formatted traceback, notes and causes included.
     traceback: str
+    #: True when the engine refused the run before it started (a drawn plant it cannot
+    #: integrate at dt), False when the law failed while the run went on.
+    refused: bool = False
 
     @classmethod
-    def of(cls, spec: RunSpec, error: BaseException) -> RunFailure:
+    def of(cls, spec: RunSpec, error: BaseException, *, refused: bool = False) -> RunFailure:
         return cls(spec.key, spec.scenario, scenario_law(spec.scenario).name,
                    f"{type(error).__name__}: {error}",
-                   "".join(traceback.format_exception(error)))
+                   "".join(traceback.format_exception(error)), refused)
 
 
 def simulate_specs(specs: Sequence[RunSpec], robot: Robot, plan: StudyPlan | None = None,
@@ -71,7 +74,7 @@ def simulate_specs(specs: Sequence[RunSpec], robot: Robot, plan: StudyPlan | Non
             loops[k] = _loop(spec, robot, plan, built)
             check_loop(loops[k][0], spec.setup.duration, spec.setup.dt)
         except LcpError as exc:  # a drawn plant the engine refuses: this run alone
-            out[k] = RunFailure.of(spec, exc)
+            out[k] = RunFailure.of(spec, exc, refused=True)
     grid = {}  # one engine batch per (duration, dt, record_every): a sweep may change them
     for k, spec in enumerate(specs):
         if out[k] is None:

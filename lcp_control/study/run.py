@@ -107,13 +107,14 @@ def _failed(failures: Sequence[RunFailure], wanted: Sequence[RunSpec], written: 
     """One line per failed law: its first failed run (in the plan's order) and its error, how
     many of its runs failed, where the finished runs and the tracebacks are."""
     order = {spec.key: k for k, spec in enumerate(wanted)}
-    by_law: dict[str, list[RunFailure]] = {}
+    by_law: dict[tuple[str, bool], list[RunFailure]] = {}
     for failure in sorted(failures, key=lambda f: order[f.key]):
-        by_law.setdefault(failure.law, []).append(failure)
+        by_law.setdefault((failure.law, failure.refused), []).append(failure)
     lines = []
-    for law, failed in by_law.items():
+    for (law, refused), failed in by_law.items():
         runs = sum(1 for spec in wanted if scenario_law(spec.scenario).name == law)
-        lines.append(f"law {law!r} failed in run {failed[0].key!r}: {failed[0].error} "
-                     f"({len(failed)} of its {runs} runs failed; the {written} finished runs "
-                     f"are in {runs_dir}, the tracebacks in {log})")
+        what = ("the engine refused run" if refused else "failed in run")
+        lines.append(f"law {law!r}: {what} {failed[0].key!r}: {failed[0].error} "
+                     f"({len(failed)} of its {runs} runs {'refused' if refused else 'failed'}; "
+                     f"the {written} finished runs are in {runs_dir}, the tracebacks in {log})")
     return LawFailedError("\n".join(lines), list(failures))
