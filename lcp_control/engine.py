@@ -202,8 +202,8 @@ def simulate_batch(
         RunsFailedError: a law raised in its step, or returned a wrong shape
             (:class:`~lcp_control.exceptions.LawOutputError`): that law's runs stopped and
             every other run went to its end; ``.results`` holds theirs (None for the failed
-            runs), ``.errors`` each failed run's exception by index. A batch of one raises the
-            law's own exception instead, with a note naming the run.
+            runs), ``.errors`` each failed run's exception by index (:func:`simulate_one`
+            raises the law's own exception instead).
     """
     if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
         raise ParameterError(f"threads={threads!r}: expected a whole number ≥ 1")
@@ -436,8 +436,12 @@ def _check_memory(loops: Sequence[ClosedLoop], steps: int, budget_gib: float,
 
 
 def simulate_one(loop: ClosedLoop, duration: float, dt: float, **options) -> SimulationResult:
-    """One run; raises :class:`SimulationDivergedError` (with ``.result``) when it diverges."""
-    [result] = simulate_batch([loop], duration, dt, **options)
+    """One run; raises :class:`SimulationDivergedError` (with ``.result``) when it diverges,
+    and the law's own exception (with a note naming the run) when the law fails."""
+    try:
+        [result] = simulate_batch([loop], duration, dt, **options)
+    except RunsFailedError as exc:
+        raise exc.errors[0] from None
     if result.diverged is not None:
         raise SimulationDivergedError(result.diverged + _HINT, result)
     return result
@@ -479,16 +483,14 @@ def _label(loops: Sequence[ClosedLoop], k: int) -> str:
 
 def _raise_failures(loops: Sequence[ClosedLoop], errors: Sequence[BaseException | None],
                     results: list[SimulationResult | None]) -> None:
-    """After every other run has finished: a single run's own exception, with a note naming
-    it; for a batch, :class:`~lcp_control.exceptions.RunsFailedError` holding the finished
-    runs' results and each failed run's exception (the first as its cause)."""
+    """After every other run has finished: :class:`~lcp_control.exceptions.RunsFailedError`
+    holding the finished runs' results and each failed run's exception (the first, with a
+    note naming its run, as its cause)."""
     failed = {k: error for k, error in enumerate(errors) if error is not None}
     if not failed:
         return
     first = next(iter(failed))
     failed[first].add_note(f"in {_label(loops, first)} of a batch of {len(loops)}")
-    if len(loops) == 1:
-        raise failed[first]
     lines = [f"{_label(loops, k)}: {type(error).__name__}: {error}"
              for k, error in list(failed.items())[:_NAMED_FAILURES]]
     if len(failed) > _NAMED_FAILURES:

@@ -9,7 +9,7 @@ import pytest
 
 import lcp_control as lc
 from lcp_control import _engine, scenarios
-from lcp_control.engine import ClosedLoop, simulate_batch
+from lcp_control.engine import ClosedLoop, simulate_batch, simulate_one
 
 SHORT = scenarios.Setup(duration=0.2)
 
@@ -90,7 +90,7 @@ def test_a_python_law_returning_the_wrong_sizes_is_named(runs):
     run = runs["nominal"]
     with pytest.raises(lc.LawOutputError, match=r"^short law: voltage at t = 0 s has shape "
                                                 r"\(2,\), expected \(3,\)"):
-        simulate_batch([ClosedLoop(run.plant, Short(), run.trajectory, run.q0)], 0.01, 1e-3)
+        simulate_one(ClosedLoop(run.plant, Short(), run.trajectory, run.q0), 0.01, 1e-3)
 
 
 def test_every_failing_run_of_a_batch_is_named_and_the_others_finish(runs):
@@ -127,15 +127,22 @@ def test_every_failing_run_of_a_batch_is_named_and_the_others_finish(runs):
 
 
 def test_a_single_failing_run_raises_its_law_s_own_exception(runs):
+    """simulate_one (the Simulator's way in) raises the law's own exception; simulate_batch
+    of one run the RunsFailedError that carries it."""
+
     class Breaks(lc.OneRunLaw):
         def voltage(self, inputs, state):
             raise lc.FeedbackError("broken")
 
     run = runs["nominal"]
+    loop = ClosedLoop(run.plant, Breaks(), run.trajectory, run.q0, name="one")
     with pytest.raises(lc.FeedbackError, match="broken") as info:
-        simulate_batch([ClosedLoop(run.plant, Breaks(), run.trajectory, run.q0, name="one")],
-                       0.2, 1e-3)
+        simulate_one(loop, 0.2, 1e-3)
     assert info.value.__notes__ == ["in run 0 ('one') of a batch of 1"]
+    with pytest.raises(lc.RunsFailedError, match=r"^1 of 1 runs failed .*: run 0 \('one'\): "
+                                                 r"FeedbackError: broken$") as info:
+        simulate_batch([loop], 0.2, 1e-3)
+    assert info.value.results == [None]
 
 
 def test_python_laws_and_a_shared_plant_on_two_threads_change_no_number(runs):

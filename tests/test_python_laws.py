@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import lcp_control as lc
-from lcp_control.engine import ClosedLoop, simulate_batch
+from lcp_control.engine import ClosedLoop, simulate_batch, simulate_one
 from lcp_control.scenarios import Setup, build_run
 from lcp_control.time_grid import tick_times
 
@@ -279,11 +279,11 @@ def test_a_law_reading_an_undeclared_input_is_refused_by_name():
     with pytest.raises(lc.FeedbackError, match=r"the controller reads 'i' but declares only "
                                                r"\('x', 'q', 'rate_command'\); add 'i' to its "
                                                r"`feedback`"):
-        simulate_batch([_loop(run, law)], 0.01, SETUP.dt)
+        simulate_one(_loop(run, law), 0.01, SETUP.dt)
     law = ReadsMu(run.controller.nominal)
     with pytest.raises(lc.FeedbackError, match=r"reads 'mu' but declares only .*; add 'mu' to "
                                                r"its `provided`"):
-        simulate_batch([_loop(run, law)], 0.01, SETUP.dt)
+        simulate_one(_loop(run, law), 0.01, SETUP.dt)
 
 
 def test_wrong_output_shapes_name_the_law_the_output_and_both_shapes():
@@ -321,7 +321,7 @@ def test_wrong_output_shapes_name_the_law_the_output_and_both_shapes():
         assert sorted(info.value.errors) == list(range(5))
         alone = message.replace(r"\(5,", r"\(1,")  # one run: the law's own error, 1 row
         with pytest.raises(lc.LawOutputError, match=alone):
-            simulate_batch(loops[:1], 0.01, SETUP.dt)
+            simulate_one(loops[0], 0.01, SETUP.dt)
 
 
 def test_a_non_finite_voltage_of_a_one_run_law_stops_that_run_only():

@@ -89,11 +89,6 @@ def simulate_specs(specs: Sequence[RunSpec], robot: Robot, plan: StudyPlan | Non
             batch = exc.results
             for index, error in exc.errors.items():
                 out[members[index]] = RunFailure.of(specs[members[index]], error)
-        except Exception as exc:  # noqa: BLE001 - a batch of one: the law's own exception
-            if len(members) > 1:
-                raise
-            batch = [None]
-            out[members[0]] = RunFailure.of(specs[members[0]], exc)
         for k, result in zip(members, batch, strict=True):
             results[k] = result
     for k, spec in enumerate(specs):
