@@ -26,12 +26,13 @@ The step must resolve the electrical time constant L/R (3 ms for the paper's mot
 :func:`check_step` refuses steps that make RK4 unstable on it (dt > 2.785 L/R) and warns
 above L/R, where RK4 still is stable but its damping of the current loses accuracy. Every run
 that enters :func:`simulate_batch` (so every :class:`~lcp_control.simulator.Simulator` run and
-every study) is checked by :func:`check_loop`: that, and the drive's friction, LuGre bristle
-and gear spring against RK4's stability at dt, named by their field with the dt that would do.
+every study) is checked by :func:`check_loop`: dt against L/R, and the drive's friction, LuGre
+bristle and gear spring against RK4's stability at dt, each named by its field with the dt
+that would do.
 
 A law that raises in its step, or returns a wrong shape, stops its own runs; the other runs of
-the batch go to their end and are returned with the failures
-(:class:`~lcp_control.exceptions.RunsFailedError`).
+the batch go to their end, and :class:`~lcp_control.exceptions.RunsFailedError` carries their
+results with the failures.
 
 The loop itself is C++ (``lcp_control/csrc/``): Pinocchio's ABA and frame Jacobian on a
 model rebuilt from the Python one by :func:`~lcp_control.model_spec.model_spec`, the
