@@ -260,13 +260,7 @@ def build_plant(experiment: Experiment, robot: Robot) -> ElectricPlant:
     payload = spec.payload if spec.payload is not None and spec.payload.mass else None
     plant = ElectricPlant(robot, motors, disturbance, payload, spec.drive)
     check_step(plant, sim.dt, sim.duration)
-    friction, flexibility = spec.drive.friction, spec.drive.flexibility
-    plant.check_step(sim.dt, names=(  # friction and stiffness against RK4's stability at dt
-        f"the friction (plant.drive.friction.static / smoothing = "
-        f"{None if friction is None else friction.static} / "
-        f"{None if friction is None else friction.smoothing}, with the URDF's)",
-        f"plant.drive.flexibility.stiffness="
-        f"{None if flexibility is None else flexibility.stiffness}"))
+    plant.check_step(sim.dt)  # friction and stiffness against RK4's stability at dt, now
     return plant
 
 

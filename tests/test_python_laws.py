@@ -4,18 +4,20 @@ sees, and the errors that name the law, the input or the output."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
 import lcp_control as lc
-from lcp_control.engine import ClosedLoop, simulate_batch
+from lcp_control.engine import ClosedLoop, simulate_batch, simulate_one
 from lcp_control.scenarios import build_run
 from lcp_control.time_grid import tick_times
 
 EXPERIMENT = lc.Experiment().replace({"sim.duration": 0.5})
 DURATION, DT = EXPERIMENT.sim.duration, EXPERIMENT.sim.dt
 STEPS = int(round(DURATION / DT))  # 250
-ARRAYS = ("q", "q_dot", "current", "voltage_command", "coefficients", "x")
+ARRAYS = ("q", "q_dot", "current", "voltage_command", "law_state", "x")
 
 
 class RateCommandLaw(lc.PythonLaw):
@@ -278,11 +280,11 @@ def test_a_law_reading_an_undeclared_input_is_refused_by_name():
     with pytest.raises(lc.FeedbackError, match=r"the controller reads 'i' but declares only "
                                                r"\('x', 'q', 'rate_command'\); add 'i' to its "
                                                r"`feedback`"):
-        simulate_batch([_loop(run, law)], 0.01, DT)
+        simulate_one(_loop(run, law), 0.01, DT)
     law = ReadsMu(run.controller.nominal)
     with pytest.raises(lc.FeedbackError, match=r"reads 'mu' but declares only .*; add 'mu' to "
                                                r"its `provided`"):
-        simulate_batch([_loop(run, law)], 0.01, DT)
+        simulate_one(_loop(run, law), 0.01, DT)
 
 
 def test_wrong_output_shapes_name_the_law_the_output_and_both_shapes():
@@ -312,8 +314,15 @@ def test_wrong_output_shapes_name_the_law_the_output_and_both_shapes():
          r"^long rate: state_rate at t = 0 s has shape \(5, 3\), expected \(5, 2\)"),
     ):
         loops = [_loop(run, law, 1e-7 * k) for k in range(5)]
-        with pytest.raises(lc.LawOutputError, match=message):
+        with pytest.raises(lc.RunsFailedError, match=r"^5 of 5 runs failed .*; and 2 more$"
+                           ) as info:
             simulate_batch(loops, 0.01, DT)
+        assert isinstance(info.value.__cause__, lc.LawOutputError)
+        assert re.match(message, str(info.value.__cause__))
+        assert sorted(info.value.errors) == list(range(5))
+        alone = message.replace(r"\(5,", r"\(1,")  # one run: the law's own error, 1 row
+        with pytest.raises(lc.LawOutputError, match=alone):
+            simulate_one(loops[0], 0.01, DT)
 
 
 def test_a_non_finite_voltage_of_a_one_run_law_stops_that_run_only():
