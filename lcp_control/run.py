@@ -138,7 +138,7 @@ def settled_start(run: Run, plant: ElectricPlant | None = None) -> dict:
     run.settled = {
         "plant": plant, "q0": settling.q[-1].copy(), "qdot0": settling.q_dot[-1].copy(),
         "current0": settling.current[-1].copy(),
-        "law_state0": settling.coefficients[-1].copy(), "drive_state0": drive,
+        "law_state0": settling.law_state[-1].copy(), "drive_state0": drive,
         "error_m": float(error),
         "speed_m_per_s": float(np.linalg.norm(run.robot.task_jacobian(settling.q[-1])
                                               @ settling.q_dot[-1])),

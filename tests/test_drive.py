@@ -516,7 +516,7 @@ def test_urdf_joint_friction_beside_a_motor_side_friction_on_a_gear_is_refused()
     robot = lc.load_robot("z1")
     drive = Drive(friction=Friction(coulomb=0.05, side="motor"),
                   flexibility=Flexibility(stiffness=0.43))
-    with pytest.raises(lc.ParameterError, match=r"set urdf_dynamics=False"):
+    with pytest.raises(lc.ParameterError, match=r"set plant.drive.urdf_dynamics=false"):
         lc.ElectricPlant(robot, lc.MotorSet.for_robot(robot), drive=drive)
 
 
@@ -551,7 +551,7 @@ def test_motor_encoder_hands_the_law_the_motor_angle():
      r"friction.static: friction static=0.4"),
     ({"friction.side": "gear"}, r"plant.drive.friction.side = 'gear'"),
     ({"friction.coulomb": 0.46, "friction.smoothing": 0.01},
-     r"smoothing = None / 0.01, with the URDF's\) is unstable at dt"),
+     r"smoothing = None / 0.01 rad/s at the motor, with the URDF's\) is unstable at dt"),
     ({"flexibility.stiffness": 4300.0},
      r"plant.drive.flexibility.stiffness=4300.0 is unstable at dt=0.002"),
     ({"friction.model": "karnopp"}, r"plant.drive.friction.model = 'karnopp': expected one of"),

@@ -52,7 +52,8 @@ def test_simulator_refuses_a_stiff_gear_and_runs_at_the_dt_it_names(scara, nomin
     largest = RK4_DRIVE_LIMIT / omega
     simulator = lc.Simulator(plant, nominal.controller, nominal.trajectory)
     with pytest.raises(lc.ParameterError, match=(
-            rf"^the gear stiffness Flexibility.stiffness=4300.0 is unstable at dt=0.002 s: "
+            rf"^the gear stiffness plant.drive.flexibility.stiffness=4300.0 is unstable at "
+                rf"dt=0.002 s: "
             rf"joint 2's spring .* λ·dt = {re.escape(f'{omega * 2e-3:.3g}')} > 2.5 \(RK4\); "
             rf"use dt ≤ {re.escape(f'{largest:.3g}')} s or a softer joint$")):
         simulator.run(0.2, 2e-3, nominal.q0)
@@ -70,7 +71,7 @@ def test_simulator_refuses_a_friction_that_would_run_silently_wrong(scara, nomin
     rate = (0.5 / r) / (1e-3 * r) / inertia
     worst = int(np.argmax(rate))
     with pytest.raises(lc.ParameterError, match=(
-            rf"^the friction \(Friction.static / Friction.smoothing = None / 0.001 rad/s at "
+            rf"^the friction \(plant.drive.friction.static / smoothing = None / 0.001 rad/s at "
             rf"the motor, with the URDF's\) is unstable at dt=0.002 s: joint {worst}'s .* "
             rf"λ·dt = {re.escape(f'{rate[worst] * 2e-3:.3g}')} > 2.5 \(RK4\); raise the "
             rf"friction smoothing v_ε by .*× or use dt ≤ "
@@ -80,9 +81,9 @@ def test_simulator_refuses_a_friction_that_would_run_silently_wrong(scara, nomin
 
 def test_simulator_refuses_a_lugre_bristle_naming_the_friction_field(scara, nominal):
     plant = _plant(scara, Drive(friction=Friction(coulomb=0.46, model="lugre")))
-    with pytest.raises(lc.ParameterError, match=r"use Friction.presliding z_s ≥ 0.1231 rad at "
-                                                r"the motor \(now 0.025; σ0 = F_s/z_s\) or dt "
-                                                r"≤ 0.000406 s$"):
+    with pytest.raises(lc.ParameterError, match=r"use plant.drive.friction.presliding z_s ≥ "
+                                                r"0.1231 rad at the motor \(now 0.025; "
+                                                r"σ0 = F_s/z_s\) or dt ≤ 0.000406 s$"):
         lc.Simulator(plant, nominal.controller, nominal.trajectory).run(0.2, 2e-3, nominal.q0)
 
 
@@ -91,7 +92,8 @@ def test_simulate_batch_refuses_the_batch_naming_the_run(scara, nominal):
     loops = [nominal.loop(), ClosedLoop(stiff, nominal.controller, nominal.trajectory,
                                         nominal.q0, name="stiff")]
     with pytest.raises(lc.ParameterError, match=r"^run 1 \('stiff'\): the gear stiffness "
-                                                r"Flexibility.stiffness=4300.0 is unstable"):
+                                                r"plant.drive.flexibility.stiffness=4300.0 is "
+                                                r"unstable"):
         simulate_batch(loops, 0.2, 2e-3)
 
 

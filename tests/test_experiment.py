@@ -174,7 +174,7 @@ def test_a_hold_start_begins_from_the_settled_state(scara):
     settled = run.settled
     assert np.array_equal(result.q[0], settled["q0"])
     assert np.array_equal(result.current[0], settled["current0"])
-    assert np.array_equal(result.coefficients[0], settled["law_state0"])
+    assert np.array_equal(result.law_state[0], settled["law_state0"])
     # the settling ran on X_d(0): the tip ended near it and nearly at rest
     assert settled["error_m"] < 1e-3 and settled["speed_m_per_s"] < 1e-2
 
