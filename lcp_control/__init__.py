@@ -23,7 +23,9 @@ from .exceptions import (
     FrameNotFoundError,
     LawOutputError,
     LcpError,
+    OptionalDependencyError,
     ParameterError,
+    ResultFileError,
     RobotDescriptionError,
     RobotNotFoundError,
     SimulationDivergedError,
@@ -34,7 +36,7 @@ from .loading import load_robot
 from .motors import PAPER_MOTOR, PAPER_PRISMATIC_MOTOR, MotorParameters, MotorSet
 from .paths import CsvPath, FunctionPath, PathFileError, format_path, parse_path
 from .plant import ElectricPlant, Payload
-from .result import SimulationResult
+from .result import SimulationResult, load_result
 from .robot import Robot
 from .sensing import Sampling, Sensing, SensorModel
 from .simulator import Simulator, simulate
@@ -85,7 +87,9 @@ __all__ = [
     "MotorParameters",
     "MotorSet",
     "NominalModel",
+    "OptionalDependencyError",
     "ParameterError",
+    "ResultFileError",
     "Robot",
     "RobotDescriptionError",
     "RobotNotFoundError",
@@ -96,6 +100,7 @@ __all__ = [
     "Trajectory",
     "TrajectoryError",
     "UnsupportedRobotError",
+    "load_result",
     "load_robot",
     "make_basis",
     "simulate",

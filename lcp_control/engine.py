@@ -55,6 +55,7 @@ from . import _engine, metrics
 from . import sensing as sensing_model
 from .controllers.controller import Controller
 from .exceptions import ParameterError, SimulationDivergedError
+from .import_paths import source_sha256
 from .plant import ElectricPlant
 from .result import SimulationResult
 from .time_grid import stage_times, tick_times
@@ -334,7 +335,7 @@ class _RunRecord:
             self.measured.setdefault(name, []).append(spec[f"measured_{name}"][keep])
 
     def result(self, wall: float) -> SimulationResult:
-        loop = self.loop
+        loop, robot = self.loop, self.loop.plant.robot
         kept = {name: array[:self.n_kept] for name, array in self.kept.items()}
         measured = t_sample = None
         if self.t_sample:
@@ -344,9 +345,11 @@ class _RunRecord:
         return SimulationResult(
             **kept, dt=float(self.dt), v_max=loop.plant.v_max.copy(),
             feedback=tuple(loop.controller.feedback), controller=loop.controller.describe(),
-            task_axes=loop.plant.robot.task_axes.copy(), wall_time=wall, diverged=self.failure,
+            task_axes=robot.task_axes.copy(), wall_time=wall, diverged=self.failure,
             measured=measured, t_sample=t_sample, sensing=_sensing_parameters(loop),
-            record_every=self.every,
+            record_every=self.every, robot=robot.name, dof_names=tuple(robot.dof_names),
+            prismatic=robot.prismatic.copy(), law_sha256=source_sha256(type(loop.controller)),
+            plant_state_columns=tuple(loop.plant.drive_state_columns()),
             totals={"metrics": self.metrics.summary(),
                     "span_s": self.metrics.t_last - self.metrics.t_first
                     if self.metrics.samples else 0.0},

@@ -116,6 +116,16 @@ class StudyFolderError(LcpError, RuntimeError):
     """A study's output folder is in use by another study, or holds runs of other parameters."""
 
 
+class ResultFileError(LcpError, ValueError):
+    """A result file that cannot be read: missing, not HDF5, truncated or damaged, HDF5 of
+    something else, or written by a newer format version; the message names the file."""
+
+
+class OptionalDependencyError(LcpError, ImportError):
+    """A feature needs a package of an optional extra that is not installed; the message says
+    which extra to install."""
+
+
 class SimulationDivergedError(LcpError, RuntimeError):
     """A closed-loop run blew up (NaN/inf or runaway states).
 

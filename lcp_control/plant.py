@@ -149,6 +149,34 @@ class ElectricPlant:
         return np.concatenate([np.asarray(v, dtype=float) for v in theta + bristle + energy] or
                               [np.zeros(0)])
 
+    def __repr__(self) -> str:
+        drive = self.drive
+        parts = [kind for kind, on in (("friction", drive.friction is not None),
+                                       ("flexible", drive.flexible),
+                                       ("energy", drive.energy)) if on]
+        extras = "".join(f", {name}" for name, value in (("disturbance", self.disturbance),
+                                                        ("payload", self.payload))
+                         if value is not None)
+        v_max = np.array2string(np.asarray(self.v_max), precision=3, separator=", ")
+        return (f"ElectricPlant({self.robot.name!r}, nv={self.nv}, v_max={v_max} V, "
+                f"drive={'+'.join(parts) or 'rigid'}{extras})")
+
+    def drive_state_columns(self) -> list[tuple[str, str]]:
+        """(name, unit) of each drive state, in the order of :meth:`initial_drive_state`
+        (the columns of a result's ``plant_state``): θ per joint [rad, the motor angle
+        reflected to the link], θ̇ [rad/s], the LuGre bristle z [rad at the motor], then the
+        energy terms of :data:`ENERGY_TERMS` [J]."""
+        names = self.robot.dof_names
+        columns = []
+        if self.drive.flexible:
+            columns += [(f"theta[{n}]", "rad") for n in names]
+            columns += [(f"theta_dot[{n}]", "rad/s") for n in names]
+        if self.lugre:
+            columns += [(f"z[{n}]", "rad at the motor") for n in names]
+        if self.drive.energy:
+            columns += [(term, "J") for term in ENERGY_TERMS]
+        return columns
+
     @property
     def lugre(self) -> bool:
         """Whether the friction is LuGre's, with a bristle state z per joint."""

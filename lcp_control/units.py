@@ -1,8 +1,8 @@
 """The unit of every number in a result file.
 
 A result key that ends in a unit suffix is in that unit: ``_mm``, ``_m``, ``_m2s`` (m²·s),
-``_ms`` (m·s), ``_V``, ``_V_per_s``, ``_s``, ``_Hz``, ``_A``, ``_rad``, ``_kg``; ``_fraction``
-and ``_ratio`` are dimensionless. The inputs a file repeats (the ``Setup`` fields, a
+``_ms`` (m·s), ``_us`` (µs), ``_V``, ``_V_per_s``, ``_s``, ``_Hz``, ``_A``, ``_rad``, ``_kg``;
+``_fraction`` and ``_ratio`` are dimensionless. The inputs a file repeats (the ``Setup`` fields, a
 controller's and a sensor's parameters) keep their Python names; their units are
 :data:`UNITS`, written into every ``results.json`` and ``summary.json`` as ``"units"``.
 
@@ -17,7 +17,7 @@ A leaf module: it imports nothing.
 from __future__ import annotations
 
 #: Unit suffixes of result keys, longest first (a key ends in one of them or is in UNITS).
-SUFFIXES = ("_V_per_s", "_m2s", "_fraction", "_ratio", "_mm", "_ms", "_Hz", "_rad", "_kg",
+SUFFIXES = ("_V_per_s", "_m2s", "_fraction", "_ratio", "_mm", "_ms", "_us", "_Hz", "_rad", "_kg",
             "_m", "_V", "_s", "_A")
 
 _SIGNAL = "the measured signal's: m for x, rad (m on a prismatic joint) for q, A for i"

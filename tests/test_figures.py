@@ -79,3 +79,78 @@ def test_a_chattering_voltage_gets_a_zoom_on_its_most_switching_window(runs):
 def test_the_zoom_needs_a_run_longer_than_its_window():
     short = scenarios.build_run(SHORT.replace(duration=0.04), "uncertain-conventional")
     assert plotting.chattering_window(short.simulate()) is None
+
+
+def _voltage_lines(ax, result):
+    """The lines of ``ax`` that draw a motor's whole-run voltage."""
+    return [line for line in ax.get_lines() if len(line.get_xdata()) == len(result.t)
+            and line.get_marker() in ("None", None, "")]
+
+
+def test_voltage_traces_carry_the_joint_names_and_the_axis_fits_a_small_signal(runs):
+    smooth = runs["nominal"]
+    assert smooth.dof_names == ("shoulder", "elbow", "quill")
+    fig = plotting.plot_voltage(smooth)
+    ax = fig.axes[0]
+    lines = _voltage_lines(ax, smooth)
+    assert [line.get_label() for line in lines] == list(smooth.dof_names)
+    assert [t.get_text() for t in ax.get_legend().get_texts()] == list(smooth.dof_names)
+    for j, line in enumerate(lines):
+        np.testing.assert_array_equal(line.get_ydata(), smooth.voltage[:, j])
+    v = smooth.voltage
+    peak = np.max(np.abs(v))
+    assert peak < plotting.LIMIT_SHOWN_FRACTION * 40.0  # a small signal against ±40 V
+    lo, hi = ax.get_ylim()
+    # the axis spans the signal and at most (1 + 2 pad) times its range: no ±40 V squash
+    assert lo <= v.min() and hi >= v.max()
+    assert hi - lo <= (1 + 2 * plotting.VOLTAGE_PAD) * np.ptp(v) * (1 + 1e-12)
+    assert not any(abs(line.get_ydata()[0]) == 40.0 for line in ax.get_lines())
+    assert any("limit ±40 V (off scale)" in t.get_text() for t in ax.texts)
+    # names given override the run's own
+    names = ["a", "b", "c"]
+    labels = [line.get_label() for line in _voltage_lines(
+        plotting.plot_voltage(smooth, names=names).axes[0], smooth)]
+    assert labels == names
+
+
+def test_a_voltage_at_its_limit_shows_the_limit_lines(runs):
+    chattering = runs["uncertain-conventional"]
+    ax = plotting.plot_voltage(chattering).axes[0]
+    limits = [line for line in ax.get_lines() if np.all(np.abs(line.get_ydata()) == 40.0)]
+    assert {float(line.get_ydata()[0]) for line in limits} == {40.0, -40.0}
+    lo, hi = ax.get_ylim()
+    assert lo < -40.0 and hi > 40.0
+    assert hi - lo <= (1 + 2 * plotting.VOLTAGE_PAD) * 80.0 * (1 + 1e-12)
+
+
+def test_the_overview_draws_error_voltage_current_and_bound_of_one_run(runs):
+    result = runs["nominal"]
+    fig = plotting.plot_overview(result)
+    error, voltage, current, robust = fig.axes
+    np.testing.assert_array_equal(error.get_lines()[-1].get_ydata(), 1e3 * result.error)
+    assert [line.get_label() for line in _voltage_lines(voltage, result)] == \
+        list(result.dof_names)
+    for j, line in enumerate(current.get_lines()):
+        assert line.get_label() == result.dof_names[j]
+        np.testing.assert_array_equal(line.get_ydata(), result.current[:, j])
+    np.testing.assert_array_equal(robust.get_lines()[0].get_ydata(), result.bound)
+    np.testing.assert_array_equal(robust.get_lines()[1].get_ydata(), result.robust_voltage)
+    assert "scara, legendre" in fig._suptitle.get_text()
+    _legends_clear_of_data(fig)
+    without = plotting.plot_overview(scenarios.build_run(SHORT, "no-robust").simulate())
+    assert [t.get_text() for t in without.axes[3].texts] == ["no robust term"]
+
+
+def test_the_comparison_draws_each_runs_error_and_largest_voltage(runs):
+    fig = plotting.plot_compare(runs)
+    error, voltage = fig.axes
+    for line, (name, result) in zip(error.get_lines(), runs.items(), strict=True):
+        assert line.get_label().startswith(name)
+        np.testing.assert_array_equal(line.get_ydata(), 1e3 * result.error)
+    for line, result in zip(voltage.get_lines(), runs.values(), strict=True):
+        np.testing.assert_array_equal(line.get_ydata(), np.max(np.abs(result.voltage), axis=1))
+    labels = [line.get_label() for line in plotting.plot_compare(list(runs.values()))
+              .axes[0].get_lines()]
+    assert labels[0].startswith("1: scara, legendre") and labels[1].startswith("2: scara, "
+                                                                                "conventional")
+    _legends_clear_of_data(fig)

@@ -21,13 +21,14 @@ PACKAGE = Path(lcp_control.__file__).parent
 
 LAYERS: dict[str, tuple[str, ...]] = {
     "foundation": ("exceptions", "metrics", "_engine", "linalg", "model_spec", "trajectories",
-                   "import_paths", "paths", "result", "time_grid", "bases", "bases.*", "urdf",
-                   "urdf.*", "robots", "study.sizes", "units", "text_numbers"),
+                   "import_paths", "paths", "result", "result_file", "files", "time_grid",
+                   "bases", "bases.*", "urdf", "urdf.*", "robots", "study.sizes", "units",
+                   "text_numbers"),
     "physics": ("robot", "validation", "motors", "loading", "variations", "sensing",
                 "disturbances", "drive", "plant", "feasibility", "placement"),
     "control": ("controllers", "controllers.*", "baselines", "law_registry", "scenario_grid"),
     "simulation": ("engine", "simulator"),
-    "presentation": ("files", "plotting", "viewer"),
+    "presentation": ("plotting", "viewer"),
     "composition": ("choices", "run", "stages", "scenarios", "sweeps", "montecarlo"),
     "studies": ("study", "study.plan", "study.execution", "study.folder", "study.results",
                 "study.ensemble",

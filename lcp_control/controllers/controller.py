@@ -124,6 +124,10 @@ def undeclared(name: str, declared: tuple[str, ...]) -> FeedbackError:
     )
 
 
+#: The longest repr of a controller [characters].
+REPR_LIMIT = 300
+
+
 class Controller(ABC):
     """Base class of everything the engine runs as a voltage law.
 
@@ -174,6 +178,25 @@ class Controller(ABC):
         The plant is passed for its sizes and for sharing the tip kinematics; a law must not
         read the true plant's parameters.
         """
+
+    def __repr__(self) -> str:
+        """The class, label, feedback and the scalar parameters of :meth:`describe`, in one
+        line of at most :data:`REPR_LIMIT` characters (the rest ends in ``…``)."""
+        shown = [f"{self.label!r}", f"feedback={tuple(self.feedback)}"]
+        try:
+            described = self.describe()
+        except Exception:  # a repr must not fail on a half-built law
+            described = {}
+        shown += [f"{k}={v:g}" if isinstance(v, float) else f"{k}={v!r}"
+                  for k, v in described.items() if k not in ("controller", "feedback")
+                  and isinstance(v, (int, float, str)) and not isinstance(v, bool)]
+        text, name = "", type(self).__name__
+        for part in shown:
+            if len(name) + len(text) + len(part) + 6 > REPR_LIMIT:
+                text += ", …"
+                break
+            text += (", " if text else "") + part
+        return f"{name}({text})"
 
     def describe(self) -> dict:
         """Parameters of this controller, for result files."""

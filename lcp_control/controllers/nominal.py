@@ -104,6 +104,14 @@ class NominalModel:
         """
         return damped_solve(jac, w, self.damping, self.singular_threshold)
 
+    def __repr__(self) -> str:
+        scale = np.asarray(self.k_r_scale)
+        k_r_scale = f"{float(scale):g}" if scale.ndim == 0 else np.array2string(
+            scale, precision=3, separator=", ")
+        return (f"NominalModel({self.robot.name!r}, jacobian_scale={self.jacobian_scale:g}, "
+                f"k_r_scale={k_r_scale}, damping={self.damping:g} m, "
+                f"singular_threshold={self.singular_threshold:g} m)")
+
     def describe(self) -> dict:
         return {
             "jacobian_scale": self.jacobian_scale,
