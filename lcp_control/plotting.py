@@ -12,9 +12,9 @@ Traces of the joints are labelled with the robot's joint names (:func:`joint_lab
 voltage axis keeps to its signal and marks the limit ±v_max (:func:`voltage_limits`).
 
 Each function draws on the given axes (or a new figure) and returns the figure, so scripts can
-compose them or save them directly with :func:`lcp_control.files.write_figure`. New figures come from :func:`subplots`:
-they belong to no pyplot window, so drawing needs no GUI and importing this module leaves the
-user's matplotlib backend as it was.
+compose them or save them directly with :func:`lcp_control.files.write_figure`. New figures
+come from :func:`subplots`: they belong to no pyplot window, so drawing needs no GUI and
+importing this module leaves the user's matplotlib backend as it was.
 """
 
 from __future__ import annotations

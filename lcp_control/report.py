@@ -118,8 +118,20 @@ def scenario_cell(row: dict) -> str:
 
 
 #: header, width and alignment, cell. Errors in mm, IAE and RMS scaled from m, voltages in V.
+#: The column of a run's cost per RK4 step, and what it measures.
+STEP_COLUMN = "step [µs]"
+STEP_COST = ("the engine's wall time per RK4 step of a run, its batch's over its runs; a study "
+             "batches each law and size apart: there it is that law's cost, plant included")
+
+
+def terms_cell(row: dict) -> str:
+    """A row's number of terms, "—" for a law that uses no basis (its row only carries the
+    study's size so that tables line up)."""
+    return f"{row['terms']}" if row.get("uses_basis", True) else "—"
+
+
 _COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
-    ("terms", ">5", lambda r: f"{r['terms']}"),
+    ("terms", ">5", terms_cell),
     ("scenario", "<22", scenario_cell),
     ("basis", "<9", lambda r: r["basis"] if r["uses_basis"] else "-"),
     ("C_f [mm]", ">9", lambda r: robust_cell(r, "C_f_mm", ".4f")),
@@ -129,14 +141,14 @@ _COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
     ("sat", ">5", lambda r: _num(max(r["saturation_fraction"] or [0.0]), ".2f")),
     ("final [mm]", ">10", lambda r: robust_cell(r, "final_error_mm", ".4f")),
     ("feedback", "<15", lambda r: ",".join(r["feedback"])),
-    ("wall [s]", ">8", lambda r: _num(r["wall_s"], ".3f")),
+    (STEP_COLUMN, ">9", lambda r: _num(r.get("step_cost_us"), ".2f")),
     ("sim s/s", ">7", lambda r: _num(r["sim_s_per_wall_s"], ".2f")),
 )
 
 
 #: The ranges of the chaotic cells over their ensembles.
 _RANGE_COLUMNS: tuple[tuple[str, str, Callable[[dict], str]], ...] = (
-    ("terms", ">5", lambda r: f"{r['terms']}"),
+    ("terms", ">5", terms_cell),
     ("scenario (chaotic)", "<22", scenario_cell),
     ("C_f range [mm]", ">15", lambda r: range_cell(r, "C_f_mm", ".4f")),
     ("IAE range [mm·s]", ">17", lambda r: range_cell(r, "iae_ms", ".4f", 1e3)),
@@ -193,7 +205,9 @@ def table(rows: Sequence[dict],
     if any(r.get("best") for r in rows):
         lines += ["", "*  best size of its scenario (lowest C_f = RMS task error in mm)"]
     if any(r.get("shared") for r in rows):
-        lines.append("=  scenario uses no basis: one run serves every size")
+        lines.append("=  scenario uses no basis (terms —): one run serves every size")
+    if any(h == STEP_COLUMN for h, _, _ in columns):
+        lines.append(f"{STEP_COLUMN}: {STEP_COST}")
     if any(r.get("chaotic") for r in rows):
         offsets = next(r for r in rows if r.get("chaotic"))["ensemble"]["start_offsets_m"]
         lines.append(f"~  chaotic cell: median over {len(offsets)} starts moved by "

@@ -114,7 +114,7 @@ def test_study_writes_runs_csv_json_and_plot(serial):
     ]
     for row in rows:
         for key in ("C_f_mm", "iae_ms", "rms_m", "max_abs_voltage_V", "final_error_mm", "feedback",
-                    "wall_s", "sim_s_per_wall_s"):
+                    "wall_s", "step_cost_us", "sim_s_per_wall_s"):
             assert key in row
         assert row["shared"] == (row["scenario"] in ("no-robust", "conventional",
                                                      "uncertain-no-robust",
@@ -145,8 +145,9 @@ def test_table_format_marks_best_and_shared(serial, capsys):
     assert code == 0
     header = out.splitlines()[0]
     for column in ("terms", "scenario", "basis", "C_f [mm]", "IAE", "RMS", "max|v|", "final",
-                   "feedback", "wall", "sim s/s"):
+                   "feedback", "step [µs]", "sim s/s"):
         assert column in header
+    assert "wall" not in header  # a batch's share is no law's cost
     lines = out.splitlines()
     assert sum(line.rstrip().endswith(" *") for line in lines) == 2  # nominal, uncertain
     assert sum(line.rstrip().endswith(" =") for line in lines) == 2 * 4  # sizes × shared
@@ -185,8 +186,8 @@ def test_one_table_for_study_rows_and_plain_runs(serial):
     (scenarios.record, as the arm example prints) fits the same columns, with no mark."""
     rows = results(serial)["rows"]
     printed = report.table(rows).splitlines()
-    # header, rule, rows, a blank line between the two sizes, a blank and two legend lines
-    assert len(printed) == 2 + len(rows) + 1 + 3
+    # header, rule, rows, a blank line between the two sizes, a blank and three legend lines
+    assert len(printed) == 2 + len(rows) + 1 + 4
     plain = {k: v for k, v in rows[0].items() if k not in ("key", "best", "shared")}
     line = report.table([plain]).splitlines()[2]
     assert line == printed[2].removesuffix(" *")

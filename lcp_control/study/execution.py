@@ -38,12 +38,17 @@ def simulate_specs(specs: Sequence[RunSpec], robot: Robot, plan: StudyPlan | Non
         return []
     built: dict[tuple, Run] = {}
     loops = [_loop(spec, robot, plan, built) for spec in specs]
-    grid = {}  # one engine batch per (duration, dt, record_every): a sweep may change them
+    # one engine batch per (duration, dt, record_every), which a sweep may change, and per law
+    # and state size (terms), so that a row's wall time per step (its share of the batch) is
+    # its own law's cost
+    grid = {}
     for k, spec in enumerate(specs):
-        grid.setdefault((spec.setup.duration, spec.setup.dt, spec.setup.record_every),
+        controller = loops[k][0].controller
+        law = (type(controller), controller.label, controller.state_size)
+        grid.setdefault((spec.setup.duration, spec.setup.dt, spec.setup.record_every, law),
                         []).append(k)
     results: list = [None] * len(specs)
-    for (duration, dt, every), members in grid.items():
+    for (duration, dt, every, _), members in grid.items():
         batch = simulate_batch([loops[k][0] for k in members], duration, dt, threads=threads,
                                record_every=every)
         for k, result in zip(members, batch, strict=True):

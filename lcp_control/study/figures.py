@@ -43,28 +43,78 @@ def write_best_html(result: StudyResult, path: str | Path) -> Path | None:
 
 
 def plot_study(result: StudyResult):
-    """C_f [mm] and wall time [s] against the number of terms, one line per scenario."""
+    """C_f [mm] of each scenario and the cost per run-step [µs] of each law (``step_cost_us``,
+    see :data:`lcp_control.report.STEP_COST`): against the number of terms, one line per
+    scenario (per law for the cost: a law's scenarios share its batches), the best size of
+    each scenario ringed by a hollow ★ that leaves its point in sight; for a study of a
+    single size, one bar per scenario with its value written on it
+    (points at one size would sit on one vertical line)."""
     # Imported here, not at the top: workers that only simulate need no matplotlib. The
     # plotting module selects the non-interactive backend.
     from ..plotting import legend_outside, subplots
 
-    fig, (ax_cost, ax_wall) = subplots(1, 2, figsize=(10, 4), layout="constrained")
-    for scenario in result.plan.scenarios:
-        rows = [r for r in result.rows if r["scenario"] == scenario]
-        terms = [r["terms"] for r in rows]
-        style = "-o" if result.plan.uses_basis[scenario] else "--x"
-        label = scenario + ("" if result.plan.uses_basis[scenario] else " (no basis)")
-        ax_cost.plot(terms, [r["C_f_mm"] for r in rows], style, label=label)
-        ax_wall.plot(terms, [r["wall_s"] for r in rows], style, label=label)
-        best = [r for r in rows if r["best"]]
-        if best:
-            ax_cost.plot(best[0]["terms"], best[0]["C_f_mm"], "k*", ms=12)
-    basis = result.plan.setup.basis
-    ax_cost.set(xlabel=f"terms m ({basis})", ylabel="$C_f$ [mm]", title="Tracking cost (★ best)")
-    ax_wall.set(xlabel=f"terms m ({basis})", ylabel="wall time [s]",
-                title=f"Wall time of a {result.plan.setup.duration:g} s run")
-    for ax in (ax_cost, ax_wall):
+    fig, (ax_cost, ax_step) = subplots(1, 2, figsize=(10, 4), layout="constrained")
+    duration = result.plan.setup.duration
+    if len(result.plan.sizes) == 1:
+        _bars(result, ax_cost, ax_step)
+    else:
+        for scenario in result.plan.scenarios:
+            rows = [r for r in result.rows if r["scenario"] == scenario]
+            terms = [r["terms"] for r in rows]
+            style = "-o" if result.plan.uses_basis[scenario] else "--x"
+            label = scenario + ("" if result.plan.uses_basis[scenario] else " (no basis)")
+            ax_cost.plot(terms, [r["C_f_mm"] for r in rows], style, label=label, zorder=2)
+            best = [r for r in rows if r["best"]]
+            if best:  # hollow, above the line, so the point it marks stays visible
+                ax_cost.plot(best[0]["terms"], best[0]["C_f_mm"], "*", ms=16, mfc="none",
+                             mec="k", mew=1.0, zorder=3)
+        basis = result.plan.setup.basis
+        ax_cost.set(xlabel=f"terms m ({basis})", title="Tracking cost (☆ best size)")
+        ax_step.set(xlabel=f"terms m ({basis})")
+        for ax in (ax_cost, ax_step):
+            ax.set_xticks(list(result.plan.sizes))
+        # one line per law: the scenarios of one law share its batches, hence its timings
+        laws: dict[str, list[dict]] = {}
+        for row in result.rows:
+            laws.setdefault(row["controller"], [])
+            if row["scenario"] == next(r["scenario"] for r in result.rows
+                                       if r["controller"] == row["controller"]):
+                laws[row["controller"]].append(row)
+        for law, rows in laws.items():
+            style = "-o" if rows[0]["uses_basis"] else "--x"
+            ax_step.plot([r["terms"] for r in rows], [_step(r) for r in rows], style, label=law)
+        ax_cost.set(ylabel="$C_f$ [mm]")
+        ax_step.set(ylabel="cost per run-step [µs]")
+        legend_outside(ax_step, title="law", fontsize="small")
+        legend_outside(fig)  # the scenarios, below both panels
+    ax_step.set_title(f"Engine wall time per step ({duration:g} s runs)")
+    for ax in (ax_cost, ax_step):
         ax.grid(alpha=0.3)
-        ax.set_xticks(list(result.plan.sizes))
-    legend_outside(fig)  # one legend for both panels
     return fig
+
+
+def _step(row: dict) -> float:
+    cost = row.get("step_cost_us")
+    return float("nan") if cost is None else cost
+
+
+def _bars(result: StudyResult, ax_cost, ax_step) -> None:
+    """:func:`plot_study` of a single-size study: horizontal bars, one per scenario."""
+    scenarios = list(result.plan.scenarios)
+    rows = {r["scenario"]: r for r in result.rows}
+    where = range(len(scenarios))
+    size = result.plan.sizes[0]
+    for ax, values, spec, title in (
+            (ax_cost, [rows[s]["C_f_mm"] for s in scenarios], ".4g",
+             f"Tracking cost ({size} terms where a law uses a basis)"),
+            (ax_step, [_step(rows[s]) for s in scenarios], ".3g", None)):
+        bars = ax.barh(list(where), values, color="tab:blue", alpha=0.8)
+        ax.bar_label(bars, labels=[format(v, spec) for v in values], padding=3,
+                     fontsize="small")
+        ax.set_yticks(list(where), scenarios)
+        ax.invert_yaxis()  # the first scenario on top
+        ax.margins(x=0.2)  # room for the value labels
+        if title:
+            ax.set_title(title)
+    ax_cost.set_xlabel("$C_f$ [mm]")
+    ax_step.set_xlabel("cost per run-step [µs]")

@@ -14,14 +14,15 @@ from .folder import versions
 from .plan import StudyPlan
 
 #: Row fields that measure the machine, not the run; everything else is bit-identical.
-TIMING_KEYS = ("wall_s", "sim_s_per_wall_s")
+TIMING_KEYS = ("wall_s", "step_cost_us", "sim_s_per_wall_s")
 #: Column order of ``results.csv`` (lists are joined with spaces; the controller's parameters
 #: are only in ``results.json``).
 CSV_COLUMNS = (
     "name", "scenario", "controller", "basis", "terms", "uses_basis", "shared", "best",
     "C_f_mm", "ise_m2s", "iae_ms", "rms_m", "max_abs_voltage_V", "max_abs_voltage_command_V",
     "final_error_mm", "rms_voltage_V", "voltage_variation_V_per_s", "voltage_hf_rms_V",
-    "feedback", "wall_s", "sim_s_per_wall_s", "saturation_fraction", "near_singular_fraction",
+    "feedback", "wall_s", "step_cost_us", "sim_s_per_wall_s", "saturation_fraction",
+    "near_singular_fraction",
     "max_abs_coefficient_V", "record_every", "diverged", "robot",
 )
 
@@ -61,8 +62,10 @@ class StudyResult:
                 "One row per (terms, scenario); 'setup' is the base Setup, each row replaces "
                 "its 'terms'. Rows with shared=true come from one run of a scenario that uses "
                 "no basis, repeated on every size. best=true marks the size of lowest C_f of "
-                "each scenario that uses the basis. In rows, only wall_s and sim_s_per_wall_s "
-                "vary between repeated studies."
+                "each scenario that uses the basis. In rows, only wall_s, step_cost_us and "
+                "sim_s_per_wall_s vary between repeated studies. step_cost_us is the engine's "
+                "wall time per run and RK4 step of a batch of one law's runs of one size (plant "
+                "and law together)."
             ),
             "best": self.best,
             **({"monte_carlo": self.monte_carlo} if self.plan.variation is not None else {}),
