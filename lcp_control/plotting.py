@@ -271,7 +271,7 @@ def plot_robust(result: SimulationResult, ax=None, title: str | None = None):
 
 def run_label(result: SimulationResult) -> str:
     """``"robot, law"`` of a run, for titles and legends."""
-    return f"{result.robot or '?'}, {result.law}"
+    return f"{result.robot or '?'}, {result.law_name}"
 
 
 def plot_overview(result: SimulationResult, title: str | None = None):

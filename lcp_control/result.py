@@ -158,7 +158,7 @@ class SimulationResult:
 
     # --- what it is, in one line -----------------------------------------------------------
     @property
-    def law(self) -> str:
+    def law_name(self) -> str:
         """The controller's name (its ``describe()["controller"]``)."""
         return str(self.controller.get("controller", "?"))
 
@@ -171,7 +171,7 @@ class SimulationResult:
         diverged = self.diverged
         if diverged is not None and len(diverged) > 80:
             diverged = diverged[:77] + "..."
-        return {"robot": self.robot or "?", "law": self.law,
+        return {"robot": self.robot or "?", "law": self.law_name,
                 "duration": f"{self.simulated_time:g} s", "samples": f"{len(self.t)}",
                 "record_every": f"{self.record_every}", "feedback": ",".join(self.feedback),
                 "C_f": cost, "diverged": "no" if diverged is None else diverged}
@@ -233,7 +233,7 @@ class SimulationResult:
             scalars={"dt": float(self.dt), "wall_time": float(self.wall_time),
                      "record_every": int(self.record_every), "robot": self.robot},
             documents={
-                "law": {"name": self.law, "parameters": self.controller,
+                "law": {"name": self.law_name, "parameters": self.controller,
                         "source_sha256": self.law_sha256},
                 "versions": versions(),
                 "provenance": self.provenance,

@@ -132,6 +132,8 @@ def read(path: str | os.PathLike[str]) -> ResultFile:
 
 
 def _content(handle, path: Path) -> ResultFile:
+    import h5py
+
     attrs = handle.attrs
     kind = attrs.get("format")
     if kind != FORMAT:
@@ -152,7 +154,7 @@ def _content(handle, path: Path) -> ResultFile:
         else:
             content.scalars[name] = _scalar(value)
     for name, item in handle.items():
-        if isinstance(item, _group_type()):
+        if isinstance(item, h5py.Group):
             content.arrays[name] = {key: item[key][()] for key in item}
             for key in item:
                 _units_of(item[key], f"{name}/{key}", content)
@@ -160,12 +162,6 @@ def _content(handle, path: Path) -> ResultFile:
             content.arrays[name] = item[()]
             _units_of(item, name, content)
     return content
-
-
-def _group_type():
-    import h5py
-
-    return h5py.Group
 
 
 def _units_of(dataset, key: str, content: ResultFile) -> None:

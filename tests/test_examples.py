@@ -79,7 +79,8 @@ def test_scara_example_writes_figures_summary_and_page(tmp_path):
         mark = " *" if row["best"] else " =" if row["shared"] else ""
         cost = (f"{row['ensemble']['C_f_mm']['median']:.4f}~" if row["chaotic"]
                 else f"{row['C_f_mm']:.4f}")
-        line = rf"^\s*{row['terms']}\s+{row['scenario']}\s.*\s{re.escape(cost)}\s.*\d"
+        terms = row["terms"] if row["uses_basis"] else "—"  # a law without a basis: no terms
+        line = rf"^\s*{terms}\s+{row['scenario']}\s.*\s{re.escape(cost)}\s.*\d"
         assert re.search(line + re.escape(mark) + "$", stdout, re.MULTILINE), name
     assert [name for name, row in runs.items() if row["chaotic"]] == ["uncertain-conventional"]
     span = runs["uncertain-conventional"]["ensemble"]["C_f_mm"]

@@ -16,7 +16,9 @@ import pytest
 
 import lcp_control as lc
 from lcp_control import plotting, result_file, scenarios
+from lcp_control.engine import ClosedLoop, simulate_batch
 from lcp_control.exceptions import OptionalDependencyError, ResultFileError
+from lcp_control.import_paths import source_sha256
 
 SHORT = scenarios.Setup(duration=0.3)
 FRICTION = {"friction_coulomb": 0.46, "friction_static": 0.6, "stribeck_velocity": 1.0,
@@ -264,3 +266,38 @@ def test_a_ur5_runs_repr_is_one_short_line():
     text = repr(result)
     assert len(text) < 500 and "\n" not in text and "'ur5'" in text
     assert repr(result.to_dataframe().columns[0]) == "'q[shoulder_pan_joint] [rad]'"
+
+
+class _NaNAfter(lc.OneRunLaw):
+    """Holds the arm, then commands NaN volts from ``t_bad`` on (a law gone wrong)."""
+
+    feedback = ("q",)
+    label = "NaN after t_bad"
+
+    def __init__(self, t_bad: float) -> None:
+        super().__init__()
+        self.t_bad = t_bad
+
+    def voltage(self, inputs, state):
+        return np.full(3, np.nan) if inputs.t >= self.t_bad else np.zeros(3)
+
+
+def test_a_diverged_run_of_a_python_law_and_a_hand_built_result_load_bit_for_bit(tmp_path):
+    run = scenarios.build_run(SHORT, "nominal")
+    loop = ClosedLoop(run.plant, _NaNAfter(0.1005), run.trajectory, run.q0)
+    [bad] = simulate_batch([loop], SHORT.duration, SHORT.dt)
+    assert bad.diverged and bad.coefficients.shape == (51, 0)
+    assert bad.law_sha256 == source_sha256(_NaNAfter)  # this file's
+    by_hand = lc.SimulationResult(
+        **{name: getattr(bad, name) for name in ("t", "q", "q_dot", "current",
+                                                 "voltage_command", "coefficients", "bound",
+                                                 "robust_voltage", "near_singular", "x", "xd",
+                                                 "xd_dot", "v_max", "task_axes")},
+        dt=bad.dt, feedback=bad.feedback, controller={"controller": "by hand"})
+    assert by_hand.robot == "" and by_hand.totals is None and by_hand.prismatic is None
+    for result in (bad, by_hand):
+        loaded = lc.load_result(result.save(tmp_path / "run.h5"))
+        for name, value in _fields(result).items():
+            assert_identical(value, getattr(loaded, name), name)
+        assert_identical(result.summary(), loaded.summary())
+    assert "diverged: simulation diverged at t = 0.101 s" in repr(bad)
