@@ -247,8 +247,9 @@ def study_table(result: StudyResult) -> str:
                   for r in chaotic]
     best = result.best
     if best is not None:
-        lines.append(f"best: {best['terms']} terms ({best['scenario']}, {best['basis']}), "
-                     f"C_f = {best['C_f_mm']:.4f} mm")
+        where = (f"{best['terms']} terms ({best['scenario']}, {best['basis']})"
+                 if best.get("uses_basis", True) else f"{best['scenario']} (no basis)")
+        lines.append(f"best: {where}, C_f = {best['C_f_mm']:.4f} mm")
     lines.append(f"{result.simulated} runs simulated, {result.reused} reused, "
                  f"{result.wall_s:.1f} s")
     return "\n".join(lines)

@@ -14,13 +14,14 @@ array stay apart.
 Why HDF5 (h5py) and not netCDF: a run's arrays have shapes of their own (N × nq, N × m with
 m = 0 for a law without state, the controller's samples on a time axis of their own, a
 mapping of measured signals that holds only those a law declared) and its metadata is ragged
-(nested parameter dictionaries, a free provenance mapping). HDF5 stores each as it is; netCDF's
-data model asks every array to be laid on named shared dimensions and its attributes to be flat
-numbers or text, so the file would need a naming scheme of its own for the same content.
-HDF5 files are read by MATLAB (``h5read``, ``h5readatt``), Julia (HDF5.jl), Python (h5py,
-``pandas.read_hdf`` needs PyTables' layout, so read with h5py) and the HDF5 command-line tools
-(``h5dump``); a netCDF-4 file is an HDF5 file too, so nothing is lost for netCDF readers that
-open HDF5.
+(nested parameter dictionaries, a free provenance mapping). HDF5 stores each as it is; netCDF as
+xarray writes it lays every array on named shared dimensions and keeps attributes to flat
+numbers and text, so the file would need a naming scheme of its own for the same content.
+HDF5 files are read by MATLAB (``h5read``, ``h5readatt``), Julia (HDF5.jl), Python (h5py;
+``pandas.read_hdf`` reads only PyTables' own layout, so a pandas user reads the arrays with
+h5py or calls :meth:`~lcp_control.result.SimulationResult.to_dataframe` on a loaded result)
+and the HDF5 command-line tools (``h5dump``). The netCDF-4 library opens many plain HDF5 files,
+but this layout makes no promise to it.
 
 The file is built in memory and written by :func:`lcp_control.files.write_atomic`, so a reader
 sees either the old file or the whole new one.

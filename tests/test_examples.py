@@ -135,7 +135,8 @@ def test_pick_and_place_runs_the_grid_on_a_waypoint_cycle(tmp_path):
         assert row["disturbance"]["payload_time_s"] == pytest.approx(pick, rel=1e-12)
         cost = (f"{row['ensemble']['C_f_mm']['median']:.4f}~" if row["chaotic"]
                 else f"{row['C_f_mm']:.4f}")  # a chattering cell: its ensemble's median
-        line = rf"^\s*11\s+{row['scenario']}\s.*\s{re.escape(cost)}\s"
+        terms = 11 if row["uses_basis"] else "—"  # a law without a basis shows no terms
+        line = rf"^\s*{terms}\s+{row['scenario']}\s.*\s{re.escape(cost)}\s"
         assert re.search(line, stdout, re.MULTILINE), row["scenario"]
     assert f"picked up at t = {pick:.3f} s" in stdout
     # the exact model tracks the cycle closer than the uncertain one, and ends within 1 mm

@@ -414,7 +414,9 @@ def test_sweep_of_a_law_parameter_gives_a_row_per_value(tmp_path, capsys):
     assert rows[0]["C_f_mm"] != rows[1]["C_f_mm"]
     built_in = [r for r in rows_of(tmp_path) if r["scenario"] == "no-robust"]
     assert built_in[0]["C_f_mm"] == built_in[1]["C_f_mm"] == rows[0]["C_f_mm"]
-    assert re.search(r"^\s+2\s+11\s+custom_laws:scaled_gain\(gain=2\.0\)", out, re.M)
+    # the law uses no basis (u_r = 0 with K_p scaled), so its terms cell is "—"
+    assert re.search(r"^\s+2\s+—\s+custom_laws:scaled_gain\(gain=2\.0\)", out, re.M)
+    assert "best: custom_laws:scaled_gain (no basis), C_f = " in out
     assert "law.gain" in (tmp_path / "results.csv").read_text().splitlines()[0]
     assert not missing_units(json.loads((tmp_path / "results.json").read_text()))
     # the built-in law ignores law.gain: it ran once, shared by both points
