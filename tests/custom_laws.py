@@ -2,12 +2,29 @@
 
 Each is a compiled built-in law in disguise, so the tests run at compiled speed and can check
 physics-level facts: ``scaled_gain`` at ``gain = 1`` is the built-in ``no-robust`` law exactly.
-The others are the wrong shapes a user may write, one per message of the law registry.
+The others are the wrong shapes a user may write, one per message of the law registry, and
+:class:`NaNAfter`, a law gone wrong mid-run (a diverged run).
 """
 
 from __future__ import annotations
 
-from lcp_control.controllers import NominalModel, TaskSpaceController
+import numpy as np
+
+from lcp_control.controllers import NominalModel, OneRunLaw, TaskSpaceController
+
+
+class NaNAfter(OneRunLaw):
+    """Holds the SCARA's arm (3 motors at 0 V), then commands NaN volts from ``t_bad`` [s] on."""
+
+    feedback = ("q",)
+    label = "NaN after t_bad"
+
+    def __init__(self, t_bad: float) -> None:
+        super().__init__()
+        self.t_bad = t_bad
+
+    def voltage(self, inputs, state):
+        return np.full(3, np.nan) if inputs.t >= self.t_bad else np.zeros(3)
 
 
 def scaled_gain(nominal: NominalModel, kp: float, gain: float = 1.0) -> TaskSpaceController:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from custom_laws import NaNAfter  # tests/custom_laws.py
 
 import lcp_control as lc
 from lcp_control import scenarios
@@ -100,24 +101,10 @@ def test_recorded_x_is_the_forward_kinematics_of_recorded_q(scara_robot):
         np.testing.assert_allclose(result.x[k], scara_robot.tip_position(result.q[k]), atol=1e-15)
 
 
-class _NaNAfter(lc.OneRunLaw):
-    """Holds the arm, then commands NaN volts from ``t_bad`` on (a controller gone wrong)."""
-
-    feedback = ("q",)
-    label = "NaN after t_bad"
-
-    def __init__(self, t_bad: float) -> None:
-        super().__init__()
-        self.t_bad = t_bad
-
-    def voltage(self, inputs, state):
-        return np.full(3, np.nan) if inputs.t >= self.t_bad else np.zeros(3)
-
-
 def test_a_diverged_run_keeps_its_samples_and_the_batch_goes_on(scara_robot):
     setup = scenarios.Setup(duration=0.5)
     good = _loops(setup, scara_robot, [("nominal", {})])[0]
-    bad = ClosedLoop(good.plant, _NaNAfter(0.1005), good.trajectory, good.q0)
+    bad = ClosedLoop(good.plant, NaNAfter(0.1005), good.trajectory, good.q0)
     [r_good, r_bad] = simulate_batch([good, bad], 0.5, setup.dt)
     assert r_good.diverged is None and len(r_good.t) == 251
     # the first NaN voltage is returned at the stage t = 0.101 s of the step from 0.100 s: the

@@ -13,6 +13,7 @@ import sys
 import h5py
 import numpy as np
 import pytest
+from custom_laws import NaNAfter  # tests/custom_laws.py
 
 import lcp_control as lc
 from lcp_control import plotting, result_file, scenarios
@@ -268,26 +269,12 @@ def test_a_ur5_runs_repr_is_one_short_line():
     assert repr(result.to_dataframe().columns[0]) == "'q[shoulder_pan_joint] [rad]'"
 
 
-class _NaNAfter(lc.OneRunLaw):
-    """Holds the arm, then commands NaN volts from ``t_bad`` on (a law gone wrong)."""
-
-    feedback = ("q",)
-    label = "NaN after t_bad"
-
-    def __init__(self, t_bad: float) -> None:
-        super().__init__()
-        self.t_bad = t_bad
-
-    def voltage(self, inputs, state):
-        return np.full(3, np.nan) if inputs.t >= self.t_bad else np.zeros(3)
-
-
 def test_a_diverged_run_of_a_python_law_and_a_hand_built_result_load_bit_for_bit(tmp_path):
     run = scenarios.build_run(SHORT, "nominal")
-    loop = ClosedLoop(run.plant, _NaNAfter(0.1005), run.trajectory, run.q0)
+    loop = ClosedLoop(run.plant, NaNAfter(0.1005), run.trajectory, run.q0)
     [bad] = simulate_batch([loop], SHORT.duration, SHORT.dt)
     assert bad.diverged and bad.coefficients.shape == (51, 0)
-    assert bad.law_sha256 == source_sha256(_NaNAfter)  # this file's
+    assert bad.law_sha256 == source_sha256(NaNAfter)  # tests/custom_laws.py
     by_hand = lc.SimulationResult(
         **{name: getattr(bad, name) for name in ("t", "q", "q_dot", "current",
                                                  "voltage_command", "coefficients", "bound",
