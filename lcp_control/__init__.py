@@ -26,7 +26,9 @@ from .exceptions import (
     LawFailedError,
     LawOutputError,
     LcpError,
+    OptionalDependencyError,
     ParameterError,
+    ResultFileError,
     RobotDescriptionError,
     RobotNotFoundError,
     RunsFailedError,
@@ -49,7 +51,7 @@ from .loading import load_robot
 from .motors import PAPER_MOTOR, PAPER_PRISMATIC_MOTOR, MotorParameters, MotorSet
 from .paths import CsvPath, FunctionPath, PathFileError, format_path, parse_path
 from .plant import ElectricPlant, Payload
-from .result import SimulationResult
+from .result import SimulationResult, load_result
 from .robot import Robot
 from .scenario_grid import Scenario
 from .sensing import Sampling, Sensing, SensorModel
@@ -114,7 +116,9 @@ __all__ = [
     "MotorParameters",
     "MotorSet",
     "NominalModel",
+    "OptionalDependencyError",
     "ParameterError",
+    "ResultFileError",
     "Robot",
     "RobotDescriptionError",
     "RobotNotFoundError",
@@ -126,6 +130,7 @@ __all__ = [
     "Trajectory",
     "TrajectoryError",
     "UnsupportedRobotError",
+    "load_result",
     "load_robot",
     "make_basis",
     "simulate",

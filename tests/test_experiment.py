@@ -205,8 +205,9 @@ def _bench(*args, cwd):
 def _rows(folder):
     with open(folder / "results.csv", newline="") as handle:
         rows = list(csv.DictReader(handle))
-    return [{k: v for k, v in row.items() if "wall" not in k and "per_wall" not in k}
-            for row in rows]
+    from lcp_control.study import TIMING_KEYS
+
+    return [{k: v for k, v in row.items() if k not in TIMING_KEYS} for row in rows]
 
 
 def test_lcp_bench_runs_a_file_and_a_study_again_from_its_folder(tmp_path):
@@ -332,3 +333,9 @@ def test_the_line_of_each_key_survives_comments_quotes_and_long_arrays():
     assert lines["path.radius"] == 9  # after the array's own lines
     assert lines["plant.motors.joint one.gear"] == 12
     assert lines["sim.duration.extra"] == 14
+
+
+def test_a_saved_result_carries_its_experiment(tmp_path):
+    experiment = lc.Experiment().replace({"sim.duration": 0.2, "law.gamma": 1e4})
+    loaded = lc.load_result(lc.simulate(experiment).save(tmp_path / "run.h5"))
+    assert lc.Experiment.from_toml(loaded.provenance["experiment"]) == experiment

@@ -75,13 +75,18 @@ def simulate_specs(specs: Sequence[RunSpec], robot: Robot, plan: StudyPlan | Non
             check_loop(loops[k][0], spec.experiment.sim.duration, spec.experiment.sim.dt)
         except LcpError as exc:  # a drawn plant the engine refuses: this run alone
             out[k] = RunFailure.of(spec, exc, refused=True)
-    grid = {}  # one engine batch per (duration, dt, record_every): a sweep may change them
+    # one engine batch per (duration, dt, record_every), which a sweep may change, and per law
+    # and state size (terms), so that a row's wall time per step (its share of the batch) is
+    # its own law's cost
+    grid = {}
     for k, spec in enumerate(specs):
         if out[k] is None:
             sim = spec.experiment.sim
-            grid.setdefault((sim.duration, sim.dt, sim.record_every), []).append(k)
+            controller = loops[k][0].controller
+            law = (type(controller), controller.label, controller.state_size)
+            grid.setdefault((sim.duration, sim.dt, sim.record_every, law), []).append(k)
     results: list = [None] * len(specs)
-    for (duration, dt, every), members in grid.items():
+    for (duration, dt, every, _), members in grid.items():
         try:
             batch = simulate_batch([loops[k][0] for k in members], duration, dt,
                                    threads=threads, record_every=every)
