@@ -6,6 +6,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import lcp_control as lc
+
 README = Path(__file__).parent.parent / "README.md"
 HEADING = "## Results as data"
 
@@ -39,4 +41,5 @@ def test_the_results_as_data_blocks_run(tmp_path, monkeypatch, capsys):
     assert "['q[shoulder] [rad]', 'q[elbow] [rad]', 'q[quill] [m]']" in out
     assert "['shoulder', 'elbow', 'quill']" in out
     loaded = namespace["loaded"]
-    assert loaded.provenance == {"note": "the nominal SCARA run of the README"}
+    assert loaded.provenance["note"] == "the nominal SCARA run of the README"
+    assert lc.Experiment.from_toml(loaded.provenance["experiment"]) == namespace["experiment"]
