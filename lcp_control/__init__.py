@@ -23,11 +23,15 @@ from .drive import Drive, Flexibility, Friction
 from .exceptions import (
     FeedbackError,
     FrameNotFoundError,
+    LawFailedError,
     LawOutputError,
     LcpError,
+    OptionalDependencyError,
     ParameterError,
+    ResultFileError,
     RobotDescriptionError,
     RobotNotFoundError,
+    RunsFailedError,
     SimulationDivergedError,
     TrajectoryError,
     UnsupportedRobotError,
@@ -47,7 +51,7 @@ from .loading import load_robot
 from .motors import PAPER_MOTOR, PAPER_PRISMATIC_MOTOR, MotorParameters, MotorSet
 from .paths import CsvPath, FunctionPath, PathFileError, format_path, parse_path
 from .plant import ElectricPlant, Payload
-from .result import SimulationResult
+from .result import SimulationResult, load_result
 from .robot import Robot
 from .scenario_grid import Scenario
 from .sensing import Sampling, Sensing, SensorModel
@@ -95,6 +99,7 @@ __all__ = [
     "BatchOutput",
     "Controller",
     "LawOutput",
+    "LawFailedError",
     "LawOutputError",
     "OneRunLaw",
     "PythonLaw",
@@ -111,10 +116,13 @@ __all__ = [
     "MotorParameters",
     "MotorSet",
     "NominalModel",
+    "OptionalDependencyError",
     "ParameterError",
+    "ResultFileError",
     "Robot",
     "RobotDescriptionError",
     "RobotNotFoundError",
+    "RunsFailedError",
     "SimulationDivergedError",
     "SimulationResult",
     "Simulator",
@@ -122,6 +130,7 @@ __all__ = [
     "Trajectory",
     "TrajectoryError",
     "UnsupportedRobotError",
+    "load_result",
     "load_robot",
     "make_basis",
     "simulate",

@@ -63,6 +63,14 @@ for |δ| ≤ (b − w)/2, the damper included. The spring stores K S(δ), S' = s
 The URDF's ``<dynamics damping>`` is the viscous d of the link, its ``friction`` a Coulomb
 friction F_c = F_s at the joint (no model is stated with it), both on by default
 (``urdf_dynamics``); Pinocchio parses both but none of its algorithms uses them.
+
+The smoothing of a joint's tanh, one rule: the engine holds one friction per joint, so the
+URDF's Coulomb friction and a stated :class:`Friction` add into one g(v) with **one** v_ε per
+joint, the stated Friction's ``smoothing`` · r when a (non-zero) Friction is given, else
+:attr:`Drive.urdf_smoothing` at the joint (0.01 rad/s, which is the default Friction's
+0.5 rad/s at the motor behind the paper's r = 0.02). Stating any friction therefore moves the
+URDF's own friction to v_ε · r (2× sharper on the arms' r = 0.01 at the default v_ε); state
+``Friction(smoothing=Drive.urdf_smoothing / r)`` to keep it (tests/test_drive.py checks both).
 """
 
 from __future__ import annotations
@@ -90,6 +98,13 @@ MODELS = ("tanh", "lugre")
 PRESLIDING = 0.025
 #: Default width of the backlash's rounded corners, as a fraction of b.
 CORNER = 0.1
+#: The largest backlash b, at the joint, as a fraction of the joint's travel (upper − lower
+#: limit). A gear's play is arc-minutes (the 0.05 rad at the motor of the studies is 1 mrad at
+#: a 1:50 joint, 2·10⁻⁴ of a 5 rad travel); inside the dead zone the link is not driven at
+#: all, so a b of a tenth of the travel is no longer a gear's play but a free joint over a
+#: tenth of its range, past anything this model of a gear (or the divergence box of the
+#: limits ± one range) stands for. :class:`~lcp_control.plant.ElectricPlant` refuses more.
+BACKLASH_TRAVEL_FRACTION = 0.1
 #: The energy terms the plant integrates with ``energy=True``, in the order of its states [J].
 ENERGY_TERMS = ("input_J", "resistive_J", "viscous_J", "friction_J")
 
@@ -204,8 +219,9 @@ class Drive:
             ``model.damping``, ``model.friction``); False: drop them.
         energy: Integrate the energy balance's power terms as extra RK4 states
             (:data:`ENERGY_TERMS`, recorded in the result's ``plant_state``).
-        urdf_smoothing: v_ε [rad/s at the joint] of the URDF's Coulomb friction when
-            ``friction`` is None.
+        urdf_smoothing: v_ε [rad/s at the joint] of a joint's tanh when ``friction`` is None
+            (or all zero): the URDF's Coulomb friction alone. With a Friction, its
+            ``smoothing`` · r regularises the URDF's friction too (the module's rule).
         factors: Per-joint factors on the stated values, by name: ``friction`` (F_c, F_s,
             F_v), ``stiffness`` (K), ``backlash`` (b); a Monte-Carlo draw
             (:mod:`lcp_control.variations`). Absent: 1.
@@ -291,8 +307,16 @@ class Drive:
         return spec
 
 
+#: What the messages of :func:`check_drive_step` call the friction, the gear stiffness and
+#: LuGre's presliding displacement (and bristle damping) by default: the experiment's fields
+#: that set them (:mod:`lcp_control.experiment`).
+DRIVE_FIELDS = ("the friction (plant.drive.friction.static / smoothing, with the URDF's)",
+                "the gear stiffness plant.drive.flexibility.stiffness",
+                "plant.drive.friction.presliding")
+
+
 def check_drive_step(spec: dict, link_inertia: np.ndarray, rotor_inertia: np.ndarray,
-                     dt: float, names: tuple[str, str] = ("friction", "joint stiffness"),
+                     dt: float, names: tuple[str, ...] = DRIVE_FIELDS,
                      top_speed: np.ndarray | None = None) -> None:
     """Refuse a drive whose fastest mode RK4 cannot integrate at ``dt`` [s].
 
@@ -303,14 +327,16 @@ def check_drive_step(spec: dict, link_inertia: np.ndarray, rotor_inertia: np.nda
     rest); LuGre: λ = max(√(σ0/J), (σ1 + F_v)/J) at rest and σ0 v_top/g(v_top) sliding;
     flexible joint: λ = max(ω, D_s (1/J_link + 1/J_rotor)), ω = √(K (1/J_link + 1/J_rotor)).
     Each must keep λ dt ≤ :data:`RK4_DRIVE_LIMIT`. ``names`` say what the messages call the
-    friction and the stiffness (the experiment names its fields).
+    friction, the stiffness and LuGre's z_s (:data:`DRIVE_FIELDS`, each by its dotted field of
+    the experiment unless ``names`` say otherwise).
     """
     flexible = "stiffness" in spec
     if "coulomb" in spec:
         on_rotor = np.asarray(spec["motor_side"], dtype=bool) & flexible
         inertia = np.where(on_rotor, rotor_inertia, link_inertia)
         if "bristle_stiffness" in spec:
-            _check_bristle(spec, inertia, dt, top_speed)
+            presliding = names[2] if len(names) > 2 else DRIVE_FIELDS[2]
+            _check_bristle(spec, inertia, dt, top_speed, presliding)
         else:
             slope = spec["stiction"] / spec["smoothing"] + spec["viscous"]
             rate = slope / inertia
@@ -337,8 +363,9 @@ def check_drive_step(spec: dict, link_inertia: np.ndarray, rotor_inertia: np.nda
 
 
 def _check_bristle(spec: dict, inertia: np.ndarray, dt: float,
-                   top_speed: np.ndarray | None) -> None:
-    """check_drive_step's LuGre part: the presliding mode and the sliding bristle."""
+                   top_speed: np.ndarray | None, field: str) -> None:
+    """check_drive_step's LuGre part: the presliding mode and the sliding bristle; ``field``
+    names z_s in the message."""
     if top_speed is None:
         raise ParameterError("check_drive_step: LuGre friction needs top_speed, the joints' "
                              "no-load speeds [rad/s]")
@@ -361,11 +388,11 @@ def _check_bristle(spec: dict, inertia: np.ndarray, dt: float,
              f"{presliding[worst]:.4g}, (σ1 + F_v)/J = {damped[worst]:.4g}")
     z_s = float(spec["presliding"])
     raise ParameterError(
-        f"the LuGre friction (plant.drive.friction.presliding / bristle_damping) is unstable "
-        f"at dt={dt} s: joint {worst}'s bristle σ0 = {sigma0[worst]:.4g} at the joint, {which} "
+        f"the LuGre friction ({field} / bristle_damping) is unstable at "
+        f"dt={dt} s: joint {worst}'s bristle σ0 = {sigma0[worst]:.4g} at the joint, {which} "
         f"[1/s], λ·dt = {rate[worst] * dt:.3g} > {RK4_DRIVE_LIMIT} (RK4); use "
-        f"plant.drive.friction.presliding z_s ≥ {z_s * fix:.4g} rad at the motor (now "
-        f"{z_s:.4g}; σ0 = F_s/z_s) or dt ≤ {dt / excess:.3g} s")
+        f"{field} z_s ≥ {z_s * fix:.4g} rad at the motor (now {z_s:.4g}; "
+        f"σ0 = F_s/z_s) or dt ≤ {dt / excess:.3g} s")
 
 
 def link_inertia(model: pin.Model, q: np.ndarray | None = None) -> np.ndarray:
@@ -419,6 +446,7 @@ def stribeck_level(spec: dict, velocity: np.ndarray) -> np.ndarray:
 
 def friction_torque(spec: dict, velocity: np.ndarray) -> np.ndarray:
     """The tanh model's τ_f [N·m or N] per joint of the engine's drive dict at joint-side
-    ``velocity``; the closed form the compiled plant evaluates (the tests compare the two)."""
+    ``velocity``: the closed form the compiled plant evaluates (tests/test_drive.py compares
+    the two, and this with the formula written out again)."""
     v = np.asarray(velocity, dtype=float)
     return stribeck_level(spec, v) * np.tanh(v / spec["smoothing"]) + spec["viscous"] * v

@@ -7,9 +7,10 @@ one; :class:`~lcp_control.simulator.Simulator` is that case.
 
 Integrator: classical 4th-order Runge–Kutta with a fixed step ``dt`` on the joint state
 (q, q̇, I_a) together with the controller's own state (P̂ for the Legendre law) and the drive's
-states (θ, θ̇ of a flexible gear, the energy terms; :mod:`lcp_control.drive`). By default the
-controller is a continuous-time law, evaluated at every RK4 stage, at t, t + dt/2 (twice) and
-t + dt, on the exact signals of the stage's state; configurations advance with
+states (θ, θ̇ of a flexible gear, LuGre's bristles z, the energy terms; :mod:`lcp_control.drive`,
+``SimulationResult.plant_state``). By default the controller is a continuous-time law,
+evaluated at every RK4 stage, at t, t + dt/2 (twice) and t + dt, on the exact signals of the
+stage's state; configurations advance with
 ``pinocchio::integrate`` (exact on the joint manifold, so joints with nq ≠ nv are handled). İ_a,
 for a controller that declares ``di``, is the plant's İ_a at the previous stage (an ideal
 differentiator cannot see the voltage it is about to produce: the algebraic loop is broken by
@@ -23,7 +24,15 @@ recorded at its samples (``SimulationResult.measured``).
 
 The step must resolve the electrical time constant L/R (3 ms for the paper's motors):
 :func:`check_step` refuses steps that make RK4 unstable on it (dt > 2.785 L/R) and warns
-above L/R, where RK4 still is stable but its damping of the current loses accuracy.
+above L/R, where RK4 still is stable but its damping of the current loses accuracy. Every run
+that enters :func:`simulate_batch` (so every :class:`~lcp_control.simulator.Simulator` run and
+every study) is checked by :func:`check_loop`: dt against L/R, and the drive's friction, LuGre
+bristle and gear spring against RK4's stability at dt, each named by its field with the dt
+that would do.
+
+A law that raises in its step, or returns a wrong shape, stops its own runs; the other runs of
+the batch go to their end, and :class:`~lcp_control.exceptions.RunsFailedError` carries their
+results with the failures.
 
 The loop itself is C++ (``lcp_control/csrc/``): Pinocchio's ABA and frame Jacobian on a
 model rebuilt from the Python one by :func:`~lcp_control.model_spec.model_spec`, the
@@ -54,7 +63,8 @@ import pinocchio as pin
 from . import _engine, metrics
 from . import sensing as sensing_model
 from .controllers.controller import Controller
-from .exceptions import ParameterError, SimulationDivergedError
+from .exceptions import ParameterError, RunsFailedError, SimulationDivergedError
+from .import_paths import source_sha256
 from .plant import ElectricPlant
 from .result import SimulationResult
 from .time_grid import stage_times, tick_times
@@ -101,6 +111,19 @@ def check_step(plant: ElectricPlant, dt: float, duration: float) -> None:
             f"results may not be converged (check with dt/4)",
             stacklevel=_outside_package(),
         )
+
+
+def check_loop(loop: ClosedLoop, duration: float, dt: float) -> None:
+    """Refuse a run the engine cannot integrate: ``dt`` and ``duration`` against the run and
+    the motors' L/R (:func:`check_step`), and the drive's friction, LuGre bristle and gear
+    spring against RK4's stability at ``dt`` with the link inertia at the run's q0
+    (:meth:`~lcp_control.plant.ElectricPlant.check_step`; the message names the
+    :class:`~lcp_control.drive.Friction` or :class:`~lcp_control.drive.Flexibility` field
+    and the dt that would do). Every way into the engine (a :class:`ClosedLoop` batch,
+    :class:`~lcp_control.simulator.Simulator`, a study) passes here."""
+    check_step(loop.plant, dt, duration)
+    q0 = _vector("q0", loop.q0, loop.plant.nq)
+    loop.plant.check_step(dt, q0)
 
 
 def _outside_package() -> int:
@@ -183,6 +206,15 @@ def simulate_batch(
     Returns:
         One :class:`SimulationResult` per loop, in order. A run that diverged keeps the samples
         before its failure and the message in ``diverged``; the other runs go on.
+
+    Raises:
+        ParameterError: a run the engine cannot integrate (:func:`check_loop`, naming the run
+            of a batch), before anything runs.
+        RunsFailedError: a law raised in its step, or returned a wrong shape
+            (:class:`~lcp_control.exceptions.LawOutputError`): that law's runs stopped and
+            every other run went to its end; ``.results`` holds theirs (None for the failed
+            runs), ``.errors`` each failed run's exception by index (:func:`simulate_one`
+            raises the law's own exception instead).
     """
     if isinstance(threads, bool) or not isinstance(threads, int) or threads < 1:
         raise ParameterError(f"threads={threads!r}: expected a whole number ≥ 1")
@@ -192,8 +224,13 @@ def simulate_batch(
             raise ParameterError(f"{name}={value!r}: expected a whole number ≥ 1")
     if not loops:
         return []
-    for loop in loops:
-        check_step(loop.plant, dt, duration)
+    for k, loop in enumerate(loops):
+        try:
+            check_loop(loop, duration, dt)
+        except ParameterError as exc:
+            if len(loops) == 1:
+                raise
+            raise ParameterError(f"{_label(loops, k)}: {exc}") from None
     steps = int(round(duration / dt))
     chunk = _chunk_length(loops, steps, dt, chunk_steps)
     _check_memory(loops, steps, memory_budget_gib, record_every, chunk)
@@ -211,11 +248,15 @@ def simulate_batch(
         start = time.perf_counter()
         outcome = batch.advance(laws, specs, end)
         wall += time.perf_counter() - start
-        _raise_failures(loops, [error for *_, error in outcome])
-        for run, (rows, kind, index, t_fail, value, _) in zip(runs, outcome, strict=True):
-            if run.running:
+        for run, (rows, kind, index, t_fail, value, error) in zip(runs, outcome, strict=True):
+            if error is not None and run.error is None:
+                run.stop(error)  # its law raised: this run is over, the others go on
+            elif run.running:
                 run.take(begin, rows, end, kind, index, t_fail, value)
-    return [run.result(wall / len(loops)) for run in runs]
+    results = [None if run.error is not None else run.result(wall / len(loops))
+               for run in runs]
+    _raise_failures(loops, [run.error for run in runs], results)
+    return results
 
 
 #: Steps per call of the compiled engine in a long run (its tables are built per chunk).
@@ -255,7 +296,7 @@ class _RunRecord:
         if loop.law_state0 is not None:
             c0 = _vector("law_state0", loop.law_state0, c0.size)
         self.m = m = c0.size
-        drive0 = plant.initial_drive_state(self.q0, qdot0)  # θ, θ̇, energies (drive.py)
+        drive0 = plant.initial_drive_state(self.q0, qdot0)  # θ, θ̇, z, energies (drive.py)
         if loop.drive_state0 is not None:
             drive0 = _vector("drive_state0", loop.drive_state0, drive0.size)
         self.y0 = np.concatenate([qdot0, current0, c0, drive0])
@@ -264,7 +305,7 @@ class _RunRecord:
         rows = steps // record_every + 1
         self.kept = {
             "t": np.empty(rows), "q": np.empty((rows, nq)), "q_dot": np.empty((rows, nv)),
-            "current": np.empty((rows, nv)), "coefficients": np.empty((rows, m)),
+            "current": np.empty((rows, nv)), "law_state": np.empty((rows, m)),
             "voltage_command": np.empty((rows, nv)), "x": np.empty((rows, 3)),
             "xd": np.empty((rows, 3)), "xd_dot": np.empty((rows, 3)), "bound": np.empty(rows),
             "robust_voltage": np.empty(rows), "near_singular": np.zeros(rows, dtype=bool),
@@ -273,11 +314,18 @@ class _RunRecord:
         self.n_kept = 0
         times = t0 + dt * np.array([0.0, steps])
         settled = times[0] + (1.0 - metrics.SETTLED_FRACTION) * (times[-1] - times[0])
-        self.metrics = metrics.RunMetrics(settled, plant.v_max)
+        self.metrics = metrics.RunMetrics(settled, plant.v_max,
+                                          state_key=controller.state.max_key)
         self.noise = sensing_model.NoiseStreams(loop.sensing)
         self.measured: dict[str, list[np.ndarray]] = {}
         self.t_sample: list[np.ndarray] = []
         self.running, self.failure = True, None
+        #: The exception that stopped the run (its law raised or returned a wrong shape).
+        self.error: BaseException | None = None
+
+    def stop(self, error: BaseException) -> None:
+        """End the run on ``error`` (raised by its law); its samples are dropped."""
+        self.running, self.error = False, error
 
     def chunk_spec(self, begin: int, end: int) -> dict:
         """The engine's run dict of steps begin..end: tables on the chunk's stage ticks,
@@ -290,7 +338,7 @@ class _RunRecord:
         loop.controller.prepare(ticks)
         n, nq, nv, m = end - begin + 1, plant.nq, plant.nv, self.m
         axes = robot.task_index
-        self.buffers = {
+        self.buffers = {  # the engine's names (csrc/spec.cpp): the law's state is "coefficients"
             "q": np.empty((n, nq)), "q_dot": np.empty((n, nv)), "current": np.empty((n, nv)),
             "coefficients": np.empty((n, m)), "voltage_command": np.empty((n, nv)),
             "x": np.empty((n, 3)), "bound": np.empty(n), "robust_voltage": np.empty(n),
@@ -321,14 +369,14 @@ class _RunRecord:
         error = metrics.error_norm(xd[:, axes], b["x"][cut][:, axes])
         self.metrics.update(t, error, b["voltage_command"][cut],
                             near_singular=b["near_singular"][cut],
-                            coefficients=b["coefficients"][cut], bound=b["bound"][cut],
+                            law_state=b["coefficients"][cut], bound=b["bound"][cut],
                             robust_voltage=b["robust_voltage"][cut])
         keep = np.flatnonzero(k % self.every == 0)
         dest = slice(self.n_kept, self.n_kept + keep.size)
         self.kept["t"][dest] = t[keep]
         self.kept["xd"][dest], self.kept["xd_dot"][dest] = xd[keep], xd_dot[keep]
         for name, buffer in b.items():
-            self.kept[name][dest] = buffer[keep]
+            self.kept["law_state" if name == "coefficients" else name][dest] = buffer[keep]
         self.n_kept += keep.size
         self._take_measured(begin, rows)
         if kind != 0 or end == self.steps:
@@ -348,7 +396,7 @@ class _RunRecord:
             self.measured.setdefault(name, []).append(spec[f"measured_{name}"][keep])
 
     def result(self, wall: float) -> SimulationResult:
-        loop = self.loop
+        loop, robot = self.loop, self.loop.plant.robot
         kept = {name: array[:self.n_kept] for name, array in self.kept.items()}
         measured = t_sample = None
         if self.t_sample:
@@ -358,9 +406,12 @@ class _RunRecord:
         return SimulationResult(
             **kept, dt=float(self.dt), v_max=loop.plant.v_max.copy(),
             feedback=tuple(loop.controller.feedback), controller=loop.controller.describe(),
-            task_axes=loop.plant.robot.task_axes.copy(), wall_time=wall, diverged=self.failure,
+            task_axes=robot.task_axes.copy(), wall_time=wall, diverged=self.failure,
             measured=measured, t_sample=t_sample, sensing=_sensing_parameters(loop),
-            record_every=self.every,
+            record_every=self.every, law_state_kind=loop.controller.state, robot=robot.name,
+            dof_names=tuple(robot.dof_names), prismatic=robot.prismatic.copy(),
+            law_sha256=source_sha256(type(loop.controller)),
+            plant_state_columns=tuple(loop.plant.drive_state_columns()),
             totals={"metrics": self.metrics.summary(),
                     "span_s": self.metrics.t_last - self.metrics.t_first
                     if self.metrics.samples else 0.0},
@@ -404,24 +455,15 @@ def _check_memory(loops: Sequence[ClosedLoop], steps: int, budget_gib: float,
 
 
 def simulate_one(loop: ClosedLoop, duration: float, dt: float, **options) -> SimulationResult:
-    """One run; raises :class:`SimulationDivergedError` (with ``.result``) when it diverges."""
-    [result] = simulate_batch([loop], duration, dt, **options)
+    """One run; raises :class:`SimulationDivergedError` (with ``.result``) when it diverges,
+    and the law's own exception (with a note naming the run) when the law fails."""
+    try:
+        [result] = simulate_batch([loop], duration, dt, **options)
+    except RunsFailedError as exc:
+        raise exc.errors[0] from None
     if result.diverged is not None:
         raise SimulationDivergedError(result.diverged + _HINT, result)
     return result
-
-
-def _measurements(spec: dict | None, times: np.ndarray, samples: int
-                  ) -> tuple[dict[str, np.ndarray] | None, np.ndarray | None]:
-    """The signals the law saw at its samples (declared ones; NaN rows past a divergence cut)
-    and the sample times [s]; (None, None) for exact continuous-time feedback."""
-    if spec is None:
-        return None, None
-    every = spec["sample_every"] or 1
-    t_sample = times[:samples:every].copy()
-    rows = t_sample.size
-    measured = {name: spec[f"measured_{name}"][:rows] for name in sensing_model.RECORDED}
-    return {k: v for k, v in measured.items() if not np.all(np.isnan(v))}, t_sample
 
 
 def _sensing_parameters(loop: ClosedLoop) -> dict:
@@ -454,19 +496,31 @@ def _disturbance_table(plant, stage_t: np.ndarray) -> np.ndarray | None:
     return disturbance_table(plant.disturbance, stage_t, plant.nv)
 
 
-def _raise_failures(loops: Sequence[ClosedLoop], errors: Sequence[BaseException | None]) -> None:
-    """Raise the first run's exception (a law that raised, a malformed input), with a note
-    naming its run and one for every other run that failed; the others ran to the end."""
-    failed = [(k, error) for k, error in enumerate(errors) if error is not None]
+def _label(loops: Sequence[ClosedLoop], k: int) -> str:
+    return f"run {k}" + (f" ({loops[k].name!r})" if loops[k].name else "")
+
+
+def _raise_failures(loops: Sequence[ClosedLoop], errors: Sequence[BaseException | None],
+                    results: list[SimulationResult | None]) -> None:
+    """After every other run has finished: :class:`~lcp_control.exceptions.RunsFailedError`
+    holding the finished runs' results and each failed run's exception (the first, with a
+    note naming its run, as its cause)."""
+    failed = {k: error for k, error in enumerate(errors) if error is not None}
     if not failed:
         return
-    def label(k: int) -> str:
-        return f"run {k}" + (f" ({loops[k].name!r})" if loops[k].name else "")
-    first, error = failed[0]
-    error.add_note(f"in {label(first)} of a batch of {len(loops)}")
-    for k, other in failed[1:]:
-        error.add_note(f"{label(k)} failed too: {type(other).__name__}: {other}")
-    raise error
+    first = next(iter(failed))
+    failed[first].add_note(f"in {_label(loops, first)} of a batch of {len(loops)}")
+    lines = [f"{_label(loops, k)}: {type(error).__name__}: {error}"
+             for k, error in list(failed.items())[:_NAMED_FAILURES]]
+    if len(failed) > _NAMED_FAILURES:
+        lines.append(f"and {len(failed) - _NAMED_FAILURES} more")
+    raise RunsFailedError(
+        f"{len(failed)} of {len(loops)} runs failed (every other run finished): "
+        + "; ".join(lines), results, failed) from failed[first]
+
+
+#: The failed runs a RunsFailedError's message names (``.errors`` holds every one).
+_NAMED_FAILURES = 3
 
 
 def _failure(kind: int, index: int, t: float, value: float, law: str) -> str | None:

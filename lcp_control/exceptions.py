@@ -116,6 +116,16 @@ class StudyFolderError(LcpError, RuntimeError):
     """A study's output folder is in use by another study, or holds runs of other parameters."""
 
 
+class ResultFileError(LcpError, ValueError):
+    """A result file that cannot be read: missing, not HDF5, truncated or damaged, HDF5 of
+    something else, or written by a newer format version; the message names the file."""
+
+
+class OptionalDependencyError(LcpError, ImportError):
+    """A feature needs a package of an optional extra that is not installed; the message says
+    which extra to install."""
+
+
 class SimulationDivergedError(LcpError, RuntimeError):
     """A closed-loop run blew up (NaN/inf or runaway states).
 
@@ -125,6 +135,31 @@ class SimulationDivergedError(LcpError, RuntimeError):
     def __init__(self, message: str, result: object | None = None) -> None:
         super().__init__(message)
         self.result = result
+
+
+class RunsFailedError(LcpError, RuntimeError):
+    """Runs of a batch whose law raised in its step or returned a wrong shape; every other run
+    of the batch finished.
+
+    ``results`` holds one entry per run of the batch: its result, or None for a failed run;
+    ``errors`` maps a failed run's index to its exception (the first is the ``__cause__``).
+    """
+
+    def __init__(self, message: str, results: list, errors: dict[int, BaseException]) -> None:
+        super().__init__(message)
+        self.results = results
+        self.errors = errors
+
+
+class LawFailedError(LcpError, RuntimeError):
+    """A study's law raised in its step or returned a wrong shape in some of its runs (or the
+    engine refused some of its runs' drawn plants); every other run was written. The message
+    has one line per failed law; ``failures`` holds each failed run
+    (:class:`~lcp_control.study.execution.RunFailure`)."""
+
+    def __init__(self, message: str, failures: list) -> None:
+        super().__init__(message)
+        self.failures = failures
 
 
 class LcpWarning(UserWarning):

@@ -30,7 +30,14 @@ import numpy as np
 import pinocchio as pin
 
 from . import _engine
-from .drive import ENERGY_TERMS, Drive, check_drive_step, link_inertia, spring_potential
+from .drive import (
+    BACKLASH_TRAVEL_FRACTION,
+    ENERGY_TERMS,
+    Drive,
+    check_drive_step,
+    link_inertia,
+    spring_potential,
+)
 from .exceptions import ParameterError
 from .model_spec import model_spec
 from .motors import MotorSet
@@ -113,6 +120,7 @@ class ElectricPlant:
         if drive.flexible:
             self.drive_spec.update(rotor_inertia=motors.armature,
                                    rotor_damping=motors.joint_damping)
+            self._check_backlash(motors.gear)
         #: The true model as arrays (:func:`~lcp_control.model_spec.model_spec`).
         self.spec = model_spec(self.model, robot.tip_id)
         compiled = {
@@ -126,8 +134,8 @@ class ElectricPlant:
             compiled["after"] = model_spec(self.model_after, robot.tip_id)
             compiled["switch_time"] = float(payload.time)
         self.compiled = _engine.Plant(compiled)
-        #: States beyond (q, q̇, I_a): θ, θ̇ (flexible), z (LuGre), then the energy terms
-        #: (drive.py).
+        #: States beyond (q, q̇, I_a), nv each but the energies: θ, θ̇ (flexible), z (LuGre),
+        #: then the energy terms (drive.py); ``result.plant_state``'s columns.
         self.extra_size = int(self.compiled.extra_size)
 
     def _with_rotors(self, robot: Robot) -> pin.Model:
@@ -138,14 +146,51 @@ class ElectricPlant:
         model.armature = np.asarray(robot.model.armature) + rotors
         return model
 
+    def _check_backlash(self, gear: np.ndarray) -> None:
+        """Refuse a backlash wider than :data:`~lcp_control.drive.BACKLASH_TRAVEL_FRACTION` of
+        a joint's travel (joints with finite limits), naming the joint that allows the least."""
+        robot, stated = self.robot, self.drive.flexibility.backlash  # rad at the motor
+        backlash = np.asarray(self.drive_spec["backlash"], dtype=float)  # at the joint
+        travel = robot.upper_limits - robot.lower_limits
+        if stated <= 0 or not np.any(np.isfinite(travel)):
+            return
+        # the b at the motor that reaches the fraction of each joint's travel (b reflects
+        # through r and a drawn factor, both in backlash / stated)
+        allowed = np.where(np.isfinite(travel), BACKLASH_TRAVEL_FRACTION * travel * stated
+                           / np.maximum(backlash, 1e-300), np.inf)
+        k = int(np.argmin(allowed))
+        if stated <= allowed[k]:
+            return
+        unit = "m" if robot.prismatic[k] else "rad"
+        raise ParameterError(
+            f"plant.drive.flexibility.backlash={stated!r} rad at the motor is "
+            f"{backlash[k]:.3g} {unit} at joint {robot.dof_names[k]!r}, more than "
+            f"{BACKLASH_TRAVEL_FRACTION:g} of its travel {travel[k]:.3g} {unit} (a gear's play "
+            f"is a small part of it): expected backlash ≤ {allowed[k]:.3g} rad at the motor")
+
     def check_step(self, dt: float, q: np.ndarray | None = None,
-                   names: tuple[str, str] = ("friction", "joint stiffness")) -> None:
-        """Refuse a friction or stiffness RK4 cannot integrate at ``dt`` [s], with the link
-        inertia at ``q`` (default: the neutral configuration); :func:`~lcp_control.drive.
-        check_drive_step`; ``names`` for its messages."""
+                   names: tuple[str, ...] | None = None) -> None:
+        """Refuse a friction, LuGre bristle or gear stiffness RK4 cannot integrate at ``dt``
+        [s], with the link inertia at ``q`` (default: the neutral configuration);
+        :func:`~lcp_control.drive.check_drive_step`. ``names`` say what its messages call the
+        friction, the stiffness and LuGre's z_s (default: the experiment's fields of this
+        plant's :class:`~lcp_control.drive.Friction` and
+        :class:`~lcp_control.drive.Flexibility`, with their values)."""
         if "coulomb" in self.drive_spec or self.drive.flexible:
             check_drive_step(self.drive_spec, link_inertia(self.model, q), self.motors.armature,
-                             dt, names, top_speed=self.motors.v_max / self.motors.k_r)
+                             dt, self._drive_fields() if names is None else names,
+                             top_speed=self.motors.v_max / self.motors.k_r)
+
+    def _drive_fields(self) -> tuple[str, str, str]:
+        """check_drive_step's names: this drive's fields and their values."""
+        f, k = self.drive.friction, self.drive.flexibility
+        friction = (f"the friction (plant.drive.friction.static / smoothing = {f.static} / "
+                    f"{f.smoothing} rad/s at the motor, with the URDF's)" if f is not None else
+                    f"the URDF's friction (plant.drive.urdf_smoothing = "
+                    f"{self.drive.urdf_smoothing} rad/s at the joint)")
+        stiffness = ("the gear stiffness plant.drive.flexibility.stiffness" if k is None
+                     else f"the gear stiffness plant.drive.flexibility.stiffness={k.stiffness}")
+        return friction, stiffness, "plant.drive.friction.presliding"
 
     def initial_drive_state(self, q0: np.ndarray, qdot0: np.ndarray) -> np.ndarray:
         """The drive's states at t = 0: θ = q0, θ̇ = q̇0 (the spring relaxed), the LuGre
@@ -155,6 +200,34 @@ class ElectricPlant:
         energy = [np.zeros(len(ENERGY_TERMS))] if self.drive.energy else []
         return np.concatenate([np.asarray(v, dtype=float) for v in theta + bristle + energy] or
                               [np.zeros(0)])
+
+    def __repr__(self) -> str:
+        drive = self.drive
+        parts = [kind for kind, on in (("friction", drive.friction is not None),
+                                       ("flexible", drive.flexible),
+                                       ("energy", drive.energy)) if on]
+        extras = "".join(f", {name}" for name, value in (("disturbance", self.disturbance),
+                                                        ("payload", self.payload))
+                         if value is not None)
+        v_max = np.array2string(np.asarray(self.v_max), precision=3, separator=", ")
+        return (f"ElectricPlant({self.robot.name!r}, nv={self.nv}, v_max={v_max} V, "
+                f"drive={'+'.join(parts) or 'rigid'}{extras})")
+
+    def drive_state_columns(self) -> list[tuple[str, str]]:
+        """(name, unit) of each drive state, in the order of :meth:`initial_drive_state`
+        (the columns of a result's ``plant_state``): θ per joint [rad, the motor angle
+        reflected to the link], θ̇ [rad/s], the LuGre bristle z [rad at the motor], then the
+        energy terms of :data:`ENERGY_TERMS` [J]."""
+        names = self.robot.dof_names
+        columns = []
+        if self.drive.flexible:
+            columns += [(f"theta[{n}]", "rad") for n in names]
+            columns += [(f"theta_dot[{n}]", "rad/s") for n in names]
+        if self.lugre:
+            columns += [(f"z[{n}]", "rad at the motor") for n in names]
+        if self.drive.energy:
+            columns += [(term, "J") for term in ENERGY_TERMS]
+        return columns
 
     @property
     def lugre(self) -> bool:
@@ -177,15 +250,16 @@ class ElectricPlant:
         same compiled code). A plant with drive states uses :meth:`drive_derivative`.
         """
         if self.extra_size:
-            raise ParameterError(f"this plant has {self.extra_size} drive states (θ, θ̇, "
+            raise ParameterError(f"this plant has {self.extra_size} drive states (θ, θ̇, z, "
                                  f"energies): use drive_derivative")
         return self.drive_derivative(q, qdot, current, voltage, t)[:3]
 
     def drive_derivative(self, q: np.ndarray, qdot: np.ndarray, current: np.ndarray,
                          voltage: np.ndarray, t: float = 0.0,
                          drive_state: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
-        """:meth:`derivative` with the drive's states (θ [rad], θ̇ [rad/s], energies [J], as
-        :meth:`initial_drive_state`): (q̇, q̈, İ_a, the drive states' rates)."""
+        """:meth:`derivative` with the drive's states (θ [rad], θ̇ [rad/s] of a flexible drive,
+        the LuGre bristles' z [rad at the joint, m on a prismatic joint], energies [J], in this
+        order, as :meth:`initial_drive_state`): (q̇, q̈, İ_a, the drive states' rates)."""
         phi = None
         if self.disturbance is not None:
             phi = np.asarray(self.disturbance(t), dtype=float)

@@ -260,13 +260,7 @@ def build_plant(experiment: Experiment, robot: Robot) -> ElectricPlant:
     payload = spec.payload if spec.payload is not None and spec.payload.mass else None
     plant = ElectricPlant(robot, motors, disturbance, payload, spec.drive)
     check_step(plant, sim.dt, sim.duration)
-    friction, flexibility = spec.drive.friction, spec.drive.flexibility
-    plant.check_step(sim.dt, names=(  # friction and stiffness against RK4's stability at dt
-        f"the friction (plant.drive.friction.static / smoothing = "
-        f"{None if friction is None else friction.static} / "
-        f"{None if friction is None else friction.smoothing}, with the URDF's)",
-        f"plant.drive.flexibility.stiffness="
-        f"{None if flexibility is None else flexibility.stiffness}"))
+    plant.check_step(sim.dt)  # friction and stiffness against RK4's stability at dt, now
     return plant
 
 
@@ -450,7 +444,8 @@ def simulate_batch(experiments: Sequence[Experiment], *,
     ``laws``, when given, has one entry per experiment (None: the experiment's own law).
     ``robot`` is the arm they all name, if already loaded; else each arm is loaded once.
     A run that diverges keeps its samples up to the failure and says so in ``diverged``;
-    the other runs go on.
+    the other runs go on. Each result's ``provenance["experiment"]`` is the TOML text of its
+    experiment (:meth:`~lcp_control.experiment.Experiment.to_toml`), saved with it.
     """
     laws = list(laws) if laws is not None else [None] * len(experiments)
     if len(laws) != len(experiments):
@@ -472,5 +467,7 @@ def simulate_batch(experiments: Sequence[Experiment], *,
         done = engine_batch([loops[k] for k in members], duration, dt, record_every=every,
                             threads=threads)
         for k, result in zip(members, done, strict=True):
+            # the experiment that made it, so a saved result says how to make it again
+            result.provenance.setdefault("experiment", experiments[k].to_toml())
             results[k] = result
     return results  # type: ignore[return-value]

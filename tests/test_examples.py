@@ -81,7 +81,8 @@ def test_scara_example_writes_figures_summary_and_page(tmp_path):
         mark = " *" if row["best"] else " =" if row["shared"] else ""
         cost = (f"{row['ensemble']['C_f_mm']['median']:.4f}~" if row["chaotic"]
                 else f"{row['C_f_mm']:.4f}")
-        line = rf"^\s*{row['terms']}\s+{row['scenario']}\s.*\s{re.escape(cost)}\s.*\d"
+        terms = row["terms"] if row["uses_basis"] else "—"  # a law without a basis: no terms
+        line = rf"^\s*{terms}\s+{row['scenario']}\s.*\s{re.escape(cost)}\s.*\d"
         assert re.search(line + re.escape(mark) + "$", stdout, re.MULTILINE), name
     assert [name for name, row in runs.items() if row["chaotic"]] == ["uncertain-conventional"]
     span = runs["uncertain-conventional"]["ensemble"]["C_f_mm"]
@@ -137,7 +138,8 @@ def test_pick_and_place_runs_the_grid_on_a_waypoint_cycle(tmp_path):
         assert row["disturbance"]["payload_time_s"] == pytest.approx(pick, rel=1e-12)
         cost = (f"{row['ensemble']['C_f_mm']['median']:.4f}~" if row["chaotic"]
                 else f"{row['C_f_mm']:.4f}")  # a chattering cell: its ensemble's median
-        line = rf"^\s*11\s+{row['scenario']}\s.*\s{re.escape(cost)}\s"
+        terms = 11 if row["uses_basis"] else "—"  # a law without a basis shows no terms
+        line = rf"^\s*{terms}\s+{row['scenario']}\s.*\s{re.escape(cost)}\s"
         assert re.search(line, stdout, re.MULTILINE), row["scenario"]
     assert f"picked up at t = {pick:.3f} s" in stdout
     # the exact model tracks the cycle closer than the uncertain one, and ends within 1 mm
@@ -186,6 +188,23 @@ def test_reproduction_costs_and_its_ratio_table(tmp_path):
                "final error": "final_error_mm"}[entry["definition"]]
         assert entry["uncertain_ratio"] == here["uncertain"][key] / here["nominal"][key]
     assert "paper ×1.86" in stdout
+
+
+def test_reproduction_choices_measures_every_run_of_the_paper_study(tmp_path):
+    """σ_min(Ĵ) of every run against the damped inverse's threshold, and the two ratios of
+    u_r to its bound: the largest same-instant ratio is never below the ratio of the peaks."""
+    stdout = _run("reproduction.py", "choices", "--out", str(tmp_path))
+    document = json.loads((tmp_path / "choices" / "choices.json").read_text())
+    assert not missing_units(document)
+    rows = document["runs"]
+    assert len(rows) == len(scenarios.paper_study())
+    for row in rows:
+        assert row["sigma_min_m"] > row["singular_threshold_m"]
+        assert row["near_singular_fraction"] == 0.0
+        if row["max_bound_V"] is not None:
+            peaks = row["max_robust_voltage_V"] / row["max_bound_V"]
+            assert peaks <= row["max_robust_to_bound_ratio"] <= 1.0
+    assert "other branch" in stdout
 
 
 def test_long_run_leakage_bounds_the_coefficients(tmp_path):

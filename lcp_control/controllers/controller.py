@@ -32,7 +32,11 @@ rate_command Ĵ⁻¹(Ẋ_d + K_p X̃), the shared damped solve of eq. (9)      n
 ============ ========================================================= =================
 
 A controller may carry a continuous state (the Legendre law's coefficients P̂); the engine
-integrates it with the plant, from the rate the controller returns.
+integrates it with the plant, from the rate the controller returns. The controller declares
+what the state is called and its unit (``state``, a :class:`~lcp_control.result.LawState`;
+default ``state``, unitless), and its results use them: ``result.coefficients`` and
+``max_abs_coefficient_V`` for the Legendre law's P̂ [V], ``result.state`` and
+``max_abs_state_1`` by default.
 
 The built-in laws are compiled (:mod:`lcp_control.engine`). A law of one's own is written in
 Python on :class:`~lcp_control.controllers.python_law.PythonLaw` (arrays over the runs of a
@@ -49,6 +53,7 @@ import numpy as np
 
 from .. import _engine
 from ..exceptions import FeedbackError, ParameterError
+from ..result import LawState
 
 FEEDBACK_SIGNALS = ("x", "q", "x_dot", "q_dot", "i", "di")
 #: Inputs the engine computes for a Python law that declares them (the extension's table).
@@ -124,12 +129,17 @@ def undeclared(name: str, declared: tuple[str, ...]) -> FeedbackError:
     )
 
 
+#: The longest repr of a controller [characters].
+REPR_LIMIT = 300
+
+
 class Controller(ABC):
     """Base class of everything the engine runs as a voltage law.
 
     Subclasses set ``feedback`` (names from :data:`FEEDBACK_SIGNALS`) and, for a Python law,
     ``provided`` (names from :data:`PROVIDED_INPUTS`), and implement :meth:`law`. Controllers
-    with a continuous state also override ``state_size`` and :meth:`initial_state`.
+    with a continuous state also override ``state_size`` and :meth:`initial_state`, and say
+    what the state is in ``state`` (its name and unit in the results).
     """
 
     #: Feedback signals this controller reads.
@@ -138,6 +148,8 @@ class Controller(ABC):
     provided: tuple[str, ...] = ()
     #: Human-readable name used in tables.
     label: str = "controller"
+    #: The name and unit of the controller's continuous state in its results.
+    state: LawState = LawState()
 
     def __init_subclass__(cls, **kwargs) -> None:
         super().__init_subclass__(**kwargs)
@@ -148,6 +160,10 @@ class Controller(ABC):
                     f"{cls.__name__}.{attribute} names unknown inputs {sorted(unknown)}; "
                     f"available: {list(known)}"
                 )
+        if not isinstance(cls.state, LawState):
+            raise ParameterError(f"{cls.__name__}.state is a {type(cls.state).__name__}: "
+                                 f"expected a LawState(name, unit), e.g. LawState('integral', "
+                                 f"'m_per_s')")
         if cls.provided and not {"x", "q"} <= set(cls.feedback):
             raise ParameterError(
                 f"{cls.__name__}.provided = {cls.provided} is computed from X and q: add 'x' "
@@ -174,6 +190,25 @@ class Controller(ABC):
         The plant is passed for its sizes and for sharing the tip kinematics; a law must not
         read the true plant's parameters.
         """
+
+    def __repr__(self) -> str:
+        """The class, label, feedback and the scalar parameters of :meth:`describe`, in one
+        line of at most :data:`REPR_LIMIT` characters (the rest ends in ``…``)."""
+        shown = [f"{self.label!r}", f"feedback={tuple(self.feedback)}"]
+        try:
+            described = self.describe()
+        except Exception:  # a repr must not fail on a half-built law
+            described = {}
+        shown += [f"{k}={v:g}" if isinstance(v, float) else f"{k}={v!r}"
+                  for k, v in described.items() if k not in ("controller", "feedback")
+                  and isinstance(v, (int, float, str)) and not isinstance(v, bool)]
+        text, name = "", type(self).__name__
+        for part in shown:
+            if len(name) + len(text) + len(part) + 6 > REPR_LIMIT:
+                text += ", …"
+                break
+            text += (", " if text else "") + part
+        return f"{name}({text})"
 
     def describe(self) -> dict:
         """Parameters of this controller, for result files."""
