@@ -21,8 +21,9 @@ Examples::
     lcp-bench --robot ur5 --set law.basis=chebyshev --duration 5 --out ur5 --format csv
     lcp-bench --monte-carlo 1000 --vary mass=20% R=10% payload=0:1 --scenarios nominal --jobs 2
     lcp-bench --dt 2.5e-4 --set plant.drive.friction.coulomb=0.46 \
-        --set plant.drive.friction.static=0.6 --set plant.drive.flexibility.stiffness=43 \
-        --monte-carlo 20 --vary friction=30% stiffness=20%
+        --set plant.drive.friction.static=0.6 --set plant.drive.friction.side=motor \
+        --set plant.drive.flexibility.stiffness=43 --monte-carlo 20 \
+        --vary friction=30% stiffness=20%
     lcp-bench --sizes 11 --set sampling.rate=1000 --dt 5e-4 --set sensing.estimator=dirty \
               --sweep sensing.i.noise=0,0.01,0.03,0.1 --sweep sensing.seed=0:4:lin:5 --jobs 2
     lcp-bench --sizes 11 --sweep law.gamma=1e3:1e5:log:3 --sweep law.lam=1e-5:1e-3:log:3
@@ -53,6 +54,7 @@ tracebacks are in ``--out``/failures.log), 130 interrupted.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import tomllib
@@ -64,7 +66,7 @@ from tqdm import tqdm
 
 from . import report, typed
 from .exceptions import LcpError, ParameterError
-from .experiment import Experiment, json_schema_text
+from .experiment import Experiment, field_unit
 from .files import json_text
 from .loading import load_robot
 from .paths import path_kind
@@ -79,7 +81,7 @@ from .study import (
     run_study,
     write_best_html,
 )
-from .study.design import StudyDesign, read_design
+from .study.design import StudyDesign, file_schema, read_design
 from .study.plan import DEFAULT_TERMS
 from .sweeps import Sweep, check_varied_fields, parse_sweep
 from .variations import VariationSpec
@@ -93,7 +95,7 @@ def keys_text() -> str:
     """Every dotted field of the experiment with its type and unit, one per line."""
     lines = []
     for name, info in typed.leaves(Experiment):
-        unit = f" [{info.unit}]" if info.unit else ""
+        unit = f" [{field_unit(name)}]" if info.unit else ""
         lines.append(f"  {name}{unit}: {typed.describe_type(info.type)}")
     lines.append("  law.NAME: a parameter of the law (law.parameters.NAME), e.g. law.gamma "
                  "[V²/m²], law.lam [m²/s], law.beta [1/s], law.terms, law.basis")
@@ -221,11 +223,12 @@ def experiment_from_args(args: argparse.Namespace, robot: Robot,
     changes.update(parse_changes(args.changes))
     if base is not None:
         return base.replace(changes)
-    if robot.source in (None, "scara") and (args.robot or "scara") == "scara":
+    source = args.robot or changes.get("robot.source", "scara")
+    if source == "scara":
         return Experiment().replace(changes)
     placed = {k: v for k, v in changes.items() if not k.startswith("robot.")}
     experiment = arm_experiment(robot, changes=placed)
-    return experiment.replace({"robot.source": args.robot, "robot.tip": args.tip,
+    return experiment.replace({"robot.source": source, "robot.tip": args.tip,
                                **{k: v for k, v in changes.items() if k.startswith("robot.")}})
 
 
@@ -294,7 +297,7 @@ def _special(argv: Sequence[str]) -> int | None:
         print(keys_text())
         return 0
     if list(argv[:1]) == ["schema"]:
-        sys.stdout.write(json_schema_text())
+        sys.stdout.write(json.dumps(file_schema(), indent=2, ensure_ascii=False) + "\n")
         return 0
     return None
 
@@ -359,8 +362,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                 base = base.replace({"robot.source": args.robot or base.robot.source,
                                      "robot.tip": args.tip})
         spec = base.robot if base is not None else None
-        name = args.robot or (spec.source if spec else "scara")
-        tip = args.tip if args.tip is not None else (spec.tip if spec else None)
+        given = parse_changes(args.changes)
+        name = args.robot or given.get("robot.source") or (spec.source if spec else "scara")
+        tip = args.tip if args.tip is not None else given.get(
+            "robot.tip", spec.tip if spec else None)
         design = _design(args, design)
         shape = (base.path.shape if base is not None else "circle")
         _import_from_here(path_kind(shape) == "function" or any(

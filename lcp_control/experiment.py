@@ -351,6 +351,11 @@ class Experiment:
             ParameterError: naming the dotted field (and ``source``'s line), what was
                 expected and the value given.
         """
+        if "study" in data:
+            where = typed.Where(source, lines)
+            raise ParameterError(f"{where.at('study')}: a study's design, not a field of the "
+                                 f"experiment: run the file with lcp-bench run, or read it with "
+                                 f"lcp_control.study.design.read_design")
         return typed.build(cls, data, where=typed.Where(source, lines, RENAMED))
 
     def to_toml(self, *, defaults: bool = True) -> str:

@@ -48,11 +48,11 @@ def grid(rows: Sequence[dict], scenario: str, fields: tuple[str, str],
     return out
 
 
-def position(value: float, axis: Sequence[float]) -> float | None:
+def position(value: float | None, axis: Sequence[float]) -> float | None:
     """Where ``value`` lies on a grid axis, in cell units (log-interpolated on a geometric
-    axis); None outside it."""
+    axis); None outside it, or for a field without a default (None)."""
     axis = np.asarray(axis, dtype=float)
-    if len(axis) < 2 or not axis[0] <= value <= axis[-1]:
+    if value is None or len(axis) < 2 or not axis[0] <= value <= axis[-1]:
         return None
     geometric = np.all(axis > 0) and np.allclose(np.diff(np.log(axis)),
                                                  np.log(axis[1] / axis[0]))

@@ -97,6 +97,8 @@ def check_varied_fields(variation) -> None:
     dotted name that is no field of the experiment (with the closest name, or where it moved)
     or that holds no real number."""
     for spread in variation.fields:
+        if law_parameter(spread.name) is not None:
+            continue  # a law's parameter: its factory says what it takes
         kind = typed.split_optional(field_type(spread.name))[1]
         if kind is not float:
             raise ParameterError(f"--vary {spread.name}={spread.text()}: {spread.name} does "

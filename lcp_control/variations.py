@@ -23,10 +23,11 @@ The drive's spreads scale the experiment's stated levels (``plant.drive.friction
 ...): with none stated, there is nothing to scale.
 
 Any other number of the experiment varies by its dotted name (:mod:`lcp_control.experiment`):
-``law.nominal.jacobian_scale=20%`` scales its value by a drawn factor (the field must hold a
-number), ``plant.disturbance_bound=0:1`` or ``start.offset=normal:0:1e-3`` draws the value
-itself, in the field's own unit. Each such field draws from its own stream
-``default_rng([s, i, crc32(name)])``, so adding one changes no other draw.
+``law.nominal.jacobian_scale=20%`` scales its value by a drawn factor (the field must hold
+a number), ``start.offset=0:1e-3`` or ``law.gamma=normal:3e4:3e3`` draws the value itself,
+in the field's own unit (a law's parameter scales only once it is set). Each such field
+draws from its own stream ``default_rng([s, i, crc32(name)])``, so adding one changes no other
+draw.
 
 A relative spread ``20%`` is a factor uniform on [0.8, 1.2]; ``normal:20%`` is a factor
 1 + δ with δ normal of σ = 0.2, truncated at ±3σ. Every factor must stay positive, so a spread

@@ -11,10 +11,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from .. import toml_text, typed
 from ..exceptions import ParameterError
-from ..experiment import Experiment
+from ..experiment import Experiment, json_schema
 from ..files import write_atomic
 from ..scenario_grid import SCENARIOS
 from ..variations import VariationSpec
@@ -40,18 +41,31 @@ class StudyDesign:
 
     scenarios: tuple[str, ...] = SCENARIOS
     sizes: tuple[int, ...] = (11, 13, 15, 17, 19)
-    sweep: dict[str, tuple[float, ...]] = field(default_factory=dict)
+    sweep: dict[str, tuple[Any, ...]] = field(default_factory=dict)
     plants: int = 0
     vary: dict[str, str] = field(default_factory=dict)
     draw_seed: int = 0
     ensemble: bool = False
 
 
+def file_schema() -> dict:
+    """The JSON Schema of an experiment file that may hold a ``[study]`` table (every study
+    folder's ``experiment.toml``): :func:`lcp_control.experiment.json_schema` and the
+    :class:`StudyDesign`'s table."""
+    schema = json_schema()
+    study = typed.schema(StudyDesign)
+    schema["properties"]["study"] = {k: v for k, v in study.items()
+                                     if k not in ("$schema", "title")}
+    schema["properties"]["study"]["description"] = (
+        "What a study varies around the experiment (lcp-bench run reads it)")
+    return schema
+
+
 def design_of(plan: StudyPlan, *, ensemble: bool = False) -> StudyDesign:
     """The design of ``plan``."""
     return StudyDesign(
         scenarios=tuple(plan.scenarios), sizes=tuple(int(m) for m in plan.sizes),
-        sweep={name: tuple(float(v) for v in values) for name, values in plan.sweep},
+        sweep={name: tuple(values) for name, values in plan.sweep},
         plants=int(plan.draws), vary={} if plan.variation is None else plan.variation.to_dict(),
         draw_seed=int(plan.draw_seed), ensemble=bool(ensemble))
 
