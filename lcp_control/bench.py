@@ -53,7 +53,6 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-import tomllib
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, TextIO
@@ -61,6 +60,7 @@ from typing import Any, TextIO
 from tqdm import tqdm
 
 from . import report, typed
+from .changes_text import parse_changes, parse_value  # noqa: F401  (bench.parse_value)
 from .exceptions import LcpError, ParameterError
 from .experiment import Experiment, json_schema_text
 from .files import json_text
@@ -179,30 +179,6 @@ class _Formatter(argparse.RawDescriptionHelpFormatter):
     """Keeps the epilog's list of fields as written."""
 
 
-def parse_value(text: str) -> Any:
-    """A ``--set`` value: TOML (``0.05``, ``true``, ``[1, 2]``, ``"text"``, ``inf``), else
-    the text itself; ``none`` is None."""
-    try:
-        return tomllib.loads(f"v = {text}")["v"]
-    except tomllib.TOMLDecodeError:
-        return text
-
-
-def parse_changes(tokens: Sequence[str]) -> dict[str, Any]:
-    """``FIELD=VALUE`` tokens of ``--set`` → dotted changes; a field given twice is refused."""
-    changes: dict[str, Any] = {}
-    for token in tokens:
-        name, sep, text = str(token).partition("=")
-        name = name.strip()
-        if not sep or not name:
-            raise ParameterError(f"--set {token!r}: expected FIELD=VALUE, e.g. "
-                                 f"plant.drive.friction.coulomb=0.05")
-        if name in changes:
-            raise ParameterError(f"--set {name}: given twice")
-        changes[name] = parse_value(text.strip())
-    return changes
-
-
 def experiment_from_args(args: argparse.Namespace, robot: Robot,
                          base: Experiment | None = None) -> Experiment:
     """The study's base experiment: ``base`` (a file's) or the default one, with the short
@@ -283,7 +259,12 @@ def _plan(design: StudyDesign, experiment: Experiment, robot: Robot) -> StudyPla
 
 
 def _special(argv: Sequence[str]) -> int | None:
-    """``lcp-bench keys`` and ``lcp-bench schema``: print and return 0; None otherwise."""
+    """``lcp-bench keys`` and ``lcp-bench schema``: print and return 0; ``lcp-bench score`` and
+    ``lcp-bench leaderboard``: the scorecard's (:mod:`lcp_control.scorecard`); None otherwise."""
+    if list(argv[:1]) in (["score"], ["leaderboard"]):
+        from .scorecard.cli import main as scorecard_main
+
+        return scorecard_main(argv)
     if list(argv[:1]) == ["keys"]:
         print(keys_text())
         return 0

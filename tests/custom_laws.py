@@ -7,7 +7,9 @@ The others are the wrong shapes a user may write, one per message of the law reg
 
 from __future__ import annotations
 
-from lcp_control.controllers import NominalModel, TaskSpaceController
+import numpy as np
+
+from lcp_control.controllers import BatchOutput, NominalModel, PythonLaw, TaskSpaceController
 
 
 def scaled_gain(nominal: NominalModel, kp: float, gain: float = 1.0) -> TaskSpaceController:
@@ -39,3 +41,21 @@ def no_gain(nominal: NominalModel) -> TaskSpaceController:
 
 
 NOT_CALLABLE = 3.0
+
+
+class OvercurrentTrip(PythonLaw):
+    """u_r = 0 (eq. 9) that raises once a measured current exceeds ``trip`` [A], as a drive's
+    overcurrent protection would: it runs at small disturbances and raises at large ones."""
+
+    feedback = ("x", "q", "i")
+    provided = ("rate_command",)
+    label = "u_r = 0 with an overcurrent trip"
+
+    def __init__(self, nominal: NominalModel, kp: float = 20.0, *, trip: float = 1.0) -> None:
+        super().__init__(nominal, kp)
+        self.trip = float(trip)
+
+    def voltages(self, t, inputs, state):
+        if np.max(np.abs(inputs.i)) > self.trip:
+            raise RuntimeError(f"overcurrent: |I_a| > {self.trip:g} A at t = {t:.3f} s")
+        return BatchOutput(self.nominal.k_r * inputs.rate_command)
