@@ -424,3 +424,16 @@ def test_mixing_protocols_is_refused(scored, capsys):
     assert board["protocol"]["sha256"] in err and other["protocol"]["sha256"] in err
     # the reused no-robust runs of the shared levels were not simulated again
     assert other["entries"][0]["axes"]["noise-i"] == board["entries"][0]["axes"]["noise-i"]
+
+
+def test_a_dask_cluster_gives_the_rows_of_the_local_score(scored, dask_scheduler, capsys):
+    tmp, protocol, out, board = scored
+    argv = ["score", "--protocol", str(protocol), "--out", str(tmp / "dask"), "--law",
+            "no-robust", "--scheduler", dask_scheduler]
+    assert bench.main(argv) == 0, capsys.readouterr().err
+    remote = json.loads((tmp / "dask" / "scorecard.json").read_text())
+    assert remote["entries"][0] == board["entries"][0]
+    for path in (tmp / "dask" / "runs").glob("*.json"):
+        mine, local = (json.loads(p.read_text()) for p in (path, out / "runs" / path.name))
+        mine.pop("wall_s"), local.pop("wall_s")
+        assert mine == local

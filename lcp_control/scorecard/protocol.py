@@ -111,7 +111,8 @@ class Axis:
         title: What the axis varies, for tables and figures.
         levels: The levels, in order; the first is "none". A number (or a text for a text
             field); ``"none"`` leaves the field's optional part absent (no sampling, a rigid
-            gear, no payload, no disturbance).
+            gear, no payload, no disturbance); ``inf`` (an ideal sensor's bandwidth) is
+            labelled "none" too.
         unit: The levels' unit, for labels.
         fields: The dotted fields set to each level, together (the level times the field's
             factor).
@@ -158,7 +159,7 @@ class Axis:
     def label(self, k: int) -> str:
         """Level ``k`` as tables print it: ``0.01 A``, ``none``, ``20 %``."""
         value = self.levels[k]
-        if value == typed.NONE:
+        if value == typed.NONE or value == math.inf:
             return "none"
         text = f"{value:g}" if _is_number(value) else str(value)
         unit = "%" if self.vary else self.unit
