@@ -44,18 +44,25 @@ NOT_CALLABLE = 3.0
 
 
 class OvercurrentTrip(PythonLaw):
-    """u_r = 0 (eq. 9) that raises once a measured current exceeds ``trip`` [A], as a drive's
-    overcurrent protection would: it runs at small disturbances and raises at large ones."""
+    """u_r = 0 (eq. 9) that trips once a measured current exceeds ``trip`` [A], as a drive's
+    overcurrent protection would: it runs at small disturbances and trips at large ones, by
+    raising (``action="raise"``) or by commanding NaN volts, which the engine stops as a
+    diverged run (``action="nan"``)."""
 
     feedback = ("x", "q", "i")
     provided = ("rate_command",)
     label = "u_r = 0 with an overcurrent trip"
 
-    def __init__(self, nominal: NominalModel, kp: float = 20.0, *, trip: float = 1.0) -> None:
+    def __init__(self, nominal: NominalModel, kp: float = 20.0, *, trip: float = 1.0,
+                 action: str = "raise") -> None:
         super().__init__(nominal, kp)
         self.trip = float(trip)
+        self.action = action
 
     def voltages(self, t, inputs, state):
-        if np.max(np.abs(inputs.i)) > self.trip:
+        voltage = self.nominal.k_r * inputs.rate_command
+        tripped = np.max(np.abs(inputs.i), axis=1) > self.trip
+        if np.any(tripped) and self.action == "raise":
             raise RuntimeError(f"overcurrent: |I_a| > {self.trip:g} A at t = {t:.3f} s")
-        return BatchOutput(self.nominal.k_r * inputs.rate_command)
+        voltage[tripped] = np.nan
+        return BatchOutput(voltage)

@@ -322,13 +322,14 @@ def _score(tmp_path, capsys, out, protocol, *laws):
 @pytest.fixture(scope="module")
 def scored(tmp_path_factory):
     """Two laws that are the same law (``scaled_gain`` at gain 1 is ``no-robust``) and a law
-    that trips at 4 V, scored on the small protocol."""
+    that trips at 4 V, by raising and by diverging, scored on the small protocol."""
     tmp = tmp_path_factory.mktemp("score")
     protocol = small_protocol(tmp)
     out = tmp / "a"
     argv = ["score", "--protocol", str(protocol), "--out", str(out), "--law", "no-robust",
             "--law", "custom_laws:scaled_gain(gain=1.0)", "--law",
-            "custom_laws:OvercurrentTrip(trip=1.0)"]
+            "custom_laws:OvercurrentTrip(trip=1.0)", "--law",
+            "custom_laws:OvercurrentTrip(trip=1.0, action='nan')"]
     assert bench.main(argv) == 0
     return tmp, protocol, out, json.loads((out / "scorecard.json").read_text())
 
@@ -342,15 +343,16 @@ def test_score_writes_the_leaderboard(scored):
                  "cards/no-robust-curves.png"):
         assert (out / name).is_file(), name
     page = (out / "leaderboard.html").read_text()
-    assert page.count("data:image/png;base64,") == 2 + 2 * 3 and "src='http" not in page
+    assert page.count("data:image/png;base64,") == 2 + 2 * 4 and "src='http" not in page
     assert lc.Experiment.load(out / "experiment.toml").sim.duration == 0.4
     # the saved protocol is the canonical text: it reads back to the same hash
     assert read_protocol(out / "protocol.toml").sha256 == board["protocol"]["sha256"]
     labels = [e["label"] for e in board["entries"]]
     assert labels == ["no-robust", "custom_laws:scaled_gain(gain=1.0)",
-                      "custom_laws:OvercurrentTrip(trip=1.0)"]
+                      "custom_laws:OvercurrentTrip(trip=1.0)",
+                      "custom_laws:OvercurrentTrip(trip=1.0, action='nan')"]
     csv_rows = (out / "leaderboard.csv").read_text().splitlines()
-    assert len(csv_rows) == 4 and board["protocol"]["sha256"] in csv_rows[1]
+    assert len(csv_rows) == 5 and board["protocol"]["sha256"] in csv_rows[1]
 
 
 def test_the_same_law_by_two_names_scores_the_same(scored):
@@ -370,12 +372,16 @@ def test_nominal_cost_is_that_of_the_experiment_simulated_directly(scored):
     assert lc.simulate(experiment).summary()["C_f_mm"] == board["entries"][0]["nominal"]["C_f_mm"]
 
 
-def test_a_law_that_raises_is_could_not_run_there_and_kept_elsewhere(scored):
+@pytest.mark.parametrize("which", [2, 3])
+def test_a_law_that_raises_or_diverges_fails_there_and_is_kept_elsewhere(scored, which):
     _, _, out, board = scored
-    trip = board["entries"][2]
+    trip = board["entries"][which]
     big = trip["axes"]["disturbance"]["levels"][2]
-    assert big["could_not_run"] == 2 and big["successes"] == 0
-    assert "overcurrent" in big["errors"][0]
+    assert big["successes"] == 0
+    if which == 2:  # raised: could not run, its message kept
+        assert big["could_not_run"] == 2 and "overcurrent" in big["errors"][0]
+    else:  # diverged: a finished run that fails
+        assert big["could_not_run"] == 0 and big["failed"]["diverged"] == 2
     # its other levels and its other axis ran, and succeed as the u_r = 0 law does
     reference = board["entries"][0]["axes"]
     for axis, levels in (("disturbance", (0, 1)), ("noise-i", (0, 1, 2))):
@@ -384,7 +390,7 @@ def test_a_law_that_raises_is_could_not_run_there_and_kept_elsewhere(scored):
             assert mine["could_not_run"] == 0
             assert mine["successes"] == reference[axis]["levels"][k]["successes"]
     table = (out / "leaderboard.md").read_text()
-    assert "could not run at disturbance 2" in table
+    assert (f"{trip['label']}: could not run at disturbance 2" in table) == (which == 2)
 
 
 def test_a_rerun_simulates_nothing(scored, capsys):
@@ -392,13 +398,14 @@ def test_a_rerun_simulates_nothing(scored, capsys):
     before = {p.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*.json")}
     again, printed = _score(tmp, capsys, out, protocol, "no-robust",
                             "custom_laws:scaled_gain(gain=1.0)",
-                            "custom_laws:OvercurrentTrip(trip=1.0)")
+                            "custom_laws:OvercurrentTrip(trip=1.0)",
+                            "custom_laws:OvercurrentTrip(trip=1.0, action='nan')")
     assert f"0 runs simulated, {len(before)} reused" in printed
     assert {p.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*.json")} == before
     assert again["entries"] == board["entries"]
-    # 3 laws × (1 nominal + 2 axes × 3 levels × 2 plants), the first levels of both axes the
+    # 4 laws × (1 nominal + 2 axes × 3 levels × 2 plants), the first levels of both axes the
     # same runs
-    assert len(before) == 3 * (1 + 2 * 3 * 2 - 2)
+    assert len(before) == 4 * (1 + 2 * 3 * 2 - 2)
 
 
 def test_merging_two_folders_gives_the_table_of_both(scored, capsys):
