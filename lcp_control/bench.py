@@ -106,7 +106,8 @@ def build_parser() -> argparse.ArgumentParser:
         "voltage controller (C_f, IAE, RMS, voltage, feedback and speed per size and "
         "scenario), sweeps of any field, or with --monte-carlo its robustness over drawn true "
         "plants. 'lcp-bench run FILE' runs the experiment of a TOML file; 'lcp-bench keys' "
-        "lists the fields, 'lcp-bench schema' prints the file's JSON Schema.",
+        "lists the fields, 'lcp-bench schema' prints the file's JSON Schema; 'lcp-bench score' and "
+        "'lcp-bench leaderboard' score laws under a protocol (their --help).",
         epilog="Fields of the experiment (--set, --sweep, the file):\n" + keys_text(),
         formatter_class=_Formatter,
     )

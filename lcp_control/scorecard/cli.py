@@ -19,6 +19,7 @@ interrupted.
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from collections.abc import Sequence
@@ -174,6 +175,9 @@ def main_score(argv: Sequence[str]) -> int:
     args = score_parser().parse_args(argv)
     try:
         protocol = read_protocol(args.protocol)
+        if any(":" in text for kind, text in args.items or [] if kind == "law") and \
+                os.getcwd() not in sys.path and "" not in sys.path:
+            sys.path.append(os.getcwd())  # a law by import path from here, as `python -m` would
         entries, changes = entries_from(args.items or [])
         if not entries:
             raise ParameterError("no laws given: --law NAME (repeatable)")
