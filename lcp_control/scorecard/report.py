@@ -63,7 +63,7 @@ def breaking_markdown(board: dict) -> str:
         lines.append(f"| {entry['label']} | " + " | ".join(cells) + " |")
     lines.append("")
     lines.append("breaking level: the first level at which fewer than half of the runs succeed "
-                 "(—: none of the levels)")
+                 "(—: none of the levels; \"(the first level)\": already without the factor)")
     notes = [f"{e['label']}: could not run at {', '.join(could_not_run(e))}"
              for e in ranked(board) if could_not_run(e)]
     if notes:

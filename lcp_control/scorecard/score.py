@@ -86,7 +86,8 @@ def axis_score(axis: Axis, levels: Sequence[dict]) -> dict:
     return {
         "fraction": successes / runs if runs else 0.0,
         "breaking_level": breaking,
-        "breaking_label": None if breaking is None else axis.label(breaking),
+        "breaking_label": None if breaking is None else axis.label(breaking) + (
+            " (the first level)" if breaking == 0 else ""),
         "could_not_run": sum(level["could_not_run"] for level in levels),
         "levels": list(levels),
     }
