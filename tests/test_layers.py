@@ -23,7 +23,7 @@ LAYERS: dict[str, tuple[str, ...]] = {
     "foundation": ("exceptions", "metrics", "_engine", "linalg", "model_spec", "trajectories",
                    "import_paths", "paths", "result", "result_file", "files", "time_grid",
                    "bases", "bases.*", "urdf", "urdf.*", "robots", "study.sizes", "units",
-                   "text_numbers", "typed", "toml_text"),
+                   "text_numbers", "typed", "toml_text", "changes_text"),
     "physics": ("robot", "validation", "motors", "loading", "variations", "sensing",
                 "disturbances", "drive", "plant", "feasibility", "placement"),
     "control": ("controllers", "controllers.*", "baselines", "law_registry", "scenario_grid"),
@@ -32,7 +32,8 @@ LAYERS: dict[str, tuple[str, ...]] = {
     "composition": ("experiment", "run", "stages", "arms", "scenarios", "sweeps", "montecarlo"),
     "studies": ("study", "study.design", "study.plan", "study.execution", "study.folder",
                 "study.results", "study.ensemble",
-                "study.figures", "study.run", "maps", "report", "bench"),
+                "study.figures", "study.run", "maps", "report", "bench", "scorecard",
+                "scorecard.*"),
 }
 ORDER = list(LAYERS)
 
