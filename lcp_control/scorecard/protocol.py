@@ -253,10 +253,10 @@ def _absent(name: str) -> str:
     parts = name.split(".")
     for end in range(len(parts) - 1, 0, -1):
         head = ".".join(parts[:end])
-        optional, inner = typed._optional(field_type(head))
+        optional, inner = typed.split_optional(field_type(head))
         if optional and typed.is_node(inner):
             return head
-    if typed._optional(field_type(name))[0]:
+    if typed.split_optional(field_type(name))[0]:
         return name
     raise ParameterError(f"{name} = none: neither the field nor a part holding it may be none")
 
