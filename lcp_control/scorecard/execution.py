@@ -10,9 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import multiprocessing
 from collections.abc import Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 
 from ..engine import simulate_batch
 from ..exceptions import ParameterError
@@ -21,6 +19,7 @@ from ..montecarlo import varied_loop
 from ..robot import Robot
 from ..run import Run, record
 from ..stages import build_plant, build_run, build_sensing, true_disturbance_bound
+from ..study.workers import run_parts
 from .plan import ScoreRun
 
 #: Runs per engine call.
@@ -124,41 +123,4 @@ def execute(groups: Sequence[Sequence[tuple[str, ScoreRun]]], robot: Robot, *,
         raise ParameterError(f"--batch {batch!r}: expected a whole number of runs ≥ 1")
     parts = [list(group[k:k + batch]) for group in groups for k in range(0, len(group), batch)]
     parts = [part for part in parts if part]
-    if not parts:
-        return
-    if scheduler is not None:
-        yield from _dask(parts, robot, scheduler)
-    elif jobs <= 1:
-        for part in parts:
-            yield from simulate_runs(part, robot)
-    else:
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(jobs, len(parts)), mp_context=context) as pool:
-            futures = [pool.submit(simulate_runs, part, robot) for part in parts]
-            try:
-                for future in as_completed(futures):
-                    yield from future.result()
-            finally:
-                for future in futures:
-                    future.cancel()
-
-
-def _dask(groups: Sequence[list], robot: Robot, scheduler: str) -> Iterator[dict]:
-    try:
-        from distributed import Client
-        from distributed import as_completed as dask_completed
-    except ImportError:
-        raise ParameterError("--scheduler needs Dask distributed: pip install "
-                             "'lcp-control[distributed]'") from None
-    try:
-        client = Client(scheduler, timeout=10, set_as_default=False)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise ParameterError(f"cannot reach the Dask scheduler {scheduler!r}: {exc}") from None
-    with client:
-        [shared] = client.scatter([robot], broadcast=True)
-        futures = [client.submit(simulate_runs, group, shared, pure=False) for group in groups]
-        try:
-            for future in dask_completed(futures, loop=client.loop):
-                yield from future.result()
-        finally:
-            client.cancel(futures)
+    yield from run_parts(simulate_runs, parts, robot, jobs=jobs, scheduler=scheduler)

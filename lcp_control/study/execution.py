@@ -7,11 +7,9 @@ number of their rows (only the timings, :data:`lcp_control.study.TIMING_KEYS`).
 from __future__ import annotations
 
 import math
-import multiprocessing
 import numbers
 import traceback
 from collections.abc import Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
 
 from .. import montecarlo, sweeps
@@ -21,6 +19,7 @@ from ..result import SimulationResult
 from ..robot import Robot
 from ..scenarios import Run, build_run, record, scenario_law
 from .plan import RunSpec, StudyPlan
+from .workers import run_parts
 
 #: Runs per engine call by default.
 DEFAULT_BATCH = 64
@@ -161,47 +160,7 @@ def execute(
     if isinstance(batch, bool) or not isinstance(batch, numbers.Integral) or batch < 1:
         raise ParameterError(f"--batch {batch!r}: expected a whole number of runs ≥ 1")
     groups = chunks(specs, int(batch), 1 if scheduler is None and jobs <= 1 else jobs)
-    if not groups:
-        return
-    if scheduler is not None:
-        yield from _execute_dask(groups, robot, plan, scheduler)
-    elif jobs <= 1:
-        for group in groups:
-            yield from simulate_specs(group, robot, plan)
-    else:
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=min(jobs, len(groups)), mp_context=context) as pool:
-            futures = [pool.submit(simulate_specs, group, robot, plan) for group in groups]
-            try:
-                for future in as_completed(futures):
-                    yield from future.result()
-            finally:
-                for future in futures:
-                    future.cancel()
-
-
-def _execute_dask(groups: Sequence[list[RunSpec]], robot: Robot, plan: StudyPlan | None,
-                  scheduler: str) -> Iterator[dict | RunFailure]:
-    try:
-        from distributed import Client
-        from distributed import as_completed as dask_completed
-    except ImportError:
-        raise ParameterError(
-            "--scheduler needs Dask distributed: pip install 'lcp-control[distributed]'"
-        ) from None
-    try:
-        client = Client(scheduler, timeout=10, set_as_default=False)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise ParameterError(f"cannot reach the Dask scheduler {scheduler!r}: {exc}") from None
-    with client:
-        [shared] = client.scatter([robot], broadcast=True)
-        futures = [client.submit(simulate_specs, group, shared, plan, pure=False)
-                   for group in groups]
-        try:
-            for future in dask_completed(futures, loop=client.loop):
-                yield from future.result()
-        finally:
-            client.cancel(futures)
+    yield from run_parts(simulate_specs, groups, robot, plan, jobs=jobs, scheduler=scheduler)
 
 
 def simulate_row(plan: StudyPlan, row: dict) -> SimulationResult:
