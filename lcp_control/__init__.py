@@ -57,7 +57,7 @@ from .scenario_grid import Scenario
 from .sensing import Sampling, Sensing, SensorModel
 from .simulator import Simulator
 from .stages import simulate, simulate_batch
-from .study import run_study  # the study composes everything above
+from .study import monte_carlo, run_study, sweep  # the study composes everything above
 from .trajectories import Circle, FigureEight, TaskPath, Trajectory, Waypoints
 
 __all__ = [
@@ -73,6 +73,8 @@ __all__ = [
     "json_schema",
     "simulate_batch",
     "run_study",
+    "monte_carlo",
+    "sweep",
     "BandLimitedNoise",
     "Payload",
     "Drive",

@@ -29,7 +29,7 @@ def test_the_block_finder_keeps_to_its_section():
 
 def test_the_results_as_data_blocks_run(tmp_path, monkeypatch, capsys):
     blocks = section_blocks(README.read_text(encoding="utf-8"), HEADING)
-    assert len(blocks) == 3  # save and load, the DataFrame, the figures
+    assert len(blocks) == 4  # save and load, the DataFrame, the figures, Monte-Carlo and sweep
     monkeypatch.chdir(tmp_path)
     namespace: dict = {"__name__": "__readme__"}
     for k, block in enumerate(blocks):
@@ -41,5 +41,9 @@ def test_the_results_as_data_blocks_run(tmp_path, monkeypatch, capsys):
     assert "['q[shoulder] [rad]', 'q[elbow] [rad]', 'q[quill] [m]']" in out
     assert "['shoulder', 'elbow', 'quill']" in out
     loaded = namespace["loaded"]
+    study, swept = namespace["study"], namespace["swept"]
+    assert len(study.rows) == 10 and study.simulated == 10
+    assert "StudyResult(scara, 1 scenarios, Monte-Carlo over 10 plants" in out
+    assert sorted(row["law.gamma"] for row in swept.rows) == [1e3, 3e4]
     assert loaded.provenance["note"] == "the nominal SCARA run of the README"
     assert lc.Experiment.from_toml(loaded.provenance["experiment"]) == namespace["experiment"]

@@ -54,12 +54,15 @@ from .ensemble import START_OFFSETS_M, add_ensembles
 from .execution import DEFAULT_BATCH, RunFailure, chunks, execute, simulate_row, simulate_specs
 from .figures import plot_study, write_best_html
 from .folder import StudyFolder, study_parameters, versions
+from .oneliners import monte_carlo, sweep
 from .plan import RunSpec, StudyPlan, plan_monte_carlo, plan_runs, plan_study
 from .results import CSV_COLUMNS, TIMING_KEYS, StudyResult, table_rows
 from .run import run_study, write_results
 from .sizes import parse_sizes
 
 __all__ = [
+    "monte_carlo",
+    "sweep",
     "CSV_COLUMNS",
     "DEFAULT_BATCH",
     "RunFailure",

@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from .. import metrics, montecarlo, sweeps
+from ..exceptions import OptionalDependencyError
 from ..experiment import result_units
 from .folder import versions
 from .plan import StudyPlan
@@ -100,10 +101,52 @@ class StudyResult:
         return _csv([{**row, **row.get("draws", {}), **_ensemble_columns(row)}
                      for row in self.rows], columns)
 
+    def to_dataframe(self):
+        """The rows as a pandas DataFrame, one row per table row, with the columns of
+        :meth:`to_csv` (each key says its unit, :mod:`lcp_control.units`) and a list kept as
+        one cell. Needs pandas: ``pip install "lcp-control[tables]"``."""
+        pd = _pandas()
+        return pd.read_csv(io.StringIO(self.to_csv()))
+
+    def statistics_dataframe(self):
+        """A Monte-Carlo study's statistics per scenario as a pandas DataFrame (empty for
+        other studies). Needs pandas."""
+        pd = _pandas()
+        return pd.read_csv(io.StringIO(self.statistics_csv()))
+
+    def __repr__(self) -> str:
+        best = self.best
+        tail = f", best C_f {best['C_f_mm']:.4g} mm ({best['scenario']})" if best else ""
+        kind = (f"Monte-Carlo over {self.plan.draws} plants" if self.plan.variation is not None
+                else f"{len(self.plan.sizes)} sizes")
+        return (f"StudyResult({self.plan.experiment.robot.source}, "
+                f"{len(self.plan.scenarios)} scenarios, {kind}, {len(self.rows)} rows, "
+                f"{self.simulated} simulated, {self.reused} reused{tail})")
+
+    def _repr_html_(self) -> str:
+        import html
+
+        keys = ("scenario", "terms", "C_f_mm", "final_error_mm", "max_abs_voltage_command_V")
+        head = "".join(f"<th>{html.escape(k)}</th>" for k in keys)
+        body = "".join("<tr>" + "".join(f"<td>{html.escape(str(row.get(k, '')))}</td>"
+                                        for k in keys) + "</tr>" for row in self.rows[:50])
+        more = f"<p>… {len(self.rows) - 50} more rows</p>" if len(self.rows) > 50 else ""
+        return (f"<p>{html.escape(repr(self))}</p><table><tr>{head}</tr>{body}</table>"
+                f"{more}")
+
     def statistics_csv(self) -> str:
         """A Monte-Carlo study's statistics per scenario as CSV text."""
         stats = (self.monte_carlo or {}).get("statistics", [])
         return _csv(stats, ["scenario", *montecarlo.STATISTICS])
+
+
+def _pandas():
+    try:
+        import pandas as pd
+    except ImportError:
+        raise OptionalDependencyError(
+            'a study as a DataFrame needs pandas: pip install "lcp-control[tables]"') from None
+    return pd
 
 
 #: The quantities a start-perturbation ensemble reports (:mod:`lcp_control.study.ensemble`).
