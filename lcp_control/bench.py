@@ -17,6 +17,8 @@ Examples::
     lcp-bench                                 # the paper's table, into ./lcp-bench-results
     lcp-bench run experiment.toml             # the experiment of a file (or its [study])
     lcp-bench run results/experiment.toml     # a study again, from its folder
+    lcp-bench --keep-series --out results     # with each run's time series and figure
+    lcp-bench plot results                    # its figures again, without simulating
     lcp-bench --sizes 11:31:2 --scenarios nominal uncertain --jobs 2
     lcp-bench --robot ur5 --set law.basis=chebyshev --duration 5 --out ur5 --format csv
     lcp-bench --monte-carlo 1000 --vary mass=20% R=10% payload=0:1 --scenarios nominal --jobs 2
@@ -74,16 +76,13 @@ from .robot import Robot
 from .scenarios import SCENARIOS, arm_experiment, scenario_name
 from .study import (
     DEFAULT_BATCH,
-    StudyPlan,
     parse_sizes,
-    plan_monte_carlo,
-    plan_study,
     run_study,
     write_best_html,
 )
-from .study.design import StudyDesign, file_schema, read_design
+from .study.design import StudyDesign, file_schema, plan_of, read_design
 from .study.plan import DEFAULT_TERMS
-from .sweeps import Sweep, check_varied_fields, parse_sweep
+from .sweeps import check_varied_fields, parse_sweep
 from .variations import VariationSpec
 
 PROG = "lcp-bench"
@@ -156,6 +155,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help="redo finished runs; replace an output folder of other parameters")
     parser.add_argument("--html", action="store_true",
                         help="also write best.html, a meshcat page of the best run")
+    parser.add_argument("--keep-series", action="store_true",
+                        help="keep each run's time series (series/<run>.h5) and its overview "
+                        "figure (figures/<run>.png) beside its row; lcp-bench plot FOLDER "
+                        "redraws the figures from them")
     parser.add_argument("--ensemble", action="store_true", default=None,
                         help="also run every cell with its start moved by 1e-15 … 1e-12 m and "
                              "report a chaotic cell as its median and range")
@@ -249,25 +252,6 @@ def _design(args: argparse.Namespace, design: StudyDesign | None) -> StudyDesign
     return typed.build(StudyDesign, data, "study")
 
 
-def _plan(design: StudyDesign, experiment: Experiment, robot: Robot) -> StudyPlan:
-    """The size study, or with Monte-Carlo plants the Monte-Carlo study, of the design."""
-    sweep: Sweep = tuple((name, tuple(values)) for name, values in design.sweep.items())
-    if not design.plants:
-        if design.vary:
-            raise ParameterError("--vary and --vary-file need --monte-carlo N")
-        return plan_study(experiment, design.sizes, design.scenarios, robot=robot, sweep=sweep)
-    if sweep:
-        raise ParameterError("--monte-carlo runs at one experiment: give single values, not "
-                             "a sweep")
-    if not design.vary:
-        raise ParameterError("--monte-carlo needs the spreads: --vary NAME=SPREAD ... or "
-                             "--vary-file FILE (one of them)")
-    terms = experiment.replace({"law.terms": design.sizes[0]})
-    return plan_monte_carlo(terms, design.scenarios, design.plants,
-                            VariationSpec.parse(design.vary), seed=design.draw_seed,
-                            robot=robot)
-
-
 def _special(argv: Sequence[str]) -> int | None:
     """``lcp-bench keys`` and ``lcp-bench schema``: print and return 0; ``lcp-bench score`` and
     ``lcp-bench leaderboard``: the scorecard's (:mod:`lcp_control.scorecard`); None otherwise."""
@@ -277,6 +261,20 @@ def _special(argv: Sequence[str]) -> int | None:
         return scorecard_main(argv)
     if list(argv[:1]) == ["keys"]:
         print(keys_text())
+        return 0
+    if list(argv[:1]) == ["plot"]:
+        if len(argv) != 2:
+            print(f"{PROG}: error: plot needs a study folder: lcp-bench plot FOLDER",
+                  file=sys.stderr)
+            return 2
+        from .study.replot import replot
+
+        try:
+            written = replot(argv[1])
+        except LcpError as exc:
+            print(f"{PROG}: error: {exc}", file=sys.stderr)
+            return 2
+        print(f"{PROG}: redrew {len(written)} figures in {argv[1]} (nothing simulated)")
         return 0
     if list(argv[:1]) == ["schema"]:
         sys.stdout.write(json.dumps(file_schema(), indent=2, ensure_ascii=False) + "\n")
@@ -358,11 +356,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         if both:
             raise ParameterError(f"{', '.join(both)}: given by --set and swept too; give one")
         _import_from_here(path_kind(experiment.path.shape) == "function")
-        plan = _plan(design, experiment, robot)
+        plan = plan_of(design, experiment, robot)
         command = [PROG, *argv] if source is None else [PROG, "run", source, *argv]
         result = run_study(plan, args.out, jobs=args.jobs, scheduler=args.scheduler,
                            force=args.force, progress=progress, command=command,
-                           batch=args.batch, ensemble=design.ensemble)
+                           batch=args.batch, ensemble=design.ensemble,
+                           keep_series=args.keep_series)
         progress.close()
         if args.html:
             page = write_best_html(result, Path(args.out) / "best.html")

@@ -339,3 +339,28 @@ def test_a_saved_result_carries_its_experiment(tmp_path):
     experiment = lc.Experiment().replace({"sim.duration": 0.2, "law.gamma": 1e4})
     loaded = lc.load_result(lc.simulate(experiment).save(tmp_path / "run.h5"))
     assert lc.Experiment.from_toml(loaded.provenance["experiment"]) == experiment
+
+
+def test_a_kept_study_redraws_its_figures_without_simulating(tmp_path):
+    done = _bench("--sizes", "11", "--scenarios", "nominal", "uncertain-conventional",
+                  "--duration", "0.3", "--keep-series", "--out", "kept", cwd=tmp_path)
+    assert done.returncode == 0, done.stderr
+    folder = tmp_path / "kept"
+    series = sorted((folder / "series").glob("*.h5"))
+    assert [p.stem for p in series] == ["nominal-legendre-11", "uncertain-conventional"]
+    drawn = {p: p.read_bytes() for p in [folder / "results.png",
+                                         *sorted((folder / "figures").glob("*.png"))]}
+    assert len(drawn) == 3
+    loaded = lc.load_result(series[0])
+    assert lc.Experiment.from_toml(loaded.provenance["experiment"]).law.nominal.model == "exact"
+    for path in drawn:
+        path.unlink()
+    runs = {p: p.stat().st_mtime_ns for p in (folder / "runs").glob("*.json")}
+    again = _bench("plot", str(folder), cwd=tmp_path)
+    assert again.returncode == 0, again.stderr
+    assert "redrew 3 figures" in again.stdout
+    for path, data in drawn.items():  # the figures the study drew, byte for byte
+        assert path.read_bytes() == data, path.name
+    assert {p: p.stat().st_mtime_ns for p in (folder / "runs").glob("*.json")} == runs
+    missing = _bench("plot", str(tmp_path / "nothing"), cwd=tmp_path)
+    assert missing.returncode == 2 and "no experiment.toml here" in missing.stderr

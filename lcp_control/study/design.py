@@ -17,9 +17,10 @@ from .. import toml_text, typed
 from ..exceptions import ParameterError
 from ..experiment import Experiment, json_schema
 from ..files import write_atomic
+from ..robot import Robot
 from ..scenario_grid import SCENARIOS
 from ..variations import VariationSpec
-from .plan import StudyPlan
+from .plan import StudyPlan, plan_monte_carlo, plan_study
 
 #: The file a study folder writes its experiment and design to.
 FILE = "experiment.toml"
@@ -102,3 +103,23 @@ def read_design(path: str | Path) -> tuple[Experiment, StudyDesign | None]:
     if design.vary:
         VariationSpec.parse(design.vary)  # the spreads' grammar, named now
     return experiment, design
+
+
+def plan_of(design: StudyDesign, experiment: Experiment, robot: Robot) -> StudyPlan:
+    """The study ``design`` makes of ``experiment`` on ``robot``: the size study (at every
+    point of its sweep), or with Monte-Carlo plants the Monte-Carlo study."""
+    sweep = tuple((name, tuple(values)) for name, values in design.sweep.items())
+    if not design.plants:
+        if design.vary:
+            raise ParameterError("--vary and --vary-file need --monte-carlo N")
+        return plan_study(experiment, design.sizes, design.scenarios, robot=robot, sweep=sweep)
+    if sweep:
+        raise ParameterError("--monte-carlo runs at one experiment: give single values, not "
+                             "a sweep")
+    if not design.vary:
+        raise ParameterError("--monte-carlo needs the spreads: --vary NAME=SPREAD ... or "
+                             "--vary-file FILE (one of them)")
+    terms = experiment.replace({"law.terms": design.sizes[0]})
+    return plan_monte_carlo(terms, design.scenarios, design.plants,
+                            VariationSpec.parse(design.vary), seed=design.draw_seed,
+                            robot=robot)

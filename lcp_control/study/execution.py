@@ -11,6 +11,7 @@ import numbers
 import traceback
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 from .. import montecarlo, sweeps
 from ..engine import ClosedLoop, check_loop, simulate_batch
@@ -21,6 +22,8 @@ from ..scenarios import Run, build_run, record, scenario_law
 from .plan import RunSpec, StudyPlan
 from .workers import run_parts
 
+#: The folders of a study that keeps its series: the runs' HDF5 files, their overviews.
+SERIES, FIGURES = "series", "figures"
 #: Runs per engine call by default.
 DEFAULT_BATCH = 64
 
@@ -51,7 +54,7 @@ class RunFailure:
 
 
 def simulate_specs(specs: Sequence[RunSpec], robot: Robot, plan: StudyPlan | None = None,
-                   *, threads: int = 1) -> list[dict | RunFailure]:
+                   series: str | None = None, *, threads: int = 1) -> list[dict | RunFailure]:
     """Simulate ``specs`` on ``robot`` (the one their experiment names) as one batch of the engine
     and return their result rows (see :func:`lcp_control.scenarios.record`), in order.
 
@@ -102,7 +105,32 @@ def simulate_specs(specs: Sequence[RunSpec], robot: Robot, plan: StudyPlan | Non
             row["key"] = spec.key
             row.update(extra)
             out[k] = row
+            if series is not None:  # the run's time series and its figure, beside its row
+                keep_series(Path(series), spec, results[k])
     return out
+
+
+def series_path(folder: Path, key: str) -> Path:
+    """Where a study keeps a run's time series (:meth:`SimulationResult.save`)."""
+    return folder / SERIES / f"{key}.h5"
+
+
+def figure_path(folder: Path, key: str) -> Path:
+    """Where a study draws a kept run's overview (:func:`lcp_control.plotting.plot_overview`)."""
+    return folder / FIGURES / f"{key}.png"
+
+
+def keep_series(folder: Path, spec: RunSpec, result: SimulationResult) -> None:
+    """Save ``result`` (its experiment in its provenance) to :func:`series_path` and draw its
+    overview to :func:`figure_path`."""
+    from ..files import write_figure
+    from ..plotting import plot_overview
+
+    result.provenance.setdefault("experiment", spec.experiment.to_toml())
+    for sub in (SERIES, FIGURES):
+        (folder / sub).mkdir(parents=True, exist_ok=True)
+    result.save(series_path(folder, spec.key))
+    write_figure(figure_path(folder, spec.key), plot_overview(result))
 
 
 def _loop(spec: RunSpec, robot: Robot, plan: StudyPlan | None, built: dict
@@ -142,6 +170,7 @@ def execute(
     scheduler: str | None = None,
     batch: int = DEFAULT_BATCH,
     plan: StudyPlan | None = None,
+    series: Path | None = None,
 ) -> Iterator[dict | RunFailure]:
     """Simulate ``specs`` on ``robot`` in batches of the engine, yielding each row once its
     batch finishes (batches in finishing order, rows in batch order), or a
@@ -160,7 +189,9 @@ def execute(
     if isinstance(batch, bool) or not isinstance(batch, numbers.Integral) or batch < 1:
         raise ParameterError(f"--batch {batch!r}: expected a whole number of runs ≥ 1")
     groups = chunks(specs, int(batch), 1 if scheduler is None and jobs <= 1 else jobs)
-    yield from run_parts(simulate_specs, groups, robot, plan, jobs=jobs, scheduler=scheduler)
+    yield from run_parts(simulate_specs, groups, robot, plan,
+                         None if series is None else str(series), jobs=jobs,
+                         scheduler=scheduler)
 
 
 def simulate_row(plan: StudyPlan, row: dict) -> SimulationResult:

@@ -12,7 +12,7 @@ from ..files import write_atomic, write_figure, write_json
 from ..scenarios import scenario_law
 from .design import write_design
 from .ensemble import add_ensembles
-from .execution import DEFAULT_BATCH, RunFailure, execute
+from .execution import DEFAULT_BATCH, RunFailure, execute, series_path
 from .figures import results_figure
 from .folder import StudyFolder, reusable
 from .plan import RunSpec, StudyPlan
@@ -30,6 +30,7 @@ def run_study(
     command: Sequence[str] | None = None,
     batch: int = DEFAULT_BATCH,
     ensemble: bool = False,
+    keep_series: bool = False,
 ) -> StudyResult:
     """Run the plan's missing runs into ``out`` and write its results files.
 
@@ -53,6 +54,11 @@ def run_study(
         ensemble: Also run every cell at the perturbed starts of
             :mod:`~lcp_control.study.ensemble` (not kept in ``runs/``) and report a chaotic
             cell as its median and range.
+        keep_series: Keep each run's time series beside its row: ``series/<run>.h5``
+            (:meth:`~lcp_control.result.SimulationResult.save`, its experiment included) and
+            its overview ``figures/<run>.png``; a finished run without its series is simulated
+            again. ``lcp-bench plot`` redraws the figures from them
+            (:func:`~lcp_control.study.replot.replot`).
     """
     if jobs < 1:
         raise ParameterError(f"jobs={jobs}: expected at least 1 process")
@@ -64,14 +70,15 @@ def run_study(
         finished = folder.finished()
         wanted = plan.runs
         runs = {spec.key: finished[spec.key] for spec in wanted
-                if spec.key in finished and reusable(finished[spec.key], spec.scenario)}
+                if spec.key in finished and reusable(finished[spec.key], spec.scenario)
+                and (not keep_series or series_path(folder.path, spec.key).is_file())}
         missing = [spec for spec in wanted if spec.key not in runs]
         done = len(runs)
         if progress:
             progress(done, len(wanted), None)
         failures: list[RunFailure] = []
         for row in execute(missing, plan.robot, jobs=jobs, scheduler=scheduler, batch=batch,
-                           plan=plan):
+                           plan=plan, series=folder.path if keep_series else None):
             if isinstance(row, RunFailure):
                 failures.append(row)
                 continue
