@@ -31,7 +31,8 @@ LAYERS: dict[str, tuple[str, ...]] = {
     "presentation": ("plotting", "viewer"),
     "composition": ("experiment", "run", "stages", "arms", "scenarios", "sweeps", "montecarlo"),
     "studies": ("study", "study.design", "study.plan", "study.execution", "study.folder",
-                "study.results", "study.ensemble", "study.workers", "study.oneliners", "study.replot",
+                "study.results", "study.ensemble", "study.workers", "study.oneliners",
+                "study.replot",
                 "study.figures", "study.run", "maps", "report", "bench", "scorecard",
                 "scorecard.*"),
 }
