@@ -52,7 +52,7 @@ Z1 = (
 def at_contact_changes(plant, result) -> float:
     """The share of Σ |Δ residual| over the run's steps that the steps where a joint's gear
     enters or leaves contact (|θ − q| crosses (b − w)/2) produce: where the residual is made."""
-    s = result.plant_state
+    s = result.drive_state
     stored = np.array([plant.energy(result.q[k], result.q_dot[k], result.current[k], s[k])
                        for k in range(len(result.t))])
     supplied, resistive, viscous, friction = s[:, -4:].T

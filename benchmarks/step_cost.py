@@ -11,8 +11,11 @@ Prints, in one process, medians of ``--repeat``:
 
    * *Python*: ``pin.computeFrameJacobian`` + ``pin.updateFramePlacement`` + ``pin.aba``
      called from Python, what a Python loop cannot avoid;
-   * *compiled*: the same three calls in C++ inside the extension, on the engine's own model
-     (``Plant.floor_seconds``), what the engine itself cannot avoid.
+   * *compiled*: the same three calls in C++, on the engine's own model and with the
+     engine's flags, what the engine itself cannot avoid: ``lcp_control/csrc/bench/floor.cpp``,
+     a benchmark-only module this script builds on first use into ``build/floor/`` (it needs
+     the build requirements: ``pip install pybind11 "setuptools>=77" cmeel-eigen
+     libpinocchio``).
 2. SCARA, nominal (Legendre law, 11 terms, dt = 2 ms, the law at every stage): the engine's
    wall time per run-step for a batch of ``--batch`` runs (different seeds) on 1 and 2
    threads, and for a single run; ratios to the Python floor and to the compiled floor
@@ -32,9 +35,14 @@ Timings only: nothing here is asserted.
 from __future__ import annotations
 
 import argparse
+import contextlib
+import importlib
+import importlib.util
 import statistics
+import sys
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
@@ -43,6 +51,33 @@ from lcp_control import load_robot
 from lcp_control.engine import ClosedLoop, simulate_batch
 from lcp_control.robot import Robot
 from lcp_control.scenarios import Setup, arm_setup, build_run
+
+ROOT = Path(__file__).resolve().parent.parent
+#: The floor module's own unit and the engine units it calls (Pinocchio's, and model reading).
+FLOOR_SOURCES = ("bench/floor.cpp", "core/rigid_body.cpp", "core/kinematics.cpp",
+                 "core/dynamics.cpp", "python/body_spec.cpp", "python/fields.cpp")
+
+
+def floor_module():
+    """The benchmark-only module ``_floor`` (csrc/bench/floor.cpp), built with the engine's
+    flags (setup.py's :func:`extension`) into build/floor/ unless it is newer than its sources."""
+    from pybind11.setup_helpers import build_ext
+    from setuptools import Distribution
+
+    folder = ROOT / "build" / "floor"
+    spec = importlib.util.spec_from_file_location("lcp_setup", ROOT / "setup.py")
+    setup_py = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(setup_py)
+    with contextlib.chdir(ROOT):  # setup.py names its sources relative to the repository
+        sources = [str(setup_py.CSRC / name) for name in FLOOR_SOURCES]
+        dist = Distribution({"ext_modules": [setup_py.extension("_floor", sources)],
+                             "cmdclass": {"build_ext": build_ext}})
+        command = dist.get_command_obj("build_ext")
+        command.build_lib, command.build_temp = str(folder), str(folder / "temp")
+        command.ensure_finalized()
+        command.run()
+    sys.path.insert(0, str(folder))
+    return importlib.import_module("_floor")
 
 
 def loops(setup: Setup, robot: Robot, count: int) -> list[ClosedLoop]:
@@ -89,14 +124,15 @@ def floor_cost(robot: Robot, q_samples: np.ndarray, repeat: int) -> float:
     return statistics.median(times)
 
 
-def compiled_floor(run_plant, q_samples: np.ndarray, repeat: int) -> float:
-    """Median wall time [s] per step of the same calls made in C++ (the compiled floor)."""
+def compiled_floor(floor, plant, q_samples: np.ndarray, repeat: int) -> float:
+    """Median wall time [s] per step of the same calls made in C++ (the compiled floor), on
+    the model of ``plant`` (an :class:`~lcp_control.plant.ElectricPlant`)."""
     rng = np.random.default_rng(0)
-    nv = run_plant.nv
+    nv = plant.nv
     qdot = rng.normal(scale=0.1, size=(len(q_samples), nv))
     tau = rng.normal(scale=0.1, size=(len(q_samples), nv))
     q = np.ascontiguousarray(q_samples)
-    return statistics.median(run_plant.floor_seconds(q, qdot, tau) / len(q)
+    return statistics.median(floor.floor_seconds(plant.spec, q, qdot, tau) / len(q)
                              for _ in range(repeat))
 
 
@@ -109,17 +145,18 @@ def main() -> None:
     setup = Setup(duration=args.duration)
     scara = load_robot("scara")
     b = args.batch
+    floor_seconds = floor_module()
     print(f"pinocchio {pin.__version__}, numpy {np.__version__}; {args.duration:g} s runs at "
           f"dt = {setup.dt:g} s; medians of {args.repeat}")
 
     single, result = per_run_step(setup, scara, 1, 1, args.repeat)
-    plant = build_run(setup, "nominal", robot=scara).plant.compiled
+    plant = build_run(setup, "nominal", robot=scara).plant
     floor = floor_cost(scara, result.q, args.repeat)
-    compiled = compiled_floor(plant, result.q, args.repeat)
+    compiled = compiled_floor(floor_seconds, plant, result.q, args.repeat)
     print("\n1.-2. SCARA, nominal, 11 Legendre terms, law at every stage")
     print(f"{'':56s}µs/run-step  × Python  × compiled")
     print(f"   floor: 4 × (J + X + ABA) from Python{'':19s}{floor * 1e6:7.2f}")
-    print(f"   floor: the same calls in C++, in the extension{'':9s}{compiled * 1e6:7.2f}")
+    print(f"   floor: the same calls in C++ (csrc/bench/floor.cpp){'':4s}{compiled * 1e6:7.2f}")
     for threads in (1, 2):
         cost, _ = per_run_step(setup, scara, b, threads, args.repeat)
         print(f"   engine, B = {b}, {threads} thread{'s' if threads > 1 else ' '}"
@@ -147,8 +184,8 @@ def main() -> None:
         arm = arm_setup(robot, duration=args.duration)
         cost, result = per_run_step(arm, robot, b, 1, args.repeat)
         arm_floor = floor_cost(robot, result.q, args.repeat)
-        arm_plant = build_run(arm, "nominal", robot=robot).plant.compiled
-        arm_compiled = compiled_floor(arm_plant, result.q, args.repeat)
+        arm_plant = build_run(arm, "nominal", robot=robot).plant
+        arm_compiled = compiled_floor(floor_seconds, arm_plant, result.q, args.repeat)
         print(f"   {name:<6} nv = {robot.nv}{'':24s}{cost * 1e6:7.2f}  {arm_floor * 1e6:12.2f}  "
               f"{cost / arm_floor:7.2f}  {arm_compiled * 1e6:14.2f}  {cost / arm_compiled:7.2f}")
 

@@ -7,7 +7,7 @@ the Modelica robot library), and the same value goes to every joint; :meth:`Driv
 reflects them through each joint's gear r (joint motion = r × motor motion):
 torque / r, viscous coefficient and stiffness / r², velocity and angle · r.
 
-Friction (compiled in ``csrc/drive.hpp``), with v the velocity it acts on and the Stribeck
+Friction (compiled in ``csrc/core/drive.hpp``), with v the velocity it acts on and the Stribeck
 level g(v) = F_c + (F_s − F_c) e^{−(v/v_s)²}, in one of two models (``Friction.model``):
 
 * ``"tanh"`` (the default), no state: τ_f(v) = g(v) tanh(v/v_ε) + F_v v. The sign function is
@@ -82,7 +82,7 @@ SIDES = ("joint", "motor")
 RK4_DRIVE_LIMIT = 2.5
 #: The drive values a Monte-Carlo study may scale per joint (Drive.factors).
 FACTORS = ("friction", "stiffness", "backlash")
-#: The friction models (csrc/drive.hpp).
+#: The friction models (csrc/core/drive.hpp).
 MODELS = ("tanh", "lugre")
 #: Default presliding displacement z_s = F_s/σ0 of the LuGre bristle [rad at the motor].
 PRESLIDING = 0.025
@@ -197,7 +197,7 @@ class Drive:
         urdf_dynamics: Apply the URDF's ``<dynamics damping friction>`` (Pinocchio's
             ``model.damping``, ``model.friction``); False: drop them.
         energy: Integrate the energy balance's power terms as extra RK4 states
-            (:data:`ENERGY_TERMS`, recorded in the result's ``plant_state``).
+            (:data:`ENERGY_TERMS`, recorded in the result's ``drive_state``).
         urdf_smoothing: v_ε [rad/s at the joint] of the URDF's Coulomb friction when
             ``friction`` is None.
         factors: Per-joint factors on the stated values, by name: ``friction`` (F_c, F_s,
@@ -242,7 +242,7 @@ class Drive:
         return self.flexibility is not None
 
     def joint_side(self, gear: np.ndarray, urdf_friction: np.ndarray) -> dict:
-        """The engine's drive dict (``csrc/drive.hpp``): every value on the joint side, one per
+        """The engine's drive dict (``csrc/core/drive.hpp``): every value on the joint side, one per
         joint, for gears ``gear`` [rad/rad or m/rad] and the URDF's Coulomb friction
         ``urdf_friction`` [N·m or N] (zeros when ``urdf_dynamics`` is off). Rotor inertia and
         damping are added by the plant."""

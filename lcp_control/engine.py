@@ -254,7 +254,7 @@ class _RunRecord:
             "voltage_command": np.empty((rows, nv)), "x": np.empty((rows, 3)),
             "xd": np.empty((rows, 3)), "xd_dot": np.empty((rows, 3)), "bound": np.empty(rows),
             "robust_voltage": np.empty(rows), "near_singular": np.zeros(rows, dtype=bool),
-            "plant_state": np.empty((rows, ne)),
+            "drive_state": np.empty((rows, ne)),
         }
         self.n_kept = 0
         times = t0 + dt * np.array([0.0, steps])
@@ -281,7 +281,7 @@ class _RunRecord:
             "coefficients": np.empty((n, m)), "voltage_command": np.empty((n, nv)),
             "x": np.empty((n, 3)), "bound": np.empty(n), "robust_voltage": np.empty(n),
             "near_singular": np.zeros(n, dtype=bool),
-            "plant_state": np.empty((n, plant.extra_size)),
+            "drive_state": np.empty((n, plant.drive_state_size)),
         }
         self.sensing = sensing_model.engine_spec(
             loop.sensing, loop.sampling, robot, tuple(loop.controller.feedback), dt,
@@ -368,7 +368,7 @@ def memory_estimate(loop: ClosedLoop, steps: int, record_every: int = 1,
     robot, nv = loop.plant.robot, loop.plant.nv
     chunk = steps if chunk is None else min(chunk, steps)
     m = loop.controller.state_size
-    per_sample = loop.plant.nq + 3 * nv + m + 3 + 3 + 0.125 + loop.plant.extra_size
+    per_sample = loop.plant.nq + 3 * nv + m + 3 + 3 + 0.125 + loop.plant.drive_state_size
     per_kept = per_sample + 6 + 1
     per_tick = 6 + 2 * robot.task_dim + 2 + nv + m
     if loop.sensing is not None or loop.sampling is not None:

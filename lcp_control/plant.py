@@ -119,9 +119,12 @@ class ElectricPlant:
             compiled["after"] = model_spec(self.model_after, robot.tip_id)
             compiled["switch_time"] = float(payload.time)
         self.compiled = _engine.Plant(compiled)
-        #: States beyond (q, q̇, I_a): θ, θ̇ (flexible), z (LuGre), then the energy terms
-        #: (drive.py).
-        self.extra_size = int(self.compiled.extra_size)
+        #: The drive state's length, states beyond (q, q̇, I_a): θ, θ̇ (flexible), z (LuGre),
+        #: then the energy terms (drive.py); its parts by name in ``compiled.drive_state_parts``.
+        self.drive_state_size = int(self.compiled.drive_state_size)
+        if self.drive.energy and not set(ENERGY_TERMS) <= set(self.compiled.drive_state_parts):
+            raise RuntimeError(f"the engine integrates the energy terms "
+                               f"{sorted(_engine.ENERGY_TERMS)}, drive.py names {ENERGY_TERMS}")
 
     def _with_rotors(self, robot: Robot) -> pin.Model:
         model = pin.Model(robot.model)
@@ -169,8 +172,8 @@ class ElectricPlant:
         loaded arm's dynamics apply. This is the vector field the simulator integrates (the
         same compiled code). A plant with drive states uses :meth:`drive_derivative`.
         """
-        if self.extra_size:
-            raise ParameterError(f"this plant has {self.extra_size} drive states (θ, θ̇, "
+        if self.drive_state_size:
+            raise ParameterError(f"this plant has {self.drive_state_size} drive states (θ, θ̇, "
                                  f"energies): use drive_derivative")
         return self.drive_derivative(q, qdot, current, voltage, t)[:3]
 
@@ -185,7 +188,7 @@ class ElectricPlant:
             if phi.shape != (self.nv,):
                 raise ParameterError(f"disturbance φ(t) returned shape {phi.shape}: expected "
                                      f"({self.nv},), one voltage [V] per motor")
-        if not self.extra_size:
+        if not self.drive_state_size:
             qddot, di = self.compiled.rates(q, qdot, current, voltage, phi, float(t))
             return np.array(qdot, dtype=float), np.asarray(qddot), np.asarray(di), np.zeros(0)
         qddot, di, rate = self.compiled.rates(q, qdot, current, voltage, phi, float(t),
@@ -195,17 +198,17 @@ class ElectricPlant:
 
     def energy_balance(self, result) -> dict:
         """The energy balance of a whole run simulated with ``Drive(energy=True)``
-        (``result.plant_state`` ends in the integrated terms of :data:`ENERGY_TERMS`):
+        (``result.drive_state`` holds the integrated terms of :data:`ENERGY_TERMS`, by name):
         ∫ u·I_a = ∫ R I_a² + viscous and damper losses + friction losses + ΔE, with ΔE the
         change of :meth:`energy`; ``residual_fraction`` is what does not close, over ∫ u·I_a."""
         if not self.drive.energy:
             raise ParameterError("energy_balance needs a run with Drive(energy=True) "
                                  "(Setup.energy_balance=True)")
-        s = result.plant_state
+        s = result.drive_state
         stored = [self.energy(result.q[k], result.q_dot[k], result.current[k], s[k])
                   for k in (0, -1)]
-        terms = dict(zip(ENERGY_TERMS, (float(v) for v in s[-1, -len(ENERGY_TERMS):]),
-                         strict=True))
+        parts = self.compiled.drive_state_parts
+        terms = {name: float(s[-1, parts[name][0]]) for name in ENERGY_TERMS}
         change = stored[1] - stored[0]
         losses = terms["resistive_J"] + terms["viscous_J"] + terms["friction_J"]
         return {**terms, "stored_change_J": change,

@@ -58,9 +58,10 @@ class SimulationResult:
     diverged: str | None = None
     measured: dict[str, np.ndarray] | None = None
     t_sample: np.ndarray | None = None
-    #: The drive's states (N, n_e): θ [rad], θ̇ [rad/s] of a flexible drive, then the energy
-    #: terms [J] (lcp_control.drive.ENERGY_TERMS) when integrated; (N, 0) without them.
-    plant_state: np.ndarray | None = None
+    #: The drive's states (N, n_e): θ [rad], θ̇ [rad/s] of a flexible drive, the LuGre bristles
+    #: z [rad], then the energy terms [J] (lcp_control.drive.ENERGY_TERMS) when integrated;
+    #: (N, 0) without them. Columns by name: ``plant.compiled.drive_state_parts``.
+    drive_state: np.ndarray | None = None
     sensing: dict | None = None
     record_every: int = 1
     totals: dict | None = None

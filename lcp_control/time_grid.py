@@ -3,7 +3,7 @@
 A run of RK4 steps of ``dt`` from ``t0`` has t_k = t0 + k dt. Step k evaluates its four stages
 at t_k, t_k + dt/2 (twice) and t_k + dt: stage ticks 2k, 2k + 1, 2k + 1 and 2k + 2, so steps
 begin … end − 1 have 2 (end − begin) + 1 ticks. The compiled loop
-(``lcp_control/csrc/integrator.cpp``) computes t_k as ``t0 + dt * k`` and the midpoint as
+(``lcp_control/csrc/core/integrator.cpp``) computes t_k as ``t0 + dt * k`` and the midpoint as
 ``t_k + 0.5 * dt``; :func:`stage_times` computes them the same way, so a table of φ(t) on it,
 and the true max ‖φ(t)‖ taken from such a table before the run, are at the times the loop
 advances the plant with. (The loop's fourth stage passes t_k + dt, which may differ from

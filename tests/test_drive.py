@@ -307,7 +307,7 @@ def test_lugre_joint_held_below_static_friction_sticks_and_tanh_creeps(disk, mod
         assert drift > 1e-3  # creeps v_ε atanh(0.8) ≈ 4 mrad/s (the tanh test above)
         return
     sigma0 = plant.drive_spec["bristle_stiffness"][0]
-    assert res.plant_state[-1, 0] == pytest.approx(torque / sigma0, rel=1e-6)
+    assert res.drive_state[-1, 0] == pytest.approx(torque / sigma0, rel=1e-6)
     assert drift < 1e-9
     assert 0 < res.q[-1, 0] < 3 * torque / sigma0
     exact = solve_ivp(_lugre_joint(plant, lambda t: held), (0.0, 2.0), np.zeros(4),
@@ -328,7 +328,7 @@ def test_lugre_joint_above_static_friction_slides_at_its_steady_velocity(disk):
     sigma0 = plant.drive_spec["bristle_stiffness"][0]
     level = g_level(speed, *(plant.drive_spec[k][0] for k in ("coulomb", "stiction",
                                                               "stribeck")))
-    assert res.plant_state[-1, 0] == pytest.approx(level / sigma0, rel=1e-6)  # σ0 z = g
+    assert res.drive_state[-1, 0] == pytest.approx(level / sigma0, rel=1e-6)  # σ0 z = g
 
 
 def test_lugre_joint_matches_its_exact_integration_and_coulombs_stick_slip(disk):
@@ -377,7 +377,7 @@ def test_flexible_joint_natural_frequency(disk):
     dt = period / 200
     plant.check_step(dt, q0)
     res = lc.Simulator(plant, Volts(lambda t: 0.0), HOLD).run(20 * period, dt, q0)
-    twist = res.plant_state[:, 0] - res.q[:, 0]
+    twist = res.drive_state[:, 0] - res.q[:, 0]
     twist = twist - twist.mean()
     cross = np.flatnonzero(np.sign(twist[:-1]) != np.sign(twist[1:]))
     times = res.t[cross] - twist[cross] * dt / (twist[cross + 1] - twist[cross])
@@ -426,7 +426,7 @@ FLEXIBLE = {"joint_stiffness": 43.0, "spring_damping": 0.005}
 def _energy_residual(run):
     """(∫ u·I − ∫ R I² − viscous − friction losses − ΔE) / ∫ u·I of a whole run."""
     res = run.simulate()
-    plant, s = run.plant, res.plant_state
+    plant, s = run.plant, res.drive_state
     stored = [plant.energy(res.q[k], res.q_dot[k], res.current[k], s[k]) for k in (0, -1)]
     supplied, resistive, viscous, friction = s[-1, -4:]
     assert supplied > 0.5  # the run does real work [J]
@@ -495,7 +495,7 @@ def test_motor_encoder_hands_the_law_the_motor_angle():
     setup = scenarios.Setup(duration=0.2, dt=5e-4, joint_stiffness=0.5, backlash=0.02,
                             motor_encoder=True)
     res = scenarios.build_run(setup, "nominal").simulate()
-    theta = res.plant_state[:, :3]
+    theta = res.drive_state[:, :3]
     np.testing.assert_array_equal(res.measured["q"], theta[:len(res.measured["q"])])
     assert np.max(np.abs(theta - res.q)) > 1e-4  # θ is not q
 

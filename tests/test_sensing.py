@@ -336,9 +336,12 @@ def test_bad_parameters_are_named(changes, words):
 
 
 def test_divergence_of_a_sensor_state_is_named():
-    assert "sensor or estimator state" in lc.engine._failure(1, 16, 1.0, 0.0, "some law")
+    bits = _engine.NON_FINITE
+    for name in ("sensor filter state", "estimator state"):
+        assert lc.engine._failure(1, bits[name], 1.0, 0.0, "some law").endswith(
+            f"non-finite {name}")
     # the voltage bit names the law whose output it was
-    assert lc.engine._failure(1, 32, 1.0, 0.0, "some law").endswith(
+    assert lc.engine._failure(1, bits["voltage of the law"], 1.0, 0.0, "some law").endswith(
         "non-finite voltage of the law 'some law'")
 
 

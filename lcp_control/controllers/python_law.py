@@ -17,7 +17,7 @@ its diagnostics as values (:class:`BatchOutput`, or the voltages alone)::
         def voltages(self, t, inputs, state):
             return self.nominal.k_r * inputs.rate_command        # (B, nv) [V]
 
-The runs advance in lock-step (``lcp_control/csrc/batch.cpp``): every run steps to its next
+The runs advance in lock-step (``lcp_control/csrc/core/batch.cpp``): every run steps to its next
 evaluation, the law evaluates them all, and so on; a batch of B runs costs one Python call per
 stage instead of B. :class:`OneRunLaw` is the same for one run at a time (1-D arrays), for laws
 that are easier to write that way.
@@ -168,9 +168,11 @@ class PythonLaw(Controller):
         })
 
     def _factory(self, nv: int, task_dim: int, group: _Group | None = None):
-        """The engine's callback: arrays (the engine's buffers) → caller(t, n), which returns
-        (voltages, state rates, bounds, ‖u_r‖) as float64 arrays, checked. With a ``group``,
-        each row's per-run parameters come from its law, by the row's tag."""
+        """The engine's callback (``lcp_control/csrc/python/python_law.hpp``): the named
+        input arrays (the engine's buffers) → caller(t, n), which returns the named outputs
+        ``voltage`` (n, nv) [V], ``state_rate`` (n, state_size), ``bound`` (n,) [V] and
+        ``robust_voltage`` (n,) [V] as float64 arrays, checked. With a ``group``, each row's
+        per-run parameters come from its law, by the row's tag."""
         declared = tuple(self.feedback) + tuple(self.provided)
         m = self.state_size
         evaluate, outputs = self._evaluate, self._outputs
@@ -198,7 +200,8 @@ class PythonLaw(Controller):
                 # the common case first: the voltages alone, as float64 of the right shape
                 if (not m and type(out) is np.ndarray and out.shape == shape
                         and out.dtype == np.float64):
-                    return out, rate, nan, nan
+                    return {"voltage": out, "state_rate": rate, "bound": nan,
+                            "robust_voltage": nan}
                 return outputs(out, n, nv, m, t)
 
             return caller
@@ -215,15 +218,16 @@ class PythonLaw(Controller):
     def _evaluate(self, t: float, inputs, state):
         return self.voltages(t, inputs, state)
 
-    def _outputs(self, out, n: int, nv: int, m: int, t: float) -> tuple:
-        """The engine's (voltages, state rates, bounds, ‖u_r‖) from a law's output, checked."""
+    def _outputs(self, out, n: int, nv: int, m: int, t: float) -> dict[str, np.ndarray]:
+        """The engine's named outputs (voltage, state_rate, bound, robust_voltage) from a
+        law's output, checked."""
         if not isinstance(out, BatchOutput):
             out = BatchOutput(out)
-        volts = self._array(out.voltage, "voltage", (n, nv), t)
         rate = (np.zeros((n, m)) if out.state_rate is None
                 else self._array(out.state_rate, "state_rate", (n, m), t))
-        return (volts, rate, self._per_run(out.bound, "bound", n, t),
-                self._per_run(out.robust_voltage, "robust_voltage", n, t))
+        return {"voltage": self._array(out.voltage, "voltage", (n, nv), t),
+                "state_rate": rate, "bound": self._per_run(out.bound, "bound", n, t),
+                "robust_voltage": self._per_run(out.robust_voltage, "robust_voltage", n, t)}
 
     def _array(self, value, name: str, shape: tuple[int, ...], t: float) -> np.ndarray:
         try:

@@ -6,8 +6,8 @@
 //   L İ_a = sat(v) − φ − R I_a − K_b r⁻¹ q̇                              eq. (4)
 //
 // With a Drive (drive.hpp), the joint friction τ_f(q̇) is subtracted from the right side of
-// eq. (2) (LuGre's τ_f(q̇, z) with ż among the drive's states); a flexible drive replaces the rigid gear by Spong's spring: eq. (2) splits into the
-// link's and the rotor's equation, coupled by τ_s, and the back-EMF of eq. (4) is K_b r⁻¹ θ̇.
+// eq. (2) (LuGre's τ_f(q̇, z) with ż among the drive's states); a flexible drive replaces the
+// rigid gear by Spong's spring: eq. (2) splits into the link's and the rotor's equation, coupled by τ_s, and the back-EMF of eq. (4) is K_b r⁻¹ θ̇.
 //
 // A Plant holds parameters only, so runs may share it; PlantData is one run's workspace.
 #pragma once
@@ -43,8 +43,8 @@ class Plant {
   int nv() const { return body_.nv(); }
   const RigidBody &body() const { return body_; }
   const Drive &drive() const { return drive_; }
-  // Plant states beyond (q, q̇, I_a), stored after the law state (drive.hpp).
-  int extra_size() const { return drive_.extra_size(); }
+  // The drive's states beyond (q, q̇, I_a): the drive state of y (drive.hpp, state_layout.hpp).
+  int drive_state_size() const { return drive_.state_size(); }
   PlantData make_data() const;
 
   // The rigid body in force at time t, and its workspace.
@@ -54,16 +54,17 @@ class Plant {
   }
 
   // (q̈, İ_a) at time t for q̇ = qdot, I_a = current and a commanded voltage, saturated at
-  // ±v_max; φ (or nullptr) is subtracted. `extra` and `extra_rate` are the drive's states and
-  // their rates (extra_size() of them; nullptr when there are none).
+  // ±v_max; φ (or nullptr) is subtracted. `drive_state` and `drive_rate` are the drive's
+  // states and their rates (drive_state_size() of them; nullptr when there are none).
   void rates(double t, const VecRef &q, const double *qdot, const double *current,
              const double *volts, const double *phi, PlantData &data, double *qddot,
-             double *di, const double *extra = nullptr, double *extra_rate = nullptr) const;
+             double *di, const double *drive_state = nullptr,
+             double *drive_rate = nullptr) const;
 
  private:
   void flexible_rates(double t, const VecRef &q, const double *qdot, const double *current,
                       const double *volts, const double *phi, PlantData &data, double *qddot,
-                      double *di, const double *extra, double *extra_rate) const;
+                      double *di, const double *drive_state, double *drive_rate) const;
   // u_k = sat(v_k) − φ_k [V], the voltage across the armature circuit of eq. (4)
   double voltage(int k, const double *volts, const double *phi) const {
     double u = std::min(std::max(volts[k], -v_max_[k]), v_max_[k]);

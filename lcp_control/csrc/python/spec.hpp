@@ -1,14 +1,17 @@
-// The engine's objects from the dicts Python builds (model_spec.py, plant.py, the controllers,
-// engine.py, sensing.py). Every array is checked on the way in; a malformed one raises
-// SpecError (ParameterError in Python) naming the field, the expected and the actual shape.
+// The engine's objects from the dicts Python builds: the rigid body (model_spec.py;
+// body_spec.cpp), the plant (plant.py, drive.py; plant_spec.cpp), the law (the controllers;
+// law_spec.cpp) and the run with its sensing (engine.py, sensing.py; run_spec.cpp). Every array
+// is checked on the way in (fields.hpp); a malformed one raises SpecError (ParameterError in
+// Python) naming the field, the expected and the actual shape.
 #pragma once
 
-#include <memory>
 #include <pybind11/pybind11.h>
 
-#include "law.hpp"
-#include "plant.hpp"
-#include "run.hpp"
+#include <memory>
+
+#include "core/law.hpp"
+#include "core/plant.hpp"
+#include "core/run.hpp"
 
 namespace lcp {
 
@@ -19,7 +22,7 @@ std::shared_ptr<Law> read_law(const pybind11::dict &spec);
 // dict's arrays are its inputs and buffers (they must outlive the chunk).
 Run read_run(const std::shared_ptr<const Plant> &plant, const std::shared_ptr<const Law> &law,
              const pybind11::dict &spec, int steps, int chunk);
-// The next chunk of a run: its law (the same kind, with its own tables), tables and buffers.
+// The next chunk of a run: its law (the same shape, with its own tables), tables and buffers.
 void read_chunk(Run &run, const std::shared_ptr<const Law> &law, const pybind11::dict &spec,
                 int chunk);
 

@@ -41,7 +41,6 @@ class TaskSpaceLaw : public Law {
  public:
   TaskSpaceLaw(LawShape shape, TaskSpaceParameters parameters);
 
-  int kind() const override;
   std::unique_ptr<LawWorkspace> make_workspace() const override;
   LawOutput evaluate(const LawInputs &in, LawWorkspace &workspace, double *state_rate,
                      double *volts) const override;

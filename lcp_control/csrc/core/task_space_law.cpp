@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "codes.hpp"
 #include "linalg.hpp"
 
 namespace lcp {
@@ -12,8 +11,6 @@ TaskSpaceLaw::TaskSpaceLaw(LawShape shape, TaskSpaceParameters parameters)
   redundant_ = this->shape().nv > this->shape().task_dim() && p_.posture_gain > 0.0;
   k_r_hat_inv_ = p_.k_r_hat.cwiseInverse();
 }
-
-int TaskSpaceLaw::kind() const { return kNoRobust; }
 
 void TaskSpaceLaw::init_workspace(TaskSpaceWorkspace &ws) const {
   const int td = shape().task_dim(), nv = shape().nv;

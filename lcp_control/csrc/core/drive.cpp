@@ -27,6 +27,13 @@ Drive::Drive(const DriveArrays &arrays, int nv)
   if (lugre_) check(arrays_.lugre_fields(), nv);
   if (flexible_) check(arrays_.flexible_fields(), nv);
   if (arrays_.motor_side.size() != static_cast<size_t>(nv)) arrays_.motor_side.assign(nv, 0);
+  const std::array<int, 4> sizes{flexible_ ? nv : 0, flexible_ ? nv : 0, lugre_ ? nv : 0,
+                                 energy_ ? kEnergyTerms : 0};
+  int offset = 0;
+  for (int p = 0; p < 4; ++p) {
+    parts_[p] = Span{offset, sizes[p]};
+    offset += sizes[p];
+  }
 }
 
 double Drive::level(int k, double v) const {

@@ -46,6 +46,12 @@ struct LawWorkspace {
   virtual ~LawWorkspace() = default;
 };
 
+// What a law shares between the runs it evaluates together (Law::evaluate_many), made once
+// per lock-step group and worker (batch.cpp).
+struct BatchWorkspace {
+  virtual ~BatchWorkspace() = default;
+};
+
 // One evaluation a run waits for (integrator.hpp): its inputs and workspace, where the law
 // writes its voltages (nv) and state rate (state_size), and what it returned.
 class Law;
@@ -63,7 +69,6 @@ class Law {
   virtual ~Law() = default;
 
   const LawShape &shape() const { return shape_; }
-  virtual int kind() const = 0;  // LawKind
   virtual std::unique_ptr<LawWorkspace> make_workspace() const = 0;
 
   // Voltages v [V] (nv) and the state rate (state_size) at one evaluation.
@@ -79,6 +84,20 @@ class Law {
   virtual bool shares_plant_kinematics() const { return false; }
   // Stage ticks the law's tabulated functions of time cover (ξ); -1: any.
   virtual long covered_ticks() const { return -1; }
+
+  // What the thread pool needs (batch.cpp). Runs whose laws give the same non-null group
+  // (and share their controller's sample rate) advance in lock-step, and evaluate_many
+  // evaluates them in one call; nullptr: every run is evaluated alone, by evaluate().
+  virtual const void *batch_group() const { return nullptr; }
+  // The workspace of evaluate_many for up to `capacity` calls.
+  virtual std::unique_ptr<BatchWorkspace> make_batch_workspace(int /*capacity*/) const {
+    return std::make_unique<BatchWorkspace>();
+  }
+  // The n calls of runs in this law's batch group (calls[r]->law may be another law of the
+  // group), at one time: each call's volts, state_rate and out filled.
+  virtual void evaluate_many(LawCall *const *calls, int n, BatchWorkspace & /*workspace*/) const {
+    for (int r = 0; r < n; ++r) calls[r]->law->evaluate(*calls[r]);
+  }
 
  private:
   LawShape shape_;

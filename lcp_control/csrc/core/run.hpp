@@ -16,7 +16,7 @@ struct RunInputs {
   const double *xd = nullptr, *xd_dot = nullptr;  // ticks × task_dim [m], [m/s]
   const double *phi = nullptr;                    // ticks × nv [V], or nullptr
   const double *lo = nullptr, *hi = nullptr;      // divergence box of q (nq)
-  Vec q0, y0;  // q(0); (q̇, I_a, law state, drive states)(0)
+  Vec q0, y0;  // q(0); y's first segments at t0 (state_layout.hpp: StateLayout::initial_size)
 };
 
 // One row per sample k = 0..steps.
@@ -24,7 +24,7 @@ struct Recording {
   double *q = nullptr, *q_dot = nullptr, *current = nullptr, *state = nullptr,
          *voltage = nullptr, *x = nullptr, *bound = nullptr, *robust_voltage = nullptr;
   bool *near_singular = nullptr;
-  double *plant_state = nullptr;  // the drive's states (Plant::extra_size() per row), or nullptr
+  double *drive_state = nullptr;  // Plant::drive_state_size() per row, or nullptr
 };
 
 struct Outcome {

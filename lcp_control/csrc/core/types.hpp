@@ -15,6 +15,11 @@ using Mat = Eigen::MatrixXd;
 using Mat6x = Eigen::Matrix<double, 6, Eigen::Dynamic>;
 using Vec3 = Eigen::Vector3d;
 
+// Where a named part of a state vector lies: its first entry and its length.
+struct Span {
+  int offset = 0, size = 0;
+};
+
 inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 inline constexpr double kInf = std::numeric_limits<double>::infinity();
 

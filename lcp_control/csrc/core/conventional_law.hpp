@@ -31,7 +31,6 @@ class ConventionalLaw : public RobustLaw {
  public:
   ConventionalLaw(LawShape shape, TaskSpaceParameters task, ConventionalParameters conventional);
 
-  int kind() const override;
   std::unique_ptr<LawWorkspace> make_workspace() const override;
 
  protected:

@@ -5,12 +5,11 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include "batch.hpp"
-#include "codes.hpp"
-#include "floor.hpp"
-#include "linalg.hpp"
-#include "sensing.hpp"
-#include "spec.hpp"
+#include "core/batch.hpp"
+#include "core/codes.hpp"
+#include "core/linalg.hpp"
+#include "core/sensing.hpp"
+#include "python/spec.hpp"
 
 namespace py = pybind11;
 using namespace lcp;
@@ -61,7 +60,7 @@ Vec signal(const py::object &value, const char *name, int size) {
 
 py::tuple plant_rates(const Plant &plant, const RowArray &q, const RowArray &qdot,
                       const RowArray &current, const RowArray &volts, const py::object &phi,
-                      double t, const py::object &drive) {
+                      double t, const py::object &drive_state) {
   const int nq = plant.nq(), nv = plant.nv();
   const Vec qv = checked_vector(q, "Plant.rates: q", nq);
   const Vec v = checked_vector(qdot, "Plant.rates: qdot", nv);
@@ -69,20 +68,20 @@ py::tuple plant_rates(const Plant &plant, const RowArray &q, const RowArray &qdo
   const Vec u = checked_vector(volts, "Plant.rates: voltage", nv);
   Vec phi_v;
   if (!phi.is_none()) phi_v = checked_vector(RowArray::ensure(phi), "Plant.rates: phi", nv);
-  const int ne = plant.extra_size();
-  Vec extra, extra_rate(ne);
+  const int ne = plant.drive_state_size();
+  Vec drive, drive_rate(ne);
   if (ne) {
-    if (drive.is_none())
+    if (drive_state.is_none())
       throw SpecError("Plant.rates: this plant has " + std::to_string(ne) +
-                      " drive states (θ, θ̇, energies): pass drive=");
-    extra = checked_vector(RowArray::ensure(drive), "Plant.rates: drive", ne);
+                      " drive states (θ, θ̇, z, energies): pass drive_state=");
+    drive = checked_vector(RowArray::ensure(drive_state), "Plant.rates: drive_state", ne);
   }
   PlantData data = plant.make_data();
   Vec qddot(nv), di(nv);
   plant.rates(t, qv, v.data(), i.data(), u.data(), phi.is_none() ? nullptr : phi_v.data(), data,
-              qddot.data(), di.data(), ne ? extra.data() : nullptr,
-              ne ? extra_rate.data() : nullptr);
-  if (ne) return py::make_tuple(qddot, di, extra_rate);
+              qddot.data(), di.data(), ne ? drive.data() : nullptr,
+              ne ? drive_rate.data() : nullptr);
+  if (ne) return py::make_tuple(qddot, di, drive_rate);
   return py::make_tuple(qddot, di);
 }
 
@@ -117,6 +116,22 @@ py::tuple law_evaluate(const Law &law, int tick, double t, const RowArray &xd,
   Vec volts(shape.nv), rate = Vec::Zero(shape.state_size);
   const LawOutput out = law.evaluate(in, *workspace, rate.data(), volts.data());
   return py::make_tuple(volts, rate, out.bound, out.robust_voltage, out.near_singular);
+}
+
+// The named parts of a plant's drive state, name → (offset, size); the energy part by term.
+py::dict drive_state_parts(const Plant &plant) {
+  const Drive &drive = plant.drive();
+  py::dict out;
+  for (int p = 0; p < 4; ++p) {
+    const Span &span = drive.part(static_cast<Drive::Part>(p));
+    if (!span.size) continue;
+    if (p != Drive::kEnergy) {
+      out[Drive::kPartNames[p]] = py::make_tuple(span.offset, span.size);
+      continue;
+    }
+    for (const auto &[name, term] : kEnergyTermNames) out[name] = py::make_tuple(span.offset + term, 1);
+  }
+  return out;
 }
 
 // The runs of a batch, advanced chunk by chunk (integrator.hpp): the first call to `advance`
@@ -206,6 +221,7 @@ PYBIND11_MODULE(_engine, m) {
   m.attr("LEAKAGES") = table(kLeakageNames);
   m.attr("ESTIMATORS") = table(kEstimatorNames);
   m.attr("NON_FINITE") = table(kNonFiniteNames);
+  m.attr("ENERGY_TERMS") = table(kEnergyTermNames);
   m.attr("FAILURE_NON_FINITE") = static_cast<int>(kNonFinite);
   m.attr("FAILURE_OUTSIDE_LIMITS") = static_cast<int>(kOutsideLimits);
 
@@ -213,31 +229,23 @@ PYBIND11_MODULE(_engine, m) {
       .def(py::init(&read_plant), py::arg("spec"))
       .def("rates", &plant_rates, py::arg("q"), py::arg("qdot"), py::arg("current"),
            py::arg("voltage"), py::arg("phi") = py::none(), py::arg("t") = 0.0,
-           py::arg("drive") = py::none(),
+           py::arg("drive_state") = py::none(),
            "(q̈, İ_a) of eq. (2) and (4) at one state and commanded voltage [V]; with drive "
-           "states (drive.hpp), (q̈, İ_a, their rates).")
-      .def(
-          "floor_seconds",
-          [](const Plant &plant, const Mat &q, const Mat &v, const Mat &tau) {
-            if (q.cols() != plant.nq() || v.cols() != plant.nv() || tau.cols() != plant.nv() ||
-                v.rows() != q.rows() || tau.rows() != q.rows())
-              throw SpecError("Plant.floor_seconds: q (n × nq), v and tau (n × nv) expected");
-            py::gil_scoped_release release;
-            return floor_seconds(plant.body(), q, v, tau);
-          },
-          py::arg("q"), py::arg("v"), py::arg("tau"),
-          "Wall time [s] of 4 × (tip J + X + ABA) per row, in C++ (the compiled floor).")
+           "states (drive.hpp), (q̈, İ_a, the drive state's rate).")
       .def_property_readonly("nq", &Plant::nq)
       .def_property_readonly("nv", &Plant::nv)
-      .def_property_readonly("extra_size", &Plant::extra_size);
+      .def_property_readonly("drive_state_size", &Plant::drive_state_size)
+      .def_property_readonly("drive_state_parts", &drive_state_parts,
+                             "Each named part of the drive state: theta, theta_dot (flexible), "
+                             "bristle (LuGre), and each energy term (ENERGY_TERMS), as (offset, "
+                             "size); absent parts left out.");
 
   py::class_<Law, std::shared_ptr<Law>>(m, "Law")
       .def(py::init(&read_law), py::arg("spec"))
       .def("evaluate", &law_evaluate, py::arg("tick"), py::arg("t"), py::arg("xd"),
            py::arg("xd_dot"), py::arg("x"), py::arg("q"), py::arg("x_dot"), py::arg("q_dot"),
            py::arg("i"), py::arg("di"), py::arg("state"),
-           "(voltages, state rate, bound, ‖u_r‖, near_singular) at one evaluation.")
-      .def_property_readonly("kind", &Law::kind);
+           "(voltages, state rate, bound, ‖u_r‖, near_singular) at one evaluation.");
 
   m.def(
       "differentiate",

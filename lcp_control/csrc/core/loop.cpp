@@ -1,17 +1,17 @@
 #include "loop.hpp"
 
 #include <algorithm>
+#include <string>
 
 namespace lcp {
 
 Loop::Loop(Run &run, double t0, double dt)
     : run_(run), plant_(*run.plant), law_(run.law.get()), sensing_(run.sensing),
       plant_data_(plant_.make_data()), law_data_(law_->make_workspace()), nv_(plant_.nv()),
-      nq_(plant_.nq()), td_(law_->shape().task_dim()), jac_(6, nv_), di_(Vec::Zero(nv_)),
-      qddot_(nv_), di_scratch_(nv_) {
-  drive_ = 2 * nv_ + law_->shape().state_size;
-  drive_size_ = plant_.extra_size();
-  drive_scratch_.resize(drive_size_);
+      nq_(plant_.nq()), td_(law_->shape().task_dim()),
+      layout_(nv_, law_->shape().state_size, plant_.drive_state_size()), jac_(6, nv_),
+      di_(Vec::Zero(nv_)), qddot_(nv_), di_scratch_(nv_) {
+  drive_scratch_.resize(plant_.drive_state_size());
   const unsigned f = law_->shape().feedback;
   signals_.x = Vec::Constant(td_, kNaN);
   signals_.q = Vec::Constant(nq_, kNaN);
@@ -49,21 +49,22 @@ void Loop::rebind_law() {
 }
 
 Vec Loop::initial_state(const Vec &q) {
-  const int base = static_cast<int>(run_.inputs.y0.size());
-  int extra = 0;
-  for (Chain &chain : sensing_.chain) {
-    chain.filter = chain.bandwidth > 0.0 ? base + extra : -1;
-    if (chain.filter >= 0) extra += chain.size;
-  }
+  layout_ = StateLayout(nv_, law_->shape().state_size, plant_.drive_state_size());
+  const int base = layout_.initial_size();
+  if (run_.inputs.y0.size() != base)
+    throw SpecError("engine: y0 has " + std::to_string(run_.inputs.y0.size()) +
+                    " entries, expected " + std::to_string(base) +
+                    " (q_dot, current, law state, drive state)");
+  for (Chain &chain : sensing_.chain)
+    chain.filter = chain.bandwidth > 0.0 ? layout_.append(Segment::kSensorFilters, chain.size)
+                                         : -1;
   need_tip_ = needed_[kMeasuredX] || sensing_.chain[kMeasuredX].filter >= 0;
   for (int k = 0; k < 3; ++k) {
     estimator_state_[k] = -1;
-    if (continuous_ && rate_declared_[k] && sensing_.estimator == kDirty) {
-      estimator_state_[k] = base + extra;
-      extra += sensing_.chain[k].size;
-    }
+    if (continuous_ && rate_declared_[k] && sensing_.estimator == kDirty)
+      estimator_state_[k] = layout_.append(Segment::kEstimators, sensing_.chain[k].size);
   }
-  Vec y(base + extra);
+  Vec y(layout_.size());
   y.head(base) = run_.inputs.y0;
   kinematics(q, false, need_tip_);
   true_signals(q, y.data());
@@ -86,7 +87,7 @@ const LawInputs &Loop::stage_inputs(int tick, long row, double t, const Vec &q,
   measure(row, y);
   measured_signals();
   if (sensing_.estimator == kIdeal) {
-    ideal_rates(y);
+    ideal_rates(layout_.at(y, Segment::kQDot));
     if (f & kDI) signals_.di = di_;  // İ_a of the previous stage
   } else {  // dirty derivative s/(τs + 1) as a state z: d = (u − z)/τ = ż
     for (int k = 0; k < 3; ++k) {
@@ -104,9 +105,9 @@ const LawInputs &Loop::stage_inputs(int tick, long row, double t, const Vec &q,
 void Loop::stage_rates(int tick, long row, double t, const Vec &q, const double *y, double *dy,
                        const double *volts, Vec3 *record_x) {
   const unsigned f = law_->shape().feedback;
-  plant_.rates(t, q, y, y + nv_, volts, phi(tick), plant_data_, dy, dy + nv_, drive_state(y),
-               drive_rate(dy));
-  if ((f & kDI) && sensing_.estimator == kIdeal) di_ = Eigen::Map<const Vec>(dy + nv_, nv_);
+  plant_rates(tick, t, q, y, volts, dy);
+  if ((f & kDI) && sensing_.estimator == kIdeal)
+    di_ = Eigen::Map<const Vec>(layout_.at(dy, Segment::kCurrent), nv_);
   if (record_x) {
     *record_x = x_;
     record(row);
@@ -121,10 +122,10 @@ void Loop::hold(int tick, double t, const Vec &q, const double *y, double *dy,
     true_signals(q, y);
     sensor_rates(y, dy);
   }
-  const int m = law_->shape().state_size;
-  if (m) Eigen::Map<Vec>(dy + 2 * nv_, m).setZero();  // P̂ changes at the samples only
-  plant_.rates(t, q, y, y + nv_, volts, phi(tick), plant_data_, dy, dy + nv_, drive_state(y),
-               drive_rate(dy));
+  const Span &law_state = layout_[Segment::kLawState];
+  std::fill(dy + law_state.offset, dy + law_state.offset + law_state.size,
+            0.0);  // P̂ changes at the samples only
+  plant_rates(tick, t, q, y, volts, dy);
   if (record_x) *record_x = x_;
 }
 
@@ -136,10 +137,11 @@ const LawInputs &Loop::sample_inputs(int tick, long row, double t, const Vec &q,
   measure(row, y);
   measured_signals();
   if (sensing_.estimator == kIdeal) {
-    ideal_rates(y);
+    ideal_rates(layout_.at(y, Segment::kQDot));
     if (f & kDI) {  // İ_a(t⁻): the plant's rate under the voltage held until now
-      plant_.rates(t, q, y, y + nv_, held, phi(tick), plant_data_, qddot_.data(),
-                   di_scratch_.data(), drive_state(y), drive_rate(drive_scratch_.data()));
+      plant_.rates(t, q, layout_.at(y, Segment::kQDot), layout_.at(y, Segment::kCurrent), held,
+                   phi(tick), plant_data_, qddot_.data(), di_scratch_.data(), drive_state(y),
+                   has_drive_state() ? drive_scratch_.data() : nullptr);
       signals_.di = di_scratch_;
     }
   } else {
@@ -154,6 +156,13 @@ const LawInputs &Loop::sample_inputs(int tick, long row, double t, const Vec &q,
 bool Loop::has_filters() const {
   return std::any_of(sensing_.chain.begin(), sensing_.chain.end(),
                      [](const Chain &c) { return c.filter >= 0; });
+}
+
+void Loop::plant_rates(int tick, double t, const Vec &q, const double *y, const double *volts,
+                       double *dy) {
+  plant_.rates(t, q, layout_.at(y, Segment::kQDot), layout_.at(y, Segment::kCurrent), volts,
+               phi(tick), plant_data_, layout_.at(dy, Segment::kQDot),
+               layout_.at(dy, Segment::kCurrent), drive_state(y), drive_rate(dy));
 }
 
 const double *Loop::phi(int tick) const {
@@ -172,10 +181,11 @@ void Loop::true_signals(const Vec &q, const double *y) {
   const std::vector<int> &rows = law_->shape().rows;
   for (int r = 0; r < td_; ++r) true_[kMeasuredX][r] = x_[rows[r]];
   if (sensing_.motor_encoder && plant_.drive().flexible())  // θ, the motor encoder's angle
-    true_[kMeasuredQ] = Eigen::Map<const Vec>(y + drive_, nq_);
+    true_[kMeasuredQ] =
+        Eigen::Map<const Vec>(drive_state(y) + plant_.drive().part(Drive::kTheta).offset, nq_);
   else
     true_[kMeasuredQ] = q;
-  true_[kMeasuredCurrent] = Eigen::Map<const Vec>(y + nv_, nv_);
+  true_[kMeasuredCurrent] = Eigen::Map<const Vec>(layout_.at(y, Segment::kCurrent), nv_);
 }
 
 void Loop::sensor_rates(const double *y, double *dy) const {
@@ -227,7 +237,7 @@ const LawInputs &Loop::law_inputs(int tick, double t, const double *y) {
   inputs_.xd_dot = run_.inputs.xd_dot + static_cast<long>(tick) * td_;
   inputs_.signals = &signals_;
   inputs_.plant_jacobian = share_ ? &jac_ : nullptr;
-  inputs_.state = y + 2 * nv_;
+  inputs_.state = layout_.at(y, Segment::kLawState);
   return inputs_;
 }
 

@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "codes.hpp"
 #include "linalg.hpp"
 
 namespace lcp {
@@ -15,8 +14,6 @@ ConventionalLaw::ConventionalLaw(LawShape shape, TaskSpaceParameters task,
     throw SpecError("engine: k_r_true has " + std::to_string(c_.k_r_true.size()) +
                     " entries, expected nv = " + std::to_string(this->shape().nv));
 }
-
-int ConventionalLaw::kind() const { return kConventional; }
 
 std::unique_ptr<LawWorkspace> ConventionalLaw::make_workspace() const {
   auto ws = std::make_unique<ConventionalWorkspace>();

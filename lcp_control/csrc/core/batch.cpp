@@ -6,25 +6,21 @@
 #include <thread>
 #include <utility>
 
-#include "codes.hpp"
-#include "python_law.hpp"
-
 namespace lcp {
 namespace {
-
-const PythonLaw *batched_law(Integration &run) {
-  const Law *law = run.run().law.get();
-  if (law->kind() != kPython) return nullptr;
-  const auto *python = static_cast<const PythonLaw *>(law);
-  return python->batched() ? python : nullptr;
-}
 
 // The runs of one part of a lock-step group, to step `end`.
 void advance_together(std::vector<std::unique_ptr<Integration>> &runs,
                       const std::vector<size_t> &part, int end, std::vector<int> &rows,
                       std::vector<std::exception_ptr> &failures) {
-  const PythonLaw &law = *batched_law(*runs[part.front()]);
-  auto buffers = law.make_buffers(static_cast<int>(part.size()));
+  const Law &law = *runs[part.front()]->run().law;
+  std::unique_ptr<BatchWorkspace> workspace;
+  try {
+    workspace = law.make_batch_workspace(static_cast<int>(part.size()));
+  } catch (...) {
+    for (size_t b : part) failures[b] = std::current_exception();
+    return;
+  }
   std::vector<size_t> active = part, waiting;
   std::vector<LawCall *> calls;
   while (!active.empty()) {
@@ -44,7 +40,7 @@ void advance_together(std::vector<std::unique_ptr<Integration>> &runs,
     }
     if (calls.empty()) break;
     try {
-      law.evaluate_many(calls.data(), static_cast<int>(calls.size()), *buffers);
+      law.evaluate_many(calls.data(), static_cast<int>(calls.size()), *workspace);
     } catch (...) {
       for (size_t b : waiting) failures[b] = std::current_exception();
       break;
@@ -67,8 +63,8 @@ std::vector<std::exception_ptr> advance_batch(std::vector<std::unique_ptr<Integr
   std::vector<size_t> singles;
   for (size_t b = 0; b < runs.size(); ++b) {
     if (!runs[b] || runs[b]->stopped()) continue;
-    if (const PythonLaw *law = batched_law(*runs[b]))
-      groups[{law->group(), runs[b]->run().sensing.sample_every}].push_back(b);
+    if (const void *group = runs[b]->run().law->batch_group())
+      groups[{group, runs[b]->run().sensing.sample_every}].push_back(b);
     else
       singles.push_back(b);
   }

@@ -55,48 +55,52 @@ PlantData Plant::make_data() const {
 
 void Plant::rates(double t, const VecRef &q, const double *qdot, const double *current,
                   const double *volts, const double *phi, PlantData &data, double *qddot,
-                  double *di, const double *extra, double *extra_rate) const {
+                  double *di, const double *drive_state, double *drive_rate) const {
   if (drive_.flexible()) {
-    flexible_rates(t, q, qdot, current, volts, phi, data, qddot, di, extra, extra_rate);
+    flexible_rates(t, q, qdot, current, volts, phi, data, qddot, di, drive_state, drive_rate);
     return;
   }
   const int n = nv();
   Eigen::Map<const Vec> v(qdot, n), i(current, n);
-  const double *bristle = drive_.lugre() ? extra + drive_.bristle_offset() : nullptr;
-  double *bristle_rate = drive_.lugre() ? extra_rate + drive_.bristle_offset() : nullptr;
-  double *e = drive_.energy() ? extra_rate + drive_.energy_offset() : nullptr;
-  if (e) e[0] = e[1] = e[2] = e[3] = 0.0;
+  const int z = drive_.part(Drive::kBristle).offset, energy = drive_.part(Drive::kEnergy).offset;
+  const double *bristle = drive_.lugre() ? drive_state + z : nullptr;
+  double *bristle_rate = drive_.lugre() ? drive_rate + z : nullptr;
+  double *e = drive_.energy() ? drive_rate + energy : nullptr;  // EnergyTerm order
+  if (e) std::fill(e, e + Drive::kEnergyTerms, 0.0);
   data.tau = k_r_.cwiseProduct(i) - damping_.cwiseProduct(v);  // eq. (2) divided by r
   if (drive_.friction())
     for (int k = 0; k < n; ++k) {
       const FrictionForce f = drive_.friction_force(k, v[k], bristle ? bristle[k] : 0.0);
       data.tau[k] -= f.torque;  // τ_f(q̇)
       if (bristle_rate) bristle_rate[k] = f.bristle_rate;
-      if (e) e[3] += f.loss;
+      if (e) e[kFrictionEnergy] += f.loss;
     }
   body_at(t).forward_dynamics(q, v, data.tau, data_at(t, data), qddot);
   for (int k = 0; k < n; ++k)  // eq. (4)
     di[k] = voltage(k, volts, phi) * inv_l_[k] - (kr_over_l_[k] * v[k] + r_over_l_[k] * i[k]);
   if (!e) return;
   for (int k = 0; k < n; ++k) {  // the power terms of the energy balance [W]
-    e[0] += voltage(k, volts, phi) * i[k];
-    e[1] += resistance_[k] * i[k] * i[k];
-    e[2] += damping_[k] * v[k] * v[k];
+    e[kInputEnergy] += voltage(k, volts, phi) * i[k];
+    e[kResistiveEnergy] += resistance_[k] * i[k] * i[k];
+    e[kViscousEnergy] += damping_[k] * v[k] * v[k];
   }
 }
 
 void Plant::flexible_rates(double t, const VecRef &q, const double *qdot, const double *current,
                            const double *volts, const double *phi, PlantData &data,
-                           double *qddot, double *di, const double *extra,
-                           double *extra_rate) const {
+                           double *qddot, double *di, const double *drive_state,
+                           double *drive_rate) const {
   const int n = nv();
   const DriveArrays &a = drive_.arrays();
-  Eigen::Map<const Vec> v(qdot, n), i(current, n), theta(extra, n), omega(extra + n, n);
-  double *theta_rate = extra_rate, *omega_rate = extra_rate + n;
-  const double *bristle = drive_.lugre() ? extra + drive_.bristle_offset() : nullptr;
-  double *bristle_rate = drive_.lugre() ? extra_rate + drive_.bristle_offset() : nullptr;
-  double *e = drive_.energy() ? extra_rate + drive_.energy_offset() : nullptr;
-  if (e) e[0] = e[1] = e[2] = e[3] = 0.0;
+  const int th = drive_.part(Drive::kTheta).offset, om = drive_.part(Drive::kThetaDot).offset;
+  const int z = drive_.part(Drive::kBristle).offset, energy = drive_.part(Drive::kEnergy).offset;
+  Eigen::Map<const Vec> v(qdot, n), i(current, n), theta(drive_state + th, n),
+      omega(drive_state + om, n);
+  double *theta_rate = drive_rate + th, *omega_rate = drive_rate + om;
+  const double *bristle = drive_.lugre() ? drive_state + z : nullptr;
+  double *bristle_rate = drive_.lugre() ? drive_rate + z : nullptr;
+  double *e = drive_.energy() ? drive_rate + energy : nullptr;  // EnergyTerm order
+  if (e) std::fill(e, e + Drive::kEnergyTerms, 0.0);
   for (int k = 0; k < n; ++k) {
     const double twist_rate = omega[k] - v[k];
     const SpringForce spring = drive_.spring_force(k, theta[k] - q[k], twist_rate);
@@ -114,11 +118,11 @@ void Plant::flexible_rates(double t, const VecRef &q, const double *qdot, const 
     const double u = voltage(k, volts, phi);
     di[k] = u * inv_l_[k] - (kr_over_l_[k] * omega[k] + r_over_l_[k] * i[k]);  // eq. (4), θ̇
     if (!e) continue;
-    e[0] += u * i[k];
-    e[1] += resistance_[k] * i[k] * i[k];
-    e[2] += damping_[k] * v[k] * v[k] + a.rotor_damping[k] * omega[k] * omega[k] +
-            a.spring_damping[k] * spring.contact * twist_rate * twist_rate;
-    e[3] += link_friction.loss + rotor_friction.loss;
+    e[kInputEnergy] += u * i[k];
+    e[kResistiveEnergy] += resistance_[k] * i[k] * i[k];
+    e[kViscousEnergy] += damping_[k] * v[k] * v[k] + a.rotor_damping[k] * omega[k] * omega[k] +
+                         a.spring_damping[k] * spring.contact * twist_rate * twist_rate;
+    e[kFrictionEnergy] += link_friction.loss + rotor_friction.loss;
   }
   body_at(t).forward_dynamics(q, v, data.tau, data_at(t, data), qddot);
 }

@@ -23,7 +23,6 @@ class SeriesLaw : public RobustLaw {
  public:
   SeriesLaw(LawShape shape, TaskSpaceParameters task, SeriesParameters series);
 
-  int kind() const override;
   void constrain_state(Eigen::Ref<Vec> state) const override;
   long covered_ticks() const override { return static_cast<long>(s_.xi.rows()); }
 

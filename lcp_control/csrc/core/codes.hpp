@@ -25,10 +25,11 @@ inline constexpr std::array<std::pair<const char *, int>, 12> kJointNames{{
     {"JointModelRUBX", kRUBX}, {"JointModelRUBY", kRUBY}, {"JointModelRUBZ", kRUBZ},
     {"JointModelRevoluteUnboundedUnaligned", kRevoluteUnboundedUnaligned}}};
 
-// The compiled laws, and the adapter for a law written in Python (python_law.hpp).
+// The compiled laws, and the adapter for a law written in Python (python/python_law.hpp), by
+// the code of a law's dict (python/law_spec.cpp).
 enum LawKind : int { kNoRobust = 0, kSeries = 1, kConventional = 2, kPython = 3 };
 
-// The inputs the engine computes for a Python law that declares them (python_law.hpp).
+// The inputs the engine computes for a Python law that declares them (python/python_law.hpp).
 enum Provided : unsigned { kJacobian = 1, kError = 2, kMu = 4, kRateCommand = 8 };
 inline constexpr std::array<std::pair<const char *, unsigned>, 4> kProvidedNames{{
     {"jacobian", kJacobian}, {"error", kError}, {"mu", kMu}, {"rate_command", kRateCommand}}};
@@ -47,13 +48,29 @@ enum Estimator : int { kIdeal = 0, kDirty = 1, kDifference = 2 };
 inline constexpr std::array<std::pair<const char *, int>, 3> kEstimatorNames{{
     {"ideal", kIdeal}, {"dirty", kDirty}, {"difference", kDifference}}};
 
-// Why a run stopped early: what became non-finite (bits), or a joint far outside its limits.
+// Why a run stopped early: what became non-finite (bits: q, a segment of the integrated state
+// (state_layout.hpp), or the law's voltage), or a joint far outside its limits.
 enum Failure : int { kRunning = 0, kNonFinite = 1, kOutsideLimits = 2 };
-enum NonFinite : int { kBadQ = 1, kBadQDot = 2, kBadCurrent = 4, kBadLawState = 8,
-                       kBadSensorState = 16, kBadVoltage = 32 };
-inline constexpr std::array<std::pair<const char *, int>, 6> kNonFiniteNames{{
-    {"q", kBadQ}, {"q_dot", kBadQDot}, {"current", kBadCurrent},
-    {"controller state", kBadLawState}, {"sensor or estimator state", kBadSensorState},
-    {"voltage of the law", kBadVoltage}}};
+enum NonFinite : int {
+  kBadQ = 1,
+  kBadQDot = 2,
+  kBadCurrent = 4,
+  kBadLawState = 8,
+  kBadDriveState = 16,
+  kBadSensorFilter = 32,
+  kBadEstimator = 64,
+  kBadVoltage = 128
+};
+inline constexpr std::array<std::pair<const char *, int>, 8> kNonFiniteNames{{
+    {"q", kBadQ}, {"q_dot", kBadQDot}, {"current", kBadCurrent}, {"law state", kBadLawState},
+    {"drive state", kBadDriveState}, {"sensor filter state", kBadSensorFilter},
+    {"estimator state", kBadEstimator}, {"voltage of the law", kBadVoltage}}};
+
+// The power terms of the energy balance a drive integrates (drive.hpp), in the order of the
+// drive state; Python matches them to lcp_control.drive.ENERGY_TERMS by name. [J] integrated.
+enum EnergyTerm : int { kInputEnergy, kResistiveEnergy, kViscousEnergy, kFrictionEnergy };
+inline constexpr std::array<std::pair<const char *, int>, 4> kEnergyTermNames{{
+    {"input_J", kInputEnergy}, {"resistive_J", kResistiveEnergy},
+    {"viscous_J", kViscousEnergy}, {"friction_J", kFrictionEnergy}}};
 
 }  // namespace lcp

@@ -1,9 +1,10 @@
 // The closed loop of one run at one evaluation: the plant's state is measured (sensing.hpp),
 // rates are estimated, the law evaluated and the plant's rates computed. The integrator
-// (integrator.hpp) calls `stage` at every RK4 stage for a continuous-time law, or `sample`
-// once per controller sample and `hold` at the stages between.
+// (integrator.hpp) calls `stage_inputs`, evaluates the law, and calls `stage_rates` at every
+// RK4 stage of a continuous-time law; under digital control it calls `sample_inputs` once per
+// controller sample and `hold` at every RK4 stage.
 //
-// The integrated state y = (q̇, I_a, law state, drive states, sensor states, estimator states).
+// The integrated state y is laid out by the loop's StateLayout (state_layout.hpp).
 #pragma once
 
 #include <array>
@@ -11,6 +12,7 @@
 #include <vector>
 
 #include "run.hpp"
+#include "state_layout.hpp"
 
 namespace lcp {
 
@@ -42,6 +44,8 @@ class Loop {
 
   // The workspace the law evaluates in.
   LawWorkspace &law_workspace() { return *law_data_; }
+  // Where each segment of y lies (complete once initial_state has run).
+  const StateLayout &layout() const { return layout_; }
 
   // Take the run's law again (a new chunk's, with its own tables); the same shape.
   void rebind_law();
@@ -54,8 +58,16 @@ class Loop {
  private:
   bool has_filters() const;
   const double *phi(int tick) const;
-  const double *drive_state(const double *y) const { return drive_size_ ? y + drive_ : nullptr; }
-  double *drive_rate(double *dy) const { return drive_size_ ? dy + drive_ : nullptr; }
+  // The plant's rates of q̇, I_a and the drive state into dy, under `volts`.
+  void plant_rates(int tick, double t, const Vec &q, const double *y, const double *volts,
+                   double *dy);
+  bool has_drive_state() const { return layout_[Segment::kDriveState].size > 0; }
+  const double *drive_state(const double *y) const {
+    return has_drive_state() ? layout_.at(y, Segment::kDriveState) : nullptr;
+  }
+  double *drive_rate(double *dy) const {
+    return has_drive_state() ? layout_.at(dy, Segment::kDriveState) : nullptr;
+  }
   void kinematics(const Vec &q, bool jacobian, bool tip);
   void true_signals(const Vec &q, const double *y);
   void sensor_rates(const double *y, double *dy) const;
@@ -73,7 +85,7 @@ class Loop {
   PlantData plant_data_;
   std::unique_ptr<LawWorkspace> law_data_;
   int nv_, nq_, td_;
-  int drive_ = 0, drive_size_ = 0;  // offset and size of the drive's states in y (plant.hpp)
+  StateLayout layout_;
   Mat6x jac_;
   Vec3 x_ = Vec3::Zero();
   Vec di_, qddot_, di_scratch_, drive_scratch_;
@@ -83,6 +95,7 @@ class Loop {
   std::array<Vec, 3> true_, measured_, rate_;
   std::vector<Differentiator> differentiators_;
   std::array<int, 3> estimator_state_{-1, -1, -1};  // offset in y of a dirty derivative's state
+                                                    // (in the estimator states)
   std::array<bool, 3> rate_declared_{}, needed_{};
   bool need_tip_ = false, need_jacobian_ = false, continuous_ = true, share_ = false;
   double period_ = 0.0, t0_ = 0.0, dt_ = 0.0;

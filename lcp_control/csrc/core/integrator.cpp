@@ -21,36 +21,30 @@ class HeldVoltage {
   std::vector<Vec> queue_;
 };
 
-void record_sample(const Run &run, long k, const Vec &q, const Vec &y, const Vec &volts,
-                   const Vec3 &x, const LawOutput &out) {
+void record_sample(const Run &run, const StateLayout &layout, long k, const Vec &q,
+                   const Vec &y, const Vec &volts, const Vec3 &x, const LawOutput &out) {
   const Recording &rec = run.recording;
-  const int nq = static_cast<int>(q.size()), nv = run.plant->nv();
-  const int m = run.law->shape().state_size;
+  const auto row = [&](double *buffer, Segment segment) {
+    const int n = layout[segment].size;
+    if (n) Eigen::Map<Vec>(buffer + k * n, n) = layout.of(y, segment);
+  };
+  const int nq = static_cast<int>(q.size()), nv = static_cast<int>(volts.size());
   Eigen::Map<Vec>(rec.q + k * nq, nq) = q;
-  Eigen::Map<Vec>(rec.q_dot + k * nv, nv) = y.head(nv);
-  Eigen::Map<Vec>(rec.current + k * nv, nv) = y.segment(nv, nv);
-  if (m) Eigen::Map<Vec>(rec.state + k * m, m) = y.segment(2 * nv, m);
+  row(rec.q_dot, Segment::kQDot);
+  row(rec.current, Segment::kCurrent);
+  row(rec.state, Segment::kLawState);
   Eigen::Map<Vec>(rec.voltage + k * nv, nv) = volts;
   Eigen::Map<Vec3>(rec.x + 3 * k) = x;
   rec.bound[k] = out.bound;
   rec.robust_voltage[k] = out.robust_voltage;
   rec.near_singular[k] = out.near_singular;
-  const int ne = run.plant->extra_size();
-  if (ne) Eigen::Map<Vec>(rec.plant_state + k * ne, ne) = y.segment(2 * nv + m, ne);
+  row(rec.drive_state, Segment::kDriveState);
 }
 
-// Whether the run must stop at t: a non-finite state, or a joint far outside its limits.
-bool diverged(Run &run, double t, const Vec &q, const Vec &y) {
-  const int nv = run.plant->nv(), m = run.law->shape().state_size;
-  const int ne = run.plant->extra_size();
-  const int base = 2 * nv + m + ne, ny = static_cast<int>(y.size());
-  int bad = 0;
-  if (!q.allFinite()) bad |= kBadQ;
-  if (!y.head(nv).allFinite()) bad |= kBadQDot;
-  if (!y.segment(nv, nv).allFinite()) bad |= kBadCurrent;
-  if (m && !y.segment(2 * nv, m).allFinite()) bad |= kBadLawState;
-  if (ne && !y.segment(2 * nv + m, ne).allFinite()) bad |= kBadQDot;  // θ, θ̇ or the energies
-  if (ny > base && !y.tail(ny - base).allFinite()) bad |= kBadSensorState;
+// Whether the run must stop at t: a non-finite state (named by its segment), or a joint far
+// outside its limits.
+bool diverged(Run &run, const StateLayout &layout, double t, const Vec &q, const Vec &y) {
+  const int bad = (q.allFinite() ? 0 : kBadQ) | layout.non_finite(y);
   Outcome &outcome = run.outcome;
   if (bad) {
     outcome.failure = kNonFinite;
@@ -102,6 +96,8 @@ Integration::Integration(Run run, double t0, double dt, int steps, int check_eve
   for (Vec *v : {&s.qdot2, &s.qdot3, &s.step, &s.dq, &s.scratch, &s.fresh}) v->resize(nv);
   s.volts = Vec::Zero(nv);
   s.pending = Vec::Zero(m);
+  // a run that starts from a non-finite state stops at once, the segment named
+  stopped_ = diverged(run_, s.loop.layout(), t0_, s.q, s.y);
 }
 
 Integration::~Integration() = default;
@@ -142,12 +138,12 @@ bool Integration::stop_on_voltage() {
 // (q ⊕ c·q̇, y + c·k), the law's inputs there. Stage 4 is at t + dt, the others at t + dt/2.
 LawCall *Integration::stage_call(int stage) {
   State &s = *s_;
-  const int nv = run_.plant->nv();
+  const StateLayout &layout = s.loop.layout();
   const double c = stage == 4 ? dt_ : 0.5 * dt_;
   const Vec &rate = stage == 2 ? s.k1 : stage == 3 ? s.k2 : s.k3;
   Vec &dy = stage == 2 ? s.k2 : stage == 3 ? s.k3 : s.k4;
   if (stage == 2)
-    s.dq = s.y.head(nv) * c;
+    s.dq = layout.of(s.y, Segment::kQDot) * c;
   else
     s.dq = (stage == 3 ? s.qdot2 : s.qdot3) * c;
   s.ys = rate * c + s.y;
@@ -155,15 +151,14 @@ LawCall *Integration::stage_call(int stage) {
   s.call.in = &s.loop.stage_inputs(s.tick + (stage == 4 ? 2 : 1), s.row, s.t + c, s.qs,
                                    s.ys.data(), dy.data(), false);
   s.call.volts = s.scratch.data();
-  s.call.state_rate = dy.data() + 2 * nv;
+  s.call.state_rate = layout.at(dy.data(), Segment::kLawState);
   return &s.call;
 }
 
 LawCall *Integration::next(int end) {
   State &s = *s_;
   Loop &loop = s.loop;
-  const Plant &plant = *run_.plant;
-  const int nv = plant.nv(), m = run_.law->shape().state_size;
+  const StateLayout &layout = loop.layout();
   if (!in_chunk_) begin_chunk();
   for (;;) {
     switch (phase_) {
@@ -176,15 +171,16 @@ LawCall *Integration::next(int end) {
         if (loop.continuous()) {
           s.call.in = &loop.stage_inputs(s.tick, s.row, s.t, s.q, s.y.data(), s.k1.data(), true);
           s.call.volts = s.volts.data();
-          s.call.state_rate = s.k1.data() + 2 * nv;
+          s.call.state_rate = layout.at(s.k1.data(), Segment::kLawState);
           phase_ = Phase::kStage1;
           return &s.call;
         }
         const int every = run_.sensing.sample_every;
         if (k_ % every == 0) {
-          if (m) {
-            s.y.segment(2 * nv, m) += loop.period() * s.pending;  // P̂ of this sample (Euler)
-            run_.law->constrain_state(s.y.segment(2 * nv, m));
+          if (layout[Segment::kLawState].size) {
+            auto law_state = layout.of(s.y, Segment::kLawState);
+            law_state += loop.period() * s.pending;  // P̂ of this sample (Euler)
+            run_.law->constrain_state(law_state);
           }
           s.call.in = &loop.sample_inputs(s.tick, k_ / every - begin_ / every, s.t, s.q,
                                           s.y.data(), s.volts.data());
@@ -207,7 +203,7 @@ LawCall *Integration::next(int end) {
         s.out = s.call.out;
         loop.stage_rates(s.tick, s.row, s.t, s.q, s.y.data(), s.k1.data(), s.volts.data(),
                          &s.x);
-        record_sample(run_, s.row, s.q, s.y, s.volts, s.x, s.out);
+        record_sample(run_, layout, s.row, s.q, s.y, s.volts, s.x, s.out);
         rows_ = static_cast<int>(s.row) + 1;
         if (k_ == steps_) {
           stopped_ = true;
@@ -220,14 +216,14 @@ LawCall *Integration::next(int end) {
         if (stop_on_voltage()) return nullptr;
         loop.stage_rates(s.tick + 1, s.row, s.t + 0.5 * dt_, s.qs, s.ys.data(), s.k2.data(),
                          s.scratch.data(), nullptr);
-        s.qdot2 = s.ys.head(nv);
+        s.qdot2 = layout.of(s.ys, Segment::kQDot);
         phase_ = Phase::kStage3;
         return stage_call(3);
       case Phase::kStage3:
         if (stop_on_voltage()) return nullptr;
         loop.stage_rates(s.tick + 1, s.row, s.t + 0.5 * dt_, s.qs, s.ys.data(), s.k3.data(),
                          s.scratch.data(), nullptr);
-        s.qdot3 = s.ys.head(nv);
+        s.qdot3 = layout.of(s.ys, Segment::kQDot);
         phase_ = Phase::kStage4;
         return stage_call(4);
       case Phase::kStage4:
@@ -245,10 +241,10 @@ void Integration::hold_step() {
   State &s = *s_;
   Loop &loop = s.loop;
   const RigidBody &body = run_.plant->body();
-  const int nv = run_.plant->nv();
+  const StateLayout &layout = loop.layout();
   const double half = 0.5 * dt_;
   loop.hold(s.tick, s.t, s.q, s.y.data(), s.k1.data(), s.volts.data(), &s.x);
-  record_sample(run_, s.row, s.q, s.y, s.volts, s.x, s.out);
+  record_sample(run_, layout, s.row, s.q, s.y, s.volts, s.x, s.out);
   rows_ = static_cast<int>(s.row) + 1;
   if (k_ == steps_) {
     stopped_ = true;
@@ -256,15 +252,15 @@ void Integration::hold_step() {
     return;
   }
   s.ys = s.k1 * half + s.y;
-  s.dq = s.y.head(nv) * half;
+  s.dq = layout.of(s.y, Segment::kQDot) * half;
   body.integrate(s.q, s.dq, s.qs);
   loop.hold(s.tick + 1, s.t + half, s.qs, s.ys.data(), s.k2.data(), s.volts.data(), nullptr);
-  s.qdot2 = s.ys.head(nv);
+  s.qdot2 = layout.of(s.ys, Segment::kQDot);
   s.ys = s.k2 * half + s.y;
   s.dq = s.qdot2 * half;
   body.integrate(s.q, s.dq, s.qs);
   loop.hold(s.tick + 1, s.t + half, s.qs, s.ys.data(), s.k3.data(), s.volts.data(), nullptr);
-  s.qdot3 = s.ys.head(nv);
+  s.qdot3 = layout.of(s.ys, Segment::kQDot);
   s.ys = s.k3 * dt_ + s.y;
   s.dq = s.qdot3 * dt_;
   body.integrate(s.q, s.dq, s.qs);
@@ -274,12 +270,14 @@ void Integration::hold_step() {
 
 void Integration::finish_step() {
   State &s = *s_;
-  const int nv = run_.plant->nv(), m = run_.law->shape().state_size;
+  const StateLayout &layout = s.loop.layout();
   const int k = k_;
   phase_ = Phase::kStep;
   if (stopped_) return;  // the final sample, recorded
   const double sixth = dt_ / 6.0;
-  s.step = (s.y.head(nv) + 2.0 * (s.qdot2 + s.qdot3) + s.ys.head(nv)) * sixth;
+  s.step = (layout.of(s.y, Segment::kQDot) + 2.0 * (s.qdot2 + s.qdot3) +
+            layout.of(s.ys, Segment::kQDot)) *
+           sixth;
   run_.plant->body().integrate(s.q, s.step, s.q_next);
   s.q = s.q_next;
   s.k2 += s.k3;
@@ -288,9 +286,11 @@ void Integration::finish_step() {
   s.k2 += s.k4;
   s.k2 *= sixth;
   s.y += s.k2;
-  if (m && s.loop.continuous()) run_.law->constrain_state(s.y.segment(2 * nv, m));
+  if (layout[Segment::kLawState].size && s.loop.continuous())
+    run_.law->constrain_state(layout.of(s.y, Segment::kLawState));
   ++k_;
-  if ((k % check_every_ == 0 || k == steps_ - 1) && diverged(run_, t0_ + dt_ * (k + 1), s.q, s.y))
+  if ((k % check_every_ == 0 || k == steps_ - 1) &&
+      diverged(run_, layout, t0_ + dt_ * (k + 1), s.q, s.y))
     stopped_ = true;
 }
 

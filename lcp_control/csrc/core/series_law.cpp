@@ -18,8 +18,6 @@ SeriesLaw::SeriesLaw(LawShape shape, TaskSpaceParameters task, SeriesParameters 
                     ", expected one of lcp_control._engine.LEAKAGES");
 }
 
-int SeriesLaw::kind() const { return kSeries; }
-
 double SeriesLaw::bound(const LawInputs &in, TaskSpaceWorkspace &, double mu_norm,
                         double *state_rate) const {
   const int m = shape().state_size;

@@ -23,9 +23,11 @@
 // torque passes for |δ| ≤ (b − w)/2, the damper included; w = 0 is the sharp corner.
 #pragma once
 
+#include <array>
 #include <utility>
 #include <vector>
 
+#include "codes.hpp"
 #include "types.hpp"
 
 namespace lcp {
@@ -36,7 +38,7 @@ struct DriveArrays {  // per joint, size nv; an empty vector: that part is absen
   std::vector<int> motor_side;  // friction on θ̇ (1) or q̇ (0); both are q̇ when rigid
   Vec stiffness, spring_damping, backlash, corner;  // K [N·m/rad], D_s [N·m·s/rad], b, w [rad]
   Vec rotor_inertia, rotor_damping;                 // J_m r⁻² [kg·m²], B_m r⁻² [N·m·s/rad]
-  bool energy = false;  // integrate the power terms as four extra states
+  bool energy = false;  // integrate the power terms of the energy balance as drive states
 
   // Each part's per-joint vectors by their names in drive.py's dict (spec.cpp reads them,
   // Drive checks their sizes).
@@ -76,11 +78,16 @@ class Drive {
   bool flexible() const { return flexible_; }
   bool energy() const { return energy_; }
   bool motor_side(int k) const { return flexible_ && arrays_.motor_side[k] != 0; }
-  // Extra plant states after the law state: θ, θ̇ (flexible), z (LuGre), then ∫ u·I_a,
-  // ∫ R I_a², ∫ viscous and damper losses, ∫ friction losses [J] (energy).
-  int extra_size() const { return energy_offset() + (energy_ ? kEnergyTerms : 0); }
-  int bristle_offset() const { return flexible_ ? 2 * nv_ : 0; }
-  int energy_offset() const { return bristle_offset() + (lugre_ ? nv_ : 0); }
+
+  // The drive state (state_layout.hpp), by part: θ [rad] and θ̇ [rad/s] (flexible, nv each),
+  // the bristles z [rad] (LuGre, nv), then the energy terms ∫ u·I_a, ∫ R I_a², ∫ viscous
+  // and damper losses, ∫ friction losses [J] (energy; codes.hpp: EnergyTerm). An absent
+  // part has size 0.
+  enum Part : int { kTheta, kThetaDot, kBristle, kEnergy };
+  static constexpr std::array<const char *, 4> kPartNames{"theta", "theta_dot", "bristle",
+                                                          "energy"};
+  const Span &part(Part p) const { return parts_[p]; }
+  int state_size() const { return parts_[kEnergy].offset + parts_[kEnergy].size; }
 
   // g(v), the Stribeck level of joint k [N·m or N].
   double level(int k, double v) const;
@@ -91,11 +98,12 @@ class Drive {
   SpringForce spring_force(int k, double delta, double delta_rate) const;
 
   const DriveArrays &arrays() const { return arrays_; }
-  static constexpr int kEnergyTerms = 4;
+  static constexpr int kEnergyTerms = static_cast<int>(kEnergyTermNames.size());
 
  private:
   DriveArrays arrays_;
   int nv_ = 0;
+  std::array<Span, 4> parts_{};
   bool friction_ = false, lugre_ = false, flexible_ = false, energy_ = false;
 };
 
