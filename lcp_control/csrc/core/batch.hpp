@@ -3,8 +3,9 @@
 // run of a group steps to its next law evaluation, the law evaluates them all in one call
 // (Law::evaluate_many: for a Python law, one Python call), and so on; a group is split into
 // one part per worker, so the parts' C++ runs at once (a Python law's calls take turns on the
-// GIL). Every other run is a work item of its own, on whichever worker is free. Plants and laws hold parameters only, so runs may share them. A run that throws stops
-// alone (with a group's Python call: that part's runs), its exception kept for its index.
+// GIL). Every other run is a work item of its own, on whichever worker is free. Plants and laws
+// hold parameters only, so runs may share them. A run that throws stops alone (with a group's
+// Python call: that part's runs), its exception kept for its index.
 #pragma once
 
 #include <exception>

@@ -14,11 +14,11 @@ namespace lcp {
 
 struct ConventionalParameters {
   double lam = 1e-4, beta = 0.0;
-  double r_norm = 0.0, l_norm = 0.0;  // ‖R‖ [Ω], ‖L‖ [H]
-  double disturbance_bound = 0.0;     // φ̄ [V]
-  double jacobian_ratio = 1.0;        // s_hat / s_true
-  bool spectral_norm = false;         // ‖K_r J⁻¹ − K̂_r Ĵ⁻¹‖: spectral instead of Frobenius
-  Vec k_r_true;                       // K_b r⁻¹ of the true motors
+  double r_norm = 0.0, l_norm = 0.0;       // ‖R‖ [Ω], ‖L‖ [H]
+  double disturbance_bound = 0.0;          // φ̄ [V]
+  double jacobian_ratio = 1.0;             // s_hat / s_true
+  bool spectral_norm = false;              // ‖K_r J⁻¹ − K̂_r Ĵ⁻¹‖: spectral instead of Frobenius
+  Vec k_r_true;                            // K_b r⁻¹ of the true motors
   std::shared_ptr<const RigidBody> truth;  // the true kinematics, when not a scale of Ĵ's
 };
 

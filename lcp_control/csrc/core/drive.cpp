@@ -10,19 +10,22 @@ void check(const DriveArrays::Fields &fields, int nv) {
   for (const auto &[name, v] : fields)
     if (v->size() != nv)
       throw SpecError(std::string("engine: drive field '") + name + "' has " +
-                      std::to_string(v->size()) + " entries, expected nv = " +
-                      std::to_string(nv));
+                      std::to_string(v->size()) + " entries, expected nv = " + std::to_string(nv));
 }
 
 }  // namespace
 
 Drive::Drive(const DriveArrays &arrays, int nv)
-    : arrays_(arrays), nv_(nv), friction_(arrays.coulomb.size() > 0),
-      lugre_(arrays.bristle_stiffness.size() > 0), flexible_(arrays.stiffness.size() > 0),
+    : arrays_(arrays),
+      nv_(nv),
+      friction_(arrays.coulomb.size() > 0),
+      lugre_(arrays.bristle_stiffness.size() > 0),
+      flexible_(arrays.stiffness.size() > 0),
       energy_(arrays.energy) {
   if (lugre_ && !friction_)
-    throw SpecError("engine: drive fields 'bristle_stiffness', 'bristle_damping' (LuGre) "
-                    "need the friction fields 'coulomb', 'stiction', ...");
+    throw SpecError(
+        "engine: drive fields 'bristle_stiffness', 'bristle_damping' (LuGre) "
+        "need the friction fields 'coulomb', 'stiction', ...");
   if (friction_) check(arrays_.friction_fields(), nv);
   if (lugre_) check(arrays_.lugre_fields(), nv);
   if (flexible_) check(arrays_.flexible_fields(), nv);
@@ -77,8 +80,8 @@ SpringForce Drive::spring_force(int k, double delta, double delta_rate) const {
       stretch = std::copysign(width * u3 * u * (2.5 + u * (-3.0 + u)), delta);
     }
   }
-  out.torque = arrays_.stiffness[k] * stretch + arrays_.spring_damping[k] * out.contact *
-                                                    delta_rate;
+  out.torque =
+      arrays_.stiffness[k] * stretch + arrays_.spring_damping[k] * out.contact * delta_rate;
   return out;
 }
 

@@ -35,7 +35,7 @@ namespace lcp {
 struct DriveArrays {  // per joint, size nv; an empty vector: that part is absent
   Vec coulomb, stiction, stribeck, viscous, smoothing;  // F_c, F_s [N·m], v_s, v_ε [rad/s], F_v
   Vec bristle_stiffness, bristle_damping;  // LuGre σ0 [N·m/rad], σ1 [N·m·s/rad]; empty: tanh
-  std::vector<int> motor_side;  // friction on θ̇ (1) or q̇ (0); both are q̇ when rigid
+  std::vector<int> motor_side;             // friction on θ̇ (1) or q̇ (0); both are q̇ when rigid
   Vec stiffness, spring_damping, backlash, corner;  // K [N·m/rad], D_s [N·m·s/rad], b, w [rad]
   Vec rotor_inertia, rotor_damping;                 // J_m r⁻² [kg·m²], B_m r⁻² [N·m·s/rad]
   bool energy = false;  // integrate the power terms of the energy balance as drive states
@@ -44,16 +44,19 @@ struct DriveArrays {  // per joint, size nv; an empty vector: that part is absen
   // Drive checks their sizes).
   using Fields = std::vector<std::pair<const char *, Vec *>>;
   Fields friction_fields() {
-    return {{"coulomb", &coulomb}, {"stiction", &stiction}, {"stribeck", &stribeck},
-            {"viscous", &viscous}, {"smoothing", &smoothing}};
+    return {{"coulomb", &coulomb},
+            {"stiction", &stiction},
+            {"stribeck", &stribeck},
+            {"viscous", &viscous},
+            {"smoothing", &smoothing}};
   }
   Fields lugre_fields() {
     return {{"bristle_stiffness", &bristle_stiffness}, {"bristle_damping", &bristle_damping}};
   }
   Fields flexible_fields() {
-    return {{"stiffness", &stiffness}, {"spring_damping", &spring_damping},
-            {"backlash", &backlash}, {"corner", &corner}, {"rotor_inertia", &rotor_inertia},
-            {"rotor_damping", &rotor_damping}};
+    return {{"stiffness", &stiffness},         {"spring_damping", &spring_damping},
+            {"backlash", &backlash},           {"corner", &corner},
+            {"rotor_inertia", &rotor_inertia}, {"rotor_damping", &rotor_damping}};
   }
 };
 

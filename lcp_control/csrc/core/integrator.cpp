@@ -2,7 +2,6 @@
 
 #include <vector>
 
-
 namespace lcp {
 namespace {
 
@@ -21,8 +20,8 @@ class HeldVoltage {
   std::vector<Vec> queue_;
 };
 
-void record_sample(const Run &run, const StateLayout &layout, long k, const Vec &q,
-                   const Vec &y, const Vec &volts, const Vec3 &x, const LawOutput &out) {
+void record_sample(const Run &run, const StateLayout &layout, long k, const Vec &q, const Vec &y,
+                   const Vec &volts, const Vec3 &x, const LawOutput &out) {
   const Recording &rec = run.recording;
   const auto row = [&](double *buffer, Segment segment) {
     const int n = layout[segment].size;
@@ -83,7 +82,11 @@ struct Integration::State {
 };
 
 Integration::Integration(Run run, double t0, double dt, int steps, int check_every)
-    : run_(std::move(run)), t0_(t0), dt_(dt), steps_(steps), check_every_(check_every),
+    : run_(std::move(run)),
+      t0_(t0),
+      dt_(dt),
+      steps_(steps),
+      check_every_(check_every),
       s_(std::make_unique<State>(run_, t0, dt)) {
   const int nq = run_.plant->nq(), nv = run_.plant->nv(), m = run_.law->shape().state_size;
   State &s = *s_;
@@ -148,8 +151,8 @@ LawCall *Integration::stage_call(int stage) {
     s.dq = (stage == 3 ? s.qdot2 : s.qdot3) * c;
   s.ys = rate * c + s.y;
   run_.plant->body().integrate(s.q, s.dq, s.qs);
-  s.call.in = &s.loop.stage_inputs(s.tick + (stage == 4 ? 2 : 1), s.row, s.t + c, s.qs,
-                                   s.ys.data(), dy.data(), false);
+  s.call.in = &s.loop.stage_inputs(s.tick + (stage == 4 ? 2 : 1), s.row, s.t + c, s.qs, s.ys.data(),
+                                   dy.data(), false);
   s.call.volts = s.scratch.data();
   s.call.state_rate = layout.at(dy.data(), Segment::kLawState);
   return &s.call;
@@ -182,8 +185,8 @@ LawCall *Integration::next(int end) {
             law_state += loop.period() * s.pending;  // P̂ of this sample (Euler)
             run_.law->constrain_state(law_state);
           }
-          s.call.in = &loop.sample_inputs(s.tick, k_ / every - begin_ / every, s.t, s.q,
-                                          s.y.data(), s.volts.data());
+          s.call.in = &loop.sample_inputs(s.tick, k_ / every - begin_ / every, s.t, s.q, s.y.data(),
+                                          s.volts.data());
           s.call.volts = s.fresh.data();
           s.call.state_rate = s.pending.data();
           phase_ = Phase::kSample;
@@ -201,8 +204,7 @@ LawCall *Integration::next(int end) {
       case Phase::kStage1:
         if (stop_on_voltage()) return nullptr;
         s.out = s.call.out;
-        loop.stage_rates(s.tick, s.row, s.t, s.q, s.y.data(), s.k1.data(), s.volts.data(),
-                         &s.x);
+        loop.stage_rates(s.tick, s.row, s.t, s.q, s.y.data(), s.k1.data(), s.volts.data(), &s.x);
         record_sample(run_, layout, s.row, s.q, s.y, s.volts, s.x, s.out);
         rows_ = static_cast<int>(s.row) + 1;
         if (k_ == steps_) {

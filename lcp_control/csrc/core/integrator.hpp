@@ -1,5 +1,6 @@
-// RK4 with a fixed step on y = (q̇, I_a, law state, sensor and estimator states) and q; q
-// advances on the joint manifold (RigidBody::integrate), so joints with nq ≠ nv are exact.
+// RK4 with a fixed step on y (state_layout.hpp: q̇, I_a, law state, drive state, sensor filters,
+// estimator states) and q; q advances on the joint manifold (RigidBody::integrate), so joints
+// with nq ≠ nv are exact.
 // Continuous-time law: evaluated at every stage. Digital control: evaluated once per sample,
 // its voltage held (zero-order hold) while RK4 integrates the plant, its state advanced at the
 // samples by P̂ ← P̂ + T_s dP̂/dt (explicit Euler at the sample rate, the same for every law).
@@ -26,10 +27,10 @@ class Integration {
   ~Integration();
 
   Run &run() { return run_; }
-  // Steps next_step()..end − 1 with the tables now in run(), recording the sample at the start
-  // of each (local rows from 0) and, at end == steps, the final sample. Returns the rows
-  // recorded. A run whose state becomes non-finite or whose q leaves its box (checked every
-  // `check_every` steps) stops there, its outcome saying why.
+  // The steps from where the run stands to end − 1, with the tables now in run(), recording
+  // the sample at the start of each (local rows from 0) and, at end == steps, the final
+  // sample. Returns the rows recorded. A run whose state becomes non-finite or whose q leaves its
+  // box (checked every `check_every` steps) stops there, its outcome saying why.
   int advance(int end);
 
   // advance() in the hands of the caller, for laws that evaluate many runs at once: the next
@@ -39,7 +40,6 @@ class Integration {
   LawCall *next(int end);
   int finish_chunk();
 
-  int next_step() const { return k_; }
   bool stopped() const { return stopped_; }
 
  private:

@@ -9,8 +9,8 @@
 namespace lcp {
 
 double smallest_singular_value(const Mat &jac) {
-  const Mat gram = jac.rows() <= jac.cols() ? Mat(jac * jac.transpose())
-                                            : Mat(jac.transpose() * jac);
+  const Mat gram =
+      jac.rows() <= jac.cols() ? Mat(jac * jac.transpose()) : Mat(jac.transpose() * jac);
   Eigen::SelfAdjointEigenSolver<Mat> eig(gram, Eigen::EigenvaluesOnly);
   return std::sqrt(std::max(eig.eigenvalues()[0], 0.0));
 }

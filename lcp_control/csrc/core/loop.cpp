@@ -6,11 +6,20 @@
 namespace lcp {
 
 Loop::Loop(Run &run, double t0, double dt)
-    : run_(run), plant_(*run.plant), law_(run.law.get()), sensing_(run.sensing),
-      plant_data_(plant_.make_data()), law_data_(law_->make_workspace()), nv_(plant_.nv()),
-      nq_(plant_.nq()), td_(law_->shape().task_dim()),
-      layout_(nv_, law_->shape().state_size, plant_.drive_state_size()), jac_(6, nv_),
-      di_(Vec::Zero(nv_)), qddot_(nv_), di_scratch_(nv_) {
+    : run_(run),
+      plant_(*run.plant),
+      law_(run.law.get()),
+      sensing_(run.sensing),
+      plant_data_(plant_.make_data()),
+      law_data_(law_->make_workspace()),
+      nv_(plant_.nv()),
+      nq_(plant_.nq()),
+      td_(law_->shape().task_dim()),
+      layout_(nv_, law_->shape().state_size, plant_.drive_state_size()),
+      jac_(6, nv_),
+      di_(Vec::Zero(nv_)),
+      qddot_(nv_),
+      di_scratch_(nv_) {
   drive_scratch_.resize(plant_.drive_state_size());
   const unsigned f = law_->shape().feedback;
   signals_.x = Vec::Constant(td_, kNaN);
@@ -56,8 +65,7 @@ Vec Loop::initial_state(const Vec &q) {
                     " entries, expected " + std::to_string(base) +
                     " (q_dot, current, law state, drive state)");
   for (Chain &chain : sensing_.chain)
-    chain.filter = chain.bandwidth > 0.0 ? layout_.append(Segment::kSensorFilters, chain.size)
-                                         : -1;
+    chain.filter = chain.bandwidth > 0.0 ? layout_.append(Segment::kSensorFilters, chain.size) : -1;
   need_tip_ = needed_[kMeasuredX] || sensing_.chain[kMeasuredX].filter >= 0;
   for (int k = 0; k < 3; ++k) {
     estimator_state_[k] = -1;
@@ -74,12 +82,13 @@ Vec Loop::initial_state(const Vec &q) {
   }
   measure(0, y.data());
   for (int k = 0; k < 3; ++k)
-    if (estimator_state_[k] >= 0) y.segment(estimator_state_[k], measured_[k].size()) = measured_[k];
+    if (estimator_state_[k] >= 0)
+      y.segment(estimator_state_[k], measured_[k].size()) = measured_[k];
   return y;
 }
 
-const LawInputs &Loop::stage_inputs(int tick, long row, double t, const Vec &q,
-                                    const double *y, double *dy, bool record) {
+const LawInputs &Loop::stage_inputs(int tick, long row, double t, const Vec &q, const double *y,
+                                    double *dy, bool record) {
   const unsigned f = law_->shape().feedback;
   kinematics(q, need_jacobian_, need_tip_ || record);
   true_signals(q, y);
@@ -89,7 +98,7 @@ const LawInputs &Loop::stage_inputs(int tick, long row, double t, const Vec &q,
   if (sensing_.estimator == kIdeal) {
     ideal_rates(layout_.at(y, Segment::kQDot));
     if (f & kDI) signals_.di = di_;  // İ_a of the previous stage
-  } else {  // dirty derivative s/(τs + 1) as a state z: d = (u − z)/τ = ż
+  } else {                           // dirty derivative s/(τs + 1) as a state z: d = (u − z)/τ = ż
     for (int k = 0; k < 3; ++k) {
       if (estimator_state_[k] < 0) continue;
       const int n = static_cast<int>(measured_[k].size());
@@ -114,8 +123,8 @@ void Loop::stage_rates(int tick, long row, double t, const Vec &q, const double 
   }
 }
 
-void Loop::hold(int tick, double t, const Vec &q, const double *y, double *dy,
-                const double *volts, Vec3 *record_x) {
+void Loop::hold(int tick, double t, const Vec &q, const double *y, double *dy, const double *volts,
+                Vec3 *record_x) {
   const bool filters = has_filters();
   kinematics(q, false, (filters && sensing_.chain[kMeasuredX].filter >= 0) || record_x != nullptr);
   if (filters) {
@@ -129,8 +138,8 @@ void Loop::hold(int tick, double t, const Vec &q, const double *y, double *dy,
   if (record_x) *record_x = x_;
 }
 
-const LawInputs &Loop::sample_inputs(int tick, long row, double t, const Vec &q,
-                                     const double *y, const double *held) {
+const LawInputs &Loop::sample_inputs(int tick, long row, double t, const Vec &q, const double *y,
+                                     const double *held) {
   const unsigned f = law_->shape().feedback;
   kinematics(q, need_jacobian_, need_tip_);
   true_signals(q, y);
@@ -242,7 +251,7 @@ const LawInputs &Loop::law_inputs(int tick, double t, const double *y) {
 }
 
 void Loop::record(long row) const {
-  const std::array<const Vec *, 6> seen{&signals_.x, &signals_.q, &signals_.x_dot,
+  const std::array<const Vec *, 6> seen{&signals_.x,     &signals_.q, &signals_.x_dot,
                                         &signals_.q_dot, &signals_.i, &signals_.di};
   for (int s = 0; s < 6; ++s) {
     if (!sensing_.record[s]) continue;

@@ -20,8 +20,9 @@ Plant::Plant(const BodyArrays &body, const MotorArrays &motors, const BodyArrays
   const int n = body_.nv();
   drive_ = Drive(drive, n);
   if (drive_.flexible() && body_.nq() != n)
-    throw SpecError("engine: a flexible drive needs nq = nv (θ − q per joint), the model has nq = " +
-                    std::to_string(body_.nq()) + ", nv = " + std::to_string(n));
+    throw SpecError(
+        "engine: a flexible drive needs nq = nv (θ − q per joint), the model has nq = " +
+        std::to_string(body_.nq()) + ", nv = " + std::to_string(n));
   check_size("k_r", motors.k_r, n);
   check_size("damping", motors.damping, n);
   check_size("resistance", motors.resistance, n);
@@ -87,9 +88,8 @@ void Plant::rates(double t, const VecRef &q, const double *qdot, const double *c
 }
 
 void Plant::flexible_rates(double t, const VecRef &q, const double *qdot, const double *current,
-                           const double *volts, const double *phi, PlantData &data,
-                           double *qddot, double *di, const double *drive_state,
-                           double *drive_rate) const {
+                           const double *volts, const double *phi, PlantData &data, double *qddot,
+                           double *di, const double *drive_state, double *drive_rate) const {
   const int n = nv();
   const DriveArrays &a = drive_.arrays();
   const int th = drive_.part(Drive::kTheta).offset, om = drive_.part(Drive::kThetaDot).offset;
@@ -113,8 +113,9 @@ void Plant::flexible_rates(double t, const VecRef &q, const double *qdot, const 
     }
     data.tau[k] = spring.torque - damping_[k] * v[k] - link_friction.torque;  // link side
     theta_rate[k] = omega[k];
-    omega_rate[k] = (k_r_[k] * i[k] - a.rotor_damping[k] * omega[k] - spring.torque -
-                     rotor_friction.torque) / a.rotor_inertia[k];  // rotor side
+    omega_rate[k] =
+        (k_r_[k] * i[k] - a.rotor_damping[k] * omega[k] - spring.torque - rotor_friction.torque) /
+        a.rotor_inertia[k];  // rotor side
     const double u = voltage(k, volts, phi);
     di[k] = u * inv_l_[k] - (kr_over_l_[k] * omega[k] + r_over_l_[k] * i[k]);  // eq. (4), θ̇
     if (!e) continue;

@@ -7,7 +7,8 @@
 //
 // With a Drive (drive.hpp), the joint friction τ_f(q̇) is subtracted from the right side of
 // eq. (2) (LuGre's τ_f(q̇, z) with ż among the drive's states); a flexible drive replaces the
-// rigid gear by Spong's spring: eq. (2) splits into the link's and the rotor's equation, coupled by τ_s, and the back-EMF of eq. (4) is K_b r⁻¹ θ̇.
+// rigid gear by Spong's spring: eq. (2) splits into the link's and the rotor's equation, coupled by
+// τ_s, and the back-EMF of eq. (4) is K_b r⁻¹ θ̇.
 //
 // A Plant holds parameters only, so runs may share it; PlantData is one run's workspace.
 #pragma once
@@ -21,11 +22,11 @@
 namespace lcp {
 
 struct MotorArrays {  // per joint, size nv
-  Vec k_r;         // K_b r⁻¹ [N·m/A or N/A]
-  Vec damping;     // B_m r⁻² + d [N·m·s/rad or N·s/m]
-  Vec resistance;  // R [Ω]
-  Vec inductance;  // L [H]
-  Vec v_max;       // voltage limit [V]
+  Vec k_r;            // K_b r⁻¹ [N·m/A or N/A]
+  Vec damping;        // B_m r⁻² + d [N·m·s/rad or N·s/m]
+  Vec resistance;     // R [Ω]
+  Vec inductance;     // L [H]
+  Vec v_max;          // voltage limit [V]
 };
 
 struct PlantData {
@@ -35,9 +36,8 @@ struct PlantData {
 
 class Plant {
  public:
-  Plant(const BodyArrays &body, const MotorArrays &motors,
-        const BodyArrays *after = nullptr, double switch_time = kInf,
-        const DriveArrays &drive = DriveArrays());
+  Plant(const BodyArrays &body, const MotorArrays &motors, const BodyArrays *after = nullptr,
+        double switch_time = kInf, const DriveArrays &drive = DriveArrays());
 
   int nq() const { return body_.nq(); }
   int nv() const { return body_.nv(); }
@@ -57,9 +57,8 @@ class Plant {
   // ±v_max; φ (or nullptr) is subtracted. `drive_state` and `drive_rate` are the drive's
   // states and their rates (drive_state_size() of them; nullptr when there are none).
   void rates(double t, const VecRef &q, const double *qdot, const double *current,
-             const double *volts, const double *phi, PlantData &data, double *qddot,
-             double *di, const double *drive_state = nullptr,
-             double *drive_rate = nullptr) const;
+             const double *volts, const double *phi, PlantData &data, double *qddot, double *di,
+             const double *drive_state = nullptr, double *drive_rate = nullptr) const;
 
  private:
   void flexible_rates(double t, const VecRef &q, const double *qdot, const double *current,

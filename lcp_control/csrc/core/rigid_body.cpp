@@ -17,22 +17,30 @@ pinocchio::JointIndex add_joint(Model &model, int code, pinocchio::JointIndex pa
                                 const std::string &name) {
   namespace pin = pinocchio;
   switch (code) {
-    case kRX: return model.addJoint(parent, pin::JointModelRX(), where, name);
-    case kRY: return model.addJoint(parent, pin::JointModelRY(), where, name);
-    case kRZ: return model.addJoint(parent, pin::JointModelRZ(), where, name);
-    case kPX: return model.addJoint(parent, pin::JointModelPX(), where, name);
-    case kPY: return model.addJoint(parent, pin::JointModelPY(), where, name);
-    case kPZ: return model.addJoint(parent, pin::JointModelPZ(), where, name);
+    case kRX:
+      return model.addJoint(parent, pin::JointModelRX(), where, name);
+    case kRY:
+      return model.addJoint(parent, pin::JointModelRY(), where, name);
+    case kRZ:
+      return model.addJoint(parent, pin::JointModelRZ(), where, name);
+    case kPX:
+      return model.addJoint(parent, pin::JointModelPX(), where, name);
+    case kPY:
+      return model.addJoint(parent, pin::JointModelPY(), where, name);
+    case kPZ:
+      return model.addJoint(parent, pin::JointModelPZ(), where, name);
     case kRevoluteUnaligned:
       return model.addJoint(parent, pin::JointModelRevoluteUnaligned(axis), where, name);
     case kPrismaticUnaligned:
       return model.addJoint(parent, pin::JointModelPrismaticUnaligned(axis), where, name);
-    case kRUBX: return model.addJoint(parent, pin::JointModelRUBX(), where, name);
-    case kRUBY: return model.addJoint(parent, pin::JointModelRUBY(), where, name);
-    case kRUBZ: return model.addJoint(parent, pin::JointModelRUBZ(), where, name);
+    case kRUBX:
+      return model.addJoint(parent, pin::JointModelRUBX(), where, name);
+    case kRUBY:
+      return model.addJoint(parent, pin::JointModelRUBY(), where, name);
+    case kRUBZ:
+      return model.addJoint(parent, pin::JointModelRUBZ(), where, name);
     case kRevoluteUnboundedUnaligned:
-      return model.addJoint(parent, pin::JointModelRevoluteUnboundedUnaligned(axis), where,
-                            name);
+      return model.addJoint(parent, pin::JointModelRevoluteUnboundedUnaligned(axis), where, name);
     default:
       throw SpecError("engine: joint_types holds code " + std::to_string(code) +
                       ", expected one of 0–11 (lcp_control._engine.JOINT_CODES)");
@@ -49,9 +57,9 @@ RigidBody::RigidBody(const BodyArrays &arrays) : body_(std::make_unique<BodyMode
     if (parent < 0 || parent > static_cast<int>(j))
       throw SpecError("engine: parents[" + std::to_string(j) + "] = " + std::to_string(parent) +
                       ", expected a joint index in 0.." + std::to_string(j));
-    const auto id = add_joint(model_, arrays.joint_types[j],
-                              static_cast<pinocchio::JointIndex>(parent), arrays.axes[j],
-                              placement(arrays.placements[j]), "j" + std::to_string(j + 1));
+    const auto id =
+        add_joint(model_, arrays.joint_types[j], static_cast<pinocchio::JointIndex>(parent),
+                  arrays.axes[j], placement(arrays.placements[j]), "j" + std::to_string(j + 1));
     const auto &in = arrays.inertias[j];  // mass, lever (3), inertia (3×3, row-major)
     Eigen::Matrix3d rotational;
     for (int r = 0; r < 3; ++r)
@@ -67,10 +75,9 @@ RigidBody::RigidBody(const BodyArrays &arrays) : body_(std::make_unique<BodyMode
   if (arrays.tip_parent < 0 || arrays.tip_parent >= model_.njoints)
     throw SpecError("engine: tip_parent = " + std::to_string(arrays.tip_parent) +
                     ", expected a joint index in 0.." + std::to_string(model_.njoints - 1));
-  body_->tip = model_.addFrame(pinocchio::Frame("tip",
-                                          static_cast<pinocchio::JointIndex>(arrays.tip_parent),
-                                          placement(arrays.tip_placement),
-                                          pinocchio::OP_FRAME));
+  body_->tip =
+      model_.addFrame(pinocchio::Frame("tip", static_cast<pinocchio::JointIndex>(arrays.tip_parent),
+                                       placement(arrays.tip_placement), pinocchio::OP_FRAME));
   nq_ = model_.nq;
   nv_ = model_.nv;
 }

@@ -20,13 +20,13 @@ using VecRef = Eigen::Ref<const Vec>;
 
 // The arrays of model_spec.py: joint j (1-based in Pinocchio) at index j − 1.
 struct BodyArrays {
-  std::vector<int> joint_types;        // JointCode
-  std::vector<int> parents;            // parent joint index (0: the world)
-  std::vector<Vec3> axes;              // unit axis of an unaligned joint
-  std::vector<RowMat4> placements;     // joint placement in its parent's frame [m]
+  std::vector<int> joint_types;                  // JointCode
+  std::vector<int> parents;                      // parent joint index (0: the world)
+  std::vector<Vec3> axes;                        // unit axis of an unaligned joint
+  std::vector<RowMat4> placements;               // joint placement in its parent's frame [m]
   std::vector<std::array<double, 13>> inertias;  // mass [kg], lever [m], 3×3 inertia [kg·m²]
-  Vec armature;                        // added to D's diagonal [kg·m² or kg]
-  Vec3 gravity = Vec3::Zero();         // [m/s²]
+  Vec armature;                                  // added to D's diagonal [kg·m² or kg]
+  Vec3 gravity = Vec3::Zero();                   // [m/s²]
   int tip_parent = 0;
   RowMat4 tip_placement = RowMat4::Identity();
 };

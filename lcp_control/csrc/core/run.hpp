@@ -21,8 +21,8 @@ struct RunInputs {
 
 // One row per sample k = 0..steps.
 struct Recording {
-  double *q = nullptr, *q_dot = nullptr, *current = nullptr, *state = nullptr,
-         *voltage = nullptr, *x = nullptr, *bound = nullptr, *robust_voltage = nullptr;
+  double *q = nullptr, *q_dot = nullptr, *current = nullptr, *state = nullptr, *voltage = nullptr,
+         *x = nullptr, *bound = nullptr, *robust_voltage = nullptr;
   bool *near_singular = nullptr;
   double *drive_state = nullptr;  // Plant::drive_state_size() per row, or nullptr
 };

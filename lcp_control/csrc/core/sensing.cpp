@@ -19,8 +19,7 @@ void Chain::read(const double *value, long row, double *out) const {
 }
 
 Differentiator::Differentiator(int estimator, double tau, double period, int size)
-    : estimator_(estimator), period_(period), previous_(Vec::Zero(size)),
-      rate_(Vec::Zero(size)) {
+    : estimator_(estimator), period_(period), previous_(Vec::Zero(size)), rate_(Vec::Zero(size)) {
   a_ = (2.0 * tau - period) / (2.0 * tau + period);
   b_ = 2.0 / (2.0 * tau + period);
 }

@@ -53,10 +53,10 @@ class Differentiator {
 struct Sensing {
   std::array<Chain, 3> chain;  // X (task rows), q, I_a
   int estimator = kIdeal;
-  double tau = 0.0;      // dirty derivative [s]
-  int sample_every = 0;  // steps per controller sample; 0: the law at every RK4 stage
-  int delay = 0;         // samples between a measurement and its voltage
-  bool motor_encoder = false;  // q is measured on the motor side, θ (a flexible drive)
+  double tau = 0.0;                  // dirty derivative [s]
+  int sample_every = 0;              // steps per controller sample; 0: the law at every RK4 stage
+  int delay = 0;                     // samples between a measurement and its voltage
+  bool motor_encoder = false;        // q is measured on the motor side, θ (a flexible drive)
   std::array<double *, 6> record{};  // what the law saw, by SignalSlot (nullptr: not recorded)
 };
 

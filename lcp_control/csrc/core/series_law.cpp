@@ -7,8 +7,7 @@
 namespace lcp {
 
 SeriesLaw::SeriesLaw(LawShape shape, TaskSpaceParameters task, SeriesParameters series)
-    : RobustLaw(std::move(shape), std::move(task), series.lam, series.beta),
-      s_(std::move(series)) {
+    : RobustLaw(std::move(shape), std::move(task), series.lam, series.beta), s_(std::move(series)) {
   if (s_.xi.cols() != this->shape().state_size)
     throw SpecError("engine: the xi table has " + std::to_string(s_.xi.cols()) +
                     " columns, expected one per term (state_size = " +
@@ -27,15 +26,20 @@ double SeriesLaw::bound(const LawInputs &in, TaskSpaceWorkspace &, double mu_nor
   Eigen::Map<Vec> rate(state_rate, m);
   rate = (s_.gamma * mu_norm) * xi.transpose();  // (18)
   switch (s_.leakage) {
-    case kSigma: rate -= s_.leakage_gain * p; break;                   // σ-modification
-    case kEModification: rate -= (s_.leakage_gain * mu_norm) * p; break;  // e-modification
+    case kSigma:
+      rate -= s_.leakage_gain * p;
+      break;  // σ-modification
+    case kEModification:
+      rate -= (s_.leakage_gain * mu_norm) * p;
+      break;             // e-modification
     case kProjection: {  // keep ‖P̂‖ ≤ P_max: drop the outward part of the rate on the sphere
       const double norm_sq = p.squaredNorm(), outward = p.dot(rate);
       if (norm_sq >= s_.projection_bound * s_.projection_bound && outward > 0.0)
         rate -= (outward / norm_sq) * p;
       break;
     }
-    default: break;
+    default:
+      break;
   }
   return eta;
 }

@@ -13,10 +13,10 @@ namespace lcp {
 
 struct SeriesParameters {
   double gamma = 0.0, lam = 1e-4, beta = 0.0;  // γ; λ, β [1/s] of u_r's boundary layer
-  Mat xi;                    // ξ at every stage tick, ticks × m
-  int leakage = 0;           // Leakage
-  double leakage_gain = 0.0;      // σ [1/s] or σ_e
-  double projection_bound = 0.0;  // P_max
+  Mat xi;                                      // ξ at every stage tick, ticks × m
+  int leakage = 0;                             // Leakage
+  double leakage_gain = 0.0;                   // σ [1/s] or σ_e
+  double projection_bound = 0.0;               // P_max
 };
 
 class SeriesLaw : public RobustLaw {

@@ -16,14 +16,7 @@
 
 namespace lcp {
 
-enum class Segment : int {
-  kQDot,
-  kCurrent,
-  kLawState,
-  kDriveState,
-  kSensorFilters,
-  kEstimators
-};
+enum class Segment : int { kQDot, kCurrent, kLawState, kDriveState, kSensorFilters, kEstimators };
 inline constexpr int kSegmentCount = 6;
 
 class StateLayout {

@@ -43,7 +43,7 @@ void RobustLaw::add_robust_term(const LawInputs &in, TaskSpaceWorkspace &ws, dou
   const double eta = bound(in, ws, mu_norm, state_rate);
   const double layer = lam_ * std::exp(-beta_ * in.t);
   const double gain = eta * eta / (std::abs(eta) * mu_norm + layer);  // ŷη/(‖ŷ‖+λe^{−βt})
-  Eigen::Map<Vec>(volts, shape().nv) += gain * ws.mu;                   // eq. (15)
+  Eigen::Map<Vec>(volts, shape().nv) += gain * ws.mu;                 // eq. (15)
   out.bound = eta;
   out.robust_voltage = gain * mu_norm;
 }
@@ -68,8 +68,8 @@ bool TaskSpaceLaw::terms(const LawInputs &in, TaskSpaceWorkspace &ws, bool mu) c
   for (int r = 0; r < td; ++r) ws.error[r] = in.xd[r] - s.x[r];  // X̃ = X_d − X
   ws.w.noalias() = p_.kp * ws.error;
   ws.w += Eigen::Map<const Vec>(in.xd_dot, td);
-  const bool near_singular = damped_solve(ws.jac, ws.w, p_.damping, p_.singular_threshold,
-                                          ws.lu, ws.qdot_cmd);  // Ĵ⁻¹ (Ẋ_d + K_p X̃)
+  const bool near_singular = damped_solve(ws.jac, ws.w, p_.damping, p_.singular_threshold, ws.lu,
+                                          ws.qdot_cmd);  // Ĵ⁻¹ (Ẋ_d + K_p X̃)
   if (redundant_) {  // null-space posture term (I − Ĵ⁺Ĵ) k₀ (q_rest ⊖ q)
     p_.nominal->difference(s.q, p_.posture, ws.pull);
     ws.pull *= p_.posture_gain;
@@ -79,8 +79,8 @@ bool TaskSpaceLaw::terms(const LawInputs &in, TaskSpaceWorkspace &ws, bool mu) c
   return near_singular;
 }
 
-LawOutput TaskSpaceLaw::evaluate(const LawInputs &in, LawWorkspace &workspace,
-                                 double *state_rate, double *volts) const {
+LawOutput TaskSpaceLaw::evaluate(const LawInputs &in, LawWorkspace &workspace, double *state_rate,
+                                 double *volts) const {
   auto &ws = static_cast<TaskSpaceWorkspace &>(workspace);
   LawOutput out;
   out.near_singular = terms(in, ws, false);

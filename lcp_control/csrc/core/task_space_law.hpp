@@ -31,7 +31,7 @@ struct TaskSpaceParameters {
 
 struct TaskSpaceWorkspace : LawWorkspace {
   BodyDataPtr nominal;
-  Mat jac;    // Ĵ, task_dim × nv
+  Mat jac;  // Ĵ, task_dim × nv
   Mat6x jac6;
   Vec error, w, qdot_cmd, mu, pull;
   Eigen::PartialPivLU<Mat> lu;

@@ -45,8 +45,8 @@ py::object python_error(const std::exception_ptr &failure) {
 
 Vec checked_vector(const RowArray &a, const char *what, py::ssize_t size) {
   if (a.size() != size)
-    throw SpecError(std::string(what) + " has " + std::to_string(a.size()) +
-                    " entries, expected " + std::to_string(size));
+    throw SpecError(std::string(what) + " has " + std::to_string(a.size()) + " entries, expected " +
+                    std::to_string(size));
   return Eigen::Map<const Vec>(a.data(), size);
 }
 
@@ -129,7 +129,8 @@ py::dict drive_state_parts(const Plant &plant) {
       out[Drive::kPartNames[p]] = py::make_tuple(span.offset, span.size);
       continue;
     }
-    for (const auto &[name, term] : kEnergyTermNames) out[name] = py::make_tuple(span.offset + term, 1);
+    for (const auto &[name, term] : kEnergyTermNames)
+      out[name] = py::make_tuple(span.offset + term, 1);
   }
   return out;
 }
@@ -138,21 +139,24 @@ py::dict drive_state_parts(const Plant &plant) {
 // starts them, each call brings the chunk's laws and run dicts (tables and buffers).
 class Batch {
  public:
-  Batch(std::vector<std::shared_ptr<Plant>> plants, double t0, double dt, int steps,
-        int threads, int check_every)
-      : plants_(std::move(plants)), t0_(t0), dt_(dt), steps_(steps), threads_(threads),
+  Batch(std::vector<std::shared_ptr<Plant>> plants, double t0, double dt, int steps, int threads,
+        int check_every)
+      : plants_(std::move(plants)),
+        t0_(t0),
+        dt_(dt),
+        steps_(steps),
+        threads_(threads),
         check_every_(check_every) {
     if (steps < 1 || threads < 1 || check_every < 1)
       throw SpecError("engine: steps, threads and check_every must be ≥ 1");
   }
 
-  py::list advance(const std::vector<std::shared_ptr<Law>> &laws, const py::list &specs,
-                   int end) {
+  py::list advance(const std::vector<std::shared_ptr<Law>> &laws, const py::list &specs, int end) {
     const size_t count = plants_.size();
     if (laws.size() != count || specs.size() != count)
       throw SpecError("engine: " + std::to_string(count) + " plants, " +
-                      std::to_string(laws.size()) + " laws and " +
-                      std::to_string(specs.size()) + " runs given; expected one of each per run");
+                      std::to_string(laws.size()) + " laws and " + std::to_string(specs.size()) +
+                      " runs given; expected one of each per run");
     const int begin = next_;
     if (end <= begin || end > steps_)
       throw SpecError("engine: a chunk must end after step " + std::to_string(begin) +
@@ -163,9 +167,9 @@ class Batch {
     for (size_t b = 0; b < count; ++b) {
       const py::dict spec = specs[b].cast<py::dict>();
       if (first)
-        runs_[b] = std::make_unique<Integration>(read_run(plants_[b], laws[b], spec, steps_,
-                                                          end - begin),
-                                                 t0_, dt_, steps_, check_every_);
+        runs_[b] =
+            std::make_unique<Integration>(read_run(plants_[b], laws[b], spec, steps_, end - begin),
+                                          t0_, dt_, steps_, check_every_);
       else if (runs_[b] && !runs_[b]->stopped())
         read_chunk(runs_[b]->run(), laws[b], spec, end - begin);
     }

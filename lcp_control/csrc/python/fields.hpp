@@ -36,10 +36,9 @@ T value(const pybind11::dict &spec, const char *where, const char *name) {
 // A float array of the given shape (a negative length: any length on that axis).
 RowArray array(const pybind11::dict &spec, const char *where, const char *name,
                const std::vector<pybind11::ssize_t> &shape);
-Vec vector(const pybind11::dict &spec, const char *where, const char *name,
-           pybind11::ssize_t size);
-Mat matrix(const pybind11::dict &spec, const char *where, const char *name,
-           pybind11::ssize_t rows, pybind11::ssize_t cols);
+Vec vector(const pybind11::dict &spec, const char *where, const char *name, pybind11::ssize_t size);
+Mat matrix(const pybind11::dict &spec, const char *where, const char *name, pybind11::ssize_t rows,
+           pybind11::ssize_t cols);
 
 // A buffer the engine reads or writes in place: the caller's own C-contiguous array of the
 // exact type and size, never a converted temporary.

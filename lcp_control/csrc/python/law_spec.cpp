@@ -22,17 +22,19 @@ LawShape read_shape(const py::dict &spec) {
   shape.nv = value<int>(spec, "law", "nv");
   shape.state_size = value<int>(spec, "law", "state_size");
   shape.rows = value<std::vector<int>>(spec, "law", "rows");
-  if (shape.feedback > 63) throw SpecError("engine: law['feedback'] has bits beyond the six signals");
+  if (shape.feedback > 63)
+    throw SpecError("engine: law['feedback'] has bits beyond the six signals");
   if (shape.nq < 1 || shape.nv < 1 || shape.state_size < 0)
-    throw SpecError("engine: law sizes nq = " + std::to_string(shape.nq) + ", nv = " +
-                    std::to_string(shape.nv) + ", state_size = " +
+    throw SpecError("engine: law sizes nq = " + std::to_string(shape.nq) +
+                    ", nv = " + std::to_string(shape.nv) + ", state_size = " +
                     std::to_string(shape.state_size) + ": expected nq, nv ≥ 1 and state_size ≥ 0");
   if (shape.rows.empty() || shape.rows.size() > 3)
     throw SpecError("engine: law['rows'] has " + std::to_string(shape.rows.size()) +
                     " task axes, expected 1 to 3");
   for (int r : shape.rows)
-    if (r < 0 || r > 2) throw SpecError("engine: law['rows'] holds " + std::to_string(r) +
-                                        ", expected task axes 0 (x), 1 (y), 2 (z)");
+    if (r < 0 || r > 2)
+      throw SpecError("engine: law['rows'] holds " + std::to_string(r) +
+                      ", expected task axes 0 (x), 1 (y), 2 (z)");
   return shape;
 }
 

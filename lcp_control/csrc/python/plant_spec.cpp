@@ -40,7 +40,8 @@ std::shared_ptr<Plant> read_plant(const py::dict &spec) {
   motors.inductance = vector(spec, "plant", "inductance", nv);
   motors.v_max = vector(spec, "plant", "v_max", nv);
   const DriveArrays drive = spec.contains("drive") && !spec["drive"].is_none()
-                                ? read_drive(spec["drive"].cast<py::dict>(), nv) : DriveArrays();
+                                ? read_drive(spec["drive"].cast<py::dict>(), nv)
+                                : DriveArrays();
   if (spec.contains("after") && !spec["after"].is_none()) {
     const BodyArrays after = read_body(spec["after"].cast<py::dict>(), "plant['after']");
     return std::make_shared<Plant>(body, motors, &after,

@@ -104,14 +104,15 @@ Writer copy_of(const Vec TaskSpaceWorkspace::*term) {
 Array output(const py::dict &result, const char *name, int n, int width) {
   if (!result.contains(name)) {
     std::string given;
-    for (const auto &item : result) given += (given.empty() ? "" : ", ") + py::str(item.first).cast<std::string>();
+    for (const auto &item : result)
+      given += (given.empty() ? "" : ", ") + py::str(item.first).cast<std::string>();
     throw SpecError(std::string("engine: the Python law's outputs have no '") + name +
                     "' (given: " + (given.empty() ? "none" : given) +
                     "; expected voltage, state_rate, bound, robust_voltage)");
   }
   const py::handle value = result[name];
-  Array a = py::isinstance<Array>(value) ? py::reinterpret_borrow<Array>(value)
-                                         : Array::ensure(value);
+  Array a =
+      py::isinstance<Array>(value) ? py::reinterpret_borrow<Array>(value) : Array::ensure(value);
   if (!a || a.size() != static_cast<py::ssize_t>(n) * width)
     throw SpecError(std::string("engine: the Python law returned ") + name + " with " +
                     (a ? std::to_string(a.size()) : std::string("no array of")) +
@@ -130,8 +131,12 @@ std::string seconds(double t) {
 
 PythonLaw::PythonLaw(LawShape shape, unsigned provided, std::unique_ptr<TaskSpaceLaw> terms,
                      py::object callback, bool batched, long tag)
-    : Law(std::move(shape)), provided_(provided), terms_(std::move(terms)),
-      callback_(std::move(callback)), batched_(batched), tag_(tag) {
+    : Law(std::move(shape)),
+      provided_(provided),
+      terms_(std::move(terms)),
+      callback_(std::move(callback)),
+      batched_(batched),
+      tag_(tag) {
   if (provided_ && !terms_) throw SpecError("engine: a Python law's inputs need its nominal model");
 }
 
@@ -165,9 +170,8 @@ std::unique_ptr<BatchWorkspace> PythonLaw::make_batch_workspace(int capacity) co
   for (const auto &[bit, size, member] : signals)
     if (sh.feedback & bit)
       add_input(*b, arrays, name_of(kSignalNames, bit), capacity, {size}, copy_of(member));
-  add_input(*b, arrays, "xd", capacity, {td}, [td](const LawCall &c, auto, double *row) {
-    std::copy(c.in->xd, c.in->xd + td, row);
-  });
+  add_input(*b, arrays, "xd", capacity, {td},
+            [td](const LawCall &c, auto, double *row) { std::copy(c.in->xd, c.in->xd + td, row); });
   add_input(*b, arrays, "xd_dot", capacity, {td}, [td](const LawCall &c, auto, double *row) {
     std::copy(c.in->xd_dot, c.in->xd_dot + td, row);
   });
@@ -177,7 +181,8 @@ std::unique_ptr<BatchWorkspace> PythonLaw::make_batch_workspace(int capacity) co
   });
   // the provided inputs, by their names (codes.hpp)
   const std::vector<std::tuple<unsigned, std::vector<py::ssize_t>, Writer>> provided{
-      {kJacobian, {td, nv},
+      {kJacobian,
+       {td, nv},
        [](const LawCall &, const TaskSpaceWorkspace *ws, double *row) {  // Ĵ row-major
          Eigen::Map<RowMajor>(row, ws->jac.rows(), ws->jac.cols()) = ws->jac;
        }},
@@ -185,7 +190,8 @@ std::unique_ptr<BatchWorkspace> PythonLaw::make_batch_workspace(int capacity) co
       {kMu, {nv}, copy_of(&TaskSpaceWorkspace::mu)},
       {kRateCommand, {nv}, copy_of(&TaskSpaceWorkspace::qdot_cmd)}};
   for (const auto &[bit, shape, write] : provided)
-    if (provided_ & bit) add_input(*b, arrays, name_of(kProvidedNames, bit), capacity, shape, write);
+    if (provided_ & bit)
+      add_input(*b, arrays, name_of(kProvidedNames, bit), capacity, shape, write);
   if (provided_) {
     b->near_singular = Flags(capacity);
     b->near_singular_data = b->near_singular.mutable_data();
@@ -225,9 +231,11 @@ void PythonLaw::evaluate_many(LawCall *const *calls, int n, BatchWorkspace &work
   for (int r = 0; r < n; ++r) {  // the inputs, without the GIL
     LawCall &call = *calls[r];
     if (call.in->tick_time != t)
-      throw std::runtime_error("engine: the runs of one lock-step call of a Python law are at "
-                               "different times: t = " + seconds(t) + " s in row 0, " +
-                               seconds(call.in->tick_time) + " s in row " + std::to_string(r));
+      throw std::runtime_error(
+          "engine: the runs of one lock-step call of a Python law are at "
+          "different times: t = " +
+          seconds(t) + " s in row 0, " + seconds(call.in->tick_time) + " s in row " +
+          std::to_string(r));
     PythonWorkspace &own = python_workspace(call);
     call.out = LawOutput();
     const TaskSpaceWorkspace *terms = nullptr;

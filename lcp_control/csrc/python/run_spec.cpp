@@ -13,12 +13,11 @@ namespace lcp {
 namespace {
 
 // A chunk's noise and recording rows of the sensing entry: one per sample of the chunk.
-void read_sensing_chunk(Sensing &sensing, const py::dict &run, int td, int nq, int nv,
-                        int chunk) {
+void read_sensing_chunk(Sensing &sensing, const py::dict &run, int td, int nq, int nv, int chunk) {
   if (!run.contains("sensing") || run["sensing"].is_none()) return;
   const py::dict s = run["sensing"].cast<py::dict>();
-  const py::ssize_t rows = sensing.sample_every ? chunk / sensing.sample_every + 1
-                                                : static_cast<py::ssize_t>(chunk) + 1;
+  const py::ssize_t rows =
+      sensing.sample_every ? chunk / sensing.sample_every + 1 : static_cast<py::ssize_t>(chunk) + 1;
   const py::list chains = entry(s, "sensing", "chains").cast<py::list>();
   if (chains.size() != 3)
     throw SpecError("engine: sensing['chains'] has " + std::to_string(chains.size()) +
@@ -28,11 +27,12 @@ void read_sensing_chunk(Sensing &sensing, const py::dict &run, int td, int nq, i
     const py::dict c = chains[k].cast<py::dict>();
     chain.noise = c["noise"].is_none() ? nullptr : buffer<double>(c, "noise", rows * chain.size);
   }
-  static const char *names[6] = {"measured_x", "measured_q", "measured_x_dot",
+  static const char *names[6] = {"measured_x",     "measured_q", "measured_x_dot",
                                  "measured_q_dot", "measured_i", "measured_di"};
   const int signal_sizes[6] = {td, nq, td, nv, nv, nv};
   if (value<bool>(s, "sensing", "record"))
-    for (int k = 0; k < 6; ++k) sensing.record[k] = buffer<double>(s, names[k], rows * signal_sizes[k]);
+    for (int k = 0; k < 6; ++k)
+      sensing.record[k] = buffer<double>(s, names[k], rows * signal_sizes[k]);
 }
 
 // The sensing of a run from its optional "sensing" entry (sensing.py: engine_spec); `rows`
@@ -53,7 +53,8 @@ void read_sensing(Sensing &sensing, const py::dict &run, int td, int nq, int nv,
   sensing.tau = value<double>(s, "sensing", "tau");
   sensing.sample_every = value<int>(s, "sensing", "sample_every");
   sensing.delay = value<int>(s, "sensing", "delay");
-  if (s.contains("motor_encoder")) sensing.motor_encoder = value<bool>(s, "sensing", "motor_encoder");
+  if (s.contains("motor_encoder"))
+    sensing.motor_encoder = value<bool>(s, "sensing", "motor_encoder");
   if (sensing.estimator < kIdeal || sensing.estimator > kDifference)
     throw SpecError("engine: sensing['estimator'] = " + std::to_string(sensing.estimator) +
                     ", expected one of lcp_control._engine.ESTIMATORS");
@@ -86,30 +87,30 @@ void read_sensing(Sensing &sensing, const py::dict &run, int td, int nq, int nv,
     chain.resolution = vector(c, chain_names[k], "resolution", n);
     chain.range = vector(c, chain_names[k], "range", n);
     chain.bandwidth = value<double>(c, chain_names[k], "bandwidth");
-    chain.exact = c["noise"].is_none() && chain.bias.isZero(0.0) &&
-                  chain.resolution.isZero(0.0) && std::isinf(chain.range.minCoeff());
+    chain.exact = c["noise"].is_none() && chain.bias.isZero(0.0) && chain.resolution.isZero(0.0) &&
+                  std::isinf(chain.range.minCoeff());
   }
   read_sensing_chunk(sensing, run, td, nq, nv, chunk);
 }
 
 }  // namespace
 
-void read_chunk(Run &run, const std::shared_ptr<const Law> &law, const py::dict &spec,
-                int chunk) {
+void read_chunk(Run &run, const std::shared_ptr<const Law> &law, const py::dict &spec, int chunk) {
   const Plant &plant = *run.plant;
   const int nq = plant.nq(), nv = plant.nv(), m = law->shape().state_size;
   const int td = law->shape().task_dim();
   const py::ssize_t ticks = 2 * static_cast<py::ssize_t>(chunk) + 1, n = chunk + 1;
   if (law->shape().nv != nv || law->shape().nq != nq)
-    throw SpecError("engine: the law has nq = " + std::to_string(law->shape().nq) + ", nv = " +
-                    std::to_string(law->shape().nv) + ", the plant nq = " + std::to_string(nq) +
-                    ", nv = " + std::to_string(nv));
+    throw SpecError("engine: the law has nq = " + std::to_string(law->shape().nq) +
+                    ", nv = " + std::to_string(law->shape().nv) +
+                    ", the plant nq = " + std::to_string(nq) + ", nv = " + std::to_string(nv));
   // the run's state layout and its loop's signals depend on the law's state and feedback
   if (run.law && (law->shape().state_size != run.law->shape().state_size ||
                   law->shape().feedback != run.law->shape().feedback ||
                   law->shape().rows != run.law->shape().rows))
-    throw SpecError("engine: a chunk's law differs in feedback, task axes or state size from "
-                    "the run's");
+    throw SpecError(
+        "engine: a chunk's law differs in feedback, task axes or state size from "
+        "the run's");
   if (law->covered_ticks() >= 0 && law->covered_ticks() < ticks)
     throw SpecError("engine: the law's xi table has " + std::to_string(law->covered_ticks()) +
                     " rows, expected one per stage tick (" + std::to_string(ticks) + ")");
