@@ -55,11 +55,13 @@ struct PythonBuffers : BatchWorkspace {
   py::object caller;
   int capacity = 0;
   ~PythonBuffers() override {
-    py::gil_scoped_acquire gil;  // the arrays and the caller are Python objects
+    // the arrays and the caller are Python objects: let go of them here, with the GIL, and
+    // leave the members empty (a default array_t would be a new array, freed without it)
+    py::gil_scoped_acquire gil;
     inputs.clear();
-    near_singular = Flags();
-    tags = Tags();
-    caller = py::object();
+    near_singular.release().dec_ref();
+    tags.release().dec_ref();
+    caller.release().dec_ref();
   }
 };
 
