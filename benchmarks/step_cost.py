@@ -11,8 +11,10 @@ Prints, in one process, medians of ``--repeat``:
 
    * *Python*: ``pin.computeFrameJacobian`` + ``pin.updateFramePlacement`` + ``pin.aba``
      called from Python, what a Python loop cannot avoid;
-   * *compiled*: the same three calls in C++, on the engine's own model and with the
-     engine's flags, what the engine itself cannot avoid: ``lcp_control/csrc/bench/floor.cpp``,
+   * *compiled*: the same calls in C++, on the engine's own model and with the engine's flags,
+     J and X read from ABA's first pass as the engine does (what the engine itself cannot
+     avoid; the ratios are to it), and, for comparison, from a kinematics pass of their own:
+     ``lcp_control/csrc/bench/floor.cpp``,
      a benchmark-only module this script builds on first use into ``build/floor/`` (it needs
      the build requirements: ``pip install pybind11 "setuptools>=77" cmeel-eigen
      libpinocchio``).
@@ -124,15 +126,17 @@ def floor_cost(robot: Robot, q_samples: np.ndarray, repeat: int) -> float:
     return statistics.median(times)
 
 
-def compiled_floor(floor, plant, q_samples: np.ndarray, repeat: int) -> float:
+def compiled_floor(floor, plant, q_samples: np.ndarray, repeat: int,
+                   one_pass: bool = True) -> float:
     """Median wall time [s] per step of the same calls made in C++ (the compiled floor), on
-    the model of ``plant`` (an :class:`~lcp_control.plant.ElectricPlant`)."""
+    the model of ``plant`` (an :class:`~lcp_control.plant.ElectricPlant`); J and X from ABA's
+    first pass (``one_pass``) or from a kinematics pass of their own."""
     rng = np.random.default_rng(0)
     nv = plant.nv
     qdot = rng.normal(scale=0.1, size=(len(q_samples), nv))
     tau = rng.normal(scale=0.1, size=(len(q_samples), nv))
     q = np.ascontiguousarray(q_samples)
-    return statistics.median(floor.floor_seconds(plant.spec, q, qdot, tau) / len(q)
+    return statistics.median(floor.floor_seconds(plant.spec, q, qdot, tau, one_pass) / len(q)
                              for _ in range(repeat))
 
 
@@ -153,10 +157,12 @@ def main() -> None:
     plant = build_run(setup, "nominal", robot=scara).plant
     floor = floor_cost(scara, result.q, args.repeat)
     compiled = compiled_floor(floor_seconds, plant, result.q, args.repeat)
+    two_pass = compiled_floor(floor_seconds, plant, result.q, args.repeat, one_pass=False)
     print("\n1.-2. SCARA, nominal, 11 Legendre terms, law at every stage")
     print(f"{'':56s}µs/run-step  × Python  × compiled")
     print(f"   floor: 4 × (J + X + ABA) from Python{'':19s}{floor * 1e6:7.2f}")
-    print(f"   floor: the same calls in C++ (csrc/bench/floor.cpp){'':4s}{compiled * 1e6:7.2f}")
+    print(f"   floor: the same in C++, J and X from ABA's first pass{'':3s}{compiled * 1e6:7.2f}")
+    print(f"   floor: the same in C++, J and X from a pass of their own {two_pass * 1e6:7.2f}")
     for threads in (1, 2):
         cost, _ = per_run_step(setup, scara, b, threads, args.repeat)
         print(f"   engine, B = {b}, {threads} thread{'s' if threads > 1 else ' '}"

@@ -18,9 +18,7 @@ Loop::Loop(Run &run, double t0, double dt)
       layout_(nv_, law_->shape().state_size, plant_.drive_state_size()),
       jac_(6, nv_),
       di_(Vec::Zero(nv_)),
-      qddot_(nv_),
       di_scratch_(nv_) {
-  drive_scratch_.resize(plant_.drive_state_size());
   const unsigned f = law_->shape().feedback;
   signals_.x = Vec::Constant(td_, kNaN);
   signals_.q = Vec::Constant(nq_, kNaN);
@@ -90,7 +88,7 @@ Vec Loop::initial_state(const Vec &q) {
 const LawInputs &Loop::stage_inputs(int tick, long row, double t, const Vec &q, const double *y,
                                     double *dy, bool record) {
   const unsigned f = law_->shape().feedback;
-  kinematics(q, need_jacobian_, need_tip_ || record);
+  mechanics(t, q, y, dy, need_jacobian_, need_tip_ || record);  // J, X from its ABA
   true_signals(q, y);
   sensor_rates(y, dy);
   measure(row, y);
@@ -114,7 +112,7 @@ const LawInputs &Loop::stage_inputs(int tick, long row, double t, const Vec &q, 
 void Loop::stage_rates(int tick, long row, double t, const Vec &q, const double *y, double *dy,
                        const double *volts, Vec3 *record_x) {
   const unsigned f = law_->shape().feedback;
-  plant_rates(tick, t, q, y, volts, dy);
+  circuit(tick, y, volts, dy);
   if ((f & kDI) && sensing_.estimator == kIdeal)
     di_ = Eigen::Map<const Vec>(layout_.at(dy, Segment::kCurrent), nv_);
   if (record_x) {
@@ -126,7 +124,8 @@ void Loop::stage_rates(int tick, long row, double t, const Vec &q, const double 
 void Loop::hold(int tick, double t, const Vec &q, const double *y, double *dy, const double *volts,
                 Vec3 *record_x) {
   const bool filters = has_filters();
-  kinematics(q, false, (filters && sensing_.chain[kMeasuredX].filter >= 0) || record_x != nullptr);
+  mechanics(t, q, y, dy, false,
+            (filters && sensing_.chain[kMeasuredX].filter >= 0) || record_x != nullptr);
   if (filters) {
     true_signals(q, y);
     sensor_rates(y, dy);
@@ -134,7 +133,7 @@ void Loop::hold(int tick, double t, const Vec &q, const double *y, double *dy, c
   const Span &law_state = layout_[Segment::kLawState];
   std::fill(dy + law_state.offset, dy + law_state.offset + law_state.size,
             0.0);  // P̂ changes at the samples only
-  plant_rates(tick, t, q, y, volts, dy);
+  circuit(tick, y, volts, dy);
   if (record_x) *record_x = x_;
 }
 
@@ -148,9 +147,8 @@ const LawInputs &Loop::sample_inputs(int tick, long row, double t, const Vec &q,
   if (sensing_.estimator == kIdeal) {
     ideal_rates(layout_.at(y, Segment::kQDot));
     if (f & kDI) {  // İ_a(t⁻): the plant's rate under the voltage held until now
-      plant_.rates(t, q, layout_.at(y, Segment::kQDot), layout_.at(y, Segment::kCurrent), held,
-                   phi(tick), plant_data_, qddot_.data(), di_scratch_.data(), drive_state(y),
-                   has_drive_state() ? drive_scratch_.data() : nullptr);
+      plant_.circuit(held, phi(tick), layout_.at(y, Segment::kQDot),
+                     layout_.at(y, Segment::kCurrent), di_scratch_.data(), drive_state(y));
       signals_.di = di_scratch_;
     }
   } else {
@@ -167,11 +165,15 @@ bool Loop::has_filters() const {
                      [](const Chain &c) { return c.filter >= 0; });
 }
 
-void Loop::plant_rates(int tick, double t, const Vec &q, const double *y, const double *volts,
-                       double *dy) {
-  plant_.rates(t, q, layout_.at(y, Segment::kQDot), layout_.at(y, Segment::kCurrent), volts,
-               phi(tick), plant_data_, layout_.at(dy, Segment::kQDot),
-               layout_.at(dy, Segment::kCurrent), drive_state(y), drive_rate(dy));
+void Loop::mechanics(double t, const Vec &q, const double *y, double *dy, bool jacobian, bool tip) {
+  plant_.mechanics(t, q, layout_.at(y, Segment::kQDot), layout_.at(y, Segment::kCurrent),
+                   plant_data_, layout_.at(dy, Segment::kQDot), drive_state(y), drive_rate(dy),
+                   jacobian ? &jac_ : nullptr, tip ? &x_ : nullptr);
+}
+
+void Loop::circuit(int tick, const double *y, const double *volts, double *dy) const {
+  plant_.circuit(volts, phi(tick), layout_.at(y, Segment::kQDot), layout_.at(y, Segment::kCurrent),
+                 layout_.at(dy, Segment::kCurrent), drive_state(y), drive_rate(dy));
 }
 
 const double *Loop::phi(int tick) const {

@@ -58,9 +58,10 @@ class Loop {
  private:
   bool has_filters() const;
   const double *phi(int tick) const;
-  // The plant's rates of q̇, I_a and the drive state into dy, under `volts`.
-  void plant_rates(int tick, double t, const Vec &q, const double *y, const double *volts,
-                   double *dy);
+  // The plant's mechanics at y into dy (q̈, the drive state's rates), with the tip's J and X
+  // into jac_ and x_ as asked; then its circuit under `volts` (İ_a, ∫ u·I_a's rate).
+  void mechanics(double t, const Vec &q, const double *y, double *dy, bool jacobian, bool tip);
+  void circuit(int tick, const double *y, const double *volts, double *dy) const;
   bool has_drive_state() const { return layout_[Segment::kDriveState].size > 0; }
   const double *drive_state(const double *y) const {
     return has_drive_state() ? layout_.at(y, Segment::kDriveState) : nullptr;
@@ -88,7 +89,7 @@ class Loop {
   StateLayout layout_;
   Mat6x jac_;
   Vec3 x_ = Vec3::Zero();
-  Vec di_, qddot_, di_scratch_, drive_scratch_;
+  Vec di_, di_scratch_;
   Signals signals_;
   LawInputs inputs_;
   // per measured signal (Measured): its true value, its measurement, its estimated rate

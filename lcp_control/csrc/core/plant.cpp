@@ -57,8 +57,15 @@ PlantData Plant::make_data() const {
 void Plant::rates(double t, const VecRef &q, const double *qdot, const double *current,
                   const double *volts, const double *phi, PlantData &data, double *qddot,
                   double *di, const double *drive_state, double *drive_rate) const {
+  mechanics(t, q, qdot, current, data, qddot, drive_state, drive_rate);
+  circuit(volts, phi, qdot, current, di, drive_state, drive_rate);
+}
+
+void Plant::mechanics(double t, const VecRef &q, const double *qdot, const double *current,
+                      PlantData &data, double *qddot, const double *drive_state, double *drive_rate,
+                      Mat6x *jac, Vec3 *tip) const {
   if (drive_.flexible()) {
-    flexible_rates(t, q, qdot, current, volts, phi, data, qddot, di, drive_state, drive_rate);
+    flexible_mechanics(t, q, qdot, current, data, qddot, drive_state, drive_rate, jac, tip);
     return;
   }
   const int n = nv();
@@ -76,20 +83,17 @@ void Plant::rates(double t, const VecRef &q, const double *qdot, const double *c
       if (bristle_rate) bristle_rate[k] = f.bristle_rate;
       if (e) e[kFrictionEnergy] += f.loss;
     }
-  body_at(t).forward_dynamics(q, v, data.tau, data_at(t, data), qddot);
-  for (int k = 0; k < n; ++k)  // eq. (4)
-    di[k] = voltage(k, volts, phi) * inv_l_[k] - (kr_over_l_[k] * v[k] + r_over_l_[k] * i[k]);
+  body_at(t).forward_dynamics(q, v, data.tau, data_at(t, data), qddot, jac, tip);
   if (!e) return;
   for (int k = 0; k < n; ++k) {  // the power terms of the energy balance [W]
-    e[kInputEnergy] += voltage(k, volts, phi) * i[k];
     e[kResistiveEnergy] += resistance_[k] * i[k] * i[k];
     e[kViscousEnergy] += damping_[k] * v[k] * v[k];
   }
 }
 
-void Plant::flexible_rates(double t, const VecRef &q, const double *qdot, const double *current,
-                           const double *volts, const double *phi, PlantData &data, double *qddot,
-                           double *di, const double *drive_state, double *drive_rate) const {
+void Plant::flexible_mechanics(double t, const VecRef &q, const double *qdot, const double *current,
+                               PlantData &data, double *qddot, const double *drive_state,
+                               double *drive_rate, Mat6x *jac, Vec3 *tip) const {
   const int n = nv();
   const DriveArrays &a = drive_.arrays();
   const int th = drive_.part(Drive::kTheta).offset, om = drive_.part(Drive::kThetaDot).offset;
@@ -116,16 +120,29 @@ void Plant::flexible_rates(double t, const VecRef &q, const double *qdot, const 
     omega_rate[k] =
         (k_r_[k] * i[k] - a.rotor_damping[k] * omega[k] - spring.torque - rotor_friction.torque) /
         a.rotor_inertia[k];  // rotor side
-    const double u = voltage(k, volts, phi);
-    di[k] = u * inv_l_[k] - (kr_over_l_[k] * omega[k] + r_over_l_[k] * i[k]);  // eq. (4), θ̇
     if (!e) continue;
-    e[kInputEnergy] += u * i[k];
     e[kResistiveEnergy] += resistance_[k] * i[k] * i[k];
     e[kViscousEnergy] += damping_[k] * v[k] * v[k] + a.rotor_damping[k] * omega[k] * omega[k] +
                          a.spring_damping[k] * spring.contact * twist_rate * twist_rate;
     e[kFrictionEnergy] += link_friction.loss + rotor_friction.loss;
   }
-  body_at(t).forward_dynamics(q, v, data.tau, data_at(t, data), qddot);
+  body_at(t).forward_dynamics(q, v, data.tau, data_at(t, data), qddot, jac, tip);
+}
+
+void Plant::circuit(const double *volts, const double *phi, const double *qdot,
+                    const double *current, double *di, const double *drive_state,
+                    double *drive_rate) const {
+  const int n = nv();
+  // the back-EMF's speed: θ̇ of a flexible drive, q̇ of the rigid gear
+  const double *speed =
+      drive_.flexible() ? drive_state + drive_.part(Drive::kThetaDot).offset : qdot;
+  double *e =
+      drive_.energy() && drive_rate ? drive_rate + drive_.part(Drive::kEnergy).offset : nullptr;
+  for (int k = 0; k < n; ++k) {  // eq. (4)
+    const double u = voltage(k, volts, phi);
+    di[k] = u * inv_l_[k] - (kr_over_l_[k] * speed[k] + r_over_l_[k] * current[k]);
+    if (e) e[kInputEnergy] += u * current[k];  // ∫ u·I_a's rate [W]
+  }
 }
 
 }  // namespace lcp

@@ -56,14 +56,26 @@ class Plant {
   // (q̈, İ_a) at time t for q̇ = qdot, I_a = current and a commanded voltage, saturated at
   // ±v_max; φ (or nullptr) is subtracted. `drive_state` and `drive_rate` are the drive's
   // states and their rates (drive_state_size() of them; nullptr when there are none).
+  // mechanics() and then circuit() of one state.
   void rates(double t, const VecRef &q, const double *qdot, const double *current,
              const double *volts, const double *phi, PlantData &data, double *qddot, double *di,
              const double *drive_state = nullptr, double *drive_rate = nullptr) const;
 
+  // Eq. (2) with the drive: q̈ and the drive state's rates but ∫ u·I_a's. None of it depends
+  // on the voltage, so the loop runs it before the law, and takes the tip's J and X (`jac`,
+  // `tip`; nullptr: not wanted) from its ABA (RigidBody::forward_dynamics).
+  void mechanics(double t, const VecRef &q, const double *qdot, const double *current,
+                 PlantData &data, double *qddot, const double *drive_state = nullptr,
+                 double *drive_rate = nullptr, Mat6x *jac = nullptr, Vec3 *tip = nullptr) const;
+  // Eq. (4): İ_a under the commanded voltage, and ∫ u·I_a's rate into `drive_rate` (after
+  // mechanics() of the same state wrote the other terms; nullptr: İ_a only).
+  void circuit(const double *volts, const double *phi, const double *qdot, const double *current,
+               double *di, const double *drive_state = nullptr, double *drive_rate = nullptr) const;
+
  private:
-  void flexible_rates(double t, const VecRef &q, const double *qdot, const double *current,
-                      const double *volts, const double *phi, PlantData &data, double *qddot,
-                      double *di, const double *drive_state, double *drive_rate) const;
+  void flexible_mechanics(double t, const VecRef &q, const double *qdot, const double *current,
+                          PlantData &data, double *qddot, const double *drive_state,
+                          double *drive_rate, Mat6x *jac, Vec3 *tip) const;
   // u_k = sat(v_k) − φ_k [V], the voltage across the armature circuit of eq. (4)
   double voltage(int k, const double *volts, const double *phi) const {
     double u = std::min(std::max(volts[k], -v_max_[k]), v_max_[k]);

@@ -55,9 +55,11 @@ class RigidBody {
   void jacobian(const VecRef &q, BodyData &data, Mat6x &jac) const;
   Vec3 tip_position(const VecRef &q, BodyData &data) const;
 
-  // dynamics.cpp — q̈ of (D + armature) q̈ + C q̇ + G = τ by Pinocchio's ABA.
+  // dynamics.cpp — q̈ of (D + armature) q̈ + C q̇ + G = τ by Pinocchio's ABA; with `jac` or
+  // `tip`, the tip's J and X at q as jacobian_and_tip() gives them, read from ABA's first pass
+  // (which places every joint) instead of a kinematics pass of their own.
   void forward_dynamics(const VecRef &q, const VecRef &v, const VecRef &tau, BodyData &data,
-                        double *qddot) const;
+                        double *qddot, Mat6x *jac = nullptr, Vec3 *tip = nullptr) const;
 
   // configuration.cpp — q ⊕ v on the joint manifold, and q1 ⊖ q0 (q̇ that takes q0 to q1 in
   // unit time); exact for joints with nq ≠ nv.
