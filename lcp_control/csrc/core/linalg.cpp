@@ -15,16 +15,37 @@ double smallest_singular_value(const Mat &jac) {
   return std::sqrt(std::max(eig.eigenvalues()[0], 0.0));
 }
 
+namespace {
+
+// |det J| and x = J⁻¹ w by the LU of a square J, with partial pivoting: of fixed size N (the
+// arithmetic of the dynamic-size LU, without its size bookkeeping), or of any size (N = -1).
+template <int N, typename LU>
+double lu_solve(const Mat &jac, const Vec &w, LU &lu, Vec &x) {
+  if constexpr (N > 0)
+    lu.compute(Eigen::Matrix<double, N, N>(jac));
+  else
+    lu.compute(jac);
+  double det = 1.0;
+  for (Eigen::Index k = 0; k < jac.rows(); ++k) det *= lu.matrixLU()(k, k);
+  det = std::abs(det);
+  if (det > 0.0) {
+    if constexpr (N > 0)
+      x = lu.solve(Eigen::Matrix<double, N, 1>(w));
+    else
+      x = lu.solve(w);
+  }
+  return det;
+}
+
+}  // namespace
+
 bool damped_solve(const Mat &jac, const Vec &w, double damping, double threshold,
                   Eigen::PartialPivLU<Mat> &lu, Vec &x) {
   const Eigen::Index n = jac.rows();
   if (n == jac.cols()) {
-    lu.compute(jac);
-    double det = 1.0;
-    for (Eigen::Index k = 0; k < n; ++k) det *= lu.matrixLU()(k, k);
-    det = std::abs(det);
+    Eigen::PartialPivLU<Eigen::Matrix3d> lu3;
+    const double det = n == 3 ? lu_solve<3>(jac, w, lu3, x) : lu_solve<-1>(jac, w, lu, x);
     if (det > 0.0) {
-      x = lu.solve(w);
       const double frobenius_sq = jac.squaredNorm();
       const double scale = n == 3 ? frobenius_sq : std::pow(frobenius_sq, 0.5 * (n - 1));
       if (det >= threshold * scale || smallest_singular_value(jac) >= threshold) return false;
