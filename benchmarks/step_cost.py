@@ -63,8 +63,10 @@ FLOOR_SOURCES = ("bench/floor.cpp", "core/rigid_body.cpp", "core/kinematics.cpp"
 def floor_module():
     """The benchmark-only module ``_floor`` (csrc/bench/floor.cpp), built with the engine's
     flags (setup.py's :func:`extension`) into build/floor/ unless it is newer than its sources."""
-    from pybind11.setup_helpers import build_ext
+    from pybind11.setup_helpers import ParallelCompile, build_ext
     from setuptools import Distribution
+
+    ParallelCompile("LCP_BUILD_JOBS", default=0).install()  # its units in parallel
 
     folder = ROOT / "build" / "floor"
     spec = importlib.util.spec_from_file_location("lcp_setup", ROOT / "setup.py")
