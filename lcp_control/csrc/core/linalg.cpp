@@ -40,28 +40,30 @@ double lu_solve(const Mat &jac, const Vec &w, LU &lu, Vec &x) {
 }  // namespace
 
 bool damped_solve(const Mat &jac, const Vec &w, double damping, double threshold,
-                  Eigen::PartialPivLU<Mat> &lu, Vec &x) {
+                  SolveWorkspace &ws, Vec &x) {
   const Eigen::Index n = jac.rows();
   if (n == jac.cols()) {
     Eigen::PartialPivLU<Eigen::Matrix3d> lu3;
-    const double det = n == 3 ? lu_solve<3>(jac, w, lu3, x) : lu_solve<-1>(jac, w, lu, x);
+    const double det = n == 3 ? lu_solve<3>(jac, w, lu3, x) : lu_solve<-1>(jac, w, ws.lu, x);
     if (det > 0.0) {
       const double frobenius_sq = jac.squaredNorm();
       const double scale = n == 3 ? frobenius_sq : std::pow(frobenius_sq, 0.5 * (n - 1));
       if (det >= threshold * scale || smallest_singular_value(jac) >= threshold) return false;
     }
   }
-  Mat gram = jac * jac.transpose();
+  ws.gram.noalias() = jac * jac.transpose();
   double smin;
   if (jac.rows() <= jac.cols()) {
-    Eigen::SelfAdjointEigenSolver<Mat> eig(gram, Eigen::EigenvaluesOnly);
-    smin = std::sqrt(std::max(eig.eigenvalues()[0], 0.0));
+    ws.eigen.compute(ws.gram, Eigen::EigenvaluesOnly);
+    smin = std::sqrt(std::max(ws.eigen.eigenvalues()[0], 0.0));
   } else {
     smin = smallest_singular_value(jac);
   }
   const double delta = std::max(damping, 1e-12);
-  gram.diagonal().array() += delta * delta;
-  x = jac.transpose() * gram.partialPivLu().solve(w);
+  ws.gram.diagonal().array() += delta * delta;
+  ws.gram_lu.compute(ws.gram);
+  ws.y = ws.gram_lu.solve(w);
+  x.noalias() = jac.transpose() * ws.y;
   return smin < threshold;
 }
 

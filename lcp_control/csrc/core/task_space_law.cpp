@@ -68,7 +68,7 @@ bool TaskSpaceLaw::terms(const LawInputs &in, TaskSpaceWorkspace &ws, bool mu) c
   for (int r = 0; r < td; ++r) ws.error[r] = in.xd[r] - s.x[r];  // X̃ = X_d − X
   ws.w.noalias() = p_.kp * ws.error;
   ws.w += Eigen::Map<const Vec>(in.xd_dot, td);
-  const bool near_singular = damped_solve(ws.jac, ws.w, p_.damping, p_.singular_threshold, ws.lu,
+  const bool near_singular = damped_solve(ws.jac, ws.w, p_.damping, p_.singular_threshold, ws.solve,
                                           ws.qdot_cmd);  // Ĵ⁻¹ (Ẋ_d + K_p X̃)
   if (redundant_) {  // null-space posture term (I − Ĵ⁺Ĵ) k₀ (q_rest ⊖ q)
     p_.nominal->difference(s.q, p_.posture, ws.pull);

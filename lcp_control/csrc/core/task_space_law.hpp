@@ -10,9 +10,8 @@
 
 #include <memory>
 
-#include <Eigen/LU>
-
 #include "law.hpp"
+#include "linalg.hpp"
 #include "rigid_body.hpp"
 
 namespace lcp {
@@ -34,7 +33,7 @@ struct TaskSpaceWorkspace : LawWorkspace {
   Mat jac;  // Ĵ, task_dim × nv
   Mat6x jac6;
   Vec error, w, qdot_cmd, mu, pull;
-  Eigen::PartialPivLU<Mat> lu;
+  SolveWorkspace solve;
 };
 
 class TaskSpaceLaw : public Law {

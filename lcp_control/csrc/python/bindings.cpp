@@ -280,9 +280,9 @@ PYBIND11_MODULE(_engine, m) {
           throw SpecError("damped_solve: w has " + std::to_string(w.size()) +
                           " entries, expected one per row of the Jacobian (" +
                           std::to_string(jac.rows()) + ")");
-        Eigen::PartialPivLU<Mat> lu;
+        SolveWorkspace workspace;
         Vec x(jac.cols());
-        const bool near_singular = damped_solve(jac, w, damping, threshold, lu, x);
+        const bool near_singular = damped_solve(jac, w, damping, threshold, workspace, x);
         return py::make_tuple(x, near_singular);
       },
       py::arg("jacobian"), py::arg("w"), py::arg("damping"), py::arg("singular_threshold"),
