@@ -53,7 +53,11 @@ bool damped_solve(const Mat &jac, const Vec &w, double damping, double threshold
   }
   ws.gram.noalias() = jac * jac.transpose();
   double smin;
-  if (jac.rows() <= jac.cols()) {
+  if (jac.rows() == 3 && jac.cols() >= 3) {  // three task axes: the closed form of a 3 × 3
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
+    eigen.computeDirect(Eigen::Matrix3d(ws.gram), Eigen::EigenvaluesOnly);
+    smin = std::sqrt(std::max(eigen.eigenvalues()[0], 0.0));
+  } else if (jac.rows() <= jac.cols()) {
     ws.eigen.compute(ws.gram, Eigen::EigenvaluesOnly);
     smin = std::sqrt(std::max(ws.eigen.eigenvalues()[0], 0.0));
   } else {
