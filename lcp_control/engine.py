@@ -8,7 +8,7 @@ one; :class:`~lcp_control.simulator.Simulator` is that case.
 Integrator: classical 4th-order Runge–Kutta with a fixed step ``dt`` on the joint state
 (q, q̇, I_a) together with the controller's own state (P̂ for the Legendre law) and the drive's
 states (θ, θ̇ of a flexible gear, LuGre's bristles z, the energy terms; :mod:`lcp_control.drive`,
-``SimulationResult.plant_state``). By default the controller is a continuous-time law,
+``SimulationResult.drive_state``). By default the controller is a continuous-time law,
 evaluated at every RK4 stage, at t, t + dt/2 (twice) and t + dt, on the exact signals of the
 stage's state; configurations advance with
 ``pinocchio::integrate`` (exact on the joint manifold, so joints with nq ≠ nv are handled). İ_a,
@@ -149,7 +149,7 @@ class ClosedLoop:
         sensing: Measurement chains and rate estimator (None: exact signals, plant rates).
         sampling: Digital control (None: the continuous-time law at every RK4 stage).
         law_state0: The law's state at t₀ (None: its ``initial_state()``).
-        drive_state0: The drive's states at t₀, as ``plant_state`` records them (None: the
+        drive_state0: The drive's states at t₀, as ``drive_state`` records them (None: the
             plant's ``initial_drive_state``, the spring and bristles relaxed).
         settled: The initial state is one a loop reached itself (a settled start,
             :func:`lcp_control.run.settled_start`): q0 is not refused for lying outside the
@@ -309,7 +309,7 @@ class _RunRecord:
             "voltage_command": np.empty((rows, nv)), "x": np.empty((rows, 3)),
             "xd": np.empty((rows, 3)), "xd_dot": np.empty((rows, 3)), "bound": np.empty(rows),
             "robust_voltage": np.empty(rows), "near_singular": np.zeros(rows, dtype=bool),
-            "plant_state": np.empty((rows, ne)),
+            "drive_state": np.empty((rows, ne)),
         }
         self.n_kept = 0
         times = t0 + dt * np.array([0.0, steps])
@@ -343,7 +343,7 @@ class _RunRecord:
             "coefficients": np.empty((n, m)), "voltage_command": np.empty((n, nv)),
             "x": np.empty((n, 3)), "bound": np.empty(n), "robust_voltage": np.empty(n),
             "near_singular": np.zeros(n, dtype=bool),
-            "plant_state": np.empty((n, plant.extra_size)),
+            "drive_state": np.empty((n, plant.drive_state_size)),
         }
         self.sensing = sensing_model.engine_spec(
             loop.sensing, loop.sampling, robot, tuple(loop.controller.feedback), dt,
@@ -411,7 +411,7 @@ class _RunRecord:
             record_every=self.every, law_state_kind=loop.controller.state, robot=robot.name,
             dof_names=tuple(robot.dof_names), prismatic=robot.prismatic.copy(),
             law_sha256=source_sha256(type(loop.controller)),
-            plant_state_columns=tuple(loop.plant.drive_state_columns()),
+            drive_state_columns=tuple(loop.plant.drive_state_columns()),
             totals={"metrics": self.metrics.summary(),
                     "span_s": self.metrics.t_last - self.metrics.t_first
                     if self.metrics.samples else 0.0},
@@ -433,7 +433,7 @@ def memory_estimate(loop: ClosedLoop, steps: int, record_every: int = 1,
     robot, nv = loop.plant.robot, loop.plant.nv
     chunk = steps if chunk is None else min(chunk, steps)
     m = loop.controller.state_size
-    per_sample = loop.plant.nq + 3 * nv + m + 3 + 3 + 0.125 + loop.plant.extra_size
+    per_sample = loop.plant.nq + 3 * nv + m + 3 + 3 + 0.125 + loop.plant.drive_state_size
     per_kept = per_sample + 6 + 1
     per_tick = 6 + 2 * robot.task_dim + 2 + nv + m
     if loop.sensing is not None or loop.sampling is not None:

@@ -96,8 +96,8 @@ class SimulationResult:
 
     What the run was: ``robot`` (its name), ``dof_names`` (one per degree of freedom, the
     columns of q̇, I_a and the voltages), ``prismatic`` (per degree of freedom, True for a
-    prismatic joint: its q is in m), ``plant_state_columns`` ((name, unit) of each column of
-    ``plant_state``), ``law_sha256`` (the SHA-256 of the source of the module defining the
+    prismatic joint: its q is in m), ``drive_state_columns`` ((name, unit) of each column of
+    ``drive_state``), ``law_sha256`` (the SHA-256 of the source of the module defining the
     controller's class, None without one) and ``provenance``, a mapping the caller fills
     (an experiment's text, a study's key, …) and that :meth:`save` keeps as JSON.
     """
@@ -126,8 +126,8 @@ class SimulationResult:
     #: The drive's states (N, n_e), in this order: θ [rad] then θ̇ [rad/s] of a flexible drive
     #: (nv columns each), the LuGre bristles' deflections z [rad at the joint, m on a prismatic
     #: joint] (nv columns), then the energy terms [J] (lcp_control.drive.ENERGY_TERMS) when
-    #: integrated; (N, 0) without any.
-    plant_state: np.ndarray | None = None
+    #: integrated; (N, 0) without any. Columns by name: ``drive_state_columns``.
+    drive_state: np.ndarray | None = None
     sensing: dict | None = None
     record_every: int = 1
     totals: dict | None = None
@@ -136,7 +136,7 @@ class SimulationResult:
     robot: str = ""
     dof_names: tuple[str, ...] = ()
     prismatic: np.ndarray | None = None
-    plant_state_columns: tuple[tuple[str, str], ...] = ()
+    drive_state_columns: tuple[tuple[str, str], ...] = ()
     law_sha256: str | None = None
     provenance: dict = field(default_factory=dict)
     voltage: np.ndarray = field(init=False)
@@ -267,7 +267,7 @@ class SimulationResult:
             "bound": "V", "robust_voltage": "V", "near_singular": "1 (true where σ_min(Ĵ) "
             "is below the threshold)", "x": "m", "xd": "m", "xd_dot": "m/s", "v_max": "V",
             "task_axes": "1 (index: 0 = x, 1 = y, 2 = z)", "t_sample": "s",
-            "plant_state": [unit for _, unit in self.plant_state_columns] or "1",
+            "drive_state": [unit for _, unit in self.drive_state_columns] or "1",
             "prismatic": "1 (true for a prismatic joint)",
             **{f"measured/{k}": v for k, v in MEASURED_UNITS.items()},
         }
@@ -298,7 +298,7 @@ class SimulationResult:
                 "feedback": list(self.feedback), "diverged": self.diverged,
                 "sensing": self.sensing, "totals": self.totals,
                 "dof_names": list(self.dof_names),
-                "plant_state_columns": [list(c) for c in self.plant_state_columns],
+                "drive_state_columns": [list(c) for c in self.drive_state_columns],
                 "law_state_kind": dataclasses.asdict(self.law_state_kind),
             })
         return result_file.write(path, content)
@@ -311,7 +311,7 @@ class SimulationResult:
         ``xd[x] [m]``, ``xd_dot[x] [m/s]`` (all three world axes), ``error [m]`` (‖X̃‖ over the
         controlled axes), the law's state (``coefficients[k] [V]`` for the Legendre law, by
         the name and unit it declares), ``bound [V]``, ``robust_voltage [V]``,
-        ``near_singular [1]`` and the drive's states (``plant_state_columns``). The signals
+        ``near_singular [1]`` and the drive's states (``drive_state_columns``). The signals
         a law measured lie on their own times (``t_sample``) and are not among them.
 
         Needs pandas: ``pip install "lcp-control[tables]"``.
@@ -344,22 +344,22 @@ class SimulationResult:
         columns["bound [V]"] = self.bound
         columns["robust_voltage [V]"] = self.robust_voltage
         columns["near_singular [1]"] = self.near_singular
-        if self.plant_state is not None:
-            state_names = [n for n, _ in self.plant_state_columns]
-            if len(state_names) != self.plant_state.shape[1]:
-                state_names = [str(k) for k in range(self.plant_state.shape[1])]
+        if self.drive_state is not None:
+            state_names = [n for n, _ in self.drive_state_columns]
+            if len(state_names) != self.drive_state.shape[1]:
+                state_names = [str(k) for k in range(self.drive_state.shape[1])]
                 state_units = ["1"] * len(state_names)
             else:
-                state_units = [u for _, u in self.plant_state_columns]
+                state_units = [u for _, u in self.drive_state_columns]
             for k, (name, unit) in enumerate(zip(state_names, state_units, strict=True)):
-                columns[f"plant_state[{name}] [{unit}]"] = self.plant_state[:, k]
+                columns[f"drive_state[{name}] [{unit}]"] = self.drive_state[:, k]
         return pd.DataFrame(columns, index=pd.Index(self.t, name="t [s]"))
 
 
 #: The arrays every result has, and those that may be None.
 _ARRAYS = ("t", "q", "q_dot", "current", "voltage_command", "law_state", "bound",
            "robust_voltage", "near_singular", "x", "xd", "xd_dot", "v_max", "task_axes")
-_OPTIONAL_ARRAYS = ("t_sample", "plant_state", "prismatic")
+_OPTIONAL_ARRAYS = ("t_sample", "drive_state", "prismatic")
 _DESCRIPTIONS = {
     "t": "time of each recorded step", "q": "joint configuration", "q_dot": "joint velocity",
     "current": "armature current I_a", "voltage_command": "motor voltage the law asked for",
@@ -370,7 +370,7 @@ _DESCRIPTIONS = {
     "x": "tip position X, world frame", "xd": "desired tip position X_d, world frame",
     "xd_dot": "desired tip velocity, world frame", "v_max": "voltage limit per motor",
     "task_axes": "controlled world axes", "t_sample": "the controller's sample times",
-    "plant_state": "the drive's states (columns: plant_state_columns)",
+    "drive_state": "the drive's states (columns: drive_state_columns)",
     "prismatic": "per degree of freedom, a prismatic joint",
 }
 
@@ -408,7 +408,7 @@ def load_result(path: str | os.PathLike[str]) -> SimulationResult:
             law_sha256=law["source_sha256"], diverged=docs["diverged"],
             measured=arrays["measured"], sensing=docs["sensing"], totals=docs["totals"],
             dof_names=tuple(docs["dof_names"]),
-            plant_state_columns=tuple(tuple(c) for c in docs["plant_state_columns"]),
+            drive_state_columns=tuple(tuple(c) for c in docs["drive_state_columns"]),
             provenance=docs["provenance"],
             law_state_kind=LawState(**docs["law_state_kind"]))
     except KeyError as missing:

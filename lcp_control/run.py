@@ -131,7 +131,7 @@ def settled_start(run: Run, plant: ElectricPlant | None = None) -> dict:
     if settling.diverged:
         raise SimulationDivergedError(f"the hold start of {run.name!r} did not settle: "
                                       f"{settling.diverged}", settling)
-    drive = np.array(settling.plant_state[-1], dtype=float)
+    drive = np.array(settling.drive_state[-1], dtype=float)
     if plant.drive.energy:
         drive[-len(ENERGY_TERMS):] = 0.0
     error = np.linalg.norm((settling.xd[-1] - settling.x[-1])[list(run.robot.task_axes)])

@@ -109,7 +109,7 @@ def test_a_saved_run_loads_bit_for_bit(case, runs, tmp_path):
     if case in ("sensing", "digital"):
         assert loaded.measured and loaded.t_sample.size
     if case == "drive":
-        assert [n for n, _ in loaded.plant_state_columns][-4:] == list(lc.drive.ENERGY_TERMS)
+        assert [n for n, _ in loaded.drive_state_columns][-4:] == list(lc.drive.ENERGY_TERMS)
         assert_identical(run.plant.energy_balance(result), run.plant.energy_balance(loaded))
     if case == "decimated":
         assert loaded.record_every == 7 and len(loaded.t) == 1000 // 7 + 1  # 2 s of 2 ms
@@ -215,13 +215,13 @@ def test_to_dataframe_names_each_column_with_its_unit(runs):
     np.testing.assert_array_equal(frame["voltage[shoulder] [V]"], result.voltage[:, 0])
     np.testing.assert_array_equal(frame["xd_dot[y] [m/s]"], result.xd_dot[:, 1])
     np.testing.assert_array_equal(frame["error [m]"], result.error)
-    np.testing.assert_array_equal(frame["plant_state[input_J] [J]"], result.plant_state[:, -4])
-    np.testing.assert_array_equal(frame["plant_state[theta[quill]] [rad]"],
-                                  result.plant_state[:, 2])
+    np.testing.assert_array_equal(frame["drive_state[input_J] [J]"], result.drive_state[:, -4])
+    np.testing.assert_array_equal(frame["drive_state[theta[quill]] [rad]"],
+                                  result.drive_state[:, 2])
     assert all(column.endswith("]") and " [" in column for column in frame.columns)
     width = sum(a.shape[1] for a in (result.q, result.q_dot, result.current, result.voltage,
                                      result.voltage_command, result.x, result.xd,
-                                     result.xd_dot, result.coefficients, result.plant_state))
+                                     result.xd_dot, result.coefficients, result.drive_state))
     assert frame.shape == (len(result.t), width + 4)  # error, bound, ‖u_r‖, near_singular
 
 
