@@ -38,8 +38,8 @@ class Steady(lc.OneRunLaw):
 
 @pytest.fixture(scope="module")
 def loop():
-    run = scenarios.build_run(scenarios.Setup(duration=DT * STEPS, energy_balance=True),
-                              "nominal", check_path=False)
+    run = scenarios.build_run(scenarios.Experiment().replace(
+        {"sim.duration": DT * STEPS, "plant.drive.energy": True}), check_path=False)
     return ClosedLoop(run.plant, Steady(), run.trajectory, run.q0)
 
 
