@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -408,10 +407,6 @@ def json_schema() -> dict:
     """The JSON Schema of an experiment file (draft 2020-12), each field with its type,
     default, unit (``x-unit``) and documentation."""
     return typed.schema(Experiment, title="lcp-control experiment")
-
-
-def json_schema_text() -> str:
-    return json.dumps(json_schema(), indent=2, ensure_ascii=False) + "\n"
 
 
 def field_type(dotted: str) -> Any:

@@ -124,12 +124,6 @@ def law_parameters(point: dict[str, float | int]) -> dict[str, float | int]:
     return {law_parameter(k): v for k, v in point.items() if law_parameter(k) is not None}
 
 
-def sweepable_fields() -> dict[str, type]:
-    """Dotted fields that hold a number → its type; ``law.terms`` is a study's own
-    dimension (its sizes, ``--sizes``), not a sweep."""
-    return numeric_fields()
-
-
 def _value(label: str, field: str, text: str, kind: type) -> float | int:
     value = parse_number(label, text)
     if kind is int:
@@ -158,7 +152,7 @@ def parse_values(field: str, spec: str, option: str | None = None) -> tuple[floa
                                  f"law (a Python identifier)")
         fields = {field: law_parameter_kind(law_parameter(field))}
     else:
-        fields = sweepable_fields()
+        fields = numeric_fields()
         if field not in fields:
             field_type(field)  # an unknown field: "did you mean", or where it moved
             raise ParameterError(f"{label}: {field} holds no number; numeric fields: "

@@ -249,8 +249,7 @@ def unknown_key(cls: type, key: str, path: str, where: Where) -> ParameterError:
     """The error of a key ``cls`` has no field for: where it moved, or what it may have
     meant."""
     full = f"{path}.{key}" if path else key
-    moved = where.renamed.get(full) or where.renamed.get(key) if not path else \
-        where.renamed.get(full)
+    moved = where.renamed.get(full)
     names = [f.name for f in fields_of(cls)]
     if moved:
         return ParameterError(f"{where.at(full)}: this field is now {moved!r}")
