@@ -16,7 +16,7 @@ import statistics
 import time
 
 from lcp_control import Experiment, load_robot
-from lcp_control.scenarios import build_run, record
+from lcp_control.experiment.scenarios import build_run, record
 
 
 def main() -> None:

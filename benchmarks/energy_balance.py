@@ -1,5 +1,5 @@
 """The energy balance of whole closed-loop runs, with the drive's friction and flexibility on
-and off (lcp_control.drive; tests/test_drive.py asserts it closes to 1e-6).
+and off (lcp_control.model.drive; tests/test_drive.py asserts it closes to 1e-6).
 
     python benchmarks/energy_balance.py
 
@@ -20,7 +20,7 @@ import warnings
 import numpy as np
 
 from lcp_control import Experiment, load_robot
-from lcp_control.scenarios import arm_experiment, build_run
+from lcp_control.experiment.scenarios import arm_experiment, build_run
 
 #: The dotted fields of the drive (motor side).
 FR, GEAR = "plant.drive.friction.", "plant.drive.flexibility."

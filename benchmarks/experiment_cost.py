@@ -18,7 +18,7 @@ import time
 from pathlib import Path
 
 import lcp_control as lc
-from lcp_control.stages import build_run
+from lcp_control.experiment.stages import build_run
 
 
 def timed(function, repeat: int) -> tuple[float, float]:

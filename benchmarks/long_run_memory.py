@@ -24,8 +24,8 @@ import time
 import numpy as np
 
 from lcp_control import Experiment, ParameterError
-from lcp_control.engine import CHUNK_STEPS, memory_estimate
-from lcp_control.scenarios import build_run
+from lcp_control.experiment.scenarios import build_run
+from lcp_control.sim.engine import CHUNK_STEPS, memory_estimate
 
 ARRAYS = ("t", "q", "q_dot", "current", "voltage_command", "law_state", "bound",
           "robust_voltage", "near_singular", "x", "xd", "xd_dot")

@@ -2,7 +2,7 @@
 
     python benchmarks/monte_carlo.py [--runs 1000] [--jobs 2] [--batch 64] [--repeat 1]
 
-Runs ``python -m lcp_control.bench --monte-carlo N --vary mass=20% R=10% k_b=5% payload=0:1
+Runs ``python -m lcp_control.cli.bench --monte-carlo N --vary mass=20% R=10% k_b=5% payload=0:1
 --scenarios nominal --jobs J --force`` (10 s SCARA runs, the Legendre law with 11 terms) into a
 temporary folder and prints the wall time of the command (interpreter start, planning, worker
 start-up, the runs and the results files), of the study itself (``study_wall_s``), the time per
@@ -31,7 +31,7 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "mc"
-        command = [sys.executable, "-m", "lcp_control.bench", "--monte-carlo", str(args.runs),
+        command = [sys.executable, "-m", "lcp_control.cli.bench", "--monte-carlo", str(args.runs),
                    "--vary", *SPREADS, "--scenarios", "nominal", "--jobs", str(args.jobs),
                    "--batch", str(args.batch), "--force", "--out", str(out)]
         timing = time_command(command, out, args.repeat)

@@ -22,9 +22,9 @@ import numpy as np
 from step_cost import compiled_floor, floor_module
 
 from lcp_control import Experiment, load_robot
-from lcp_control.arms import arm_experiment
-from lcp_control.engine import ClosedLoop, simulate_batch
-from lcp_control.scenarios import build_run
+from lcp_control.experiment.arms import arm_experiment
+from lcp_control.experiment.scenarios import build_run
+from lcp_control.sim.engine import ClosedLoop, simulate_batch
 
 
 def main() -> None:

@@ -6,10 +6,10 @@ The law is eq. (9) with u_r = 0, v = K̂_r Ĵ⁻¹(Ẋ_d + K_p X̃), on the SCAR
 (the "no-robust" scenario, dt = 2 ms, the law at every RK4 stage). Prints, in one process,
 medians of ``--repeat`` of the wall time per run and RK4 step:
 
-1. batched: the law as a :class:`~lcp_control.controllers.PythonLaw` on the provided input
+1. batched: the law as a :class:`~lcp_control.control.PythonLaw` on the provided input
    ``rate_command`` (one NumPy product per stage for the whole batch), B = ``--batch`` runs on
    one thread, against the compiled law at the same B (target ≤ 2×);
-2. one run: the law as a :class:`~lcp_control.controllers.OneRunLaw` on the same provided
+2. one run: the law as a :class:`~lcp_control.control.OneRunLaw` on the same provided
    input, a single run, against the compiled law's single run (target ≤ 3×); and the heavier
    form that computes its own Ĵ with Pinocchio and solves with NumPy (feedback X and q only);
 3. shared threads: half of a batch on the Python law, half compiled, on 1 and 2 threads (the
@@ -28,8 +28,8 @@ import time
 import numpy as np
 
 import lcp_control as lc
-from lcp_control.engine import ClosedLoop, simulate_batch
-from lcp_control.scenarios import build_run
+from lcp_control.experiment.scenarios import build_run
+from lcp_control.sim.engine import ClosedLoop, simulate_batch
 
 
 class NumpyNoRobust(lc.PythonLaw):
@@ -39,7 +39,7 @@ class NumpyNoRobust(lc.PythonLaw):
     provided = ("rate_command",)
     label = "u_r = 0 (batched NumPy)"
 
-    def voltages(self, t, inputs, state):
+    def batch_voltage(self, t, inputs, state):
         return self.nominal.k_r * inputs.rate_command
 
 

@@ -30,7 +30,7 @@ def main() -> int:
     parser.add_argument("--jobs", type=int, default=2)
     args = parser.parse_args()
     out = Path(args.out) if args.out else Path(tempfile.mkdtemp(prefix="score-time-"))
-    command = [sys.executable, "-m", "lcp_control.bench", "score", "--jobs", str(args.jobs),
+    command = [sys.executable, "-m", "lcp_control.cli.bench", "score", "--jobs", str(args.jobs),
                "--out", str(out)]
     for law in LAWS:
         command += ["--law", law]

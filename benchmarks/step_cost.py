@@ -23,9 +23,9 @@ Prints, in one process, medians of ``--repeat``:
    threads, and for a single run; ratios to the Python floor and to the compiled floor
    (targets at B = 64: ≤ 1.5 and ≤ 1.2).
 3. A single 10 s SCARA run: the integration loop, and build + simulate (target ≤ 0.25 s).
-4. UR5 and Panda (example-robot-data, :func:`~lcp_control.scenarios.arm_experiment`): per run-step
-   at the same batch size, against their own floors.
-5. The drive (:mod:`lcp_control.drive`): SCARA, nominal, B = ``--batch``, 1 thread, at
+4. UR5 and Panda (example-robot-data, :func:`~lcp_control.experiment.scenarios.arm_experiment`):
+per run-step at the same batch size, against their own floors.
+5. The drive (:mod:`lcp_control.model.drive`): SCARA, nominal, B = ``--batch``, 1 thread, at
    dt = 0.125 ms (stable for every drive below), per run-step with friction (realistic,
    examples/actuator_study.py; tanh and LuGre), a flexible gear, and a flexible gear with
    friction and backlash (tanh and LuGre), each against the rigid, frictionless run (targets:
@@ -50,9 +50,9 @@ import numpy as np
 import pinocchio as pin
 
 from lcp_control import Experiment, load_robot
-from lcp_control.engine import ClosedLoop, simulate_batch
-from lcp_control.robot import Robot
-from lcp_control.scenarios import arm_experiment, build_run
+from lcp_control.experiment.scenarios import arm_experiment, build_run
+from lcp_control.model.robot import Robot
+from lcp_control.sim.engine import ClosedLoop, simulate_batch
 
 ROOT = Path(__file__).resolve().parent.parent
 #: The floor module's own unit and the engine units it calls (Pinocchio's, and model reading).
@@ -132,7 +132,7 @@ def floor_cost(robot: Robot, q_samples: np.ndarray, repeat: int) -> float:
 def compiled_floor(floor, plant, q_samples: np.ndarray, repeat: int,
                    one_pass: bool = True) -> float:
     """Median wall time [s] per step of the same calls made in C++ (the compiled floor), on
-    the model of ``plant`` (an :class:`~lcp_control.plant.ElectricPlant`); J and X from ABA's
+    the model of ``plant`` (an :class:`~lcp_control.model.plant.ElectricPlant`); J and X from ABA's
     first pass (``one_pass``) or from a kinematics pass of their own."""
     rng = np.random.default_rng(0)
     nv = plant.nv

@@ -2,7 +2,7 @@
 
     python benchmarks/study.py [--jobs 1 2] [--repeat 3]
 
-Runs ``python -m lcp_control.bench --jobs N --force`` into a temporary folder ``--repeat``
+Runs ``python -m lcp_control.cli.bench --jobs N --force`` into a temporary folder ``--repeat``
 times per N and prints the median wall time of the command (interpreter start, robot loading,
 worker start-up and results files included) and of the study itself (``study_wall_s`` of
 ``results.json``); target ≤ 3 s for the command. Then the last study's table, as
@@ -19,7 +19,7 @@ from pathlib import Path
 
 from timing import time_command
 
-from lcp_control import report
+from lcp_control.study import report
 
 
 def main() -> None:
@@ -33,7 +33,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for jobs in args.jobs:
             out = Path(tmp) / f"jobs{jobs}"
-            command = [sys.executable, "-m", "lcp_control.bench", "--jobs", str(jobs),
+            command = [sys.executable, "-m", "lcp_control.cli.bench", "--jobs", str(jobs),
                        "--force", "--out", str(out)]
             timing = time_command(command, out, args.repeat)
             doc, walls = timing.document, timing.commands

@@ -3,7 +3,7 @@ of 10 s of the SCARA (the maps of examples/stability_maps.py at T = 10 s).
 
     python benchmarks/sweep_map.py [--jobs 2] [--repeat 1]
 
-Runs ``python -m lcp_control.bench --sizes 11 --scenarios nominal uncertain --sweep
+Runs ``python -m lcp_control.cli.bench --sizes 11 --scenarios nominal uncertain --sweep
 law.gamma=1e3:1e6:log:13 law.lam=1e-6:1e-2:log:9 --jobs J --force`` into a temporary folder
 and prints the wall time of the command (interpreter start, planning, workers, runs, files and
 the heat maps) and of the study itself. Target with ``--jobs 2``: ≤ 90 s. Timings only: nothing
@@ -29,7 +29,7 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "map"
-        command = [sys.executable, "-m", "lcp_control.bench", "--sizes", "11", "--scenarios",
+        command = [sys.executable, "-m", "lcp_control.cli.bench", "--sizes", "11", "--scenarios",
                    "nominal", "uncertain", "--sweep", *SWEEP, "--jobs", str(args.jobs),
                    "--force", "--out", str(out)]
         timing = time_command(command, out, args.repeat)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 import lcp_control as lc
-from lcp_control.controllers import FEEDBACK_SIGNALS
+from lcp_control.control import FEEDBACK_SIGNALS
 
 
 class _Logged:
@@ -27,7 +27,7 @@ class _Logged:
         return getattr(self._inputs, name)
 
 
-def signals_read(controller: lc.Controller, inputs, state=None) -> set[str]:
+def signals_read(controller: lc.Law, inputs, state=None) -> set[str]:
     """The feedback signals one ``controller.voltage(inputs, state)`` call reads."""
     read: set[str] = set()
     state = np.asarray(controller.initial_state()) if state is None else state
@@ -42,7 +42,7 @@ class Reading(lc.OneRunLaw):
     ``inputs.t`` is one of them and a compiled inner law reads its tabulated row there.
     """
 
-    def __init__(self, inner: lc.Controller) -> None:
+    def __init__(self, inner: lc.Law) -> None:
         self.inner = inner  # first: __getattr__ below reads it
         super().__init__()
         self.feedback = tuple(inner.feedback)

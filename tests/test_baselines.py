@@ -1,4 +1,4 @@
-"""The literature's baselines (lcp_control/baselines.py) against independent computations:
+"""The literature's baselines (lcp_control/control/baselines.py) against independent computations:
 Pinocchio's CRBA and nonlinear effects for the computed torque, the closed form of the PI
 current loop, the fixed bound's formula on both sides of its boundary layer, the Fourier law's
 adaptation by hand, and each law tracking the SCARA circle on the exact model."""
@@ -16,9 +16,9 @@ from scipy.integrate import solve_ivp
 from unit_keys import missing_units  # tests/unit_keys.py
 
 import lcp_control as lc
-from lcp_control import scenarios
-from lcp_control.baselines import ComputedTorqueLaw, FixedBoundLaw, FunctionApproximationLaw
-from lcp_control.controllers import BatchInputs
+from lcp_control.control import BatchInputs
+from lcp_control.control.baselines import ComputedTorqueLaw, FixedBoundLaw, FunctionApproximationLaw
+from lcp_control.experiment import scenarios
 
 NO_ROBUST = lc.Experiment().with_scenario("no-robust")
 KP = NO_ROBUST.law.kp  # K_p [1/s]
@@ -63,7 +63,7 @@ def test_computed_torque_voltages_follow_the_cascade_by_hand(nominal):
     model, rng = nominal.robot.model, np.random.default_rng(5)
     q = np.array([pin.randomConfiguration(model) for _ in range(2)])
     q_dot, rate, current, state = (rng.normal(size=(2, model.nv)) for _ in range(4))
-    out = law.voltages(0.0, inputs(law, q=q, q_dot=q_dot, rate_command=rate, i=current), state)
+    out = law.batch_voltage(0.0, inputs(law, q=q, q_dot=q_dot, rate_command=rate, i=current), state)
     for b in range(2):
         accel = 80.0 * (rate[b] - q_dot[b])
         tau = law.torque(q[b], q_dot[b], accel)
@@ -93,7 +93,7 @@ def test_pi_current_loop_reaches_its_reference_in_closed_form(nominal, resistanc
 
     def rates(t, y):
         current, zeta = y[: model.nv], y[model.nv:]
-        out = law.voltages(t, inputs(law, q=q[None], q_dot=zero, rate_command=rate,
+        out = law.batch_voltage(t, inputs(law, q=q[None], q_dot=zero, rate_command=rate,
                                      i=current[None]), zeta[None])
         return np.concatenate([(out.voltage[0] - r_true * current) / inductance,
                                out.state_rate[0]])
@@ -124,7 +124,7 @@ def test_fixed_bound_is_rho_times_the_vector_saturation_of_mu(nominal):
     mixed = np.array([0.8e-5, 0.8e-5, 0.0])
     mu = np.array([inside, outside, mixed])
     rate = np.random.default_rng(1).normal(size=(3, 3))
-    out = law.voltages(0.0, inputs(law, mu=mu, rate_command=rate), np.zeros((3, 0)))
+    out = law.batch_voltage(0.0, inputs(law, mu=mu, rate_command=rate), np.zeros((3, 0)))
     expected = np.array([2.0 * inside / 1e-5, 2.0 * direction,
                          2.0 * mixed / np.linalg.norm(mixed)])
     np.testing.assert_allclose(out.voltage - nominal.k_r * rate, expected, rtol=1e-12)
@@ -143,7 +143,7 @@ def test_fourier_weights_adapt_as_gamma_z_mu_and_compensate(nominal):
     np.testing.assert_allclose(law.basis(t), z, rtol=1e-14)
     rng = np.random.default_rng(2)
     state, mu, rate = rng.normal(size=(2, 15)), rng.normal(size=(2, 3)), rng.normal(size=(2, 3))
-    out = law.voltages(t, inputs(law, mu=mu, rate_command=rate), state)
+    out = law.batch_voltage(t, inputs(law, mu=mu, rate_command=rate), state)
     for b in range(2):
         weights = state[b].reshape(5, 3)  # Ŵ: row k, term k of every joint
         by_hand = np.array([[123.0 * z[k] * mu[b, j] for j in range(3)] for k in range(5)])

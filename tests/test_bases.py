@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from numpy.polynomial import chebyshev, legendre
 
 import lcp_control as lc
-from lcp_control.bases import make_basis
+from lcp_control.control.bases import make_basis
 
 WINDOW = (0.0, 10.0)
 

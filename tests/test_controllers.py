@@ -10,8 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import lcp_control as lc
-from lcp_control import scenarios
-from lcp_control.controllers import FEEDBACK_SIGNALS, Inputs
+from lcp_control.control import FEEDBACK_SIGNALS, Inputs
+from lcp_control.experiment import scenarios
 
 
 def reads(ctrl, state, p_hat=None) -> set[str]:
@@ -19,7 +19,7 @@ def reads(ctrl, state, p_hat=None) -> set[str]:
     (all others given their value) and the law's voltage and state rate checked for NaN."""
     p_hat = np.empty(0) if p_hat is None else p_hat
     ctrl.prepare(np.array([state["t"]]))
-    law = ctrl.law(lc.ElectricPlant(ctrl.nominal.robot, ctrl.nominal.motors))
+    law = ctrl.compiled(lc.ElectricPlant(ctrl.nominal.robot, ctrl.nominal.motors))
     nv = ctrl.nominal.robot.nv
     values = {"x": state["x"], "q": state["q"], "x_dot": state.get("x_dot", np.zeros(3)),
               "q_dot": np.zeros(nv), "i": state.get("i", np.zeros(nv)),
@@ -55,7 +55,7 @@ def test_legendre_law_matches_hand_computation(scara, scara_motors, state):
     nominal = lc.NominalModel(scara, scara_motors, jacobian_scale=0.5, k_r_scale=0.25)
     basis = lc.LegendreBasis(11, (0.0, 10.0))
     kp = np.diag([20.0, 25.0, 30.0])
-    ctrl = lc.LegendreRobustController(nominal, basis, kp, gamma=1000.0, lam=1e-4, beta=0.3)
+    ctrl = lc.LegendreRobustLaw(nominal, basis, kp, gamma=1000.0, lam=1e-4, beta=0.3)
     p_hat = np.linspace(0.1, 0.6, 11)
     out = ctrl.voltage(_inputs(ctrl.feedback, **state), p_hat)
     v, rate = out.voltage, out.state_rate
@@ -82,7 +82,7 @@ def test_legendre_law_matches_hand_computation(scara, scara_motors, state):
 
 def test_conventional_bound_matches_eq8(scara, scara_motors, state):
     nominal = lc.NominalModel(scara, scara_motors, jacobian_scale=0.5, k_r_scale=0.25)
-    ctrl = lc.ConventionalRobustController(nominal, scara_motors, 20.0, disturbance_bound=0.2)
+    ctrl = lc.ConventionalRobustLaw(nominal, scara_motors, 20.0, disturbance_bound=0.2)
     i, di = np.array([0.1, -0.2, 0.05]), np.array([3.0, 1.0, -2.0])
     jac = scara.task_jacobian(state["q"])
     x_dot = jac @ np.array([0.1, -0.2, 0.01])
@@ -98,7 +98,7 @@ def test_conventional_bound_matches_eq8(scara, scara_motors, state):
         "x", "q", "x_dot", "i", "di"}
     # With the spectral norm (the induced 2-norm, the largest singular value), by hand too; it
     # is smaller than Frobenius unless the mismatch has rank one.
-    tight = lc.ConventionalRobustController(nominal, scara_motors, 20.0, disturbance_bound=0.2,
+    tight = lc.ConventionalRobustLaw(nominal, scara_motors, 20.0, disturbance_bound=0.2,
                                             matrix_norm="spectral")
     spectral = tight.voltage(inputs, np.empty(0)).bound
     assert spectral == pytest.approx(
@@ -106,12 +106,12 @@ def test_conventional_bound_matches_eq8(scara, scara_motors, state):
         * np.linalg.norm(x_dot), rel=1e-10)
     assert spectral < out.bound
     with pytest.raises(lc.ParameterError, match=r"matrix_norm='max': expected one of"):
-        lc.ConventionalRobustController(nominal, scara_motors, matrix_norm="max")
+        lc.ConventionalRobustLaw(nominal, scara_motors, matrix_norm="max")
 
 
 def test_no_robust_law_is_eq9_without_ur(scara, scara_motors, state):
     nominal = lc.NominalModel(scara, scara_motors)
-    ctrl = lc.TaskSpaceController(nominal, 20.0)
+    ctrl = lc.TaskSpaceLaw(nominal, 20.0)
     out = ctrl.voltage(_inputs(ctrl.feedback, **state), np.empty(0))
     v = out.voltage
     assert out.state_rate.shape == (0,)
@@ -144,7 +144,7 @@ def test_simulator_gives_only_declared_feedback(scara_plant, scara, scara_motors
             return np.zeros(3)
 
     traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
-    lc.Simulator(scara_plant, Probe(), traj).run(0.01, 1e-3, np.array([0.1, 1.0, 0.1]))
+    lc.Simulator(scara_plant, Probe(), traj).simulate(0.01, 1e-3, np.array([0.1, 1.0, 0.1]))
     assert seen["x refused"]
 
 
@@ -157,7 +157,7 @@ def test_simulator_gives_only_declared_feedback(scara_plant, scara, scara_motors
 )
 def test_legendre_output_is_finite_for_finite_inputs(scara, scara_motors, q, err, p, t):
     nominal = lc.NominalModel(scara, scara_motors)
-    ctrl = lc.LegendreRobustController(nominal, lc.LegendreBasis(11, (0, 10)), 20.0, beta=1.0)
+    ctrl = lc.LegendreRobustLaw(nominal, lc.LegendreBasis(11, (0, 10)), 20.0, beta=1.0)
     q = np.array(q)
     x = scara.tip_position(q)
     inputs = _inputs(ctrl.feedback, q=q, x=x, xd=x + np.array(err), xd_dot=np.zeros(3), t=t)
@@ -182,7 +182,7 @@ def test_legendre_output_is_finite_for_finite_inputs(scara, scara_motors, q, err
 def test_bad_controller_parameters(scara, scara_motors, kwargs, message):
     nominal = lc.NominalModel(scara, scara_motors)
     with pytest.raises(lc.ParameterError, match=message):
-        lc.LegendreRobustController(nominal, lc.LegendreBasis(11, (0, 10)), **kwargs)
+        lc.LegendreRobustLaw(nominal, lc.LegendreBasis(11, (0, 10)), **kwargs)
 
 
 def test_near_singular_jacobian_is_damped_and_flagged(scara, scara_motors):
@@ -207,7 +207,7 @@ def test_simulator_sensors_match_independent_kinematics(scara_plant, scara):
             return np.array([3.0, -2.0, 1.0])
 
     traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
-    lc.Simulator(scara_plant, Probe(), traj).run(0.05, 1e-3, np.array([0.1, 1.0, 0.1]))
+    lc.Simulator(scara_plant, Probe(), traj).simulate(0.05, 1e-3, np.array([0.1, 1.0, 0.1]))
     assert len(checks) > 100
     for q, qd, x, x_dot in checks[::17]:
         np.testing.assert_allclose(x, scara.tip_position(q), atol=1e-12)
@@ -221,13 +221,13 @@ def test_conventional_bound_bounds_the_lumped_uncertainty(jacobian_scale, k_r_sc
 
     F = v − K̂_b r̂⁻¹ Ĵ⁻¹ Ẋ is recomputed from the recorded voltage and joint state alone.
     """
-    from lcp_control import scenarios
+    from lcp_control.experiment import scenarios
 
     run = scenarios.build_run(lc.Experiment().replace({"sim.duration": 2.0}))
     robot, motors = run.robot, run.plant.motors
     nominal = lc.NominalModel(robot, motors, jacobian_scale=jacobian_scale, k_r_scale=k_r_scale)
-    ctrl = lc.ConventionalRobustController(nominal, motors, 20.0)
-    res = lc.Simulator(run.plant, ctrl, run.trajectory).run(2.0, 2e-3, run.q0)
+    ctrl = lc.ConventionalRobustLaw(nominal, motors, 20.0)
+    res = lc.Simulator(run.plant, ctrl, run.trajectory).simulate(2.0, 2e-3, run.q0)
     lumped = np.array([
         np.linalg.norm(res.voltage[k] - nominal.k_r * np.linalg.solve(
             nominal.jacobian(res.q[k]), robot.task_jacobian(res.q[k]) @ res.q_dot[k]))
@@ -257,10 +257,10 @@ def _controllers(scara, scara_motors):
         return lc.NominalModel(scara, scara_motors, jacobian_scale=0.5, k_r_scale=0.25)
 
     return [
-        lc.TaskSpaceController(nominal(), 20.0),
-        lc.ConventionalRobustController(nominal(), scara_motors, 20.0, true_robot=scara,
+        lc.TaskSpaceLaw(nominal(), 20.0),
+        lc.ConventionalRobustLaw(nominal(), scara_motors, 20.0, true_robot=scara,
                                         disturbance_bound=0.2, beta=0.3),
-        lc.LegendreRobustController(nominal(), lc.LegendreBasis(5, (0.0, 10.0)), 20.0,
+        lc.LegendreRobustLaw(nominal(), lc.LegendreBasis(5, (0.0, 10.0)), 20.0,
                                     gamma=1e3, beta=0.3),
     ]
 
@@ -324,7 +324,7 @@ def test_off_grid_voltages_reuse_one_compiled_law(scara, scara_motors, state, bu
         for t in (0.2, 3.7, 8.1):
             _same(_call(ctrl, state, t), _fresh(ctrl, state, t, at=t))
             _same(_call(ctrl, state, t), _fresh(ctrl, state, t, at=t))
-        per_time = isinstance(ctrl, lc.LegendreRobustController)
+        per_time = isinstance(ctrl, lc.LegendreRobustLaw)
         assert len(builds) == (3 if per_time else 0) + 3 * 2  # + the laws _fresh built
 
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import lcp_control as lc
-from lcp_control import scenarios
+from lcp_control.experiment import scenarios
 
 EXAMPLE = Path(__file__).parent.parent / "examples" / "custom_law.py"
 SHORT = lc.Experiment().replace({"sim.duration": 1.0})

@@ -8,7 +8,8 @@ import pytest
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 import lcp_control as lc
-from lcp_control import montecarlo, plotting
+from lcp_control.present import plots as plotting
+from lcp_control.study import montecarlo
 
 SHORT = lc.Experiment().replace({"sim.duration": 1.0})
 

@@ -1,11 +1,14 @@
 """The package's import graph: no cycle, and no module imports a layer above its own.
 
-Every ``import`` and ``from ... import`` of every module of ``lcp_control`` counts, including
-the ones inside functions (lazy imports are still dependencies). Data flows one way:
+A module's layer is its folder under ``lcp_control/``; the folders, lowest first:
 
-    foundation → physics → control → simulation → presentation → composition → studies
+    core → model → paths → control → sim → present → experiment → study → scorecard → cli
 
-A new module must be given a layer here, so the table stays the package's map.
+A module may import modules of its own folder and of the folders below it, never above. The
+compiled engine ``lcp_control._engine`` sits under every folder; the package's own
+``__init__`` (the public face) and ``_moved`` (the old paths, kept for one release) sit above
+them all. Every ``import`` and ``from ... import`` counts, including the ones inside functions
+(lazy imports are still dependencies).
 """
 
 from __future__ import annotations
@@ -19,24 +22,11 @@ import lcp_control
 
 PACKAGE = Path(lcp_control.__file__).parent
 
-LAYERS: dict[str, tuple[str, ...]] = {
-    "foundation": ("exceptions", "metrics", "_engine", "linalg", "model_spec", "trajectories",
-                   "import_paths", "paths", "result", "result_file", "files", "time_grid",
-                   "bases", "bases.*", "urdf", "urdf.*", "robots", "study.sizes", "units",
-                   "text_numbers", "typed", "toml_text", "changes_text"),
-    "physics": ("robot", "validation", "motors", "loading", "variations", "sensing",
-                "disturbances", "drive", "plant", "feasibility", "placement"),
-    "control": ("controllers", "controllers.*", "baselines", "law_registry", "scenario_grid"),
-    "simulation": ("engine", "simulator"),
-    "presentation": ("plotting", "viewer"),
-    "composition": ("experiment", "run", "stages", "arms", "scenarios", "sweeps", "montecarlo"),
-    "studies": ("study", "study.design", "study.plan", "study.execution", "study.folder",
-                "study.results", "study.ensemble", "study.workers", "study.oneliners",
-                "study.replot",
-                "study.figures", "study.run", "maps", "report", "bench", "scorecard",
-                "scorecard.*"),
-}
-ORDER = list(LAYERS)
+#: The folders of the package, lowest first.
+ORDER = ["core", "model", "paths", "control", "sim", "present", "experiment", "study",
+         "scorecard", "cli"]
+#: Top-level modules outside the folders: below them all, or above them all.
+BELOW, ABOVE = ("_engine",), ("_moved", "robots")
 
 
 def _modules() -> dict[str, Path]:
@@ -53,11 +43,20 @@ MODULES = _modules()
 
 
 def _layer(name: str) -> str:
-    for layer, members in LAYERS.items():
-        for member in members:
-            if name == member or (member.endswith(".*") and name.startswith(member[:-1])):
-                return layer
-    raise AssertionError(f"module lcp_control.{name} has no layer in tests/test_layers.py")
+    """The folder of ``lcp_control.<name>`` (its first component), or where it sits outside."""
+    top = name.split(".")[0]
+    if top in ORDER or top in BELOW or top in ABOVE:
+        return top
+    raise AssertionError(f"module lcp_control.{name} is in no layer folder: move it into one of "
+                         f"{ORDER} (tests/test_layers.py)")
+
+
+def _rank(layer: str) -> int:
+    if layer in BELOW:
+        return -1
+    if layer in ABOVE:
+        return len(ORDER)
+    return ORDER.index(layer)
 
 
 def _known(target: str) -> bool:
@@ -103,15 +102,15 @@ def test_every_module_has_a_layer():
 
 def test_the_graph_sees_lazy_and_relative_imports():
     """The parser finds what it must: a function-level import and ``from . import _engine``."""
-    assert "plotting" in GRAPH["montecarlo"]  # figure() imports it inside the function
-    assert "_engine" in GRAPH["linalg"]
-    assert "controllers.controller" in GRAPH["engine"]
+    assert "present.plots" in GRAPH["study.montecarlo"]  # figure() imports it inside the function
+    assert "_engine" in GRAPH["core.linalg"]
+    assert "control.law" in GRAPH["sim.engine"]
 
 
 @pytest.mark.parametrize("name", sorted(MODULES))
 def test_no_module_imports_a_higher_layer(name):
-    mine = ORDER.index(_layer(name))
-    upward = sorted(d for d in GRAPH[name] if ORDER.index(_layer(d)) > mine)
+    mine = _rank(_layer(name))
+    upward = sorted(d for d in GRAPH[name] if _rank(_layer(d)) > mine)
     assert not upward, (f"lcp_control.{name} ({_layer(name)}) imports higher layers: "
                         f"{[(d, _layer(d)) for d in upward]}")
 
@@ -155,13 +154,26 @@ def test_no_import_cycle():
 
 def test_the_cycle_check_finds_a_planted_cycle(monkeypatch):
     """A graph with a → b → a fails the check (so the check above can fail)."""
-    monkeypatch.setitem(GRAPH, "engine", GRAPH["engine"] | {"simulator"})
+    monkeypatch.setitem(GRAPH, "sim.engine", GRAPH["sim.engine"] | {"sim.simulator"})
     with pytest.raises(AssertionError, match="import cycles"):
         test_no_import_cycle()
 
 
 def test_the_layer_check_finds_a_planted_upward_import(monkeypatch):
-    """robot (physics) importing study.plan (studies) fails the check."""
-    monkeypatch.setitem(GRAPH, "robot", GRAPH["robot"] | {"study.plan"})
+    """model.robot importing study.plan fails the check."""
+    monkeypatch.setitem(GRAPH, "model.robot", GRAPH["model.robot"] | {"study.plan"})
     with pytest.raises(AssertionError, match="imports higher layers"):
-        test_no_module_imports_a_higher_layer("robot")
+        test_no_module_imports_a_higher_layer("model.robot")
+
+
+def test_a_module_outside_the_folders_is_refused():
+    """A new flat module, lcp_control/helpers.py, has no layer."""
+    with pytest.raises(AssertionError, match="in no layer folder"):
+        _layer("helpers")
+
+
+def test_the_folders_are_the_package():
+    """Every folder of lcp_control/ with Python in it is a layer (or the C++ sources)."""
+    folders = {p.name for p in PACKAGE.iterdir() if p.is_dir() and any(p.rglob("*.py"))}
+    assert folders <= set(ORDER), folders - set(ORDER)
+    assert set(ORDER) <= folders

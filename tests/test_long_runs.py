@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 import lcp_control as lc
-from lcp_control import scenarios
-from lcp_control.engine import CHUNK_STEPS, ClosedLoop, memory_estimate, simulate_batch
+from lcp_control.experiment import scenarios
+from lcp_control.sim.engine import CHUNK_STEPS, ClosedLoop, memory_estimate, simulate_batch
 
 ARRAYS = ("t", "q", "q_dot", "current", "voltage_command", "law_state", "bound",
           "robust_voltage", "near_singular", "x", "xd", "xd_dot")

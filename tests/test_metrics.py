@@ -1,11 +1,11 @@
-"""The run metrics (lcp_control.metrics) against closed forms, and streamed in chunks."""
+"""The run metrics (lcp_control.sim.metrics) against closed forms, and streamed in chunks."""
 
 import math
 
 import numpy as np
 import pytest
 
-from lcp_control.metrics import RunMetrics
+from lcp_control.sim.metrics import RunMetrics
 
 
 def _metrics(t, error, command, v_max, *, chunks=1, settled_from=None, bound=None):

@@ -10,7 +10,7 @@ from conftest import random_configuration
 from scipy.integrate import simpson
 
 import lcp_control as lc
-from lcp_control.controllers import OneRunLaw
+from lcp_control.control import OneRunLaw
 
 
 def test_derivative_satisfies_paper_equations(scara_plant, scara_motors, rng):
@@ -58,7 +58,7 @@ def test_open_loop_power_balance(scara, scara_plant, scara_motors):
     volts = np.array([6.0, -4.0, 2.0])
     hold = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)  # ignored by the controller
     q0 = np.array([0.0, 1.2, 0.1])
-    res = lc.Simulator(plant, ConstantVoltage(volts), hold).run(0.3, 1e-4, q0)
+    res = lc.Simulator(plant, ConstantVoltage(volts), hold).simulate(0.3, 1e-4, q0)
     t, i, qd = res.t, res.current, res.q_dot
     supplied = simpson(np.sum(res.voltage * i, axis=1), x=t)
     dissipated = simpson(np.sum(m.resistance * i**2 + plant.damping * qd**2, axis=1), x=t)

@@ -49,8 +49,8 @@ def test_a_notebook_goes_from_an_arm_to_a_monte_carlo_and_a_plot(tmp_path):
     costs = {row["law.gamma"]: row["C_f_mm"] for row in swept.rows}
     assert set(costs) == {1e3, 1e5} and costs[1e3] != costs[1e5]
     # 6. plot the loaded run and a comparison
-    figure = lc.plotting.plot_overview(loaded)
+    figure = lc.present.plots.plot_overview(loaded)
     assert len(figure.axes) == 4
-    compare = lc.plotting.plot_compare({"saved": loaded, "again": result})
+    compare = lc.present.plots.plot_compare({"saved": loaded, "again": result})
     labels = [line.get_label() for line in compare.axes[0].get_lines()]
     assert labels[0].startswith("saved") and labels[1].startswith("again")

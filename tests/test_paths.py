@@ -10,20 +10,14 @@ import math
 import numpy as np
 import pytest
 
-from lcp_control.exceptions import ParameterError
-from lcp_control.paths import (
-    MAX_PATH_FILE_BYTES,
-    CsvPath,
-    FunctionPath,
-    PathFileError,
-    format_path,
-    parse_path,
-)
-from lcp_control.trajectories import Circle, FigureEight, Waypoints
+from lcp_control.core.exceptions import ParameterError
+from lcp_control.paths import CsvPath, FunctionPath, PathFileError, format_path, parse_path
+from lcp_control.paths.csv_path import MAX_PATH_FILE_BYTES
+from lcp_control.paths.curves import Circle, FigureEight, Waypoints
 
 PICK_AND_PLACE = np.array([[0.50, 0.10, 0.30], [0.40, 0.30, 0.30], [0.40, 0.30, 0.25],
                            [0.55, 0.05, 0.35], [0.50, 0.10, 0.30]])
-#: The circle of the experiment's path fields (lcp_control.experiment.PathSpec defaults).
+#: The circle of the experiment's path fields (lcp_control.experiment.definition.PathSpec defaults).
 PAPER_CIRCLE = {"center": (0.45, 0.15, 0.37), "radius": 0.10, "period": 5.0, "plane": "xy",
                 "ramp": 0.5}
 
@@ -471,7 +465,7 @@ def test_the_engine_runs_a_pick_and_place_on_the_scara():
     import dataclasses
 
     from lcp_control import Experiment
-    from lcp_control.scenarios import build_run
+    from lcp_control.experiment.scenarios import build_run
 
     run = build_run(Experiment().replace({"sim.duration": 2.0}))
     start = run.trajectory.sample(0.0)[0][0]

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 import lcp_control as lc
-from lcp_control.engine import ClosedLoop, simulate_batch, simulate_one
-from lcp_control.scenarios import build_run
-from lcp_control.time_grid import tick_times
+from lcp_control.core.time_grid import tick_times
+from lcp_control.experiment.scenarios import build_run
+from lcp_control.sim.engine import ClosedLoop, simulate_batch, simulate_one
 
 EXPERIMENT = lc.Experiment().replace({"sim.duration": 0.5})
 DURATION, DT = EXPERIMENT.sim.duration, EXPERIMENT.sim.dt
@@ -32,7 +32,7 @@ class RateCommandLaw(lc.PythonLaw):
         super().__init__(nominal, kp)
         self.calls: list[tuple[float, int]] = []
 
-    def voltages(self, t, inputs, state):
+    def batch_voltage(self, t, inputs, state):
         self.calls.append((t, inputs.rate_command.shape[0]))
         return self.nominal.k_r * inputs.rate_command
 
@@ -55,7 +55,7 @@ class JacobianErrorLaw(lc.PythonLaw):
     provided = ("jacobian", "error")
     label = "u_r = 0 on jacobian, error"
 
-    def voltages(self, t, inputs, state):
+    def batch_voltage(self, t, inputs, state):
         w = inputs.xd_dot + inputs.error @ self.kp.T  # (B, task_dim)
         return self.nominal.k_r * np.linalg.solve(inputs.jacobian, w[..., None])[..., 0]
 
@@ -70,9 +70,9 @@ class MuLaw(RateCommandLaw):
         super().__init__(nominal, kp)
         self.mu: list[np.ndarray] = []
 
-    def voltages(self, t, inputs, state):
+    def batch_voltage(self, t, inputs, state):
         self.mu.append(inputs.mu.copy())
-        return super().voltages(t, inputs, state)
+        return super().batch_voltage(t, inputs, state)
 
 
 def _run(scenario="no-robust", experiment=EXPERIMENT):
@@ -192,8 +192,8 @@ class _BreaksOffCentre(RateCommandLaw):
 
     label = "breaks below z = 0.365"
 
-    def voltages(self, t, inputs, state):
-        volts = super().voltages(t, inputs, state)
+    def batch_voltage(self, t, inputs, state):
+        volts = super().batch_voltage(t, inputs, state)
         if t >= 0.1005:
             volts = np.where((inputs.xd[:, 2] < 0.365)[:, None], np.nan, volts)
         return volts
@@ -241,9 +241,9 @@ def test_the_law_sees_one_time_for_all_rows_and_it_is_its_ticks_time():
     seen: list[tuple[float, float, np.ndarray]] = []
 
     class Seeing(RateCommandLaw):
-        def voltages(self, t, inputs, state):
+        def batch_voltage(self, t, inputs, state):
             seen.append((t, inputs.t, inputs.xd.copy()))
-            return super().voltages(t, inputs, state)
+            return super().batch_voltage(t, inputs, state)
 
     law = Seeing(run.controller.nominal, run.controller.kp)
     duration, steps = 0.02, 10
@@ -267,14 +267,14 @@ def test_a_law_reading_an_undeclared_input_is_refused_by_name():
     run = _run()
 
     class ReadsCurrent(RateCommandLaw):
-        def voltages(self, t, inputs, state):
+        def batch_voltage(self, t, inputs, state):
             inputs.i  # noqa: B018
-            return super().voltages(t, inputs, state)
+            return super().batch_voltage(t, inputs, state)
 
     class ReadsMu(RateCommandLaw):
-        def voltages(self, t, inputs, state):
+        def batch_voltage(self, t, inputs, state):
             inputs.mu  # noqa: B018
-            return super().voltages(t, inputs, state)
+            return super().batch_voltage(t, inputs, state)
 
     law = ReadsCurrent(run.controller.nominal)
     with pytest.raises(lc.FeedbackError, match=r"the controller reads 'i' but declares only "
@@ -293,8 +293,8 @@ def test_wrong_output_shapes_name_the_law_the_output_and_both_shapes():
     class ShortVoltages(RateCommandLaw):
         label = "short voltages"
 
-        def voltages(self, t, inputs, state):
-            return super().voltages(t, inputs, state)[:, :2]
+        def batch_voltage(self, t, inputs, state):
+            return super().batch_voltage(t, inputs, state)[:, :2]
 
     class LongRate(RateCommandLaw):
         label = "long rate"
@@ -303,8 +303,8 @@ def test_wrong_output_shapes_name_the_law_the_output_and_both_shapes():
         def state_size(self):
             return 2
 
-        def voltages(self, t, inputs, state):
-            volts = super().voltages(t, inputs, state)
+        def batch_voltage(self, t, inputs, state):
+            volts = super().batch_voltage(t, inputs, state)
             return lc.BatchOutput(volts, state_rate=np.zeros((volts.shape[0], 3)))
 
     for law, message in (
@@ -369,7 +369,7 @@ def test_a_law_with_provided_inputs_needs_x_and_q_and_a_nominal_model():
             feedback = ("q",)
             provided = ("jacobian",)
 
-            def voltages(self, t, inputs, state):
+            def batch_voltage(self, t, inputs, state):
                 return np.zeros((state.shape[0], 3))
 
     with pytest.raises(lc.ParameterError, match=r"RateCommandLaw declares provided inputs "
@@ -377,7 +377,7 @@ def test_a_law_with_provided_inputs_needs_x_and_q_and_a_nominal_model():
         RateCommandLaw()
     # without provided inputs a law needs no model
     class Plain(lc.PythonLaw):
-        def voltages(self, t, inputs, state):
+        def batch_voltage(self, t, inputs, state):
             return np.zeros((state.shape[0], 3))
 
     assert Plain().nominal is None
@@ -397,7 +397,7 @@ class ScaledLaw(lc.PythonLaw):
         super().__init__(nominal, kp)
         self.gain = float(gain)
 
-    def voltages(self, t, inputs, state):
+    def batch_voltage(self, t, inputs, state):
         ScaledLaw.calls.append(inputs.rate_command.shape[0])
         gain = inputs.parameters["gain"][:, None]
         return gain * self.nominal.k_r * inputs.rate_command
@@ -411,7 +411,7 @@ class AloneScaledLaw(ScaledLaw):
 
     per_run = ()
 
-    def voltages(self, t, inputs, state):
+    def batch_voltage(self, t, inputs, state):
         return self.gain * self.nominal.k_r * inputs.rate_command
 
 

@@ -10,7 +10,7 @@ import pytest
 from conftest import random_configuration
 
 import lcp_control as lc
-from lcp_control.robot import scara_urdf
+from lcp_control.model.robot import scara_urdf
 
 
 def test_jacobian_matches_finite_differences_of_tip_position(scara, rng):

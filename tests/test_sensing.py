@@ -17,8 +17,9 @@ import pytest
 from scipy import signal, stats
 
 import lcp_control as lc
-from lcp_control import _engine, scenarios
-from lcp_control.sensing import ESTIMATORS
+from lcp_control import _engine
+from lcp_control.experiment import scenarios
+from lcp_control.sim.sensing import ESTIMATORS
 
 SHORT = {"sim.duration": 1.0, "sim.dt": 5e-4}
 
@@ -48,7 +49,7 @@ def test_exact_sensors_through_the_chains_give_todays_run(scenario):
     assert not sensing.ideal  # a finite range is a chain, so the engine takes the sensing path
     loop = run.loop()
     loop.sensing = sensing
-    [chained] = lc.engine.simulate_batch([loop], SHORT["sim.duration"], SHORT["sim.dt"])
+    [chained] = lc.sim.engine.simulate_batch([loop], SHORT["sim.duration"], SHORT["sim.dt"])
     assert chained.measured is not None
     for name in ("q", "voltage_command", "law_state", "current"):
         np.testing.assert_array_equal(getattr(chained, name), getattr(plain, name))
@@ -184,7 +185,7 @@ def test_sampled_dirty_derivative_in_the_loop():
 
 
 # --- digital control -------------------------------------------------------------------------
-def _inputs(controller: lc.Controller, result: lc.SimulationResult, s: int) -> lc.Inputs:
+def _inputs(controller: lc.Law, result: lc.SimulationResult, s: int) -> lc.Inputs:
     """What the law saw at sample s, from the result's recorded measurements."""
     k = s * _every(result)
     inputs = lc.Inputs(tuple(controller.feedback))
@@ -352,10 +353,10 @@ def test_bad_parameters_are_named(changes, words):
 def test_divergence_of_a_sensor_state_is_named():
     bits = _engine.NON_FINITE
     for name in ("sensor filter state", "estimator state"):
-        assert lc.engine._failure(1, bits[name], 1.0, 0.0, "some law").endswith(
+        assert lc.sim.engine._failure(1, bits[name], 1.0, 0.0, "some law").endswith(
             f"non-finite {name}")
     # the voltage bit names the law whose output it was
-    assert lc.engine._failure(1, bits["voltage of the law"], 1.0, 0.0, "some law").endswith(
+    assert lc.sim.engine._failure(1, bits["voltage of the law"], 1.0, 0.0, "some law").endswith(
         "non-finite voltage of the law 'some law'")
 
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import lcp_control as lc
-from lcp_control import scenarios, stages
-from lcp_control.scenarios import ALL_SCENARIOS
+from lcp_control.experiment import scenarios, stages
+from lcp_control.experiment.scenarios import ALL_SCENARIOS
 
 ROBOTS = Path(__file__).parent / "robots"
 SHORT = lc.Experiment().replace({"sim.duration": 0.2})
@@ -116,8 +116,8 @@ def test_true_disturbance_bound_is_the_largest_norm_at_the_stage_times(scara):
 
 
 # --- 4. controller --------------------------------------------------------------------------------
-LAW_CLASS = {"legendre": lc.LegendreRobustController, "no-robust": lc.TaskSpaceController,
-             "conventional": lc.ConventionalRobustController}
+LAW_CLASS = {"legendre": lc.LegendreRobustLaw, "no-robust": lc.TaskSpaceLaw,
+             "conventional": lc.ConventionalRobustLaw}
 
 
 @pytest.mark.parametrize("scenario", ALL_SCENARIOS)

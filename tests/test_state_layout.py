@@ -14,10 +14,12 @@ import numpy as np
 import pytest
 
 import lcp_control as lc
-from lcp_control import _engine, engine, scenarios
-from lcp_control.drive import ENERGY_TERMS
-from lcp_control.engine import ClosedLoop
-from lcp_control.sensing import ESTIMATORS, Sensing
+from lcp_control import _engine
+from lcp_control.experiment import scenarios
+from lcp_control.model.drive import ENERGY_TERMS
+from lcp_control.sim import engine
+from lcp_control.sim.engine import ClosedLoop
+from lcp_control.sim.sensing import ESTIMATORS, Sensing
 
 DT, STEPS = 2e-3, 100
 
@@ -49,7 +51,7 @@ def _failure(loop: ClosedLoop, edit) -> str | None:
     spec = record.chunk_spec(0, STEPS)
     edit(spec)
     batch = _engine.Batch([loop.plant.compiled], 0.0, DT, STEPS, 1, 64)
-    rows, kind, index, t, value, error = batch.advance([loop.controller.law(loop.plant)],
+    rows, kind, index, t, value, error = batch.advance([loop.controller.compiled(loop.plant)],
                                                        [spec], STEPS)[0]
     assert error is None
     return engine._failure(kind, index, t, value, loop.controller.label)

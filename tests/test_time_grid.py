@@ -1,4 +1,4 @@
-"""The stage-time grid (lcp_control.time_grid): the times the compiled loop's RK4 stages see,
+"""The stage-time grid (lcp_control.core.time_grid): the times the compiled loop's RK4 stages see,
 built in one place for every table computed per stage tick before a run."""
 
 from __future__ import annotations
@@ -7,11 +7,11 @@ import numpy as np
 import pytest
 
 import lcp_control as lc
-from lcp_control import scenarios, stages
-from lcp_control.controllers import LawOutput, OneRunLaw
-from lcp_control.disturbances import Disturbance
-from lcp_control.engine import ClosedLoop, simulate_batch
-from lcp_control.time_grid import stage_times, tick_times
+from lcp_control.control import LawOutput, OneRunLaw
+from lcp_control.core.time_grid import stage_times, tick_times
+from lcp_control.experiment import scenarios, stages
+from lcp_control.model.disturbances import Disturbance
+from lcp_control.sim.engine import ClosedLoop, simulate_batch
 
 DT, STEPS = 2e-3, 40
 

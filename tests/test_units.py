@@ -7,8 +7,8 @@ import json
 import pytest
 from unit_keys import missing_units
 
-from lcp_control.bench import main
-from lcp_control.units import UNITS, unit_of
+from lcp_control.cli.bench import main
+from lcp_control.core.units import UNITS, unit_of
 
 
 @pytest.mark.parametrize("options", [

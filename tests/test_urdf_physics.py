@@ -19,7 +19,7 @@ import pinocchio as pin
 import pytest
 
 from lcp_control import RobotDescriptionError, UnsupportedRobotError, load_robot
-from lcp_control.urdf import read_urdf
+from lcp_control.model.urdf import read_urdf
 
 CORPUS = Path(__file__).parent / "urdf_corpus"
 SAMPLES = 5

@@ -16,7 +16,7 @@ import pytest
 from lxml import etree
 
 from lcp_control import RobotDescriptionError, UnsupportedRobotError, load_robot
-from lcp_control.urdf import MAX_CHAIN_DEPTH, MAX_LINKS, MAX_URDF_BYTES, read_urdf, xml_parser
+from lcp_control.model.urdf import MAX_CHAIN_DEPTH, MAX_LINKS, MAX_URDF_BYTES, read_urdf, xml_parser
 
 CORPUS = Path(__file__).parent / "urdf_corpus"
 

@@ -1,4 +1,4 @@
-"""One check per kind of value (lcp_control.validation), used by every module that takes one:
+"""One check per kind of value (lcp_control.model.validation), used by every module that takes one:
 numbers in a range (experiment, sensing, controllers) and the planes of a circle (experiment,
 paths)."""
 
@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 import lcp_control as lc
-from lcp_control import trajectories, validation
+from lcp_control.model import validation
+from lcp_control.paths import curves as trajectories
 
 
 # --- numbers --------------------------------------------------------------------------------------
@@ -56,13 +57,13 @@ def test_check_number_gives_floats_and_lets_infinity_through_only_when_asked():
      r"SensorModel.range=0.0: expected a number > 0 \(∞ allowed\)"),
     (lambda n: lc.Sampling(rate=True), "rate=True: expected a finite number > 0"),
     (lambda n: lc.Sensing(tau="fast"), "tau='fast': expected a finite number > 0"),
-    (lambda n: lc.LegendreRobustController(n, lc.LegendreBasis(3, (0, 1)), gamma=-1.0),
+    (lambda n: lc.LegendreRobustLaw(n, lc.LegendreBasis(3, (0, 1)), gamma=-1.0),
      "gamma=-1.0: expected a finite number > 0"),
-    (lambda n: lc.TaskSpaceController(n, posture_gain=math.inf),
+    (lambda n: lc.TaskSpaceLaw(n, posture_gain=math.inf),
      "posture_gain=inf: expected a finite number ≥ 0"),
-    (lambda n: lc.ConventionalRobustController(n, n.motors, lam="small"),
+    (lambda n: lc.ConventionalRobustLaw(n, n.motors, lam="small"),
      "lambda='small': expected a finite number > 0"),
-    (lambda n: lc.ConventionalRobustController(n, n.motors, disturbance_bound=-0.1),
+    (lambda n: lc.ConventionalRobustLaw(n, n.motors, disturbance_bound=-0.1),
      "disturbance_bound=-0.1: expected a finite number ≥ 0"),
 ])
 def test_every_module_checks_numbers_with_the_one_check(scara, scara_motors, build, message):

@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import numbers
 
-from lcp_control.units import unit_of
+from lcp_control.core.units import unit_of
 
 
 def missing_units(document) -> set[str]:
     """Paths of the numbers (or lists of numbers) in a JSON document whose key has no unit:
-    neither a unit suffix nor an entry of :data:`lcp_control.units.UNITS` (or ``WITHIN``),
+    neither a unit suffix nor an entry of :data:`lcp_control.core.units.UNITS` (or ``WITHIN``),
     nor, for a field of the experiment, an entry of the document's ``units.experiment`` (the
-    field's unit from its class's docstring, :func:`lcp_control.experiment.field_units`)."""
+    field's unit from its class's docstring,
+    :func:`lcp_control.experiment.definition.field_units`)."""
     fields = document.get("units", {}).get("experiment", {}) if isinstance(document, dict) \
         else {}
     return {"/".join(path) for key, path in _numeric_keys(document)

@@ -20,11 +20,11 @@ Modules, each importing only those listed before it:
 
 from __future__ import annotations
 
-from .board import build_board, merge_boards, read_board
-from .entries import LawEntry, parse_entry
-from .plan import ScorePlan, ScoreRun, plan_scorecard
-from .protocol import Axis, Protocol, Success, read_protocol
-from .score import axis_score, law_score, level_stats, verdict
+from lcp_control.scorecard.board import build_board, merge_boards, read_board
+from lcp_control.scorecard.entries import LawEntry, parse_entry
+from lcp_control.scorecard.plan import ScorePlan, ScoreRun, plan_scorecard
+from lcp_control.scorecard.protocol import Axis, Protocol, Success, read_protocol
+from lcp_control.scorecard.score import axis_score, law_score, level_stats, verdict
 
 __all__ = [
     "Axis",

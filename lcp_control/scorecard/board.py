@@ -3,8 +3,8 @@ leaderboards scored elsewhere under the same protocol.
 
 ``scorecard.json`` holds it: the protocol's name and SHA-256, the robot and its arm class, the
 axes (title, level labels) and per law its label, name, parameters, where it was found and
-its module's SHA-256 (:meth:`lcp_control.law_registry.Law.describe`), its feedback, its
-nominal C_f [mm], its score and, per axis, :func:`~.score.axis_score`. Figures and tables are
+its module's SHA-256 (:meth:`lcp_control.control.registry.RegisteredLaw.describe`), its feedback,
+its nominal C_f [mm], its score and, per axis, :func:`~.score.axis_score`. Figures and tables are
 drawn from this alone, so a merged leaderboard needs no run files.
 """
 
@@ -13,10 +13,10 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from ..exceptions import ParameterError
-from .plan import NOMINAL, ScorePlan
-from .protocol import arm_class
-from .score import COULD_NOT_RUN, axis_score, law_score, level_stats
+from lcp_control.core.exceptions import ParameterError
+from lcp_control.scorecard.plan import NOMINAL, ScorePlan
+from lcp_control.scorecard.protocol import arm_class
+from lcp_control.scorecard.score import COULD_NOT_RUN, axis_score, law_score, level_stats
 
 #: The file of a leaderboard in its folder.
 BOARD = "scorecard.json"

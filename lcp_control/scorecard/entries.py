@@ -5,7 +5,7 @@ An entry is written ``NAME`` or ``NAME(KEY=VALUE, ...)`` (``fixed-bound(rho=2)``
 (``2`` an int, ``2.0`` a float, ``true``, ``'text'``, else a bare text), or ``NAME`` followed
 on the command line by ``--set law.KEY=VALUE`` for that entry. So ρ = 2 and ρ = 5 V of the
 fixed-bound law are two entries, ``--law 'fixed-bound(rho=2)' --law 'fixed-bound(rho=5)'``.
-NAME is a law of :mod:`lcp_control.law_registry`: built in, registered, or an import path.
+NAME is a law of :mod:`lcp_control.control.registry`: built in, registered, or an import path.
 """
 
 from __future__ import annotations
@@ -14,9 +14,9 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..changes_text import parse_value
-from ..exceptions import ParameterError
-from ..law_registry import Law, parameters_text, resolve_law
+from lcp_control.control.registry import RegisteredLaw, parameters_text, resolve_law
+from lcp_control.core.changes_text import parse_value
+from lcp_control.core.exceptions import ParameterError
 
 _ENTRY = re.compile(r"^\s*([^()\s]+)\s*(?:\((.*)\))?\s*$", re.DOTALL)
 
@@ -34,7 +34,7 @@ class LawEntry:
     parameters: dict[str, Any] = field(default_factory=dict)
 
     @property
-    def law(self) -> Law:
+    def law(self) -> RegisteredLaw:
         return resolve_law(self.name)
 
     @property

@@ -12,19 +12,25 @@ import dataclasses
 import json
 from collections.abc import Iterator, Sequence
 
-from ..engine import simulate_batch
-from ..exceptions import ParameterError
-from ..law_registry import resolve_law
-from ..montecarlo import varied_loop
-from ..robot import Robot
-from ..run import Run, record
-from ..stages import build_plant, build_run, build_sensing, true_disturbance_bound
-from ..study.workers import run_parts
-from .plan import ScoreRun
+from lcp_control.control.registry import resolve_law
+from lcp_control.core.exceptions import ParameterError
+from lcp_control.experiment.run import Run, record
+from lcp_control.experiment.stages import (
+    build_plant,
+    build_run,
+    build_sensing,
+    true_disturbance_bound,
+)
+from lcp_control.model.robot import Robot
+from lcp_control.scorecard.plan import ScoreRun
+from lcp_control.sim.engine import simulate_batch
+from lcp_control.study.montecarlo import varied_loop
+from lcp_control.study.workers import run_parts
 
 #: Runs per engine call.
 BATCH = 32
-#: The row keys kept from a run's record (:func:`lcp_control.run.record`); each names its unit.
+#: The row keys kept from a run's record (:func:`lcp_control.experiment.run.record`); each names
+#: its unit.
 KEPT = ("controller", "scenario", "feedback", "C_f_mm", "final_error_mm", "iae_ms",
         "max_abs_voltage_V", "max_abs_voltage_command_V", "rms_voltage_V",
         "voltage_variation_V_per_s", "saturation_fraction", "diverged", "wall_s",
@@ -38,7 +44,7 @@ def _row(run: ScoreRun, key: str, **values: object) -> dict:
 
 def law_identity(run: ScoreRun) -> str:
     """What the run's controller is built from: the law, its nominal model, the arm, path and
-    start, and the context its factory asks for (:data:`lcp_control.law_registry.CONTEXT`).
+    start, and the context its factory asks for (:data:`lcp_control.control.registry.CONTEXT`).
     Runs of one identity share one controller, so the runs of a Python law advance in
     lock-step, one call for all; each run keeps its own state."""
     experiment = run.experiment

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from ..plotting import legend_outside, subplots
+from lcp_control.present.plots import legend_outside, subplots
 
 
 def _series(entry: dict, axis: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -22,10 +22,10 @@ import json
 import re
 from pathlib import Path
 
-from ..files import write_atomic, write_figure, write_json
-from .board import BOARD, feedback_text
-from .figures import plot_axis, plot_curves, plot_radar
-from .report import breaking_markdown, leaderboard_csv, leaderboard_markdown
+from lcp_control.core.files import write_atomic, write_figure, write_json
+from lcp_control.scorecard.board import BOARD, feedback_text
+from lcp_control.scorecard.figures import plot_axis, plot_curves, plot_radar
+from lcp_control.scorecard.report import breaking_markdown, leaderboard_csv, leaderboard_markdown
 
 #: Resolution of the written figures [dots per inch].
 DPI = 110

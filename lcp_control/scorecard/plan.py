@@ -14,13 +14,13 @@ import hashlib
 import json
 from dataclasses import dataclass, field
 
-from ..exceptions import ParameterError
-from ..experiment import Experiment
-from ..robot import Robot
-from ..stages import build_plant, for_law, setup_robot
-from ..variations import VariationSpec
-from .entries import LawEntry
-from .protocol import Protocol
+from lcp_control.core.exceptions import ParameterError
+from lcp_control.experiment.definition import Experiment
+from lcp_control.experiment.stages import build_plant, for_law, setup_robot
+from lcp_control.model.robot import Robot
+from lcp_control.model.variations import VariationSpec
+from lcp_control.scorecard.entries import LawEntry
+from lcp_control.scorecard.protocol import Protocol
 
 #: The axis name of a law's nominal run (the protocol's base experiment, unperturbed plant).
 NOMINAL = "nominal"
@@ -32,7 +32,7 @@ class ScoreRun:
 
     Attributes:
         experiment: Everything the run is (its law, the level's fields, ``sensing.seed``).
-        vary: The spreads of its true plant (:mod:`lcp_control.variations`; empty: the
+        vary: The spreads of its true plant (:mod:`lcp_control.model.variations`; empty: the
             experiment's own plant).
         seed: The seed of its plant's draws [1].
         plant: The index of its plant (None: the unperturbed one).
@@ -48,7 +48,7 @@ class ScoreRun:
         """SHA-256 of the run's content: the experiment, the law module's source, the plant's
         spreads, seed and index."""
         law = self.experiment.law
-        from ..law_registry import resolve_law
+        from lcp_control.control.registry import resolve_law
 
         source = resolve_law(law.name).describe({})["source_sha256"]
         content = {"experiment": self.experiment.to_data(), "law_source": source,
@@ -95,7 +95,7 @@ def plan_scorecard(protocol: Protocol, base: Experiment, entries: tuple[LawEntry
                    robot: Robot) -> ScorePlan:
     """Every cell of ``protocol`` for ``entries`` on ``robot`` (``base``: its experiment).
 
-    Every level's plant is built once here without a law (:func:`~lcp_control.stages.
+    Every level's plant is built once here without a law (:func:`~lcp_control.experiment.stages.
     build_plant`), so a step too large for a level's friction or gear fails now, naming the
     axis, the level and the step that would do, before any run.
 

@@ -1,10 +1,11 @@
 """A scorecard's protocol: which factors vary, at which levels, on how many plants, for how
 long, and what counts as success. The protocol is a TOML file read through
-:mod:`lcp_control.typed` (unknown keys refused with the file and line).
+:mod:`lcp_control.core.typed` (unknown keys refused with the file and line).
 
 Every axis is one factor at a time: a dotted field of the
-:class:`~lcp_control.experiment.Experiment` (or several set together, each times its factor),
-or a relative spread of :mod:`lcp_control.variations` (the model error of the true plant);
+:class:`~lcp_control.experiment.definition.Experiment` (or several set together, each times its
+factor), or a relative spread of :mod:`lcp_control.model.variations` (the model error of the true
+plant);
 each level of it is one experiment, run on ``plants.count`` true plants drawn from the streams
 ``(plants.seed, i)`` (common random numbers: every law meets the same plants). The content
 hash (:attr:`Protocol.sha256`, SHA-256 of the canonical text) goes into every result;
@@ -23,11 +24,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from .. import toml_text, typed
-from ..exceptions import ParameterError
-from ..experiment import Experiment, field_type
-from ..variations import NAMES as SPREAD_NAMES
-from ..variations import VariationSpec
+from lcp_control.core import toml_text, typed
+from lcp_control.core.exceptions import ParameterError
+from lcp_control.experiment.definition import Experiment, field_type
+from lcp_control.model.variations import NAMES as SPREAD_NAMES
+from lcp_control.model.variations import VariationSpec
 
 #: The shipped protocol's name.
 SHIPPED = "protocol v1"
@@ -59,7 +60,7 @@ class Plants:
     Attributes:
         count: Plants per level [plants].
         seed: Plant i of every level draws from the stream (seed, i)
-            (:mod:`lcp_control.variations`), and its sensors' noise from ``sensing.seed`` =
+            (:mod:`lcp_control.model.variations`), and its sensors' noise from ``sensing.seed`` =
             seed + i: the same plants and noise for every law.
         vary: The spread every axis but a spread axis draws its plants from (``mass = "5%"``),
             so a level's runs have a median and a band; a spread axis draws its own instead.
@@ -119,7 +120,7 @@ class Axis:
         factors: One factor per field [1] (empty: 1 for each).
         template: A text with ``{}`` for the level, for a text field
             (``"step:{}@1"`` for a voltage step).
-        vary: Instead of fields: spreads of :mod:`lcp_control.variations` (``mass``, ``R``,
+        vary: Instead of fields: spreads of :mod:`lcp_control.model.variations` (``mass``, ``R``,
             ``L``, ``k_b``, ...), each set to the level as a relative spread [%].
         changes: Fields set on every level of this axis (a smaller ``sim.dt``, a nominal
             model, a fixed gear stiffness under the backlash axis).
@@ -213,7 +214,7 @@ class Protocol:
 
     @property
     def text(self) -> str:
-        """The canonical text: the protocol's tables as :mod:`lcp_control.toml_text` writes
+        """The canonical text: the protocol's tables as :mod:`lcp_control.core.toml_text` writes
         them (comments, order of keys within a table and spacing of the file do not count)."""
         return toml_text.dumps(typed.to_data(self), header=f"lcp-control scorecard: {self.name}")
 

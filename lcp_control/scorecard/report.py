@@ -13,7 +13,7 @@ from __future__ import annotations
 import csv
 import io
 
-from .board import could_not_run, feedback_text, ranked
+from lcp_control.scorecard.board import could_not_run, feedback_text, ranked
 
 
 def _cost(entry: dict) -> str:

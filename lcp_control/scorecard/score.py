@@ -23,7 +23,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .protocol import Axis, Success
+from lcp_control.scorecard.protocol import Axis, Success
 
 COULD_NOT_RUN = "could not run"
 

@@ -1,6 +1,6 @@
 """A study's design beside its experiment, in one file: ``experiment.toml``.
 
-The file holds the base :class:`~lcp_control.experiment.Experiment` and, in a ``[study]``
+The file holds the base :class:`~lcp_control.experiment.definition.Experiment` and, in a ``[study]``
 table, what the study varies around it: its scenarios, basis sizes, sweep, and for a
 Monte-Carlo study the number of drawn plants, their spreads and seed. Every study folder
 writes the file of the study it ran (:func:`write_design`), and ``lcp-bench run
@@ -13,14 +13,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from .. import toml_text, typed
-from ..exceptions import ParameterError
-from ..experiment import Experiment, json_schema
-from ..files import write_atomic
-from ..robot import Robot
-from ..scenario_grid import SCENARIOS
-from ..variations import VariationSpec
-from .plan import StudyPlan, plan_monte_carlo, plan_study
+from lcp_control.control.scenario import SCENARIOS
+from lcp_control.core import toml_text, typed
+from lcp_control.core.exceptions import ParameterError
+from lcp_control.core.files import write_atomic
+from lcp_control.experiment.definition import Experiment, json_schema
+from lcp_control.model.robot import Robot
+from lcp_control.model.variations import VariationSpec
+from lcp_control.study.plan import StudyPlan, plan_monte_carlo, plan_study
 
 #: The file a study folder writes its experiment and design to.
 FILE = "experiment.toml"
@@ -51,7 +51,7 @@ class StudyDesign:
 
 def file_schema() -> dict:
     """The JSON Schema of an experiment file that may hold a ``[study]`` table (every study
-    folder's ``experiment.toml``): :func:`lcp_control.experiment.json_schema` and the
+    folder's ``experiment.toml``): :func:`lcp_control.experiment.definition.json_schema` and the
     :class:`StudyDesign`'s table."""
     schema = json_schema()
     study = typed.schema(StudyDesign)

@@ -20,8 +20,8 @@ import dataclasses
 
 import numpy as np
 
-from .execution import simulate_specs
-from .results import ENSEMBLE_KEYS, StudyResult
+from lcp_control.study.execution import simulate_specs
+from lcp_control.study.results import ENSEMBLE_KEYS, StudyResult
 
 #: The ensemble's start offsets [m] (start.offset is ≥ 0): the run itself and six
 #: perturbations ≤ 10⁻¹² m.

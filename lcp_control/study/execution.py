@@ -13,14 +13,14 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from .. import montecarlo, sweeps
-from ..engine import ClosedLoop, check_loop, simulate_batch
-from ..exceptions import LcpError, ParameterError, RunsFailedError
-from ..result import SimulationResult
-from ..robot import Robot
-from ..scenarios import Run, build_run, record, scenario_law
-from .plan import RunSpec, StudyPlan
-from .workers import run_parts
+from lcp_control.core.exceptions import LcpError, ParameterError, RunsFailedError
+from lcp_control.experiment.scenarios import Run, build_run, record, scenario_law
+from lcp_control.model.robot import Robot
+from lcp_control.sim.engine import ClosedLoop, check_loop, simulate_batch
+from lcp_control.sim.result import SimulationResult
+from lcp_control.study import montecarlo, sweeps
+from lcp_control.study.plan import PlannedRun, StudyPlan
+from lcp_control.study.workers import run_parts
 
 #: The folders of a study that keeps its series: the runs' HDF5 files, their overviews.
 SERIES, FIGURES = "series", "figures"
@@ -36,7 +36,7 @@ class RunFailure:
 
     key: str
     scenario: str
-    #: The name of the run's law (:func:`lcp_control.scenarios.scenario_law`).
+    #: The name of the run's law (:func:`lcp_control.experiment.scenarios.scenario_law`).
     law: str
     #: ``"Type: message"`` of the exception.
     error: str
@@ -47,23 +47,23 @@ class RunFailure:
     refused: bool = False
 
     @classmethod
-    def of(cls, spec: RunSpec, error: BaseException, *, refused: bool = False) -> RunFailure:
+    def of(cls, spec: PlannedRun, error: BaseException, *, refused: bool = False) -> RunFailure:
         return cls(spec.key, spec.scenario, scenario_law(spec.scenario).name,
                    f"{type(error).__name__}: {error}",
                    "".join(traceback.format_exception(error)), refused)
 
 
-def simulate_specs(specs: Sequence[RunSpec], robot: Robot, plan: StudyPlan | None = None,
+def simulate_specs(specs: Sequence[PlannedRun], robot: Robot, plan: StudyPlan | None = None,
                    series: str | None = None, *, threads: int = 1) -> list[dict | RunFailure]:
     """Simulate ``specs`` on ``robot`` (the one their experiment names) as one batch of the engine
-    and return their result rows (see :func:`lcp_control.scenarios.record`), in order.
+    and return their result rows (see :func:`lcp_control.experiment.scenarios.record`), in order.
 
     Each distinct (scenario, terms) is built once; a Monte-Carlo spec (``draw`` set) runs that
     controller on the true plant drawn by ``plan.variation`` (:func:`montecarlo.varied_loop`),
     and its row adds ``index`` and ``draws``. A run that diverges is a finished run too: its
     row holds the metrics of the samples before the failure and the message in ``diverged``.
     A run whose law raised in its step (or returned a wrong shape), or whose drawn plant the
-    engine refuses (:func:`~lcp_control.engine.check_loop`), gives a :class:`RunFailure` in
+    engine refuses (:func:`~lcp_control.sim.engine.check_loop`), gives a :class:`RunFailure` in
     its place; every other run of the batch finishes and gives its row.
     """
     if not specs:
@@ -116,15 +116,16 @@ def series_path(folder: Path, key: str) -> Path:
 
 
 def figure_path(folder: Path, key: str) -> Path:
-    """Where a study draws a kept run's overview (:func:`lcp_control.plotting.plot_overview`)."""
+    """Where a study draws a kept run's overview
+    (:func:`lcp_control.present.plots.plot_overview`)."""
     return folder / FIGURES / f"{key}.png"
 
 
-def keep_series(folder: Path, spec: RunSpec, result: SimulationResult) -> None:
+def keep_series(folder: Path, spec: PlannedRun, result: SimulationResult) -> None:
     """Save ``result`` (its experiment in its provenance) to :func:`series_path` and draw its
     overview to :func:`figure_path`."""
-    from ..files import write_figure
-    from ..plotting import plot_overview
+    from lcp_control.core.files import write_figure
+    from lcp_control.present.plots import plot_overview
 
     result.provenance.setdefault("experiment", spec.experiment.to_toml())
     for sub in (SERIES, FIGURES):
@@ -133,7 +134,7 @@ def keep_series(folder: Path, spec: RunSpec, result: SimulationResult) -> None:
     write_figure(figure_path(folder, spec.key), plot_overview(result))
 
 
-def _loop(spec: RunSpec, robot: Robot, plan: StudyPlan | None, built: dict
+def _loop(spec: PlannedRun, robot: Robot, plan: StudyPlan | None, built: dict
           ) -> tuple[ClosedLoop, Run, dict]:
     """The closed loop of ``spec``, the run it was built from, and the row fields it adds."""
     cell = id(spec.experiment)
@@ -153,7 +154,7 @@ def _loop(spec: RunSpec, robot: Robot, plan: StudyPlan | None, built: dict
     return loop, run, extra
 
 
-def chunks(specs: Sequence[RunSpec], batch: int, jobs: int) -> list[list[RunSpec]]:
+def chunks(specs: Sequence[PlannedRun], batch: int, jobs: int) -> list[list[PlannedRun]]:
     """``specs`` in batches of at most ``batch`` runs, small enough that ``jobs`` workers all
     get work. Runs are independent, so the split changes no result."""
     if not specs:
@@ -163,7 +164,7 @@ def chunks(specs: Sequence[RunSpec], batch: int, jobs: int) -> list[list[RunSpec
 
 
 def execute(
-    specs: Sequence[RunSpec],
+    specs: Sequence[PlannedRun],
     robot: Robot,
     *,
     jobs: int = 1,

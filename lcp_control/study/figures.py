@@ -8,22 +8,22 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .. import montecarlo
-from .execution import simulate_row
-from .results import StudyResult
+from lcp_control.study import montecarlo
+from lcp_control.study.execution import simulate_row
+from lcp_control.study.results import StudyResult
 
 
 def results_figure(result: StudyResult):
     """The figure of ``results.png``: C_f and wall time vs terms (:func:`plot_study`); for a
-    Monte-Carlo study the ECDF and box plot of C_f (:func:`lcp_control.montecarlo.plot`); for a
-    sweep the maps of :mod:`lcp_control.maps`."""
+    Monte-Carlo study the ECDF and box plot of C_f (:func:`lcp_control.study.montecarlo.plot`); for
+    a sweep the maps of :mod:`lcp_control.study.maps`."""
     if result.plan.variation is not None:
         return montecarlo.plot(result.rows, result.plan.scenarios,
                                title=f"{result.plan.draws} drawn plants: "
                                + " ".join(f"{k}={v}" for k, v in
                                           result.plan.variation.to_dict().items()))
     if result.plan.sweep:
-        from .. import maps
+        from lcp_control.study import maps
 
         plot = maps.plot_map if len(result.plan.sweep) >= 2 else maps.plot_lines
         return plot(result.rows, result.plan.scenarios, result.plan.sweep,
@@ -31,12 +31,14 @@ def results_figure(result: StudyResult):
     return plot_study(result)
 
 def write_best_html(result: StudyResult, path: str | Path) -> Path | None:
-    """A meshcat page (:func:`lcp_control.viewer.write_html`) of the study's best run; None
+    """A meshcat page (:func:`lcp_control.present.viewer.write_html`) of the study's best run; None
     when no run has a finite C_f."""
     best = result.best
     if best is None:
         return None
-    from ..viewer import write_html  # meshcat and trimesh load only when a page is asked for
+    from lcp_control.present.viewer import (
+        write_html,  # meshcat and trimesh load only when a page is asked for
+    )
 
     return write_html(result.plan.robot, simulate_row(result.plan, best), path,
                       title=f"{best['name']}: C_f = {best['C_f_mm']:.4f} mm")
@@ -44,14 +46,14 @@ def write_best_html(result: StudyResult, path: str | Path) -> Path | None:
 
 def plot_study(result: StudyResult):
     """C_f [mm] of each scenario and the cost per run-step [µs] of each law (``step_cost_us``,
-    see :data:`lcp_control.report.STEP_COST`): against the number of terms, one line per
+    see :data:`lcp_control.study.report.STEP_COST`): against the number of terms, one line per
     scenario (per law for the cost: a law's scenarios share its batches), the best size of
     each scenario ringed by a hollow ★ that leaves its point in sight; for a study of a
     single size, one bar per scenario with its value written on it
     (points at one size would sit on one vertical line)."""
     # Imported here, not at the top: workers that only simulate need no matplotlib. The
     # plotting module selects the non-interactive backend.
-    from ..plotting import legend_outside, subplots
+    from lcp_control.present.plots import legend_outside, subplots
 
     fig, (ax_cost, ax_step) = subplots(1, 2, figsize=(10, 4), layout="constrained")
     duration = result.plan.experiment.sim.duration

@@ -16,14 +16,15 @@ import numpy as np
 import pinocchio as pin
 from filelock import FileLock, Timeout
 
-from .. import __version__, sweeps
-from ..exceptions import StudyFolderError
-from ..experiment import Experiment
-from ..files import TEMPORARY_GLOB, write_atomic, write_json
-from ..paths import parse_path, path_kind
-from ..scenarios import scenario_law
-from ..typed import flatten
-from .plan import StudyPlan
+from lcp_control import __version__
+from lcp_control.core.exceptions import StudyFolderError
+from lcp_control.core.files import TEMPORARY_GLOB, write_atomic, write_json
+from lcp_control.core.typed import flatten
+from lcp_control.experiment.definition import Experiment
+from lcp_control.experiment.scenarios import scenario_law
+from lcp_control.paths import parse_path, path_kind
+from lcp_control.study import sweeps
+from lcp_control.study.plan import StudyPlan
 
 _LOCK, _STUDY, _RUNS, _FAILURES = ".lock", "study.json", "runs", "failures.log"
 
@@ -31,7 +32,7 @@ _LOCK, _STUDY, _RUNS, _FAILURES = ".lock", "study.json", "runs", "failures.log"
 def study_parameters(experiment: Experiment, plan: StudyPlan | None = None) -> dict:
     """What must match for runs to be reused: the experiment's fields by dotted name, without
     its law and nominal model (the scenarios vary per run) and ``law.parameters`` (each run's
-    file name says those its law receives: :attr:`RunSpec.key`), without the swept fields,
+    file name says those its law receives: :attr:`PlannedRun.key`), without the swept fields,
     for a CSV or function path its description with the content's SHA-256, and for a
     Monte-Carlo study the spreads and the seed of the draws (not their number: a larger N
     reuses the plants already run), as it reads back from JSON. A registered law's module

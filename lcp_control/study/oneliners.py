@@ -1,8 +1,8 @@
 """Monte-Carlo studies and sweeps of an experiment from Python, in one call each.
 
 :func:`monte_carlo` and :func:`sweep` plan a study of an
-:class:`~lcp_control.experiment.Experiment` (:mod:`lcp_control.study.plan`) and run it with
-:func:`~lcp_control.study.run.run_study` into a folder (a new temporary one by default, or
+:class:`~lcp_control.experiment.definition.Experiment` (:mod:`lcp_control.study.plan`) and run it
+with :func:`~lcp_control.study.driver.run_study` into a folder (a new temporary one by default, or
 ``out``, where a later call reuses the finished runs), with a progress bar, and return its
 :class:`~lcp_control.study.results.StudyResult`: its ``rows``, its Monte-Carlo statistics,
 ``to_dataframe()`` and ``statistics_dataframe()``.
@@ -14,18 +14,18 @@ import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
-from ..experiment import Experiment
-from ..variations import VariationSpec
-from .plan import DEFAULT_TERMS, plan_monte_carlo, plan_study
-from .results import StudyResult
-from .run import run_study
+from lcp_control.experiment.definition import Experiment
+from lcp_control.model.variations import VariationSpec
+from lcp_control.study.driver import run_study
+from lcp_control.study.plan import DEFAULT_TERMS, plan_monte_carlo, plan_study
+from lcp_control.study.results import StudyResult
 
 
 def monte_carlo(experiment: Experiment, *, plants: int, vary: Mapping[str, str],
                 scenarios: Sequence[str] | None = None, seed: int = 0, jobs: int = 1,
                 out: str | Path | None = None, progress: bool = True) -> StudyResult:
     """Run ``experiment``'s law (or each of ``scenarios``) on ``plants`` true plants drawn by
-    the spreads ``vary`` (:mod:`lcp_control.variations`: ``{"mass": "20%", "R": "10%",
+    the spreads ``vary`` (:mod:`lcp_control.model.variations`: ``{"mass": "20%", "R": "10%",
     "law.nominal.jacobian_scale": "20%"}``) from ``seed``, in ``jobs`` processes.
 
     Returns:
@@ -52,7 +52,7 @@ def sweep(experiment: Experiment, grid: Mapping[str, Sequence[float]], *,
         The study: one row per (point, size, scenario), each row carrying the point's values
         under the fields' dotted names.
     """
-    from .. import sweeps
+    from lcp_control.study import sweeps
 
     points = tuple((name, sweeps.parse_values(name, ",".join(repr(v) for v in values)))
                    for name, values in grid.items())
@@ -64,7 +64,7 @@ def sweep(experiment: Experiment, grid: Mapping[str, Sequence[float]], *,
 
 
 def _takes_terms(experiment: Experiment) -> bool:
-    from ..law_registry import resolve_law
+    from lcp_control.control.registry import resolve_law
 
     return resolve_law(experiment.law.name).accepts("terms")
 

@@ -1,4 +1,4 @@
-"""What a study runs: its runs (:class:`RunSpec`) and the table they fill (:class:`StudyPlan`).
+"""What a study runs: its runs (:class:`PlannedRun`) and the table they fill (:class:`StudyPlan`).
 
 Planning checks every choice (scenario, size, sweep value, ``dt`` against the motors) by building
 each run once without simulating it, so a bad argument fails in a second, before any run.
@@ -11,19 +11,26 @@ import numbers
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
-from .. import sweeps
-from ..engine import check_step
-from ..exceptions import ParameterError
-from ..experiment import Experiment
-from ..files import file_stem
-from ..law_registry import check_law_parameters
-from ..loading import load_robot
-from ..motors import MotorSet
-from ..paths import CURVES, path_kind
-from ..plant import ElectricPlant
-from ..robot import Robot
-from ..scenarios import SCENARIOS, build_run, check_scenario, for_law, scenario_law
-from ..variations import VariationSpec
+from lcp_control.control.registry import check_law_parameters
+from lcp_control.core.deprecation import renamed_attributes
+from lcp_control.core.exceptions import ParameterError
+from lcp_control.core.files import file_stem
+from lcp_control.experiment.definition import Experiment
+from lcp_control.experiment.scenarios import (
+    SCENARIOS,
+    build_run,
+    check_scenario,
+    for_law,
+    scenario_law,
+)
+from lcp_control.model.loading import load_robot
+from lcp_control.model.motors import MotorSet
+from lcp_control.model.plant import ElectricPlant
+from lcp_control.model.robot import Robot
+from lcp_control.model.variations import VariationSpec
+from lcp_control.paths import CURVES, path_kind
+from lcp_control.sim.engine import check_step
+from lcp_control.study import sweeps
 
 #: The fields of the path that only a circle or figure-eight uses.
 CURVE_FIELDS = ("path.center", "path.radius", "path.period", "path.ramp")
@@ -32,12 +39,12 @@ DEFAULT_TERMS = 11
 
 
 @dataclass(frozen=True)
-class RunSpec:
+class PlannedRun:
     """One simulation of the study: an experiment (its scenario and basis size set).
 
     ``terms`` is None for a scenario whose controller uses no basis; that run is shared by
     every size of the study. ``experiment.law.parameters`` holds only the entries the
-    scenario's law accepts (:func:`lcp_control.stages.for_law`).
+    scenario's law accepts (:func:`lcp_control.experiment.stages.for_law`).
     """
 
     experiment: Experiment
@@ -55,7 +62,7 @@ class RunSpec:
         basis size),
         ``-draw00042`` for the 43rd plant of a Monte-Carlo study, and ``@field=value-...`` for
         a point of a sweep; percent-encoded where a character is no file name's
-        (:func:`lcp_control.files.file_stem`: ``mylaws%3Apd`` for ``mylaws:pd``).
+        (:func:`lcp_control.core.files.file_stem`: ``mylaws%3Apd`` for ``mylaws:pd``).
 
         So a run is found again exactly when its law's parameters are the same: changing one
         of them redoes that law's runs and reuses every other."""
@@ -84,11 +91,11 @@ class StudyPlan:
     #: The loaded robot, shipped with every run (loading a URDF costs more than a short run).
     robot: Robot = field(repr=False, compare=False)
     #: Monte-Carlo: the spreads of the true plant, how many plants, and the seed of the draws
-    #: (:mod:`lcp_control.variations`); None for a study on the nominal plant.
+    #: (:mod:`lcp_control.model.variations`); None for a study on the nominal plant.
     variation: VariationSpec | None = None
     draws: int = 0
     draw_seed: int = 0
-    #: Swept fields and their values (:mod:`lcp_control.sweeps`); every cell runs at every
+    #: Swept fields and their values (:mod:`lcp_control.study.sweeps`); every cell runs at every
     #: point of their grid.
     sweep: sweeps.Sweep = ()
     #: The experiments of :meth:`spec`, one per (scenario, terms, point).
@@ -110,7 +117,7 @@ class StudyPlan:
         return sweeps.points(self.sweep)
 
     def spec(self, scenario: str, size: int, draw: int | None = None,
-             point: dict | None = None) -> RunSpec:
+             point: dict | None = None) -> PlannedRun:
         point = point or {}
         law = scenario_law(scenario)  # the same run at every value of a parameter it ignores
         point = {k: v for k, v in point.items() if sweeps.law_parameter(k) is None
@@ -124,15 +131,15 @@ class StudyPlan:
                 experiment = self.variation.vary_experiment(experiment, self.draw_seed,
                                                             draw)[0]
             self._experiments[memo] = run_experiment(experiment, scenario, terms)
-        return RunSpec(self._experiments[memo], scenario, terms, draw, tuple(point.items()))
+        return PlannedRun(self._experiments[memo], scenario, terms, draw, tuple(point.items()))
 
     @property
-    def runs(self) -> list[RunSpec]:
+    def runs(self) -> list[PlannedRun]:
         """Distinct runs, point by point of the sweep: shared (basis-free) ones first, as they
         tend to be the longest; in a Monte-Carlo study every cell on every drawn plant, plant
         by plant. A run is the same at every value of a swept parameter its law does not
         take, so it appears once."""
-        runs: dict[str, RunSpec] = {}
+        runs: dict[str, PlannedRun] = {}
         for point in self.points:
             if self.variation is not None:
                 specs = [self.spec(s, m, i, point) for i in range(self.draws)
@@ -184,9 +191,9 @@ def plan_runs(
 
     Checks ``dt``/``duration`` against the motors and builds every run once (robot, initial
     IK, basis, controller) without simulating it, so a bad argument fails in a second with
-    an :class:`~lcp_control.exceptions.LcpError`, not after minutes of runs. Every entry of
+    an :class:`~lcp_control.core.exceptions.LcpError`, not after minutes of runs. Every entry of
     ``law.parameters`` and every swept ``law.KEY`` must be accepted by a law of the
-    study (:func:`lcp_control.law_registry.check_law_parameters`).
+    study (:func:`lcp_control.control.registry.check_law_parameters`).
     """
     pairs = []
     for scenario, size in cells:
@@ -247,7 +254,7 @@ def plan_monte_carlo(
 ) -> StudyPlan:
     """A Monte-Carlo study: every scenario (basis size ``law.terms``, default 11) on ``runs``
     true plants
-    drawn by ``variation`` from ``seed`` (:mod:`lcp_control.montecarlo`), one row per run.
+    drawn by ``variation`` from ``seed`` (:mod:`lcp_control.study.montecarlo`), one row per run.
 
     Raises:
         ParameterError: for ``runs`` < 1, naming it, or a bad scenario (see :func:`plan_runs`).
@@ -265,3 +272,9 @@ def plan_monte_carlo(
             build_run(plan.spec(scenario, terms, 0).experiment, robot=plan.robot,
                       check_path=False)
     return plan
+
+
+#: Names of lcp-control 0.1 (DeprecationWarning).
+__getattr__ = renamed_attributes(__name__, {
+    "RunSpec": "lcp_control.study.plan:PlannedRun",
+})

@@ -2,7 +2,7 @@
 
 The folder's ``experiment.toml`` says the study (:mod:`lcp_control.study.design`), its
 ``runs/`` hold the rows, and, for a study run with ``keep_series``, ``series/`` holds each
-run's time series (:meth:`~lcp_control.result.SimulationResult.save`). :func:`replot` draws
+run's time series (:meth:`~lcp_control.sim.result.SimulationResult.save`). :func:`replot` draws
 ``results.png`` from the rows and each kept run's overview ``figures/<run>.png`` from its
 loaded series, the figures the study drew.
 """
@@ -11,15 +11,15 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..exceptions import StudyFolderError
-from ..files import write_figure
-from ..loading import load_robot
-from ..result import load_result
-from .design import FILE, plan_of, read_design
-from .execution import SERIES, figure_path
-from .figures import results_figure
-from .folder import StudyFolder
-from .results import StudyResult, table_rows
+from lcp_control.core.exceptions import StudyFolderError
+from lcp_control.core.files import write_figure
+from lcp_control.model.loading import load_robot
+from lcp_control.sim.result import load_result
+from lcp_control.study.design import FILE, plan_of, read_design
+from lcp_control.study.execution import SERIES, figure_path
+from lcp_control.study.figures import results_figure
+from lcp_control.study.folder import StudyFolder
+from lcp_control.study.results import StudyResult, table_rows
 
 
 def replot(folder: str | Path) -> list[Path]:
@@ -43,7 +43,7 @@ def replot(folder: str | Path) -> list[Path]:
                                f"are not finished (first: {missing[0]!r}); run it first")
     result = StudyResult(plan, table_rows(plan, finished), reused=len(plan.runs))
     written = [write_figure(folder / "results.png", results_figure(result), dpi=120)]
-    from ..plotting import plot_overview
+    from lcp_control.present.plots import plot_overview
 
     for path in sorted((folder / SERIES).glob("*.h5")):
         written.append(write_figure(figure_path(folder, path.stem),

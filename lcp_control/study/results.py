@@ -8,11 +8,12 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from .. import metrics, montecarlo, sweeps
-from ..exceptions import OptionalDependencyError
-from ..experiment import result_units
-from .folder import versions
-from .plan import StudyPlan
+from lcp_control.core.exceptions import OptionalDependencyError
+from lcp_control.experiment.definition import result_units
+from lcp_control.sim import metrics
+from lcp_control.study import montecarlo, sweeps
+from lcp_control.study.folder import versions
+from lcp_control.study.plan import StudyPlan
 
 #: Row fields that measure the machine, not the run; everything else is bit-identical.
 TIMING_KEYS = ("wall_s", "step_cost_us", "sim_s_per_wall_s")
@@ -80,7 +81,7 @@ class StudyResult:
     @property
     def monte_carlo(self) -> dict | None:
         """A Monte-Carlo study's spreads, seed, number of plants and statistics per scenario
-        (:func:`lcp_control.montecarlo.statistics`); None for other studies."""
+        (:func:`lcp_control.study.montecarlo.statistics`); None for other studies."""
         plan = self.plan
         if plan.variation is None:
             return None
@@ -103,7 +104,7 @@ class StudyResult:
 
     def to_dataframe(self):
         """The rows as a pandas DataFrame, one row per table row, with the columns of
-        :meth:`to_csv` (each key says its unit, :mod:`lcp_control.units`) and a list kept as
+        :meth:`to_csv` (each key says its unit, :mod:`lcp_control.core.units`) and a list kept as
         one cell. Needs pandas: ``pip install "lcp-control[tables]"``."""
         pd = _pandas()
         return pd.read_csv(io.StringIO(self.to_csv()))

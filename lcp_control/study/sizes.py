@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable
 
-from ..exceptions import ParameterError
+from lcp_control.core.exceptions import ParameterError
 
 
 def parse_sizes(tokens: Iterable[str]) -> tuple[int, ...]:

@@ -12,8 +12,8 @@ import multiprocessing
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 
-from ..exceptions import ParameterError
-from ..robot import Robot
+from lcp_control.core.exceptions import ParameterError
+from lcp_control.model.robot import Robot
 
 
 def run_parts(function: Callable[..., list], parts: Sequence[Sequence], robot: Robot,

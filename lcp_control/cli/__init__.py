@@ -1,0 +1,1 @@
+"""The command line: ``lcp-bench`` and its subcommands."""

@@ -1,0 +1,1 @@
+"""Presentation: figures (matplotlib) and the meshcat HTML page of a run."""

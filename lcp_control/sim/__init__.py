@@ -1,0 +1,1 @@
+"""Simulation: sensing, the compiled closed loop, its results and their metrics."""
