@@ -1,4 +1,4 @@
-"""A law's state has a name and a unit (:class:`lcp_control.sim.result.LawState`): its result
+"""A law's state has a name and a unit (:class:`lcp_control.control.law_state.LawState`): its result
 records the state under that name and reports its largest magnitude with that unit; the
 Legendre law keeps ``coefficients`` and ``max_abs_coefficient_V``."""
 
@@ -69,12 +69,23 @@ def test_the_default_state_is_unitless_and_the_legendre_law_keeps_its_keys(run):
 
 @pytest.mark.parametrize(("kwargs", "message"), [
     ({"name": "integral", "unit": "m/s"}, r"LawState unit='m/s': expected a result-key unit"),
-    ({"name": "q"}, r"LawState name='q' is already an attribute of SimulationResult"),
     ({"name": "two words"}, r"LawState name='two words': expected a Python identifier"),
 ])
 def test_a_bad_state_name_or_unit_is_refused(kwargs, message):
     with pytest.raises(lc.ParameterError, match=message):
         LawState(**kwargs)
+
+
+def test_a_state_name_the_result_already_uses_is_refused_when_the_run_is_built(run):
+    """``q`` is the result's joint array: the law's state may not take its name (the check is
+    the result's, made before the first step)."""
+
+    class ClashingName(SlidingIntegral):
+        state = LawState("q", "m_per_s")
+
+    with pytest.raises(lc.ParameterError,
+                       match=r"LawState name='q' is already an attribute of SimulationResult"):
+        _simulate(run, ClashingName(run.controller.nominal, 20.0))
 
 
 def test_a_law_that_is_not_a_law_state_is_refused():

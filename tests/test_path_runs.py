@@ -205,7 +205,7 @@ def test_a_path_file_over_the_size_limit_is_one_line_through_lcp_bench(tmp_path,
                                                                         monkeypatch):
     file = tmp_path / "big.csv"
     file.write_text("0,0.55,0.15,0.37\n" * 10)
-    monkeypatch.setattr(paths, "MAX_PATH_FILE_BYTES", 100)
+    monkeypatch.setattr(paths.csv_path, "MAX_PATH_FILE_BYTES", 100)
     code, _, err = run_cli(capsys, "--set", f"path.shape=csv:{file}", "--out", tmp_path / "out")
     assert code == 2 and err.count("\n") == 1
     assert f"path file '{file}': its 170 bytes are over the limit of 100 bytes" in err

@@ -131,7 +131,7 @@ def check_loop(loop: ClosedLoop, duration: float, dt: float) -> None:
 def _outside_package() -> int:
     """The stacklevel of the first caller outside lcp_control, for a warning raised by the
     function that calls this one: the user's line, however deep the toolkit's own calls are."""
-    package = str(Path(__file__).parent)
+    package = str(Path(__file__).parents[1])  # lcp_control/
     frame, level = sys._getframe(2), 2
     while frame is not None and frame.f_code.co_filename.startswith(package):
         frame, level = frame.f_back, level + 1
