@@ -1,13 +1,14 @@
-"""No number the README prints from a chaotic run is printed as exact.
+"""No number the documentation prints from a chaotic run is printed as exact.
 
-Each claim below names where a number stands in the README (a pattern matching it once), the
+Each claim below names where a number stands in the pages under ``docs/`` (a pattern matching
+it once in all of them), the
 cells it comes from and the quantity. The test runs those cells with their start ensemble
 (:mod:`lcp_control.study.ensemble`: the run and six starts moved by 10⁻¹⁵ … 10⁻¹² m) and
 decides from the printed digits themselves: a number whose cell spreads across its starts by
 more than half a unit of its last printed digit is chaotic there and must be printed as a range
 a–b, whose ends are the ensemble's min and max at those digits; an exact number must be the
 run's own value at its digits. Every chaotic value is then looked for anywhere else in the
-README, printed bare with its unit.
+pages on the paper's study, printed bare with its unit.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
-from readme_text import printed, text
+from docs_text import page, printed, text
 
 from lcp_control import load_robot, study
 from lcp_control.engine import simulate_batch
@@ -146,7 +147,7 @@ def ensembles(tmp_path_factory) -> dict[str, dict]:
 
 def located(claim: Claim) -> str:
     found = [m.group("v") for m in re.finditer(claim.where, text())]
-    assert len(found) == 1, f"README: {claim.where!r} matches {len(found)} times, expected once"
+    assert len(found) == 1, f"docs: {claim.where!r} matches {len(found)} times, expected once"
     return found[0]
 
 
@@ -166,26 +167,25 @@ def test_a_chaotic_number_is_printed_as_its_range(claim, ensembles):
     if not number.is_range:
         assert len(rows) == 1, f"{cell!r} stands for several cells: expected a range"
         assert high - low <= tolerance, (
-            f"README prints {cell!r} as exact, but its start ensemble spreads over "
+            f"the docs print {cell!r} as exact, but its start ensemble spreads over "
             f"{low:.6g}–{high:.6g}: print it as a range")
         assert abs(claim.scale * rows[0][claim.key] - number.low) <= tolerance
     else:
         assert abs(number.low - low) <= tolerance and abs(number.high - high) <= tolerance, (
-            f"README prints {cell!r}; the start ensemble gives {low:.6g}–{high:.6g}")
+            f"the docs print {cell!r}; the start ensemble gives {low:.6g}–{high:.6g}")
 
 
-#: The README's sections on the paper's study, where the claims' values may recur.
-STUDY_SECTIONS = ("Choices the paper leaves open", "Results (SCARA", "What reproduces",
-                  "Baselines from the literature")
+#: The pages on the paper's study, where the claims' values may recur.
+STUDY_PAGES = ("model/choices.md", "reproduction/index.md", "reproduction/what-reproduces.md",
+               "reproduction/baselines.md")
 
 
 def test_no_chaotic_value_is_printed_bare_elsewhere(ensembles):
-    """Each chaotic cell's own value and median, at the digits the README prints of it (three
-    significant digits or more), with its unit and no range: nowhere in the sections on the
+    """Each chaotic cell's own value and median, at the digits the pages print of it (three
+    significant digits or more), with its unit and no range: nowhere in the pages on the
     paper's study."""
-    parts = text().split("\n## ")
-    body = "\n".join(part for part in parts if part.startswith(STUDY_SECTIONS))
-    assert body.count("\n|") > 50  # the sections were found
+    body = "\n".join(page(name) for name in STUDY_PAGES)
+    assert body.count("\n|") > 50  # the pages were found
     for claim in CLAIMS:
         rows = [ensembles[name] for name in claim.cells]
         number = printed(located(claim))
@@ -202,5 +202,5 @@ def test_no_chaotic_value_is_printed_bare_elsewhere(ensembles):
                 bare = re.escape(digits)
                 unit = re.escape(UNITS[claim.key])
                 hits = re.findall(rf"(?<![\d.–(]){bare}(?![\d–])(?!\s*\()\s*{unit}(?!\w)", body)
-                assert not hits, (f"README prints {value:.{decimals}f} {unit} bare, a value of a "
+                assert not hits, (f"the docs print {value:.{decimals}f} {unit} bare, a value of a "
                                   f"chaotic cell ({claim.cells}): print its range")

@@ -1,7 +1,8 @@
-"""The choices the README's table states for the paper's study are what the code does: the
+"""The choices the documentation's table states for the paper's study are what the code does: the
 Legendre normalisation and recurrence, the damped inverse of Ĵ (δ, its threshold, and that no
 run of the study reaches it), the start pose's inverse kinematics, g, and the motor of each
-joint. Each number is read from the README's text and compared with the code's behaviour."""
+joint. Each number is read from the pages' text (``docs/model/choices.md``, the results of
+``docs/reproduction/index.md``) and compared with the code's behaviour."""
 
 from __future__ import annotations
 
@@ -11,8 +12,8 @@ import re
 
 import numpy as np
 import pytest
+from docs_text import NUMBER, choices_table, number, page, section, stated
 from numpy.polynomial import legendre as numpy_legendre
-from readme_text import NUMBER, choices_table, number, section, stated
 
 import lcp_control as lc
 from lcp_control import scenarios
@@ -24,7 +25,7 @@ ROWS = choices_table()
 
 
 def row(name: str) -> str:
-    assert name in ROWS, f"README's choices table has no row {name!r}; rows: {sorted(ROWS)}"
+    assert name in ROWS, f"the docs' choices table has no row {name!r}; rows: {sorted(ROWS)}"
     return ROWS[name]
 
 
@@ -53,7 +54,7 @@ def test_legendre_normalisation_is_the_documented_one(paper_runs):
     tau = 2.0 * (times - basis.window[0]) / (t_end - basis.window[0]) - 1.0
     expected = np.stack([numpy_legendre.legval(tau, np.eye(m)[k]) for k in range(m)], axis=1)
     np.testing.assert_allclose(basis.table(times), expected, rtol=0, atol=1e-12)
-    # ∫₋₁¹ P_k² dτ = 2/(2k+1): the normalisation the README names, not the orthonormal one
+    # ∫₋₁¹ P_k² dτ = 2/(2k+1): the normalisation the page names, not the orthonormal one
     nodes, weights = numpy_legendre.leggauss(m + 1)
     square = LegendreBasis(m, (-1.0, 1.0)).table(nodes) ** 2
     np.testing.assert_allclose(weights @ square, 2.0 / (2 * np.arange(m) + 1), rtol=1e-12)
@@ -91,7 +92,7 @@ def test_damped_inverse_switches_where_documented():
 
 
 def test_no_run_of_the_study_reaches_the_threshold(paper_runs):
-    """The README's smallest σ_min(Ĵ) of the exact and the uncertain Ĵ over every step, to
+    """The page's smallest σ_min(Ĵ) of the exact and the uncertain Ĵ over every step, to
     its printed digits, and no sample damped."""
     _, threshold = documented_inverse()
     text = row("inverse of Ĵ in eq. (9)")
@@ -130,7 +131,7 @@ def test_start_pose_is_the_documented_inverse_kinematics(paper_runs):
 
 def stated_vector(text: str, before: str) -> list[str]:
     found = re.findall(re.escape(before) + r"\(([^)]*)\)", text)
-    assert len(found) == 1, f"README: expected one {before!r}(…) in the start row"
+    assert len(found) == 1, f"docs: expected one {before!r}(…) in the start row"
     values = [v.strip() for v in found[0].split(",")]
     assert all(re.fullmatch(NUMBER, v) for v in values), values
     return values
@@ -170,11 +171,11 @@ def test_every_joint_has_the_documented_motor(paper_runs):
 
 
 # --- the ratios of the robust term ----------------------------------------------------------------
-def test_robust_term_ratios_are_what_the_readme_says_they_compare(paper_runs):
+def test_robust_term_ratios_are_what_the_results_page_says_they_compare(paper_runs):
     """"‖u_r‖ never exceeds 0.042 V …, 3.7 % of η̂'s peak of 1.14 V, and at every instant it is
     at most 7.0 % of that instant's η̂": the first against max |η̂|, the second the largest
     ‖u_r(t)‖/|η̂(t)|, from the nominal run's own samples."""
-    body = " ".join(section("Results (SCARA, `python examples/scara_tracking.py`)").split())
+    body = " ".join(section("Results (SCARA)", page("reproduction/index.md")).split())
     result = paper_runs["nominal"].simulate()
     peak_robust, peak_bound = np.max(result.robust_voltage), np.max(np.abs(result.bound))
     assert peak_robust == pytest.approx(stated(body, "‖u_r‖ never exceeds {n} V"), abs=5e-4)

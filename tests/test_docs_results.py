@@ -1,0 +1,49 @@
+"""The "Results as data" section of ``docs/tutorials/studies.md`` runs as written: its code
+cells, in order, in one namespace, so the documented calls cannot drift from the code (the
+documentation build runs them too)."""
+
+from __future__ import annotations
+
+import re
+
+from docs_text import page, section
+
+import lcp_control as lc
+
+PAGE = "tutorials/studies.md"
+HEADING = "Results as data"
+CELL = re.compile(r"^```\{code-cell\} python\n(.*?)^```$", flags=re.MULTILINE | re.DOTALL)
+
+
+def code_cells(text: str) -> list[str]:
+    """The MyST ``{code-cell} python`` blocks of ``text``, in order."""
+    return CELL.findall(text)
+
+
+def test_the_cell_finder_keeps_to_its_section():
+    text = ("# P\n## A\n```{code-cell} python\nx = 1\n```\n```python\nnot = run\n```\n"
+            "### sub\n```{code-cell} python\ny = 2\n```\n## B\n```{code-cell} python\nz = 3\n```\n")
+    assert code_cells(section("A", text)) == ["x = 1\n", "y = 2\n"]
+
+
+def test_the_results_as_data_cells_run(tmp_path, monkeypatch, capsys):
+    cells = code_cells(section(HEADING, page(PAGE)))
+    assert len(cells) == 4  # save and load, the DataFrame, the figures, Monte-Carlo and sweep
+    monkeypatch.chdir(tmp_path)
+    namespace: dict = {"__name__": "__docs__"}
+    for k, cell in enumerate(cells):
+        exec(compile(cell, f"docs/{PAGE}, {HEADING!r}, cell {k + 1}", "exec"), namespace)
+    out = capsys.readouterr().out
+    folder = namespace["folder"]
+    for name in ("nominal.h5", "nominal.csv", "overview.png", "compare.png"):
+        assert (folder / name).stat().st_size > 0, name
+    assert out.startswith("SimulationResult(robot='scara', law='legendre', 1 s, 501 samples")
+    assert "['q[shoulder] [rad]', 'q[elbow] [rad]', 'q[quill] [m]']" in out
+    assert "['shoulder', 'elbow', 'quill']" in out
+    loaded = namespace["loaded"]
+    study, swept = namespace["study"], namespace["swept"]
+    assert len(study.rows) == 10 and study.simulated == 10
+    assert "StudyResult(scara, 1 scenarios, Monte-Carlo over 10 plants" in out
+    assert sorted(row["law.gamma"] for row in swept.rows) == [1e3, 3e4]
+    assert loaded.provenance["note"] == "the nominal SCARA run"
+    assert lc.Experiment.from_toml(loaded.provenance["experiment"]) == namespace["experiment"]
