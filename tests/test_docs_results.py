@@ -1,6 +1,6 @@
-"""The "Results as data" section of ``docs/tutorials/studies.md`` runs as written: its code
-cells, in order, in one namespace, so the documented calls cannot drift from the code (the
-documentation build runs them too)."""
+"""The "Results as data" and "Monte-Carlo and sweeps from Python" sections of
+``docs/tutorials/studies.md`` run as written: their code cells, in order, in one namespace, so
+the documented calls cannot drift from the code (the documentation build runs them too)."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ from docs_text import page, section
 import lcp_control as lc
 
 PAGE = "tutorials/studies.md"
-HEADING = "Results as data"
+HEADINGS = ("Results as data", "Monte-Carlo and sweeps from Python")
 CELL = re.compile(r"^```\{code-cell\} python\n(.*?)^```$", flags=re.MULTILINE | re.DOTALL)
 
 
@@ -27,12 +27,14 @@ def test_the_cell_finder_keeps_to_its_section():
 
 
 def test_the_results_as_data_cells_run(tmp_path, monkeypatch, capsys):
-    cells = code_cells(section(HEADING, page(PAGE)))
-    assert len(cells) == 4  # save and load, the DataFrame, the figures, Monte-Carlo and sweep
+    cells = [(heading, cell) for heading in HEADINGS
+             for cell in code_cells(section(heading, page(PAGE)))]
+    # save and load, the DataFrame, the figures; Monte-Carlo and sweep, a planned study
+    assert [heading for heading, _ in cells] == [HEADINGS[0]] * 3 + [HEADINGS[1]] * 2
     monkeypatch.chdir(tmp_path)
     namespace: dict = {"__name__": "__docs__"}
-    for k, cell in enumerate(cells):
-        exec(compile(cell, f"docs/{PAGE}, {HEADING!r}, cell {k + 1}", "exec"), namespace)
+    for k, (heading, cell) in enumerate(cells):
+        exec(compile(cell, f"docs/{PAGE}, {heading!r}, cell {k + 1}", "exec"), namespace)
     out = capsys.readouterr().out
     folder = namespace["folder"]
     for name in ("nominal.h5", "nominal.csv", "overview.png", "compare.png"):
@@ -45,5 +47,9 @@ def test_the_results_as_data_cells_run(tmp_path, monkeypatch, capsys):
     assert len(study.rows) == 10 and study.simulated == 10
     assert "StudyResult(scara, 1 scenarios, Monte-Carlo over 10 plants" in out
     assert sorted(row["law.gamma"] for row in swept.rows) == [1e3, 3e4]
+    planned = namespace["result"]  # 2 basis sizes × 2 scenarios, in its folder
+    assert sorted((row["scenario"], row["terms"]) for row in planned.rows) == [
+        ("nominal", 11), ("nominal", 15), ("uncertain", 11), ("uncertain", 15)]
+    assert (folder / "my-study" / "experiment.toml").is_file()
     assert loaded.provenance["note"] == "the nominal SCARA run"
     assert lc.Experiment.from_toml(loaded.provenance["experiment"]) == namespace["experiment"]
