@@ -53,7 +53,7 @@ def test_the_short_example_runs(tmp_path, monkeypatch, capsys):
 def cf_table() -> dict[str, list[str]]:
     """The README's C_f table: scenario → its cells after the first."""
     body = readme()
-    start = body.index("| run | the paper's C_f |")
+    start = body.index("| run | the paper's C_f (no unit given) |")
     rows = {}
     for line in body[start:].splitlines()[2:]:
         if not line.startswith("| "):
