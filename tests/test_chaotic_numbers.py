@@ -21,9 +21,9 @@ import pytest
 from docs_text import page, printed, text
 
 from lcp_control import load_robot, study
-from lcp_control.engine import simulate_batch
-from lcp_control.experiment import Experiment
-from lcp_control.scenarios import build_run, record
+from lcp_control.sim.engine import simulate_batch
+from lcp_control.experiment.definition import Experiment
+from lcp_control.experiment.scenarios import build_run, record
 from lcp_control.study.ensemble import START_OFFSETS_M, summarise
 
 #: The cells the claims come from: name → (dotted changes of the experiment, scenario, basis

@@ -16,10 +16,10 @@ from docs_text import NUMBER, choices_table, number, page, section, stated
 from numpy.polynomial import legendre as numpy_legendre
 
 import lcp_control as lc
-from lcp_control import scenarios
-from lcp_control.bases import LegendreBasis
-from lcp_control.linalg import damped_solve
-from lcp_control.motors import PRISMATIC_GEAR
+from lcp_control.experiment import scenarios
+from lcp_control.control.bases import LegendreBasis
+from lcp_control.core.linalg import damped_solve
+from lcp_control.model.motors import PRISMATIC_GEAR
 
 ROWS = choices_table()
 
