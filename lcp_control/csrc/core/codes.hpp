@@ -41,9 +41,10 @@ inline constexpr std::array<std::pair<const char *, int>, 12> kJointNames{
      {"JointModelRUBZ", kRUBZ},
      {"JointModelRevoluteUnboundedUnaligned", kRevoluteUnboundedUnaligned}}};
 
-// The compiled laws, and the adapter for a law written in Python (python/python_law.hpp), by
+// The compiled laws (Python's TaskSpaceLaw with u_r = 0, LegendreRobustLaw,
+// ConventionalRobustLaw), and the adapter for a law written in Python (python/python_law.hpp), by
 // the code of a law's dict (python/law_spec.cpp).
-enum LawKind : int { kNoRobust = 0, kSeries = 1, kConventional = 2, kPython = 3 };
+enum LawKind : int { kNoRobust = 0, kLegendreRobust = 1, kConventionalRobust = 2, kPython = 3 };
 
 // The inputs the engine computes for a Python law that declares them (python/python_law.hpp).
 enum Provided : unsigned { kJacobian = 1, kError = 2, kMu = 4, kRateCommand = 8 };
@@ -51,8 +52,8 @@ inline constexpr std::array<std::pair<const char *, unsigned>, 4> kProvidedNames
     {{"jacobian", kJacobian}, {"error", kError}, {"mu", kMu}, {"rate_command", kRateCommand}}};
 inline constexpr std::array<std::pair<const char *, int>, 4> kLawNames{
     {{"no-robust", kNoRobust},
-     {"series", kSeries},
-     {"conventional", kConventional},
+     {"series", kLegendreRobust},
+     {"conventional", kConventionalRobust},
      {"python", kPython}}};
 
 // Adaptation of P̂ (eq. 18) and the leakage extensions of the paper's law.

@@ -5,7 +5,7 @@
 //   u_r = ŷ η / (‖ŷ‖ + λ e^{−βt}),  ŷ = η μᵀ,  μ = X̃ᵀ Ĵ K̂_r⁻¹               eq. (15)
 //
 // Ĵ, X̃, Ĵ⁻¹(Ẋ_d + K_p X̃) and μ are computed once per evaluation here; a robust law adds
-// its u_r for its own bound η (series_law.hpp, conventional_law.hpp).
+// its u_r for its own bound η (legendre_robust_law.hpp, conventional_robust_law.hpp).
 #pragma once
 
 #include <memory>

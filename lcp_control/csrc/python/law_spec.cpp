@@ -4,8 +4,8 @@
 #include <vector>
 
 #include "core/codes.hpp"
-#include "core/conventional_law.hpp"
-#include "core/series_law.hpp"
+#include "core/conventional_robust_law.hpp"
+#include "core/legendre_robust_law.hpp"
 #include "core/task_space_law.hpp"
 #include "python/fields.hpp"
 #include "python/python_law.hpp"
@@ -74,13 +74,13 @@ std::shared_ptr<Law> read_law(const py::dict &spec) {
                                        value<bool>(spec, "law", "batched"),
                                        spec.contains("tag") ? value<long>(spec, "law", "tag") : -1);
   }
-  if (kind != kNoRobust && kind != kSeries && kind != kConventional)
+  if (kind != kNoRobust && kind != kLegendreRobust && kind != kConventionalRobust)
     throw SpecError("engine: law['kind'] = " + std::to_string(kind) +
                     ", expected one of lcp_control._engine.LAW_KINDS");
   TaskSpaceParameters task = read_task_space(spec, shape);
   if (kind == kNoRobust) return std::make_shared<TaskSpaceLaw>(shape, std::move(task));
-  if (kind == kSeries) {
-    SeriesParameters s;
+  if (kind == kLegendreRobust) {
+    LegendreRobustParameters s;
     s.gamma = value<double>(spec, "law", "gamma");
     s.lam = value<double>(spec, "law", "lam");
     s.beta = value<double>(spec, "law", "beta");
@@ -90,9 +90,9 @@ std::shared_ptr<Law> read_law(const py::dict &spec) {
       s.leakage_gain = value<double>(spec, "law", "leakage_gain");
       s.projection_bound = value<double>(spec, "law", "projection_bound");
     }
-    return std::make_shared<SeriesLaw>(shape, std::move(task), std::move(s));
+    return std::make_shared<LegendreRobustLaw>(shape, std::move(task), std::move(s));
   }
-  ConventionalParameters c;
+  ConventionalRobustParameters c;
   c.lam = value<double>(spec, "law", "lam");
   c.beta = value<double>(spec, "law", "beta");
   c.r_norm = value<double>(spec, "law", "r_norm");
@@ -107,7 +107,7 @@ std::shared_ptr<Law> read_law(const py::dict &spec) {
     if (c.truth->nv() != shape.nv || c.truth->nq() != shape.nq)
       throw SpecError("engine: law['true_body'] has other sizes than the law");
   }
-  return std::make_shared<ConventionalLaw>(shape, std::move(task), std::move(c));
+  return std::make_shared<ConventionalRobustLaw>(shape, std::move(task), std::move(c));
 }
 
 }  // namespace lcp

@@ -1,4 +1,4 @@
-#include "series_law.hpp"
+#include "legendre_robust_law.hpp"
 
 #include <cmath>
 
@@ -6,8 +6,10 @@
 
 namespace lcp {
 
-SeriesLaw::SeriesLaw(LawShape shape, TaskSpaceParameters task, SeriesParameters series)
-    : RobustLaw(std::move(shape), std::move(task), series.lam, series.beta), s_(std::move(series)) {
+LegendreRobustLaw::LegendreRobustLaw(LawShape shape, TaskSpaceParameters task,
+                                     LegendreRobustParameters parameters)
+    : RobustLaw(std::move(shape), std::move(task), parameters.lam, parameters.beta),
+      s_(std::move(parameters)) {
   if (s_.xi.cols() != this->shape().state_size)
     throw SpecError("engine: the xi table has " + std::to_string(s_.xi.cols()) +
                     " columns, expected one per term (state_size = " +
@@ -17,8 +19,8 @@ SeriesLaw::SeriesLaw(LawShape shape, TaskSpaceParameters task, SeriesParameters 
                     ", expected one of lcp_control._engine.LEAKAGES");
 }
 
-double SeriesLaw::bound(const LawInputs &in, TaskSpaceWorkspace &, double mu_norm,
-                        double *state_rate) const {
+double LegendreRobustLaw::bound(const LawInputs &in, TaskSpaceWorkspace &, double mu_norm,
+                                double *state_rate) const {
   const int m = shape().state_size;
   const auto xi = s_.xi.row(in.tick);
   const Eigen::Map<const Vec> p(in.state, m);
@@ -46,7 +48,7 @@ double SeriesLaw::bound(const LawInputs &in, TaskSpaceWorkspace &, double mu_nor
 
 // The projection's rate has no outward part on the sphere, but a finite step along it still
 // leaves the ball by O(step²), so each step ends on the ball.
-void SeriesLaw::constrain_state(Eigen::Ref<Vec> p) const {
+void LegendreRobustLaw::constrain_state(Eigen::Ref<Vec> p) const {
   if (s_.leakage != kProjection) return;
   const double norm = p.norm();
   if (norm > s_.projection_bound) p *= s_.projection_bound / norm;

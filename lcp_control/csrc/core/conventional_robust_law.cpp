@@ -1,4 +1,4 @@
-#include "conventional_law.hpp"
+#include "conventional_robust_law.hpp"
 
 #include <cmath>
 
@@ -6,8 +6,8 @@
 
 namespace lcp {
 
-ConventionalLaw::ConventionalLaw(LawShape shape, TaskSpaceParameters task,
-                                 ConventionalParameters conventional)
+ConventionalRobustLaw::ConventionalRobustLaw(LawShape shape, TaskSpaceParameters task,
+                                             ConventionalRobustParameters conventional)
     : RobustLaw(std::move(shape), std::move(task), conventional.lam, conventional.beta),
       c_(std::move(conventional)) {
   if (c_.k_r_true.size() != this->shape().nv)
@@ -15,8 +15,8 @@ ConventionalLaw::ConventionalLaw(LawShape shape, TaskSpaceParameters task,
                     " entries, expected nv = " + std::to_string(this->shape().nv));
 }
 
-std::unique_ptr<LawWorkspace> ConventionalLaw::make_workspace() const {
-  auto ws = std::make_unique<ConventionalWorkspace>();
+std::unique_ptr<LawWorkspace> ConventionalRobustLaw::make_workspace() const {
+  auto ws = std::make_unique<ConventionalRobustWorkspace>();
   init_workspace(*ws);
   if (c_.truth) {
     ws->truth = c_.truth->make_data();
@@ -25,9 +25,9 @@ std::unique_ptr<LawWorkspace> ConventionalLaw::make_workspace() const {
   return ws;
 }
 
-double ConventionalLaw::bound(const LawInputs &in, TaskSpaceWorkspace &workspace, double,
-                              double *) const {
-  auto &ws = static_cast<ConventionalWorkspace &>(workspace);
+double ConventionalRobustLaw::bound(const LawInputs &in, TaskSpaceWorkspace &workspace, double,
+                                    double *) const {
+  auto &ws = static_cast<ConventionalRobustWorkspace &>(workspace);
   const Signals &s = *in.signals;
   const int td = shape().task_dim();
   const Mat inv_hat = inverse_or_pseudo_inverse(ws.jac);

@@ -1,17 +1,22 @@
-// The proposed law: eq. (19) with the uncertainty bound estimated online as a series.
+// The proposed law, the engine side of Python's LegendreRobustLaw: eq. (19) with the
+// uncertainty bound estimated online as a series of orthogonal functions ξ(t),
 //
 //   η̂ = P̂ᵀ ξ(t)                                                       eq. (11)
 //   dP̂/dt = γ ‖μ‖ ξ(t)                                                eq. (18)
 //
 // and the leakage extensions of eq. (18): σ-modification − σ P̂, e-modification − σ_e ‖μ‖ P̂,
 // or projection onto ‖P̂‖ ≤ P_max.
+//
+// The law takes any basis, not only Legendre's: Python tabulates ξ at every stage tick (the
+// Legendre polynomials by default, or any lcp_control.bases.Basis: Chebyshev, Fourier, ...),
+// and this law reads the table, whatever functions it holds.
 #pragma once
 
 #include "task_space_law.hpp"
 
 namespace lcp {
 
-struct SeriesParameters {
+struct LegendreRobustParameters {
   double gamma = 0.0, lam = 1e-4, beta = 0.0;  // γ; λ, β [1/s] of u_r's boundary layer
   Mat xi;                                      // ξ at every stage tick, ticks × m
   int leakage = 0;                             // Leakage
@@ -19,9 +24,9 @@ struct SeriesParameters {
   double projection_bound = 0.0;               // P_max
 };
 
-class SeriesLaw : public RobustLaw {
+class LegendreRobustLaw : public RobustLaw {
  public:
-  SeriesLaw(LawShape shape, TaskSpaceParameters task, SeriesParameters series);
+  LegendreRobustLaw(LawShape shape, TaskSpaceParameters task, LegendreRobustParameters parameters);
 
   void constrain_state(Eigen::Ref<Vec> state) const override;
   long covered_ticks() const override { return static_cast<long>(s_.xi.rows()); }
@@ -31,7 +36,7 @@ class SeriesLaw : public RobustLaw {
                double *state_rate) const override;
 
  private:
-  const SeriesParameters s_;
+  const LegendreRobustParameters s_;
 };
 
 }  // namespace lcp

@@ -1,4 +1,5 @@
-// The conventional robust law: eq. (15) with the known bound of eq. (8),
+// The conventional robust law, the engine side of Python's ConventionalRobustLaw: eq. (15)
+// with the known bound of eq. (8),
 //
 //   η = ‖R‖ ‖I_a‖ + ‖L‖ ‖İ_a‖ + ‖K_r J⁻¹ − K̂_r Ĵ⁻¹‖ ‖Ẋ‖ + φ̄,
 //
@@ -12,7 +13,7 @@
 
 namespace lcp {
 
-struct ConventionalParameters {
+struct ConventionalRobustParameters {
   double lam = 1e-4, beta = 0.0;
   double r_norm = 0.0, l_norm = 0.0;       // ‖R‖ [Ω], ‖L‖ [H]
   double disturbance_bound = 0.0;          // φ̄ [V]
@@ -22,14 +23,15 @@ struct ConventionalParameters {
   std::shared_ptr<const RigidBody> truth;  // the true kinematics, when not a scale of Ĵ's
 };
 
-struct ConventionalWorkspace : TaskSpaceWorkspace {
+struct ConventionalRobustWorkspace : TaskSpaceWorkspace {
   BodyDataPtr truth;
   Mat6x jac_true6;
 };
 
-class ConventionalLaw : public RobustLaw {
+class ConventionalRobustLaw : public RobustLaw {
  public:
-  ConventionalLaw(LawShape shape, TaskSpaceParameters task, ConventionalParameters conventional);
+  ConventionalRobustLaw(LawShape shape, TaskSpaceParameters task,
+                        ConventionalRobustParameters conventional);
 
   std::unique_ptr<LawWorkspace> make_workspace() const override;
 
@@ -38,7 +40,7 @@ class ConventionalLaw : public RobustLaw {
                double *state_rate) const override;
 
  private:
-  const ConventionalParameters c_;
+  const ConventionalRobustParameters c_;
 };
 
 }  // namespace lcp
