@@ -277,7 +277,7 @@ def _fresh(ctrl, state, t, tick=0, at=None):
     it kept its law (voltages, state rate, bound, ‖u_r‖, near_singular). ``tick`` is the index
     of ``t`` in the grid given to prepare (the compiled law's own argument), ``at`` the single
     time of an off-grid law."""
-    law = lc._engine.Law(ctrl._spec(None, at=at))
+    law = lc._engine.CompiledLaw(ctrl._spec(None, at=at))
     inputs = _all_inputs(ctrl, state, t)
     signals = [getattr(inputs, n) if n in ctrl.feedback else None for n in FEEDBACK_SIGNALS]
     return law.evaluate(tick, t, inputs.xd, inputs.xd_dot, *signals,
@@ -297,15 +297,15 @@ def _same(a, b):
 
 @pytest.fixture()
 def builds(monkeypatch):
-    """Counts the compiled laws built (lcp_control._engine.Law constructions)."""
+    """Counts the compiled laws built (lcp_control._engine.CompiledLaw constructions)."""
     made = []
-    real = lc._engine.Law
+    real = lc._engine.CompiledLaw
 
     def counting(spec):
         made.append(spec)
         return real(spec)
 
-    monkeypatch.setattr(lc._engine, "Law", counting)
+    monkeypatch.setattr(lc._engine, "CompiledLaw", counting)
     return made
 
 

@@ -47,7 +47,7 @@ def test_a_malformed_law_is_a_parameter_error_naming_field_and_shapes(runs, fiel
     spec = _law_spec(runs["nominal"])
     spec[field] = value
     with pytest.raises(lc.ParameterError, match=message):
-        _engine.Law(spec)
+        _engine.CompiledLaw(spec)
 
 
 def test_a_malformed_model_names_the_array_and_both_shapes(runs):
@@ -59,12 +59,12 @@ def test_a_malformed_model_names_the_array_and_both_shapes(runs):
                        "resistance": np.ones(3), "inductance": np.ones(3), "v_max": np.ones(3)})
     missing = {k: v for k, v in runs["nominal"].plant.spec.items() if k != "gravity"}
     with pytest.raises(lc.ParameterError, match=r"has no field 'gravity'"):
-        _engine.Law({**_law_spec(runs["nominal"]), "nominal": missing})
+        _engine.CompiledLaw({**_law_spec(runs["nominal"]), "nominal": missing})
 
 
 def test_a_python_law_evaluated_alone_calls_the_python_voltage(runs):
-    """Law.evaluate on the adapter of a Python law returns that law's voltages (it used to read
-    a nominal model the adapter does not have)."""
+    """CompiledLaw.evaluate on the adapter of a Python law returns that law's voltages (it used
+    to read a nominal model the adapter does not have)."""
 
     class Fixed(lc.OneRunLaw):
         feedback = ("x", "q")

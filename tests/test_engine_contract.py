@@ -114,7 +114,7 @@ def test_a_built_in_law_at_a_prepared_time_gives_the_recorded_command(monkeypatc
     on) on the recorded X, q, X_d, Ẋ_d and P̂; and the law reads its prepared table there: no
     compiled law is built per call (an off-grid t builds one for that t)."""
     built: list[dict] = []
-    real = lc._engine.Law
+    real = lc._engine.CompiledLaw
 
     def counting(spec):
         built.append(spec)
@@ -127,7 +127,7 @@ def test_a_built_in_law_at_a_prepared_time_gives_the_recorded_command(monkeypatc
         law, axes = run.controller, result.task_axes
         assert law.feedback == ("x", "q")
         built.clear()
-        monkeypatch.setattr(lc._engine, "Law", counting)
+        monkeypatch.setattr(lc._engine, "CompiledLaw", counting)
         for k in range(len(result.t)):
             inputs = lc.Inputs(law.feedback)
             inputs.t = float(result.t[k])

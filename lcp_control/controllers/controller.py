@@ -184,7 +184,7 @@ class Controller(ABC):
         at in it (a compiled law tabulates its functions of time there)."""
 
     @abstractmethod
-    def law(self, plant) -> _engine.Law:
+    def law(self, plant) -> _engine.CompiledLaw:
         """The compiled engine's law for a run on ``plant``, called after :meth:`prepare`.
 
         The plant is passed for its sizes and for sharing the tip kinematics; a law must not

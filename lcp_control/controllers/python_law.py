@@ -142,7 +142,7 @@ class PythonLaw(Controller):
         voltages alone. ``state`` is the laws' states, (B, state_size)."""
 
     # --- the engine's side --------------------------------------------------------------------
-    def law(self, plant) -> _engine.Law:
+    def law(self, plant) -> _engine.CompiledLaw:
         robot = plant.robot
         if self.nominal is not None and (plant.nv, plant.nq) != (self.nominal.robot.nv,
                                                                  self.nominal.robot.nq):
@@ -161,7 +161,7 @@ class PythonLaw(Controller):
             if key not in self._callbacks:
                 self._callbacks[key] = self._factory(plant.nv, robot.task_dim)
             callback = self._callbacks[key]
-        return _engine.Law({
+        return _engine.CompiledLaw({
             **spec, "kind": LAW_PYTHON, "feedback": feedback_mask(self.feedback),
             "state_size": self.state_size, "provided": provided_mask(self.provided),
             "callback": callback, "batched": bool(self.batched), "tag": tag,

@@ -100,7 +100,7 @@ class TaskSpaceController(Controller):
         self._times: np.ndarray | None = None
         # the compiled laws voltage() evaluates, on the prepared grid (key None) and at one time
         # off it (key "off-grid"), each with a copy of the spec it was built from
-        self._standalone: dict[str | None, tuple[dict, _engine.Law]] = {}
+        self._standalone: dict[str | None, tuple[dict, _engine.CompiledLaw]] = {}
 
     # --- the compiled law ---------------------------------------------------------------------
     def _law_fields(self, at: float | None) -> dict:
@@ -128,15 +128,15 @@ class TaskSpaceController(Controller):
         self._times = np.asarray(times, dtype=float)
         self._standalone.clear()
 
-    def law(self, plant: ElectricPlant) -> _engine.Law:
+    def law(self, plant: ElectricPlant) -> _engine.CompiledLaw:
         if plant.nv != self.nominal.robot.nv or plant.nq != self.nominal.robot.nq:
             raise ParameterError(
                 f"{self.label}: the nominal model has nq = {self.nominal.robot.nq}, nv = "
                 f"{self.nominal.robot.nv}, the plant nq = {plant.nq}, nv = {plant.nv}"
             )
-        return _engine.Law(self._spec(plant))
+        return _engine.CompiledLaw(self._spec(plant))
 
-    def _standalone_law(self, at: float | None) -> _engine.Law:
+    def _standalone_law(self, at: float | None) -> _engine.CompiledLaw:
         """The compiled law :meth:`voltage` evaluates: on the grid of :meth:`prepare` (``at``
         None) or at the single time ``at`` [s].
 
@@ -151,7 +151,7 @@ class TaskSpaceController(Controller):
         key = None if at is None else "off-grid"
         cached = self._standalone.get(key)
         if cached is None or not _same_spec(cached[0], spec):
-            cached = self._standalone[key] = (_snapshot(spec), _engine.Law(spec))
+            cached = self._standalone[key] = (_snapshot(spec), _engine.CompiledLaw(spec))
         return cached[1]
 
     def voltage(self, inputs: Inputs, state: np.ndarray) -> LawOutput:

@@ -1,6 +1,8 @@
 // What a voltage law is to the engine: it declares its feedback and its state, and maps one
 // evaluation's inputs to motor voltages, its state rate and diagnostics. A Law holds
-// parameters only (runs may share one); each run brings the law's workspace.
+// parameters only (runs may share one); each run brings the law's workspace. It is the
+// compiled side of Python's Law, which builds one per run; Python sees it as
+// lcp_control._engine.CompiledLaw.
 #pragma once
 
 #include <memory>

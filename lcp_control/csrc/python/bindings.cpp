@@ -54,8 +54,9 @@ Vec checked_vector(const RowArray &a, const char *what, py::ssize_t size) {
 Vec signal(const py::object &value, const char *name, int size) {
   if (value.is_none()) return Vec::Constant(size, kNaN);
   RowArray a = RowArray::ensure(value);
-  if (!a) throw SpecError(std::string("Law.evaluate: ") + name + " is not an array of numbers");
-  return checked_vector(a, (std::string("Law.evaluate: ") + name).c_str(), size);
+  if (!a)
+    throw SpecError(std::string("CompiledLaw.evaluate: ") + name + " is not an array of numbers");
+  return checked_vector(a, (std::string("CompiledLaw.evaluate: ") + name).c_str(), size);
 }
 
 py::tuple plant_rates(const Plant &plant, const RowArray &q, const RowArray &qdot,
@@ -91,9 +92,9 @@ py::tuple law_evaluate(const Law &law, int tick, double t, const RowArray &xd,
                        const py::object &di, const RowArray &state) {
   const LawShape &shape = law.shape();
   const int td = shape.task_dim();
-  const Vec xd_v = checked_vector(xd, "Law.evaluate: xd", td);
-  const Vec xd_dot_v = checked_vector(xd_dot, "Law.evaluate: xd_dot", td);
-  const Vec state_v = checked_vector(state, "Law.evaluate: state", shape.state_size);
+  const Vec xd_v = checked_vector(xd, "CompiledLaw.evaluate: xd", td);
+  const Vec xd_dot_v = checked_vector(xd_dot, "CompiledLaw.evaluate: xd_dot", td);
+  const Vec state_v = checked_vector(state, "CompiledLaw.evaluate: state", shape.state_size);
   Signals s;
   s.x = signal(x, "x", td);
   s.q = signal(q, "q", shape.nq);
@@ -102,8 +103,8 @@ py::tuple law_evaluate(const Law &law, int tick, double t, const RowArray &xd,
   s.i = signal(i, "i", shape.nv);
   s.di = signal(di, "di", shape.nv);
   if (law.covered_ticks() >= 0 && (tick < 0 || tick >= law.covered_ticks()))
-    throw SpecError("Law.evaluate: tick " + std::to_string(tick) + " is outside the xi table (" +
-                    std::to_string(law.covered_ticks()) + " rows)");
+    throw SpecError("CompiledLaw.evaluate: tick " + std::to_string(tick) +
+                    " is outside the xi table (" + std::to_string(law.covered_ticks()) + " rows)");
   LawInputs in;
   in.t = t;
   in.tick = tick;
@@ -244,7 +245,10 @@ PYBIND11_MODULE(_engine, m) {
                              "bristle (LuGre), and each energy term (ENERGY_TERMS), as (offset, "
                              "size); absent parts left out.");
 
-  py::class_<Law, std::shared_ptr<Law>>(m, "Law")
+  py::class_<Law, std::shared_ptr<Law>>(
+      m, "CompiledLaw",
+      "A voltage law as the engine evaluates it, built from a law's dict of arrays; a "
+      "Python law builds one per run.")
       .def(py::init(&read_law), py::arg("spec"))
       .def("evaluate", &law_evaluate, py::arg("tick"), py::arg("t"), py::arg("xd"),
            py::arg("xd_dot"), py::arg("x"), py::arg("q"), py::arg("x_dot"), py::arg("q_dot"),
