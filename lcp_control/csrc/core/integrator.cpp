@@ -21,7 +21,7 @@ class HeldVoltage {
 };
 
 void record_sample(const Run &run, const StateLayout &layout, long k, const Vec &q, const Vec &y,
-                   const Vec &volts, const Vec3 &x, const LawOutput &out) {
+                   const Vec &volts, const Vec3 &x, const LawDiagnostics &diagnostics) {
   const Recording &rec = run.recording;
   const auto row = [&](double *buffer, Segment segment) {
     const int n = layout[segment].size;
@@ -34,9 +34,9 @@ void record_sample(const Run &run, const StateLayout &layout, long k, const Vec 
   row(rec.state, Segment::kLawState);
   Eigen::Map<Vec>(rec.voltage + k * nv, nv) = volts;
   Eigen::Map<Vec3>(rec.x + 3 * k) = x;
-  rec.bound[k] = out.bound;
-  rec.robust_voltage[k] = out.robust_voltage;
-  rec.near_singular[k] = out.near_singular;
+  rec.bound[k] = diagnostics.bound;
+  rec.robust_voltage[k] = diagnostics.robust_voltage;
+  rec.near_singular[k] = diagnostics.near_singular;
   row(rec.drive_state, Segment::kDriveState);
 }
 
@@ -74,7 +74,7 @@ struct Integration::State {
   Vec q, qs, q_next, y, ys, k1, k2, k3, k4, qdot2, qdot3, step, dq;
   Vec volts, scratch, pending, fresh;
   Vec3 x = Vec3::Zero();
-  LawOutput out;
+  LawDiagnostics diagnostics;
   LawCall call;
   double t = 0.0;  // of the step
   int tick = 0;
@@ -128,7 +128,7 @@ int Integration::finish_chunk() {
 }
 
 bool Integration::stop_on_voltage() {
-  if (!s_->call.out.non_finite) return false;
+  if (!s_->call.diagnostics.non_finite) return false;
   run_.outcome.failure = kNonFinite;
   run_.outcome.index = kBadVoltage;
   run_.outcome.time = s_->call.in->t;
@@ -197,15 +197,15 @@ LawCall *Integration::next(int end) {
       }
       case Phase::kSample:
         if (stop_on_voltage()) return nullptr;
-        s.out = s.call.out;
+        s.diagnostics = s.call.diagnostics;
         s.held.push(k_ / run_.sensing.sample_every, s.fresh, s.volts);
         hold_step();
         break;
       case Phase::kStage1:
         if (stop_on_voltage()) return nullptr;
-        s.out = s.call.out;
+        s.diagnostics = s.call.diagnostics;
         loop.stage_rates(s.tick, s.row, s.t, s.q, s.y.data(), s.k1.data(), s.volts.data(), &s.x);
-        record_sample(run_, layout, s.row, s.q, s.y, s.volts, s.x, s.out);
+        record_sample(run_, layout, s.row, s.q, s.y, s.volts, s.x, s.diagnostics);
         rows_ = static_cast<int>(s.row) + 1;
         if (k_ == steps_) {
           stopped_ = true;
@@ -246,7 +246,7 @@ void Integration::hold_step() {
   const StateLayout &layout = loop.layout();
   const double half = 0.5 * dt_;
   loop.hold(s.tick, s.t, s.q, s.y.data(), s.k1.data(), s.volts.data(), &s.x);
-  record_sample(run_, layout, s.row, s.q, s.y, s.volts, s.x, s.out);
+  record_sample(run_, layout, s.row, s.q, s.y, s.volts, s.x, s.diagnostics);
   rows_ = static_cast<int>(s.row) + 1;
   if (k_ == steps_) {
     stopped_ = true;

@@ -35,8 +35,9 @@ class Integration {
 
   // advance() in the hands of the caller, for laws that evaluate many runs at once: the next
   // law evaluation the run waits for before step `end`, or nullptr when the chunk is done.
-  // The caller evaluates it (fills call->volts, ->state_rate and ->out) and asks again; the
-  // steps in between are the same arithmetic as advance(). Then finish_chunk() gives the rows.
+  // The caller evaluates it (fills call->volts, ->state_rate and ->diagnostics) and asks
+  // again; the steps in between are the same arithmetic as advance(). Then finish_chunk()
+  // gives the rows.
   LawCall *next(int end);
   int finish_chunk();
 

@@ -37,7 +37,10 @@ struct LawInputs {
   const double *state = nullptr;          // the law's state (state_size)
 };
 
-struct LawOutput {
+// What a law reports of one evaluation besides its voltages and state rate (which it writes
+// to the caller's buffers): the recorded bound, ‖u_r‖ and singularity flag, and whether the
+// voltage is finite. Python's LawOutput is the whole return value, voltages included.
+struct LawDiagnostics {
   double bound = kNaN;           // η̂ or η used by u_r [V]
   double robust_voltage = kNaN;  // ‖u_r‖ [V]
   bool near_singular = false;
@@ -62,7 +65,7 @@ struct LawCall {
   const LawInputs *in = nullptr;
   LawWorkspace *workspace = nullptr;
   double *volts = nullptr, *state_rate = nullptr;
-  LawOutput out;
+  LawDiagnostics diagnostics;
 };
 
 class Law {
@@ -74,10 +77,10 @@ class Law {
   virtual std::unique_ptr<LawWorkspace> make_workspace() const = 0;
 
   // Voltages v [V] (nv) and the state rate (state_size) at one evaluation.
-  virtual LawOutput evaluate(const LawInputs &in, LawWorkspace &workspace, double *state_rate,
-                             double *volts) const = 0;
+  virtual LawDiagnostics evaluate(const LawInputs &in, LawWorkspace &workspace, double *state_rate,
+                                  double *volts) const = 0;
   void evaluate(LawCall &call) const {
-    call.out = evaluate(*call.in, *call.workspace, call.state_rate, call.volts);
+    call.diagnostics = evaluate(*call.in, *call.workspace, call.state_rate, call.volts);
   }
 
   // After each step of the state: keep it in its admissible set (the projection extension).
@@ -96,7 +99,7 @@ class Law {
     return std::make_unique<BatchWorkspace>();
   }
   // The n calls of runs in this law's batch group (calls[r]->law may be another law of the
-  // group), at one time: each call's volts, state_rate and out filled.
+  // group), at one time: each call's volts, state_rate and diagnostics filled.
   virtual void evaluate_many(LawCall *const *calls, int n, BatchWorkspace & /*workspace*/) const {
     for (int r = 0; r < n; ++r) calls[r]->law->evaluate(*calls[r]);
   }

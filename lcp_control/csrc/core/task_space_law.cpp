@@ -31,21 +31,21 @@ std::unique_ptr<LawWorkspace> TaskSpaceLaw::make_workspace() const {
 }
 
 void TaskSpaceLaw::add_robust_term(const LawInputs &, TaskSpaceWorkspace &, double *, double *,
-                                   LawOutput &) const {}
+                                   LawDiagnostics &) const {}
 
 RobustLaw::RobustLaw(LawShape shape, TaskSpaceParameters parameters, double lam, double beta)
     : TaskSpaceLaw(std::move(shape), std::move(parameters)), lam_(lam), beta_(beta) {}
 
 void RobustLaw::add_robust_term(const LawInputs &in, TaskSpaceWorkspace &ws, double *state_rate,
-                                double *volts, LawOutput &out) const {
+                                double *volts, LawDiagnostics &diagnostics) const {
   compute_mu(ws);
   const double mu_norm = std::sqrt(ws.mu.squaredNorm());  // μ = X̃ᵀ Ĵ K̂_r⁻¹
   const double eta = bound(in, ws, mu_norm, state_rate);
   const double layer = lam_ * std::exp(-beta_ * in.t);
   const double gain = eta * eta / (std::abs(eta) * mu_norm + layer);  // ŷη/(‖ŷ‖+λe^{−βt})
   Eigen::Map<Vec>(volts, shape().nv) += gain * ws.mu;                 // eq. (15)
-  out.bound = eta;
-  out.robust_voltage = gain * mu_norm;
+  diagnostics.bound = eta;
+  diagnostics.robust_voltage = gain * mu_norm;
 }
 
 void TaskSpaceLaw::compute_mu(TaskSpaceWorkspace &ws) const {
@@ -79,15 +79,15 @@ bool TaskSpaceLaw::terms(const LawInputs &in, TaskSpaceWorkspace &ws, bool mu) c
   return near_singular;
 }
 
-LawOutput TaskSpaceLaw::evaluate(const LawInputs &in, LawWorkspace &workspace, double *state_rate,
-                                 double *volts) const {
+LawDiagnostics TaskSpaceLaw::evaluate(const LawInputs &in, LawWorkspace &workspace,
+                                      double *state_rate, double *volts) const {
   auto &ws = static_cast<TaskSpaceWorkspace &>(workspace);
-  LawOutput out;
-  out.near_singular = terms(in, ws, false);
+  LawDiagnostics diagnostics;
+  diagnostics.near_singular = terms(in, ws, false);
   Eigen::Map<Vec> v(volts, shape().nv);
   v = p_.k_r_hat.cwiseProduct(ws.qdot_cmd);  // eq. (9) with u_r = 0
-  add_robust_term(in, ws, state_rate, volts, out);
-  return out;
+  add_robust_term(in, ws, state_rate, volts, diagnostics);
+  return diagnostics;
 }
 
 }  // namespace lcp

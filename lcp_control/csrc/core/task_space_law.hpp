@@ -41,8 +41,8 @@ class TaskSpaceLaw : public Law {
   TaskSpaceLaw(LawShape shape, TaskSpaceParameters parameters);
 
   std::unique_ptr<LawWorkspace> make_workspace() const override;
-  LawOutput evaluate(const LawInputs &in, LawWorkspace &workspace, double *state_rate,
-                     double *volts) const override;
+  LawDiagnostics evaluate(const LawInputs &in, LawWorkspace &workspace, double *state_rate,
+                          double *volts) const override;
   bool shares_plant_kinematics() const override { return p_.shares_plant_kinematics; }
 
   // The terms of eq. (9) at `in` into the workspace: Ĵ (jac), X̃ (error) and
@@ -55,7 +55,8 @@ class TaskSpaceLaw : public Law {
   // The robust term after the nominal voltage: u_r added to volts (size nv), with μ
   // (workspace.mu) and ‖μ‖ computed; u_r = 0 here.
   virtual void add_robust_term(const LawInputs &in, TaskSpaceWorkspace &workspace,
-                               double *state_rate, double *volts, LawOutput &out) const;
+                               double *state_rate, double *volts,
+                               LawDiagnostics &diagnostics) const;
   // Sets up the workspace fields of eq. (9); derived laws add theirs.
   void init_workspace(TaskSpaceWorkspace &workspace) const;
 
@@ -76,7 +77,7 @@ class RobustLaw : public TaskSpaceLaw {
 
  private:
   void add_robust_term(const LawInputs &in, TaskSpaceWorkspace &workspace, double *state_rate,
-                       double *volts, LawOutput &out) const final;
+                       double *volts, LawDiagnostics &diagnostics) const final;
   double lam_, beta_;  // boundary layer λ e^{−βt}: λ > 0, β ≥ 0 [1/s]
 };
 

@@ -115,8 +115,9 @@ py::tuple law_evaluate(const Law &law, int tick, double t, const RowArray &xd,
   in.state = state_v.data();
   auto workspace = law.make_workspace();
   Vec volts(shape.nv), rate = Vec::Zero(shape.state_size);
-  const LawOutput out = law.evaluate(in, *workspace, rate.data(), volts.data());
-  return py::make_tuple(volts, rate, out.bound, out.robust_voltage, out.near_singular);
+  const LawDiagnostics diagnostics = law.evaluate(in, *workspace, rate.data(), volts.data());
+  return py::make_tuple(volts, rate, diagnostics.bound, diagnostics.robust_voltage,
+                        diagnostics.near_singular);
 }
 
 // The named parts of a plant's drive state, name → (offset, size); the energy part by term.

@@ -209,8 +209,8 @@ std::unique_ptr<BatchWorkspace> PythonLaw::make_batch_workspace(int capacity) co
   return b;
 }
 
-LawOutput PythonLaw::evaluate(const LawInputs &in, LawWorkspace &workspace, double *state_rate,
-                              double *volts) const {
+LawDiagnostics PythonLaw::evaluate(const LawInputs &in, LawWorkspace &workspace, double *state_rate,
+                                   double *volts) const {
   auto &ws = static_cast<PythonWorkspace &>(workspace);
   if (!ws.own) ws.own = make_batch_workspace(1);
   LawCall call;
@@ -221,7 +221,7 @@ LawOutput PythonLaw::evaluate(const LawInputs &in, LawWorkspace &workspace, doub
   call.state_rate = state_rate;
   LawCall *calls[1] = {&call};
   evaluate_many(calls, 1, *ws.own);
-  return call.out;
+  return call.diagnostics;
 }
 
 void PythonLaw::evaluate_many(LawCall *const *calls, int n, BatchWorkspace &workspace) const {
@@ -239,11 +239,11 @@ void PythonLaw::evaluate_many(LawCall *const *calls, int n, BatchWorkspace &work
           seconds(t) + " s in row 0, " + seconds(call.in->tick_time) + " s in row " +
           std::to_string(r));
     PythonWorkspace &own = python_workspace(call);
-    call.out = LawOutput();
+    call.diagnostics = LawDiagnostics();
     const TaskSpaceWorkspace *terms = nullptr;
     if (provided_) {
       auto &ws = static_cast<TaskSpaceWorkspace &>(*own.terms_workspace);
-      call.out.near_singular = b.near_singular_data[r] =
+      call.diagnostics.near_singular = b.near_singular_data[r] =
           own.terms->terms(*call.in, ws, (provided_ & kMu) != 0);
       terms = &ws;
     }
@@ -268,9 +268,9 @@ void PythonLaw::evaluate_many(LawCall *const *calls, int n, BatchWorkspace &work
     LawCall &call = *calls[r];
     std::copy(volts + r * nv, volts + (r + 1) * nv, call.volts);
     if (m) std::copy(rates + r * m, rates + (r + 1) * m, call.state_rate);
-    call.out.bound = bounds[r];
-    call.out.robust_voltage = robust[r];
-    call.out.non_finite = !Eigen::Map<const Vec>(call.volts, nv).allFinite();
+    call.diagnostics.bound = bounds[r];
+    call.diagnostics.robust_voltage = robust[r];
+    call.diagnostics.non_finite = !Eigen::Map<const Vec>(call.volts, nv).allFinite();
   }
 }
 

@@ -33,8 +33,8 @@ class PythonLaw : public Law {
   ~PythonLaw() override;
 
   std::unique_ptr<LawWorkspace> make_workspace() const override;
-  LawOutput evaluate(const LawInputs &in, LawWorkspace &workspace, double *state_rate,
-                     double *volts) const override;
+  LawDiagnostics evaluate(const LawInputs &in, LawWorkspace &workspace, double *state_rate,
+                          double *volts) const override;
   bool shares_plant_kinematics() const override;
 
   // The runs of one Python law instance (its callback) form a batch group when batched.
