@@ -27,7 +27,7 @@ CSRC = Path("lcp_control", "csrc")
 #: Units that take longest first (benchmarks/build_time.py), so that the workers finish together.
 _HEAVY = ("core/rigid_body", "core/dynamics", "core/kinematics", "core/linalg",
           "python/bindings", "core/configuration", "python/python_law", "python/law_spec",
-          "python/run_spec", "python/plant_spec", "python/body_spec", "python/fields")
+          "python/batch_run_spec", "python/plant_spec", "python/body_spec", "python/fields")
 _UNITS = sorted(p.relative_to(CSRC).with_suffix("").as_posix()
                 for folder in ("core", "python") for p in (CSRC / folder).glob("*.cpp"))
 SOURCES = [str(CSRC / f"{name}.cpp") for name in _HEAVY if name in _UNITS] + [

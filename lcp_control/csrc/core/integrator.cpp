@@ -20,8 +20,9 @@ class HeldVoltage {
   std::vector<Vec> queue_;
 };
 
-void record_sample(const Run &run, const StateLayout &layout, long k, const Vec &q, const Vec &y,
-                   const Vec &volts, const Vec3 &x, const LawDiagnostics &diagnostics) {
+void record_sample(const BatchRun &run, const StateLayout &layout, long k, const Vec &q,
+                   const Vec &y, const Vec &volts, const Vec3 &x,
+                   const LawDiagnostics &diagnostics) {
   const Recording &rec = run.recording;
   const auto row = [&](double *buffer, Segment segment) {
     const int n = layout[segment].size;
@@ -42,7 +43,7 @@ void record_sample(const Run &run, const StateLayout &layout, long k, const Vec 
 
 // Whether the run must stop at t: a non-finite state (named by its segment), or a joint far
 // outside its limits.
-bool diverged(Run &run, const StateLayout &layout, double t, const Vec &q, const Vec &y) {
+bool diverged(BatchRun &run, const StateLayout &layout, double t, const Vec &q, const Vec &y) {
   const int bad = (q.allFinite() ? 0 : kBadQ) | layout.non_finite(y);
   Outcome &outcome = run.outcome;
   if (bad) {
@@ -67,7 +68,7 @@ bool diverged(Run &run, const StateLayout &layout, double t, const Vec &q, const
 
 // Everything the loop carries from one step, and one chunk, to the next.
 struct Integration::State {
-  State(Run &run, double t0, double dt)
+  State(BatchRun &run, double t0, double dt)
       : loop(run, t0, dt), held(run.sensing.delay, run.plant->nv()) {}
   Loop loop;
   HeldVoltage held;
@@ -81,7 +82,7 @@ struct Integration::State {
   long row = 0;
 };
 
-Integration::Integration(Run run, double t0, double dt, int steps, int check_every)
+Integration::Integration(BatchRun run, double t0, double dt, int steps, int check_every)
     : run_(std::move(run)),
       t0_(t0),
       dt_(dt),

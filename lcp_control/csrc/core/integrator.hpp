@@ -15,18 +15,18 @@
 #include <memory>
 #include <vector>
 
+#include "batch_run.hpp"
 #include "loop.hpp"
-#include "run.hpp"
 
 namespace lcp {
 
 class Integration {
  public:
   // `run` holds the first chunk's tables; `steps` is the whole run's length.
-  Integration(Run run, double t0, double dt, int steps, int check_every);
+  Integration(BatchRun run, double t0, double dt, int steps, int check_every);
   ~Integration();
 
-  Run &run() { return run_; }
+  BatchRun &run() { return run_; }
   // The steps from where the run stands to end − 1, with the tables now in run(), recording
   // the sample at the start of each (local rows from 0) and, at end == steps, the final
   // sample. Returns the rows recorded. A run whose state becomes non-finite or whose q leaves its
@@ -54,7 +54,7 @@ class Integration {
   void finish_step();              // q, y after the step; the divergence check
   bool stop_on_voltage();          // a non-finite voltage of the law stops the run
 
-  Run run_;
+  BatchRun run_;
   double t0_, dt_;
   int steps_, check_every_, k_ = 0;
   bool stopped_ = false, in_chunk_ = false;

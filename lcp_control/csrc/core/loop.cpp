@@ -5,7 +5,7 @@
 
 namespace lcp {
 
-Loop::Loop(Run &run, double t0, double dt)
+Loop::Loop(BatchRun &run, double t0, double dt)
     : run_(run),
       plant_(*run.plant),
       law_(run.law.get()),

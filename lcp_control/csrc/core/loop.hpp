@@ -11,14 +11,14 @@
 #include <memory>
 #include <vector>
 
-#include "run.hpp"
+#include "batch_run.hpp"
 #include "state_layout.hpp"
 
 namespace lcp {
 
 class Loop {
  public:
-  Loop(Run &run, double t0, double dt);
+  Loop(BatchRun &run, double t0, double dt);
 
   // y at the start: sensors at rest on the initial signals, a dirty derivative from 0.
   Vec initial_state(const Vec &q);
@@ -79,7 +79,7 @@ class Loop {
   const LawInputs &law_inputs(int tick, double t, const double *y);
   void record(long row) const;
 
-  const Run &run_;
+  const BatchRun &run_;
   const Plant &plant_;
   const Law *law_;
   Sensing &sensing_;

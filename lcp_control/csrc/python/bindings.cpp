@@ -169,9 +169,9 @@ class Batch {
     for (size_t b = 0; b < count; ++b) {
       const py::dict spec = specs[b].cast<py::dict>();
       if (first)
-        runs_[b] =
-            std::make_unique<Integration>(read_run(plants_[b], laws[b], spec, steps_, end - begin),
-                                          t0_, dt_, steps_, check_every_);
+        runs_[b] = std::make_unique<Integration>(
+            read_batch_run(plants_[b], laws[b], spec, steps_, end - begin), t0_, dt_, steps_,
+            check_every_);
       else if (runs_[b] && !runs_[b]->stopped())
         read_chunk(runs_[b]->run(), laws[b], spec, end - begin);
     }

@@ -1,5 +1,7 @@
-// One run of a batch: its plant and law, its inputs on the stage-time grid, where it records,
-// and how it ended. The buffers belong to the caller (numpy arrays that outlive the run).
+// One run of a batch (batch.hpp) as the engine advances it: its plant and law, its inputs on
+// the stage-time grid, where it records, and how it ended. The buffers belong to the caller
+// (numpy arrays that outlive the run). Not Python's Run (the experiment's built run): this is
+// the engine's record of one run's simulation in a batch.
 #pragma once
 
 #include <memory>
@@ -34,7 +36,7 @@ struct Outcome {
   double time = 0.0, value = 0.0;
 };
 
-struct Run {
+struct BatchRun {
   std::shared_ptr<const Plant> plant;
   std::shared_ptr<const Law> law;
   RunInputs inputs;

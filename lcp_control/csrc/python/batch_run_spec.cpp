@@ -95,7 +95,8 @@ void read_sensing(Sensing &sensing, const py::dict &run, int td, int nq, int nv,
 
 }  // namespace
 
-void read_chunk(Run &run, const std::shared_ptr<const Law> &law, const py::dict &spec, int chunk) {
+void read_chunk(BatchRun &run, const std::shared_ptr<const Law> &law, const py::dict &spec,
+                int chunk) {
   const Plant &plant = *run.plant;
   const int nq = plant.nq(), nv = plant.nv(), m = law->shape().state_size;
   const int td = law->shape().task_dim();
@@ -134,12 +135,13 @@ void read_chunk(Run &run, const std::shared_ptr<const Law> &law, const py::dict 
   read_sensing_chunk(run.sensing, spec, td, nq, nv, chunk);
 }
 
-Run read_run(const std::shared_ptr<const Plant> &plant, const std::shared_ptr<const Law> &law,
-             const py::dict &spec, int steps, int chunk) {
+BatchRun read_batch_run(const std::shared_ptr<const Plant> &plant,
+                        const std::shared_ptr<const Law> &law, const py::dict &spec, int steps,
+                        int chunk) {
   if (chunk < 1 || chunk > steps)
     throw SpecError("engine: a chunk of " + std::to_string(chunk) + " steps, expected 1.." +
                     std::to_string(steps));
-  Run run;
+  BatchRun run;
   run.plant = plant;
   const int nq = plant->nq(), nv = plant->nv(), m = law->shape().state_size;
   const int td = law->shape().task_dim();
