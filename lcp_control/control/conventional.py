@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lcp_control.control.law import LAW_CONVENTIONAL
+from lcp_control.control.law import LAW_CONVENTIONAL_ROBUST
 from lcp_control.control.nominal import NominalModel
 from lcp_control.control.task_space import TaskSpaceLaw, robust_parameters
 from lcp_control.core.deprecation import renamed_attributes
@@ -50,7 +50,7 @@ class ConventionalRobustLaw(TaskSpaceLaw):
 
     feedback = ("x", "q", "x_dot", "i", "di")
     label = "conventional"
-    _kind = LAW_CONVENTIONAL
+    _kind = LAW_CONVENTIONAL_ROBUST
 
     def __init__(
         self,

@@ -62,8 +62,9 @@ PROVIDED_INPUTS: tuple[str, ...] = tuple(_engine.PROVIDED)
 #: Bit of each signal in the compiled engine's feedback mask (the extension's own table).
 _SIGNAL_BITS: dict[str, int] = dict(_engine.SIGNALS)
 #: Law kinds of the compiled engine.
-LAW_NO_ROBUST, LAW_LEGENDRE_ROBUST, LAW_CONVENTIONAL, LAW_PYTHON = (
-    _engine.LAW_KINDS[name] for name in ("no-robust", "series", "conventional", "python"))
+LAW_NO_ROBUST, LAW_LEGENDRE_ROBUST, LAW_CONVENTIONAL_ROBUST, LAW_PYTHON = (
+    _engine.LAW_KINDS[name]
+    for name in ("no-robust", "legendre-robust", "conventional-robust", "python"))
 
 
 def feedback_mask(feedback: tuple[str, ...]) -> int:
@@ -185,7 +186,7 @@ class Law(ABC):
         at in it (a compiled law tabulates its functions of time there)."""
 
     @abstractmethod
-    def compiled(self, plant) -> _engine.Law:
+    def compiled(self, plant) -> _engine.CompiledLaw:
         """The compiled engine's law for a run on ``plant``, called after :meth:`prepare`.
 
         The plant is passed for its sizes and for sharing the tip kinematics; a law must not

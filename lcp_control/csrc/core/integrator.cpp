@@ -20,8 +20,9 @@ class HeldVoltage {
   std::vector<Vec> queue_;
 };
 
-void record_sample(const Run &run, const StateLayout &layout, long k, const Vec &q, const Vec &y,
-                   const Vec &volts, const Vec3 &x, const LawOutput &out) {
+void record_sample(const BatchRun &run, const StateLayout &layout, long k, const Vec &q,
+                   const Vec &y, const Vec &volts, const Vec3 &x,
+                   const LawDiagnostics &diagnostics) {
   const Recording &rec = run.recording;
   const auto row = [&](double *buffer, Segment segment) {
     const int n = layout[segment].size;
@@ -34,15 +35,15 @@ void record_sample(const Run &run, const StateLayout &layout, long k, const Vec 
   row(rec.state, Segment::kLawState);
   Eigen::Map<Vec>(rec.voltage + k * nv, nv) = volts;
   Eigen::Map<Vec3>(rec.x + 3 * k) = x;
-  rec.bound[k] = out.bound;
-  rec.robust_voltage[k] = out.robust_voltage;
-  rec.near_singular[k] = out.near_singular;
+  rec.bound[k] = diagnostics.bound;
+  rec.robust_voltage[k] = diagnostics.robust_voltage;
+  rec.near_singular[k] = diagnostics.near_singular;
   row(rec.drive_state, Segment::kDriveState);
 }
 
 // Whether the run must stop at t: a non-finite state (named by its segment), or a joint far
 // outside its limits.
-bool diverged(Run &run, const StateLayout &layout, double t, const Vec &q, const Vec &y) {
+bool diverged(BatchRun &run, const StateLayout &layout, double t, const Vec &q, const Vec &y) {
   const int bad = (q.allFinite() ? 0 : kBadQ) | layout.non_finite(y);
   Outcome &outcome = run.outcome;
   if (bad) {
@@ -67,21 +68,21 @@ bool diverged(Run &run, const StateLayout &layout, double t, const Vec &q, const
 
 // Everything the loop carries from one step, and one chunk, to the next.
 struct Integration::State {
-  State(Run &run, double t0, double dt)
+  State(BatchRun &run, double t0, double dt)
       : loop(run, t0, dt), held(run.sensing.delay, run.plant->nv()) {}
   Loop loop;
   HeldVoltage held;
   Vec q, qs, q_next, y, ys, k1, k2, k3, k4, qdot2, qdot3, step, dq;
   Vec volts, scratch, pending, fresh;
   Vec3 x = Vec3::Zero();
-  LawOutput out;
+  LawDiagnostics diagnostics;
   LawCall call;
   double t = 0.0;  // of the step
   int tick = 0;
   long row = 0;
 };
 
-Integration::Integration(Run run, double t0, double dt, int steps, int check_every)
+Integration::Integration(BatchRun run, double t0, double dt, int steps, int check_every)
     : run_(std::move(run)),
       t0_(t0),
       dt_(dt),
@@ -128,7 +129,7 @@ int Integration::finish_chunk() {
 }
 
 bool Integration::stop_on_voltage() {
-  if (!s_->call.out.non_finite) return false;
+  if (!s_->call.diagnostics.non_finite) return false;
   run_.outcome.failure = kNonFinite;
   run_.outcome.index = kBadVoltage;
   run_.outcome.time = s_->call.in->t;
@@ -197,15 +198,15 @@ LawCall *Integration::next(int end) {
       }
       case Phase::kSample:
         if (stop_on_voltage()) return nullptr;
-        s.out = s.call.out;
+        s.diagnostics = s.call.diagnostics;
         s.held.push(k_ / run_.sensing.sample_every, s.fresh, s.volts);
         hold_step();
         break;
       case Phase::kStage1:
         if (stop_on_voltage()) return nullptr;
-        s.out = s.call.out;
+        s.diagnostics = s.call.diagnostics;
         loop.stage_rates(s.tick, s.row, s.t, s.q, s.y.data(), s.k1.data(), s.volts.data(), &s.x);
-        record_sample(run_, layout, s.row, s.q, s.y, s.volts, s.x, s.out);
+        record_sample(run_, layout, s.row, s.q, s.y, s.volts, s.x, s.diagnostics);
         rows_ = static_cast<int>(s.row) + 1;
         if (k_ == steps_) {
           stopped_ = true;
@@ -246,7 +247,7 @@ void Integration::hold_step() {
   const StateLayout &layout = loop.layout();
   const double half = 0.5 * dt_;
   loop.hold(s.tick, s.t, s.q, s.y.data(), s.k1.data(), s.volts.data(), &s.x);
-  record_sample(run_, layout, s.row, s.q, s.y, s.volts, s.x, s.out);
+  record_sample(run_, layout, s.row, s.q, s.y, s.volts, s.x, s.diagnostics);
   rows_ = static_cast<int>(s.row) + 1;
   if (k_ == steps_) {
     stopped_ = true;

@@ -15,18 +15,18 @@
 #include <memory>
 #include <vector>
 
+#include "batch_run.hpp"
 #include "loop.hpp"
-#include "run.hpp"
 
 namespace lcp {
 
 class Integration {
  public:
   // `run` holds the first chunk's tables; `steps` is the whole run's length.
-  Integration(Run run, double t0, double dt, int steps, int check_every);
+  Integration(BatchRun run, double t0, double dt, int steps, int check_every);
   ~Integration();
 
-  Run &run() { return run_; }
+  BatchRun &run() { return run_; }
   // The steps from where the run stands to end − 1, with the tables now in run(), recording
   // the sample at the start of each (local rows from 0) and, at end == steps, the final
   // sample. Returns the rows recorded. A run whose state becomes non-finite or whose q leaves its
@@ -35,8 +35,9 @@ class Integration {
 
   // advance() in the hands of the caller, for laws that evaluate many runs at once: the next
   // law evaluation the run waits for before step `end`, or nullptr when the chunk is done.
-  // The caller evaluates it (fills call->volts, ->state_rate and ->out) and asks again; the
-  // steps in between are the same arithmetic as advance(). Then finish_chunk() gives the rows.
+  // The caller evaluates it (fills call->volts, ->state_rate and ->diagnostics) and asks
+  // again; the steps in between are the same arithmetic as advance(). Then finish_chunk()
+  // gives the rows.
   LawCall *next(int end);
   int finish_chunk();
 
@@ -53,7 +54,7 @@ class Integration {
   void finish_step();              // q, y after the step; the divergence check
   bool stop_on_voltage();          // a non-finite voltage of the law stops the run
 
-  Run run_;
+  BatchRun run_;
   double t0_, dt_;
   int steps_, check_every_, k_ = 0;
   bool stopped_ = false, in_chunk_ = false;
