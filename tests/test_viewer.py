@@ -360,7 +360,10 @@ def test_scara_page_draws_and_animates(tmp_path: Path, scara_run, browser: Brows
 
     # The page starts playing the whole run; then, paused at two times, the arm is drawn in
     # two places (seeking, not waiting: nothing here depends on how fast the page runs).
-    assert browser.evaluate("viewer.animator.playing")
+    # play() starts the animation clock; the 2 s run may already have played through on a
+    # slow machine (then the animator has paused itself), so ask whether it started, not
+    # whether it is still playing.
+    assert browser.evaluate("viewer.animator.playing || viewer.animator.clock.startTime > 0")
     assert browser.evaluate("viewer.animator.duration") == pytest.approx(2.0, abs=1 / 30)
     shots = []
     for time in (0.0, 1.0):
