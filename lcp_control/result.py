@@ -79,6 +79,7 @@ class SimulationResult:
         ``coefficients`` P̂ [V] for the Legendre law); bound [V] (N,) the η̂ or η
         the robust term used (NaN without one); robust_voltage [V] (N,) ‖u_r‖, at most |η|: it
         reaches |η| only outside the boundary layer, |η|‖μ‖ ≫ λe^{−βt}; near_singular (N,) bool.
+
     Other attributes: ``dt``, ``wall_time`` [s] of the integration loop (a batch's share per
     run), ``feedback`` the signals the controller used, ``controller`` (its parameters),
     ``diverged`` (message or None), ``saturation`` per-joint fraction of samples whose command
