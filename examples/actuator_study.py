@@ -1,4 +1,5 @@
 """Friction and flexibility: which law copes? The SCARA's laws on drives as they are.
+==================================================================================
 
 Robust laws exist to absorb what the nominal model leaves out; here the true plant gets what
 no nominal model of the grid knows (:mod:`lcp_control.drive`), and every law of the grid runs
@@ -37,6 +38,10 @@ Writes into ``--out``: each condition's study files (``<condition>/runs``, ``res
 chattering index per condition and law) and prints the tables.
 
     python examples/actuator_study.py --jobs 2 --convergence    # 90 runs into ./out/actuator
+
+Gallery run: ``python examples/actuator_study.py --duration 0.2 --out DIR``
+(the documentation build's own run: every condition and law runs 0.2 s instead of 10 s, so the
+figure shows the start of the runs; ``DIR`` is a fresh folder of the build).
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
 """Which arms of example-robot-data the toolkit loads by name, and why the others are refused.
+===========================================================================================
 
     python examples/arm_survey.py
 
@@ -7,6 +8,9 @@ by (:func:`lcp_control.loading.example_robots`; a file whose name another file t
 and what loading it gives: its degrees of freedom, or the one-line reason it is refused. The
 arms with at least 2 degrees of freedom are those ``examples/arm_tracking.py --robot NAME`` runs
 (the README's arm table); prints the counts at the end.
+
+Gallery run: ``python examples/arm_survey.py``
+(the documentation build's own run: the whole survey, as above).
 """
 
 from __future__ import annotations

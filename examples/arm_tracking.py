@@ -1,4 +1,5 @@
 """The same Legendre law on an arm of example-robot-data (or any URDF): a circle it can follow.
+============================================================================================
 
     python examples/arm_tracking.py --robot ur5      # writes to ./out/ur5
     python examples/arm_tracking.py --robot panda --out DIR
@@ -16,6 +17,10 @@ and recorded in ``summary.json`` under "placement". Runs the nominal law, the un
 (Ĵ = 0.5 J, K̂_r = 0.25 K_r) and u_r = 0, writes the figures, ``summary.json`` and an HTML
 snapshot, and prints the table, through the study runner of ``lcp-bench`` (the folder also
 holds ``runs/`` and ``results.*``; a second run reuses the finished runs, ``--force`` redoes them).
+
+Gallery run: ``python examples/arm_tracking.py --robot ur5 --out DIR``
+(the documentation build's own run: the whole study on the UR5; ``DIR`` is a fresh folder of the
+build).
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
 """The literature's baselines next to the paper's three laws, on the SCARA circle.
+===============================================================================
 
 Runs the grid {exact, uncertain nominal model (Ĵ = 0.5 J, K̂_r = 0.25 K_r)} × {Legendre law,
 u_r = 0, conventional law with the known bound of eq. (8), Fourier function approximation of
@@ -11,6 +12,9 @@ set around the Legendre law's η̂, which the script measures first and prints. 
 
     python examples/baselines.py              # writes out/baselines/baselines.json
     python examples/baselines.py --out DIR
+
+Gallery run: ``python examples/baselines.py --out DIR``
+(the documentation build's own run: the whole study; ``DIR`` is a fresh folder of the build).
 """
 
 from __future__ import annotations

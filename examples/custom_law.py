@@ -1,5 +1,8 @@
-"""Your own voltage law: the paper's three laws written on the public batched API, checked
-against the compiled ones on the six cells of the grid.
+"""Your own voltage law: the paper's three laws on the public batched API
+======================================================================
+
+The paper's three laws written on the public batched API, checked against the compiled ones on
+the six cells of the grid.
 
 A law of one's own subclasses :class:`lcp_control.PythonLaw`: it declares its feedback and the
 inputs the engine computes for it on its nominal model (``provided``: Ĵ, X̃, μ, Ĵ⁻¹(Ẋ_d + K_p X̃)),
@@ -26,6 +29,10 @@ A law is called at t₀ + tick·dt/2, the grid on which X_d and the compiled law
 sampled and given to :meth:`~lcp_control.Controller.prepare`, so :class:`LegendreLaw` reads
 ξ(t) from the same table as the compiled law. The norms and Ĵ⁻¹ of NumPy round otherwise
 than the engine's Eigen, by at most 1e-13 V in the voltages here.
+
+Gallery run: ``python examples/custom_law.py --duration 1 --out DIR``
+(the documentation build's own run: each cell runs 1 s instead of 10 s; ``DIR`` is a fresh folder
+of the build).
 """
 
 from __future__ import annotations

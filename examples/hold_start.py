@@ -1,4 +1,5 @@
 """The start of a run under gravity: from zero current (the paper's) or held and settled.
+======================================================================================
 
     python examples/hold_start.py                    # every arm of the README's arm table
     python examples/hold_start.py --robots ur5 panda --duration 10
@@ -9,6 +10,10 @@ start, 10 s, the Legendre law) runs twice: with ``start.current = "zero"`` (I_a(
 arm sags under gravity until the law catches it) and ``"hold"`` (the loop settles on X_d(0)
 for ``start.settle`` seconds first, from the holding current). Prints, per arm, the peak task
 error over the first 0.1 s and C_f both ways, then their ratios' median and range.
+
+Gallery run: ``python examples/hold_start.py --robots ur5 panda --duration 2``
+(the documentation build's own run: two arms instead of every arm of the table, 2 s runs instead of
+10 s).
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
 """Long runs: P̂ drifts without leakage; σ-modification, e-modification and projection bound it.
+=============================================================================================
 
 The paper's adaptation dP̂/dt = γ‖μ‖ξ (eq. 18) has no leakage: P̂ integrates ‖μ‖ for as long
 as the error is not zero. This study runs the SCARA for 60 s (12 turns of the circle) with the
@@ -12,10 +13,14 @@ such; they are not in the paper):
 Writes into ``--out``: ``long_run.json`` (one row per run, the study runner's row format, with
 ‖P̂(T) − P̂(0)‖ and √(2γλT)),
 ``coefficients.png`` (‖P̂(t) − P̂(0)‖ with √(2γλt) for reference) and ``voltage.png`` (the
-largest commanded |v| in each 1 s window), and prints the table.
+largest commanded ``|v|`` in each 1 s window), and prints the table.
 
     python examples/long_run.py
     python examples/long_run.py --duration 20 --out out/long_run_20   # the same at 20 s
+
+Gallery run: ``python examples/long_run.py --duration 5 --out DIR``
+(the documentation build's own run: 5 s runs (one turn of the circle) instead of 60 s, so the drift
+is the first turn's; ``DIR`` is a fresh folder of the build).
 """
 
 from __future__ import annotations

@@ -1,4 +1,5 @@
 """Does needing less feedback matter? The SCARA's three laws under current-sensor noise.
+=====================================================================================
 
 The paper's argument: the conventional robust law needs I_a, İ_a and Ẋ, which are "overwhelmed
 by noise" in practice, while the Legendre law needs X and q only. This study puts it to the
@@ -13,13 +14,17 @@ test on the shipped SCARA, through the study runner of ``lcp-bench``:
   seeds each; with one seed every controller sees the same noise (X and q are exact).
 
 Writes into ``--out``: the study's files (``runs/``, ``results.csv/json``), ``noise_study.json``
-(one row per run: controller, model, noise, rate, seed, C_f, max |v|, chattering index,
+(one row per run: controller, model, noise, rate, seed, C_f, max ``|v|``, chattering index,
 saturation), ``cost_vs_noise.png`` (C_f against σ_I), ``voltage_vs_noise.png`` (RMS voltage and
 the chattering index against σ_I) and ``worst_voltage.png`` (the voltages of the worst case:
 the noisy run whose C_f grew most against its controller without noise), and prints the
 table of medians.
 
     python examples/noise_study.py --jobs 2          # 180 runs into ./out/noise
+
+Gallery run: ``python examples/noise_study.py --seeds 1 --out DIR``
+(the documentation build's own run: one noise seed instead of five: 36 runs; ``DIR`` is a fresh
+folder of the build).
 """
 
 from __future__ import annotations

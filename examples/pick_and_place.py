@@ -1,4 +1,5 @@
 """A pick-and-place cycle on the SCARA: the grid of laws on a waypoint path with a payload.
+========================================================================================
 
 The tip approaches the pick point from above, descends, waits while a payload the controllers
 do not know is picked up (``plant.payload.mass`` at ``plant.payload.time``, the middle of the
@@ -12,6 +13,9 @@ files, and prints the schedule and the table.
 
     python examples/pick_and_place.py                  # writes to ./out/pick_and_place
     python examples/pick_and_place.py --payload 1.0 --out DIR
+
+Gallery run: ``python examples/pick_and_place.py --out DIR``
+(the documentation build's own run: the whole study; ``DIR`` is a fresh folder of the build).
 """
 
 from __future__ import annotations

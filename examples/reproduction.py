@@ -1,4 +1,5 @@
 """Which of the paper's relations hold on the shipped SCARA, and which do not: three studies.
+==========================================================================================
 
     python examples/reproduction.py grid  --jobs 2   # uncertainty models × laws, payload, bound
     python examples/reproduction.py basis --jobs 2   # sizes from 1, three bases, three windows
@@ -27,6 +28,10 @@ its median, marked ``~``, and its ranges follow the table.
   runs (``scenarios.paper_study()``): the smallest singular value of Ĵ over every step of each
   run against the threshold of the damped inverse, the start pose's inverse kinematics and the
   other elbow branch, and how large u_r gets against η̂ (at the same instant, and peak to peak).
+
+Gallery run: ``python examples/reproduction.py costs --out DIR``
+(the documentation build's own run: the cost-definition study, one of the four; ``DIR`` is a fresh
+folder of the build).
 """
 
 from __future__ import annotations

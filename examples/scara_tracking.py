@@ -1,4 +1,5 @@
 """Reproduce the paper's SCARA study: Legendre robust task-space voltage control.
+==============================================================================
 
 Runs, through the study runner of ``lcp-bench``, the nominal law with 11, 13, 15, 17 and 19
 Legendre terms, and the grid {exact, uncertain model (Ĵ = 0.5 J, K̂_r = 0.25 K_r)} × {Legendre
@@ -10,6 +11,9 @@ figures (Fig. 5–6 also for u_r = 0 and the conventional law on the uncertain m
     python examples/scara_tracking.py            # writes to ./out/scara
     python examples/scara_tracking.py --out DIR  # a second run reuses the finished runs
     python examples/scara_tracking.py --force    # simulate every run again
+
+Gallery run: ``python examples/scara_tracking.py --out DIR``
+(the documentation build's own run: the whole study; ``DIR`` is a fresh folder of the build).
 """
 
 from __future__ import annotations

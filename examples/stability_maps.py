@@ -1,4 +1,5 @@
 """Where does the default lie against the drift boundary? γ × λ maps for runs of 10, 20, 60 s.
+===========================================================================================
 
 Without leakage P̂ keeps integrating γ‖μ‖ξ while the error is not zero, so a longer run or a
 larger γ drives η̂ up until u_r leaves its boundary layer and the drives saturate. This study
@@ -10,12 +11,15 @@ basis window follows the run, as in the paper), through the study runner of ``lc
 law.lam=...`` with these values).
 
 Writes into ``--out``: ``T10/``, ``T20/``, ``T60/`` (each a study folder whose ``results.png``
-holds the heat maps of C_f, saturated fraction, max |P̂| and chattering), ``boundary.png`` (the
+holds the heat maps of C_f, saturated fraction, max ``|P̂|`` and chattering), ``boundary.png`` (the
 saturation boundary of each run length on one γ × λ plane per scenario, the default ★), and
-``maps.json`` (per run length and scenario: the default's C_f, saturation and max |P̂|, and the
+``maps.json`` (per run length and scenario: the default's C_f, saturation and max ``|P̂|``, and the
 fraction of the map that saturates), and prints that summary.
 
     python examples/stability_maps.py --jobs 2
+
+Not run in the gallery: its 702 runs (of 10, 20 and 60 s) take too long for a documentation build,
+and no option of the script shortens them; its page shows the code only. Run it as above.
 """
 
 from __future__ import annotations
