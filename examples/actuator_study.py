@@ -37,6 +37,8 @@ Writes into ``--out``: each condition's study files (``<condition>/runs``, ``res
 ``actuator_study.json`` (one row per run), ``actuator_study.png`` (C_f, final error and the
 chattering index per condition and law) and prints the tables.
 
+::
+
     python examples/actuator_study.py --jobs 2 --convergence    # 90 runs into ./out/actuator
 
 Gallery run: ``python examples/actuator_study.py --duration 0.2 --out DIR``

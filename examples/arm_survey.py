@@ -1,6 +1,8 @@
 """Which arms of example-robot-data the toolkit loads by name, and why the others are refused.
 ===========================================================================================
 
+::
+
     python examples/arm_survey.py
 
 Lists every URDF file of example-robot-data, the name :func:`lcp_control.load_robot` reaches it

@@ -1,6 +1,8 @@
 """The same Legendre law on an arm of example-robot-data (or any URDF): a circle it can follow.
 ============================================================================================
 
+::
+
     python examples/arm_tracking.py --robot ur5      # writes to ./out/ur5
     python examples/arm_tracking.py --robot panda --out DIR
     python examples/arm_tracking.py --robot path/to/arm.urdf --tip tool0

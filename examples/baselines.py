@@ -10,6 +10,8 @@ its starts is chaotic and is printed as its median (marked ``~``) and its range.
 set around the Legendre law's η̂, which the script measures first and prints. Writes
 ``baselines.json`` (every key with its unit) and prints the table.
 
+::
+
     python examples/baselines.py              # writes out/baselines/baselines.json
     python examples/baselines.py --out DIR
 

@@ -22,6 +22,8 @@ laws=...)``), one batch per law kind and side,
 prints C_f and the largest voltage difference, writes ``custom_law.json`` into ``--out``, and
 exits with a message unless C_f and every voltage sample agree to 1e-12.
 
+::
+
     python examples/custom_law.py                    # writes out/custom_law/custom_law.json
     python examples/custom_law.py --duration 1 --out DIR
 

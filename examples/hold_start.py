@@ -1,6 +1,8 @@
 """The start of a run under gravity: from zero current (the paper's) or held and settled.
 ======================================================================================
 
+::
+
     python examples/hold_start.py                    # every arm of the README's arm table
     python examples/hold_start.py --robots ur5 panda --duration 10
 

@@ -15,6 +15,8 @@ Writes into ``--out``: ``long_run.json`` (one row per run, the study runner's ro
 ``coefficients.png`` (‖P̂(t) − P̂(0)‖ with √(2γλt) for reference) and ``voltage.png`` (the
 largest commanded ``|v|`` in each 1 s window), and prints the table.
 
+::
+
     python examples/long_run.py
     python examples/long_run.py --duration 20 --out out/long_run_20   # the same at 20 s
 

@@ -20,6 +20,8 @@ the chattering index against σ_I) and ``worst_voltage.png`` (the voltages of th
 the noisy run whose C_f grew most against its controller without noise), and prints the
 table of medians.
 
+::
+
     python examples/noise_study.py --jobs 2          # 180 runs into ./out/noise
 
 Gallery run: ``python examples/noise_study.py --seeds 1 --out DIR``

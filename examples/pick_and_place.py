@@ -11,6 +11,8 @@ scenarios {exact, uncertain model} × {Legendre law, u_r = 0, conventional law} 
 runner of ``lcp-bench``; writes the figures (Fig. 1 in 3-D), ``summary.json`` and the study's
 files, and prints the schedule and the table.
 
+::
+
     python examples/pick_and_place.py                  # writes to ./out/pick_and_place
     python examples/pick_and_place.py --payload 1.0 --out DIR
 

@@ -1,6 +1,8 @@
 """Which of the paper's relations hold on the shipped SCARA, and which do not: three studies.
 ==========================================================================================
 
+::
+
     python examples/reproduction.py grid  --jobs 2   # uncertainty models × laws, payload, bound
     python examples/reproduction.py basis --jobs 2   # sizes from 1, three bases, three windows
     python examples/reproduction.py costs --jobs 2   # RMS / ISE / IAE, with and without offset

@@ -8,6 +8,8 @@ figures (Fig. 5–6 also for u_r = 0 and the conventional law on the uncertain m
 ``summary.json``, an HTML snapshot of the nominal run and the study's own files (``runs/``,
 ``results.csv/json/png``), and prints the table.
 
+::
+
     python examples/scara_tracking.py            # writes to ./out/scara
     python examples/scara_tracking.py --out DIR  # a second run reuses the finished runs
     python examples/scara_tracking.py --force    # simulate every run again

@@ -16,6 +16,8 @@ saturation boundary of each run length on one γ × λ plane per scenario, the d
 ``maps.json`` (per run length and scenario: the default's C_f, saturation and max ``|P̂|``, and the
 fraction of the map that saturates), and prints that summary.
 
+::
+
     python examples/stability_maps.py --jobs 2
 
 Not run in the gallery: its 702 runs (of 10, 20 and 60 s) take too long for a documentation build,
