@@ -80,6 +80,8 @@ templates_path = ["_templates"]
 nitpicky = False
 # a block without a language is shown as text (not highlighted as Python)
 highlight_language = "none"
+# quotes and ellipses are typeset, but "--" stays two hyphens (command-line options)
+smartquotes_action = "qe"
 
 # --- HTML ------------------------------------------------------------------------------------
 html_theme = "furo"

@@ -2,7 +2,7 @@
 
 myst-nb executes the ``{code-cell} python`` blocks of every ``.md`` page during the build. A
 plain fenced block (```` ```python ````, ```` ```pycon ````, ``{code-block} python``, a
-``>>>`` session, ...) would be shown without ever running, so this extension refuses it: each one
+``>>>`` prompt, ...) would be shown without ever running, so this extension refuses it: each one
 is a warning naming the page and line, and the build's ``-W`` makes it an error. Blocks of
 other languages (``console``, ``toml``, ``text``) are shown as they are.
 
