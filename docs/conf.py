@@ -73,10 +73,9 @@ source_suffix = {".rst": "restructuredtext", ".md": "myst-nb"}
 root_doc = "index"
 # sphinx-gallery's tables of execution times (sg_execution_times.rst) stay in the source
 # folder for the build log and CI to print; as pages they would load jQuery from a CDN.
-exclude_patterns = ["_build", "_templates", "_ext", "gallery/*.ipynb", "gallery/*.py",
+exclude_patterns = ["_build", "_ext", "gallery/*.ipynb", "gallery/*.py",
                     "gallery/*.zip", "gallery/*.json", "**.ipynb_checkpoints",
                     "sg_execution_times.rst", "gallery/sg_execution_times.rst"]
-templates_path = ["_templates"]
 nitpicky = False
 # a block without a language is shown as text (not highlighted as Python)
 highlight_language = "none"
@@ -101,7 +100,7 @@ if nb_execution_mode not in ("force", "cache"):
 nb_execution_raise_on_error = True  # a cell that raises fails the build
 nb_execution_timeout = 600  # [s] per cell
 nb_execution_cache_path = str(DOCS / "_build" / ".jupyter_cache")
-nb_execution_show_tb = True  # the traceback of a failing cell is printed in the build log
+nb_execution_show_tb = True  # with -T, a failing cell's source and traceback are printed
 nb_merge_streams = True
 
 # --- API reference ---------------------------------------------------------------------------
@@ -124,6 +123,7 @@ sphinx_gallery_conf = {
     "filename_pattern": r"/(?!" + "|".join(re.escape(name) for name in NOT_RUN) + r")[a-z_]+\.py$",
     "ignore_pattern": r"__init__\.py",
     "reset_argv": "gallery_outputs.reset_argv",
+    # the examples save their figures as files and close them: no open figure to scrape
     "image_scrapers": ("gallery_outputs.written_figures",),
     "reset_modules": ("matplotlib",),
     "abort_on_example_error": False,  # every example runs; a failing one fails the build
