@@ -13,9 +13,9 @@ exactly how its output was made.
 The examples draw on figures that belong to no pyplot window and write them as PNG files
 (``lcp_control.files.write_figure``), so matplotlib's own scraper finds nothing open.
 :func:`written_figures` is the gallery's image scraper instead: after the script ran it copies
-every PNG the script wrote into its folder during this run (sorted by path), and the page shows
-those, captioned with the file's name. Nothing from ``examples/figures/`` (stored outputs) is
-ever shown.
+every PNG the script wrote into its folder during this run (its folder's own first, then
+those of subfolders, each by name), and the page shows those, each with its file's name as the
+image's alternative text. Nothing from ``examples/figures/`` (stored outputs) is ever shown.
 """
 
 from __future__ import annotations
@@ -81,7 +81,9 @@ def written_figures(block, block_vars: dict, gallery_conf: dict) -> str:
     if folder is None or not folder.is_dir():
         return ""
     shown = _shown[name]
-    written = sorted(path for path in folder.rglob("*.png") if path not in shown)
+    # the script's own figures first (its folder's), then those of the study folders in it
+    written = sorted((path for path in folder.rglob("*.png") if path not in shown),
+                     key=lambda path: (len(path.relative_to(folder).parts), str(path)))
     parts = []
     for png, target in zip(written, block_vars["image_path_iterator"], strict=False):
         shutil.copyfile(png, target)
