@@ -2,9 +2,9 @@
 ==================================================================================
 
 Robust laws exist to absorb what the nominal model leaves out; here the true plant gets what
-no nominal model of the grid knows (:mod:`lcp_control.drive`), and every law of the grid runs
+no nominal model of the grid knows (:mod:`lcp_control.model.drive`), and every law of the grid runs
 on it: the Legendre law, u_r = 0 and the conventional law of eq. (8), each with the exact and
-the uncertain nominal model (the six scenarios of :mod:`lcp_control.scenarios`).
+the uncertain nominal model (the six scenarios of :mod:`lcp_control.experiment.scenarios`).
 
 Conditions (every value on the motor side of the gear, the same for each joint):
 
@@ -25,7 +25,7 @@ Conditions (every value on the motor side of the gear, the same for each joint):
   precision planetary gearhead's (neither literature set states one; with rigid joints there
   is no gear to play, so backlash runs only with a flexible gear).
 
-RK4 at dt = 0.125 ms (the stability check of :func:`lcp_control.drive.check_drive_step` with
+RK4 at dt = 0.125 ms (the stability check of :func:`lcp_control.model.drive.check_drive_step` with
 2× friction on a rotor and tanh's scale v_ε = 0.5 rad/s at the motor), 10 s, the paper's
 continuous-time feedback. ``--convergence`` also reruns the realistic friction + flexible +
 backlash condition at dt/2, at dt/2 with v_ε/2 and at dt/2 with the backlash's rounded corner
@@ -54,9 +54,12 @@ from pathlib import Path
 
 import numpy as np
 
-from lcp_control import Experiment, LcpError, plotting, report, scenarios, study
-from lcp_control.experiment import result_units
-from lcp_control.files import write_figure, write_json
+from lcp_control import Experiment, LcpError, study
+from lcp_control.present import plots as plotting
+from lcp_control.study import report
+from lcp_control.experiment import scenarios
+from lcp_control.experiment.definition import result_units
+from lcp_control.core.files import write_figure, write_json
 
 #: (scenario, law, model) of the six controllers of the grid.
 CONTROLLERS = tuple((scenario, law, model) for scenario, law, _, model in scenarios.GRID)

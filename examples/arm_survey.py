@@ -6,7 +6,7 @@
     python examples/arm_survey.py
 
 Lists every URDF file of example-robot-data, the name :func:`lcp_control.load_robot` reaches it
-by (:func:`lcp_control.loading.example_robots`; a file whose name another file takes has none),
+by (:func:`lcp_control.model.loading.example_robots`; a file whose name another file takes has none),
 and what loading it gives: its degrees of freedom, or the one-line reason it is refused. The
 arms with at least 2 degrees of freedom are those ``examples/arm_tracking.py --robot NAME`` runs
 (the README's arm table); prints the counts at the end.
@@ -21,7 +21,7 @@ import warnings
 from collections import Counter
 
 from lcp_control import LcpError, load_robot
-from lcp_control.loading import example_robot_data_share, example_robots
+from lcp_control.model.loading import example_robot_data_share, example_robots
 
 
 def main() -> None:

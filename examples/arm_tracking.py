@@ -31,18 +31,13 @@ import argparse
 import sys
 from pathlib import Path
 
-from lcp_control import (
-    LcpError,
-    RobotDescriptionError,
-    load_robot,
-    report,
-    scenarios,
-    study,
-    viewer,
-)
+from lcp_control import LcpError, RobotDescriptionError, load_robot, study
+from lcp_control.study import report
+from lcp_control.experiment import scenarios
+from lcp_control.present import viewer
 from lcp_control.study.plan import DEFAULT_TERMS
 
-#: The option of each placed field (:func:`lcp_control.arms.arm_placement`).
+#: The option of each placed field (:func:`lcp_control.experiment.arms.arm_placement`).
 PLACED = {"axes": "robot.axes", "plane": "path.plane", "radius": "path.radius"}
 
 

@@ -27,9 +27,12 @@ from pathlib import Path
 import numpy as np
 
 import lcp_control as lc
-from lcp_control import baselines, report, scenarios, sweeps
-from lcp_control.experiment import result_units
-from lcp_control.metrics import COST_DEFINITION
+from lcp_control.control import baselines
+from lcp_control.study import report
+from lcp_control.experiment import scenarios
+from lcp_control.study import sweeps
+from lcp_control.experiment.definition import result_units
+from lcp_control.sim.metrics import COST_DEFINITION
 from lcp_control.study.ensemble import START_OFFSETS_M, summarise
 
 #: The fixed bounds [V]: around the Legendre law's η̂ (≈ 0.7 V exact, ≈ 5 V uncertain model).
@@ -62,7 +65,7 @@ RANGES = (
 def baseline_laws(experiment: lc.Experiment) -> list[tuple[str, type, dict]]:
     """(label, class, parameters) of every baseline cell of a model: the function
     approximation with the circle's period and the Legendre law's γ, the fixed bounds with its
-    λ (the experiment's, else the defaults of its factory, lcp_control/controllers/builtin.py)."""
+    λ (the experiment's, else the defaults of its factory, lcp_control/control/builtin.py)."""
     gamma, lam = (experiment.law.parameters.get(name, sweeps.default_value(f"law.{name}"))
                   for name in ("gamma", "lam"))
     laws = [("function approximation", baselines.FunctionApproximationLaw,

@@ -16,7 +16,7 @@ script writes the paper's laws that way, in NumPy:
   law *with the known bound*: it is given the true motors' R, L and K_r and the true Jacobian's
   scale as constructor parameters, and needs X, q, Ẋ, I_a and İ_a.
 
-It runs each cell of :data:`lcp_control.scenario_grid.GRID` (the paper's default experiment on
+It runs each cell of :data:`lcp_control.control.scenario.GRID` (the paper's default experiment on
 the SCARA) with the compiled law and with the law written here (``lc.simulate_batch(...,
 laws=...)``), one batch per law kind and side,
 prints C_f and the largest voltage difference, writes ``custom_law.json`` into ``--out``, and
@@ -28,7 +28,7 @@ exits with a message unless C_f and every voltage sample agree to 1e-12.
     python examples/custom_law.py --duration 1 --out DIR
 
 A law is called at t₀ + tick·dt/2, the grid on which X_d and the compiled law's ξ(t) are
-sampled and given to :meth:`~lcp_control.Controller.prepare`, so :class:`LegendreLaw` reads
+sampled and given to :meth:`~lcp_control.Law.prepare`, so :class:`LegendreLaw` reads
 ξ(t) from the same table as the compiled law. The norms and Ĵ⁻¹ of NumPy round otherwise
 than the engine's Eigen, by at most 1e-13 V in the voltages here.
 
@@ -49,10 +49,12 @@ from pathlib import Path
 import numpy as np
 
 import lcp_control as lc
-from lcp_control import LcpError, scenarios, sweeps
-from lcp_control.files import write_json
-from lcp_control.law_registry import resolve_law
-from lcp_control.scenario_grid import GRID
+from lcp_control import LcpError
+from lcp_control.experiment import scenarios
+from lcp_control.study import sweeps
+from lcp_control.core.files import write_json
+from lcp_control.control.registry import resolve_law
+from lcp_control.control.scenario import GRID
 
 #: Largest |ΔC_f| [mm] and |Δv| [V] accepted between a compiled law and its public-API twin.
 TOLERANCE = 1e-12
@@ -111,12 +113,12 @@ class LegendreLaw(RobustLaw):
         basis: ξ(t), m functions on their window [s] (e.g. ``lc.LegendreBasis(11, (0, 10))``).
         gamma: γ > 0 [V²/m²].
         initial_scale, seed: P̂(0) uniform on [0, initial_scale) [V] from ``seed``, drawn as
-            :class:`~lcp_control.LegendreRobustController` draws it.
+            :class:`~lcp_control.LegendreRobustLaw` draws it.
     """
 
     label = "Legendre (public API)"
     #: P̂ [V], as the compiled law names it: ``result.coefficients``, ``max_abs_coefficient_V``
-    state = lc.controllers.LawState("coefficients", "V", component="coefficient")
+    state = lc.control.LawState("coefficients", "V", component="coefficient")
 
     def __init__(self, nominal: lc.NominalModel, kp=20.0, *, basis, gamma: float,
                  lam: float = 1e-4, beta: float = 0.0, initial_scale: float = 0.01,
@@ -189,7 +191,7 @@ class ConventionalLaw(RobustLaw):
 
 def law_parameters(experiment: lc.Experiment) -> dict:
     """The parameters of the experiment's law: ``law.parameters``, and every other parameter
-    its factory takes at the factory's default (lcp_control/controllers/builtin.py)."""
+    its factory takes at the factory's default (lcp_control/control/builtin.py)."""
     name = experiment.law.name
     return {**{key: sweeps.default_value(f"law.{key}", name)
                for key in resolve_law(name).parameters}, **experiment.law.parameters}

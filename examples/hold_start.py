@@ -7,7 +7,7 @@
     python examples/hold_start.py --robots ur5 panda --duration 10
 
 For each arm of example-robot-data that loads with ≥ 2 degrees of freedom, the experiment of
-:func:`lcp_control.arms.arm_experiment` (the README's arm table: a 5 cm circle about the tip's
+:func:`lcp_control.experiment.arms.arm_experiment` (the README's arm table: a 5 cm circle about the tip's
 start, 10 s, the Legendre law) runs twice: with ``start.current = "zero"`` (I_a(0) = 0, the
 arm sags under gravity until the law catches it) and ``"hold"`` (the loop settles on X_d(0)
 for ``start.settle`` seconds first, from the holding current). Prints, per arm, the peak task
@@ -27,8 +27,8 @@ import warnings
 import numpy as np
 
 from lcp_control import LcpError, load_robot, simulate_batch
-from lcp_control.arms import arm_experiment
-from lcp_control.loading import example_robots
+from lcp_control.experiment.arms import arm_experiment
+from lcp_control.model.loading import example_robots
 
 #: The first part of a run whose peak task error the table reports [s].
 EARLY = 0.1

@@ -34,10 +34,13 @@ from pathlib import Path
 import numpy as np
 
 import lcp_control as lc
-from lcp_control import load_robot, plotting, report, scenarios
-from lcp_control.engine import simulate_batch
-from lcp_control.files import write_figure, write_json
-from lcp_control.result import SimulationResult
+from lcp_control import load_robot
+from lcp_control.present import plots as plotting
+from lcp_control.study import report
+from lcp_control.experiment import scenarios
+from lcp_control.sim.engine import simulate_batch
+from lcp_control.core.files import write_figure, write_json
+from lcp_control.sim.result import SimulationResult
 from lcp_control.study.ensemble import START_OFFSETS_M, summarise
 
 DURATION = 60.0
@@ -57,7 +60,7 @@ PRINTED = {"C_f_mm": 5e-5, "final_error_mm": 5e-5, "max_abs_coefficient_V": 5e-3
 
 
 def record(run: scenarios.Run, result: SimulationResult) -> dict:
-    """The run's row (:func:`lcp_control.scenarios.record`), with the saturated fraction of
+    """The run's row (:func:`lcp_control.experiment.scenarios.record`), with the saturated fraction of
     its worst joint, ``max_saturation_fraction`` [1]."""
     row = scenarios.record(run, result)
     return {**row, "max_saturation_fraction": max(row["saturation_fraction"])}

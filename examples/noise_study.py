@@ -7,7 +7,7 @@ test on the shipped SCARA, through the study runner of ``lcp-bench``:
 
 * controllers: the Legendre law (feedback X, q), u_r = 0 (X, q) and the conventional law of
   eq. (8) (X, q, Ẋ, I_a, İ_a), each with the exact and the uncertain nominal model
-  (Ĵ = 0.5 J, K̂_r = 0.25 K_r): the six scenarios of :mod:`lcp_control.scenarios`;
+  (Ĵ = 0.5 J, K̂_r = 0.25 K_r): the six scenarios of :mod:`lcp_control.experiment.scenarios`;
 * digital control at 1 kHz with zero-order hold, RK4 at dt = 0.5 ms; Ẋ and İ_a by a dirty
   derivative s/(τs + 1), τ = 2 ms, of the *measured* X and I_a (never the plant's own);
 * white noise on the measured currents, σ_I ∈ {0, 0.01, 0.03, 0.1, 0.3, 1} A, five noise
@@ -36,9 +36,12 @@ import statistics
 import sys
 from pathlib import Path
 
-from lcp_control import Experiment, LcpError, plotting, report, scenarios, study
-from lcp_control.experiment import result_units
-from lcp_control.files import write_figure, write_json
+from lcp_control import Experiment, LcpError, study
+from lcp_control.present import plots as plotting
+from lcp_control.study import report
+from lcp_control.experiment import scenarios
+from lcp_control.experiment.definition import result_units
+from lcp_control.core.files import write_figure, write_json
 
 LEVELS = (0.0, 0.01, 0.03, 0.1, 0.3, 1.0)
 #: (scenario, law with its feedback, model) of the six controllers of the grid.

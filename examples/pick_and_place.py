@@ -5,7 +5,7 @@ The tip approaches the pick point from above, descends, waits while a payload th
 do not know is picked up (``plant.payload.mass`` at ``plant.payload.time``, the middle of the
 wait), lifts, moves over and descends to the place point, where it waits again. Each leg is a
 straight, rest-to-rest segment timed from a speed and an acceleration limit
-(:class:`lcp_control.trajectories.Waypoints`), given to the study as the text of
+(:class:`lcp_control.paths.curves.Waypoints`), given to the study as the text of
 ``path.shape``, so the same path runs in ``lcp-bench --set path.shape='...'``. Runs the six
 scenarios {exact, uncertain model} × {Legendre law, u_r = 0, conventional law} through the study
 runner of ``lcp-bench``; writes the figures (Fig. 1 in 3-D), ``summary.json`` and the study's
@@ -27,10 +27,12 @@ import math
 import sys
 from pathlib import Path
 
-from lcp_control import Experiment, LcpError, report, scenarios, study
+from lcp_control import Experiment, LcpError, study
+from lcp_control.study import report
+from lcp_control.experiment import scenarios
 from lcp_control.paths import format_path
 from lcp_control.study.plan import DEFAULT_TERMS
-from lcp_control.trajectories import Waypoints
+from lcp_control.paths.curves import Waypoints
 
 #: The cycle [m, world frame] and the wait at each point [s]; the pick is the third point.
 CYCLE = (

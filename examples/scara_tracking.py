@@ -26,7 +26,10 @@ from pathlib import Path
 
 import numpy as np
 
-from lcp_control import Experiment, LcpError, report, scenarios, study, viewer
+from lcp_control import Experiment, LcpError, study
+from lcp_control.study import report
+from lcp_control.experiment import scenarios
+from lcp_control.present import viewer
 
 NOMINAL, UNCERTAIN, CONVENTIONAL = "nominal-legendre-11", "uncertain-legendre-11", "conventional"
 UNCERTAIN_OTHERS = {"uncertain_no_robust": "uncertain-no-robust",

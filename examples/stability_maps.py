@@ -30,8 +30,12 @@ import argparse
 import sys
 from pathlib import Path
 
-from lcp_control import Experiment, LcpError, maps, plotting, report, study, sweeps
-from lcp_control.files import write_figure, write_json
+from lcp_control import Experiment, LcpError, study
+from lcp_control.study import maps
+from lcp_control.present import plots as plotting
+from lcp_control.study import report
+from lcp_control.study import sweeps
+from lcp_control.core.files import write_figure, write_json
 
 SWEEP = (("law.gamma", tuple(3e4 * 10 ** (k / 4) for k in range(-6, 7))),
          ("law.lam", tuple(1e-4 * 10 ** (k / 2) for k in range(-4, 5))))

@@ -29,14 +29,14 @@ MEASURED_UNITS = {"x": "m", "q": "rad (m on a prismatic joint)", "x_dot": "m/s",
 class LawState:
     """What a law's continuous state is called in its results, and its unit.
 
-    A law declares it (:attr:`~lcp_control.controllers.Controller.state`); the result records
+    A law declares it (:attr:`~lcp_control.control.Law.state`); the result records
     the state as ``result.<name>`` (also ``result.law_state``) and reports its largest
     magnitude as :attr:`max_key`, ``max_abs_<component>_<unit>``.
 
     Attributes:
         name: The result's array of the state, (N, m): ``coefficients`` for the Legendre
             law's P̂; by default ``state``.
-        unit: The state's unit as a result-key suffix (:mod:`lcp_control.units`): ``V``,
+        unit: The state's unit as a result-key suffix (:mod:`lcp_control.core.units`): ``V``,
             ``m_per_s``, ``rad_per_s``, ``A_s``, ...; ``1`` (the default) for a unitless state.
         component: What one entry is called in :attr:`max_key` (default: ``name``):
             ``coefficient`` for the Legendre law.
@@ -57,7 +57,7 @@ class LawState:
         if not isinstance(self.unit, str) or unit_of(self.max_key) != self.unit:
             raise ParameterError(
                 f"LawState unit={self.unit!r}: expected a result-key unit of "
-                f"lcp_control.units.SUFFIXES (without the underscore; '1' for unitless)")
+                f"lcp_control.core.units.SUFFIXES (without the underscore; '1' for unitless)")
 
     @property
     def max_key(self) -> str:
@@ -90,7 +90,7 @@ class SimulationResult:
     metrics the engine streamed over every step (``{"metrics": …, "span_s": …}``; None for a
     result built by hand, whose metrics come from its arrays).
 
-    With sensor models or digital control (:mod:`lcp_control.sensing`): ``t_sample`` [s] the
+    With sensor models or digital control (:mod:`lcp_control.sim.sensing`): ``t_sample`` [s] the
     controller's sample times and ``measured`` the signals it saw there, by feedback name
     (x, q, x_dot, q_dot, i, di; those it declared), measured or estimated; ``sensing`` every
     sensor, estimator and sampling parameter.
@@ -126,7 +126,7 @@ class SimulationResult:
     t_sample: np.ndarray | None = None
     #: The drive's states (N, n_e), in this order: θ [rad] then θ̇ [rad/s] of a flexible drive
     #: (nv columns each), the LuGre bristles' deflections z [rad at the joint, m on a prismatic
-    #: joint] (nv columns), then the energy terms [J] (lcp_control.drive.ENERGY_TERMS) when
+    #: joint] (nv columns), then the energy terms [J] (lcp_control.model.drive.ENERGY_TERMS) when
     #: integrated; (N, 0) without any. Columns by name: ``drive_state_columns``.
     drive_state: np.ndarray | None = None
     sensing: dict | None = None
@@ -174,7 +174,7 @@ class SimulationResult:
         return float(self.t[-1] - self.t[0]) if len(self.t) else 0.0
 
     def metrics(self) -> dict:
-        """C_f, ISE, IAE, RMS, voltages, final error, … (see :mod:`lcp_control.metrics`), from
+        """C_f, ISE, IAE, RMS, voltages, final error, … (see :mod:`lcp_control.sim.metrics`), from
         every step of the run: streamed by the engine, or from the samples of a result built
         by hand."""
         if self.totals is not None:
@@ -274,7 +274,7 @@ class SimulationResult:
         }
 
     def save(self, path: str | os.PathLike[str]) -> Path:
-        """Write this run to ``path`` as an HDF5 file (:mod:`lcp_control.result_file`),
+        """Write this run to ``path`` as an HDF5 file (:mod:`lcp_control.sim.result_file`),
         losslessly: :func:`load_result` gives it back bit for bit.
 
         Every array is a dataset with its ``unit`` attribute (:meth:`units`); the root's

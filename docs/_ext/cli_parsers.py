@@ -1,7 +1,7 @@
 """The parsers of ``lcp-bench`` as docs/cli.md shows them (sphinx-argparse reads these).
 
-Each function returns the program's own parser (``lcp_control.bench.build_parser``, and
-``score_parser`` and ``leaderboard_parser`` of ``lcp_control.scorecard.cli``) with the help
+Each function returns the program's own parser (``lcp_control.cli.bench.build_parser``, and
+``score_parser`` and ``leaderboard_parser`` of ``lcp_control.cli.score``) with the help
 texts escaped for reST the way the API's docstrings are (``docstring_text.escape_line``: a
 signature's ``**parameters`` is not bold text): the words are the program's, unchanged.
 """
@@ -23,18 +23,18 @@ def _escaped(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:
 
 
 def bench() -> argparse.ArgumentParser:
-    from lcp_control.bench import build_parser
+    from lcp_control.cli.bench import build_parser
 
     return _escaped(build_parser())
 
 
 def score() -> argparse.ArgumentParser:
-    from lcp_control.scorecard.cli import score_parser
+    from lcp_control.cli.score import score_parser
 
     return _escaped(score_parser())
 
 
 def leaderboard() -> argparse.ArgumentParser:
-    from lcp_control.scorecard.cli import leaderboard_parser
+    from lcp_control.cli.score import leaderboard_parser
 
     return _escaped(leaderboard_parser())

@@ -11,7 +11,7 @@ fresh, empty folder of the build (``docs/_build/gallery-out/<script>``). The pag
 exactly how its output was made.
 
 The examples draw on figures that belong to no pyplot window and write them as PNG files
-(``lcp_control.files.write_figure``), so matplotlib's own scraper finds nothing open.
+(``lcp_control.core.files.write_figure``), so matplotlib's own scraper finds nothing open.
 :func:`written_figures` is the gallery's image scraper instead: after the script ran it copies
 every PNG the script wrote into its folder during this run (its folder's own first, then
 those of subfolders, each by name), and the page shows those, each with its file's name as the
