@@ -1,12 +1,18 @@
 """Which arms of example-robot-data the toolkit loads by name, and why the others are refused.
+===========================================================================================
+
+::
 
     python examples/arm_survey.py
 
 Lists every URDF file of example-robot-data, the name :func:`lcp_control.load_robot` reaches it
 by (:func:`lcp_control.model.loading.example_robots`; a file whose name another file takes has
-none), and what loading it gives: its degrees of freedom, or the one-line reason it is refused. The
-arms with at least 2 degrees of freedom are those ``examples/arm_tracking.py --robot NAME`` runs
-(the README's arm table); prints the counts at the end.
+none), and what loading it gives: its degrees of freedom, or the one-line reason it is refused.
+The arms with at least 2 degrees of freedom are those ``examples/arm_tracking.py --robot NAME``
+runs (the arm table of the docs, docs/reproduction/arms.md); prints the counts at the end.
+
+Gallery run: ``python examples/arm_survey.py``
+(the documentation build's own run: the whole survey, as above).
 """
 
 from __future__ import annotations

@@ -1,4 +1,7 @@
 """Which of the paper's relations hold on the shipped SCARA, and which do not: three studies.
+==========================================================================================
+
+::
 
     python examples/reproduction.py grid  --jobs 2   # uncertainty models × laws, payload, bound
     python examples/reproduction.py basis --jobs 2   # sizes from 1, three bases, three windows
@@ -23,10 +26,14 @@ its median, marked ``~``, and its ranges follow the table.
   definition (RMS = C_f, ISE, IAE, final error), and which definition reproduces the paper's
   ratios nominal → uncertain (0.06892 / 0.03709 = ×1.86) and nominal → u_r = 0
   (0.06941 / 0.03709 = ×1.87), counted as reproduced when within a factor 1.25.
-* ``choices``: what the README's choices table states of the paper's study, measured on its
-  runs (``scenarios.paper_study()``): the smallest singular value of Ĵ over every step of each
-  run against the threshold of the damped inverse, the start pose's inverse kinematics and the
+* ``choices``: what the choices table of the docs (docs/model/choices.md) states of the
+  paper's study, measured on its runs (``scenarios.paper_study()``): the smallest singular
+  value of Ĵ over every step of each run against the threshold of the damped inverse, the start pose's inverse kinematics and the
   other elbow branch, and how large u_r gets against η̂ (at the same instant, and peak to peak).
+
+Gallery run: ``python examples/reproduction.py costs --out DIR``
+(the documentation build's own run: the cost-definition study, one of the four; ``DIR`` is a fresh
+folder of the build).
 """
 
 from __future__ import annotations

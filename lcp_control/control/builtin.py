@@ -40,7 +40,7 @@ def legendre(
     Args:
         gamma: γ of the adaptation dP̂/dt = γ ξ ‖μ‖ (eq. 18) [V²/m²]. The paper's γ = 1000 is
             in its own units; in SI on the SCARA it leaves η̂ at most 0.11 V and the nominal
-            run that of u_r = 0 (README, "Choices").
+            run that of u_r = 0 (docs/model/choices.md).
         lam: λ of the robust term's boundary layer (eq. 17) [m²/s], compared with η‖μ‖.
         beta: β [1/s]; 0 keeps the boundary layer, so the voltage stays smooth.
         terms: Number of basis functions m.

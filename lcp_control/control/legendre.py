@@ -41,7 +41,7 @@ class LegendreRobustLaw(TaskSpaceLaw):
         :class:`~lcp_control.control.bases.Basis`.
         kp: K_p [1/s].
         gamma: Adaptation gain γ > 0 [V²/m²]: the study's default (the paper's 1000 is in its
-            own units; README, "Choices").
+            own units; docs/model/choices.md).
         lam, beta: λ > 0 and β ≥ 0 of the robust term.
         initial_coefficients: P̂(0) (size m). Default: uniform on [0, ``initial_scale``) from
             ``seed``, the paper's "random initial value", reproducible.
