@@ -28,8 +28,9 @@ its median, marked ``~``, and its ranges follow the table.
   (0.06941 / 0.03709 = ×1.87), counted as reproduced when within a factor 1.25.
 * ``choices``: what the choices table of the docs (docs/model/choices.md) states of the
   paper's study, measured on its runs (``scenarios.paper_study()``): the smallest singular
-  value of Ĵ over every step of each run against the threshold of the damped inverse, the start pose's inverse kinematics and the
-  other elbow branch, and how large u_r gets against η̂ (at the same instant, and peak to peak).
+  value of Ĵ over every step of each run against the threshold of the damped inverse, the
+  start pose's inverse kinematics and the other elbow branch, and how large u_r gets against
+  η̂ (at the same instant, and peak to peak).
 
 Gallery run: ``python examples/reproduction.py costs --out DIR``
 (the documentation build's own run: the cost-definition study, one of the four; ``DIR`` is a fresh
