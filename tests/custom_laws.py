@@ -3,11 +3,14 @@
 Each is a compiled built-in law in disguise, so the tests run at compiled speed and can check
 physics-level facts: ``scaled_gain`` at ``gain = 1`` is the built-in ``no-robust`` law exactly.
 The others are the wrong shapes a user may write, one per message of the law registry, and
-two laws that fail while they run (one raises in its step, one returns a wrong shape), and
-:class:`NaNAfter`, a law gone wrong mid-run (a diverged run).
+two laws that fail while they run (one raises in its step, one returns a wrong shape),
+:class:`NaNAfter`, a law gone wrong mid-run (a diverged run), and :class:`OpenLoopVoltage`, the
+open-loop law of the plant tests (a voltage that ignores the arm).
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
 
 import numpy as np
 
@@ -18,6 +21,28 @@ from lcp_control.controllers import (
     PythonLaw,
     TaskSpaceController,
 )
+
+
+class OpenLoopVoltage(OneRunLaw):
+    """An open-loop law: the motor voltages v [V] whatever the arm does.
+
+    ``volts`` is the (nv,) voltage vector, held constant, or a function of the time t [s]
+    returning it (a number for a one-motor arm). The law reads no signal; ``feedback`` names
+    signals it declares and never reads, so that the engine measures or estimates them (a
+    sensor or estimator state then runs without acting on the arm).
+    """
+
+    label = "open-loop voltage"
+
+    def __init__(self, volts: np.ndarray | Callable[[float], object],
+                 feedback: tuple[str, ...] = ()) -> None:
+        super().__init__()
+        self.volts = volts if callable(volts) else np.asarray(volts, dtype=float)
+        self.feedback = tuple(feedback)
+
+    def voltage(self, inputs, state):
+        volts = self.volts(inputs.t) if callable(self.volts) else self.volts
+        return np.atleast_1d(np.array(volts, dtype=float))
 
 
 class NaNAfter(OneRunLaw):

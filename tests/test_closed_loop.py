@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from custom_laws import OpenLoopVoltage  # tests/custom_laws.py
 from feedback_probe import Reading  # tests/feedback_probe.py
 
 import lcp_control as lc
@@ -92,15 +93,9 @@ def test_rk4_is_fourth_order_on_the_plant():
     robot = lc.load_robot("scara")
     plant = lc.ElectricPlant(robot, lc.MotorSet.for_robot(robot))
 
-    class Constant(lc.OneRunLaw):
-        feedback = ()
-
-        def voltage(self, inputs, state):
-            return np.array([5.0, -3.0, 1.0])
-
     traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
     q0 = np.array([0.1, 1.0, 0.1])
-    finals = [lc.Simulator(plant, Constant(), traj).run(0.2, dt, q0).q[-1]
+    finals = [lc.Simulator(plant, OpenLoopVoltage([5.0, -3.0, 1.0]), traj).run(0.2, dt, q0).q[-1]
               for dt in (1e-3, 5e-4, 2.5e-4)]
     ratio = np.linalg.norm(finals[0] - finals[1]) / np.linalg.norm(finals[1] - finals[2])
     assert 12.0 < ratio < 20.0

@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 from conftest import random_configuration
+from custom_laws import OpenLoopVoltage  # tests/custom_laws.py
 from scipy.integrate import simpson
 
 import lcp_control as lc
-from lcp_control.controllers import OneRunLaw
 
 
 def test_derivative_satisfies_paper_equations(scara_plant, scara_motors, rng):
@@ -41,24 +41,13 @@ def test_voltage_saturates_and_disturbance_subtracts(scara, scara_motors):
     np.testing.assert_allclose(di * scara_motors.inductance, np.array([40.0, -40.0, 10.0]) - phi)
 
 
-class ConstantVoltage(OneRunLaw):
-    feedback = ()
-
-    def __init__(self, volts):
-        super().__init__()
-        self.volts = np.asarray(volts, dtype=float)
-
-    def voltage(self, inputs, state):
-        return self.volts.copy()
-
-
 def test_open_loop_power_balance(scara, scara_plant, scara_motors):
     """∫ v·I dt = ∫ (R I² + B_m r⁻² q̇²) dt + ΔE (kinetic + potential + ½ L I²)."""
     plant, m = scara_plant, scara_motors
     volts = np.array([6.0, -4.0, 2.0])
     hold = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)  # ignored by the controller
     q0 = np.array([0.0, 1.2, 0.1])
-    res = lc.Simulator(plant, ConstantVoltage(volts), hold).run(0.3, 1e-4, q0)
+    res = lc.Simulator(plant, OpenLoopVoltage(volts), hold).run(0.3, 1e-4, q0)
     t, i, qd = res.t, res.current, res.q_dot
     supplied = simpson(np.sum(res.voltage * i, axis=1), x=t)
     dissipated = simpson(np.sum(m.resistance * i**2 + plant.damping * qd**2, axis=1), x=t)

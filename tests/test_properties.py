@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from custom_laws import OpenLoopVoltage  # tests/custom_laws.py
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import simpson
@@ -61,17 +62,6 @@ def test_plant_accelerations_solve_eq2_on_random_arms(xml, seed):
     np.testing.assert_allclose(qddot, expected, rtol=1e-8, atol=1e-8)
 
 
-class _Constant(lc.OneRunLaw):
-    feedback = ()
-
-    def __init__(self, volts):
-        super().__init__()
-        self.volts = volts
-
-    def voltage(self, inputs, state):
-        return self.volts
-
-
 @settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(xml=arms(), volts=st.lists(st.floats(-20, 20), min_size=4, max_size=4))
 def test_motor_power_balance_on_random_arms(xml, volts):
@@ -81,7 +71,7 @@ def test_motor_power_balance_on_random_arms(xml, volts):
     plant = lc.ElectricPlant(robot, motors)
     u = np.array(volts[: robot.nv])
     traj = lc.Circle((0.0, 0.0, 0.0), 0.1, 1.0)
-    res = lc.Simulator(plant, _Constant(u), traj).run(0.03, 1e-4, np.zeros(robot.nq),
+    res = lc.Simulator(plant, OpenLoopVoltage(u), traj).run(0.03, 1e-4, np.zeros(robot.nq),
                                                       limit_margin=100.0)
     i, qd = res.current, res.q_dot
     supplied = simpson(np.sum(res.voltage * i, axis=1), x=res.t)
