@@ -10,10 +10,12 @@ model.
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pinocchio as pin
 import pytest
+from custom_laws import OpenLoopVoltage  # tests/custom_laws.py
 from scipy import signal, stats
 
 import lcp_control as lc
@@ -349,14 +351,41 @@ def test_bad_parameters_are_named(changes, words):
         scenarios.build_run(_experiment("conventional", changes), check_path=False)
 
 
-def test_divergence_of_a_sensor_state_is_named():
-    bits = _engine.NON_FINITE
-    for name in ("sensor filter state", "estimator state"):
-        assert lc.engine._failure(1, bits[name], 1.0, 0.0, "some law").endswith(
-            f"non-finite {name}")
-    # the voltage bit names the law whose output it was
-    assert lc.engine._failure(1, bits["voltage of the law"], 1.0, 0.0, "some law").endswith(
-        "non-finite voltage of the law 'some law'")
+def test_an_unstable_sensor_filter_or_estimator_stops_its_own_run_and_names_its_state():
+    """ω_c·dt = 10³ on the current sensor, and dt/τ = 10³ for the dirty derivative: RK4 grows
+    either state by |R(−10³)| ≈ 4·10¹⁰ per step, so it overflows within ≈ 30 steps, before the
+    engine's first divergence check (every 64 steps). Neither state acts on the arm (the
+    Legendre law reads x and q, not I_a; the open-loop law declares q̇ and never reads it), so
+    in one batch with two sound runs: each unstable run stops one step after its last kept
+    sample, names that state alone, and keeps the arm's motion of its sound twin up to there;
+    the sound runs are those run alone, sample for sample."""
+    dt = SHORT["sim.dt"]
+    base = _experiment("nominal", {"sim.duration": 0.2})
+    unstable = {
+        "sensor filter state": (base.replace({"sensing.i.bandwidth": 1e3 / (2 * math.pi * dt)}),
+                                None),
+        "estimator state": (base.replace({"sensing.estimator": "dirty", "sensing.tau": dt / 1e3}),
+                            OpenLoopVoltage([1.0, -0.5, 0.2], feedback=("q", "q_dot"))),
+    }
+    experiments = [base, *(e for e, _ in unstable.values()), base]
+    laws = [None, *(law for _, law in unstable.values()), OpenLoopVoltage([1.0, -0.5, 0.2])]
+    sound, filtered, estimated, open_loop = lc.simulate_batch(experiments, laws=laws)
+    alone = lc.simulate(base)
+    assert sound.diverged is None and open_loop.diverged is None
+    np.testing.assert_array_equal(sound.q, alone.q)
+    assert sound.metrics()["C_f_mm"] == alone.metrics()["C_f_mm"]
+    for state, result, twin in (("sensor filter state", filtered, sound),
+                                ("estimator state", estimated, open_loop)):
+        found = re.fullmatch(r"simulation diverged at t = (\S+) s: non-finite (.+)",
+                             result.diverged or "")
+        assert found and found[2] == state, result.diverged
+        t_fail, kept = float(found[1]), result.t.size
+        assert result.t[-1] < t_fail <= result.t[-1] + dt
+        assert t_fail <= (lc.engine.DIVERGENCE_CHECK_EVERY + 1) * dt  # at the first check
+        assert t_fail < 0.5 * base.sim.duration  # not only when the run ends
+        assert np.all(np.isfinite(result.q)) and np.all(np.isfinite(result.voltage_command))
+        np.testing.assert_array_equal(result.q, twin.q[:kept])
+        assert result.summary()["diverged"] == result.diverged  # what a table of runs shows
 
 
 def test_unknown_signal_and_bad_sensor_values_are_named():
