@@ -285,6 +285,7 @@ def _example(*args: str) -> subprocess.CompletedProcess:
                           timeout=300)
 
 
+@pytest.mark.examples
 def test_arm_example_runs_a_planar_arm_with_no_option_and_records_its_placement(tmp_path):
     done = _example("--robot", str(ROBOTS / "planar2.urdf"), "--out", str(tmp_path))
     assert done.returncode == 0, done.stderr
@@ -297,6 +298,7 @@ def test_arm_example_runs_a_planar_arm_with_no_option_and_records_its_placement(
     assert nominal["max_abs_voltage_command_V"] <= 40.0 and nominal["final_error_mm"] < 1.0
 
 
+@pytest.mark.examples
 def test_arm_example_refuses_a_start_pose_of_the_wrong_size():
     done = _example("--robot", "ur5", "--q0", "0.1", "0.2")
     assert done.returncode != 0 and "Traceback" not in done.stderr

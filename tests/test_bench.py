@@ -293,6 +293,9 @@ def test_process_pool_equals_serial(serial, tmp_path, capsys):
     assert stable(results(tmp_path)["rows"]) == stable(results(serial)["rows"])
 
 
+@pytest.mark.dask
+@pytest.mark.slow
+@pytest.mark.lowest_versions
 def test_dask_cluster_equals_serial(serial, tmp_path, capsys, dask_scheduler):
     code, _, err = run_cli(capsys, *SHORT, "--scheduler", dask_scheduler, "--out", tmp_path)
     assert code == 0, err
@@ -666,6 +669,7 @@ def test_sweep_parsing():
     assert points(()) == [{}]
 
 
+@pytest.mark.slow
 def test_sweep_study_runs_every_point_and_resumes(tmp_path, capsys):
     """A sweep of two noise levels × two seeds: one row per point and scenario, carrying its
     values; the same command again reuses every run; the rows equal direct runs."""

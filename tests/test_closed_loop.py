@@ -15,7 +15,8 @@ SHORT = lc.Experiment().replace({"sim.duration": 2.0})
 
 @pytest.fixture(scope="module")
 def recorded_runs():
-    """Each scenario's 2 s run, and the feedback signals its law read while running."""
+    """Each scenario's 2 s run, and the feedback signals its law read while running (a law
+    in Python at every stage: several seconds, so its users are marked slow)."""
     out = {}
     for scenario in scenarios.SCENARIOS:
         run = scenarios.build_run(SHORT.with_scenario(scenario))
@@ -31,6 +32,7 @@ def short_runs(recorded_runs):
     return {scenario: result for scenario, (result, _) in recorded_runs.items()}
 
 
+@pytest.mark.slow
 def test_nominal_law_tracks_the_circle(short_runs):
     res = short_runs["nominal"]
     assert res.metrics()["final_error_mm"] < 1.0
@@ -50,6 +52,7 @@ PAPER_FEEDBACK = {
 
 
 @pytest.mark.parametrize("scenario", sorted(PAPER_FEEDBACK))
+@pytest.mark.slow
 def test_each_law_reads_the_feedback_the_paper_gives_it(recorded_runs, scenario):
     """What the law read in closed loop (run through the Python adapter) is the paper's set; and
     what the compiled engine handed the compiled law in closed loop, as recorded at every
@@ -65,16 +68,19 @@ def test_each_law_reads_the_feedback_the_paper_gives_it(recorded_runs, scenario)
     assert all(np.all(np.isfinite(values)) for values in seen.values())
 
 
+@pytest.mark.slow
 def test_uncertainty_raises_cost_but_stays_bounded(short_runs):
     nominal, uncertain = short_runs["nominal"].metrics(), short_runs["uncertain"].metrics()
     assert uncertain["C_f_mm"] > nominal["C_f_mm"]
     assert uncertain["final_error_mm"] < 5.0
 
 
+@pytest.mark.slow
 def test_robust_term_lowers_cost(short_runs):
     assert short_runs["no-robust"].metrics()["C_f_mm"] > short_runs["nominal"].metrics()["C_f_mm"]
 
 
+@pytest.mark.slow
 def test_conventional_bound_is_recorded_at_every_sample(short_runs):
     """η of eq. (8) is 0 at rest (I_a = İ_a = Ẋ = 0, φ̄ = 0) and positive once the arm moves."""
     bound = short_runs["conventional"].bound
@@ -162,6 +168,7 @@ def test_unknown_scenario_lists_names():
         scenarios.build_run(SHORT.with_scenario("robust"))
 
 
+@pytest.mark.slow
 def test_paper_relations_on_the_full_study(tmp_path):
     """The relations the paper reports, on the default 10 s study, for every member of each
     cell's start-perturbation ensemble (lcp_control.study.ensemble): a relation must not hang
@@ -210,6 +217,7 @@ def test_initial_configuration_outside_limits_is_refused(scara_plant):
         lc.Simulator(scara_plant, ctrl, traj).run(1.0, 1e-3, np.array([0.1, 1.0, 0.3]))
 
 
+@pytest.mark.slow
 def test_path_leaving_the_workspace_is_reported_before_simulating():
     # starts 0.67 m from the axis (reachable), swings out to 0.78 m > 0.7 m reach
     bad = lc.Experiment().replace({"path.center": (0.2, 0.45, 0.37), "path.radius": 0.3,

@@ -13,6 +13,8 @@ import pytest
 import lcp_control as lc
 from lcp_control import scenarios
 
+pytestmark = pytest.mark.examples  # the laws and the check of examples/custom_law.py
+
 EXAMPLE = Path(__file__).parent.parent / "examples" / "custom_law.py"
 SHORT = lc.Experiment().replace({"sim.duration": 1.0})
 

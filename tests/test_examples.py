@@ -40,6 +40,8 @@ def _run(script: str, *args: str) -> str:
     return _completed(script, *args).stdout
 
 
+@pytest.mark.examples
+@pytest.mark.slow
 def test_scara_example_writes_figures_summary_and_page(tmp_path):
     out = tmp_path / "scara"
     stdout = _run("scara_tracking.py", "--out", str(out))
@@ -99,6 +101,8 @@ def test_scara_example_writes_figures_summary_and_page(tmp_path):
     ("double_pendulum", "tip='link2_com', axes='yz'", "2dof_planar",
      ["joints ['joint1', 'joint2'] have the CAD placeholder", "tracking 'link2_com' instead"]),
 ])
+@pytest.mark.examples
+@pytest.mark.slow
 def test_arm_example_runs_on_an_example_robot_data_arm(tmp_path, robot, shown, page, warned):
     done = _completed("arm_tracking.py", "--robot", robot, "--out", str(tmp_path))
     summary = json.loads((tmp_path / "summary.json").read_text())
@@ -114,6 +118,8 @@ def test_arm_example_runs_on_an_example_robot_data_arm(tmp_path, robot, shown, p
     assert all(text in done.stderr for text in warned)
 
 
+@pytest.mark.examples
+@pytest.mark.slow
 def test_pick_and_place_runs_the_grid_on_a_waypoint_cycle(tmp_path):
     """The cycle's legs are timed by hand (v = 0.2 m/s, a = 1 m/s²: every leg of 0.1 m or more
     is speed-bound, T = 15/8 · L / v), the payload is picked up halfway through the 0.6 s wait
@@ -149,6 +155,8 @@ def test_pick_and_place_runs_the_grid_on_a_waypoint_cycle(tmp_path):
     assert (out / "fig2_error.png").stat().st_size > 10_000
 
 
+@pytest.mark.examples
+@pytest.mark.slow
 def test_noise_study_writes_its_rows_and_figures(tmp_path):
     """One seed of the noise study: 36 runs, the JSON rows and the three figures. Current noise
     cannot reach the laws that do not read I_a (their runs are identical at every level); it
@@ -171,6 +179,8 @@ def test_noise_study_writes_its_rows_and_figures(tmp_path):
     assert len(set(conventional)) == 3
 
 
+@pytest.mark.examples
+@pytest.mark.slow
 def test_reproduction_costs_and_its_ratio_table(tmp_path):
     """The cost-definition study: both offsets × the default grid, and the ratio table made
     from the same rows (recomputed here from costs.json)."""
@@ -190,6 +200,8 @@ def test_reproduction_costs_and_its_ratio_table(tmp_path):
     assert "paper ×1.86" in stdout
 
 
+@pytest.mark.examples
+@pytest.mark.slow
 def test_reproduction_choices_measures_every_run_of_the_paper_study(tmp_path):
     """σ_min(Ĵ) of every run against the damped inverse's threshold, and the two ratios of
     u_r to its bound: the largest same-instant ratio is never below the ratio of the peaks."""
@@ -207,6 +219,8 @@ def test_reproduction_choices_measures_every_run_of_the_paper_study(tmp_path):
     assert "other branch" in stdout
 
 
+@pytest.mark.examples
+@pytest.mark.slow
 def test_long_run_leakage_bounds_the_coefficients(tmp_path):
     stdout = _run("long_run.py", "--out", str(tmp_path))
     rows = json.loads((tmp_path / "long_run.json").read_text())["rows"]
@@ -242,6 +256,8 @@ def test_importing_the_toolkit_leaves_the_matplotlib_backend_alone():
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.examples
+@pytest.mark.slow
 def test_arm_survey_counts_every_file_once():
     """Every URDF of example-robot-data is listed once, and the counts add up to the files."""
     stdout = _run("arm_survey.py")
@@ -254,6 +270,8 @@ def test_arm_survey_counts_every_file_once():
     assert any(line.startswith("quadrotor_base") and "no moving joint" in line for line in lines)
 
 
+@pytest.mark.examples
+@pytest.mark.slow
 def test_actuator_study_writes_its_rows_and_figure(tmp_path):
     out = tmp_path / "actuator"
     stdout = _run("actuator_study.py", "--duration", "0.05", "--out", str(out))
@@ -267,6 +285,7 @@ def test_actuator_study_writes_its_rows_and_figure(tmp_path):
     assert "C_f [mm]" in stdout and "total variation of v [V/s]" in stdout
 
 
+@pytest.mark.examples
 def test_custom_law_example_agrees_with_the_compiled_laws(tmp_path):
     stdout = _run("custom_law.py", "--duration", "0.2", "--out", str(tmp_path))
     written = json.loads((tmp_path / "custom_law.json").read_text())

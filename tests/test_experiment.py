@@ -210,6 +210,7 @@ def _rows(folder):
     return [{k: v for k, v in row.items() if k not in TIMING_KEYS} for row in rows]
 
 
+@pytest.mark.slow
 def test_lcp_bench_runs_a_file_and_a_study_again_from_its_folder(tmp_path):
     path = tmp_path / "experiment.toml"
     experiment = lc.Experiment().replace({"sim.duration": 0.4, "law.gamma": 1e4})
@@ -250,6 +251,7 @@ def test_lcp_bench_names_a_mistyped_field_in_one_line(tmp_path):
     assert "did you mean 'coulomb'" in done.stderr
 
 
+@pytest.mark.slow
 def test_lcp_bench_prints_the_schema_and_the_keys(tmp_path):
     schema = _bench("schema", cwd=tmp_path)
     assert json.loads(schema.stdout)["properties"]["plant"]["additionalProperties"] is False
@@ -341,6 +343,7 @@ def test_a_saved_result_carries_its_experiment(tmp_path):
     assert lc.Experiment.from_toml(loaded.provenance["experiment"]) == experiment
 
 
+@pytest.mark.slow
 def test_a_kept_study_redraws_its_figures_without_simulating(tmp_path):
     done = _bench("--sizes", "11", "--scenarios", "nominal", "uncertain-conventional",
                   "--duration", "0.3", "--keep-series", "--out", "kept", cwd=tmp_path)

@@ -88,7 +88,7 @@ def test_a_law_failing_in_a_chunk_after_the_first_keeps_what_the_other_runs_did(
     assert kept.t.size == 201
 
 
-@pytest.mark.parametrize("jobs", [1, 2])
+@pytest.mark.parametrize("jobs", [1, pytest.param(2, marks=pytest.mark.slow)])
 def test_bench_exits_2_with_one_line_keeps_the_other_runs_and_a_rerun_reuses_them(
         tmp_path, capsys, jobs):
     out = tmp_path / "out"
@@ -120,6 +120,8 @@ def test_bench_exits_2_with_one_line_keeps_the_other_runs_and_a_rerun_reuses_the
     assert not (out / "failures.log").exists()
 
 
+@pytest.mark.dask
+@pytest.mark.slow
 def test_bench_on_dask_keeps_the_other_runs(tmp_path, capsys, dask_scheduler):
     out = tmp_path / "dask"
     code, _, err = run_cli(capsys, *SHORT, "--scenarios", "no-robust", "--law", RAISES,

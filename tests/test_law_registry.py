@@ -363,6 +363,7 @@ def test_law_parameter_values_are_toml_or_text():
         "law.a": 2, "law.b": 2.0, "law.c": True, "law.d": [1, 2], "law.e": "sat"}
 
 
+@pytest.mark.slow
 def test_bench_script_imports_a_law_from_the_current_folder(tmp_path):
     """``python -m lcp_control.bench`` in a folder holding the law's module, in a fresh
     interpreter: one line and status 2 for a bad law, a row for a good one."""
@@ -390,6 +391,7 @@ def serial(tmp_path_factory) -> Path:
     return out
 
 
+@pytest.mark.slow
 def test_jobs_2_equals_jobs_1(serial, tmp_path, capsys):
     """The law travels to the worker processes as its name and is resolved there again."""
     code, _, err = run_cli(capsys, *SHORT, "--scenarios", "nominal", "--law", LAW,
@@ -398,6 +400,8 @@ def test_jobs_2_equals_jobs_1(serial, tmp_path, capsys):
     assert rows_of(tmp_path) == rows_of(serial)
 
 
+@pytest.mark.dask
+@pytest.mark.slow
 def test_dask_equals_serial(serial, tmp_path, capsys, dask_scheduler):
     code, _, err = run_cli(capsys, *SHORT, "--scenarios", "nominal", "--law", LAW,
                            "--set", "law.gain=2.0", "--scheduler", dask_scheduler,
@@ -406,6 +410,7 @@ def test_dask_equals_serial(serial, tmp_path, capsys, dask_scheduler):
     assert rows_of(tmp_path) == rows_of(serial)
 
 
+@pytest.mark.slow
 def test_an_entry_point_law_in_worker_processes(tmp_path, capsys, fake_distribution):
     base = [*SHORT, "--scenarios", "no-robust", "--law", fake_distribution]
     assert run_cli(capsys, *base, "--out", tmp_path / "one")[0] == 0

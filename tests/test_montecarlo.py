@@ -78,13 +78,16 @@ def test_statistics_are_those_of_the_rows(serial):
     assert (serial / "results.png").stat().st_size > 10_000
 
 
-@pytest.mark.parametrize("extra", [["--jobs", "2"], ["--batch", "2"], ["--batch", "1"]])
+@pytest.mark.parametrize("extra", [pytest.param(["--jobs", "2"], marks=pytest.mark.slow),
+                                   ["--batch", "2"], ["--batch", "1"]])
 def test_rows_do_not_depend_on_jobs_or_batch(serial, tmp_path, capsys, extra):
     code, _, err = run_cli(capsys, *MC, *extra, "--out", tmp_path)
     assert code == 0, err
     assert stable(doc(tmp_path)["rows"]) == stable(doc(serial)["rows"])
 
 
+@pytest.mark.dask
+@pytest.mark.slow
 def test_rows_on_a_dask_cluster_equal_serial(serial, tmp_path, capsys, dask_scheduler):
     code, _, err = run_cli(capsys, *MC, "--batch", "3", "--scheduler", dask_scheduler,
                            "--out", tmp_path)

@@ -81,6 +81,7 @@ def test_a_circle_written_as_csv_reproduces_the_circle_run(tmp_path, scara):
 
 
 # --- the checks before the run --------------------------------------------------------------------
+@pytest.mark.slow
 def test_an_unreachable_waypoint_is_refused_with_its_time_and_point(scara):
     """A waypoint at (0.8, 0.15) m, beyond the 0.7 m reach, held for 0.5 s: it is reached after
     the 0.25 m segment, which takes 15/8 · 0.25 / 0.2 = 2.34375 s (speed binds; acceleration
@@ -179,8 +180,8 @@ BAD_FILES = {
         ("nosuchmodule_lcp:path", "no module named 'nosuchmodule_lcp'"),
         ("lcp_control.paths:nosuch", "has no 'nosuch'"),
         # reached at √(10/√3 · 0.35) = 1.42 s, inside the 2 s run
-        ("waypoints:0.55,0.15,0.37;0.9,0.15,0.37/1@v=1,a=1",
-         "s the path point (0.9, 0.15, 0.37) m"),
+        pytest.param("waypoints:0.55,0.15,0.37;0.9,0.15,0.37/1@v=1,a=1",
+                     "s the path point (0.9, 0.15, 0.37) m", marks=pytest.mark.slow),
         *((f"csv:{name}", message) for name, (_, message) in BAD_FILES.items()),
     ],
 )

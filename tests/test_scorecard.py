@@ -334,6 +334,7 @@ def scored(tmp_path_factory):
     return tmp, protocol, out, json.loads((out / "scorecard.json").read_text())
 
 
+@pytest.mark.slow
 def test_score_writes_the_leaderboard(scored):
     tmp, protocol, out, board = scored
     assert board["protocol"]["sha256"] == read_protocol(protocol).sha256
@@ -355,6 +356,7 @@ def test_score_writes_the_leaderboard(scored):
     assert len(csv_rows) == 5 and board["protocol"]["sha256"] in csv_rows[1]
 
 
+@pytest.mark.slow
 def test_the_same_law_by_two_names_scores_the_same(scored):
     """scaled_gain(gain=1) is no-robust: every level's statistics agree to the bit."""
     _, _, _, board = scored
@@ -364,6 +366,7 @@ def test_the_same_law_by_two_names_scores_the_same(scored):
     assert a["feedback"] == ["x", "q"]
 
 
+@pytest.mark.slow
 def test_nominal_cost_is_that_of_the_experiment_simulated_directly(scored):
     tmp, protocol, out, board = scored
     experiment = lc.Experiment.load(out / "experiment.toml")
@@ -373,6 +376,7 @@ def test_nominal_cost_is_that_of_the_experiment_simulated_directly(scored):
 
 
 @pytest.mark.parametrize("which", [2, 3])
+@pytest.mark.slow
 def test_a_law_that_raises_or_diverges_fails_there_and_is_kept_elsewhere(scored, which):
     _, _, out, board = scored
     trip = board["entries"][which]
@@ -393,6 +397,7 @@ def test_a_law_that_raises_or_diverges_fails_there_and_is_kept_elsewhere(scored,
     assert (f"{trip['label']}: could not run at disturbance 2" in table) == (which == 2)
 
 
+@pytest.mark.slow
 def test_a_rerun_simulates_nothing(scored, capsys):
     tmp, protocol, out, board = scored
     before = {p.name: p.stat().st_mtime_ns for p in (out / "runs").glob("*.json")}
@@ -408,6 +413,7 @@ def test_a_rerun_simulates_nothing(scored, capsys):
     assert len(before) == 4 * (1 + 2 * 3 * 2 - 2)
 
 
+@pytest.mark.slow
 def test_merging_two_folders_gives_the_table_of_both(scored, capsys):
     tmp, protocol, out, board = scored
     other, _ = _score(tmp, capsys, tmp / "b", protocol, "fixed-bound(rho=2)")
@@ -420,6 +426,7 @@ def test_merging_two_folders_gives_the_table_of_both(scored, capsys):
     assert (merged_dir / "leaderboard.html").is_file()
 
 
+@pytest.mark.slow
 def test_mixing_protocols_is_refused(scored, capsys):
     tmp, protocol, out, board = scored
     changed = small_protocol(tmp, big=3.0, name="other.toml")
@@ -433,6 +440,8 @@ def test_mixing_protocols_is_refused(scored, capsys):
     assert other["entries"][0]["axes"]["noise-i"] == board["entries"][0]["axes"]["noise-i"]
 
 
+@pytest.mark.dask
+@pytest.mark.slow
 def test_a_dask_cluster_gives_the_rows_of_the_local_score(scored, dask_scheduler, capsys):
     tmp, protocol, out, board = scored
     argv = ["score", "--protocol", str(protocol), "--out", str(tmp / "dask"), "--law",

@@ -349,6 +349,9 @@ def test_robot_without_description_is_refused(tmp_path: Path, scara_run) -> None
 
 
 # --- in the browser --------------------------------------------------------------------------
+@pytest.mark.browser
+@pytest.mark.slow
+@pytest.mark.lowest_versions
 def test_scara_page_draws_and_animates(tmp_path: Path, scara_run, browser: Browser) -> None:
     robot, result = scara_run
     page = write_html(robot, result, tmp_path / "scara.html", fps=30)
@@ -402,6 +405,8 @@ def _collada_triangles(path: Path) -> int:
                for i in scene.iterfind(".//c:instance_geometry", ns))
 
 
+@pytest.mark.browser
+@pytest.mark.slow
 def test_ur5_meshes_are_all_drawn(tmp_path: Path, ur5: Robot, browser: Browser) -> None:
     """Every triangle of UR5's Collada files reaches three.js, and three.js draws it."""
     q = np.array([0.0, -1.2, 1.6, -1.0, -1.57, 0.0])
@@ -446,6 +451,8 @@ BREAK = r"""
 """
 
 
+@pytest.mark.browser
+@pytest.mark.slow
 def test_inspection_reports_meshes_three_js_skips(tmp_path: Path, ur5: Robot,
                                                   browser: Browser) -> None:
     """The page inspection above is itself a test: it must flag each kind of broken mesh."""
