@@ -82,8 +82,8 @@ def test_planar_two_link_arm_tracks_its_reachable_axes():
     _commanded_within_limits(res)
 
 
-def test_continuous_joint_arm_keeps_nq_and_nv_apart():
-    robot = lc.load_robot(ROBOTS / "continuous3.urdf")
+def test_continuous_joint_arm_keeps_nq_and_nv_apart(continuous3):
+    robot = continuous3
     assert (robot.nq, robot.nv) == (4, 3)
     q0 = pin.integrate(robot.model, robot.neutral(), np.array([0.3, 0.4, 1.0]))
     run, res = _track(robot, q0)
@@ -95,8 +95,8 @@ def test_continuous_joint_arm_keeps_nq_and_nv_apart():
 
 
 @pytest.mark.parametrize("name", ["ur5", "panda"])
-def test_six_and_seven_dof_arms_track_a_5cm_circle(name):
-    robot = lc.load_robot(name)
+def test_six_and_seven_dof_arms_track_a_5cm_circle(request, name):
+    robot = request.getfixturevalue(name)  # the shared ur5 or panda
     run, res = _track(robot, None, duration=6.0)
     m = res.metrics()
     assert m["final_error_mm"] < 1.0
@@ -104,8 +104,8 @@ def test_six_and_seven_dof_arms_track_a_5cm_circle(name):
     assert np.max(np.abs(res.coefficients)) < 100.0
 
 
-def test_redundant_arm_posture_term_keeps_task_and_pulls_posture():
-    robot = lc.load_robot("panda")
+def test_redundant_arm_posture_term_keeps_task_and_pulls_posture(panda):
+    robot = panda
     experiment = scenarios.arm_experiment(robot, changes={"sim.duration": 3.0})
     run = scenarios.build_run(experiment.with_scenario("no-robust"), robot=robot)
     rest = np.asarray(experiment.start.q0) + 0.3
@@ -137,8 +137,8 @@ def test_infeasible_path_names_joint_and_time():
         check_feasible(run.plant, far, run.q0, 5.0)
 
 
-def test_default_configuration_of_continuous_joints_is_a_configuration():
-    robot = lc.load_robot(ROBOTS / "continuous3.urdf")
+def test_default_configuration_of_continuous_joints_is_a_configuration(continuous3):
+    robot = continuous3
     middle = robot.middle()
     assert pin.isNormalized(robot.model, middle)  # (cos, sin) = (1, 0), not the limits' (0, 0)
     np.testing.assert_allclose(middle, [1.0, 0.0, 0.0, 0.0])
@@ -146,8 +146,8 @@ def test_default_configuration_of_continuous_joints_is_a_configuration():
     assert pin.isNormalized(robot.model, np.asarray(experiment.start.q0))
 
 
-def test_unnormalised_initial_configuration_is_refused():
-    robot = lc.load_robot(ROBOTS / "continuous3.urdf")
+def test_unnormalised_initial_configuration_is_refused(continuous3):
+    robot = continuous3
     plant = lc.ElectricPlant(robot, lc.MotorSet.for_robot(robot))
     ctrl = lc.TaskSpaceController(lc.NominalModel(robot, plant.motors), 20.0)
     traj = lc.Circle((0.5, 0.0, 0.3), 0.05, 5.0)
@@ -231,8 +231,8 @@ def test_search_moves_on_when_the_default_circle_leaves_the_workspace():
     _commanded_within_limits(res)
 
 
-def test_explicit_start_pose_radius_and_plane_are_honoured():
-    robot = lc.load_robot("ur5")
+def test_explicit_start_pose_radius_and_plane_are_honoured(ur5):
+    robot = ur5
     q0 = np.array(READY_POSES["ur5"]) + 0.1
     experiment, placement = scenarios.arm_placement(robot, q0, changes={"path.radius": 0.03,
                                                                         "path.plane": "xz"})
@@ -252,14 +252,14 @@ def test_explicit_start_pose_radius_and_plane_are_honoured():
                                   r"freedom"),
     (None, {"robot.axes": "xy", "path.plane": "yz"}, r"plane='yz' moves the tip along \['z'\]"),
 ])
-def test_explicit_values_that_do_not_suit_the_arm_are_refused(q0, changes, message):
-    robot = lc.load_robot(ROBOTS / "planar2.urdf")
+def test_explicit_values_that_do_not_suit_the_arm_are_refused(planar2, q0, changes, message):
+    robot = planar2
     with pytest.raises(lc.ParameterError, match=message):
         scenarios.arm_placement(robot, q0, changes={"sim.duration": 1.0, **changes})
 
 
-def test_when_nothing_fits_the_message_lists_each_candidate_and_its_failure():
-    robot = lc.load_robot(ROBOTS / "planar2.urdf")  # reach 0.55 m: a 1 m circle cannot fit
+def test_when_nothing_fits_the_message_lists_each_candidate_and_its_failure(planar2):
+    robot = planar2  # reach 0.55 m: a 1 m circle cannot fit
     with pytest.raises(lc.TrajectoryError) as info:
         scenarios.arm_placement(robot, changes={"path.radius": 1.0, "sim.duration": 2.0})
     lines = str(info.value).splitlines()
@@ -305,10 +305,10 @@ def test_arm_example_refuses_a_start_pose_of_the_wrong_size():
     assert "error: q0=[0.1, 0.2]: expected 6 numbers (2 given)" in done.stderr
 
 
-def test_candidate_start_poses_are_configurations_inside_the_limits():
+def test_candidate_start_poses_are_configurations_inside_the_limits(continuous3):
     from lcp_control.placement import _candidate_poses
 
-    robot = lc.load_robot(ROBOTS / "continuous3.urdf")  # (cos θ, sin θ) of a continuous joint
+    robot = continuous3  # (cos θ, sin θ) of a continuous joint
     poses = _candidate_poses(robot)
     assert len(poses) > 1
     for _, q in poses:  # clipping (cos θ, sin θ) coordinate-wise would leave the unit circle

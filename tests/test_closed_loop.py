@@ -8,7 +8,7 @@ from custom_laws import OpenLoopVoltage  # tests/custom_laws.py
 from feedback_probe import Reading  # tests/feedback_probe.py
 
 import lcp_control as lc
-from lcp_control import scenarios, study
+from lcp_control import scenarios
 
 SHORT = lc.Experiment().replace({"sim.duration": 2.0})
 
@@ -169,13 +169,11 @@ def test_unknown_scenario_lists_names():
 
 
 @pytest.mark.slow
-def test_paper_relations_on_the_full_study(tmp_path):
+def test_paper_relations_on_the_full_study(paper_study_rows):
     """The relations the paper reports, on the default 10 s study, for every member of each
     cell's start-perturbation ensemble (lcp_control.study.ensemble): a relation must not hang
     on the digits of one chaotic run (≈ 15 s of CPU)."""
-    plan = study.plan_runs(lc.Experiment(), scenarios.paper_study())
-    result = study.run_study(plan, tmp_path, ensemble=True)
-    rows = {row["name"]: row for row in result.rows}
+    rows = paper_study_rows
 
     def low(name, key="C_f_mm"):
         return rows[name]["ensemble"][key]["min"]

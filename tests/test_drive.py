@@ -52,8 +52,8 @@ def tau_f(v, f_c, f_s, v_s, v_eps, f_v):
     return (f_c + (f_s - f_c) * math.exp(-(v / v_s) ** 2)) * math.tanh(v / v_eps) + f_v * v
 
 
-def test_friction_torque_is_its_closed_form_at_the_joint(rng):
-    robot = lc.load_robot(ROBOTS / "planar2.urdf")
+def test_friction_torque_is_its_closed_form_at_the_joint(planar2, rng):
+    robot = planar2
     motors = lc.MotorSet.for_robot(robot)
     friction = Friction(coulomb=0.4, static=0.55, viscous=2e-3, stribeck_velocity=1.5,
                         smoothing=0.3)
@@ -104,8 +104,8 @@ def test_the_urdf_friction_smoothing_is_one_rule(tmp_path):
                                    rtol=1e-9, atol=1e-12)
 
 
-def test_lugre_friction_and_bristle_rate_are_their_closed_form_at_the_joint(rng):
-    robot = lc.load_robot(ROBOTS / "planar2.urdf")
+def test_lugre_friction_and_bristle_rate_are_their_closed_form_at_the_joint(planar2, rng):
+    robot = planar2
     motors = lc.MotorSet.for_robot(robot)
     friction = Friction(coulomb=0.4, static=0.55, viscous=2e-3, stribeck_velocity=1.5,
                         model="lugre", presliding=0.02, bristle_damping=0.3)
@@ -491,16 +491,16 @@ def test_energy_balance_with_backlash_closes_to_1e6_and_converges(friction):
                                    {"plant.drive.flexibility.stiffness": 0.43,
                                     "plant.drive.urdf_dynamics": False}],
                          ids=["urdf dynamics", "none", "friction", "lugre", "flexible"])
-def test_energy_balance_of_a_closed_loop_arm_run(drive):
-    robot = lc.load_robot("z1")  # its URDF states damping and friction on every joint
+def test_energy_balance_of_a_closed_loop_arm_run(z1, drive):
+    robot = z1  # its URDF states damping and friction on every joint
     assert np.all(np.asarray(robot.model.friction) > 0)
     experiment = scenarios.arm_experiment(robot, changes={**ENERGY, **drive})
     run = scenarios.build_run(experiment, robot=robot)
     assert abs(_energy_residual(run)) < 1e-6
 
 
-def test_urdf_joint_friction_beside_a_motor_side_friction_on_a_gear_is_refused():
-    robot = lc.load_robot("z1")
+def test_urdf_joint_friction_beside_a_motor_side_friction_on_a_gear_is_refused(z1):
+    robot = z1
     drive = Drive(friction=Friction(coulomb=0.05, side="motor"),
                   flexibility=Flexibility(stiffness=0.43))
     with pytest.raises(lc.ParameterError, match=r"set plant.drive.urdf_dynamics=false"):

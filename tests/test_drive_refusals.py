@@ -29,13 +29,8 @@ from lcp_control.variations import VariationSpec
 
 
 @pytest.fixture(scope="module")
-def scara():
-    return lc.load_robot("scara")
-
-
-@pytest.fixture(scope="module")
-def nominal(scara):
-    return scenarios.build_run(scenarios.Experiment().replace({"sim.duration": 0.2}), robot=scara)
+def nominal(short_experiment, scara):
+    return scenarios.build_run(short_experiment, robot=scara)
 
 
 def _plant(robot, drive: Drive) -> lc.ElectricPlant:

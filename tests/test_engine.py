@@ -75,18 +75,13 @@ CASES = [
 ]
 
 
-@pytest.fixture(scope="module")
-def scara_robot():
-    return lc.load_robot("scara")
-
-
-def test_each_run_of_a_batch_equals_the_same_run_alone(scara_robot):
+def test_each_run_of_a_batch_equals_the_same_run_alone(scara):
     """Runs differing in scenario, basis kind and size, gains and seeds share one batch (and
     two threads) without touching each other's state."""
     experiment = lc.Experiment().replace({"sim.duration": 0.4})
     dt = experiment.sim.dt
-    batch = simulate_batch(_loops(experiment, scara_robot, CASES), 0.4, dt, threads=2)
-    for loop, together in zip(_loops(experiment, scara_robot, CASES), batch, strict=True):
+    batch = simulate_batch(_loops(experiment, scara, CASES), 0.4, dt, threads=2)
+    for loop, together in zip(_loops(experiment, scara, CASES), batch, strict=True):
         [alone] = simulate_batch([loop], 0.4, dt)
         for name in ARRAYS:
             np.testing.assert_allclose(getattr(together, name), getattr(alone, name),
@@ -96,17 +91,17 @@ def test_each_run_of_a_batch_equals_the_same_run_alone(scara_robot):
     assert len({round(c, 9) for c in costs}) == len(costs)
 
 
-def test_recorded_x_is_the_forward_kinematics_of_recorded_q(scara_robot):
-    run = scenarios.build_run(lc.Experiment().replace({"sim.duration": 0.2}), robot=scara_robot)
+def test_recorded_x_is_the_forward_kinematics_of_recorded_q(short_experiment, scara):
+    run = scenarios.build_run(short_experiment, robot=scara)
     result = run.simulate()
     for k in (0, 37, len(result.t) - 1):
-        np.testing.assert_allclose(result.x[k], scara_robot.tip_position(result.q[k]), atol=1e-15)
+        np.testing.assert_allclose(result.x[k], scara.tip_position(result.q[k]), atol=1e-15)
 
 
-def test_a_diverged_run_keeps_its_samples_and_the_batch_goes_on(scara_robot):
+def test_a_diverged_run_keeps_its_samples_and_the_batch_goes_on(scara):
     experiment = lc.Experiment().replace({"sim.duration": 0.5})
     dt = experiment.sim.dt
-    good = _loops(experiment, scara_robot, [("nominal", {})])[0]
+    good = _loops(experiment, scara, [("nominal", {})])[0]
     bad = ClosedLoop(good.plant, NaNAfter(0.1005), good.trajectory, good.q0)
     [r_good, r_bad] = simulate_batch([good, bad], 0.5, dt)
     assert r_good.diverged is None and len(r_good.t) == 251
@@ -149,14 +144,15 @@ class _Wrapped(lc.OneRunLaw):
 
 
 @pytest.mark.parametrize("scenario", ["uncertain", "conventional"])
-def test_adapter_plumbing_gives_a_wrapped_compiled_law_its_own_run(scara_robot, scenario):
+def test_adapter_plumbing_gives_a_wrapped_compiled_law_its_own_run(short_experiment, scara,
+                                                                    scenario):
     """Plumbing, not physics: the adapter hands a Python controller the declared feedback at
     every stage, the stage time t (the wrapped law looks it up in the grid given to prepare)
     and its own state, takes back the state rate the law returns, and uses the
     same integrator. The controller here wraps the compiled law, so the runs agree; the laws'
     arithmetic is checked against hand computations in test_controllers."""
-    experiment = lc.Experiment().replace({"sim.duration": 0.2}).with_scenario(scenario)
-    run = scenarios.build_run(experiment, robot=scara_robot)
+    experiment = short_experiment.with_scenario(scenario)
+    run = scenarios.build_run(experiment, robot=scara)
     compiled = run.simulate()
     wrapped = _Wrapped(run.controller)
     python = lc.Simulator(run.plant, wrapped, run.trajectory).run(0.2, experiment.sim.dt,
@@ -167,13 +163,13 @@ def test_adapter_plumbing_gives_a_wrapped_compiled_law_its_own_run(scara_robot, 
                                    atol=1e-15, err_msg=name)
 
 
-def test_perturbed_masses_reach_the_compiled_plant(scara_robot):
+def test_perturbed_masses_reach_the_compiled_plant(scara):
     """The plant of a drawn run simulates a Pinocchio model with exactly the drawn masses and
     payload: its ABA equals that of a fresh model built from the URDF and changed by hand."""
     spec = VariationSpec.parse(["mass=30%", "payload=0.5:1", "R=10%", "k_b=5%"])
-    draws = spec.draw(scara_robot, seed=7, index=2)
-    true_robot = perturbed_robot(scara_robot, draws["mass"], draws["payload"])
-    motors = lc.MotorSet.for_robot(scara_robot)
+    draws = spec.draw(scara, seed=7, index=2)
+    true_robot = perturbed_robot(scara, draws["mass"], draws["payload"])
+    motors = lc.MotorSet.for_robot(scara)
     true_motors = perturbed_motors(motors, draws)
     plant = lc.ElectricPlant(true_robot, true_motors)
 
@@ -182,23 +178,23 @@ def test_perturbed_masses_reach_the_compiled_plant(scara_robot):
         body = fresh.inertias[j]
         f = draws["mass"][j - 1]
         fresh.inertias[j] = pin.Inertia(body.mass * f, body.lever, body.inertia * f)
-    tip = fresh.frames[scara_robot.tip_id]
+    tip = fresh.frames[scara.tip_id]
     fresh.inertias[tip.parentJoint] += pin.Inertia(draws["payload"], tip.placement.translation,
                                                    np.zeros((3, 3)))
     fresh.armature = true_motors.armature
     data = fresh.createData()
     assert pin.computeTotalMass(fresh) == pytest.approx(
-        sum(scara_robot.model.inertias[j].mass * draws["mass"][j - 1]
+        sum(scara.model.inertias[j].mass * draws["mass"][j - 1]
             for j in range(1, fresh.njoints)) + draws["payload"], rel=1e-14)
     np.testing.assert_allclose(true_motors.resistance, motors.resistance * draws["R"])
     rng = np.random.default_rng(0)
     for _ in range(3):
-        q, qdot, current, volts = _random_state(scara_robot, rng)
+        q, qdot, current, volts = _random_state(scara, rng)
         _, qddot, di = plant.derivative(q, qdot, current, volts)
         tau = true_motors.k_r * current - true_motors.joint_damping * qdot
         np.testing.assert_allclose(qddot, pin.aba(fresh, data, q, qdot, tau), rtol=1e-10)
         # and it is not the nominal plant's
-        _, nominal_qddot, _ = lc.ElectricPlant(scara_robot, motors).derivative(q, qdot, current,
+        _, nominal_qddot, _ = lc.ElectricPlant(scara, motors).derivative(q, qdot, current,
                                                                              volts)
         assert not np.allclose(qddot, nominal_qddot, rtol=1e-3)
 
@@ -239,18 +235,18 @@ def test_bad_variation_specs_name_the_parameter(words, message):
         VariationSpec.parse(words)
 
 
-def test_draws_are_per_run_streams(scara_robot):
+def test_draws_are_per_run_streams(scara):
     """Run i's draw depends on (seed, i) only, and the spreads hold their ranges."""
     spec = VariationSpec.parse(["mass=20%", "L=normal:5%", "payload=0:1"])
-    a = spec.draw(scara_robot, 4, 10)
-    b = spec.draw(scara_robot, 4, 10)
-    c = spec.draw(scara_robot, 4, 11)
+    a = spec.draw(scara, 4, 10)
+    b = spec.draw(scara, 4, 10)
+    c = spec.draw(scara, 4, 11)
     np.testing.assert_array_equal(a["mass"], b["mass"])
     assert not np.allclose(a["mass"], c["mass"])
-    many = np.array([spec.draw(scara_robot, 0, i)["mass"] for i in range(400)])
+    many = np.array([spec.draw(scara, 0, i)["mass"] for i in range(400)])
     assert many.min() >= 0.8 and many.max() <= 1.2
     assert abs(many.mean() - 1.0) < 0.01  # uniform on [0.8, 1.2]: σ of the mean ≈ 0.0033
-    normal = np.array([spec.draw(scara_robot, 0, i)["L"] for i in range(400)]).ravel()
+    normal = np.array([spec.draw(scara, 0, i)["L"] for i in range(400)]).ravel()
     assert np.all(np.abs(normal - 1.0) <= 0.15 + 1e-12)
     assert np.std(normal) == pytest.approx(0.05 * 0.986, rel=0.1)  # truncated at 3σ
 
@@ -262,17 +258,17 @@ def test_draws_are_per_run_streams(scara_robot):
         (lambda t: np.full(3, np.nan if t > 0.05 else 0.0), "not finite at t = 0.051 s"),
     ],
 )
-def test_a_bad_disturbance_is_named_before_the_run(scara_robot, phi, message):
-    run = scenarios.build_run(lc.Experiment().replace({"sim.duration": 0.1}), robot=scara_robot)
-    plant = lc.ElectricPlant(scara_robot, run.plant.motors, disturbance=phi)
+def test_a_bad_disturbance_is_named_before_the_run(scara, phi, message):
+    run = scenarios.build_run(lc.Experiment().replace({"sim.duration": 0.1}), robot=scara)
+    plant = lc.ElectricPlant(scara, run.plant.motors, disturbance=phi)
     with pytest.raises(lc.ParameterError, match=message):
         lc.Simulator(plant, run.controller, run.trajectory).run(0.1, 2e-3, run.q0)
 
 
-def test_derivative_refuses_a_disturbance_of_the_wrong_size(scara_robot):
-    plant = lc.ElectricPlant(scara_robot, lc.MotorSet.for_robot(scara_robot),
+def test_derivative_refuses_a_disturbance_of_the_wrong_size(scara):
+    plant = lc.ElectricPlant(scara, lc.MotorSet.for_robot(scara),
                              disturbance=lambda t: 0.5)
-    q = scara_robot.middle()
+    q = scara.middle()
     with pytest.raises(lc.ParameterError, match=r"shape \(\): expected \(3,\)"):
         plant.derivative(q, np.zeros(3), np.zeros(3), np.ones(3))
     with pytest.raises(lc.ParameterError, match=r"phi has 1 entries, expected 3"):  # compiled

@@ -11,17 +11,10 @@ import lcp_control as lc
 from lcp_control import _engine, scenarios
 from lcp_control.engine import ClosedLoop, simulate_batch, simulate_one
 
-SHORT = lc.Experiment().replace({"sim.duration": 0.2})
-
 
 @pytest.fixture(scope="module")
-def scara():
-    return lc.load_robot("scara")
-
-
-@pytest.fixture(scope="module")
-def runs(scara):
-    return {name: scenarios.build_run(SHORT.with_scenario(name), robot=scara)
+def runs(scara, short_experiment):
+    return {name: scenarios.build_run(short_experiment.with_scenario(name), robot=scara)
             for name in ("nominal", "no-robust", "conventional", "uncertain")}
 
 
@@ -166,13 +159,13 @@ def test_python_laws_and_a_shared_plant_on_two_threads_change_no_number(runs):
         np.testing.assert_array_equal(result.voltage_command, alone.voltage_command)
 
 
-def test_a_delay_as_long_as_the_run_is_refused_by_name(scara):
+def test_a_delay_as_long_as_the_run_is_refused_by_name(scara, short_experiment):
     with pytest.raises(lc.ParameterError, match=r"sampling\.delay=20 samples \(0\.2 s at 100 Hz\) "
                                                 r"is as long as the run"):
-        scenarios.build_run(SHORT.replace({"sampling.rate": 100, "sampling.delay": 20}),
-                            robot=scara)
-    run = scenarios.build_run(SHORT.replace({"sampling.rate": 100, "sampling.delay": 19}),
-                              robot=scara)
+        scenarios.build_run(
+            short_experiment.replace({"sampling.rate": 100, "sampling.delay": 20}), robot=scara)
+    run = scenarios.build_run(
+        short_experiment.replace({"sampling.rate": 100, "sampling.delay": 19}), robot=scara)
     run.sampling = lc.Sampling(100, 20)  # past the experiment's check, the engine refuses it
     with pytest.raises(lc.ParameterError, match=r"delay'\] = 20 samples is as long as the run"):
         run.simulate()
@@ -180,16 +173,17 @@ def test_a_delay_as_long_as_the_run_is_refused_by_name(scara):
 
 @pytest.mark.parametrize("changes", [{"sim.duration": 1e5},
                                      {"sim.duration": 10.0, "sim.dt": 1e-7}])
-def test_a_run_too_long_for_memory_is_refused_before_it_starts(scara, changes):
+def test_a_run_too_long_for_memory_is_refused_before_it_starts(scara, short_experiment,
+                                                                 changes):
     """A day of operation at 2 ms (5·10⁷ steps) or 10 s at 0.1 µs: a ParameterError with the
     estimate in GiB and what to do, not NumPy's allocation error."""
-    run = scenarios.build_run(SHORT.replace(changes), robot=scara)
+    run = scenarios.build_run(short_experiment.replace(changes), robot=scara)
     with pytest.raises(lc.ParameterError, match=r"would take about \d+(\.\d+)? GiB of samples "
                                                 r"and tables, more than the budget of 4 GiB"):
         run.simulate()
 
 
-def test_the_memory_estimate_covers_what_a_run_records(runs):
+def test_the_memory_estimate_covers_what_a_run_records(runs, short_experiment):
     """The estimate is at least the bytes of the arrays a result holds plus the engine's
     buffers of one chunk (the same again), and within 4× of what the result holds."""
     from lcp_control.engine import memory_estimate
@@ -200,7 +194,8 @@ def test_the_memory_estimate_covers_what_a_run_records(runs):
         held = sum(np.asarray(getattr(result, k)).nbytes for k in (
             "t", "q", "q_dot", "current", "voltage_command", "law_state", "bound",
             "robust_voltage", "near_singular", "x", "xd", "xd_dot"))
-        estimate = memory_estimate(run.loop(), int(round(SHORT.sim.duration / SHORT.sim.dt)))
+        sim = short_experiment.sim
+        estimate = memory_estimate(run.loop(), int(round(sim.duration / sim.dt)))
         assert 2 * held <= estimate <= 4 * held
 
 

@@ -108,7 +108,8 @@ def test_every_time_the_law_is_evaluated_at_is_on_the_grid_given_to_prepare(scar
                            f"{off[:4].tolist()}")
 
 
-def test_a_built_in_law_at_a_prepared_time_gives_the_recorded_command(monkeypatch):
+def test_a_built_in_law_at_a_prepared_time_gives_the_recorded_command(monkeypatch,
+                                                                      short_experiment):
     """The compiled run's recorded command at every sample is, to the last bit, the built-in
     law's ``voltage(inputs, state)`` at that sample's t (a time of the grid the run prepared it
     on) on the recorded X, q, X_d, Ẋ_d and P̂; and the law reads its prepared table there: no
@@ -121,8 +122,7 @@ def test_a_built_in_law_at_a_prepared_time_gives_the_recorded_command(monkeypatc
         return real(spec)
 
     for scenario in ("nominal", "uncertain"):  # the Legendre law: ξ(t) is tabulated
-        run = scenarios.build_run(
-            lc.Experiment().replace({"sim.duration": 0.2}).with_scenario(scenario))
+        run = scenarios.build_run(short_experiment.with_scenario(scenario))
         result = run.simulate()
         law, axes = run.controller, result.task_axes
         assert law.feedback == ("x", "q")
@@ -171,9 +171,9 @@ def test_closed_loop_with_a_controller_state_is_fourth_order(scara_plant):
     assert np.linalg.norm(finals[0][9:]) > 1.0  # the state s really moved [V]
 
 
-def test_legendre_law_with_its_coefficient_state_is_fourth_order():
+def test_legendre_law_with_its_coefficient_state_is_fourth_order(short_experiment):
     """The paper's law, P̂ included in the error: ≈ 16× per halving of dt (0.2 s run)."""
-    experiment = lc.Experiment().replace({"sim.duration": 0.2})
+    experiment = short_experiment
 
     def run(dt: float) -> lc.SimulationResult:
         result = lc.simulate(experiment.replace({"sim.dt": dt}))

@@ -179,11 +179,11 @@ def test_a_hold_start_begins_from_the_settled_state(scara):
     assert settled["error_m"] < 1e-3 and settled["speed_m_per_s"] < 1e-2
 
 
-def test_the_holding_current_balances_gravity_in_closed_form():
+def test_the_holding_current_balances_gravity_in_closed_form(ur5):
     from lcp_control.run import holding_current
     from lcp_control.stages import build_plant, setup_robot
 
-    robot = lc.load_robot("ur5")
+    robot = ur5
     experiment = lc.arms.arm_experiment(robot)
     plant = build_plant(experiment, setup_robot(experiment, robot))
     q = np.asarray(experiment.start.q0)
@@ -292,10 +292,10 @@ def test_a_spread_of_a_field_that_is_no_number_is_refused():
         VariationSpec.parse(["sim.dt=100%"])
 
 
-def test_a_hold_start_cuts_the_ur5s_early_sag_at_least_fivefold():
+def test_a_hold_start_cuts_the_ur5s_early_sag_at_least_fivefold(ur5):
     """The goal of the settled start: the UR5's peak task error over the first 0.1 s falls at
     least 5× (zero current: the arm sags under gravity until the law catches it)."""
-    robot = lc.load_robot("ur5")
+    robot = ur5
     # the arm table's 10 s run, cut to its first 0.5 s: the basis keeps its 10 s window
     zero = lc.arms.arm_experiment(robot, changes={"sim.duration": 0.5,
                                                   "law.basis_horizon": 10.0})

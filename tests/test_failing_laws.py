@@ -19,7 +19,6 @@ import pytest
 import lcp_control as lc
 from lcp_control import bench, law_registry
 from lcp_control.engine import ClosedLoop, simulate_batch
-from lcp_control.experiment import Experiment
 from lcp_control.scenarios import build_run
 from lcp_control.study import RunFailure, plan_study, run_study, simulate_specs
 
@@ -45,12 +44,12 @@ def written(out: Path) -> dict[str, dict]:
     return {path.stem: json.loads(path.read_text()) for path in (out / "runs").glob("*.json")}
 
 
-def test_a_batch_keeps_the_compiled_runs_and_the_other_laws_runs():
+def test_a_batch_keeps_the_compiled_runs_and_the_other_laws_runs(scara, short_experiment):
     """One engine batch of a compiled law, a law that raises, a law that returns a wrong
     shape and a working Python law: the two failures are named, the other two finish as if
     alone."""
-    setup = Experiment().replace({"sim.duration": 0.2})
-    robot = lc.load_robot("scara")
+    setup = short_experiment
+    robot = scara
     plan = plan_study(setup, [11], ["nominal", RAISES, WRONG, "custom_laws:scaled_gain"],
                       robot=robot)
     specs = plan.runs
@@ -70,10 +69,11 @@ def test_a_batch_keeps_the_compiled_runs_and_the_other_laws_runs():
         assert row["diverged"] is None and row["C_f_mm"] == alone["C_f_mm"]
 
 
-def test_a_law_failing_in_a_chunk_after_the_first_keeps_what_the_other_runs_did():
+def test_a_law_failing_in_a_chunk_after_the_first_keeps_what_the_other_runs_did(
+        scara, short_experiment):
     """The failure is in the third chunk of the run: the compiled run goes on to the end."""
-    robot = lc.load_robot("scara")
-    run = build_run(Experiment().replace({"sim.duration": 0.2}), robot=robot)
+    robot = scara
+    run = build_run(short_experiment, robot=robot)
     from custom_laws import RaisesInStep  # tests/custom_laws.py
 
     broken = RaisesInStep(run.controller.nominal, 20.0, at=0.15)
@@ -147,11 +147,12 @@ def test_bench_wrong_shape_in_a_monte_carlo_study(tmp_path, capsys):
     assert sorted(written(out)) == [f"nominal-legendre-11-draw{k:05d}" for k in range(3)]
 
 
-def test_run_study_in_a_sweep_keeps_every_point_of_the_other_laws(tmp_path):
+def test_run_study_in_a_sweep_keeps_every_point_of_the_other_laws(scara, short_experiment,
+                                                                  tmp_path):
     """A sweep over a law parameter: the law fails at one point only (at = 0.05 s inside the
     run, at = 1 s past its end); its other point and every other run are written."""
-    setup = Experiment().replace({"sim.duration": 0.2})
-    robot = lc.load_robot("scara")
+    setup = short_experiment
+    robot = scara
     plan = plan_study(setup, [11], ["no-robust", RAISES], robot=robot,
                       sweep=(("law.at", (0.05, 1.0)),))
     with pytest.raises(lc.LawFailedError) as info:

@@ -37,8 +37,8 @@ class Unnamed(SlidingIntegral):
 
 
 @pytest.fixture(scope="module")
-def run():
-    return scenarios.build_run(scenarios.Experiment().replace({"sim.duration": 0.2}))
+def run(short_experiment):
+    return scenarios.build_run(short_experiment)
 
 
 def _simulate(run, law):
@@ -86,12 +86,12 @@ def test_a_law_that_is_not_a_law_state_is_refused():
                 return np.zeros(3)
 
 
-def test_a_study_row_names_the_state_with_its_unit(tmp_path):
+def test_a_study_row_names_the_state_with_its_unit(short_experiment, tmp_path):
     """The computed-torque baseline's ζ [A·s] and the Legendre law's P̂ [V] in results.json,
     every key with its unit."""
     import json
 
-    plan = plan_study(scenarios.Experiment().replace({"sim.duration": 0.2}), [11],
+    plan = plan_study(short_experiment, [11],
                       ["nominal", "computed-torque"])
     run_study(plan, tmp_path)
     document = json.loads((tmp_path / "results.json").read_text())

@@ -265,8 +265,8 @@ def test_a_result_and_the_toolkits_objects_say_what_they_are_in_one_short_line()
     assert "v_max=[40., 40., 40.] V" in repr(run.plant)
 
 
-def test_a_ur5_runs_repr_is_one_short_line():
-    robot = lc.load_robot("ur5")
+def test_a_ur5_runs_repr_is_one_short_line(ur5):
+    robot = ur5
     experiment = scenarios.arm_experiment(robot, changes={"sim.duration": 0.5})
     result = scenarios.build_run(experiment, robot=robot).simulate()
     text = repr(result)

@@ -18,15 +18,10 @@ from lcp_control.scenarios import build_run, check_experiment
 ROBOTS = Path(__file__).parent / "robots"
 
 
-@pytest.fixture(scope="module")
-def scara():
-    return lc.load_robot("scara")
-
-
-def test_the_paper_experiment_and_arm_experiments_pass(scara):
+def test_the_paper_experiment_and_arm_experiments_pass(planar2, scara):
     # the refusals below are not a check that refuses everything
     check_experiment(lc.Experiment(), scara)
-    planar = lc.load_robot(ROBOTS / "planar2.urdf")
+    planar = planar2
     check_experiment(scenarios.arm_experiment(planar, changes={"sim.duration": 1.0}), planar)
 
 
@@ -126,8 +121,8 @@ def test_unknown_basis_is_refused_with_the_available_ones(scara):
         build_run(lc.Experiment().replace({"law.basis": "hermite"}), robot=scara)
 
 
-def test_more_task_axes_than_degrees_of_freedom_is_refused():
-    planar = lc.load_robot(ROBOTS / "planar2.urdf")
+def test_more_task_axes_than_degrees_of_freedom_is_refused(planar2):
+    planar = planar2
     experiment = scenarios.arm_experiment(planar, changes={"sim.duration": 1.0}).replace(
         {"robot.axes": "xyz"})
     with pytest.raises(lc.ParameterError, match=r"robot\.axes='xyz' asks for 3 task coordinates"
@@ -135,18 +130,18 @@ def test_more_task_axes_than_degrees_of_freedom_is_refused():
         build_run(experiment, robot=planar)
 
 
-def test_unnormalised_continuous_joint_in_q0_is_refused():
-    robot = lc.load_robot(ROBOTS / "continuous3.urdf")
+def test_unnormalised_continuous_joint_in_q0_is_refused(continuous3):
+    robot = continuous3
     experiment = scenarios.arm_experiment(robot, changes={"sim.duration": 1.0}).replace(
         {"start.q0": (0.0, 0.0, 0.3, 1.0)})
     with pytest.raises(lc.ParameterError, match=r"start\.q0=.*must have unit norm"):
         build_run(experiment, robot=robot)
 
 
-def test_experiment_axes_are_the_controlled_ones_when_a_robot_is_given():
+def test_experiment_axes_are_the_controlled_ones_when_a_robot_is_given(planar2):
     """A robot loaded with other axes lends its model; the run controls the experiment's
     axes."""
-    planar = lc.load_robot(ROBOTS / "planar2.urdf")  # loaded with the default 'xyz'
+    planar = planar2  # loaded with the default 'xyz'
     experiment = scenarios.arm_experiment(planar, changes={"sim.duration": 0.2})
     assert experiment.robot.axes == "xy"
     run = build_run(experiment, robot=planar)

@@ -17,11 +17,11 @@ SCENARIOS = ("nominal", "conventional", "no-robust")
 
 
 @pytest.fixture(scope="module")
-def studies(tmp_path_factory):
+def studies(short_experiment, tmp_path_factory):
     """A two-size and a one-size study of three laws, 0.2 s runs."""
     out = {}
     for sizes in ((5, 7), (11,)):
-        plan = plan_study(Experiment().replace({"sim.duration": 0.2}), sizes, SCENARIOS)
+        plan = plan_study(short_experiment, sizes, SCENARIOS)
         out[len(sizes)] = run_study(plan, tmp_path_factory.mktemp(f"sizes{len(sizes)}"))
     return out
 

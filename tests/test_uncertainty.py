@@ -117,8 +117,8 @@ def test_jacobian_scales_reach_the_bound_whenever_they_can_apply(scara, scara_mo
 
 # --- the grid ------------------------------------------------------------------------------------
 @pytest.mark.parametrize("scenario", scenarios.ALL_SCENARIOS)
-def test_grid_builds_each_model_and_law(scenario):
-    experiment = lc.Experiment().replace({"sim.duration": 0.2}).with_scenario(scenario)
+def test_grid_builds_each_model_and_law(short_experiment, scenario):
+    experiment = short_experiment.with_scenario(scenario)
     run = scenarios.build_run(experiment, check_path=False)
     model, law = scenarios.scenario_parts(scenario)
     controller = run.controller
