@@ -361,9 +361,11 @@ def test_scara_page_draws_and_animates(tmp_path: Path, scara_run, browser: Brows
     report = browser.evaluate(INSPECT)
     assert len(report) == 4 and all(not r["problems"] for r in report), report
 
-    # The page starts playing the whole run; then, paused at two times, the arm is drawn in
-    # two places (seeking, not waiting: nothing here depends on how fast the page runs).
-    assert browser.evaluate("viewer.animator.playing")
+    # The page starts playing the whole run (once it has played its 2 s it pauses at the end,
+    # showing the time it reached: a loaded machine may get there before this line); then,
+    # paused at two times, the arm is drawn in two places (seeking, not waiting: nothing here
+    # depends on how fast the page runs).
+    assert browser.evaluate("viewer.animator.playing || viewer.animator.time > 0")
     assert browser.evaluate("viewer.animator.duration") == pytest.approx(2.0, abs=1 / 30)
     shots = []
     for time in (0.0, 1.0):
