@@ -409,6 +409,7 @@ def _collada_triangles(path: Path) -> int:
 
 @pytest.mark.browser
 @pytest.mark.slow
+@pytest.mark.lowest_versions
 def test_ur5_meshes_are_all_drawn(tmp_path: Path, ur5: Robot, browser: Browser) -> None:
     """Every triangle of UR5's Collada files reaches three.js, and three.js draws it."""
     q = np.array([0.0, -1.2, 1.6, -1.0, -1.57, 0.0])
