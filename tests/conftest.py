@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 
 import lcp_control as lc
-from lcp_control import scenarios, study
+from lcp_control import study
+from lcp_control.experiment import scenarios
 
 ROBOTS = Path(__file__).parent / "robots"
 

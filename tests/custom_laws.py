@@ -14,12 +14,12 @@ from collections.abc import Callable
 
 import numpy as np
 
-from lcp_control.controllers import (
+from lcp_control.control import (
     BatchOutput,
     NominalModel,
     OneRunLaw,
     PythonLaw,
-    TaskSpaceController,
+    TaskSpaceLaw,
 )
 
 
@@ -59,19 +59,19 @@ class NaNAfter(OneRunLaw):
         return np.full(3, np.nan) if inputs.t >= self.t_bad else np.zeros(3)
 
 
-def scaled_gain(nominal: NominalModel, kp: float, gain: float = 1.0) -> TaskSpaceController:
+def scaled_gain(nominal: NominalModel, kp: float, gain: float = 1.0) -> TaskSpaceLaw:
     """The u_r = 0 law of eq. (9) with K_p scaled: K_p · ``gain`` [1/s]."""
-    return TaskSpaceController(nominal, kp * gain)
+    return TaskSpaceLaw(nominal, kp * gain)
 
 
 def posture(nominal: NominalModel, kp: float, *, posture_gain: float,
-            **ignored: object) -> TaskSpaceController:
+            **ignored: object) -> TaskSpaceLaw:
     """u_r = 0 with a required null-space gain [1/s]; takes any other parameter (``**``)."""
-    return TaskSpaceController(nominal, kp, posture_gain=posture_gain)
+    return TaskSpaceLaw(nominal, kp, posture_gain=posture_gain)
 
 
-class ScaledController(TaskSpaceController):
-    """A Controller subclass whose ``__init__(nominal, kp, ...)`` is itself the factory."""
+class ScaledController(TaskSpaceLaw):
+    """A Law subclass whose ``__init__(nominal, kp, ...)`` is itself the factory."""
 
     def __init__(self, nominal: NominalModel, kp: float, gain: float = 1.0) -> None:
         super().__init__(nominal, kp * gain)
@@ -82,9 +82,9 @@ def returns_voltage(nominal: NominalModel, kp: float) -> float:
     return 1.0
 
 
-def no_gain(nominal: NominalModel) -> TaskSpaceController:
+def no_gain(nominal: NominalModel) -> TaskSpaceLaw:
     """Not a law: no ``kp``."""
-    return TaskSpaceController(nominal, 20.0)
+    return TaskSpaceLaw(nominal, 20.0)
 
 
 NOT_CALLABLE = 3.0
@@ -131,7 +131,7 @@ class OvercurrentTrip(PythonLaw):
         self.trip = float(trip)
         self.action = action
 
-    def voltages(self, t, inputs, state):
+    def batch_voltage(self, t, inputs, state):
         voltage = self.nominal.k_r * inputs.rate_command
         tripped = np.max(np.abs(inputs.i), axis=1) > self.trip
         if np.any(tripped) and self.action == "raise":

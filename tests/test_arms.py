@@ -14,11 +14,11 @@ import pinocchio as pin
 import pytest
 
 import lcp_control as lc
-from lcp_control import scenarios
-from lcp_control.exceptions import RobotDescriptionWarning, TipFrameError
-from lcp_control.feasibility import check_feasible, required_voltage
-from lcp_control.placement import READY_POSES, Placement
-from lcp_control.validation import check_configuration
+from lcp_control.experiment import scenarios
+from lcp_control.core.exceptions import RobotDescriptionWarning, TipFrameError
+from lcp_control.paths.feasibility import check_feasible, required_voltage
+from lcp_control.paths.placement import READY_POSES, Placement
+from lcp_control.model.validation import check_configuration
 
 ROBOTS = Path(__file__).parent / "robots"
 
@@ -109,9 +109,9 @@ def test_redundant_arm_posture_term_keeps_task_and_pulls_posture(panda):
     experiment = scenarios.arm_experiment(robot, changes={"sim.duration": 3.0})
     run = scenarios.build_run(experiment.with_scenario("no-robust"), robot=robot)
     rest = np.asarray(experiment.start.q0) + 0.3
-    ctrl = lc.TaskSpaceController(run.controller.nominal, experiment.law.kp, posture_gain=2.0,
+    ctrl = lc.TaskSpaceLaw(run.controller.nominal, experiment.law.kp, posture_gain=2.0,
                                   posture=rest)
-    res = lc.Simulator(run.plant, ctrl, run.trajectory).run(3.0, experiment.sim.dt, run.q0)
+    res = lc.Simulator(run.plant, ctrl, run.trajectory).simulate(3.0, experiment.sim.dt, run.q0)
     plain = run.simulate()
     assert res.metrics()["final_error_mm"] < 2 * plain.metrics()["final_error_mm"] + 0.1
     assert np.linalg.norm(res.q[-1] - rest) < np.linalg.norm(plain.q[-1] - rest)
@@ -149,13 +149,13 @@ def test_default_configuration_of_continuous_joints_is_a_configuration(continuou
 def test_unnormalised_initial_configuration_is_refused(continuous3):
     robot = continuous3
     plant = lc.ElectricPlant(robot, lc.MotorSet.for_robot(robot))
-    ctrl = lc.TaskSpaceController(lc.NominalModel(robot, plant.motors), 20.0)
+    ctrl = lc.TaskSpaceLaw(lc.NominalModel(robot, plant.motors), 20.0)
     traj = lc.Circle((0.5, 0.0, 0.3), 0.05, 5.0)
     with pytest.raises(lc.ParameterError, match="continuous joint's .* must have unit norm"):
-        lc.Simulator(plant, ctrl, traj).run(0.1, 1e-3, np.array([0.0, 0.0, 0.3, 1.0]))
+        lc.Simulator(plant, ctrl, traj).simulate(0.1, 1e-3, np.array([0.0, 0.0, 0.3, 1.0]))
 
 
-# --- where the circle goes: start pose, axes, plane, radius (lcp_control.placement) -------------
+# --- where the circle goes: start pose, axes, plane, radius (lcp_control.paths.placement) -------------
 def _planar_urdf(path: Path, axis: str, lengths=(0.3, 0.25)) -> Path:
     """A planar arm of boxes whose revolute joints all turn about ``axis`` ("1 0 0", ...)."""
     links, joints, parent = ['<link name="base"/>'], [], "base"
@@ -306,7 +306,7 @@ def test_arm_example_refuses_a_start_pose_of_the_wrong_size():
 
 
 def test_candidate_start_poses_are_configurations_inside_the_limits(continuous3):
-    from lcp_control.placement import _candidate_poses
+    from lcp_control.paths.placement import _candidate_poses
 
     robot = continuous3  # (cos θ, sin θ) of a continuous joint
     poses = _candidate_poses(robot)
@@ -316,7 +316,7 @@ def test_candidate_start_poses_are_configurations_inside_the_limits(continuous3)
         assert np.all(q >= robot.lower_limits) and np.all(q <= robot.upper_limits)
 
 
-# --- CAD placeholder limits and tips on a joint's axis (lcp_control.urdf.limits, robot.task_tip) --
+# --- CAD placeholder limits and tips on a joint's axis (lcp_control.model.urdf.limits, robot.task_tip) --
 PLACEHOLDER = ("0", "0", "0", "0")  # lower, upper, effort, velocity: "not given"
 
 

@@ -25,8 +25,11 @@ import pinocchio as pin
 import pytest
 
 import lcp_control
-from lcp_control import bench, files, load_robot, report
-from lcp_control.scenarios import PAPER_TERMS, SCENARIOS, Experiment, build_run, paper_study
+from lcp_control import load_robot
+from lcp_control.cli import bench
+from lcp_control.core import files
+from lcp_control.study import report
+from lcp_control.experiment.scenarios import PAPER_TERMS, SCENARIOS, Experiment, build_run, paper_study
 from lcp_control.study import TIMING_KEYS, StudyFolder, parse_sizes, plan_runs, plan_study
 from lcp_control.study.design import StudyDesign, read_design
 
@@ -510,8 +513,8 @@ def test_modules_import_and_lock_without_fcntl(tmp_path):
 import importlib.util, sys, warnings
 sys.modules["fcntl"] = None  # `import fcntl` now raises ImportError, as on Windows
 warnings.simplefilter("ignore")  # filelock says it uses its portable lock on this POSIX
-import lcp_control.bench, lcp_control.files, lcp_control.report
-from lcp_control.exceptions import StudyFolderError
+import lcp_control.cli.bench, lcp_control.core.files, lcp_control.study.report
+from lcp_control.core.exceptions import StudyFolderError
 from lcp_control.study import StudyFolder
 spec = importlib.util.spec_from_file_location("scara_tracking", sys.argv[2])
 spec.loader.exec_module(importlib.util.module_from_spec(spec))
@@ -617,7 +620,7 @@ def test_malformed_arguments_exit_2_from_argparse(capsys, args):
 
 
 def test_console_entry_point_exit_code(tmp_path):
-    done = subprocess.run([sys.executable, "-m", "lcp_control.bench", "--sizes", "19:11",
+    done = subprocess.run([sys.executable, "-m", "lcp_control.cli.bench", "--sizes", "19:11",
                            "--out", str(tmp_path)], capture_output=True, text=True)
     assert done.returncode == 2
     assert "lcp-bench: error:" in done.stderr and "Traceback" not in done.stderr
@@ -653,7 +656,7 @@ def test_bound_norm_reaches_the_conventional_law(tmp_path, capsys):
 
 # --- sweeps and the sensing options ---------------------------------------------------------------
 def test_sweep_parsing():
-    from lcp_control.sweeps import parse_sweep, points
+    from lcp_control.study.sweeps import parse_sweep, points
 
     sweep = parse_sweep(["law.gamma=1e3:1e5:log:3", "sensing.i.noise=0,0.01",
                          "sensing.seed=0:4:lin:5"])
@@ -702,7 +705,7 @@ def test_sweep_study_runs_every_point_and_resumes(tmp_path, capsys):
 
 
 def test_map_grid_and_default_position():
-    from lcp_control import maps
+    from lcp_control.study import maps
 
     axes = ("law.gamma", "law.lam")
     rows = [{"scenario": "nominal", axes[0]: g, axes[1]: lam, "C_f_mm": g * lam,
@@ -731,7 +734,7 @@ def test_sweep_plans_check_every_size_and_the_moved_path():
 
 
 def test_sweep_file_names_keep_every_value_apart():
-    from lcp_control.sweeps import label, parse_sweep, points
+    from lcp_control.study.sweeps import label, parse_sweep, points
 
     sweep = parse_sweep(["law.gamma=1e5:1.00001e5:lin:3"])
     labels = [label(p) for p in points(sweep)]

@@ -8,7 +8,7 @@ from custom_laws import OpenLoopVoltage  # tests/custom_laws.py
 from feedback_probe import Reading  # tests/feedback_probe.py
 
 import lcp_control as lc
-from lcp_control import scenarios
+from lcp_control.experiment import scenarios
 
 SHORT = lc.Experiment().replace({"sim.duration": 2.0})
 
@@ -21,7 +21,7 @@ def recorded_runs():
     for scenario in scenarios.SCENARIOS:
         run = scenarios.build_run(SHORT.with_scenario(scenario))
         law = Reading(run.controller)
-        result = lc.Simulator(run.plant, law, run.trajectory).run(SHORT.sim.duration,
+        result = lc.Simulator(run.plant, law, run.trajectory).simulate(SHORT.sim.duration,
                                                                    SHORT.sim.dt, run.q0)
         out[scenario] = (result, law.read)
     return out
@@ -101,7 +101,7 @@ def test_rk4_is_fourth_order_on_the_plant():
 
     traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
     q0 = np.array([0.1, 1.0, 0.1])
-    finals = [lc.Simulator(plant, OpenLoopVoltage([5.0, -3.0, 1.0]), traj).run(0.2, dt, q0).q[-1]
+    finals = [lc.Simulator(plant, OpenLoopVoltage([5.0, -3.0, 1.0]), traj).simulate(0.2, dt, q0).q[-1]
               for dt in (1e-3, 5e-4, 2.5e-4)]
     ratio = np.linalg.norm(finals[0] - finals[1]) / np.linalg.norm(finals[1] - finals[2])
     assert 12.0 < ratio < 20.0
@@ -131,7 +131,7 @@ def test_divergence_stops_with_time_and_partial_result(scara_plant):
     traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
     message = r"diverged at t = 0\.0505 s: non-finite voltage of the law 'runaway'"
     with pytest.raises(lc.SimulationDivergedError, match=message) as info:
-        lc.Simulator(scara_plant, Runaway(), traj).run(1.0, 1e-3, np.array([0.1, 1.0, 0.1]))
+        lc.Simulator(scara_plant, Runaway(), traj).simulate(1.0, 1e-3, np.array([0.1, 1.0, 0.1]))
     partial = info.value.result
     assert "dt too large" in str(info.value)
     np.testing.assert_allclose(partial.t, np.arange(51) * 1e-3, rtol=0, atol=1e-15)
@@ -150,11 +150,11 @@ def test_divergence_stops_with_time_and_partial_result(scara_plant):
 )
 def test_bad_step_and_duration(scara_plant, dt, duration, message):
     traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
-    ctrl = lc.TaskSpaceController(
+    ctrl = lc.TaskSpaceLaw(
         lc.NominalModel(scara_plant.robot, scara_plant.motors), 20.0
     )
     with pytest.raises(lc.ParameterError, match=message):
-        lc.Simulator(scara_plant, ctrl, traj).run(duration, dt, np.array([0.1, 1.0, 0.1]))
+        lc.Simulator(scara_plant, ctrl, traj).simulate(duration, dt, np.array([0.1, 1.0, 0.1]))
 
 
 def test_unreachable_path_is_reported_before_simulating():
@@ -210,9 +210,9 @@ def test_paper_relations_on_the_full_study(paper_study_rows):
 
 def test_initial_configuration_outside_limits_is_refused(scara_plant):
     traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
-    ctrl = lc.TaskSpaceController(lc.NominalModel(scara_plant.robot, scara_plant.motors), 20.0)
+    ctrl = lc.TaskSpaceLaw(lc.NominalModel(scara_plant.robot, scara_plant.motors), 20.0)
     with pytest.raises(lc.ParameterError, match=r"q0\[2\] = 0.3 is outside the joint limits"):
-        lc.Simulator(scara_plant, ctrl, traj).run(1.0, 1e-3, np.array([0.1, 1.0, 0.3]))
+        lc.Simulator(scara_plant, ctrl, traj).simulate(1.0, 1e-3, np.array([0.1, 1.0, 0.3]))
 
 
 @pytest.mark.slow
@@ -227,10 +227,10 @@ def test_path_leaving_the_workspace_is_reported_before_simulating():
 def test_coarse_step_warns_with_the_reason(scara_plant):
     """The warning names the reason and points at the caller's line, not the toolkit's."""
     traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
-    ctrl = lc.TaskSpaceController(lc.NominalModel(scara_plant.robot, scara_plant.motors), 20.0)
+    ctrl = lc.TaskSpaceLaw(lc.NominalModel(scara_plant.robot, scara_plant.motors), 20.0)
     match = r"dt=0.004 s is coarse against the electrical time"
     with pytest.warns(UserWarning, match=match) as seen:
-        lc.Simulator(scara_plant, ctrl, traj).run(0.1, 4e-3, np.array([0.1, 1.0, 0.1]))
+        lc.Simulator(scara_plant, ctrl, traj).simulate(0.1, 4e-3, np.array([0.1, 1.0, 0.1]))
     assert seen[0].filename == __file__
     with pytest.warns(UserWarning, match=match) as seen:
         scenarios.build_run(SHORT.replace({"sim.dt": 4e-3}))
@@ -245,7 +245,7 @@ def test_voltage_saturation_is_counted_per_joint(scara_plant):
             return np.array([60.0, 10.0, 0.0]) if inputs.t < 0.05 else np.zeros(3)
 
     traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
-    res = lc.Simulator(scara_plant, Push(), traj).run(0.1, 1e-3, np.array([0.1, 1.0, 0.1]))
+    res = lc.Simulator(scara_plant, Push(), traj).simulate(0.1, 1e-3, np.array([0.1, 1.0, 0.1]))
     sat = res.summary()["saturation_fraction"]
     assert sat[0] == pytest.approx(0.5, abs=0.02) and sat[1] == 0.0
 

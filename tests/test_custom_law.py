@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import lcp_control as lc
-from lcp_control import scenarios
+from lcp_control.experiment import scenarios
 
 pytestmark = pytest.mark.examples  # the laws and the check of examples/custom_law.py
 

@@ -1,4 +1,4 @@
-"""The drive between motor and joint (lcp_control.drive): friction against its closed form and
+"""The drive between motor and joint (lcp_control.model.drive): friction against its closed form and
 against an exact stick–slip integration, a joint held below F_s, the flexible joint's natural
 frequency, the backlash's dead zone, the energy balance of whole closed-loop runs, refusals."""
 
@@ -14,8 +14,8 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 import lcp_control as lc
-from lcp_control import scenarios
-from lcp_control.drive import Drive, Flexibility, Friction, friction_torque
+from lcp_control.experiment import scenarios
+from lcp_control.model.drive import Drive, Flexibility, Friction, friction_torque
 
 ROBOTS = Path(__file__).parent / "robots"
 #: A disk turning about the vertical axis: gravity does no work on it.
@@ -171,7 +171,7 @@ def test_a_joint_held_below_static_friction_stays_stuck(disk):
     held = 0.8 * stiction * motors.resistance[0] / motors.k_r[0]  # torque 0.8 F_s at rest
     dt = 2e-4
     plant.check_step(dt)
-    res = lc.Simulator(plant, OpenLoopVoltage(held), HOLD).run(1.0, dt, np.zeros(1))
+    res = lc.Simulator(plant, OpenLoopVoltage(held), HOLD).simulate(1.0, dt, np.zeros(1))
     creep = _creep(plant, held)
     v_eps = plant.drive_spec["smoothing"][0]
     # v ≤ v_ε atanh(τ/F_s): the back-EMF and B_m only slow it (measured 5 % below)
@@ -180,7 +180,7 @@ def test_a_joint_held_below_static_friction_stays_stuck(disk):
     assert abs(res.q[-1, 0]) < 1.01 * creep * 1.0 < 5e-3  # stuck: creeps < 5 mrad in 1 s
     # above F_s it breaks away: at 1.2 F_s it moves an order of magnitude more (the back-EMF
     # then holds it near 0.1 rad/s)
-    free = lc.Simulator(plant, OpenLoopVoltage(1.5 * held), HOLD).run(1.0, dt, np.zeros(1))
+    free = lc.Simulator(plant, OpenLoopVoltage(1.5 * held), HOLD).simulate(1.0, dt, np.zeros(1))
     assert free.q[-1, 0] > 10 * abs(res.q[-1, 0])
 
 
@@ -260,7 +260,7 @@ def test_coulomb_joint_matches_an_exact_stick_slip_integration(disk):
         plant = lc.ElectricPlant(disk, motors, drive=Drive(friction=Friction(
             coulomb=0.3, smoothing=smoothing)))
         plant.check_step(dt)
-        res = lc.Simulator(plant, OpenLoopVoltage(volts), HOLD).run(1.0, dt, np.zeros(1))
+        res = lc.Simulator(plant, OpenLoopVoltage(volts), HOLD).simulate(1.0, dt, np.zeros(1))
         errors.append(np.max(np.abs(res.q[:, 0] - np.interp(res.t, t, y[0]))))
     assert errors[0] < 0.01 * span  # measured 0.4 %
     assert 1.8 < errors[0] / errors[1] < 2.2  # first order in v_ε
@@ -318,7 +318,7 @@ def test_lugre_joint_held_below_static_friction_sticks_and_tanh_creeps(disk, mod
     held = torque * motors.resistance[0] / motors.k_r[0]  # at rest I = v/R, K_r I = 0.8 F_s
     dt = 2e-4
     plant.check_step(dt)
-    res = lc.Simulator(plant, OpenLoopVoltage(held), HOLD).run(2.0, dt, np.zeros(1))
+    res = lc.Simulator(plant, OpenLoopVoltage(held), HOLD).simulate(2.0, dt, np.zeros(1))
     half = len(res.t) // 2
     drift = abs(res.q[-1, 0] - res.q[half, 0])
     if model == "tanh":
@@ -339,7 +339,7 @@ def test_lugre_joint_above_static_friction_slides_at_its_steady_velocity(disk):
                         model="lugre")
     plant = lc.ElectricPlant(disk, motors, drive=Drive(friction=friction))
     volts = 1.2 * plant.drive_spec["stiction"][0] * motors.resistance[0] / motors.k_r[0]
-    res = lc.Simulator(plant, OpenLoopVoltage(volts), HOLD).run(2.0, 2e-4, np.zeros(1))
+    res = lc.Simulator(plant, OpenLoopVoltage(volts), HOLD).simulate(2.0, 2e-4, np.zeros(1))
     speed = _slide(plant, volts)
     assert speed > 10 * plant.drive_spec["stribeck"][0]  # it broke away past the peak
     assert res.q_dot[-1, 0] == pytest.approx(speed, rel=1e-6)
@@ -360,7 +360,7 @@ def test_lugre_joint_matches_its_exact_integration_and_coulombs_stick_slip(disk)
         plant = lc.ElectricPlant(disk, motors, drive=Drive(friction=Friction(
             coulomb=0.3, model="lugre", presliding=presliding)))
         plant.check_step(dt)
-        res = lc.Simulator(plant, OpenLoopVoltage(volts), HOLD).run(1.0, dt, np.zeros(1))
+        res = lc.Simulator(plant, OpenLoopVoltage(volts), HOLD).simulate(1.0, dt, np.zeros(1))
         errors.append(np.max(np.abs(res.q[:, 0] - np.interp(res.t, t, y[0]))))
     exact = solve_ivp(_lugre_joint(plant, volts), (0.0, 1.0), np.zeros(4), method="LSODA",
                       rtol=1e-10, atol=1e-13, t_eval=res.t, max_step=1e-3)
@@ -394,7 +394,7 @@ def test_flexible_joint_natural_frequency(disk):
     period = 2 * math.pi / omega
     dt = period / 200
     plant.check_step(dt, q0)
-    res = lc.Simulator(plant, OpenLoopVoltage(0.0), HOLD).run(20 * period, dt, q0)
+    res = lc.Simulator(plant, OpenLoopVoltage(0.0), HOLD).simulate(20 * period, dt, q0)
     twist = res.drive_state[:, 0] - res.q[:, 0]
     twist = twist - twist.mean()
     cross = np.flatnonzero(np.sign(twist[:-1]) != np.sign(twist[1:]))
@@ -561,7 +561,7 @@ def test_bad_drive_is_refused_naming_the_field(changes, message):
 
 def test_lcp_bench_drive_fields_reach_the_experiment_and_are_refused_by_name(tmp_path,
                                                                             capsys):
-    from lcp_control import bench
+    from lcp_control.cli import bench
 
     given = {"plant.drive.friction.coulomb": "0.46", "plant.drive.friction.side": "motor",
              "plant.drive.flexibility.stiffness": "43",

@@ -1,5 +1,5 @@
 """Every way into the engine refuses a drive RK4 cannot integrate at dt, naming the field and
-the dt that would do: :class:`~lcp_control.simulator.Simulator`, ``simulate_batch``, a study
+the dt that would do: :class:`~lcp_control.sim.simulator.Simulator`, ``simulate_batch``, a study
 (``lcp-bench``, and a Monte-Carlo draw alone); and a backlash wider than a tenth of a joint's
 travel is refused when the plant is built.
 
@@ -15,17 +15,18 @@ import numpy as np
 import pytest
 
 import lcp_control as lc
-from lcp_control import bench, scenarios
-from lcp_control.drive import (
+from lcp_control.cli import bench
+from lcp_control.experiment import scenarios
+from lcp_control.model.drive import (
     BACKLASH_TRAVEL_FRACTION,
     RK4_DRIVE_LIMIT,
     Drive,
     Flexibility,
     Friction,
 )
-from lcp_control.engine import ClosedLoop, simulate_batch
+from lcp_control.sim.engine import ClosedLoop, simulate_batch
 from lcp_control.study import RunFailure, plan_monte_carlo, simulate_specs
-from lcp_control.variations import VariationSpec
+from lcp_control.model.variations import VariationSpec
 
 
 @pytest.fixture(scope="module")
@@ -71,7 +72,7 @@ def test_simulator_refuses_a_friction_that_would_run_silently_wrong(scara, nomin
             rf"λ·dt = {re.escape(f'{rate[worst] * 2e-3:.3g}')} > 2.5 \(RK4\); raise the "
             rf"friction smoothing v_ε by .*× or use dt ≤ "
             rf"{re.escape(f'{RK4_DRIVE_LIMIT / rate[worst]:.3g}')} s$")):
-        lc.Simulator(plant, nominal.controller, nominal.trajectory).run(0.2, 2e-3, nominal.q0)
+        lc.Simulator(plant, nominal.controller, nominal.trajectory).simulate(0.2, 2e-3, nominal.q0)
 
 
 def test_simulator_refuses_a_lugre_bristle_naming_the_friction_field(scara, nominal):
@@ -79,7 +80,7 @@ def test_simulator_refuses_a_lugre_bristle_naming_the_friction_field(scara, nomi
     with pytest.raises(lc.ParameterError, match=r"use plant.drive.friction.presliding z_s ≥ "
                                                 r"0.1231 rad at the motor \(now 0.025; "
                                                 r"σ0 = F_s/z_s\) or dt ≤ 0.000406 s$"):
-        lc.Simulator(plant, nominal.controller, nominal.trajectory).run(0.2, 2e-3, nominal.q0)
+        lc.Simulator(plant, nominal.controller, nominal.trajectory).simulate(0.2, 2e-3, nominal.q0)
 
 
 def test_simulate_batch_refuses_the_batch_naming_the_run(scara, nominal):

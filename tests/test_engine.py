@@ -9,10 +9,10 @@ import pytest
 from custom_laws import NaNAfter  # tests/custom_laws.py
 
 import lcp_control as lc
-from lcp_control import scenarios
-from lcp_control.engine import ClosedLoop, simulate_batch
-from lcp_control.linalg import damped_solve
-from lcp_control.variations import VariationSpec, perturbed_motors, perturbed_robot
+from lcp_control.experiment import scenarios
+from lcp_control.sim.engine import ClosedLoop, simulate_batch
+from lcp_control.core.linalg import damped_solve
+from lcp_control.model.variations import VariationSpec, perturbed_motors, perturbed_robot
 
 ARRAYS = ("q", "q_dot", "current", "voltage_command", "law_state", "x", "bound",
           "robust_voltage", "near_singular")
@@ -51,7 +51,7 @@ def test_compiled_plant_is_pinocchio(name):
 
 def _recorded_tip(plant, q):
     """X the compiled loop records at t = 0 for a run started at q (one step of u_r = 0)."""
-    controller = lc.TaskSpaceController(lc.NominalModel(plant.robot, plant.motors))
+    controller = lc.TaskSpaceLaw(lc.NominalModel(plant.robot, plant.motors))
     path = lc.Circle(plant.robot.tip_position(q), 0.01, 1.0)
     [result] = simulate_batch([ClosedLoop(plant, controller, path, q)], 1e-4, 1e-4)
     return result.x[0]
@@ -115,7 +115,7 @@ def test_a_diverged_run_keeps_its_samples_and_the_batch_goes_on(scara):
     np.testing.assert_array_equal(r_good.q, alone.q)
     match = "t = 0.101 s: non-finite voltage of the law 'NaN after t_bad'"
     with pytest.raises(lc.SimulationDivergedError, match=match) as info:
-        lc.Simulator(bad.plant, bad.controller, bad.trajectory).run(0.5, dt, good.q0)
+        lc.Simulator(bad.plant, bad.controller, bad.trajectory).simulate(0.5, dt, good.q0)
     assert len(info.value.result.t) == len(r_bad.t)
 
 
@@ -155,7 +155,7 @@ def test_adapter_plumbing_gives_a_wrapped_compiled_law_its_own_run(short_experim
     run = scenarios.build_run(experiment, robot=scara)
     compiled = run.simulate()
     wrapped = _Wrapped(run.controller)
-    python = lc.Simulator(run.plant, wrapped, run.trajectory).run(0.2, experiment.sim.dt,
+    python = lc.Simulator(run.plant, wrapped, run.trajectory).simulate(0.2, experiment.sim.dt,
                                                                   run.q0)
     assert wrapped.calls == 4 * 100 + 1  # every RK4 stage of 100 steps, and the last sample
     for name in ARRAYS:
@@ -262,7 +262,7 @@ def test_a_bad_disturbance_is_named_before_the_run(scara, phi, message):
     run = scenarios.build_run(lc.Experiment().replace({"sim.duration": 0.1}), robot=scara)
     plant = lc.ElectricPlant(scara, run.plant.motors, disturbance=phi)
     with pytest.raises(lc.ParameterError, match=message):
-        lc.Simulator(plant, run.controller, run.trajectory).run(0.1, 2e-3, run.q0)
+        lc.Simulator(plant, run.controller, run.trajectory).simulate(0.1, 2e-3, run.q0)
 
 
 def test_derivative_refuses_a_disturbance_of_the_wrong_size(scara):

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 import lcp_control as lc
-from lcp_control import _engine, scenarios
-from lcp_control.engine import ClosedLoop, simulate_batch, simulate_one
+from lcp_control import _engine
+from lcp_control.experiment import scenarios
+from lcp_control.sim.engine import ClosedLoop, simulate_batch, simulate_one
 
 
 @pytest.fixture(scope="module")
@@ -186,7 +187,7 @@ def test_a_run_too_long_for_memory_is_refused_before_it_starts(scara, short_expe
 def test_the_memory_estimate_covers_what_a_run_records(runs, short_experiment):
     """The estimate is at least the bytes of the arrays a result holds plus the engine's
     buffers of one chunk (the same again), and within 4× of what the result holds."""
-    from lcp_control.engine import memory_estimate
+    from lcp_control.sim.engine import memory_estimate
 
     for name in ("nominal", "conventional"):
         run = runs[name]
@@ -201,13 +202,13 @@ def test_the_memory_estimate_covers_what_a_run_records(runs, short_experiment):
 
 def test_the_tables_the_extension_exports_are_the_ones_python_uses():
     """Python's names for the codes come from the extension, and each name maps to one code."""
-    from lcp_control.controllers.legendre import LEAKAGES
-    from lcp_control.model_spec import JOINT_CODES
-    from lcp_control.sensing import ESTIMATORS
+    from lcp_control.control.legendre import LEAKAGES
+    from lcp_control.model.model_spec import JOINT_CODES
+    from lcp_control.sim.sensing import ESTIMATORS
 
     assert LEAKAGES == _engine.LEAKAGES and ESTIMATORS == _engine.ESTIMATORS
     assert JOINT_CODES == _engine.JOINT_CODES
-    assert set(_engine.SIGNALS) == set(lc.controllers.FEEDBACK_SIGNALS)
+    assert set(_engine.SIGNALS) == set(lc.control.FEEDBACK_SIGNALS)
     for table in (_engine.SIGNALS, _engine.JOINT_CODES, _engine.LAW_KINDS, _engine.LEAKAGES,
                   _engine.ESTIMATORS, _engine.NON_FINITE):
         assert len(set(table.values())) == len(table)

@@ -1,6 +1,6 @@
 """What any closed-loop engine must do, checked through the public API only.
 
-These tests use nothing but ``Simulator(plant, controller, trajectory).run(duration, dt, q0)``,
+These tests use nothing but ``Simulator(plant, controller, trajectory).simulate(duration, dt, q0)``,
 the arrays of :class:`~lcp_control.SimulationResult`, laws written on
 :class:`~lcp_control.OneRunLaw` (``feedback``, ``state_size``, ``prepare(times)``,
 ``voltage(inputs, state)`` returning the voltages or a :class:`~lcp_control.LawOutput` with the
@@ -21,8 +21,8 @@ import pytest
 from scipy.linalg import expm
 
 import lcp_control as lc
-from lcp_control import scenarios
-from lcp_control.time_grid import tick_times
+from lcp_control.experiment import scenarios
+from lcp_control.core.time_grid import tick_times
 
 CIRCLE = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
 Q0 = np.array([0.1, 1.0, 0.1])
@@ -72,7 +72,7 @@ def test_the_law_sees_the_stage_ticks_times_and_prepare_gets_their_grid(scara_pl
     """
     dt, steps = 1e-3, 40
     ctrl = _Recorder()
-    result = lc.Simulator(scara_plant, ctrl, CIRCLE).run(steps * dt, dt, Q0, t0=t0)
+    result = lc.Simulator(scara_plant, ctrl, CIRCLE).simulate(steps * dt, dt, Q0, t0=t0)
     [times] = ctrl.grids
     t = np.array([c[0] for c in ctrl.calls])
 
@@ -100,7 +100,7 @@ def test_every_time_the_law_is_evaluated_at_is_on_the_grid_given_to_prepare(scar
     to the last bit, midpoints and fourth stages included."""
     dt, steps = 2e-3, 40
     ctrl = _Recorder()
-    lc.Simulator(scara_plant, ctrl, CIRCLE).run(steps * dt, dt, Q0)
+    lc.Simulator(scara_plant, ctrl, CIRCLE).simulate(steps * dt, dt, Q0)
     [times] = ctrl.grids
     t = np.array([c[0] for c in ctrl.calls])
     off = t[~np.isin(t, times)]
@@ -245,8 +245,8 @@ def test_current_derivative_feedback_converges_at_first_order(scara_plant):
     """
     motors = scara_plant.motors
 
-    def final(controller: lc.Controller, dt: float) -> np.ndarray:
-        return _final_state(lc.Simulator(scara_plant, controller, CIRCLE).run(0.2, dt, Q0))
+    def final(controller: lc.Law, dt: float) -> np.ndarray:
+        return _final_state(lc.Simulator(scara_plant, controller, CIRCLE).simulate(0.2, dt, Q0))
 
     reference = final(_LoopSolved(motors, _DI_GAIN), 1e-5)
     finals = [final(_CurrentDerivativeControl(motors.inductance), dt)
@@ -315,7 +315,7 @@ def test_sinusoidal_disturbance_matches_the_closed_form_response():
     amplitude, omega = 5.0, 2 * np.pi * 3.0
     plant = lc.ElectricPlant(robot, motors,
                              disturbance=lambda t: np.array([amplitude * np.sin(omega * t)]))
-    result = lc.Simulator(plant, _Hold(), CIRCLE).run(1.0, 2e-4, np.zeros(1))
+    result = lc.Simulator(plant, _Hold(), CIRCLE).simulate(1.0, 2e-4, np.zeros(1))
 
     a = _closed_loop_matrix(motors)
     assert np.all(np.linalg.eigvals(a).real < 0)
@@ -340,7 +340,7 @@ def test_constant_disturbance_is_held_off_by_the_proportional_term():
     motors = lc.MotorSet([lc.PAPER_MOTOR])
     phi = 3.0
     plant = lc.ElectricPlant(robot, motors, disturbance=lambda t: np.array([phi]))
-    result = lc.Simulator(plant, _Hold(), CIRCLE).run(3.0, 2e-4, np.zeros(1))
+    result = lc.Simulator(plant, _Hold(), CIRCLE).simulate(3.0, 2e-4, np.zeros(1))
 
     a = _closed_loop_matrix(motors)
     b = np.array([0.0, 0.0, -1.0 / lc.PAPER_MOTOR.inductance])

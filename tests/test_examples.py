@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 from unit_keys import missing_units  # tests/unit_keys.py
 
-from lcp_control import Experiment, scenarios
+from lcp_control import Experiment
+from lcp_control.experiment import scenarios
 from lcp_control.study import TIMING_KEYS
 
 EXAMPLES = Path(__file__).parent.parent / "examples"
@@ -239,9 +240,9 @@ def test_importing_the_toolkit_leaves_the_matplotlib_backend_alone():
     figure, keeps the backend the user chose."""
     script = (
         "import matplotlib; matplotlib.use('svg')\n"
-        "import lcp_control.plotting, lcp_control.report, lcp_control.montecarlo\n"
-        "from lcp_control.files import write_figure\n"
-        "import sys; fig, ax = lcp_control.plotting.subplots(); ax.plot([0, 1])\n"
+        "import lcp_control.present.plots, lcp_control.study.report, lcp_control.study.montecarlo\n"
+        "from lcp_control.core.files import write_figure\n"
+        "import sys; fig, ax = lcp_control.present.plots.subplots(); ax.plot([0, 1])\n"
         "write_figure(sys.argv[1], fig)\n"
         "print(matplotlib.get_backend())\n"
     )

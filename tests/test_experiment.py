@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 import lcp_control as lc
-from lcp_control.drive import Flexibility, Friction
-from lcp_control.experiment import RENAMED, field_unit, json_schema
-from lcp_control.stages import build_run
+from lcp_control.model.drive import Flexibility, Friction
+from lcp_control.experiment.definition import RENAMED, field_unit, json_schema
+from lcp_control.experiment.stages import build_run
 
 RICH = {
     "robot.axes": "xy", "path.radius": 0.08, "path.center": (0.45, 0.15, 0.37),
@@ -53,7 +53,7 @@ def test_dotted_fields_create_absent_parts_and_read_back():
 
 def test_every_former_setup_field_has_a_home_that_resolves():
     for old, new in RENAMED.items():
-        lc.experiment.field_type(new)  # raises for a dotted name that is no field
+        lc.experiment.definition.field_type(new)  # raises for a dotted name that is no field
         with pytest.raises(lc.ParameterError, match=f"now '{new}'"):
             lc.Experiment().replace({old: 1})
 
@@ -141,9 +141,9 @@ def test_simulate_honours_sensing_sampling_and_recording(scara):
 def test_a_law_object_runs_in_place_of_the_named_one(scara):
     experiment = lc.Experiment().replace({"sim.duration": 0.3, "law.name": "no-robust"})
     named = lc.simulate(experiment, robot=scara)
-    given = lc.simulate(experiment, law=lc.TaskSpaceController, robot=scara)
+    given = lc.simulate(experiment, law=lc.TaskSpaceLaw, robot=scara)
     assert np.array_equal(named.voltage, given.voltage)
-    doubled = lc.simulate(experiment.replace({"law.kp": 40.0}), law=lc.TaskSpaceController,
+    doubled = lc.simulate(experiment.replace({"law.kp": 40.0}), law=lc.TaskSpaceLaw,
                           robot=scara)
     assert not np.array_equal(doubled.voltage, named.voltage)
 
@@ -180,11 +180,11 @@ def test_a_hold_start_begins_from_the_settled_state(scara):
 
 
 def test_the_holding_current_balances_gravity_in_closed_form(ur5):
-    from lcp_control.run import holding_current
-    from lcp_control.stages import build_plant, setup_robot
+    from lcp_control.experiment.run import holding_current
+    from lcp_control.experiment.stages import build_plant, setup_robot
 
     robot = ur5
-    experiment = lc.arms.arm_experiment(robot)
+    experiment = lc.experiment.arms.arm_experiment(robot)
     plant = build_plant(experiment, setup_robot(experiment, robot))
     q = np.asarray(experiment.start.q0)
     current = holding_current(plant, q)
@@ -198,7 +198,7 @@ def test_the_holding_current_balances_gravity_in_closed_form(ur5):
 
 
 def _bench(*args, cwd):
-    return subprocess.run([sys.executable, "-m", "lcp_control.bench", *args], cwd=cwd,
+    return subprocess.run([sys.executable, "-m", "lcp_control.cli.bench", *args], cwd=cwd,
                           capture_output=True, text=True, timeout=600)
 
 
@@ -281,8 +281,8 @@ def test_monte_carlo_varies_any_numeric_field_by_its_dotted_name(tmp_path):
 
 
 def test_a_spread_of_a_field_that_is_no_number_is_refused():
-    from lcp_control.sweeps import check_varied_fields
-    from lcp_control.variations import VariationSpec
+    from lcp_control.study.sweeps import check_varied_fields
+    from lcp_control.model.variations import VariationSpec
 
     with pytest.raises(lc.ParameterError, match="does not hold a real number"):
         check_varied_fields(VariationSpec.parse(["sim.record_every=20%"]))
@@ -297,7 +297,7 @@ def test_a_hold_start_cuts_the_ur5s_early_sag_at_least_fivefold(ur5):
     least 5× (zero current: the arm sags under gravity until the law catches it)."""
     robot = ur5
     # the arm table's 10 s run, cut to its first 0.5 s: the basis keeps its 10 s window
-    zero = lc.arms.arm_experiment(robot, changes={"sim.duration": 0.5,
+    zero = lc.experiment.arms.arm_experiment(robot, changes={"sim.duration": 0.5,
                                                   "law.basis_horizon": 10.0})
     runs = lc.simulate_batch([zero, zero.replace({"start.current": "hold"})], robot=robot)
     peaks = []
@@ -320,7 +320,7 @@ def test_a_file_without_a_study_runs_its_own_law(tmp_path):
 
 
 def test_the_line_of_each_key_survives_comments_quotes_and_long_arrays():
-    from lcp_control.toml_text import key_lines
+    from lcp_control.core.toml_text import key_lines
 
     text = ('# a comment with [brackets] = "and quotes"\n'
             '[path]\n'

@@ -17,9 +17,10 @@ import numpy as np
 import pytest
 
 import lcp_control as lc
-from lcp_control import bench, law_registry
-from lcp_control.engine import ClosedLoop, simulate_batch
-from lcp_control.scenarios import build_run
+from lcp_control.cli import bench
+from lcp_control.control import registry as law_registry
+from lcp_control.sim.engine import ClosedLoop, simulate_batch
+from lcp_control.experiment.scenarios import build_run
 from lcp_control.study import RunFailure, plan_study, run_study, simulate_specs
 
 RAISES = "custom_laws:RaisesInStep"

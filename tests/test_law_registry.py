@@ -1,4 +1,4 @@
-"""Laws named by the user (:mod:`lcp_control.law_registry`): by import path and by entry point,
+"""Laws named by the user (:mod:`lcp_control.control.registry`): by import path and by entry point,
 in ``Experiment``/``build_run``, ``lcp-bench`` (table and files), ``--monte-carlo``, ``--sweep
 law.KEY``, ``--jobs``, Dask and resume; and every message of a name that gives no law.
 
@@ -19,10 +19,11 @@ import pytest
 from unit_keys import missing_units  # tests/unit_keys.py
 
 import lcp_control
-from lcp_control import bench, law_registry
-from lcp_control.controllers import builtin
-from lcp_control.exceptions import LawError, LawNotFoundError, ParameterError
-from lcp_control.scenarios import (
+from lcp_control.cli import bench
+from lcp_control.control import registry as law_registry
+from lcp_control.control import builtin
+from lcp_control.core.exceptions import LawError, LawNotFoundError, ParameterError
+from lcp_control.experiment.scenarios import (
     ALL_SCENARIOS,
     Experiment,
     build_run,
@@ -74,7 +75,7 @@ def fake_distribution(tmp_path, monkeypatch) -> str:
 
 # --- resolving a name -----------------------------------------------------------------------------
 #: The built-in laws' own parameters (their factories' keywords in
-#: lcp_control/controllers/builtin.py) and what the run supplies them.
+#: lcp_control/control/builtin.py) and what the run supplies them.
 BUILT_IN = {
     "legendre": (builtin.legendre,
                  ("gamma", "lam", "beta", "terms", "basis", "basis_horizon", "initial_scale",
@@ -167,10 +168,10 @@ def failing_module(tmp_path, monkeypatch) -> str:
          r"mean 'scaled_gain'\? Available callables: \[.*'scaled_gain'.*\]$"),
         ("custom_laws:NOT_CALLABLE", LawError,
          r"^law 'custom_laws:NOT_CALLABLE' is a float, not a factory\(nominal, kp, "
-         r"\*\*parameters\) returning a lcp_control Controller$"),
+         r"\*\*parameters\) returning a lcp_control Law$"),
         ("custom_laws:no_gain", LawError,
          r"^law 'custom_laws:no_gain' \(import path\) has the signature \(nominal: "
-         r"'NominalModel'\) -> 'TaskSpaceController': expected a factory\(nominal, kp"),
+         r"'NominalModel'\) -> 'TaskSpaceLaw': expected a factory\(nominal, kp"),
         ("custom_laws:a:b", LawError,
          r"^law 'custom_laws:a:b': expected package\.module:Attribute, e\.g\. "
          r"'mypackage\.laws:fixed_bound'$"),
@@ -203,7 +204,7 @@ def test_an_entry_point_that_does_not_load_names_its_distribution(fake_distribut
 def test_a_law_that_returns_no_controller_is_refused(scara):
     with pytest.raises(LawError, match=r"^law 'custom_laws:returns_voltage' \(import path\) "
                                        r"returned a float: expected a factory\(nominal, kp, "
-                                       r"\*\*parameters\) returning a lcp_control Controller$"):
+                                       r"\*\*parameters\) returning a lcp_control Law$"):
         build_run(BRIEF.with_scenario("custom_laws:returns_voltage"), robot=scara)
 
 
@@ -365,10 +366,10 @@ def test_law_parameter_values_are_toml_or_text():
 
 @pytest.mark.slow
 def test_bench_script_imports_a_law_from_the_current_folder(tmp_path):
-    """``python -m lcp_control.bench`` in a folder holding the law's module, in a fresh
+    """``python -m lcp_control.cli.bench`` in a folder holding the law's module, in a fresh
     interpreter: one line and status 2 for a bad law, a row for a good one."""
     (tmp_path / "my_laws.py").write_text((HERE / "custom_laws.py").read_text())
-    command = [sys.executable, "-m", "lcp_control.bench", *SHORT, "--scenarios", "no-robust",
+    command = [sys.executable, "-m", "lcp_control.cli.bench", *SHORT, "--scenarios", "no-robust",
                "--out", "out"]
     done = subprocess.run([*command, "--law", "my_laws:missing"], cwd=tmp_path,
                           capture_output=True, text=True)
@@ -473,9 +474,9 @@ def test_a_changed_law_module_redoes_that_law_s_runs_only(tmp_path, capsys, monk
     """Each run file of a registered law holds its module's SHA-256: once the law's code
     changes, its runs are simulated again and the built-in law's run is reused."""
     module = tmp_path / "edited_laws.py"
-    module.write_text("from lcp_control.controllers import TaskSpaceController\n\n\n"
+    module.write_text("from lcp_control.control import TaskSpaceLaw\n\n\n"
                       "def law(nominal, kp, gain=1.0):\n"
-                      "    return TaskSpaceController(nominal, kp * gain)\n")
+                      "    return TaskSpaceLaw(nominal, kp * gain)\n")
     monkeypatch.syspath_prepend(str(tmp_path))
     out = tmp_path / "out"
     base = [*SHORT, "--scenarios", "no-robust", "edited_laws:law", "--out", out]

@@ -1,4 +1,4 @@
-"""A law's state has a name and a unit (:class:`lcp_control.result.LawState`): its result
+"""A law's state has a name and a unit (:class:`lcp_control.sim.result.LawState`): its result
 records the state under that name and reports its largest magnitude with that unit; the
 Legendre law keeps ``coefficients`` and ``max_abs_coefficient_V``."""
 
@@ -9,8 +9,8 @@ import pytest
 from unit_keys import missing_units  # tests/unit_keys.py
 
 import lcp_control as lc
-from lcp_control import scenarios
-from lcp_control.controllers import LawState
+from lcp_control.experiment import scenarios
+from lcp_control.control import LawState
 from lcp_control.study import plan_study, run_study
 
 
@@ -42,7 +42,7 @@ def run(short_experiment):
 
 
 def _simulate(run, law):
-    return lc.Simulator(run.plant, law, run.trajectory).run(0.2, 2e-3, run.q0)
+    return lc.Simulator(run.plant, law, run.trajectory).simulate(0.2, 2e-3, run.q0)
 
 
 def test_a_declared_state_is_recorded_and_reported_under_its_name_and_unit(run):

@@ -11,10 +11,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lcp_control import Experiment, bench, load_robot, montecarlo
-from lcp_control.scenarios import build_run
+from lcp_control import Experiment, load_robot
+from lcp_control.cli import bench
+from lcp_control.study import montecarlo
+from lcp_control.experiment.scenarios import build_run
 from lcp_control.study import TIMING_KEYS
-from lcp_control.variations import VariationSpec
+from lcp_control.model.variations import VariationSpec
 
 MC = ["--monte-carlo", "5", "--vary", "mass=30%", "R=10%", "payload=0:0.5",
       "--scenarios", "nominal", "no-robust", "--duration", "0.3"]

@@ -47,7 +47,7 @@ def test_open_loop_power_balance(scara, scara_plant, scara_motors):
     volts = np.array([6.0, -4.0, 2.0])
     hold = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)  # ignored by the controller
     q0 = np.array([0.0, 1.2, 0.1])
-    res = lc.Simulator(plant, OpenLoopVoltage(volts), hold).run(0.3, 1e-4, q0)
+    res = lc.Simulator(plant, OpenLoopVoltage(volts), hold).simulate(0.3, 1e-4, q0)
     t, i, qd = res.t, res.current, res.q_dot
     supplied = simpson(np.sum(res.voltage * i, axis=1), x=t)
     dissipated = simpson(np.sum(m.resistance * i**2 + plant.damping * qd**2, axis=1), x=t)

@@ -17,12 +17,15 @@ import pytest
 from unit_keys import missing_units  # tests/unit_keys.py
 
 import lcp_control as lc
-from lcp_control import bench, paths, plotting, stages, study
-from lcp_control.exceptions import StudyFolderError
-from lcp_control.scenarios import Experiment, build_run, record
-from lcp_control.time_grid import stage_times
-from lcp_control.trajectories import Circle, Waypoints
-from lcp_control.variations import VariationSpec
+from lcp_control import paths, study
+from lcp_control.cli import bench
+from lcp_control.present import plots as plotting
+from lcp_control.experiment import stages
+from lcp_control.core.exceptions import StudyFolderError
+from lcp_control.experiment.scenarios import Experiment, build_run, record
+from lcp_control.core.time_grid import stage_times
+from lcp_control.paths.curves import Circle, Waypoints
+from lcp_control.model.variations import VariationSpec
 
 #: The paper circle's start on the SCARA, and a pick-and-place cycle from it (dwell 0.3 s).
 START = (0.55, 0.15, 0.37)
@@ -135,12 +138,12 @@ def test_a_path_on_an_arm_is_in_world_coordinates_and_starts_on_it():
     """On an arm of arm_experiment, a waypoint path keeps its world coordinates: the arm starts
     with its tip on the path's first point (inverse kinematics from the placement's pose)."""
     robot = lc.load_robot(Path(__file__).parent / "robots" / "planar2.urdf")
-    placed = lc.scenarios.arm_experiment(robot, changes={"sim.duration": 1.0})
+    placed = lc.experiment.scenarios.arm_experiment(robot, changes={"sim.duration": 1.0})
     tip = robot.tip_position(np.array(placed.start.q0))
     first, second = tip, tip + np.array([-0.02, 0.01, 0.0])
     text = (f"waypoints:{','.join(map(repr, first.tolist()))};"
             f"{','.join(map(repr, second.tolist()))}@v=0.05,a=0.5")
-    experiment = lc.scenarios.arm_experiment(robot, changes={"sim.duration": 1.0,
+    experiment = lc.experiment.scenarios.arm_experiment(robot, changes={"sim.duration": 1.0,
                                                              "path.shape": text})
     assert experiment.start.q0 is None and experiment.start.guess == placed.start.q0
     run = build_run(experiment, robot=robot)

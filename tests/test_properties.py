@@ -71,7 +71,7 @@ def test_motor_power_balance_on_random_arms(xml, volts):
     plant = lc.ElectricPlant(robot, motors)
     u = np.array(volts[: robot.nv])
     traj = lc.Circle((0.0, 0.0, 0.0), 0.1, 1.0)
-    res = lc.Simulator(plant, OpenLoopVoltage(u), traj).run(0.03, 1e-4, np.zeros(robot.nq),
+    res = lc.Simulator(plant, OpenLoopVoltage(u), traj).simulate(0.03, 1e-4, np.zeros(robot.nq),
                                                       limit_margin=100.0)
     i, qd = res.current, res.q_dot
     supplied = simpson(np.sum(res.voltage * i, axis=1), x=res.t)

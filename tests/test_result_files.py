@@ -16,10 +16,12 @@ import pytest
 from custom_laws import NaNAfter  # tests/custom_laws.py
 
 import lcp_control as lc
-from lcp_control import plotting, result_file, scenarios
-from lcp_control.engine import ClosedLoop, simulate_batch
-from lcp_control.exceptions import OptionalDependencyError, ResultFileError
-from lcp_control.import_paths import source_sha256
+from lcp_control.present import plots as plotting
+from lcp_control.sim import result_file
+from lcp_control.experiment import scenarios
+from lcp_control.sim.engine import ClosedLoop, simulate_batch
+from lcp_control.core.exceptions import OptionalDependencyError, ResultFileError
+from lcp_control.core.imports import source_sha256
 
 SHORT = scenarios.Experiment().replace({"sim.duration": 0.3})
 FRICTION = {"plant.drive.friction.coulomb": 0.46, "plant.drive.friction.static": 0.6,
@@ -109,7 +111,7 @@ def test_a_saved_run_loads_bit_for_bit(case, runs, tmp_path):
     if case in ("sensing", "digital"):
         assert loaded.measured and loaded.t_sample.size
     if case == "drive":
-        assert [n for n, _ in loaded.drive_state_columns][-4:] == list(lc.drive.ENERGY_TERMS)
+        assert [n for n, _ in loaded.drive_state_columns][-4:] == list(lc.model.drive.ENERGY_TERMS)
         assert_identical(run.plant.energy_balance(result), run.plant.energy_balance(loaded))
     if case == "decimated":
         assert loaded.record_every == 7 and len(loaded.t) == 1000 // 7 + 1  # 2 s of 2 ms

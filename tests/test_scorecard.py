@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 
 import lcp_control as lc
-from lcp_control import bench
-from lcp_control.exceptions import ParameterError
-from lcp_control.montecarlo import varied_loop
+from lcp_control.cli import bench
+from lcp_control.core.exceptions import ParameterError
+from lcp_control.study.montecarlo import varied_loop
 from lcp_control.scorecard import (
     Success,
     axis_score,
@@ -23,8 +23,8 @@ from lcp_control.scorecard import (
     read_protocol,
     verdict,
 )
-from lcp_control.scorecard.cli import base_experiment, entries_from
-from lcp_control.stages import build_run, nominal_model
+from lcp_control.cli.score import base_experiment, entries_from
+from lcp_control.experiment.stages import build_run, nominal_model
 
 #: The axes the protocol v1 must have (the factors the scorecard promises).
 V1_AXES = ("model-error", "kinematic", "noise-x", "noise-q", "noise-i", "bandwidth", "rate",

@@ -19,8 +19,9 @@ from custom_laws import OpenLoopVoltage  # tests/custom_laws.py
 from scipy import signal, stats
 
 import lcp_control as lc
-from lcp_control import _engine, scenarios
-from lcp_control.sensing import ESTIMATORS
+from lcp_control import _engine
+from lcp_control.experiment import scenarios
+from lcp_control.sim.sensing import ESTIMATORS
 
 SHORT = {"sim.duration": 1.0, "sim.dt": 5e-4}
 
@@ -50,7 +51,7 @@ def test_exact_sensors_through_the_chains_give_todays_run(scenario):
     assert not sensing.ideal  # a finite range is a chain, so the engine takes the sensing path
     loop = run.loop()
     loop.sensing = sensing
-    [chained] = lc.engine.simulate_batch([loop], SHORT["sim.duration"], SHORT["sim.dt"])
+    [chained] = lc.sim.engine.simulate_batch([loop], SHORT["sim.duration"], SHORT["sim.dt"])
     assert chained.measured is not None
     for name in ("q", "voltage_command", "law_state", "current"):
         np.testing.assert_array_equal(getattr(chained, name), getattr(plain, name))
@@ -186,7 +187,7 @@ def test_sampled_dirty_derivative_in_the_loop():
 
 
 # --- digital control -------------------------------------------------------------------------
-def _inputs(controller: lc.Controller, result: lc.SimulationResult, s: int) -> lc.Inputs:
+def _inputs(controller: lc.Law, result: lc.SimulationResult, s: int) -> lc.Inputs:
     """What the law saw at sample s, from the result's recorded measurements."""
     k = s * _every(result)
     inputs = lc.Inputs(tuple(controller.feedback))
@@ -381,7 +382,7 @@ def test_an_unstable_sensor_filter_or_estimator_stops_its_own_run_and_names_its_
         assert found and found[2] == state, result.diverged
         t_fail, kept = float(found[1]), result.t.size
         assert result.t[-1] < t_fail <= result.t[-1] + dt
-        assert t_fail <= (lc.engine.DIVERGENCE_CHECK_EVERY + 1) * dt  # at the first check
+        assert t_fail <= (lc.sim.engine.DIVERGENCE_CHECK_EVERY + 1) * dt  # at the first check
         assert t_fail < 0.5 * base.sim.duration  # not only when the run ends
         assert np.all(np.isfinite(result.q)) and np.all(np.isfinite(result.voltage_command))
         np.testing.assert_array_equal(result.q, twin.q[:kept])

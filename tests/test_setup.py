@@ -1,6 +1,6 @@
 """An Experiment is checked before anything is built: each bad field is refused by its dotted
 name, when the experiment is made (its own fields), against its robot
-(:func:`~lcp_control.scenarios.check_experiment`) or by its law's factory, before Pinocchio or
+(:func:`~lcp_control.experiment.scenarios.check_experiment`) or by its law's factory, before Pinocchio or
 a controller sees it."""
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 import lcp_control as lc
-from lcp_control import scenarios
-from lcp_control.scenarios import build_run, check_experiment
+from lcp_control.experiment import scenarios
+from lcp_control.experiment.scenarios import build_run, check_experiment
 
 ROBOTS = Path(__file__).parent / "robots"
 
@@ -157,8 +157,8 @@ def test_arm_experiment_names_the_file_the_robot_came_from(tmp_path):
     import shutil
 
     from lcp_control import load_robot
-    from lcp_control.robot import scara_urdf
-    from lcp_control.scenarios import arm_experiment
+    from lcp_control.model.robot import scara_urdf
+    from lcp_control.experiment.scenarios import arm_experiment
 
     path = tmp_path / "my_arm.urdf"
     shutil.copy(scara_urdf(), path)

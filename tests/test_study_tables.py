@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from matplotlib.colors import to_rgba
 
-from lcp_control import report
-from lcp_control.experiment import Experiment
+from lcp_control.study import report
+from lcp_control.experiment.definition import Experiment
 from lcp_control.study import execution, plan_study, run_study
 from lcp_control.study.figures import plot_study
 

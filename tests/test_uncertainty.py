@@ -10,8 +10,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import lcp_control as lc
-from lcp_control import scenarios
-from lcp_control.controllers import Inputs
+from lcp_control.experiment import scenarios
+from lcp_control.control import Inputs
 
 Q = np.array([0.2, 1.1, 0.08])
 
@@ -43,7 +43,7 @@ def test_perturbed_kinematics_jacobian_is_the_derivative_of_its_tip(scara, scara
 def test_conventional_bound_with_other_kinematics_inverts_the_true_jacobian(scara, scara_motors):
     wrong = scara.with_link_errors(0.1)
     nominal = lc.NominalModel(wrong, scara_motors)
-    ctrl = lc.ConventionalRobustController(nominal, scara_motors, 20.0, true_robot=scara,
+    ctrl = lc.ConventionalRobustLaw(nominal, scara_motors, 20.0, true_robot=scara,
                                            disturbance_bound=0.3)
     x = scara.tip_position(Q)
     i, di, x_dot = np.array([0.1, -0.2, 0.05]), np.array([3.0, 1.0, -2.0]), np.array(
@@ -88,14 +88,14 @@ def test_a_true_jacobian_scale_with_a_true_robot_of_other_kinematics_is_refused(
     nominal = lc.NominalModel(scara.with_link_errors(0.1), scara_motors)
     words = r"true_jacobian_scale=0\.8 with true_robot='scara', whose kinematics differ"
     with pytest.raises(lc.ParameterError, match=words):
-        lc.ConventionalRobustController(nominal, scara_motors, true_robot=scara,
+        lc.ConventionalRobustLaw(nominal, scara_motors, true_robot=scara,
                                         true_jacobian_scale=0.8)
-    ctrl = lc.ConventionalRobustController(nominal, scara_motors, true_robot=scara)
+    ctrl = lc.ConventionalRobustLaw(nominal, scara_motors, true_robot=scara)
     ctrl.true_jacobian_scale = 0.8
     with pytest.raises(lc.ParameterError, match=words):
         _bound(ctrl, scara)
     with pytest.raises(lc.ParameterError, match=words):
-        ctrl.law(lc.ElectricPlant(scara, scara_motors))
+        ctrl.compiled(lc.ElectricPlant(scara, scara_motors))
 
 
 def test_jacobian_scales_reach_the_bound_whenever_they_can_apply(scara, scara_motors):
@@ -103,12 +103,12 @@ def test_jacobian_scales_reach_the_bound_whenever_they_can_apply(scara, scara_mo
     true_jacobian_scale applies with the nominal robot's kinematics (J = 0.8 J of the arm)."""
     wrong = scara.with_link_errors(0.1)
     k_r = scara_motors.k_r
-    ctrl = lc.ConventionalRobustController(lc.NominalModel(wrong, scara_motors, jacobian_scale=0.5),
+    ctrl = lc.ConventionalRobustLaw(lc.NominalModel(wrong, scara_motors, jacobian_scale=0.5),
                                            scara_motors, true_robot=scara)
     expected = _hand_bound(k_r, scara.task_jacobian(Q), k_r, 0.5 * wrong.task_jacobian(Q))
     assert _bound(ctrl, scara) == pytest.approx(expected, rel=1e-10)
     for true_robot in (None, scara):  # the nominal kinematics: the true robot changes nothing
-        ctrl = lc.ConventionalRobustController(lc.NominalModel(scara, scara_motors),
+        ctrl = lc.ConventionalRobustLaw(lc.NominalModel(scara, scara_motors),
                                                scara_motors, true_robot=true_robot,
                                                true_jacobian_scale=0.8)
         expected = _hand_bound(k_r, 0.8 * scara.task_jacobian(Q), k_r, scara.task_jacobian(Q))
@@ -122,8 +122,8 @@ def test_grid_builds_each_model_and_law(short_experiment, scenario):
     run = scenarios.build_run(experiment, check_path=False)
     model, law = scenarios.scenario_parts(scenario)
     controller = run.controller
-    kind = {"legendre": lc.LegendreRobustController, "no-robust": lc.TaskSpaceController,
-            "conventional": lc.ConventionalRobustController}[law]
+    kind = {"legendre": lc.LegendreRobustLaw, "no-robust": lc.TaskSpaceLaw,
+            "conventional": lc.ConventionalRobustLaw}[law]
     assert type(controller) is kind
     nominal = controller.nominal
     true_k_r = run.plant.motors.k_r
@@ -132,7 +132,7 @@ def test_grid_builds_each_model_and_law(short_experiment, scenario):
     factors = {"exact": np.ones(3), "uncertain": np.full(3, 0.25), "kinematic": np.ones(3),
                "motor": np.array([0.6, 1.4, 1.0])}[model]
     np.testing.assert_allclose(nominal.k_r, factors * true_k_r, rtol=1e-15)
-    same = lc.model_spec.same_kinematics(nominal.spec, run.plant.spec)
+    same = lc.model.model_spec.same_kinematics(nominal.spec, run.plant.spec)
     assert same == (model != "kinematic")
     if law == "conventional":
         assert (controller._true_body() is not None) == (model == "kinematic")
@@ -164,7 +164,7 @@ def _law_rate(leakage: str, *, gain=0.0, bound=np.inf, offset=None):
     motors = lc.MotorSet.for_robot(scara)
     nominal = lc.NominalModel(scara, motors)
     basis = lc.LegendreBasis(1, (0.0, 10.0))
-    ctrl = lc.LegendreRobustController(nominal, basis, 20.0, gamma=3e4, leakage=leakage,
+    ctrl = lc.LegendreRobustLaw(nominal, basis, 20.0, gamma=3e4, leakage=leakage,
                                        leakage_gain=gain, projection_bound=bound,
                                        initial_coefficients=np.zeros(1))
     x = scara.tip_position(Q)
@@ -226,14 +226,14 @@ def test_leakage_parameters_are_checked():
     nominal = lc.NominalModel(lc.load_robot("scara"), lc.MotorSet.for_robot(lc.load_robot("scara")))
     basis = lc.LegendreBasis(3, (0.0, 1.0))
     with pytest.raises(lc.ParameterError, match="leakage='leaky'"):
-        lc.LegendreRobustController(nominal, basis, leakage="leaky")
+        lc.LegendreRobustLaw(nominal, basis, leakage="leaky")
     with pytest.raises(lc.ParameterError, match="leakage_gain"):
-        lc.LegendreRobustController(nominal, basis, leakage="sigma")
+        lc.LegendreRobustLaw(nominal, basis, leakage="sigma")
     with pytest.raises(lc.ParameterError, match="outside the set"):
-        lc.LegendreRobustController(nominal, basis, leakage="projection", projection_bound=1e-4)
+        lc.LegendreRobustLaw(nominal, basis, leakage="projection", projection_bound=1e-4)
     with pytest.raises(lc.ParameterError, match="projection_bound"):
         scenarios.build_run(lc.Experiment().replace({"law.leakage": "projection"}))
-    assert math.isinf(lc.LegendreRobustController(nominal, basis).projection_bound)
+    assert math.isinf(lc.LegendreRobustLaw(nominal, basis).projection_bound)
 
 
 @pytest.mark.parametrize("rate", [None, 500.0])

@@ -27,10 +27,10 @@ from browser import Browser, require_chromium  # tests/browser.py
 from lxml import etree
 
 from lcp_control import Experiment, load_robot
-from lcp_control.exceptions import ParameterError, RobotDescriptionError
-from lcp_control.robot import Robot
-from lcp_control.scenarios import build_run
-from lcp_control.viewer import (
+from lcp_control.core.exceptions import ParameterError, RobotDescriptionError
+from lcp_control.model.robot import Robot
+from lcp_control.experiment.scenarios import build_run
+from lcp_control.present.viewer import (
     _Scene,
     check_assets,
     frame_indices,
