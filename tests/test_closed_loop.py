@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from custom_laws import OpenLoopVoltage  # tests/custom_laws.py
 from feedback_probe import Reading  # tests/feedback_probe.py
 
 import lcp_control as lc
-from lcp_control import study
 from lcp_control.experiment import scenarios
 
 SHORT = lc.Experiment().replace({"sim.duration": 2.0})
@@ -15,7 +15,8 @@ SHORT = lc.Experiment().replace({"sim.duration": 2.0})
 
 @pytest.fixture(scope="module")
 def recorded_runs():
-    """Each scenario's 2 s run, and the feedback signals its law read while running."""
+    """Each scenario's 2 s run, and the feedback signals its law read while running (a law
+    in Python at every stage: several seconds, so its users are marked slow)."""
     out = {}
     for scenario in scenarios.SCENARIOS:
         run = scenarios.build_run(SHORT.with_scenario(scenario))
@@ -31,6 +32,7 @@ def short_runs(recorded_runs):
     return {scenario: result for scenario, (result, _) in recorded_runs.items()}
 
 
+@pytest.mark.slow
 def test_nominal_law_tracks_the_circle(short_runs):
     res = short_runs["nominal"]
     assert res.metrics()["final_error_mm"] < 1.0
@@ -50,6 +52,7 @@ PAPER_FEEDBACK = {
 
 
 @pytest.mark.parametrize("scenario", sorted(PAPER_FEEDBACK))
+@pytest.mark.slow
 def test_each_law_reads_the_feedback_the_paper_gives_it(recorded_runs, scenario):
     """What the law read in closed loop (run through the Python adapter) is the paper's set; and
     what the compiled engine handed the compiled law in closed loop, as recorded at every
@@ -65,16 +68,19 @@ def test_each_law_reads_the_feedback_the_paper_gives_it(recorded_runs, scenario)
     assert all(np.all(np.isfinite(values)) for values in seen.values())
 
 
+@pytest.mark.slow
 def test_uncertainty_raises_cost_but_stays_bounded(short_runs):
     nominal, uncertain = short_runs["nominal"].metrics(), short_runs["uncertain"].metrics()
     assert uncertain["C_f_mm"] > nominal["C_f_mm"]
     assert uncertain["final_error_mm"] < 5.0
 
 
+@pytest.mark.slow
 def test_robust_term_lowers_cost(short_runs):
     assert short_runs["no-robust"].metrics()["C_f_mm"] > short_runs["nominal"].metrics()["C_f_mm"]
 
 
+@pytest.mark.slow
 def test_conventional_bound_is_recorded_at_every_sample(short_runs):
     """η of eq. (8) is 0 at rest (I_a = İ_a = Ẋ = 0, φ̄ = 0) and positive once the arm moves."""
     bound = short_runs["conventional"].bound
@@ -93,15 +99,10 @@ def test_rk4_is_fourth_order_on_the_plant():
     robot = lc.load_robot("scara")
     plant = lc.ElectricPlant(robot, lc.MotorSet.for_robot(robot))
 
-    class Constant(lc.OneRunLaw):
-        feedback = ()
-
-        def voltage(self, inputs, state):
-            return np.array([5.0, -3.0, 1.0])
-
     traj = lc.Circle((0.45, 0.15, 0.37), 0.1, 5.0)
     q0 = np.array([0.1, 1.0, 0.1])
-    finals = [lc.Simulator(plant, Constant(), traj).simulate(0.2, dt, q0).q[-1]
+    volts = [5.0, -3.0, 1.0]
+    finals = [lc.Simulator(plant, OpenLoopVoltage(volts), traj).simulate(0.2, dt, q0).q[-1]
               for dt in (1e-3, 5e-4, 2.5e-4)]
     ratio = np.linalg.norm(finals[0] - finals[1]) / np.linalg.norm(finals[1] - finals[2])
     assert 12.0 < ratio < 20.0
@@ -168,13 +169,12 @@ def test_unknown_scenario_lists_names():
         scenarios.build_run(SHORT.with_scenario("robust"))
 
 
-def test_paper_relations_on_the_full_study(tmp_path):
+@pytest.mark.slow
+def test_paper_relations_on_the_full_study(paper_study_rows):
     """The relations the paper reports, on the default 10 s study, for every member of each
     cell's start-perturbation ensemble (lcp_control.study.ensemble): a relation must not hang
     on the digits of one chaotic run (≈ 15 s of CPU)."""
-    plan = study.plan_runs(lc.Experiment(), scenarios.paper_study())
-    result = study.run_study(plan, tmp_path, ensemble=True)
-    rows = {row["name"]: row for row in result.rows}
+    rows = paper_study_rows
 
     def low(name, key="C_f_mm"):
         return rows[name]["ensemble"][key]["min"]
@@ -216,6 +216,7 @@ def test_initial_configuration_outside_limits_is_refused(scara_plant):
         lc.Simulator(scara_plant, ctrl, traj).simulate(1.0, 1e-3, np.array([0.1, 1.0, 0.3]))
 
 
+@pytest.mark.slow
 def test_path_leaving_the_workspace_is_reported_before_simulating():
     # starts 0.67 m from the axis (reachable), swings out to 0.78 m > 0.7 m reach
     bad = lc.Experiment().replace({"path.center": (0.2, 0.45, 0.37), "path.radius": 0.3,

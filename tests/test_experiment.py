@@ -179,11 +179,11 @@ def test_a_hold_start_begins_from_the_settled_state(scara):
     assert settled["error_m"] < 1e-3 and settled["speed_m_per_s"] < 1e-2
 
 
-def test_the_holding_current_balances_gravity_in_closed_form():
+def test_the_holding_current_balances_gravity_in_closed_form(ur5):
     from lcp_control.experiment.run import holding_current
     from lcp_control.experiment.stages import build_plant, setup_robot
 
-    robot = lc.load_robot("ur5")
+    robot = ur5
     experiment = lc.experiment.arms.arm_experiment(robot)
     plant = build_plant(experiment, setup_robot(experiment, robot))
     q = np.asarray(experiment.start.q0)
@@ -210,6 +210,7 @@ def _rows(folder):
     return [{k: v for k, v in row.items() if k not in TIMING_KEYS} for row in rows]
 
 
+@pytest.mark.slow
 def test_lcp_bench_runs_a_file_and_a_study_again_from_its_folder(tmp_path):
     path = tmp_path / "experiment.toml"
     experiment = lc.Experiment().replace({"sim.duration": 0.4, "law.gamma": 1e4})
@@ -250,6 +251,7 @@ def test_lcp_bench_names_a_mistyped_field_in_one_line(tmp_path):
     assert "did you mean 'coulomb'" in done.stderr
 
 
+@pytest.mark.slow
 def test_lcp_bench_prints_the_schema_and_the_keys(tmp_path):
     schema = _bench("schema", cwd=tmp_path)
     assert json.loads(schema.stdout)["properties"]["plant"]["additionalProperties"] is False
@@ -290,10 +292,10 @@ def test_a_spread_of_a_field_that_is_no_number_is_refused():
         VariationSpec.parse(["sim.dt=100%"])
 
 
-def test_a_hold_start_cuts_the_ur5s_early_sag_at_least_fivefold():
+def test_a_hold_start_cuts_the_ur5s_early_sag_at_least_fivefold(ur5):
     """The goal of the settled start: the UR5's peak task error over the first 0.1 s falls at
     least 5× (zero current: the arm sags under gravity until the law catches it)."""
-    robot = lc.load_robot("ur5")
+    robot = ur5
     # the arm table's 10 s run, cut to its first 0.5 s: the basis keeps its 10 s window
     zero = lc.experiment.arms.arm_experiment(robot, changes={"sim.duration": 0.5,
                                                   "law.basis_horizon": 10.0})
@@ -341,6 +343,7 @@ def test_a_saved_result_carries_its_experiment(tmp_path):
     assert lc.Experiment.from_toml(loaded.provenance["experiment"]) == experiment
 
 
+@pytest.mark.slow
 def test_a_kept_study_redraws_its_figures_without_simulating(tmp_path):
     done = _bench("--sizes", "11", "--scenarios", "nominal", "uncertain-conventional",
                   "--duration", "0.3", "--keep-series", "--out", "kept", cwd=tmp_path)

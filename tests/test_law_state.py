@@ -1,4 +1,4 @@
-"""A law's state has a name and a unit (:class:`lcp_control.control.law_state.LawState`): its result
+"""A law's state has a name and a unit (:class:`lcp_control.sim.result.LawState`): its result
 records the state under that name and reports its largest magnitude with that unit; the
 Legendre law keeps ``coefficients`` and ``max_abs_coefficient_V``."""
 
@@ -37,8 +37,8 @@ class Unnamed(SlidingIntegral):
 
 
 @pytest.fixture(scope="module")
-def run():
-    return scenarios.build_run(scenarios.Experiment().replace({"sim.duration": 0.2}))
+def run(short_experiment):
+    return scenarios.build_run(short_experiment)
 
 
 def _simulate(run, law):
@@ -97,12 +97,12 @@ def test_a_law_that_is_not_a_law_state_is_refused():
                 return np.zeros(3)
 
 
-def test_a_study_row_names_the_state_with_its_unit(tmp_path):
+def test_a_study_row_names_the_state_with_its_unit(short_experiment, tmp_path):
     """The computed-torque baseline's ζ [A·s] and the Legendre law's P̂ [V] in results.json,
     every key with its unit."""
     import json
 
-    plan = plan_study(scenarios.Experiment().replace({"sim.duration": 0.2}), [11],
+    plan = plan_study(short_experiment, [11],
                       ["nominal", "computed-torque"])
     run_study(plan, tmp_path)
     document = json.loads((tmp_path / "results.json").read_text())

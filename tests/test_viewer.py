@@ -349,6 +349,9 @@ def test_robot_without_description_is_refused(tmp_path: Path, scara_run) -> None
 
 
 # --- in the browser --------------------------------------------------------------------------
+@pytest.mark.browser
+@pytest.mark.slow
+@pytest.mark.lowest_versions
 def test_scara_page_draws_and_animates(tmp_path: Path, scara_run, browser: Browser) -> None:
     robot, result = scara_run
     page = write_html(robot, result, tmp_path / "scara.html", fps=30)
@@ -358,12 +361,11 @@ def test_scara_page_draws_and_animates(tmp_path: Path, scara_run, browser: Brows
     report = browser.evaluate(INSPECT)
     assert len(report) == 4 and all(not r["problems"] for r in report), report
 
-    # The page starts playing the whole run; then, paused at two times, the arm is drawn in
-    # two places (seeking, not waiting: nothing here depends on how fast the page runs).
-    # play() starts the animation clock; the 2 s run may already have played through on a
-    # slow machine (then the animator has paused itself), so ask whether it started, not
-    # whether it is still playing.
-    assert browser.evaluate("viewer.animator.playing || viewer.animator.clock.startTime > 0")
+    # The page starts playing the whole run (once it has played its 2 s it pauses at the end,
+    # showing the time it reached: a loaded machine may get there before this line); then,
+    # paused at two times, the arm is drawn in two places (seeking, not waiting: nothing here
+    # depends on how fast the page runs).
+    assert browser.evaluate("viewer.animator.playing || viewer.animator.time > 0")
     assert browser.evaluate("viewer.animator.duration") == pytest.approx(2.0, abs=1 / 30)
     shots = []
     for time in (0.0, 1.0):
@@ -405,6 +407,9 @@ def _collada_triangles(path: Path) -> int:
                for i in scene.iterfind(".//c:instance_geometry", ns))
 
 
+@pytest.mark.browser
+@pytest.mark.slow
+@pytest.mark.lowest_versions
 def test_ur5_meshes_are_all_drawn(tmp_path: Path, ur5: Robot, browser: Browser) -> None:
     """Every triangle of UR5's Collada files reaches three.js, and three.js draws it."""
     q = np.array([0.0, -1.2, 1.6, -1.0, -1.57, 0.0])
@@ -449,6 +454,8 @@ BREAK = r"""
 """
 
 
+@pytest.mark.browser
+@pytest.mark.slow
 def test_inspection_reports_meshes_three_js_skips(tmp_path: Path, ur5: Robot,
                                                   browser: Browser) -> None:
     """The page inspection above is itself a test: it must flag each kind of broken mesh."""

@@ -38,7 +38,7 @@ class LegendreRobustLaw(TaskSpaceLaw):
     Args:
         nominal: The controller's model (K̂_b r̂⁻¹, Ĵ).
         basis: ξ(t), e.g. ``LegendreBasis(11, (0, T))``; any
-        :class:`~lcp_control.control.bases.Basis`.
+            :class:`~lcp_control.control.bases.Basis`.
         kp: K_p [1/s].
         gamma: Adaptation gain γ > 0 [V²/m²]: the study's default (the paper's 1000 is in its
             own units; docs/model/choices.md).
