@@ -173,7 +173,8 @@ def test_a_module_outside_the_folders_is_refused():
 
 
 def test_the_folders_are_the_package():
-    """Every folder of lcp_control/ with Python in it is a layer (or the C++ sources)."""
+    """Every folder of lcp_control/ with Python in it is a layer, or the shipped arms
+    (``robots/``, which the installed package holds as ``lcp_control.robots``)."""
     folders = {p.name for p in PACKAGE.iterdir() if p.is_dir() and any(p.rglob("*.py"))}
-    assert folders <= set(ORDER), folders - set(ORDER)
+    assert folders <= set(ORDER) | {"robots"}, folders - set(ORDER) - {"robots"}
     assert set(ORDER) <= folders
