@@ -141,28 +141,3 @@ sphinx_gallery_conf = {
 
 # --- the command line reference (sphinx-argparse) --------------------------------------------
 # nothing to configure: docs/cli.md names the parsers
-
-
-# --- pages of the top toctree that a checkout may not hold yet --------------------------------
-#: The pages index.md lists that are written apart from the site's machinery. One that is
-#: absent is left out of the navigation (and said so in the build log) instead of failing the
-#: build; every other toctree entry must exist.
-OPTIONAL_PAGES = ("getting-started", "tutorials/index", "model/index", "reproduction/index",
-                  "performance", "developing")
-
-
-def _leave_out_absent_pages(app, docname: str, source: list[str]) -> None:
-    if docname != "index":
-        return
-    from sphinx.util import logging
-
-    lines = source[0].splitlines(keepends=True)
-    absent = [page for page in OPTIONAL_PAGES if not (DOCS / f"{page}.md").is_file()]
-    for page in absent:
-        logging.getLogger(__name__).info("index.md: page %s.md is not in docs/; left out of "
-                                         "the navigation", page)
-    source[0] = "".join(line for line in lines if line.strip() not in absent)
-
-
-def setup(app) -> None:
-    app.connect("source-read", _leave_out_absent_pages)
