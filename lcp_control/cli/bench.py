@@ -66,7 +66,7 @@ from typing import Any, TextIO
 from tqdm import tqdm
 
 from lcp_control.core import typed
-from lcp_control.core.changes_text import parse_changes, parse_value  # noqa: F401  (bench.parse_value)
+from lcp_control.core.changes_text import parse_changes, parse_value  # noqa: F401 (re-exported)
 from lcp_control.core.exceptions import LcpError, ParameterError
 from lcp_control.core.files import json_text
 from lcp_control.experiment.definition import Experiment, field_unit

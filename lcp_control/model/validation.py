@@ -19,7 +19,7 @@ import numpy as np
 import pinocchio as pin
 
 from lcp_control.core.exceptions import ParameterError
-from lcp_control.core.numbers import parse_number  # noqa: F401  (re-exported: its callers read it here)
+from lcp_control.core.numbers import parse_number  # noqa: F401 (re-exported)
 from lcp_control.model.robot import AXES, PLANES, Robot, parse_axes
 
 

@@ -14,7 +14,7 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 from lcp_control.control.registry import parameters_text
-from lcp_control.core.files import write_figure, write_json  # noqa: F401  (write_json is re-exported for scripts)
+from lcp_control.core.files import write_figure, write_json  # noqa: F401 (re-exported)
 from lcp_control.experiment.definition import Experiment, result_units
 from lcp_control.present import plots as plotting
 from lcp_control.sim.metrics import COST_DEFINITION
