@@ -24,7 +24,7 @@ from step_cost import compiled_floor, floor_module
 from lcp_control import Experiment, load_robot
 from lcp_control.experiment.arms import arm_experiment
 from lcp_control.experiment.scenarios import build_run
-from lcp_control.sim.engine import ClosedLoop, simulate_batch
+from lcp_control.sim.engine import ClosedLoop, simulate_loops
 
 
 def main() -> None:
@@ -44,7 +44,7 @@ def main() -> None:
         plant = run.plant
         loops.append(ClosedLoop(run.plant, run.controller, run.trajectory, run.q0))
     sim = experiment.sim
-    results = simulate_batch(loops, sim.duration, sim.dt, threads=1)
+    results = simulate_loops(loops, sim.duration, sim.dt, threads=1)
     steps = int(round(sim.duration / sim.dt))
     q = np.concatenate([result.q[:-1] for result in results])  # one row per run-step
     compiled_floor(floor, plant, q, 1)

@@ -29,7 +29,7 @@ import numpy as np
 
 import lcp_control as lc
 from lcp_control.experiment.scenarios import build_run
-from lcp_control.sim.engine import ClosedLoop, simulate_batch
+from lcp_control.sim.engine import ClosedLoop, simulate_loops
 
 
 class NumpyNoRobust(lc.PythonLaw):
@@ -73,7 +73,7 @@ def per_run_step(loops: list[ClosedLoop], experiment: lc.Experiment, threads: in
     times, results = [], None
     for _ in range(repeat):
         start = time.perf_counter()
-        results = simulate_batch(loops, sim.duration, sim.dt, threads=threads)
+        results = simulate_loops(loops, sim.duration, sim.dt, threads=threads)
         times.append((time.perf_counter() - start) / (len(loops) * steps))
     return statistics.median(times), results
 

@@ -52,7 +52,7 @@ import pinocchio as pin
 from lcp_control import Experiment, load_robot
 from lcp_control.experiment.scenarios import arm_experiment, build_run
 from lcp_control.model.robot import Robot
-from lcp_control.sim.engine import ClosedLoop, simulate_batch
+from lcp_control.sim.engine import ClosedLoop, simulate_loops
 
 ROOT = Path(__file__).resolve().parent.parent
 #: The floor module's own unit and the engine units it calls (Pinocchio's, and model reading).
@@ -101,7 +101,7 @@ def per_run_step(experiment: Experiment, robot: Robot, batch: int, threads: int,
     times, result = [], None
     for _ in range(repeat):
         start = time.perf_counter()
-        results = simulate_batch(runs, sim.duration, sim.dt, threads=threads)
+        results = simulate_loops(runs, sim.duration, sim.dt, threads=threads)
         times.append((time.perf_counter() - start) / (batch * steps))
         result = results[0]
     return statistics.median(times), result

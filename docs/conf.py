@@ -60,6 +60,7 @@ extensions = [
     "local_mathjax",
     "api_coverage",
     "docstring_text",
+    "source_backlinks",
 ]
 if os.environ.get("LCP_DOCS_INTERSPHINX") == "1":
     extensions.append("sphinx.ext.intersphinx")
@@ -106,7 +107,9 @@ nb_merge_streams = True
 # --- API reference ---------------------------------------------------------------------------
 autosummary_generate = True
 autosummary_imported_members = True
-autodoc_default_options = {"members": True, "show-inheritance": True}
+# a module page documents what the module defines (a re-export is documented where it is
+# defined, so no object has two pages)
+autodoc_default_options = {"members": True, "show-inheritance": True, "ignore-module-all": True}
 autodoc_member_order = "bysource"
 autodoc_typehints = "description"
 napoleon_numpy_docstring = True

@@ -49,8 +49,7 @@ from pathlib import Path
 import numpy as np
 
 import lcp_control as lc
-from lcp_control import LcpError
-from lcp_control.control.registry import resolve_law
+from lcp_control import LcpError, resolve_law
 from lcp_control.control.scenario import GRID
 from lcp_control.core.files import write_json
 from lcp_control.experiment import scenarios

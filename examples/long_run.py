@@ -34,12 +34,11 @@ from pathlib import Path
 import numpy as np
 
 import lcp_control as lc
-from lcp_control import load_robot
+from lcp_control import SimulationResult, load_robot
 from lcp_control.core.files import write_figure, write_json
 from lcp_control.experiment import scenarios
 from lcp_control.present import plots as plotting
-from lcp_control.sim.engine import simulate_batch
-from lcp_control.sim.result import SimulationResult
+from lcp_control.sim.engine import simulate_loops
 from lcp_control.study import report
 from lcp_control.study.ensemble import START_OFFSETS_M, summarise
 
@@ -88,12 +87,12 @@ def main() -> None:
     built = runs(duration)
     dt = built[0][2].experiment.sim.dt
     law = built[0][2].controller  # the paper's Legendre law: its γ [V²/m²] and λ [m²/s]
-    results = simulate_batch([run.loop() for _, _, run in built], duration, dt, threads=2)
+    results = simulate_loops([run.loop() for _, _, run in built], duration, dt, threads=2)
     # every run again from its start moved by 1e-15 … 1e-12 m (lcp_control.study.ensemble)
     perturbed = [(k, scenarios.build_run(run.experiment.replace({"start.offset": offset}),
                                          robot=run.robot))
                  for k, (_, model, run) in enumerate(built) for offset in START_OFFSETS_M[1:]]
-    members = simulate_batch([run.loop() for _, run in perturbed], duration, dt, threads=2)
+    members = simulate_loops([run.loop() for _, run in perturbed], duration, dt, threads=2)
     ensembles: dict[int, list[dict]] = {}
     for (k, run), result in zip(perturbed, members, strict=True):
         ensembles.setdefault(k, []).append(record(run, result))

@@ -27,10 +27,8 @@ import math
 import sys
 from pathlib import Path
 
-from lcp_control import Experiment, LcpError, study
+from lcp_control import Experiment, LcpError, Waypoints, format_path, study
 from lcp_control.experiment import scenarios
-from lcp_control.paths import format_path
-from lcp_control.paths.curves import Waypoints
 from lcp_control.study import report
 from lcp_control.study.plan import DEFAULT_TERMS
 

@@ -46,9 +46,9 @@ from pathlib import Path
 
 import numpy as np
 
-from lcp_control import LcpError, load_robot, study
+from lcp_control import Experiment, LcpError, load_robot, study
 from lcp_control.core.files import write_json
-from lcp_control.experiment.definition import Experiment, result_units
+from lcp_control.experiment.definition import result_units
 from lcp_control.experiment.scenarios import ALL_SCENARIOS, SCENARIOS, Run, build_run, paper_study
 from lcp_control.study import report
 from lcp_control.study.plan import run_experiment

@@ -23,7 +23,7 @@ from docs_text import page, printed, text
 from lcp_control import load_robot, study
 from lcp_control.experiment.definition import Experiment
 from lcp_control.experiment.scenarios import build_run, record
-from lcp_control.sim.engine import simulate_batch
+from lcp_control.sim.engine import simulate_loops
 from lcp_control.study.ensemble import START_OFFSETS_M, summarise
 
 #: The cells the claims come from: name → (dotted changes of the experiment, scenario, basis
@@ -123,7 +123,7 @@ def ensembles(tmp_path_factory) -> dict[str, dict]:
         runs = [build_run(experiment.replace({"start.offset": offset}), robot=robot)
                 for offset in START_OFFSETS_M]
         members = []
-        for run, result in zip(runs, simulate_batch([run.loop() for run in runs], duration,
+        for run, result in zip(runs, simulate_loops([run.loop() for run in runs], duration,
                                                     experiment.sim.dt), strict=True):
             row = record(run, result)
             members.append({**row, "max_saturation_fraction": max(row["saturation_fraction"])})

@@ -55,6 +55,8 @@ def test_an_old_name_warns_and_is_the_new_object(old, target):
     ("lcp_control.law_registry", "Law", "RegisteredLaw"),
     ("lcp_control.trajectories", "Trajectory", "TaskPath"),
     ("lcp_control.study", "RunSpec", "PlannedRun"),
+    ("lcp_control.sim.engine", "simulate_batch", "simulate_loops"),
+    ("lcp_control.engine", "simulate_batch", "simulate_loops"),
 ])
 def test_an_old_name_in_an_old_module_still_imports(where, old, new):
     with warnings.catch_warnings():

@@ -1,5 +1,5 @@
 """Every way into the engine refuses a drive RK4 cannot integrate at dt, naming the field and
-the dt that would do: :class:`~lcp_control.sim.simulator.Simulator`, ``simulate_batch``, a study
+the dt that would do: :class:`~lcp_control.sim.simulator.Simulator`, ``simulate_loops``, a study
 (``lcp-bench``, and a Monte-Carlo draw alone); and a backlash wider than a tenth of a joint's
 travel is refused when the plant is built.
 
@@ -25,7 +25,7 @@ from lcp_control.model.drive import (
     Friction,
 )
 from lcp_control.model.variations import VariationSpec
-from lcp_control.sim.engine import ClosedLoop, simulate_batch
+from lcp_control.sim.engine import ClosedLoop, simulate_loops
 from lcp_control.study import RunFailure, plan_monte_carlo, simulate_specs
 
 
@@ -90,7 +90,7 @@ def test_simulate_batch_refuses_the_batch_naming_the_run(scara, nominal):
     with pytest.raises(lc.ParameterError, match=r"^run 1 \('stiff'\): the gear stiffness "
                                                 r"plant.drive.flexibility.stiffness=4300.0 is "
                                                 r"unstable"):
-        simulate_batch(loops, 0.2, 2e-3)
+        simulate_loops(loops, 0.2, 2e-3)
 
 
 def test_lcp_bench_refuses_an_unstable_drive_with_one_line(tmp_path, capsys):

@@ -12,7 +12,7 @@ import lcp_control as lc
 from lcp_control.core.linalg import damped_solve
 from lcp_control.experiment import scenarios
 from lcp_control.model.variations import VariationSpec, perturbed_motors, perturbed_robot
-from lcp_control.sim.engine import ClosedLoop, simulate_batch
+from lcp_control.sim.engine import ClosedLoop, simulate_loops
 
 ARRAYS = ("q", "q_dot", "current", "voltage_command", "law_state", "x", "bound",
           "robust_voltage", "near_singular")
@@ -53,7 +53,7 @@ def _recorded_tip(plant, q):
     """X the compiled loop records at t = 0 for a run started at q (one step of u_r = 0)."""
     controller = lc.TaskSpaceLaw(lc.NominalModel(plant.robot, plant.motors))
     path = lc.Circle(plant.robot.tip_position(q), 0.01, 1.0)
-    [result] = simulate_batch([ClosedLoop(plant, controller, path, q)], 1e-4, 1e-4)
+    [result] = simulate_loops([ClosedLoop(plant, controller, path, q)], 1e-4, 1e-4)
     return result.x[0]
 
 
@@ -80,9 +80,9 @@ def test_each_run_of_a_batch_equals_the_same_run_alone(scara):
     two threads) without touching each other's state."""
     experiment = lc.Experiment().replace({"sim.duration": 0.4})
     dt = experiment.sim.dt
-    batch = simulate_batch(_loops(experiment, scara, CASES), 0.4, dt, threads=2)
+    batch = simulate_loops(_loops(experiment, scara, CASES), 0.4, dt, threads=2)
     for loop, together in zip(_loops(experiment, scara, CASES), batch, strict=True):
-        [alone] = simulate_batch([loop], 0.4, dt)
+        [alone] = simulate_loops([loop], 0.4, dt)
         for name in ARRAYS:
             np.testing.assert_allclose(getattr(together, name), getattr(alone, name),
                                        rtol=1e-12, atol=0, err_msg=name)
@@ -103,7 +103,7 @@ def test_a_diverged_run_keeps_its_samples_and_the_batch_goes_on(scara):
     dt = experiment.sim.dt
     good = _loops(experiment, scara, [("nominal", {})])[0]
     bad = ClosedLoop(good.plant, NaNAfter(0.1005), good.trajectory, good.q0)
-    [r_good, r_bad] = simulate_batch([good, bad], 0.5, dt)
+    [r_good, r_bad] = simulate_loops([good, bad], 0.5, dt)
     assert r_good.diverged is None and len(r_good.t) == 251
     # the first NaN voltage is returned at the stage t = 0.101 s of the step from 0.100 s: the
     # run stops there, at once, naming the law; its samples up to 0.100 s are kept, all finite
@@ -111,7 +111,7 @@ def test_a_diverged_run_keeps_its_samples_and_the_batch_goes_on(scara):
                               "law 'NaN after t_bad'")
     np.testing.assert_allclose(r_bad.t, np.arange(51) * dt, rtol=0, atol=1e-15)
     assert np.all(np.isfinite(r_bad.q)) and np.all(np.isfinite(r_bad.current))
-    [alone] = simulate_batch([good], 0.5, dt)
+    [alone] = simulate_loops([good], 0.5, dt)
     np.testing.assert_array_equal(r_good.q, alone.q)
     match = "t = 0.101 s: non-finite voltage of the law 'NaN after t_bad'"
     with pytest.raises(lc.SimulationDivergedError, match=match) as info:

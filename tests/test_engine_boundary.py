@@ -10,7 +10,7 @@ import pytest
 import lcp_control as lc
 from lcp_control import _engine
 from lcp_control.experiment import scenarios
-from lcp_control.sim.engine import ClosedLoop, simulate_batch, simulate_one
+from lcp_control.sim.engine import ClosedLoop, simulate_loops, simulate_one
 
 
 @pytest.fixture(scope="module")
@@ -107,7 +107,7 @@ def test_every_failing_run_of_a_batch_is_named_and_the_others_finish(runs):
              ClosedLoop(run.plant, run.controller, run.trajectory, run.q0, name="fine"),
              ClosedLoop(run.plant, Breaks(0.1), run.trajectory, run.q0, name="second")]
     with pytest.raises(lc.RunsFailedError) as info:
-        simulate_batch(loops, 0.2, 1e-3, threads=2, chunk_steps=64)
+        simulate_loops(loops, 0.2, 1e-3, threads=2, chunk_steps=64)
     error = info.value
     assert str(error) == ("2 of 3 runs failed (every other run finished): run 0 ('first'): "
                           "FeedbackError: broken at 0.05; run 2 ('second'): FeedbackError: "
@@ -115,13 +115,13 @@ def test_every_failing_run_of_a_batch_is_named_and_the_others_finish(runs):
     assert isinstance(error.__cause__, lc.FeedbackError)
     assert error.__cause__.__notes__ == ["in run 0 ('first') of a batch of 3"]
     assert sorted(error.errors) == [0, 2] and error.results[0] is error.results[2] is None
-    [alone] = simulate_batch([loops[1]], 0.2, 1e-3)
+    [alone] = simulate_loops([loops[1]], 0.2, 1e-3)
     assert error.results[1].t[-1] == pytest.approx(0.2)
     np.testing.assert_array_equal(error.results[1].q, alone.q)
 
 
 def test_a_single_failing_run_raises_its_law_s_own_exception(runs):
-    """simulate_one (the Simulator's way in) raises the law's own exception; simulate_batch
+    """simulate_one (the Simulator's way in) raises the law's own exception; simulate_loops
     of one run the RunsFailedError that carries it."""
 
     class Breaks(lc.OneRunLaw):
@@ -135,7 +135,7 @@ def test_a_single_failing_run_raises_its_law_s_own_exception(runs):
     assert info.value.__notes__ == ["in run 0 ('one') of a batch of 1"]
     with pytest.raises(lc.RunsFailedError, match=r"^1 of 1 runs failed .*: run 0 \('one'\): "
                                                  r"FeedbackError: broken$") as info:
-        simulate_batch([loop], 0.2, 1e-3)
+        simulate_loops([loop], 0.2, 1e-3)
     assert info.value.results == [None]
 
 
@@ -153,9 +153,9 @@ def test_python_laws_and_a_shared_plant_on_two_threads_change_no_number(runs):
     loops = [ClosedLoop(shared, Proportional(), runs["nominal"].trajectory, runs["nominal"].q0)]
     loops += [ClosedLoop(shared, runs[name].controller, runs[name].trajectory, runs[name].q0)
               for name in ("nominal", "conventional", "no-robust", "uncertain")]
-    together = simulate_batch(loops, 0.2, 1e-3, threads=2)
+    together = simulate_loops(loops, 0.2, 1e-3, threads=2)
     for loop, result in zip(loops, together, strict=True):
-        [alone] = simulate_batch([loop], 0.2, 1e-3)
+        [alone] = simulate_loops([loop], 0.2, 1e-3)
         np.testing.assert_array_equal(result.q, alone.q)
         np.testing.assert_array_equal(result.voltage_command, alone.voltage_command)
 

@@ -20,7 +20,7 @@ import lcp_control as lc
 from lcp_control.cli import bench
 from lcp_control.control import registry as law_registry
 from lcp_control.experiment.scenarios import build_run
-from lcp_control.sim.engine import ClosedLoop, simulate_batch
+from lcp_control.sim.engine import ClosedLoop, simulate_loops
 from lcp_control.study import RunFailure, plan_study, run_study, simulate_specs
 
 RAISES = "custom_laws:RaisesInStep"
@@ -82,9 +82,9 @@ def test_a_law_failing_in_a_chunk_after_the_first_keeps_what_the_other_runs_did(
              run.loop()]
     with pytest.raises(lc.RunsFailedError, match=r"run 0 \('broken'\): RuntimeError: the law "
                                                  r"broke at t = 0.15 s") as info:
-        simulate_batch(loops, 0.2, 1e-3, chunk_steps=64)
+        simulate_loops(loops, 0.2, 1e-3, chunk_steps=64)
     kept = info.value.results[1]
-    [alone] = simulate_batch([run.loop()], 0.2, 1e-3)
+    [alone] = simulate_loops([run.loop()], 0.2, 1e-3)
     np.testing.assert_array_equal(kept.q, alone.q)
     assert kept.t.size == 201
 

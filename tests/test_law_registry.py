@@ -223,7 +223,10 @@ def test_a_parameter_the_law_cannot_use_is_one_line_naming_the_law_and_the_value
     ("scenario", "parameters", "message"),
     [
         (LAW, {"gian": 2.0}, r"law\.parameters: no law of the study accepts \['gian'\] "
-                             r"\('custom_laws:scaled_gain' accepts \['gain'\]\)"),
+                             r"\('custom_laws:scaled_gain' accepts \['gain'\]\); "
+                             r"did you mean 'gain' for 'gian'\?$"),
+        ("nominal", {"gama": 2.0}, r"no law of the study accepts \['gama'\] .*; "
+                                   r"did you mean 'gamma' for 'gama'\?$"),
         ("nominal", {"gain": 2.0}, r"no law of the study accepts \['gain'\] \('legendre' "
                                    r"accepts \['gamma', 'lam', 'beta', 'terms', 'basis', "),
         ("custom_laws:posture", {}, r"law 'custom_laws:posture' \(import path\) needs the "

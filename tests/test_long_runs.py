@@ -8,7 +8,7 @@ import pytest
 
 import lcp_control as lc
 from lcp_control.experiment import scenarios
-from lcp_control.sim.engine import CHUNK_STEPS, ClosedLoop, memory_estimate, simulate_batch
+from lcp_control.sim.engine import CHUNK_STEPS, ClosedLoop, memory_estimate, simulate_loops
 
 ARRAYS = ("t", "q", "q_dot", "current", "voltage_command", "law_state", "bound",
           "robust_voltage", "near_singular", "x", "xd", "xd_dot")
@@ -19,9 +19,9 @@ def _both(experiment, scenario, **options):
     """The run in one piece, and the same run with ``options`` (chunks, decimation)."""
     sim = experiment.sim
     whole = scenarios.build_run(experiment.with_scenario(scenario)).loop()
-    [a] = simulate_batch([whole], sim.duration, sim.dt)
+    [a] = simulate_loops([whole], sim.duration, sim.dt)
     cut = scenarios.build_run(experiment.with_scenario(scenario)).loop()
-    [b] = simulate_batch([cut], sim.duration, sim.dt, **options)
+    [b] = simulate_loops([cut], sim.duration, sim.dt, **options)
     return a, b
 
 
@@ -94,7 +94,7 @@ def test_a_run_that_diverges_in_a_later_chunk_keeps_its_samples_before():
             return np.array([1e9, 0.0, np.nan]) if inputs.t > 0.25 else np.zeros(3)
 
     run = scenarios.build_run(SHORT)
-    results = [simulate_batch([ClosedLoop(run.plant, Runaway(), run.trajectory, run.q0)], 0.6,
+    results = [simulate_loops([ClosedLoop(run.plant, Runaway(), run.trajectory, run.q0)], 0.6,
                               SHORT.sim.dt, **options)[0]
                for options in ({}, {"chunk_steps": 32, "record_every": 3})]
     whole, cut = results
@@ -133,10 +133,10 @@ def test_chunk_and_record_options_are_checked_by_name():
     run = scenarios.build_run(SHORT)
     for name, value in (("record_every", 0), ("chunk_steps", 2.5), ("record_every", True)):
         with pytest.raises(lc.ParameterError, match=rf"{name}={value!r}: expected a whole "):
-            simulate_batch([run.loop()], 0.6, SHORT.sim.dt, **{name: value})
+            simulate_loops([run.loop()], 0.6, SHORT.sim.dt, **{name: value})
     digital = scenarios.build_run(SHORT.replace({"sampling.rate": 100, "sim.dt": 5e-4}))
     with pytest.raises(lc.ParameterError, match=r"chunk_steps=33: expected a multiple of the "
                                                 r"controller's sample period, 20 steps"):
-        simulate_batch([digital.loop()], 0.6, 5e-4, chunk_steps=33)
+        simulate_loops([digital.loop()], 0.6, 5e-4, chunk_steps=33)
     with pytest.raises(lc.ParameterError, match=r"sim.record_every=0"):
         SHORT.replace({"sim.record_every": 0})

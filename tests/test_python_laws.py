@@ -12,7 +12,7 @@ import pytest
 import lcp_control as lc
 from lcp_control.core.time_grid import tick_times
 from lcp_control.experiment.scenarios import build_run
-from lcp_control.sim.engine import ClosedLoop, simulate_batch, simulate_one
+from lcp_control.sim.engine import ClosedLoop, simulate_loops, simulate_one
 
 EXPERIMENT = lc.Experiment().replace({"sim.duration": 0.5})
 DURATION, DT = EXPERIMENT.sim.duration, EXPERIMENT.sim.dt
@@ -102,20 +102,20 @@ def test_a_batched_law_on_the_provided_inputs_is_the_compiled_u_r_0_law(scenario
     provided μ is X̃ᵀ Ĵ K̂_r⁻¹ of the recorded q and X at every sample."""
     run = _run(scenario)
     nominal, kp = run.controller.nominal, run.controller.kp
-    [compiled] = simulate_batch([_loop(run)], DURATION, DT)
+    [compiled] = simulate_loops([_loop(run)], DURATION, DT)
     assert compiled.diverged is None and not np.any(compiled.near_singular)
 
-    [provided] = simulate_batch([_loop(run, RateCommandLaw(nominal, kp))], DURATION,
+    [provided] = simulate_loops([_loop(run, RateCommandLaw(nominal, kp))], DURATION,
                                 DT)
     _same(provided, compiled)
 
-    [numpy] = simulate_batch([_loop(run, JacobianErrorLaw(nominal, kp))], DURATION,
+    [numpy] = simulate_loops([_loop(run, JacobianErrorLaw(nominal, kp))], DURATION,
                              DT)
     np.testing.assert_allclose(numpy.voltage_command, compiled.voltage_command, rtol=1e-12,
                                atol=1e-12)
 
     law = MuLaw(nominal, kp)
-    [result] = simulate_batch([_loop(run, law)], DURATION, DT)
+    [result] = simulate_loops([_loop(run, law)], DURATION, DT)
     _same(result, compiled)
     # call 4k is the first stage of step k, at sample k's state; call 4N the last sample
     assert len(law.mu) == 4 * STEPS + 1
@@ -136,7 +136,7 @@ def test_one_call_per_stage_for_the_runs_sharing_a_law():
     run = _run()
     law = RateCommandLaw(run.controller.nominal, run.controller.kp)
     loops = [_loop(run, law, 1e-7 * k) for k in range(5)]
-    results = simulate_batch(loops, DURATION, DT)
+    results = simulate_loops(loops, DURATION, DT)
     assert all(r.diverged is None for r in results)
     assert len(law.calls) == 4 * STEPS + 1
     assert {rows for _, rows in law.calls} == {5}
@@ -146,7 +146,7 @@ def test_one_call_per_stage_for_the_runs_sharing_a_law():
     loops = [_loop(digital, law, 1e-7 * k) for k in range(5)]
     every = 2
     assert loops[0].sampling is not None
-    results = simulate_batch(loops, DURATION, DT)
+    results = simulate_loops(loops, DURATION, DT)
     assert all(r.diverged is None for r in results)
     assert len(law.calls) == STEPS // every + 1
     assert {rows for _, rows in law.calls} == {5}
@@ -172,14 +172,14 @@ def test_a_shared_law_gives_the_same_runs_on_any_threads_and_in_any_company():
                 + [_loop(run, OneRunRateCommandLaw(nominal, kp), 3e-7 * k) for k in range(2)]
                 + [_loop(_run("nominal"), None, 1e-7 * k) for k in range(2)])
 
-    one = simulate_batch(ours(), DURATION, DT, threads=1)
-    two = simulate_batch(ours(), DURATION, DT, threads=2)
+    one = simulate_loops(ours(), DURATION, DT, threads=1)
+    two = simulate_loops(ours(), DURATION, DT, threads=2)
     mixed_loops = others()[:3] + ours() + others()[3:]
-    mixed = simulate_batch(mixed_loops, DURATION, DT, threads=2)
+    mixed = simulate_loops(mixed_loops, DURATION, DT, threads=2)
     for k in range(5):
         _same(two[k], one[k])
         _same(mixed[3 + k], one[k])
-    alone = simulate_batch(others(), DURATION, DT, threads=1)
+    alone = simulate_loops(others(), DURATION, DT, threads=1)
     for got, want in zip(mixed[:3] + mixed[8:], alone, strict=True):
         _same(got, want)
     # the five runs differ (different starts): the batch is not one run five times
@@ -209,7 +209,7 @@ def _group_with_a_bad_run():
 
 def test_a_run_that_diverges_in_a_lock_step_group_drops_out_and_the_others_go_on():
     loops, law = _group_with_a_bad_run()
-    results = simulate_batch(loops, DURATION, DT)
+    results = simulate_loops(loops, DURATION, DT)
     bad = results[2]
     # stops at the first stage whose voltage is NaN (t = 0.101 s, in the step from 0.100 s),
     # names the law, and keeps its samples until then, all finite
@@ -223,12 +223,12 @@ def test_a_run_that_diverges_in_a_lock_step_group_drops_out_and_the_others_go_on
     assert rows[0] == 5 and rows[-1] == 4 and set(rows) == {4, 5}
     # the other four finish, exactly as without the bad run
     good_loops, _ = _group_with_a_bad_run()
-    without = simulate_batch(good_loops[:2] + good_loops[3:], DURATION, DT)
+    without = simulate_loops(good_loops[:2] + good_loops[3:], DURATION, DT)
     for got, want in zip(results[:2] + results[3:], without, strict=True):
         assert got.diverged is None and len(got.t) == STEPS + 1
         _same(got, want)
     # and the bad run's kept samples are those of the run alone
-    [alone] = simulate_batch([good_loops[2]], DURATION, DT)
+    [alone] = simulate_loops([good_loops[2]], DURATION, DT)
     _same(bad, alone)
 
 
@@ -248,7 +248,7 @@ def test_the_law_sees_one_time_for_all_rows_and_it_is_its_ticks_time():
     law = Seeing(run.controller.nominal, run.controller.kp)
     duration, steps = 0.02, 10
     loops = [_loop(run, law), _loop(low, law), _loop(run, law, 1e-7)]
-    simulate_batch(loops, duration, DT)
+    simulate_loops(loops, duration, DT)
     t = np.array([c[0] for c in seen])
     assert all(isinstance(c[1], float) and c[1] == c[0] for c in seen)
     grid = tick_times(0.0, DT, 0, steps)
@@ -316,7 +316,7 @@ def test_wrong_output_shapes_name_the_law_the_output_and_both_shapes():
         loops = [_loop(run, law, 1e-7 * k) for k in range(5)]
         with pytest.raises(lc.RunsFailedError, match=r"^5 of 5 runs failed .*; and 2 more$"
                            ) as info:
-            simulate_batch(loops, 0.01, DT)
+            simulate_loops(loops, 0.01, DT)
         assert isinstance(info.value.__cause__, lc.LawOutputError)
         assert re.match(message, str(info.value.__cause__))
         assert sorted(info.value.errors) == list(range(5))
@@ -345,7 +345,7 @@ def test_a_non_finite_voltage_of_a_one_run_law_stops_that_run_only():
 
     loops = [_loop(run), _loop(run, OneRun(nominal, kp, t_bad=0.2005)),
              _loop(run, OneRun(nominal, kp)), _loop(_run("nominal"))]
-    results = simulate_batch(loops, DURATION, DT, threads=2)
+    results = simulate_loops(loops, DURATION, DT, threads=2)
     bad = results[1]
     assert bad.diverged == ("simulation diverged at t = 0.201 s: non-finite voltage of the "
                             "law 'one run, NaN from 0.2005 s'")
@@ -358,7 +358,7 @@ def test_a_non_finite_voltage_of_a_one_run_law_stops_that_run_only():
     for result, loop in zip(results, loops, strict=True):
         if result is not bad:
             assert result.diverged is None and len(result.t) == STEPS + 1
-            [alone] = simulate_batch([loop], DURATION, DT)
+            [alone] = simulate_loops([loop], DURATION, DT)
             _same(result, alone)
 
 
@@ -427,11 +427,11 @@ def test_laws_differing_in_per_run_parameters_share_one_batch_each_with_its_own_
                            run.q0) for g in gains]
 
     ScaledLaw.calls.clear()
-    shared = simulate_batch(loops(ScaledLaw), DURATION, DT)
+    shared = simulate_loops(loops(ScaledLaw), DURATION, DT)
     assert ScaledLaw.calls == [3] * (4 * STEPS + 1)
-    alone = simulate_batch(loops(AloneScaledLaw), DURATION, DT)
+    alone = simulate_loops(loops(AloneScaledLaw), DURATION, DT)
     for a, b in zip(shared, alone, strict=True):
         np.testing.assert_array_equal(a.voltage_command, b.voltage_command)
-    [compiled] = simulate_batch([run.loop()], DURATION, DT)
+    [compiled] = simulate_loops([run.loop()], DURATION, DT)
     np.testing.assert_array_equal(shared[0].voltage_command, compiled.voltage_command)
     assert shared[1].metrics()["C_f_mm"] != shared[2].metrics()["C_f_mm"]

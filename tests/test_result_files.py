@@ -21,7 +21,7 @@ from lcp_control.core.imports import source_sha256
 from lcp_control.experiment import scenarios
 from lcp_control.present import plots as plotting
 from lcp_control.sim import result_file
-from lcp_control.sim.engine import ClosedLoop, simulate_batch
+from lcp_control.sim.engine import ClosedLoop, simulate_loops
 
 SHORT = scenarios.Experiment().replace({"sim.duration": 0.3})
 FRICTION = {"plant.drive.friction.coulomb": 0.46, "plant.drive.friction.static": 0.6,
@@ -279,7 +279,7 @@ def test_a_ur5_runs_repr_is_one_short_line(ur5):
 def test_a_diverged_run_of_a_python_law_and_a_hand_built_result_load_bit_for_bit(tmp_path):
     run = scenarios.build_run(SHORT)
     loop = ClosedLoop(run.plant, NaNAfter(0.1005), run.trajectory, run.q0)
-    [bad] = simulate_batch([loop], SHORT.sim.duration, SHORT.sim.dt)
+    [bad] = simulate_loops([loop], SHORT.sim.duration, SHORT.sim.dt)
     assert bad.diverged and bad.law_state.shape == (51, 0)
     assert bad.law_sha256 == source_sha256(NaNAfter)  # tests/custom_laws.py
     by_hand = lc.SimulationResult(

@@ -51,7 +51,7 @@ def test_exact_sensors_through_the_chains_give_todays_run(scenario):
     assert not sensing.ideal  # a finite range is a chain, so the engine takes the sensing path
     loop = run.loop()
     loop.sensing = sensing
-    [chained] = lc.sim.engine.simulate_batch([loop], SHORT["sim.duration"], SHORT["sim.dt"])
+    [chained] = lc.sim.engine.simulate_loops([loop], SHORT["sim.duration"], SHORT["sim.dt"])
     assert chained.measured is not None
     for name in ("q", "voltage_command", "law_state", "current"):
         np.testing.assert_array_equal(getattr(chained, name), getattr(plain, name))

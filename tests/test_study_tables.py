@@ -45,13 +45,13 @@ def test_a_study_batches_each_laws_runs_apart(monkeypatch):
     """So a row's share of its batch is its own law's cost: every engine batch holds the runs
     of one law, and every run is simulated once."""
     calls = []
-    original = execution.simulate_batch
+    original = execution.simulate_loops
 
     def spy(loops, *args, **kwargs):
         calls.append([loop.controller.label for loop in loops])
         return original(loops, *args, **kwargs)
 
-    monkeypatch.setattr(execution, "simulate_batch", spy)
+    monkeypatch.setattr(execution, "simulate_loops", spy)
     plan = plan_study(Experiment().replace({"sim.duration": 0.05}), (5, 7),
                       ("nominal", "uncertain", "conventional"))
     robot = plan.robot

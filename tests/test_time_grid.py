@@ -11,7 +11,7 @@ from lcp_control.control import LawOutput, OneRunLaw
 from lcp_control.core.time_grid import stage_times, tick_times
 from lcp_control.experiment import scenarios, stages
 from lcp_control.model.disturbances import Disturbance
-from lcp_control.sim.engine import ClosedLoop, simulate_batch
+from lcp_control.sim.engine import ClosedLoop, simulate_loops
 
 DT, STEPS = 2e-3, 40
 
@@ -58,7 +58,7 @@ def test_a_python_law_is_evaluated_at_its_ticks_times(scara, scara_plant):
     controller = _Recorder(scara.nv)
     q0 = np.array([0.3, 1.2, 0.1])
     path = lc.Circle(scara.tip_position(q0), 0.01, 1.0, grow=True)
-    [result] = simulate_batch([ClosedLoop(scara_plant, controller, path, q0)], STEPS * DT, DT)
+    [result] = simulate_loops([ClosedLoop(scara_plant, controller, path, q0)], STEPS * DT, DT)
     assert result.diverged is None
     grid = tick_times(0.0, DT, 0, STEPS)
     assert np.any(grid != stage_times(0.0, DT, 0, STEPS))

@@ -36,6 +36,7 @@ does not accept, listing those it does, or one it needs and was not given).
 
 from __future__ import annotations
 
+import difflib
 import functools
 import importlib.metadata
 import inspect
@@ -226,7 +227,12 @@ def check_law_parameters(parameters: Mapping[str, object], laws: Iterable[Regist
     if unused:
         accepted = "; ".join(f"{law.name!r} accepts {law.accepted_text()}"
                              for law in dict.fromkeys(laws))
-        raise ParameterError(f"{where}: no law of the study accepts {unused} ({accepted})")
+        known = sorted({name for law in laws for name in law.parameters})
+        guesses = {k: difflib.get_close_matches(k, known, n=1) for k in unused}
+        hint = "".join(f"; did you mean {guess[0]!r} for {k!r}?"
+                       for k, guess in guesses.items() if guess)
+        raise ParameterError(f"{where}: no law of the study accepts {unused} ({accepted})"
+                             f"{hint}")
 
 
 def _registered(name: str, origin: str, factory: Callable) -> RegisteredLaw:

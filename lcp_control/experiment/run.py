@@ -23,7 +23,7 @@ from lcp_control.model.drive import ENERGY_TERMS
 from lcp_control.model.plant import ElectricPlant
 from lcp_control.model.robot import Robot
 from lcp_control.paths.curves import TaskPath
-from lcp_control.sim.engine import ClosedLoop, simulate_batch, simulate_one
+from lcp_control.sim.engine import ClosedLoop, simulate_loops, simulate_one
 from lcp_control.sim.result import SimulationResult
 from lcp_control.sim.sensing import Sampling, Sensing
 
@@ -127,7 +127,7 @@ def settled_start(run: Run, plant: ElectricPlant | None = None) -> dict:
     # the settling's clock runs up to the run's t = 0, so a law of a basis on the window
     # [0, H] holds ξ(0) throughout (a polynomial basis clamps τ to −1 before its window) and
     # the run begins with the bound its law has learned at ξ(0)
-    [settling] = simulate_batch([loop], steps * sim.dt, sim.dt, t0=-steps * sim.dt)
+    [settling] = simulate_loops([loop], steps * sim.dt, sim.dt, t0=-steps * sim.dt)
     if settling.diverged:
         raise SimulationDivergedError(f"the hold start of {run.name!r} did not settle: "
                                       f"{settling.diverged}", settling)

@@ -4,18 +4,19 @@ built.
 Each part lives in its own module; this one gathers them under the names the study, the bench,
 the examples and the tests use:
 
-* :mod:`lcp_control.experiment.definition`: :class:`Experiment`, every choice of a run (the README's
-  table), read from and written to TOML;
-* :mod:`lcp_control.experiment.arms`: :func:`arm_experiment` / :func:`arm_placement` (an experiment
-for any arm);
+* :mod:`lcp_control.experiment.definition`: :class:`Experiment`, every choice of a run (the
+  choices table of the documentation), read from and written to TOML;
+* :mod:`lcp_control.experiment.arms`: :func:`arm_experiment` / :func:`arm_placement` (an
+  experiment for any arm);
 * :mod:`lcp_control.control.scenario`: the scenario names, the grid {exact, uncertain,
   kinematic, motor nominal model} × {Legendre law, u_r = 0, conventional law}
   (:class:`Scenario`, :data:`SCENARIOS`, :data:`ALL_SCENARIOS`), the paper's runs
   (:func:`paper_study`), and any other law on those models by name (:func:`scenario_law`,
   :mod:`lcp_control.control.registry`);
-* :mod:`lcp_control.experiment.stages`: robot → path and start → plant → controller → sensing, each
-a function, and :func:`build_run` composing them;
-* :mod:`lcp_control.experiment.run`: the :class:`Run` they give and its table row (:func:`record`).
+* :mod:`lcp_control.experiment.stages`: robot → path and start → plant → law → sensing, each
+  a function, and :func:`build_run` composing them;
+* :mod:`lcp_control.experiment.run`: the :class:`Run` they give and its table row
+  (:func:`record`).
 """
 
 from __future__ import annotations

@@ -47,8 +47,7 @@ from lcp_control.model.validation import (
 from lcp_control.paths import CURVES, names_center, parse_path, path_kind
 from lcp_control.paths.curves import TaskPath
 from lcp_control.paths.feasibility import check_feasible, check_reachable, point_text
-from lcp_control.sim.engine import CHUNK_STEPS, check_step, disturbance_table
-from lcp_control.sim.engine import simulate_batch as engine_batch
+from lcp_control.sim.engine import CHUNK_STEPS, check_step, disturbance_table, simulate_loops
 from lcp_control.sim.result import SimulationResult
 from lcp_control.sim.sensing import NEEDS_RATE, Sampling, Sensing
 
@@ -469,7 +468,7 @@ def simulate_batch(experiments: Sequence[Experiment], *,
         groups.setdefault((sim.duration, sim.dt, sim.record_every), []).append(k)
     results: list[SimulationResult | None] = [None] * len(experiments)
     for (duration, dt, every), members in groups.items():
-        done = engine_batch([loops[k] for k in members], duration, dt, record_every=every,
+        done = simulate_loops([loops[k] for k in members], duration, dt, record_every=every,
                             threads=threads)
         for k, result in zip(members, done, strict=True):
             # the experiment that made it, so a saved result says how to make it again

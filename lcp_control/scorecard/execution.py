@@ -23,7 +23,7 @@ from lcp_control.experiment.stages import (
 )
 from lcp_control.model.robot import Robot
 from lcp_control.scorecard.plan import ScoreRun
-from lcp_control.sim.engine import simulate_batch
+from lcp_control.sim.engine import simulate_loops
 from lcp_control.study.montecarlo import varied_loop
 from lcp_control.study.workers import run_parts
 
@@ -93,12 +93,12 @@ def simulate_runs(runs: Sequence[tuple[str, ScoreRun]], robot: Robot) -> list[di
         groups.setdefault((sim.duration, sim.dt, sim.record_every), []).append(item)
     for (duration, dt, every), members in groups.items():
         try:
-            results = simulate_batch([m[3] for m in members], duration, dt, record_every=every)
+            results = simulate_loops([m[3] for m in members], duration, dt, record_every=every)
         except Exception:  # noqa: BLE001  (one law raised: each run alone)
             results = []
             for member in members:
                 try:
-                    [result] = simulate_batch([member[3]], duration, dt, record_every=every)
+                    [result] = simulate_loops([member[3]], duration, dt, record_every=every)
                 except Exception as error:  # noqa: BLE001
                     result = error
                 results.append(result)

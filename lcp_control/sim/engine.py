@@ -26,7 +26,7 @@ recorded at its samples (``SimulationResult.measured``).
 The step must resolve the electrical time constant L/R (3 ms for the paper's motors):
 :func:`check_step` refuses steps that make RK4 unstable on it (dt > 2.785 L/R) and warns
 above L/R, where RK4 still is stable but its damping of the current loses accuracy. Every run
-that enters :func:`simulate_batch` (so every :class:`~lcp_control.sim.simulator.Simulator` run and
+that enters :func:`simulate_loops` (so every :class:`~lcp_control.sim.simulator.Simulator` run and
 every study) is checked by :func:`check_loop`: dt against L/R, and the drive's friction, LuGre
 bristle and gear spring against RK4's stability at dt, each named by its field with the dt
 that would do.
@@ -63,6 +63,7 @@ import pinocchio as pin
 
 from lcp_control import _engine
 from lcp_control.control.law import Law
+from lcp_control.core.deprecation import renamed_attributes
 from lcp_control.core.exceptions import ParameterError, RunsFailedError, SimulationDivergedError
 from lcp_control.core.imports import source_sha256
 from lcp_control.core.time_grid import stage_times, tick_times
@@ -172,7 +173,7 @@ class ClosedLoop:
     settled: bool = False
 
 
-def simulate_batch(
+def simulate_loops(
     loops: Sequence[ClosedLoop],
     duration: float,
     dt: float,
@@ -462,7 +463,7 @@ def simulate_one(loop: ClosedLoop, duration: float, dt: float, **options) -> Sim
     """One run; raises :class:`SimulationDivergedError` (with ``.result``) when it diverges,
     and the law's own exception (with a note naming the run) when the law fails."""
     try:
-        [result] = simulate_batch([loop], duration, dt, **options)
+        [result] = simulate_loops([loop], duration, dt, **options)
     except RunsFailedError as exc:
         raise exc.errors[0] from None
     if result.diverged is not None:
@@ -568,3 +569,10 @@ def _divergence_box(robot, margin: float) -> tuple[np.ndarray, np.ndarray]:
     lo = np.where(np.isfinite(lo), lo - margin * span, -np.inf)
     hi = np.where(np.isfinite(hi), hi + margin * span, np.inf)
     return np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(hi, dtype=float)
+
+
+# simulate_loops was simulate_batch before 0.2.0, a name lcp_control.simulate_batch (a batch of
+# experiments) now holds alone
+__getattr__ = renamed_attributes(__name__, {
+    "simulate_batch": "lcp_control.sim.engine:simulate_loops",
+})

@@ -16,7 +16,7 @@ from pathlib import Path
 from lcp_control.core.exceptions import LcpError, ParameterError, RunsFailedError
 from lcp_control.experiment.scenarios import Run, build_run, record, scenario_law
 from lcp_control.model.robot import Robot
-from lcp_control.sim.engine import ClosedLoop, check_loop, simulate_batch
+from lcp_control.sim.engine import ClosedLoop, check_loop, simulate_loops
 from lcp_control.sim.result import SimulationResult
 from lcp_control.study import montecarlo, sweeps
 from lcp_control.study.plan import PlannedRun, StudyPlan
@@ -90,7 +90,7 @@ def simulate_specs(specs: Sequence[PlannedRun], robot: Robot, plan: StudyPlan | 
     results: list = [None] * len(specs)
     for (duration, dt, every, _), members in grid.items():
         try:
-            batch = simulate_batch([loops[k][0] for k in members], duration, dt,
+            batch = simulate_loops([loops[k][0] for k in members], duration, dt,
                                    threads=threads, record_every=every)
         except RunsFailedError as exc:
             batch = exc.results
@@ -204,6 +204,6 @@ def simulate_row(plan: StudyPlan, row: dict) -> SimulationResult:
     spec = plan.spec(row["scenario"], row["terms"], row.get("index"), point)
     loop, _, _ = _loop(spec, plan.robot, plan, {})
     sim = spec.experiment.sim
-    [result] = simulate_batch([loop], sim.duration, sim.dt, record_every=sim.record_every)
+    [result] = simulate_loops([loop], sim.duration, sim.dt, record_every=sim.record_every)
     return result
 
