@@ -63,7 +63,7 @@ def test_every_former_setup_field_has_a_home_that_resolves():
     ({"friction_coulomb": 0.05}, r"^friction_coulomb: this field is now "
                                  r"'plant\.drive\.friction\.coulomb'$"),
     ({"sim.duration": "2"}, r"^sim\.duration = '2': expected a number$"),
-    ({"sim.duration": -1.0}, r"sim\.duration=-1\.0: expected a finite number > 0"),
+    ({"sim.duration": -1.0}, r"^sim\.duration=-1\.0: expected a finite number > 0$"),
     ({"plant.drive.friction.coulomb": -1.0},
      r"^plant\.drive\.friction\.coulomb: .*expected a finite number ≥ 0"),
     ({"law.nominal.model": "uncertian"}, r"did you mean 'uncertain'"),

@@ -283,8 +283,13 @@ def build(cls: type, data: Mapping[str, Any], path: str = "", where: Where | Non
     try:
         return cls(**values)
     except ParameterError as error:
-        raise ParameterError(f"{where.at(_culprit(path, values, error) or cls.__name__)}: "
-                             f"{error}") from None
+        culprit = _culprit(path, values, error) or cls.__name__
+        text, at = str(error), where.at(culprit)
+        for said in (culprit, culprit.rsplit(".", 1)[-1]):
+            if text.startswith(f"{said}=") and at.endswith(culprit):
+                # the refusal names the field already (``duration=-1.0: ...``): say it once
+                raise ParameterError(f"{at}{text[len(said):]}") from None
+        raise ParameterError(f"{at}: {text}") from None
 
 
 def _culprit(path: str, values: Mapping[str, Any], error: Exception) -> str:
