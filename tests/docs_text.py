@@ -16,8 +16,9 @@ DOCS = ROOT / "docs"
 PAGE_FOLDERS = ("", "tutorials", "model", "reproduction")
 
 _SUPERSCRIPT = str.maketrans("⁰¹²³⁴⁵⁶⁷⁸⁹⁻", "0123456789-")
-#: A number as the pages print it: 0.952, −0.2572, 10⁻³, 2·10⁻⁴, 3·10⁴.
-NUMBER = r"[−-]?(?:\d+(?:\.\d+)?(?:·10[⁻]?[⁰¹²³⁴⁵⁶⁷⁸⁹]+)?|10[⁻]?[⁰¹²³⁴⁵⁶⁷⁸⁹]+)"
+#: A number as the pages print it: 0.952, −0.2572, 10⁻³, 2·10⁻⁴, 3·10⁴ (a bare power of ten
+#: first, so that a search reads 10⁻³ whole and not as 10).
+NUMBER = r"[−-]?(?:10[⁻]?[⁰¹²³⁴⁵⁶⁷⁸⁹]+|\d+(?:\.\d+)?(?:·10[⁻]?[⁰¹²³⁴⁵⁶⁷⁸⁹]+)?)"
 
 
 def pages() -> dict[str, str]:

@@ -13,11 +13,10 @@ from __future__ import annotations
 import re
 
 import pytest
-from docs_text import DOCS, ROOT, pages
+from docs_text import DOCS, NUMBER, ROOT, number, pages
 
 RECORDS = ROOT / "benchmarks" / "records"
 CITATION = re.compile(r"benchmarks/records/([\w-]+)\.txt")
-_SUPERSCRIPT = str.maketrans("⁰¹²³⁴⁵⁶⁷⁸⁹⁻", "0123456789-")
 #: Digits grouped by spaces, as the pages print large counts: 43 201, 4 320 000.
 _GROUPED = re.compile(r"(?<![\d.])\d{1,3}(?: \d{3})+(?![\d.])")
 #: What a page's check skips: fenced blocks and directives, inline code, link targets, and
@@ -25,38 +24,28 @@ _GROUPED = re.compile(r"(?<![\d.])\d{1,3}(?: \d{3})+(?![\d.])")
 _SKIPPED = (re.compile(r"^(```|~~~).*?^\1[ \t]*$", re.MULTILINE | re.DOTALL),
             re.compile(r"`[^`\n]*`"), re.compile(r"\]\([^)\s]*\)"),
             re.compile(r"eqs?\. \([\d,–() ]+\)"))
-_POWER = "10⁻?[⁰¹²³⁴⁵⁶⁷⁸⁹]+"
-#: A number as the pages print it: 0.952, 4.32·10⁷, 10⁻³ (a power of ten first, so that 10⁻³
-#: is not read as 10).
-_PAGE_NUMBER = re.compile(rf"{_POWER}|\d+(?:\.\d+)?(?:·{_POWER})?")
+#: A number as a program prints it: 0.6773, 43201, 4.32e+07.
 _RECORD_NUMBER = re.compile(r"\d+(?:\.\d+)?(?:[eE][-+]?\d+)?")
 
 
-def canonical(printed: str) -> str:
-    """One number as a string both sides share: digits as printed, a power of ten as e<n>
-    (``4.32·10⁷`` and ``4.32e+07`` → ``4.32e7``; ``10⁻³`` → ``1e-3``)."""
-    s = printed.lstrip("−-")
-    if "·10" in s:
-        mantissa, power = s.split("·10")
-        return f"{mantissa}e{int(power.translate(_SUPERSCRIPT))}"
-    if s.startswith("10") and s[2:3] in tuple("⁻⁰¹²³⁴⁵⁶⁷⁸⁹"):
-        return f"1e{int(s[2:].translate(_SUPERSCRIPT))}"
-    mantissa, e, power = s.lower().partition("e")
-    return f"{mantissa}e{int(power)}" if e else mantissa
+def _value(x: float) -> float:
+    """A number's magnitude to 12 digits, so that one value printed two ways (4.32·10⁷ on a
+    page, 4.32e+07 in a record) meets itself and a rounded figure (0.68 for 0.6773) does not."""
+    return float(f"{abs(x):.12g}")
 
 
-def page_numbers(text: str) -> list[str]:
-    """The numbers of a page's prose and tables, canonical (:func:`canonical`)."""
+def page_numbers(text: str) -> list[float]:
+    """The numbers of a page's prose and tables (:func:`_value`)."""
     for pattern in _SKIPPED:
         text = pattern.sub(" ", text)
     text = _GROUPED.sub(lambda m: m.group(0).replace(" ", ""), text)
-    return [canonical(m) for m in _PAGE_NUMBER.findall(text)]
+    return [_value(number(m)) for m in re.findall(NUMBER, text)]
 
 
-def record_numbers(text: str) -> set[str]:
-    """Every number a record prints, canonical."""
+def record_numbers(text: str) -> set[float]:
+    """Every number a record prints (:func:`_value`)."""
     text = _GROUPED.sub(lambda m: m.group(0).replace(" ", ""), text)
-    return {canonical(m) for m in _RECORD_NUMBER.findall(text)}
+    return {_value(float(m)) for m in _RECORD_NUMBER.findall(text)}
 
 
 def sections(text: str) -> list[tuple[str, str]]:
@@ -87,7 +76,7 @@ def test_every_number_is_in_a_record_the_section_cites(name: str) -> None:
     for index, (heading, text) in enumerate(sections(body)):
         # a page's opening (its machine, its versions) is held to every record it cites
         cited = sorted(set(CITATION.findall(body if index == 0 else text)))
-        known: set[str] = set()
+        known: set[float] = set()
         for record in cited:
             path = RECORDS / f"{record}.txt"
             assert path.is_file(), f"{name}, {heading!r}: cites {path.name}, which is missing"
@@ -115,7 +104,7 @@ def test_every_record_says_what_ran_where() -> None:
 def test_the_check_reads_numbers_as_the_pages_print_them() -> None:
     # the two sides' forms of one number meet; a rounded or different figure does not
     assert page_numbers("4.32·10⁷ steps, 43 201 samples, 10⁻³, 0.68×") == [
-        "4.32e7", "43201", "1e-3", "0.68"]
-    assert record_numbers("4.32e+07 43201 0.001 0.6773") == {"4.32e7", "43201", "0.001",
-                                                             "0.6773"}
-    assert page_numbers("`--batch 64` [x](a/b2.md) eq. (9) 7") == ["7"]
+        4.32e7, 43201, 0.001, 0.68]
+    assert record_numbers("4.32e+07 43201 0.001 0.6773") == {4.32e7, 43201, 0.001, 0.6773}
+    assert 0.68 not in record_numbers("0.6773")
+    assert page_numbers("`--batch 64` [x](a/b2.md) eq. (9) 7") == [7]

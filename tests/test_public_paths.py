@@ -9,6 +9,7 @@ every path the examples show.
 from __future__ import annotations
 
 import ast
+import functools
 import importlib
 import re
 
@@ -58,6 +59,7 @@ def private_imports(source: str, modules: set[str]) -> list[str]:
     return found
 
 
+@functools.cache
 def sources() -> dict[str, str]:
     found = {f"examples/{p.name}": p.read_text(encoding="utf-8")
              for p in sorted((ROOT / "examples").glob("*.py"))}
